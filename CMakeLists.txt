@@ -1,0 +1,98 @@
+cmake_minimum_required(VERSION 3.18)
+project(uavrelay VERSION 0.1.0 LANGUAGES CXX)
+
+# uavrelay: relay-UAV planning with reinforcement learning over real terrain.
+# Targets: uavrelay (core: terrain, radio, coverage; no LibTorch),
+#          _core (pybind11 module), tests, benchmarks, and an installable
+#          CMake package exporting uavrelay::uavrelay.
+
+option(UAVRELAY_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(UAVRELAY_BUILD_PYTHON "Build the pybind11 module uavrelay._core" ON)
+option(UAVRELAY_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GDAL CONFIG REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+configure_file(cpp/include/uavrelay/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/uavrelay/version.hpp @ONLY)
+
+# ---- core library ---------------------------------------------------------
+add_library(uavrelay STATIC
+  cpp/src/error.cpp
+  cpp/src/terrain.cpp
+  cpp/src/terrain_synthetic.cpp
+  cpp/src/terrain_file.cpp
+  cpp/src/raster_writer.cpp
+  cpp/src/path_loss.cpp
+  cpp/src/diffraction.cpp
+  cpp/src/radio.cpp
+  cpp/src/coverage.cpp
+)
+add_library(uavrelay::uavrelay ALIAS uavrelay)
+target_include_directories(uavrelay PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(uavrelay
+  PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE GDAL::GDAL yaml-cpp)
+target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic)
+
+# ---- install: CMake package uavrelay::uavrelay ----------------------------
+install(TARGETS uavrelay EXPORT uavrelayTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY cpp/include/uavrelay DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/uavrelay/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/uavrelay)
+install(EXPORT uavrelayTargets NAMESPACE uavrelay::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uavrelay)
+configure_package_config_file(cmake/uavrelayConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/uavrelayConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uavrelay)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/uavrelayConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/uavrelayConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/uavrelayConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uavrelay)
+
+# ---- python module ----------------------------------------------------------
+if(UAVRELAY_BUILD_PYTHON)
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core
+    bindings/module.cpp
+    bindings/error.cpp
+    bindings/terrain.cpp
+    bindings/radio.cpp
+    bindings/coverage.cpp
+  )
+  target_link_libraries(_core PRIVATE uavrelay)
+  set_target_properties(_core PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay)
+endif()
+
+# ---- tests and benchmarks --------------------------------------------------
+if(UAVRELAY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+if(UAVRELAY_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

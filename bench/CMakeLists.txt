@@ -1,0 +1,4 @@
+# Google Benchmark programs (make bench). Not part of make test.
+find_package(benchmark REQUIRED)
+add_executable(coverage_bench coverage_bench.cpp)
+target_link_libraries(coverage_bench PRIVATE uavrelay benchmark::benchmark)

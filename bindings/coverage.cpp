@@ -1,0 +1,62 @@
+// uavrelay.coverage_map and uavrelay.coverage_summary.
+#include "uavrelay/coverage.hpp"
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+
+namespace py = pybind11;
+
+namespace uavrelay::bindings {
+
+void RegisterCoverage(py::module_& m) {
+  m.def(
+      "coverage_map",
+      [](const Terrain& terrain, const RadioModel& radio, py::object uav_xyz,
+         double tx_power_dbm, double rx_height_m, const std::string& link, int num_threads) {
+        CoverageOptions o;
+        o.tx_power_dbm = tx_power_dbm;
+        o.rx_height_m = rx_height_m;
+        o.link = ParseLink(link);
+        o.num_threads = num_threads;
+        const std::vector<Point3> uavs = ToPoints(uav_xyz, "uav_xyz", /*allow_many=*/true);
+        std::vector<float> map;
+        {
+          py::gil_scoped_release release;
+          map = CoverageMap(terrain, radio, uavs, o);
+        }
+        py::array_t<float> out({terrain.rows(), terrain.cols()});
+        std::copy(map.begin(), map.end(), out.mutable_data());
+        return out;
+      },
+      py::arg("terrain"), py::arg("radio"), py::arg("uav_xyz"),
+      py::arg("tx_power_dbm") = 36.98, py::arg("rx_height_m") = 1.5,
+      py::arg("link") = "uav", py::arg("num_threads") = 0,
+      "Received power (dBm, float32 (rows, cols)) at every cell centre from a UAV at\n"
+      "uav_xyz (m, grid frame, z above ground); an (n, 3) array gives the best server.");
+
+  m.def(
+      "coverage_summary",
+      [](py::array map_in, double threshold_dbm) {
+        auto map = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(map_in);
+        if (!map) throw std::invalid_argument("map_dbm: must be a numeric array");
+        std::vector<float> v(map.data(), map.data() + map.size());
+        const CoverageSummary s = SummarizeCoverage(v, threshold_dbm);
+        py::dict d;
+        d["mean_power_dbm"] = s.mean_power_dbm;
+        d["total_power_dbm"] = s.total_power_dbm;
+        d["covered_fraction"] = s.covered_fraction;
+        d["min_dbm"] = s.min_dbm;
+        d["max_dbm"] = s.max_dbm;
+        d["threshold_dbm"] = s.threshold_dbm;
+        return d;
+      },
+      py::arg("map_dbm"), py::arg("threshold_dbm") = -90.0,
+      "Eq. 6 aggregated in linear power, and the covered fraction above threshold_dbm.");
+}
+
+}  // namespace uavrelay::bindings

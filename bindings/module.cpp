@@ -1,0 +1,15 @@
+// The pybind11 module uavrelay._core. Thin: numpy in, numpy out; all logic
+// lives in the C++ library. Long calls release the GIL.
+#include <pybind11/pybind11.h>
+
+#include "bindings.hpp"
+#include "uavrelay/version.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "uavrelay C++ core: terrain, radio model, coverage maps";
+  m.attr("__version__") = uavrelay::kVersion;
+  uavrelay::bindings::RegisterError(m);
+  uavrelay::bindings::RegisterTerrain(m);
+  uavrelay::bindings::RegisterRadio(m);
+  uavrelay::bindings::RegisterCoverage(m);
+}

@@ -1,0 +1,112 @@
+#include "uavrelay/coverage.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "uavrelay/error.hpp"
+
+namespace uavrelay {
+
+std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
+                               const std::vector<Point3>& uavs,
+                               const CoverageOptions& options) {
+  radio.Validate();
+  if (uavs.empty()) {
+    throw std::invalid_argument("uav_xyz: needs at least one UAV, got none");
+  }
+  for (std::size_t u = 0; u < uavs.size(); ++u) {
+    ValidateTerminal(terrain,
+                     uavs.size() == 1 ? "uav_xyz"
+                                      : "uav_xyz[" + std::to_string(u) + "]",
+                     uavs[u]);
+  }
+  RequireFinite("tx_power_dbm", options.tx_power_dbm);
+  RequireFinite("rx_height_m", options.rx_height_m);
+  if (options.rx_height_m < 0.0) {
+    throw std::invalid_argument("rx_height_m: must be >= 0, got " +
+                                FormatValue(options.rx_height_m));
+  }
+  if (options.num_threads < 0) {
+    throw std::invalid_argument("num_threads: must be >= 0, got " +
+                                std::to_string(options.num_threads));
+  }
+
+  const int g = terrain.cells();
+  const double cell = terrain.cell_size_m();
+  const double log10_carrier = std::log10(radio.carrier_hz);
+  const double wavelength = radio.wavelength_m();
+  std::vector<double> tx_abs(uavs.size());
+  for (std::size_t u = 0; u < uavs.size(); ++u) {
+    tx_abs[u] = terrain.GroundAt(uavs[u].x, uavs[u].y) + uavs[u].z;
+  }
+  std::vector<float> map(static_cast<std::size_t>(g) * g);
+  const int threads =
+      options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+
+#pragma omp parallel num_threads(threads)
+  {
+    PathProfile scratch;
+    scratch.distances_m.reserve(2 * g);
+    scratch.heights_m.reserve(2 * g);
+#pragma omp for schedule(dynamic, 2)
+    for (int i = 0; i < g; ++i) {
+      for (int j = 0; j < g; ++j) {
+        const Point3 rx{(j + 0.5) * cell, (i + 0.5) * cell, options.rx_height_m};
+        double best = -std::numeric_limits<double>::infinity();
+        for (std::size_t u = 0; u < uavs.size(); ++u) {
+          const ChannelGain gain =
+              ChannelGainUnchecked(terrain, radio, uavs[u], tx_abs[u], rx,
+                                   options.link, log10_carrier, wavelength,
+                                   &scratch);
+          best = std::max(best, gain.total_db());
+        }
+        map[static_cast<std::size_t>(i) * g + j] =
+            static_cast<float>(options.tx_power_dbm + best);
+      }
+    }
+  }
+  return map;
+}
+
+CoverageSummary SummarizeCoverage(const std::vector<float>& map_dbm,
+                                  double threshold_dbm) {
+  if (map_dbm.empty()) {
+    throw std::invalid_argument("map_dbm: must not be empty");
+  }
+  RequireFinite("threshold_dbm", threshold_dbm);
+  // Sum in linear power relative to the maximum, to stay in range.
+  double max_dbm = -std::numeric_limits<double>::infinity();
+  double min_dbm = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < map_dbm.size(); ++k) {
+    const double p = map_dbm[k];
+    if (!std::isfinite(p)) {
+      throw std::invalid_argument("map_dbm: must be finite, got " +
+                                  FormatValue(p) + " at index " +
+                                  std::to_string(k));
+    }
+    max_dbm = std::max(max_dbm, p);
+    min_dbm = std::min(min_dbm, p);
+  }
+  double sum_rel = 0.0;
+  std::size_t covered = 0;
+  for (float p : map_dbm) {
+    sum_rel += std::pow(10.0, (p - max_dbm) / 10.0);
+    covered += p >= threshold_dbm;
+  }
+  CoverageSummary s;
+  const double n = static_cast<double>(map_dbm.size());
+  s.total_power_dbm = max_dbm + 10.0 * std::log10(sum_rel);
+  s.mean_power_dbm = s.total_power_dbm - 10.0 * std::log10(n);
+  s.covered_fraction = covered / n;
+  s.min_dbm = min_dbm;
+  s.max_dbm = max_dbm;
+  s.threshold_dbm = threshold_dbm;
+  return s;
+}
+
+}  // namespace uavrelay

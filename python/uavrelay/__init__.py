@@ -1,0 +1,46 @@
+"""uavrelay: relay-UAV path planning with reinforcement learning over terrain.
+
+The C++ core (``uavrelay._core``) holds the radio model of the paper
+(eqs. 1-4: path loss, knife-edge terrain diffraction, forest loss), terrain
+grids (synthetic, numpy arrays, or rasters through GDAL) and coverage maps
+(eqs. 6 and 8). This package re-exports it and adds plotting and the
+``uavrelay`` command line.
+
+Quick start::
+
+    import uavrelay
+    terrain = uavrelay.Terrain.synthetic(size_m=28000, cells=128, seed=0)
+    radio = uavrelay.RadioModel(diffraction="bullington")
+    cmap = uavrelay.coverage_map(terrain, radio, (14000, 14000, 120))
+    uavrelay.coverage_summary(cmap, threshold_dbm=-90)
+"""
+from ._core import (  # noqa: F401
+    Error,
+    RadioModel,
+    Terrain,
+    __version__,
+    channel_gain_db,
+    coverage_map,
+    coverage_summary,
+    knife_edge_loss_db,
+    path_loss_db,
+    terrain_profile,
+    write_geotiff,
+)
+
+DIFFRACTION_METHODS = ("none", "single", "bullington", "deygout")
+
+__all__ = [
+    "Error",
+    "RadioModel",
+    "Terrain",
+    "DIFFRACTION_METHODS",
+    "__version__",
+    "channel_gain_db",
+    "coverage_map",
+    "coverage_summary",
+    "knife_edge_loss_db",
+    "path_loss_db",
+    "terrain_profile",
+    "write_geotiff",
+]

@@ -1,0 +1,51 @@
+"""Builds uavrelay._core with CMake (pip install --no-build-isolation .).
+
+The extension is configured and built by the project's CMakeLists.txt; set
+UAVRELAY_BUILD_DIR to reuse an existing CMake build tree (the Makefile does),
+otherwise a tree under build/pip is used. CMAKE_ARGS adds configure flags.
+"""
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+ROOT = Path(__file__).resolve().parent
+
+
+class CMakeExtension(Extension):
+    def __init__(self, name):
+        super().__init__(name, sources=[])
+
+
+class CMakeBuild(build_ext):
+    def build_extension(self, ext):
+        build_dir = Path(os.environ.get("UAVRELAY_BUILD_DIR", ROOT / "build" / "pip"))
+        build_dir.mkdir(parents=True, exist_ok=True)
+        if not (build_dir / "CMakeCache.txt").exists():
+            args = [
+                "cmake", "-S", str(ROOT), "-B", str(build_dir),
+                "-DCMAKE_BUILD_TYPE=Release",
+                f"-DPython_EXECUTABLE={sys.executable}",
+                "-DUAVRELAY_BUILD_TESTS=OFF", "-DUAVRELAY_BUILD_BENCH=OFF",
+            ]
+            if shutil.which("ninja"):
+                args += ["-G", "Ninja"]
+            args += shlex.split(os.environ.get("CMAKE_ARGS", ""))
+            subprocess.check_call(args)
+        jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 2))
+        subprocess.check_call(["cmake", "--build", str(build_dir), "--target", "_core",
+                               "-j", jobs])
+        built = list((build_dir / "python" / "uavrelay").glob("_core*.so"))
+        if not built:
+            raise RuntimeError(f"CMake did not produce _core in {build_dir}/python/uavrelay")
+        target = Path(self.get_ext_fullpath(ext.name))
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(built[0], target)
+
+
+setup(ext_modules=[CMakeExtension("uavrelay._core")], cmdclass={"build_ext": CMakeBuild})
