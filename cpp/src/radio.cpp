@@ -70,16 +70,23 @@ ChannelGain ChannelGainUnchecked(const Terrain& terrain, const RadioModel& radio
                                  double log10_carrier, double wavelength_m,
                                  PathProfile* scratch) {
   const double rx_abs = terrain.GroundAt(rx.x, rx.y) + rx.z;
-  SampleProfileInto(terrain, radio, tx, tx_abs, rx, rx_abs, scratch);
+  double horizontal_m;
+  double diffraction_loss_db = 0.0;
+  if (radio.diffraction == Diffraction::kNone) {
+    horizontal_m = std::hypot(rx.x - tx.x, rx.y - tx.y);  // no profile needed
+  } else {
+    SampleProfileInto(terrain, radio, tx, tx_abs, rx, rx_abs, scratch);
+    horizontal_m = scratch->distance_m;
+    diffraction_loss_db =
+        DiffractionLossDb(radio.diffraction, *scratch, wavelength_m);
+  }
   const double dz = rx_abs - tx_abs;
-  const double d3 = std::fmax(
-      std::sqrt(scratch->distance_m * scratch->distance_m + dz * dz),
-      kMinLinkDistanceM);
+  const double d3 = std::fmax(std::sqrt(horizontal_m * horizontal_m + dz * dz),
+                              kMinLinkDistanceM);
   ChannelGain gain;
   gain.distance_m = d3;
   gain.path_loss_db = PathLossDbUnchecked(std::log10(d3), log10_carrier, link);
-  gain.diffraction_db =
-      -DiffractionLossDb(radio.diffraction, *scratch, wavelength_m);
+  gain.diffraction_db = -diffraction_loss_db;
   if (rx.z < radio.canopy_height_m && terrain.ForestAtPoint(rx.x, rx.y)) {
     gain.forest_db = -radio.forest_loss_db;
   }

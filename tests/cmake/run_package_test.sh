@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs uavrelay from an existing build tree into a temporary prefix and
+# builds examples/cpp/coverage_example against it with find_package(uavrelay):
+# the CMake package test of the install rules.
+set -euo pipefail
+build=${1:?usage: run_package_test.sh BUILD_DIR}
+root=$(cd "$(dirname "$0")/../.." && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+gen=()
+command -v ninja > /dev/null && gen=(-G Ninja)
+cmake -S "$root/examples/cpp/coverage_example" -B "$work/example" "${gen[@]}" \
+  -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log" \
+  || { cat "$work/configure.log"; exit 1; }
+cmake --build "$work/example" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
+out=$("$work/example/coverage_example")
+echo "$out"
+grep -q "mean .* dBm" <<< "$out"
+echo "package test: 1 passed, 0 failed"
