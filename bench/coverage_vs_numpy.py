@@ -1,0 +1,306 @@
+"""uavrelay.coverage_map against a straightforward NumPy reference (bench/numpy_coverage.py).
+
+Three parts, all in one run (part of `make bench`, not a timed test):
+
+1. Agreement: uavrelay.coverage_map must equal the NumPy reference of the same
+   model (diffraction "none" and "single") to 1e-3 dB (float32 output) on
+   synthetic terrain at 16, 32 and 64 cells per side, for several UAV
+   positions. Any larger difference aborts the run (exit status 1).
+2. Speed: both implementations timed side by side at 32, 64 and 128 cells
+   (diffraction "single"), uavrelay with num_threads=1 and with the default
+   (num_threads=0: OpenMP's default, one thread per core).
+3. Growth: uavrelay time against cells per side 16..256 for every diffraction
+   method, with the exponent p of time ~ cells^p fitted (log-log least
+   squares) over 64..256.
+
+Writes bench/results/coverage_vs_numpy.json (machine, date, commit, all
+timings) and prints the tables.
+
+    .venv/bin/python bench/coverage_vs_numpy.py [--out FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import uavrelay
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+from numpy_coverage import coverage_map_numpy  # noqa: E402
+
+# The scenario of bench/coverage_bench.cpp: 28 km square, seed 1, 300 m relief,
+# 30 % forest, one UAV 120 m above the ground at (9 km, 15 km).
+SIZE_M = 28000.0
+SEED = 1
+RELIEF_M = 300.0
+FOREST_FRACTION = 0.3
+UAV = (9000.0, 15000.0, 120.0)
+TOLERANCE_DB = 1e-3
+CHECK_CELLS = (16, 32, 64)
+CHECK_UAVS = (UAV, (14000.0, 14000.0, 300.0), (500.0, 27500.0, 10.0),
+              (28000.0, 0.0, 50.0))
+SPEED_CELLS = (32, 64, 128)
+NUMPY_REPEATS = {32: 5, 64: 3, 128: 3}
+GROWTH_CELLS = (16, 32, 64, 128, 256)
+FIT_CELLS = (64, 128, 256)
+METHODS = ("none", "single", "bullington", "deygout")
+
+
+def default_threads():
+    """Threads of num_threads=0 (OpenMP's default: OMP_NUM_THREADS, else one per core)."""
+    env = os.environ.get("OMP_NUM_THREADS", "").split(",")[0].strip()
+    if env.isdigit() and int(env) > 0:
+        return int(env)
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+DEFAULT_LABEL = f"default ({default_threads()} threads)"
+
+
+def terrain_for(cells, seed=SEED):
+    return uavrelay.Terrain.synthetic(SIZE_M, cells, seed, RELIEF_M, FOREST_FRACTION)
+
+
+def numpy_map(terrain, uav, diffraction):
+    return coverage_map_numpy(terrain.elevation, terrain.forest, terrain.cell_size_m,
+                              uav, diffraction=diffraction)
+
+
+def time_calls(fn, min_repeats, min_total_s=0.0, max_repeats=200, warmup=1):
+    """Seconds per call of fn(): list of samples (after `warmup` untimed calls)."""
+    for _ in range(warmup):
+        fn()
+    samples = []
+    total = 0.0
+    while len(samples) < min_repeats or (total < min_total_s and len(samples) < max_repeats):
+        t0 = time.perf_counter()
+        fn()
+        dt = time.perf_counter() - t0
+        samples.append(dt)
+        total += dt
+    return samples
+
+
+def stats(samples):
+    return {"best_s": min(samples), "median_s": statistics.median(samples),
+            "repeats": len(samples)}
+
+
+def machine_info():
+    cpu = "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        nproc = len(os.sched_getaffinity(0))
+    except AttributeError:
+        nproc = os.cpu_count()
+    return {"nproc": nproc, "cpu_model": cpu, "platform": platform.platform(),
+            "python": platform.python_version(), "numpy": np.__version__,
+            "uavrelay": getattr(uavrelay, "__version__", "?"),
+            "uavrelay_module": str(Path(uavrelay.__file__).parent),
+            "omp_num_threads": os.environ.get("OMP_NUM_THREADS"),
+            "default_threads": default_threads()}
+
+
+def loadavg():
+    """1-minute load average (other jobs on a shared machine skew the 2-thread times)."""
+    try:
+        return float(Path("/proc/loadavg").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def git_commit():
+    """Short HEAD commit, '+dirty' when the C++ sources differ from it (read-only)."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    try:
+        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp", "bindings",
+                                "CMakeLists.txt"], cwd=ROOT).returncode != 0
+    except OSError:
+        dirty = False
+    return commit + ("+dirty" if dirty else "")
+
+
+def check_agreement():
+    """Max |C++ - NumPy| in dB per (cells, method); exits 1 above TOLERANCE_DB."""
+    rows = []
+    worst = 0.0
+    failures = []
+    for cells in CHECK_CELLS:
+        terrain = terrain_for(cells)
+        for method in ("none", "single"):
+            radio = uavrelay.RadioModel(diffraction=method)
+            max_diff = 0.0
+            shadowed = 0
+            for uav in CHECK_UAVS:
+                ours = uavrelay.coverage_map(terrain, radio, uav)
+                ref = numpy_map(terrain, uav, method)
+                if ours.dtype != np.float32 or ours.shape != (cells, cells):
+                    failures.append(f"{cells} cells, {method}: dtype {ours.dtype} shape "
+                                    f"{ours.shape}, expected float32 ({cells}, {cells})")
+                    continue
+                if not np.all(np.isfinite(ours)):
+                    failures.append(f"{cells} cells, {method}, UAV {uav}: non-finite values")
+                    continue
+                diff = np.abs(ours.astype(np.float64) - ref.astype(np.float64))
+                d = float(diff.max())
+                if d > TOLERANCE_DB:
+                    i, j = np.unravel_index(int(diff.argmax()), diff.shape)
+                    failures.append(
+                        f"{cells} cells, {method}, UAV {uav}: max |diff| {d:.6g} dB at "
+                        f"cell (row {i}, col {j}): uavrelay {ours[i, j]:.6f}, "
+                        f"numpy {ref[i, j]:.6f} dBm")
+                max_diff = max(max_diff, d)
+                if method == "single":
+                    free = uavrelay.coverage_map(terrain, uavrelay.RadioModel(
+                        diffraction="none"), uav)
+                    shadowed += int(np.count_nonzero(ours < free - 1e-3))
+            worst = max(worst, max_diff)
+            rows.append({"cells": cells, "method": method, "uavs": len(CHECK_UAVS),
+                         "max_abs_diff_db": max_diff,
+                         "cells_with_diffraction_loss": shadowed if method == "single" else None})
+    print(f"Agreement with the NumPy reference (tolerance {TOLERANCE_DB:g} dB, "
+          f"{len(CHECK_UAVS)} UAV positions each):")
+    for r in rows:
+        extra = ""
+        if r["cells_with_diffraction_loss"] is not None:
+            extra = (f"  (diffraction loss > 0 in {r['cells_with_diffraction_loss']} of "
+                     f"{r['uavs'] * r['cells'] ** 2} cells over the {r['uavs']} maps)")
+        print(f"  {r['cells']:4d} cells  {r['method']:7s} max |diff| = "
+              f"{r['max_abs_diff_db']:.3g} dB{extra}")
+    if failures:
+        print("\nAGREEMENT CHECK FAILED: uavrelay.coverage_map differs from the NumPy "
+              "reference by more than %g dB:" % TOLERANCE_DB, file=sys.stderr)
+        for f in failures:
+            print("  " + f, file=sys.stderr)
+        sys.exit(1)
+    print(f"  passed: max |diff| = {worst:.3g} dB <= {TOLERANCE_DB:g} dB\n")
+    return {"tolerance_db": TOLERANCE_DB, "passed": True, "max_abs_diff_db": worst,
+            "uav_positions": [list(u) for u in CHECK_UAVS], "rows": rows}
+
+
+def speed():
+    """NumPy vs uavrelay, diffraction 'single'."""
+    radio = uavrelay.RadioModel(diffraction="single")
+    rows = []
+    for cells in SPEED_CELLS:
+        terrain = terrain_for(cells)
+        np_samples = time_calls(lambda: numpy_map(terrain, UAV, "single"),
+                                NUMPY_REPEATS[cells], warmup=0)
+        row = {"cells": cells, "numpy": stats(np_samples)}
+        for label, threads in (("threads_1", 1), ("threads_default", 0)):
+            s = time_calls(lambda: uavrelay.coverage_map(terrain, radio, UAV,
+                                                         num_threads=threads),
+                           min_repeats=5, min_total_s=0.3)
+            st = stats(s)
+            st["ratio_median"] = row["numpy"]["median_s"] / st["median_s"]
+            st["ratio_best"] = row["numpy"]["best_s"] / st["best_s"]
+            row[label] = st
+        rows.append(row)
+    print("Speed, diffraction 'single' (NumPy reference time / uavrelay.coverage_map time;\n"
+          "best of the repeats, ratio of medians in brackets):")
+    print(f"  {'cells':>5}  {'NumPy':>10}  {'uavrelay 1 thread':>17}  {'ratio':>14}  "
+          f"{'uavrelay ' + DEFAULT_LABEL:>24}  {'ratio':>14}")
+    for r in rows:
+        a, b = r["threads_1"], r["threads_default"]
+        print(f"  {r['cells']:5d}  {r['numpy']['best_s'] * 1e3:8.1f}ms  "
+              f"{a['best_s'] * 1e3:15.3f}ms  {a['ratio_best']:6.0f}x ({a['ratio_median']:4.0f}x)  "
+              f"{b['best_s'] * 1e3:22.3f}ms  {b['ratio_best']:6.0f}x ({b['ratio_median']:4.0f}x)")
+    print()
+    return rows
+
+
+def fit_exponent(cells, seconds):
+    x = np.log(np.asarray(cells, dtype=float))
+    y = np.log(np.asarray(seconds, dtype=float))
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def growth():
+    out = {}
+    for label, threads in (("threads_1", 1), ("threads_default", 0)):
+        per_method = {}
+        for method in METHODS:
+            radio = uavrelay.RadioModel(diffraction=method)
+            times, medians = {}, {}
+            for cells in GROWTH_CELLS:
+                terrain = terrain_for(cells)
+                s = time_calls(lambda: uavrelay.coverage_map(terrain, radio, UAV,
+                                                             num_threads=threads),
+                               min_repeats=5, min_total_s=0.2)
+                times[cells] = min(s)
+                medians[cells] = statistics.median(s)
+            per_method[method] = {
+                "best_s": {str(c): t for c, t in times.items()},
+                "median_s": {str(c): t for c, t in medians.items()},
+                "exponent_64_256": fit_exponent(FIT_CELLS, [times[c] for c in FIT_CELLS]),
+            }
+        out[label] = per_method
+    for label, title in (("threads_1", "1 thread"), ("threads_default", DEFAULT_LABEL)):
+        print(f"Growth, uavrelay.coverage_map, {title} (best of repeats, ms; exponent p of "
+              f"time ~ cells^p over {FIT_CELLS[0]}..{FIT_CELLS[-1]}):")
+        print("  " + f"{'method':10s}" + "".join(f"{c:>10d}" for c in GROWTH_CELLS) + "         p")
+        for method in METHODS:
+            m = out[label][method]
+            print("  " + f"{method:10s}" +
+                  "".join(f"{m['best_s'][str(c)] * 1e3:10.3f}" for c in GROWTH_CELLS) +
+                  f"{m['exponent_64_256']:10.2f}")
+        print()
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=HERE / "results" / "coverage_vs_numpy.json")
+    args = parser.parse_args(argv)
+    t_start = time.perf_counter()
+    info = {"machine": machine_info(),
+            "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+            "commit": git_commit(),
+            "command": "python bench/coverage_vs_numpy.py",
+            "scenario": {"size_m": SIZE_M, "seed": SEED, "relief_m": RELIEF_M,
+                         "forest_fraction": FOREST_FRACTION, "uav_xyz": list(UAV),
+                         "tx_power_dbm": 36.98, "rx_height_m": 1.5, "carrier_hz": 2e9}}
+    m = info["machine"]
+    print(f"machine: {m['nproc']} cores, {m['cpu_model']}; commit {info['commit']}; "
+          f"{info['date']}; uavrelay from {m['uavrelay_module']}\n")
+    info["loadavg_start"] = loadavg()
+    info["agreement"] = check_agreement()
+    info["speed_single"] = speed()
+    info["growth"] = growth()
+    info["loadavg_end"] = loadavg()
+    info["elapsed_s"] = time.perf_counter() - t_start
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(info, indent=2) + "\n")
+    print(f"wrote {args.out} ({info['elapsed_s']:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
