@@ -36,6 +36,7 @@ add_library(uavrelay STATIC
   cpp/src/terrain.cpp
   cpp/src/terrain_synthetic.cpp
   cpp/src/terrain_file.cpp
+  cpp/src/gdal_support.cpp
   cpp/src/raster_writer.cpp
   cpp/src/path_loss.cpp
   cpp/src/diffraction.cpp

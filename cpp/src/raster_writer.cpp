@@ -15,6 +15,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gdal_support.hpp"
@@ -47,10 +48,10 @@ void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
   const int cols = terrain.cols();
   const std::size_t expected = static_cast<std::size_t>(rows) * cols;
   if (values.size() != expected) {
-    throw std::invalid_argument(
-        "values: expected " + std::to_string(expected) + " values (a " +
-        std::to_string(rows) + " x " + std::to_string(cols) +
-        " grid), got " + std::to_string(values.size()));
+    throw std::invalid_argument("values: expected " + std::to_string(expected) +
+                                " values (a " + std::to_string(rows) + " x " +
+                                std::to_string(cols) + " grid), got " +
+                                std::to_string(values.size()));
   }
   if (path.empty()) throw std::invalid_argument("path: must not be empty");
 
@@ -65,9 +66,8 @@ void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
     geotransform[3] = georef.origin_y;
     if (!georef.crs_wkt.empty() &&
         crs.importFromWkt(georef.crs_wkt.c_str()) != OGRERR_NONE) {
-      throw Error("georeference.crs_wkt: cannot parse the CRS of the terrain"
-                  " written to '" + path + "': " +
-                  gdal_support::LastMessage());
+      throw Error("georeference.crs_wkt: cannot parse the CRS for '" + path +
+                  "': " + gdal_support::LastMessage());
     }
   }
 

@@ -8,16 +8,13 @@
 // 8-neighbours, pass by pass. The forest map is warped onto exactly the same
 // grid with "mode" or "nearest" resampling. Axis order is always
 // (x, y) = (easting, northing) or (longitude, latitude).
-#include <gdal_alg.h>
 #include <gdal_priv.h>
-#include <gdal_utils.h>
 #include <ogr_spatialref.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -30,26 +27,21 @@
 namespace uavrelay {
 namespace {
 
+using gdal_support::ExportWkt;
+using gdal_support::Extent;
+using gdal_support::FormatExtent;
+using gdal_support::Grid;
 using gdal_support::LastMessage;
+using gdal_support::OpenRaster;
+using gdal_support::Quote;
+using gdal_support::RasterCrs;
+using gdal_support::RasterExtent;
+using gdal_support::SelectBand;
+using gdal_support::TransformPoint;
+using gdal_support::WarpToGrid;
 
 // Nodata of an Int32 warp output; never a forest class in practice.
 constexpr double kInt32Nodata = std::numeric_limits<std::int32_t>::min();
-
-struct Extent {
-  double min_x = 0.0, min_y = 0.0, max_x = 0.0, max_y = 0.0;
-};
-
-std::string Quote(const std::string& path) { return "'" + path + "'"; }
-
-std::string Number(double value) {
-  if (std::isnan(value)) return "nan";
-  return CPLSPrintf("%.17g", value);
-}
-
-std::string FormatExtent(const Extent& e) {
-  return "[" + FormatValue(e.min_x) + ", " + FormatValue(e.max_x) + "] x [" +
-         FormatValue(e.min_y) + ", " + FormatValue(e.max_y) + "]";
-}
 
 void ValidateOptions(const std::string& dem_path, const TerrainFileOptions& o) {
   if (dem_path.empty()) {
@@ -88,109 +80,6 @@ void ValidateOptions(const std::string& dem_path, const TerrainFileOptions& o) {
   }
 }
 
-GDALDatasetUniquePtr OpenRaster(const std::string& field,
-                                const std::string& path) {
-  CPLErrorReset();
-  GDALDatasetUniquePtr ds(GDALDataset::Open(
-      path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY | GDAL_OF_VERBOSE_ERROR));
-  if (!ds) {
-    throw Error(field + ": cannot open " + Quote(path) +
-                " as a raster: " + LastMessage());
-  }
-  if (ds->GetRasterCount() < 1) {
-    throw Error(field + ": " + Quote(path) + " has no raster bands");
-  }
-  return ds;
-}
-
-// The raster's CRS (or its GCPs' CRS), in traditional GIS axis order.
-OGRSpatialReference RasterCrs(GDALDataset& ds, const std::string& field,
-                              const std::string& path) {
-  const OGRSpatialReference* srs = ds.GetSpatialRef();
-  if (srs == nullptr || srs->IsEmpty()) srs = ds.GetGCPSpatialRef();
-  if (srs == nullptr || srs->IsEmpty()) {
-    throw Error(field + ": " + Quote(path) +
-                " has no coordinate reference system");
-  }
-  OGRSpatialReference crs(*srs);
-  crs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  return crs;
-}
-
-std::string ExportWkt(const OGRSpatialReference& crs) {
-  const char* const options[] = {"FORMAT=WKT2_2018", "MULTILINE=NO", nullptr};
-  char* wkt = nullptr;
-  if (crs.exportToWkt(&wkt, options) != OGRERR_NONE || wkt == nullptr) {
-    CPLFree(wkt);
-    throw Error("crs: cannot export the coordinate reference system as WKT: " +
-                LastMessage());
-  }
-  std::string result(wkt);
-  CPLFree(wkt);
-  return result;
-}
-
-// Bounds, in the CRS `target_wkt`, of a 21 x 21 lattice of pixel positions
-// spanning the raster (geotransform or GCPs, reprojected by GDAL).
-Extent RasterExtent(GDALDataset& ds, const std::string& target_wkt,
-                    const std::string& field, const std::string& path) {
-  CPLStringList transformer_options;
-  transformer_options.SetNameValue("DST_SRS", target_wkt.c_str());
-  CPLErrorReset();
-  std::unique_ptr<void, void (*)(void*)> transformer(
-      GDALCreateGenImgProjTransformer2(GDALDataset::ToHandle(&ds), nullptr,
-                                       transformer_options.List()),
-      GDALDestroyGenImgProjTransformer);
-  if (!transformer) {
-    throw Error(field + ": cannot georeference " + Quote(path) + ": " +
-                LastMessage());
-  }
-  constexpr int kSteps = 20;
-  std::vector<double> xs, ys, zs;
-  for (int i = 0; i <= kSteps; ++i) {
-    for (int j = 0; j <= kSteps; ++j) {
-      xs.push_back(ds.GetRasterXSize() * static_cast<double>(j) / kSteps);
-      ys.push_back(ds.GetRasterYSize() * static_cast<double>(i) / kSteps);
-      zs.push_back(0.0);
-    }
-  }
-  std::vector<int> ok(xs.size(), 0);
-  GDALGenImgProjTransform(transformer.get(), FALSE, static_cast<int>(xs.size()),
-                          xs.data(), ys.data(), zs.data(), ok.data());
-  Extent e{std::numeric_limits<double>::infinity(),
-           std::numeric_limits<double>::infinity(),
-           -std::numeric_limits<double>::infinity(),
-           -std::numeric_limits<double>::infinity()};
-  bool any = false;
-  for (std::size_t k = 0; k < xs.size(); ++k) {
-    if (!ok[k] || !std::isfinite(xs[k]) || !std::isfinite(ys[k])) continue;
-    any = true;
-    e.min_x = std::min(e.min_x, xs[k]);
-    e.max_x = std::max(e.max_x, xs[k]);
-    e.min_y = std::min(e.min_y, ys[k]);
-    e.max_y = std::max(e.max_y, ys[k]);
-  }
-  if (!any) {
-    throw Error(field + ": cannot transform the extent of " + Quote(path) +
-                " to the target coordinate reference system: " +
-                LastMessage());
-  }
-  return e;
-}
-
-// Transforms (x, y) in place from `from` to `to`.
-void TransformPoint(const OGRSpatialReference& from,
-                    const OGRSpatialReference& to, double& x, double& y,
-                    const std::string& what) {
-  std::unique_ptr<OGRCoordinateTransformation> ct(
-      OGRCreateCoordinateTransformation(&from, &to));
-  if (!ct || !ct->Transform(1, &x, &y)) {
-    throw Error(what + ": cannot transform (" + FormatValue(x) + ", " +
-                FormatValue(y) + ") between coordinate reference systems: " +
-                LastMessage());
-  }
-}
-
 OGRSpatialReference Wgs84() {
   OGRSpatialReference wgs84;
   wgs84.importFromEPSG(4326);
@@ -211,85 +100,6 @@ OGRSpatialReference UtmFor(double lon, double lat) {
   }
   utm.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   return utm;
-}
-
-// A one-band VRT view of `band` when the dataset has other bands too.
-GDALDatasetUniquePtr SelectBand(GDALDataset& ds, int band,
-                                const std::string& field,
-                                const std::string& path) {
-  if (ds.GetRasterCount() == 1) return nullptr;
-  const std::string band_text = std::to_string(band);
-  const char* argv[] = {"-of", "VRT", "-b", band_text.c_str(), nullptr};
-  std::unique_ptr<GDALTranslateOptions, void (*)(GDALTranslateOptions*)>
-      options(GDALTranslateOptionsNew(const_cast<char**>(argv), nullptr),
-              GDALTranslateOptionsFree);
-  CPLErrorReset();
-  GDALDatasetUniquePtr view(GDALDataset::FromHandle(GDALTranslate(
-      "", GDALDataset::ToHandle(&ds), options.get(), nullptr)));
-  if (!view) {
-    throw Error(field + ": cannot select band " + band_text + " of " +
-                Quote(path) + ": " + LastMessage());
-  }
-  return view;
-}
-
-// The output grid: CRS, window bounds in CRS units, cells per side.
-struct Grid {
-  std::string wkt;
-  Extent window;
-  int cells = 0;
-};
-
-// Warps band 1 of `src` onto `grid`; returns cells * cells values, row 0
-// north, nodata as `dst_nodata`.
-std::vector<double> WarpToGrid(GDALDataset& src, const Grid& grid,
-                               const char* resampling, const char* type,
-                               double dst_nodata, const std::string& field,
-                               const std::string& path) {
-  const std::string cells = std::to_string(grid.cells);
-  CPLStringList args;
-  for (const char* arg : {"-of", "MEM", "-r", resampling, "-ot", type}) {
-    args.AddString(arg);
-  }
-  args.AddString("-t_srs");
-  args.AddString(grid.wkt.c_str());
-  args.AddString("-te");
-  for (double v : {grid.window.min_x, grid.window.min_y, grid.window.max_x,
-                   grid.window.max_y}) {
-    args.AddString(Number(v).c_str());
-  }
-  for (const char* arg : {"-ts", cells.c_str(), cells.c_str(), "-dstnodata"}) {
-    args.AddString(arg);
-  }
-  args.AddString(Number(dst_nodata).c_str());
-  int has_nodata = FALSE;
-  const double src_nodata = src.GetRasterBand(1)->GetNoDataValue(&has_nodata);
-  if (has_nodata) {
-    args.AddString("-srcnodata");
-    args.AddString(Number(src_nodata).c_str());
-  }
-  std::unique_ptr<GDALWarpAppOptions, void (*)(GDALWarpAppOptions*)> options(
-      GDALWarpAppOptionsNew(args.List(), nullptr), GDALWarpAppOptionsFree);
-  if (!options) {
-    throw Error(field + ": invalid warp options for " + Quote(path) + ": " +
-                LastMessage());
-  }
-  CPLErrorReset();
-  GDALDatasetH src_handle = GDALDataset::ToHandle(&src);
-  int usage_error = FALSE;
-  GDALDatasetUniquePtr out(GDALDataset::FromHandle(
-      GDALWarp("", nullptr, 1, &src_handle, options.get(), &usage_error)));
-  if (!out || CPLGetLastErrorType() == CE_Failure) {
-    throw Error(field + ": cannot read " + Quote(path) + ": " + LastMessage());
-  }
-  std::vector<double> values(static_cast<std::size_t>(grid.cells) * grid.cells);
-  if (out->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, grid.cells, grid.cells,
-                                      values.data(), grid.cells, grid.cells,
-                                      GDT_Float64, 0, 0) != CE_None) {
-    throw Error(field + ": cannot read the warped window of " + Quote(path) +
-                ": " + LastMessage());
-  }
-  return values;
 }
 
 // Fills NaN cells of an n x n grid: each pass, every NaN cell with at least
@@ -368,9 +178,8 @@ Terrain Terrain::FromFile(const std::string& dem_path,
   GDALDatasetUniquePtr dem = OpenRaster("dem_path", dem_path);
   if (options.band > dem->GetRasterCount()) {
     throw std::invalid_argument(
-        "band: must be between 1 and " +
-        std::to_string(dem->GetRasterCount()) + " for " + Quote(dem_path) +
-        ", got " + std::to_string(options.band));
+        "band: must be between 1 and " + std::to_string(dem->GetRasterCount()) +
+        " for " + Quote(dem_path) + ", got " + std::to_string(options.band));
   }
   const OGRSpatialReference source_crs = RasterCrs(*dem, "dem_path", dem_path);
   const OGRSpatialReference wgs84 = Wgs84();
@@ -392,6 +201,7 @@ Terrain Terrain::FromFile(const std::string& dem_path,
     target = UtmFor(lon, lat);
   } else if (source_crs.IsProjected() || source_crs.IsLocal()) {
     target = source_crs;
+    target.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   } else {
     throw Error("dem_path: " + Quote(dem_path) +
                 " has a coordinate reference system that is neither projected"
@@ -432,8 +242,8 @@ Terrain Terrain::FromFile(const std::string& dem_path,
 
   // Elevation: bilinear, float32, NaN nodata, filled from neighbours.
   require_overlap(*dem, "dem_path", dem_path);
-  GDALDatasetUniquePtr dem_band = SelectBand(*dem, options.band, "dem_path",
-                                             dem_path);
+  GDALDatasetUniquePtr dem_band =
+      SelectBand(*dem, options.band, "dem_path", dem_path);
   const std::vector<double> warped = WarpToGrid(
       dem_band ? *dem_band : *dem, grid, "bilinear", "Float32",
       std::numeric_limits<double>::quiet_NaN(), "dem_path", dem_path);
