@@ -10,6 +10,7 @@ set(UAVRELAY_CORE_TESTS
   radio_test
   terrain_test
   terrain_file_test
+  terrain_file_forest_test
   raster_writer_test
   coverage_test
 )
