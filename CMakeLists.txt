@@ -26,6 +26,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GDAL CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# OpenBLAS for the PCA's Gram products (cblas) and eigensolver (LAPACK).
+set(BLA_VENDOR OpenBLAS)
+find_package(BLAS REQUIRED)
+find_package(LAPACK REQUIRED)
 
 configure_file(cpp/include/uavrelay/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/uavrelay/version.hpp @ONLY)
@@ -42,6 +46,8 @@ add_library(uavrelay STATIC
   cpp/src/diffraction.cpp
   cpp/src/radio.cpp
   cpp/src/coverage.cpp
+  cpp/src/pca.cpp
+  cpp/src/pca_state_io.cpp
 )
 add_library(uavrelay::uavrelay ALIAS uavrelay)
 target_include_directories(uavrelay PUBLIC
@@ -50,7 +56,7 @@ target_include_directories(uavrelay PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(uavrelay
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE GDAL::GDAL yaml-cpp)
+  PRIVATE GDAL::GDAL yaml-cpp BLAS::BLAS LAPACK::LAPACK)
 target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic)
 
 # ---- install: CMake package uavrelay::uavrelay ----------------------------
@@ -83,6 +89,7 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/terrain.cpp
     bindings/radio.cpp
     bindings/coverage.cpp
+    bindings/pca.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
   set_target_properties(_core PROPERTIES

@@ -10,5 +10,6 @@ void RegisterError(pybind11::module_& m);
 void RegisterTerrain(pybind11::module_& m);
 void RegisterRadio(pybind11::module_& m);
 void RegisterCoverage(pybind11::module_& m);
+void RegisterPca(pybind11::module_& m);
 
 }  // namespace uavrelay::bindings

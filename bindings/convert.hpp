@@ -49,3 +49,58 @@ inline Point3 ToPoint(pybind11::handle obj, const std::string& name) {
 }
 
 }  // namespace uavrelay::bindings
+
+#include <Eigen/Core>
+
+namespace uavrelay::bindings {
+
+// A C-contiguous float64 copy-or-view of a 2-D numpy array, validated: the
+// message names `name`. The returned array owns (or references) the data.
+inline pybind11::array_t<double, pybind11::array::c_style> To2dDouble(
+    pybind11::handle obj, const std::string& name) {
+  namespace py = pybind11;
+  py::array raw = py::array::ensure(obj);
+  if (!raw) {
+    throw std::invalid_argument(name + ": must be a 2-D numeric array, got " +
+                                std::string(py::str(py::type::of(obj).attr("__name__"))));
+  }
+  if (raw.ndim() != 2) {
+    throw std::invalid_argument(name + ": must be a 2-D array, got " +
+                                std::to_string(raw.ndim()) + " dimension(s)");
+  }
+  const char kind = raw.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') {
+    throw std::invalid_argument(name + ": must be numeric, got dtype " +
+                                std::string(py::str(raw.dtype())));
+  }
+  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
+}
+
+template <typename Scalar>
+using RowMap = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic,
+                                              Eigen::RowMajor>>;
+
+inline RowMap<double> AsRowMap(const pybind11::array_t<double, pybind11::array::c_style>& a) {
+  return RowMap<double>(a.data(), a.shape(0), a.shape(1));
+}
+
+// A numpy copy of a row-major Eigen matrix.
+template <typename Derived>
+pybind11::array ToNumpy(const Eigen::MatrixBase<Derived>& m) {
+  using Scalar = typename Derived::Scalar;
+  pybind11::array_t<Scalar> out({static_cast<pybind11::ssize_t>(m.rows()),
+                                 static_cast<pybind11::ssize_t>(m.cols())});
+  Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      out.mutable_data(), m.rows(), m.cols()) = m;
+  return std::move(out);
+}
+
+template <typename Derived>
+pybind11::array VectorToNumpy(const Eigen::MatrixBase<Derived>& v) {
+  using Scalar = typename Derived::Scalar;
+  pybind11::array_t<Scalar> out(static_cast<pybind11::ssize_t>(v.size()));
+  for (Eigen::Index i = 0; i < v.size(); ++i) out.mutable_data()[i] = v(i);
+  return std::move(out);
+}
+
+}  // namespace uavrelay::bindings

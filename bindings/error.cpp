@@ -11,6 +11,7 @@ namespace uavrelay::bindings {
 
 void RegisterError(py::module_& m) {
   py::register_exception<uavrelay::Error>(m, "Error", PyExc_RuntimeError);
+  py::register_exception<uavrelay::NotFittedError>(m, "NotFittedError", PyExc_ValueError);
 }
 
 }  // namespace uavrelay::bindings

@@ -6,10 +6,11 @@
 #include "uavrelay/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "uavrelay C++ core: terrain, radio model, coverage maps";
+  m.doc() = "uavrelay C++ core: terrain, radio model, coverage maps, incremental PCA";
   m.attr("__version__") = uavrelay::kVersion;
   uavrelay::bindings::RegisterError(m);
   uavrelay::bindings::RegisterTerrain(m);
   uavrelay::bindings::RegisterRadio(m);
   uavrelay::bindings::RegisterCoverage(m);
+  uavrelay::bindings::RegisterPca(m);
 }

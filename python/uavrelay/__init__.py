@@ -16,6 +16,8 @@ Quick start::
 """
 from ._core import (  # noqa: F401
     Error,
+    IncrementalPCA,
+    NotFittedError,
     RadioModel,
     Terrain,
     __version__,
@@ -32,6 +34,8 @@ DIFFRACTION_METHODS = ("none", "single", "bullington", "deygout")
 
 __all__ = [
     "Error",
+    "IncrementalPCA",
+    "NotFittedError",
     "RadioModel",
     "Terrain",
     "DIFFRACTION_METHODS",

@@ -19,6 +19,14 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
 
+// A model used before it was fitted (transform before any fit). Python:
+// uavrelay.NotFittedError, a ValueError, like scikit-learn's.
+class NotFittedError : public std::logic_error {
+ public:
+  explicit NotFittedError(const std::string& message)
+      : std::logic_error(message) {}
+};
+
 // Formats a double the way messages quote values ("nan", "inf", "12.5").
 std::string FormatValue(double value);
 

@@ -1,0 +1,74 @@
+// Internal: the binary layout of a fitted IncrementalPCA, shared by
+// IncrementalPCA::Save/Load and MapCompressor::Save/Load (not installed).
+//
+// Layout, little-endian: magic (8 bytes), format version (u32), then the
+// options, counters and arrays as u32/i64/f64 fields, then an FNV-1a 64-bit
+// checksum of everything before it. Readers check magic, version, every
+// size against the bytes left, and the checksum, and throw uavrelay::Error
+// "<path>: <problem>".
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "uavrelay/pca.hpp"
+
+namespace uavrelay {
+
+class ByteWriter;
+class ByteReader;
+
+class PcaStateIo {
+ public:
+  static void Write(const IncrementalPCA& pca, ByteWriter& out);
+  static IncrementalPCA Read(ByteReader& in);
+};
+
+// Appends little-endian fields to a byte string; Finish() appends the
+// checksum.
+class ByteWriter {
+ public:
+  explicit ByteWriter(const char magic[8], std::uint32_t version);
+  void U32(std::uint32_t v);
+  void I64(std::int64_t v);
+  void F64(double v);
+  void Str(const std::string& s);
+  void F64Array(const double* data, std::size_t n);
+  // Returns the bytes with the checksum appended.
+  std::string Finish() const;
+
+ private:
+  std::string bytes_;
+};
+
+// Reads what ByteWriter wrote, checking bounds; errors name `path`.
+class ByteReader {
+ public:
+  // Checks length, magic, version (== expected) and checksum first.
+  ByteReader(std::string bytes, const char magic[8],
+             std::uint32_t expected_version, std::string path);
+  std::uint32_t U32(const char* field);
+  std::int64_t I64(const char* field);
+  double F64(const char* field);
+  std::string Str(const char* field);
+  // n doubles; throws when fewer bytes remain.
+  void F64Array(double* data, std::size_t n, const char* field);
+  // Throws unless every byte before the checksum was read.
+  void ExpectEnd();
+  [[noreturn]] void Fail(const std::string& problem) const;
+  const std::string& path() const { return path_; }
+
+ private:
+  void Need(std::size_t n, const char* field);
+  std::string bytes_;
+  std::size_t pos_ = 0;
+  std::size_t end_ = 0;  // checksum offset
+  std::string path_;
+};
+
+// Reads a whole file (uavrelay::Error naming the path when it cannot) and
+// writes one atomically (temporary file in the same directory, then rename).
+std::string ReadFileBytes(const std::string& path);
+void WriteFileAtomically(const std::string& path, const std::string& bytes);
+
+}  // namespace uavrelay
