@@ -13,6 +13,7 @@ set(UAVRELAY_CORE_TESTS
   terrain_file_forest_test
   raster_writer_test
   coverage_test
+  pca_test
 )
 foreach(name ${UAVRELAY_CORE_TESTS})
   add_executable(${name} ${name}.cpp)
