@@ -163,15 +163,16 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
     return "\n".join(L).rstrip() + "\n"
 
 
-def update_doc(block: str) -> None:
+def update_doc(block: str, begin: str = BEGIN, end: str = END,
+               heading: str = "## Measured") -> None:
     text = DOC.read_text() if DOC.exists() else "# Performance\n"
-    new_block = f"{BEGIN}\n{block}{END}"
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        _, tail = rest.split(END, 1)
+    new_block = f"{begin}\n{block}{end}"
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        _, tail = rest.split(end, 1)
         text = head + new_block + tail
     else:
-        text = text.rstrip() + "\n\n## Measured\n\n" + new_block + "\n"
+        text = text.rstrip() + f"\n\n{heading}\n\n" + new_block + "\n"
     DOC.parent.mkdir(parents=True, exist_ok=True)
     DOC.write_text(text)
     print(f"  updated {DOC}")
@@ -199,9 +200,27 @@ def main(argv=None) -> int:
                  "not updated")
     numpy_json = json.loads(numpy_out.read_text())
     total = time.perf_counter() - t0
+    command = "python bench/run.py " + " ".join(argv if argv is not None else sys.argv[1:])
     if not args.no_doc:
-        command = "python bench/run.py " + " ".join(argv if argv is not None else sys.argv[1:])
         update_doc(render(numpy_json, bench_json, total, str(args.build), command))
+
+    # Incremental PCA against scikit-learn, and map compression.
+    pca_out = RESULTS / "pca_vs_sklearn.json"
+    cmd = [sys.executable, str(HERE / "pca_vs_sklearn.py"), "--out", str(pca_out)]
+    print("$ " + " ".join(cmd), flush=True)
+    if subprocess.run(cmd).returncode != 0:
+        sys.exit("run.py: pca_vs_sklearn.py failed (see above)")
+    if not args.no_doc:
+        sys.path.insert(0, str(HERE))
+        import pca_vs_sklearn  # noqa: E402
+
+        m = numpy_json["machine"]
+        header = (f"Measured {numpy_json['date']} on {m['nproc']} cores ({m['cpu_model']}), "
+                  f"commit `{numpy_json['commit']}`, command `{command}`. Raw data: "
+                  "`bench/results/pca_vs_sklearn.json`.\n\n")
+        update_doc(header + pca_vs_sklearn.render(json.loads(pca_out.read_text())),
+                   "<!-- pca:begin -->", "<!-- pca:end -->",
+                   "## Incremental PCA and map compression")
     print(f"bench/run.py: done in {time.perf_counter() - t0:.1f} s")
     return 0
 

@@ -93,34 +93,37 @@ Eigen::VectorXd SymmetricEigen(RowMatrixXd* a) {
   return w.reverse();
 }
 
-// Right singular vectors and singular values of the m x f matrix a, as
-// numpy.linalg.svd(a, full_matrices=False) would give them (min(m, f) of
-// each), computed from the Gram matrix.
-void GramSvd(const RowMatrixXd& a, RowMatrixXd* vt, Eigen::VectorXd* s) {
+// The leading `keep` right singular vectors (rows of *vt) and all min(m, f)
+// singular values of the m x f matrix a, as numpy.linalg.svd(a,
+// full_matrices=False) would give them, computed from the Gram matrix.
+// *gram is workspace.
+void GramSvd(const RowMatrixXd& a, int keep, RowMatrixXd* gram, RowMatrixXd* vt,
+             Eigen::VectorXd* s) {
   const int m = static_cast<int>(a.rows());
   const int f = static_cast<int>(a.cols());
   if (m >= f) {
-    RowMatrixXd gram(f, f);
+    gram->resize(f, f);
     cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, f, m, 1.0, a.data(), f,
-                0.0, gram.data(), f);
-    const Eigen::VectorXd w = SymmetricEigen(&gram);
+                0.0, gram->data(), f);
+    const Eigen::VectorXd w = SymmetricEigen(gram);
     *s = w.cwiseMax(0.0).cwiseSqrt();
-    *vt = std::move(gram);
+    vt->resize(keep, f);
+    *vt = gram->topRows(keep);
     return;
   }
-  RowMatrixXd gram(m, m);
+  gram->resize(m, m);
   cblas_dsyrk(CblasRowMajor, CblasUpper, CblasNoTrans, m, f, 1.0, a.data(), f,
-              0.0, gram.data(), m);
-  const Eigen::VectorXd w = SymmetricEigen(&gram);  // rows: u_i^T
+              0.0, gram->data(), m);
+  const Eigen::VectorXd w = SymmetricEigen(gram);  // rows: u_i^T
   *s = w.cwiseMax(0.0).cwiseSqrt();
-  vt->resize(m, f);
-  // V^T = diag(1/s) U^T A.
-  cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, m, f, m, 1.0,
-              gram.data(), m, a.data(), f, 0.0, vt->data(), f);
+  vt->resize(keep, f);
+  // V^T = diag(1/s) U^T A, for the leading rows only.
+  cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, keep, f, m, 1.0,
+              gram->data(), m, a.data(), f, 0.0, vt->data(), f);
   const double s_max = s->size() ? (*s)(0) : 0.0;
   const double null_tol = s_max * 1e-10;
   const double refine_tol = s_max * 1e-3;
-  for (int i = 0; i < m; ++i) {
+  for (int i = 0; i < keep; ++i) {
     if ((*s)(i) > null_tol) vt->row(i) /= (*s)(i);
     if ((*s)(i) > refine_tol) continue;
     // Small singular values: re-orthonormalise against the rows above, and
@@ -222,16 +225,29 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
     }
   }
 
-  // Per-feature mean and variance merged with the previous ones.
+  // Per-feature mean and variance merged with the previous ones
+  // (scikit-learn's _incremental_mean_and_var), and the stacked matrix,
+  // built in place in a reused workspace: [diag(S) V ; X - mean_batch ;
+  // correction].
   const double last_n = static_cast<double>(n_samples_seen_);
-  const Eigen::RowVectorXd new_sum = x.colwise().sum();
-  const Eigen::RowVectorXd batch_mean = new_sum / n;
-  RowMatrixXd centered = x.rowwise() - batch_mean;
-  const Eigen::RowVectorXd correction = centered.colwise().sum();
-  const Eigen::RowVectorXd new_unnorm =
-      centered.array().square().colwise().sum() -
-      correction.array().square() / n;
   const double total_n = last_n + n;
+  // Row by row: x is row-major, so column reductions would stride.
+  Eigen::RowVectorXd new_sum = Eigen::RowVectorXd::Zero(f);
+  for (int i = 0; i < n; ++i) new_sum += x.row(i);
+  const Eigen::RowVectorXd batch_mean = new_sum / n;
+  const int top = first ? 0 : n_internal_;
+  stacked_.resize(top + n + (first ? 0 : 1), f);
+  if (!first) stacked_.topRows(top) = singular_.asDiagonal() * basis_;
+  Eigen::ArrayXd correction = Eigen::ArrayXd::Zero(f);
+  Eigen::ArrayXd squares = Eigen::ArrayXd::Zero(f);
+  for (int i = 0; i < n; ++i) {
+    auto row = stacked_.row(top + i);
+    row = x.row(i) - batch_mean;
+    correction += row.array().transpose();
+    squares += row.array().square().transpose();
+  }
+  const Eigen::RowVectorXd new_unnorm =
+      (squares - correction.square() / n).matrix().transpose();
   Eigen::RowVectorXd updated_mean, updated_unnorm;
   if (first) {
     updated_mean = batch_mean;
@@ -244,24 +260,14 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
         (var_.transpose() * last_n + new_unnorm).array() +
         last_over_new / total_n *
             (last_sum / last_over_new - new_sum).array().square();
+    stacked_.bottomRows(1) =
+        std::sqrt(last_n / total_n * n) * (mean_.transpose() - batch_mean);
   }
   const Eigen::RowVectorXd updated_var = updated_unnorm / total_n;
 
-  // The stacked matrix.
-  RowMatrixXd stacked;
-  if (first) {
-    stacked = std::move(centered);
-  } else {
-    stacked.resize(n_internal_ + n + 1, f);
-    stacked.topRows(n_internal_) = singular_.asDiagonal() * basis_;
-    stacked.middleRows(n_internal_, n) = centered;
-    stacked.bottomRows(1) =
-        std::sqrt(last_n / total_n * n) * (mean_.transpose() - batch_mean);
-  }
-  RowMatrixXd vt;
   Eigen::VectorXd s;
-  GramSvd(stacked, &vt, &s);
-  FlipSigns(&vt);
+  GramSvd(stacked_, keep, &gram_, &vt_, &s);
+  FlipSigns(&vt_);
 
   const double total_variance = (updated_var.array() * total_n).sum();
   all_variance_ = s.array().square() / (total_n - 1.0);
@@ -271,7 +277,7 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
   n_features_ = f;
   n_internal_ = keep;
   n_samples_seen_ += n;
-  basis_ = vt.topRows(keep);
+  std::swap(basis_, vt_);  // vt_ keeps the old buffer for the next update
   singular_ = s.head(keep);
   mean_ = updated_mean.transpose();
   var_ = updated_var.transpose();

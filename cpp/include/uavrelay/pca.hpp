@@ -135,6 +135,9 @@ class IncrementalPCA {
   double noise_variance_ = 0.0;
   RowMatrixXf components_f_;
   Eigen::VectorXf mean_f_;
+  // Workspace reused across partial fits (avoids page faults on big
+  // matrices); not part of the state.
+  RowMatrixXd stacked_, gram_, vt_;
 };
 
 }  // namespace uavrelay
