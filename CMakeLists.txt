@@ -48,6 +48,8 @@ add_library(uavrelay STATIC
   cpp/src/coverage.cpp
   cpp/src/pca.cpp
   cpp/src/pca_state_io.cpp
+  cpp/src/map_compressor.cpp
+  cpp/src/pca_analysis.cpp
 )
 add_library(uavrelay::uavrelay ALIAS uavrelay)
 target_include_directories(uavrelay PUBLIC
@@ -58,6 +60,9 @@ target_link_libraries(uavrelay
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE GDAL::GDAL yaml-cpp BLAS::BLAS LAPACK::LAPACK)
 target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic)
+# Our OpenMP parallelism is explicit (coverage rows); Eigen must not split
+# small products across threads (it made a 64 x 64 x k product 20x slower).
+target_compile_definitions(uavrelay PUBLIC EIGEN_DONT_PARALLELIZE)
 
 # ---- install: CMake package uavrelay::uavrelay ----------------------------
 install(TARGETS uavrelay EXPORT uavrelayTargets
@@ -90,6 +95,8 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/radio.cpp
     bindings/coverage.cpp
     bindings/pca.cpp
+    bindings/map_compressor.cpp
+    bindings/pca_analysis.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
   set_target_properties(_core PROPERTIES

@@ -4,6 +4,8 @@
 
 #include <pybind11/pybind11.h>
 
+#include "uavrelay/pca.hpp"
+
 namespace uavrelay::bindings {
 
 void RegisterError(pybind11::module_& m);
@@ -11,5 +13,11 @@ void RegisterTerrain(pybind11::module_& m);
 void RegisterRadio(pybind11::module_& m);
 void RegisterCoverage(pybind11::module_& m);
 void RegisterPca(pybind11::module_& m);
+void RegisterMapCompressor(pybind11::module_& m);
+void RegisterPcaAnalysis(pybind11::module_& m);
+
+// A uavrelay.IncrementalPCA (Python) holding a copy of `pca`, for
+// MapCompressor.pca (defined in bindings/pca.cpp, which owns that class).
+pybind11::object PcaToPython(const IncrementalPCA& pca);
 
 }  // namespace uavrelay::bindings

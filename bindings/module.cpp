@@ -13,4 +13,6 @@ PYBIND11_MODULE(_core, m) {
   uavrelay::bindings::RegisterRadio(m);
   uavrelay::bindings::RegisterCoverage(m);
   uavrelay::bindings::RegisterPca(m);
+  uavrelay::bindings::RegisterMapCompressor(m);
+  uavrelay::bindings::RegisterPcaAnalysis(m);
 }

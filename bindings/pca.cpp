@@ -203,4 +203,8 @@ partial fit until freeze()). batch_size is fit()'s default batch
       });
 }
 
+py::object PcaToPython(const IncrementalPCA& pca) {
+  return py::cast(PyIncrementalPCA{pca, std::nullopt});
+}
+
 }  // namespace uavrelay::bindings

@@ -17,6 +17,7 @@ Quick start::
 from ._core import (  # noqa: F401
     Error,
     IncrementalPCA,
+    MapCompressor,
     NotFittedError,
     RadioModel,
     Terrain,
@@ -26,6 +27,8 @@ from ._core import (  # noqa: F401
     coverage_summary,
     knife_edge_loss_db,
     path_loss_db,
+    pca_variance_curve,
+    reconstruction_mae_db,
     terrain_profile,
     write_geotiff,
 )
@@ -35,6 +38,7 @@ DIFFRACTION_METHODS = ("none", "single", "bullington", "deygout")
 __all__ = [
     "Error",
     "IncrementalPCA",
+    "MapCompressor",
     "NotFittedError",
     "RadioModel",
     "Terrain",
@@ -45,6 +49,8 @@ __all__ = [
     "coverage_summary",
     "knife_edge_loss_db",
     "path_loss_db",
+    "pca_variance_curve",
+    "reconstruction_mae_db",
     "terrain_profile",
     "write_geotiff",
 ]

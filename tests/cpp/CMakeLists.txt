@@ -14,6 +14,8 @@ set(UAVRELAY_CORE_TESTS
   raster_writer_test
   coverage_test
   pca_test
+  map_compressor_test
+  pca_analysis_test
 )
 foreach(name ${UAVRELAY_CORE_TESTS})
   add_executable(${name} ${name}.cpp)
