@@ -8,8 +8,9 @@ sample, warped to UTM), draws coverage maps from random UAV positions
   - the share of features needed for 96%, 98% and 99.5% of the variance
     (Fig. 3 b-d: 7%, 11%, 22% in the paper), in rows and maps mode;
   - the reconstruction MAE (dB) on held-out maps for a compressor fitted on
-    the other maps, at 99.5% variance and at 22% of the features (Fig. 5:
-    about 3 dB).
+    the other maps, at 99.5% variance and (rows mode) at 22% of the features
+    (Fig. 5: about 3 dB). In maps mode the feature shares are of G^2 and the
+    basis can hold at most as many components as maps fitted.
 Prints a markdown table (docs/model.md quotes it).
 """
 from __future__ import annotations
@@ -49,8 +50,12 @@ def study(name, terrain, n_maps, seed):
         curve = uavrelay.pca_variance_curve(train, mode=mode)
         fractions = [fraction_for(curve, t) for t in TARGETS]
         mae = {}
-        for label, kwargs in (("99.5%", dict(variance=0.995)), ("22%", dict(fraction=0.22))):
-            comp = uavrelay.MapCompressor(terrain.cells, mode=mode, **kwargs)
+        options = [("99.5%", dict(variance=0.995))]
+        if mode == "rows":  # in maps mode 22% of G^2 components exceed the maps fitted
+            options.append(("22%", dict(fraction=0.22)))
+        for label, kwargs in options:
+            comp = uavrelay.MapCompressor(terrain.cells, mode=mode,
+                                          fit_batch_maps=len(train), **kwargs)
             comp.fit_batch(train)
             mae[label] = (float(np.mean(uavrelay.reconstruction_mae_db(comp, test))),
                           comp.image_shape)
@@ -77,9 +82,10 @@ def main(argv=None):
           "| MAE at 22% of features (dB) [image] |")
     print("|---|---|---:|---:|---:|---:|---:|")
     for name, mode, fr, mae in results:
-        a, b = mae["99.5%"], mae["22%"]
+        a = mae["99.5%"]
+        b = f"{mae['22%'][0]:.2f} {tuple(mae['22%'][1])}" if "22%" in mae else "n/a"
         print(f"| {name} | {mode} | {fr[0]:.1%} | {fr[1]:.1%} | {fr[2]:.1%} | "
-              f"{a[0]:.2f} {tuple(a[1])} | {b[0]:.2f} {tuple(b[1])} |")
+              f"{a[0]:.2f} {tuple(a[1])} | {b} |")
     print("\nPaper (Fig. 3, 5): 96% at 7%, 98% at 11%, 99.5% at 22% of features; MAE ~3 dB.")
 
 
