@@ -59,7 +59,8 @@ target_include_directories(uavrelay PUBLIC
 target_link_libraries(uavrelay
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE GDAL::GDAL yaml-cpp BLAS::BLAS LAPACK::LAPACK)
-target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic)
+# -fno-math-errno: sqrt/log10 inline (the library never reads errno).
+target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
 # Our OpenMP parallelism is explicit (coverage rows); Eigen must not split
 # small products across threads (it made a 64 x 64 x k product 20x slower).
 target_compile_definitions(uavrelay PUBLIC EIGEN_DONT_PARALLELIZE)

@@ -58,8 +58,7 @@ Edge LargestEdge(const PathProfile& p, int first, int last, double da,
   Edge edge;
   if (best_index < 0) return edge;
   edge.index = best_index;
-  const double v2 = best * 2.0 * length / wavelength_m;  // v |v|
-  edge.v = v2 >= 0.0 ? std::sqrt(v2) : -std::sqrt(-v2);
+  edge.v = FresnelFromOrderKey(best, length, wavelength_m);
   return edge;
 }
 
@@ -74,29 +73,13 @@ double Bullington(const PathProfile& p, double wavelength_m) {
   const int n = static_cast<int>(p.distances_m.size());
   if (n == 0) return 0.0;
   const double d = p.distance_m, hts = p.tx_height_m, hrs = p.rx_height_m;
-  // Steepest slope from the transmitter to any intermediate point.
-  double s_tim = -1.0e300;
+  double s_tim = -1.0e300, s_rim = -1.0e300;
   for (int k = 0; k < n; ++k) {
     s_tim = std::fmax(s_tim, (p.heights_m[k] - hts) / p.distances_m[k]);
+    s_rim = std::fmax(s_rim, (p.heights_m[k] - hrs) / (d - p.distances_m[k]));
   }
-  const double s_tr = (hrs - hts) / d;
-  double luc;
-  if (s_tim < s_tr) {
-    // Line of sight: the intermediate point of largest v.
-    const Edge e = LargestEdge(p, 0, n, 0.0, hts, d, hrs, wavelength_m);
-    luc = KnifeEdgeLossDb(e.v);
-  } else {
-    double s_rim = -1.0e300;
-    for (int k = 0; k < n; ++k) {
-      s_rim = std::fmax(s_rim, (p.heights_m[k] - hrs) / (d - p.distances_m[k]));
-    }
-    const double denom = s_tim + s_rim;
-    double db = denom > 0.0 ? (hrs - hts + s_rim * d) / denom : 0.5 * d;
-    db = std::fmin(std::fmax(db, 1.0e-6 * d), d * (1.0 - 1.0e-6));
-    const double h = hts + s_tim * db - (hts * (d - db) + hrs * db) / d;
-    luc = KnifeEdgeLossDb(FresnelParameter(h, db, d - db, wavelength_m));
-  }
-  return luc + (1.0 - std::exp(-luc / 6.0)) * (10.0 + 0.02 * d * 1.0e-3);
+  const Edge e = LargestEdge(p, 0, n, 0.0, hts, d, hrs, wavelength_m);
+  return BullingtonFromMaxima(d, hts, hrs, s_tim, s_rim, e.v, wavelength_m);
 }
 
 double Deygout(const PathProfile& p, double wavelength_m) {
@@ -121,6 +104,23 @@ double Deygout(const PathProfile& p, double wavelength_m) {
 }
 
 }  // namespace
+
+double BullingtonFromMaxima(double d, double hts, double hrs, double s_tim,
+                            double s_rim, double v_los, double wavelength_m) {
+  const double s_tr = (hrs - hts) / d;
+  double luc;
+  if (s_tim < s_tr) {
+    luc = KnifeEdgeLossDb(v_los);  // line of sight: the largest-v point
+  } else {
+    // The Bullington point: where the steepest rays from both ends meet.
+    const double denom = s_tim + s_rim;
+    double db = denom > 0.0 ? (hrs - hts + s_rim * d) / denom : 0.5 * d;
+    db = std::fmin(std::fmax(db, 1.0e-6 * d), d * (1.0 - 1.0e-6));
+    const double h = hts + s_tim * db - (hts * (d - db) + hrs * db) / d;
+    luc = KnifeEdgeLossDb(FresnelParameter(h, db, d - db, wavelength_m));
+  }
+  return luc + (1.0 - std::exp(-luc / 6.0)) * (10.0 + 0.02 * d * 1.0e-3);
+}
 
 double DiffractionLossDb(Diffraction method, const PathProfile& profile,
                          double wavelength_m) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -152,6 +153,26 @@ TEST(RadioTest, RejectsBadInputNamingTheArgument) {
   bad = RadioModel{};
   bad.earth_k = 0;
   EXPECT_THROW(bad.Validate(), std::invalid_argument);
+}
+
+TEST(RadioTest, FusedPathEqualsStoredProfile) {
+  // The single-pass loop of ChannelGainDb against SampleProfile +
+  // DiffractionLossDb, including endpoints on the area's border.
+  const Terrain t = Terrain::Synthetic(9000.0, 48, 11, 400.0, 0.3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pos(0.0, 9000.0), height(0.0, 150.0);
+  for (Diffraction m : {Diffraction::kSingle, Diffraction::kBullington}) {
+    const RadioModel r = Model(m);
+    for (int trial = 0; trial < 400; ++trial) {
+      Point3 a{pos(rng), pos(rng), height(rng)}, b{pos(rng), pos(rng), 1.5};
+      if (trial % 10 == 0) a.x = 0.0;
+      if (trial % 10 == 1) b.y = 9000.0;
+      const double fused = -ChannelGainDb(t, r, a, b, Link::kUav).diffraction_db;
+      const double stored =
+          DiffractionLossDb(m, SampleProfile(t, r, a, b), r.wavelength_m());
+      ASSERT_NEAR(fused, stored, 1e-9) << DiffractionName(m) << " trial " << trial;
+    }
+  }
 }
 
 TEST(RadioTest, CoincidentTerminalsUseMinimumDistance) {

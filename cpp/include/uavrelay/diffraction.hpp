@@ -16,6 +16,7 @@
 // heights (effective Earth radius k a, a = 6371 km).
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -45,5 +46,25 @@ struct PathProfile {
 // Diffraction loss in dB (>= 0) of `method` over `profile`.
 double DiffractionLossDb(Diffraction method, const PathProfile& profile,
                          double wavelength_m);
+
+// Building blocks shared by DiffractionLossDb and the fused single-pass
+// profile loop of radio.cpp (which never stores the profile).
+//
+// Edges are ordered by the key s = e |e| / (d1 d2) (e: height above the
+// terminal line), which orders like v; v itself is recovered from the key
+// of the winner: v |v| = s * 2 d / lambda.
+inline double FresnelFromOrderKey(double key, double distance_m,
+                                  double wavelength_m) {
+  const double v2 = key * 2.0 * distance_m / wavelength_m;
+  return v2 >= 0.0 ? std::sqrt(v2) : -std::sqrt(-v2);
+}
+
+// Bullington's loss (kBullington above) from the profile maxima:
+// s_tim = max (h_i - h_ts) / d_i, s_rim = max (h_i - h_rs) / (d - d_i), and
+// v_los = the largest v of an intermediate point (used when the path is in
+// line of sight, s_tim < (h_rs - h_ts) / d).
+double BullingtonFromMaxima(double distance_m, double tx_height_m,
+                            double rx_height_m, double s_tim, double s_rim,
+                            double v_los, double wavelength_m);
 
 }  // namespace uavrelay
