@@ -50,6 +50,16 @@ add_library(uavrelay STATIC
   cpp/src/pca_state_io.cpp
   cpp/src/map_compressor.cpp
   cpp/src/pca_analysis.cpp
+  cpp/src/config.cpp
+  cpp/src/config_yaml.cpp
+  cpp/src/config_emit.cpp
+  cpp/src/config_keys.cpp
+  cpp/src/config_yaml_guard.cpp
+  cpp/src/env.cpp
+  cpp/src/env_scenario.cpp
+  cpp/src/env_reward.cpp
+  cpp/src/vector_env.cpp
+  cpp/src/oracle.cpp
 )
 add_library(uavrelay::uavrelay ALIAS uavrelay)
 target_include_directories(uavrelay PUBLIC
@@ -98,6 +108,8 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/pca.cpp
     bindings/map_compressor.cpp
     bindings/pca_analysis.cpp
+    bindings/config.cpp
+    bindings/env.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
   set_target_properties(_core PROPERTIES

@@ -15,6 +15,8 @@ void RegisterCoverage(pybind11::module_& m);
 void RegisterPca(pybind11::module_& m);
 void RegisterMapCompressor(pybind11::module_& m);
 void RegisterPcaAnalysis(pybind11::module_& m);
+void RegisterConfig(pybind11::module_& m);
+void RegisterEnv(pybind11::module_& m);
 
 // A uavrelay.IncrementalPCA (Python) holding a copy of `pca`, for
 // MapCompressor.pca (defined in bindings/pca.cpp, which owns that class).

@@ -15,4 +15,6 @@ PYBIND11_MODULE(_core, m) {
   uavrelay::bindings::RegisterPca(m);
   uavrelay::bindings::RegisterMapCompressor(m);
   uavrelay::bindings::RegisterPcaAnalysis(m);
+  uavrelay::bindings::RegisterConfig(m);
+  uavrelay::bindings::RegisterEnv(m);
 }

@@ -15,6 +15,7 @@ Quick start::
     uavrelay.coverage_summary(cmap, threshold_dbm=-90)
 """
 from ._core import (  # noqa: F401
+    Config,
     Error,
     IncrementalPCA,
     MapCompressor,
@@ -24,8 +25,13 @@ from ._core import (  # noqa: F401
     __version__,
     channel_gain_db,
     coverage_map,
+    config_from_dict,
+    config_from_yaml,
+    config_keys,
     coverage_summary,
+    default_config,
     knife_edge_loss_db,
+    load_config,
     path_loss_db,
     pca_variance_curve,
     reconstruction_mae_db,
@@ -33,9 +39,12 @@ from ._core import (  # noqa: F401
     write_geotiff,
 )
 
+from .env import UavRelayEnv, VectorUavRelayEnv, best_position  # noqa: E402
+
 DIFFRACTION_METHODS = ("none", "single", "bullington", "deygout")
 
 __all__ = [
+    "Config",
     "Error",
     "IncrementalPCA",
     "MapCompressor",
@@ -43,10 +52,18 @@ __all__ = [
     "RadioModel",
     "Terrain",
     "DIFFRACTION_METHODS",
+    "UavRelayEnv",
+    "VectorUavRelayEnv",
+    "best_position",
     "__version__",
     "channel_gain_db",
     "coverage_map",
+    "config_from_dict",
+    "config_from_yaml",
+    "config_keys",
     "coverage_summary",
+    "default_config",
+    "load_config",
     "knife_edge_loss_db",
     "path_loss_db",
     "pca_variance_curve",

@@ -2,6 +2,9 @@
 
 Subcommands:
   coverage   render the coverage map of a UAV over terrain (.png, .npy, .tif)
+  config     print the resolved configuration (YAML) after --set overrides
+  rollout    run episodes of the environment with a simple policy
+  oracle     the best relay position for a scenario (grid search)
 
 A bad argument exits with status 2 and one line on stderr, never a traceback.
 """
@@ -155,6 +158,109 @@ def cmd_coverage(args) -> int:
     return 0
 
 
+def _add_config_args(p):
+    p.add_argument("--config", default=None, metavar="YAML",
+                   help="configuration file (default: the built-in defaults)")
+    p.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="KEY=VALUE", help="override a key, e.g. --set env.grid.cells=64 "
+                                              "(repeatable)")
+
+
+def config_from_args(args):
+    import uavrelay
+
+    for o in args.overrides:
+        if "=" not in o:
+            raise UsageError(f"--set: expected KEY=VALUE, got '{o}'")
+    if args.config:
+        return uavrelay.load_config(args.config, overrides=args.overrides)
+    return uavrelay.default_config(overrides=args.overrides)
+
+
+def cmd_config(args) -> int:
+    text = config_from_args(args).to_yaml()
+    if args.out:
+        Path(args.out).write_text(text)
+        print(f"wrote {Path(args.out).resolve()}")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _policy(name, env, rng):
+    import uavrelay
+
+    if name == "zero":
+        return lambda obs: np.zeros(env.action_space.shape, np.float32)
+    if name == "random":
+        return lambda obs: rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+    if name == "oracle":  # fly straight towards the oracle's position
+        target = uavrelay.best_position(env)["uav_xyz"]
+        limits = np.array([env.config.get("env.movement.max_horizontal_m")] * 2 +
+                          [env.config.get("env.movement.max_vertical_m")])
+
+        def act(obs):
+            uavs = np.asarray(env.scenario["uavs"])
+            return np.clip((target - uavs) / limits, -1, 1).astype(np.float32).ravel()
+        return act
+    raise UsageError(f"--policy: must be zero, random or oracle, got '{name}'")
+
+
+def cmd_rollout(args) -> int:
+    import csv
+
+    import uavrelay
+
+    if args.episodes < 1:
+        raise UsageError(f"--episodes: must be >= 1, got {args.episodes}")
+    env = uavrelay.UavRelayEnv(config_from_args(args))
+    rng = np.random.default_rng(args.seed)
+    rows = []
+    for episode in range(args.episodes):
+        obs, info = env.reset(seed=args.seed + episode)
+        act = _policy(args.policy, env, rng)
+        total, steps, min_power = 0.0, 0, np.inf
+        truncated = terminated = False
+        while not (truncated or terminated):
+            obs, reward, terminated, truncated, info = env.step(act(obs))
+            total += reward
+            steps += 1
+            min_power = min(min_power, info["min_user_power_dbm"])
+        rows.append({"episode": episode, "steps": steps, "return": total,
+                     "mean_step_reward": total / steps, "r3_last": info["reward"]["r3"],
+                     "min_user_power_dbm": min_power,
+                     "final_min_user_power_dbm": info["min_user_power_dbm"]})
+        print(f"episode {episode}: {steps} steps, return {total:.3f}, mean step reward "
+              f"{total / steps:.4f}, final min user power {info['min_user_power_dbm']:.1f} dBm")
+    if args.out:
+        with open(args.out, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        print(f"wrote {Path(args.out).resolve()}")
+    if args.render:
+        from .plotting import _pyplot
+
+        _pyplot().imsave(args.render, env.render())
+        print(f"wrote {Path(args.render).resolve()}")
+    return 0
+
+
+def cmd_oracle(args) -> int:
+    import uavrelay
+
+    env = uavrelay.UavRelayEnv(config_from_args(args))
+    env.reset(seed=args.seed)
+    r = uavrelay.best_position(env, grid_xy=args.grid_xy, grid_z=args.grid_z,
+                               refinements=args.refinements, objective=args.objective)
+    for i, (x, y, z) in enumerate(r["uav_xyz"]):
+        print(f"UAV {i}: x {x:.0f} m, y {y:.0f} m, {z:.0f} m above ground")
+    print(f"{args.objective} = {r['objective']:.4f}; min user power "
+          f"{r['min_user_power_dbm']:.1f} dBm, mean {r['mean_user_power_dbm']:.1f} dBm; "
+          f"hover reward {r['hover_reward']:.4f} per step ({r['evaluations']} evaluations)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     import uavrelay
 
@@ -178,6 +284,35 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--threads", type=int, default=0, help="0 = all cores")
     cov.add_argument("--out", required=True, metavar="FILE", help=".png, .npy, .tif or .tiff")
     cov.set_defaults(func=cmd_coverage)
+
+    cfg = sub.add_parser("config", help="print the resolved configuration",
+                         description="Load a configuration, apply --set overrides, validate, "
+                                     "and print every key as YAML.")
+    _add_config_args(cfg)
+    cfg.add_argument("--out", default=None, metavar="FILE", help="write the YAML here")
+    cfg.set_defaults(func=cmd_config)
+
+    ro = sub.add_parser("rollout", help="run episodes with a zero, random or oracle policy",
+                        description="Episodes of the relay environment with a simple policy; "
+                                    "prints the return per episode.")
+    _add_config_args(ro)
+    ro.add_argument("--policy", default="random", choices=("zero", "random", "oracle"))
+    ro.add_argument("--episodes", type=int, default=1)
+    ro.add_argument("--seed", type=int, default=0)
+    ro.add_argument("--out", default=None, metavar="CSV", help="per-episode CSV")
+    ro.add_argument("--render", default=None, metavar="PNG", help="picture of the last step")
+    ro.set_defaults(func=cmd_rollout)
+
+    orc = sub.add_parser("oracle", help="best relay position for a scenario",
+                         description="Grid search (coarse, then refined) for the relay "
+                                     "position that maximises the power objective.")
+    _add_config_args(orc)
+    orc.add_argument("--seed", type=int, default=0, help="episode seed of the scenario")
+    orc.add_argument("--grid-xy", type=int, default=9)
+    orc.add_argument("--grid-z", type=int, default=5)
+    orc.add_argument("--refinements", type=int, default=3)
+    orc.add_argument("--objective", default="r3", choices=("r3", "min_power", "mean_power"))
+    orc.set_defaults(func=cmd_oracle)
     return parser
 
 

@@ -81,3 +81,39 @@ def save_coverage_png(path, terrain, map_dbm, uav_xyz=None, bs_xy=None, users_xy
         fig.savefig(path, dpi=dpi)
     finally:
         plt.close(fig)
+
+
+def render_env_rgb(env, width_px=640, height_px=560):
+    """An RGB array (H, W, 3) of the environment's current state: coverage map
+    over terrain, BS, users, UAVs, the UAV-user links (coloured by received
+    power) and the dashed backhaul links to the BS."""
+    plt = _pyplot()
+    info = env._last_info
+    scenario = info["scenario"]
+    uavs = np.asarray(scenario["uavs"], dtype=float)
+    users = np.asarray(scenario["users"], dtype=float)
+    bs = np.asarray(scenario["bs"], dtype=float)
+    powers = np.asarray(info["user_power_dbm"], dtype=float)
+    servers = np.asarray(info["user_server"], dtype=int)
+    dpi = 100
+    fig, ax = plt.subplots(figsize=(width_px / dpi, height_px / dpi), dpi=dpi)
+    try:
+        image = plot_coverage(ax, env.terrain, env.coverage_map_dbm, uav_xyz=uavs,
+                              bs_xy=bs[:2], users_xy=users[:, :2],
+                              title=f"step {info['step']}, reward {info['reward']['total']:.3f}")
+        cmap = plt.get_cmap("plasma")
+        lo, hi = (powers.min(), powers.max()) if len(powers) else (0.0, 1.0)
+        for (x, y, _), p, s in zip(users, powers, servers):
+            t = 0.5 if hi <= lo else (p - lo) / (hi - lo)
+            ax.plot([uavs[s, 0] / 1000, x / 1000], [uavs[s, 1] / 1000, y / 1000],
+                    color=cmap(t), linewidth=0.8, zorder=4)
+        for u in uavs:
+            ax.plot([u[0] / 1000, bs[0] / 1000], [u[1] / 1000, bs[1] / 1000], "--",
+                    color="magenta", linewidth=0.8, zorder=4)
+        fig.colorbar(image, ax=ax).set_label("received power (dBm)")
+        fig.tight_layout()
+        fig.canvas.draw()
+        rgba = np.asarray(fig.canvas.buffer_rgba())
+        return rgba[:, :, :3].copy()
+    finally:
+        plt.close(fig)

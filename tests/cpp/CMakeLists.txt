@@ -16,6 +16,11 @@ set(UAVRELAY_CORE_TESTS
   pca_test
   map_compressor_test
   pca_analysis_test
+  config_test
+  env_test
+  env_reward_test
+  vector_env_test
+  oracle_test
 )
 foreach(name ${UAVRELAY_CORE_TESTS})
   add_executable(${name} ${name}.cpp)

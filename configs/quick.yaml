@@ -1,0 +1,44 @@
+# Quick configuration: the paper's scenario (Table 2) shrunk so that a
+# comparison of TD3, TD3-PCA and E-TD3 trains in minutes on 2 CPU cores.
+# Keys, defaults and rules: docs/config.md. Keys not named here keep their
+# defaults (Table 2 of the paper; see configs/paper.yaml for every value).
+#
+# Use:  uavrelay config --config configs/quick.yaml --set env.grid.cells=24
+#       uavrelay.load_config("configs/quick.yaml", overrides={"env.grid.cells": 24})
+
+seed: 0
+
+env:
+  # The paper's 28 km x 28 km area and its 15 users, 1 relay, heights and
+  # powers are kept, so results stay comparable in kind with the paper's.
+  area_m: 28000.0
+
+  grid:
+    # 16 x 16 coverage maps (1750 m cells) instead of 64 x 64: each step
+    # computes 16x fewer map cells, and the raw-map TD3 baseline gets a
+    # 16 x 16 input its networks learn from quickly. 24 is a good next step.
+    cells: 16
+
+  episode:
+    # Short episodes: 50 steps are enough to cross the area at the speed
+    # below (50 x 1000 m = 50 km > the 28 km side).
+    steps: 50
+
+  movement:
+    # A cell (1750 m) in about two steps at |action| = 1; the 500 m default
+    # suits 64-cell grids and 100-step episodes.
+    max_horizontal_m: 1000.0
+    max_vertical_m: 30.0
+
+  scenario:
+    # Fixed users and BS per run, as in the paper's Fig. 4: the learning
+    # curves of the three algorithms are then comparable episode by episode.
+    redraw: per_run
+
+  pca:
+    # Rows mode at 99.5% variance as in the paper (about 22% of 16 = 3-4
+    # components). A small warm-up and fit batch: 20 maps from random
+    # positions fit the first basis in milliseconds at 16 x 16.
+    variance: 0.995
+    warmup_maps: 20
+    fit_batch_maps: 20

@@ -1,0 +1,57 @@
+// The scenario oracle: the best relay position for the current scenario,
+// the upper bound that trained agents are compared against.
+//
+// A grid search over 3-D relay positions (x, y over the area, z over
+// [min_height_m, max_height_m] above ground): a coarse grid, then
+// `refinements` finer grids of the same size centred on the best point so
+// far, each spanning twice the previous grid's spacing per axis. The
+// objective is one of
+//   "r3"          the reward's power term r3 = min P_j / mean |P_j| (default),
+//   "min_power"   the weakest user's received power (dBm),
+//   "mean_power"  the users' mean received power (dBm),
+// and a backhaul constraint (reward.backhaul_min_dbm) when configured makes
+// positions that violate it ineligible. The search starts from the env's
+// current UAV positions and keeps them unless a candidate is strictly
+// better, so the result is never worse than the start, and a refinement
+// never worsens it. With several UAVs, each UAV is
+// searched in turn with the others fixed (coordinate ascent, `sweeps`
+// rounds).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "uavrelay/env.hpp"
+
+namespace uavrelay {
+
+struct OracleOptions {
+  int grid_xy = 9;        // points per horizontal axis (>= 2)
+  int grid_z = 5;         // points on the height axis (>= 1; 1: the
+                          // heights are kept, not searched)
+  int refinements = 3;    // finer grids after the coarse one (>= 0)
+  int sweeps = 2;         // coordinate-ascent rounds for several UAVs (>= 1)
+  std::string objective = "r3";
+  int num_threads = 0;    // 0 = OpenMP's default
+};
+
+struct OracleResult {
+  std::vector<Point3> uavs;  // best positions
+  double objective = 0.0;
+  // Whether the positions meet the backhaul constraint (always true without
+  // one). When no searched position does, the result is the one closest to
+  // meeting it (largest worst-UAV backhaul power).
+  bool feasible = true;
+  PowerEvaluation power;
+  // What a policy hovering there earns per step: c1 * 1 + c3 * r3 (r2 = 0
+  // without motion), minus the backhaul penalty if it applies.
+  double hover_reward = 0.0;
+  int evaluations = 0;
+};
+
+// Searches over env's current scenario (its users and BS). Throws
+// std::invalid_argument for bad options.
+OracleResult BestPosition(const Environment& env,
+                          const OracleOptions& options = {});
+
+}  // namespace uavrelay

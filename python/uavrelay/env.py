@@ -1,0 +1,188 @@
+"""``UavRelayEnv``: the relay environment with the Gymnasium contract.
+
+    env = uavrelay.UavRelayEnv("configs/quick.yaml", overrides={"env.grid.cells": 32})
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+The work happens in C++ (``uavrelay._core.Environment``, cpp/include/uavrelay
+/env.hpp: state, action, rewards of eqs. 10-14). Observations are dicts
+``{"map": float32 image, "vector": float32 positions in [0, 1]}``; actions
+are float arrays of shape ``(3 * n_uavs,)`` (or ``(n_uavs, 3)``) in
+[-1, 1]. Episodes end by time limit: ``truncated``, never ``terminated``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core, spaces
+Config = _core.Config
+
+
+def _check_action(action, size):
+    """A float32 (size,) copy of ``action``; ValueError naming the problem."""
+    a = np.asarray(action)
+    if a.dtype == object or a.dtype.kind not in "fiu":
+        raise ValueError(f"action: must be a numeric array, got dtype {a.dtype}")
+    if a.shape not in ((size,), (size // 3, 3)):
+        raise ValueError(f"action: must have shape ({size},) (3 values per UAV), "
+                         f"got {a.shape}")
+    a = a.astype(np.float32, copy=False).reshape(size)
+    bad = ~np.isfinite(a)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"action[{i}]: must be finite, got {a[i]}")
+    return np.ascontiguousarray(a)
+
+
+class UavRelayEnv(spaces.env_base()):
+    """The UAV relay environment of the paper (sections II-III, Table 2)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, config=None, overrides=None, render_mode=None):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+        self.config = Config.from_any(config)
+        if overrides:
+            self.config = self.config.with_overrides(overrides)
+        self.render_mode = render_mode
+        self._env = _core.Environment(self.config)
+        rows, cols = self._env.map_shape
+        raw = self.config.get("env.observation.mode") == "raw"
+        low, high = (0.0, 1.0) if raw else (-np.inf, np.inf)
+        self.observation_space = spaces.Dict({
+            "map": spaces.Box(low, high, shape=(rows, cols), dtype=np.float32),
+            "vector": spaces.Box(0.0, 1.0, shape=(self._env.vector_size,), dtype=np.float32),
+        })
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self._env.action_size,),
+                                       dtype=np.float32)
+        self._last_info = None
+
+    # -- Gymnasium contract ---------------------------------------------------
+    def reset(self, *, seed=None, options=None):
+        if options:
+            raise ValueError(f"options: none are supported, got {sorted(options)}")
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+                raise ValueError(f"seed: must be a non-negative integer, got {seed!r}")
+            self.action_space.seed(int(seed))
+            self.observation_space.seed(int(seed) + 1)
+        m, v, info = self._env.reset(None if seed is None else int(seed))
+        self._last_info = info
+        return {"map": m, "vector": v}, info
+
+    def step(self, action):
+        a = _check_action(action, self._env.action_size)
+        m, v, reward, terminated, truncated, info = self._env.step(a)
+        self._last_info = info
+        return {"map": m, "vector": v}, reward, terminated, truncated, info
+
+    def render(self):
+        if self._last_info is None:
+            raise RuntimeError("render: call reset() first")
+        from .plotting import render_env_rgb
+
+        return render_env_rgb(self)
+
+    def close(self):
+        self._env = None
+
+    # -- the rest of the C++ environment -------------------------------------
+    @property
+    def unwrapped(self):
+        return self
+
+    @property
+    def core(self):
+        """The C++ environment (uavrelay._core.Environment)."""
+        return self._env
+
+    @property
+    def terrain(self):
+        return self._env.terrain
+
+    @property
+    def radio(self):
+        return self._env.radio
+
+    @property
+    def coverage_map_dbm(self):
+        """The last raw coverage map (dBm, best server)."""
+        return self._env.coverage_map
+
+    @property
+    def scenario(self):
+        return self._env.scenario
+
+    def evaluate_power(self, uav_xyz):
+        """Power terms (user powers, backhaul, r3) for UAVs at ``uav_xyz``."""
+        return self._env.evaluate_power(np.atleast_2d(np.asarray(uav_xyz, dtype=float)))
+
+    def __repr__(self):
+        return (f"<UavRelayEnv {self._env.map_shape} map, {self._env.num_uavs} UAV(s), "
+                f"observation '{self.config.get('env.observation.mode')}'>")
+
+
+class VectorUavRelayEnv:
+    """N environments stepped in parallel C++ threads (seeds seed + i).
+
+    ``reset(seed=None) -> (obs, infos)`` and ``step(actions) -> (obs, rewards,
+    terminated, truncated, infos)`` with batched arrays: ``obs["map"]`` is
+    (N, H, W), ``obs["vector"]`` (N, V), ``actions`` (N, 3 * n_uavs). An
+    environment whose episode ended is reset in the same step; its final
+    observation is in ``infos[i]["final_observation"]``.
+    """
+
+    def __init__(self, config=None, num_envs=2, overrides=None, num_threads=0):
+        self.config = Config.from_any(config)
+        if overrides:
+            self.config = self.config.with_overrides(overrides)
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
+                or num_envs < 1:
+            raise ValueError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
+        self._venv = _core.VectorEnvironment(self.config, int(num_envs), int(num_threads))
+        self.num_envs = int(num_envs)
+        rows, cols = self._venv.map_shape
+        raw = self.config.get("env.observation.mode") == "raw"
+        low, high = (0.0, 1.0) if raw else (-np.inf, np.inf)
+        self.single_observation_space = spaces.Dict({
+            "map": spaces.Box(low, high, shape=(rows, cols), dtype=np.float32),
+            "vector": spaces.Box(0.0, 1.0, shape=(self._venv.vector_size,), dtype=np.float32),
+        })
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self._venv.action_size,),
+                                              dtype=np.float32)
+
+    def reset(self, *, seed=None):
+        maps, vectors, infos = self._venv.reset(None if seed is None else int(seed))
+        return {"map": maps, "vector": vectors}, infos
+
+    def step(self, actions):
+        a = np.asarray(actions)
+        n, size = self.num_envs, self._venv.action_size
+        if a.dtype == object or a.dtype.kind not in "fiu":
+            raise ValueError(f"actions: must be a numeric array, got dtype {a.dtype}")
+        if a.shape != (n, size):
+            raise ValueError(f"actions: must have shape ({n}, {size}), got {a.shape}")
+        a = np.ascontiguousarray(a, dtype=np.float32)
+        if not np.isfinite(a).all():
+            i, j = np.argwhere(~np.isfinite(a))[0]
+            raise ValueError(f"actions[{i}, {j}]: must be finite, got {a[i, j]}")
+        maps, vectors, rewards, terminated, truncated, infos = self._venv.step(a)
+        return {"map": maps, "vector": vectors}, rewards, terminated, truncated, infos
+
+    def close(self):
+        self._venv = None
+
+
+def best_position(env, grid_xy=9, grid_z=5, refinements=3, sweeps=2, objective="r3",
+                  num_threads=0):
+    """The scenario oracle: the best relay position(s) for env's scenario.
+
+    Grid search (coarse, then ``refinements`` finer grids) for the best
+    ``objective`` ("r3", "min_power" or "mean_power"); returns a dict with
+    ``uav_xyz`` (n, 3), ``objective``, ``hover_reward`` (what hovering there
+    earns per step), the power terms and the number of evaluations.
+    """
+    core = env.core if isinstance(env, UavRelayEnv) else env
+    return _core.best_position(core, grid_xy=grid_xy, grid_z=grid_z, refinements=refinements,
+                               sweeps=sweeps, objective=objective, num_threads=num_threads)
