@@ -247,7 +247,7 @@ void RegisterEnv(py::module_& m) {
         return d;
       },
       py::arg("env"), py::arg("grid_xy") = 9, py::arg("grid_z") = 5, py::arg("refinements") = 3,
-      py::arg("sweeps") = 2, py::arg("objective") = "r3", py::arg("num_threads") = 0,
+      py::arg("sweeps") = 2, py::arg("objective") = "min_power", py::arg("num_threads") = 0,
       "Grid search (coarse then refined) for the best relay position(s) of env's scenario.");
 }
 

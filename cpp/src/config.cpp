@@ -155,6 +155,7 @@ void ValidateLearningProblem(const EnvConfig& env) {
   RealIn("env.reward.c2", w.c2, -kMaxAbsWeight, kMaxAbsWeight);
   RealIn("env.reward.c3", w.c3, -kMaxAbsWeight, kMaxAbsWeight);
   OneOf("env.reward.r2", w.r2, {"signed", "printed"});
+  OneOf("env.reward.r3", w.r3, {"printed", "normalised_min"});
   if (w.backhaul_min_dbm) {
     RealIn("env.reward.backhaul_min_dbm", *w.backhaul_min_dbm, -kMaxAbsDb, kMaxAbsDb);
   }
@@ -164,6 +165,8 @@ void ValidateLearningProblem(const EnvConfig& env) {
   OneOf("env.observation.mode", o.mode, {"raw", "pca", "pca_stack"});
   RealIn("env.observation.min_dbm", o.min_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.observation.max_dbm", o.max_dbm, -kMaxAbsDb, kMaxAbsDb);
+  RealIn("env.observation.coverage_threshold_dbm", o.coverage_threshold_dbm,
+         -kMaxAbsDb, kMaxAbsDb);
   if (!(o.min_dbm < o.max_dbm)) {
     Fail("env.observation.min_dbm", "must be < env.observation.max_dbm (" +
                                         FormatValue(o.max_dbm) + "), got " +

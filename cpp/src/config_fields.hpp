@@ -69,11 +69,13 @@ void ForEachField(F&& f, C&... c) {
   f("env.reward.c2", c.env.reward.c2...);
   f("env.reward.c3", c.env.reward.c3...);
   f("env.reward.r2", c.env.reward.r2...);
+  f("env.reward.r3", c.env.reward.r3...);
   f("env.reward.backhaul_min_dbm", c.env.reward.backhaul_min_dbm...);
   f("env.reward.backhaul_penalty", c.env.reward.backhaul_penalty...);
   f("env.observation.mode", c.env.observation.mode...);
   f("env.observation.min_dbm", c.env.observation.min_dbm...);
   f("env.observation.max_dbm", c.env.observation.max_dbm...);
+  f("env.observation.coverage_threshold_dbm", c.env.observation.coverage_threshold_dbm...);
   f("env.pca.mode", c.env.pca.mode...);
   f("env.pca.n_components", c.env.pca.n_components...);
   f("env.pca.fraction", c.env.pca.fraction...);

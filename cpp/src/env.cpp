@@ -209,7 +209,7 @@ void Environment::UpdateCoverage() {
   map_dbm_ = CoverageMap(*terrain_, radio_, scenario_.uavs, coverage_options_);
   EvaluatePowerInto(scenario_.uavs, &scratch_, &info_.power);
   info_.coverage =
-      SummarizeCoverage(map_dbm_, config_.env.observation.min_dbm);
+      SummarizeCoverage(map_dbm_, config_.env.observation.coverage_threshold_dbm);
 }
 
 void Environment::Observe() {

@@ -66,8 +66,13 @@ void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
   out->min_user_power_dbm = n_users > 0 ? min_p : 0.0;
   out->mean_user_power_dbm = n_users > 0 ? sum_p / n : 0.0;
   // r3 = min P / mean |P| (eq. 13); 0 when every power is exactly 0 dBm.
+  // "normalised_min": the weakest user's power on the observation scale.
   const double mean_abs = n_users > 0 ? sum_abs / n : 0.0;
-  out->r3 = mean_abs > 0.0 ? out->min_user_power_dbm / mean_abs : 0.0;
+  const ObservationConfig& scale = config_.env.observation;
+  out->r3 = config_.env.reward.r3 == "normalised_min"
+                ? (out->min_user_power_dbm - scale.min_dbm) /
+                      (scale.max_dbm - scale.min_dbm)
+                : (mean_abs > 0.0 ? out->min_user_power_dbm / mean_abs : 0.0);
 
   // BS -> UAV backhaul (eq. 1, path loss eq. 3).
   const Point3& bs = scenario_.bs;

@@ -255,7 +255,7 @@ def cmd_oracle(args) -> int:
                                refinements=args.refinements, objective=args.objective)
     for i, (x, y, z) in enumerate(r["uav_xyz"]):
         print(f"UAV {i}: x {x:.0f} m, y {y:.0f} m, {z:.0f} m above ground")
-    print(f"{args.objective} = {r['objective']:.4f}; min user power "
+    print(f"{args.objective} = {r['objective']:.4f}; r3 {r['r3']:.4f}; min user power "
           f"{r['min_user_power_dbm']:.1f} dBm, mean {r['mean_user_power_dbm']:.1f} dBm; "
           f"hover reward {r['hover_reward']:.4f} per step ({r['evaluations']} evaluations)")
     return 0
@@ -311,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     orc.add_argument("--grid-xy", type=int, default=9)
     orc.add_argument("--grid-z", type=int, default=5)
     orc.add_argument("--refinements", type=int, default=3)
-    orc.add_argument("--objective", default="r3", choices=("r3", "min_power", "mean_power"))
+    orc.add_argument("--objective", default="min_power", choices=("min_power", "r3", "mean_power"))
     orc.set_defaults(func=cmd_oracle)
     return parser
 

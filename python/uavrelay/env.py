@@ -174,12 +174,13 @@ class VectorUavRelayEnv:
         self._venv = None
 
 
-def best_position(env, grid_xy=9, grid_z=5, refinements=3, sweeps=2, objective="r3",
+def best_position(env, grid_xy=9, grid_z=5, refinements=3, sweeps=2, objective="min_power",
                   num_threads=0):
     """The scenario oracle: the best relay position(s) for env's scenario.
 
     Grid search (coarse, then ``refinements`` finer grids) for the best
-    ``objective`` ("r3", "min_power" or "mean_power"); returns a dict with
+    ``objective`` ("min_power", the weakest user's power, by default; "r3",
+    the reward's power term; or "mean_power"); returns a dict with
     ``uav_xyz`` (n, 3), ``objective``, ``hover_reward`` (what hovering there
     earns per step), the power terms and the number of evaluations.
     """

@@ -228,7 +228,7 @@ TEST(EnvironmentReward, CoverageSummaryOfTheMap) {
   Environment env(SmallConfig());
   env.Reset();
   const StepInfo& info = StepWith(env, {0.2f, 0.0f, 0.0f}).info;
-  EXPECT_EQ(info.coverage.threshold_dbm, env.config().env.observation.min_dbm);
+  EXPECT_EQ(info.coverage.threshold_dbm, env.config().env.observation.coverage_threshold_dbm);
   const auto [lo, hi] = std::minmax_element(env.coverage_map().begin(),
                                             env.coverage_map().end());
   EXPECT_EQ(info.coverage.min_dbm, *lo);

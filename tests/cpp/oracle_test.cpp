@@ -79,6 +79,7 @@ TEST(Oracle, GridZOneKeepsTheHeight) {
   Environment env(SmallConfig());
   env.Reset();
   OracleOptions options;
+  options.objective = "r3";
   options.grid_z = 1;
   const OracleResult best = BestPosition(env, options);
   EXPECT_EQ(best.uavs[0].z, env.scenario().uavs[0].z);
@@ -98,10 +99,12 @@ TEST(Oracle, BackhaulConstraintMakesPositionsIneligible) {
   c.env.reward.backhaul_min_dbm = backhaul[20];
   Environment env(c);
   env.Reset();
-  const OracleResult best = BestPosition(env);
+  OracleOptions r3;
+  r3.objective = "r3";
+  const OracleResult best = BestPosition(env, r3);
   EXPECT_TRUE(best.feasible);
   EXPECT_GE(best.power.backhaul_power_dbm[0], *c.env.reward.backhaul_min_dbm);
-  EXPECT_LE(best.objective, BestPosition(free_env).objective);
+  EXPECT_LE(best.objective, BestPosition(free_env, r3).objective);
   for (const Point3& p : RandomPositions(env, 50, 9)) {
     const PowerEvaluation q = env.EvaluatePower({p});
     if (q.backhaul_power_dbm[0] >= *c.env.reward.backhaul_min_dbm) {
@@ -131,6 +134,7 @@ TEST(Oracle, SeveralUavsByCoordinateAscent) {
   Environment env(c);
   env.Reset();
   OracleOptions options;
+  options.objective = "r3";
   options.grid_xy = 5;
   options.grid_z = 3;
   options.refinements = 2;

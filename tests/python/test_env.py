@@ -135,6 +135,20 @@ def test_bad_configs_name_the_key():
         uavrelay.UavRelayEnv(overrides={**SMALL, "env.observation.mode": "pixels"})
 
 
+def test_r3_variants():
+    printed = make()
+    printed.reset(seed=0)
+    _, _, _, _, info = printed.step(np.zeros(3, np.float32))
+    p = info["user_power_dbm"]
+    assert info["reward"]["r3"] == pytest.approx(p.min() / np.abs(p).mean())
+    norm = make(**{"env.reward.r3": "normalised_min"})
+    norm.reset(seed=0)
+    _, _, _, _, info = norm.step(np.zeros(3, np.float32))
+    assert info["reward"]["r3"] == pytest.approx((p.min() + 150.0) / 110.0)
+    with pytest.raises(ValueError, match="env.reward.r3"):
+        make(**{"env.reward.r3": "squared"})
+
+
 def test_two_uavs_and_mobile_users():
     env = make(**{"env.uavs.count": 2, "env.users.mobility": "random_walk",
                   "env.users.speed_m_per_step": 200.0})
@@ -195,12 +209,15 @@ def test_vector_env_pca_stack_shares_one_shape():
 def test_oracle_beats_random_positions():
     env = make()
     env.reset(seed=6)
-    best = uavrelay.best_position(env, grid_xy=5, grid_z=3, refinements=2)
+    best = uavrelay.best_position(env, grid_xy=5, grid_z=3, refinements=2, objective="r3")
+    strongest = uavrelay.best_position(env, grid_xy=5, grid_z=3, refinements=2)
+    assert strongest["objective"] == strongest["min_user_power_dbm"]
     rng = np.random.default_rng(1)
     size = env.terrain.size_m
     for _ in range(30):
         p = env.evaluate_power([rng.uniform(0, size), rng.uniform(0, size), rng.uniform(10, 300)])
         assert p["r3"] <= best["objective"] + 1e-12
+        assert p["min_user_power_dbm"] <= strongest["objective"] + 1e-9
     assert best["uav_xyz"].shape == (1, 3)
     # Defaults c1 = c3 = 1 and no backhaul constraint: hovering earns 1 + r3.
     assert best["hover_reward"] == pytest.approx(1.0 + best["objective"], abs=1e-9)

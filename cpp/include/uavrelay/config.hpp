@@ -93,6 +93,10 @@ struct RewardConfig {
   double c2 = 1.0;  // r2, eq. 12
   double c3 = 1.0;  // r3, eq. 13
   std::string r2 = "signed";  // "signed" or "printed"
+  // "printed": r3 = min P / mean |P| in dBm (eq. 13); "normalised_min":
+  // (min P - observation.min_dbm) / (observation.max_dbm - min_dbm), which
+  // grows with the weakest user's power (docs/env.md explains why).
+  std::string r3 = "printed";
   std::optional<double> backhaul_min_dbm;  // constraint on the BS-UAV link
   double backhaul_penalty = 1.0;           // subtracted when it is violated
 };
@@ -101,6 +105,8 @@ struct ObservationConfig {
   std::string mode = "pca_stack";  // "raw", "pca" or "pca_stack"
   double min_dbm = -150.0;         // map normalisation range
   double max_dbm = -40.0;
+  // Sensitivity for info's covered fraction of the map.
+  double coverage_threshold_dbm = -100.0;
 };
 
 struct PcaConfig {

@@ -80,7 +80,7 @@ struct StepInfo {
   int step = 0;  // steps taken in this episode
   RewardTerms reward;
   PowerEvaluation power;
-  CoverageSummary coverage;  // of the raw map; threshold observation.min_dbm
+  CoverageSummary coverage;  // of the raw map, observation.coverage_threshold_dbm
   bool out_of_bounds = false;
   Scenario scenario;  // positions after the step
 };

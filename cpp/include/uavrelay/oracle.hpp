@@ -6,8 +6,10 @@
 // `refinements` finer grids of the same size centred on the best point so
 // far, each spanning twice the previous grid's spacing per axis. The
 // objective is one of
-//   "r3"          the reward's power term r3 = min P_j / mean |P_j| (default),
-//   "min_power"   the weakest user's received power (dBm),
+//   "min_power"   the weakest user's received power (dBm; default: P1 of
+//                 the paper maximises the users' received power),
+//   "r3"          the reward's power term r3 (env.reward.r3; as printed it
+//                 favours equal powers over strong ones, docs/env.md),
 //   "mean_power"  the users' mean received power (dBm),
 // and a backhaul constraint (reward.backhaul_min_dbm) when configured makes
 // positions that violate it ineligible. The search starts from the env's
@@ -31,7 +33,7 @@ struct OracleOptions {
                           // heights are kept, not searched)
   int refinements = 3;    // finer grids after the coarse one (>= 0)
   int sweeps = 2;         // coordinate-ascent rounds for several UAVs (>= 1)
-  std::string objective = "r3";
+  std::string objective = "min_power";
   int num_threads = 0;    // 0 = OpenMP's default
 };
 
