@@ -51,7 +51,7 @@ test-python: install
 test: deps test-cpp test-package test-python
 
 bench: install
-	cmake --build $(BUILD) -j $(JOBS) --target coverage_bench
+	cmake --build $(BUILD) -j $(JOBS) --target coverage_bench env_bench
 	$(PY) bench/run.py --build $(BUILD)
 
 clean:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import math
 import subprocess
 import sys
@@ -163,6 +164,48 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
     return "\n".join(L).rstrip() + "\n"
 
 
+def run_env_benchmark(build_dir: Path, min_time: float) -> str:
+    """env_bench (Google Benchmark) -> a markdown block."""
+    exe = build_dir / "bench" / "env_bench"
+    if not exe.exists():
+        sys.exit(f"run.py: {exe} not found; build it with "
+                 f"cmake --build {build_dir} --target env_bench")
+    out = RESULTS / "env_bench.json"
+    cmd = [str(exe), "--benchmark_format=json", f"--benchmark_out={out}",
+           "--benchmark_out_format=json", f"--benchmark_min_time={min_time}"]
+    print("$ " + " ".join(cmd), flush=True)
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if proc.returncode != 0:
+        sys.stderr.write(proc.stderr)
+        sys.exit(f"run.py: env_bench failed (exit {proc.returncode})")
+    data = json.loads(out.read_text())
+    step_rows, vec_rows = [], {}
+    for b in data["benchmarks"]:
+        if b.get("run_type", "iteration") != "iteration":
+            continue
+        fields = dict(part.split(":") for part in b["name"].split("/")[1:] if ":" in part)
+        if b["name"].startswith("BM_EnvStep"):
+            mode, method = b.get("label", "/").split("/")
+            step_rows.append((int(fields["cells"]), mode, method, b["steps_per_s"],
+                              b["real_time"]))
+        else:
+            vec_rows.setdefault(int(fields["cells"]), {})[int(fields["envs"])] = \
+                b["env_steps_per_s"]
+    lines = ["**Environment step** (`bench/env_bench.cpp`, one `Environment`, one thread, "
+             "15 users, random actions; default config otherwise):", "",
+             "| cells | observation | diffraction | steps/s | us/step |",
+             "|---:|---|---|---:|---:|"]
+    for cells, mode, method, rate, us in step_rows:
+        lines.append(f"| {cells} | {mode} | {method} | {rate:,.0f} | {us:.0f} |")
+    lines += ["", f"**VectorEnv** (pca_stack, Bullington; {os.cpu_count()} cores): "
+              "environment steps per second, all environments together", "",
+              "| cells | 1 env | 2 envs | 4 envs |", "|---:|---:|---:|---:|"]
+    for cells, row in sorted(vec_rows.items()):
+        lines.append(f"| {cells} | " + " | ".join(f"{row.get(n, float('nan')):,.0f}"
+                                                 for n in (1, 2, 4)) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def update_doc(block: str, begin: str = BEGIN, end: str = END,
                heading: str = "## Measured") -> None:
     text = DOC.read_text() if DOC.exists() else "# Performance\n"
@@ -204,6 +247,8 @@ def main(argv=None) -> int:
     if not args.no_doc:
         update_doc(render(numpy_json, bench_json, total, str(args.build), command))
 
+    env_block = None if args.no_cpp else run_env_benchmark(args.build, args.min_time)
+
     # Incremental PCA against scikit-learn, and map compression.
     pca_out = RESULTS / "pca_vs_sklearn.json"
     cmd = [sys.executable, str(HERE / "pca_vs_sklearn.py"), "--out", str(pca_out)]
@@ -221,6 +266,10 @@ def main(argv=None) -> int:
         update_doc(header + pca_vs_sklearn.render(json.loads(pca_out.read_text())),
                    "<!-- pca:begin -->", "<!-- pca:end -->",
                    "## Incremental PCA and map compression")
+        if env_block is not None:
+            update_doc(header.replace("`bench/results/pca_vs_sklearn.json`",
+                                      "`bench/results/env_bench.json`") + env_block,
+                       "<!-- env:begin -->", "<!-- env:end -->", "## Environment steps")
     print(f"bench/run.py: done in {time.perf_counter() - t0:.1f} s")
     return 0
 

@@ -80,3 +80,49 @@ def test_console_script_exists(repo_root):
     assert exe, "the uavrelay console script is not installed next to the interpreter"
     r = subprocess.run([exe, "--version"], capture_output=True, text=True)
     assert r.returncode == 0 and uavrelay.__version__ in r.stdout
+
+
+QUICK_SMALL = ["--set", "env.grid.cells=12", "--set", "env.episode.steps=5",
+               "--set", "env.pca.warmup_maps=10", "--set", "env.users.count=4"]
+
+
+def test_config_prints_resolved_yaml(tmp_path, repo_root):
+    import yaml
+
+    r = run("config", "--config", f"{repo_root}/configs/quick.yaml", "--set", "env.grid.cells=32")
+    assert r.returncode == 0, r.stderr
+    d = yaml.safe_load(r.stdout)
+    assert d["env"]["grid"]["cells"] == 32
+    out = tmp_path / "resolved.yaml"
+    assert cli.main(["config", "--set", "seed=7", "--out", str(out)]) == 0
+    assert uavrelay.load_config(str(out)).seed == 7
+
+
+def test_rollout_and_oracle(tmp_path):
+    csv_path, png = tmp_path / "episodes.csv", tmp_path / "last.png"
+    r = run("rollout", *QUICK_SMALL, "--policy", "random", "--episodes", "2", "--out",
+            str(csv_path), "--render", str(png))
+    assert r.returncode == 0, r.stderr
+    lines = csv_path.read_text().splitlines()
+    assert lines[0].startswith("episode,steps,return") and len(lines) == 3
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    r = run("rollout", *QUICK_SMALL, "--policy", "oracle")
+    assert r.returncode == 0, r.stderr
+    r = run("oracle", *QUICK_SMALL, "--grid-xy", "4", "--grid-z", "2", "--refinements", "1")
+    assert r.returncode == 0, r.stderr
+    assert "UAV 0:" in r.stdout and "min_power =" in r.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["config", "--set", "env.users.count=0"], "env.users.count: must be >= 1, got 0"),
+    (["config", "--set", "env.grid.celss=8"], "env.grid.celss"),
+    (["config", "--set", "novalue"], "expected KEY=VALUE"),
+    (["config", "--config", "/nonexistent.yaml"], "/nonexistent.yaml"),
+    (["rollout", "--episodes", "0"], "--episodes"),
+    (["oracle", "--objective", "best"], "invalid choice"),
+])
+def test_config_commands_bad_arguments(args, message):
+    r = run(*args)
+    assert r.returncode != 0
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], r.stderr
