@@ -221,3 +221,29 @@ def test_oracle_beats_random_positions():
     assert best["uav_xyz"].shape == (1, 3)
     # Defaults c1 = c3 = 1 and no backhaul constraint: hovering earns 1 + r3.
     assert best["hover_reward"] == pytest.approx(1.0 + best["objective"], abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_property_observations_stay_in_their_spaces(seed):
+    """EnvPool-style property test: random configs, seeds and actions,
+    including extreme ones; every observation lies in its space and every
+    reward is finite."""
+    rng = np.random.default_rng(seed)
+    mode = ["raw", "pca", "pca_stack"][seed % 3]
+    env = make(**{"env.observation.mode": mode, "env.uavs.count": int(rng.integers(1, 3)),
+                  "env.uavs.start": ["above_bs", "random"][seed % 2],
+                  "env.scenario.redraw": ["per_run", "per_episode"][seed % 2],
+                  "env.users.mobility": "random_walk", "env.users.speed_m_per_step": 300.0,
+                  "seed": seed})
+    for episode in range(2):
+        obs, _ = env.reset(seed=int(rng.integers(0, 2**31)))
+        assert env.observation_space.contains(obs)
+        truncated = False
+        while not truncated:
+            a = rng.choice([-5.0, -1.0, 0.0, 1.0, 5.0], size=env.action_space.shape) \
+                if rng.random() < 0.3 else rng.uniform(-1, 1, env.action_space.shape)
+            obs, reward, terminated, truncated, info = env.step(a.astype(np.float32))
+            assert env.observation_space.contains(obs)
+            assert np.isfinite(reward) and not terminated
+            uavs = info["scenario"]["uavs"]
+            assert (uavs[:, 2] >= 10.0 - 1e-9).all() and (uavs[:, 2] <= 300.0 + 1e-9).all()
