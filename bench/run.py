@@ -43,12 +43,14 @@ def fit_exponent(cells, seconds):
             sum((x - mx) ** 2 for x in xs))
 
 
-def run_google_benchmark(build_dir: Path, min_time: float) -> dict:
-    exe = build_dir / "bench" / "coverage_bench"
+def run_google_benchmark(build_dir: Path, min_time: float,
+                         program: str = "coverage_bench") -> dict:
+    """Runs BUILD/bench/PROGRAM with JSON output; returns the parsed JSON."""
+    exe = build_dir / "bench" / program
     if not exe.exists():
         sys.exit(f"run.py: {exe} not found; build it with "
-                 f"cmake --build {build_dir} --target coverage_bench")
-    out = RESULTS / "coverage_bench.json"
+                 f"cmake --build {build_dir} --target {program}")
+    out = RESULTS / f"{program}.json"
     cmd = [str(exe), "--benchmark_format=json", f"--benchmark_out={out}",
            "--benchmark_out_format=json", f"--benchmark_min_time={min_time}"]
     print("$ " + " ".join(cmd), flush=True)
@@ -56,8 +58,8 @@ def run_google_benchmark(build_dir: Path, min_time: float) -> dict:
     proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     if proc.returncode != 0:
         sys.stderr.write(proc.stderr)
-        sys.exit(f"run.py: coverage_bench failed (exit {proc.returncode})")
-    print(f"  coverage_bench: {time.perf_counter() - t0:.1f} s -> {out}", flush=True)
+        sys.exit(f"run.py: {program} failed (exit {proc.returncode})")
+    print(f"  {program}: {time.perf_counter() - t0:.1f} s -> {out}", flush=True)
     return json.loads(out.read_text())
 
 
@@ -166,19 +168,7 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
 
 def run_env_benchmark(build_dir: Path, min_time: float) -> str:
     """env_bench (Google Benchmark) -> a markdown block."""
-    exe = build_dir / "bench" / "env_bench"
-    if not exe.exists():
-        sys.exit(f"run.py: {exe} not found; build it with "
-                 f"cmake --build {build_dir} --target env_bench")
-    out = RESULTS / "env_bench.json"
-    cmd = [str(exe), "--benchmark_format=json", f"--benchmark_out={out}",
-           "--benchmark_out_format=json", f"--benchmark_min_time={min_time}"]
-    print("$ " + " ".join(cmd), flush=True)
-    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    if proc.returncode != 0:
-        sys.stderr.write(proc.stderr)
-        sys.exit(f"run.py: env_bench failed (exit {proc.returncode})")
-    data = json.loads(out.read_text())
+    data = run_google_benchmark(build_dir, min_time, "env_bench")
     step_rows, vec_rows = [], {}
     for b in data["benchmarks"]:
         if b.get("run_type", "iteration") != "iteration":

@@ -9,12 +9,7 @@ import pytest
 import uavrelay
 
 
-def coverage_maps(n, cells=16, seed=0, size_m=4000.0):
-    rng = np.random.default_rng(seed)
-    t = uavrelay.Terrain.synthetic(size_m=size_m, cells=cells, seed=seed)
-    r = uavrelay.RadioModel()
-    return np.stack([uavrelay.coverage_map(t, r, (rng.uniform(0, size_m), rng.uniform(0, size_m),
-                                                  rng.uniform(20, 300))) for _ in range(n)])
+from map_samples import coverage_maps  # noqa: E402
 
 
 @pytest.fixture(scope="module")
