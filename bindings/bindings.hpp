@@ -6,7 +6,15 @@
 
 #include "uavrelay/pca.hpp"
 
+namespace uavrelay {
+struct CoverageSummary;
+}  // namespace uavrelay
+
 namespace uavrelay::bindings {
+
+// {"mean_power_dbm", "total_power_dbm", "covered_fraction", "min_dbm",
+// "max_dbm", "threshold_dbm"} (bindings/coverage.cpp).
+pybind11::dict CoverageSummaryDict(const CoverageSummary& summary);
 
 void RegisterError(pybind11::module_& m);
 void RegisterTerrain(pybind11::module_& m);

@@ -13,6 +13,17 @@ namespace py = pybind11;
 
 namespace uavrelay::bindings {
 
+py::dict CoverageSummaryDict(const CoverageSummary& s) {
+  py::dict d;
+  d["mean_power_dbm"] = s.mean_power_dbm;
+  d["total_power_dbm"] = s.total_power_dbm;
+  d["covered_fraction"] = s.covered_fraction;
+  d["min_dbm"] = s.min_dbm;
+  d["max_dbm"] = s.max_dbm;
+  d["threshold_dbm"] = s.threshold_dbm;
+  return d;
+}
+
 void RegisterCoverage(py::module_& m) {
   m.def(
       "coverage_map",
@@ -45,15 +56,7 @@ void RegisterCoverage(py::module_& m) {
         auto map = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(map_in);
         if (!map) throw std::invalid_argument("map_dbm: must be a numeric array");
         std::vector<float> v(map.data(), map.data() + map.size());
-        const CoverageSummary s = SummarizeCoverage(v, threshold_dbm);
-        py::dict d;
-        d["mean_power_dbm"] = s.mean_power_dbm;
-        d["total_power_dbm"] = s.total_power_dbm;
-        d["covered_fraction"] = s.covered_fraction;
-        d["min_dbm"] = s.min_dbm;
-        d["max_dbm"] = s.max_dbm;
-        d["threshold_dbm"] = s.threshold_dbm;
-        return d;
+        return CoverageSummaryDict(SummarizeCoverage(v, threshold_dbm));
       },
       py::arg("map_dbm"), py::arg("threshold_dbm") = -90.0,
       "Eq. 6 aggregated in linear power, and the covered fraction above threshold_dbm.");

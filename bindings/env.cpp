@@ -70,13 +70,7 @@ py::dict InfoDict(const StepInfo& info) {
   reward["total"] = info.reward.total;
   d["reward"] = reward;
   PowerDict(info.power, d);
-  py::dict coverage;
-  coverage["mean_power_dbm"] = info.coverage.mean_power_dbm;
-  coverage["covered_fraction"] = info.coverage.covered_fraction;
-  coverage["threshold_dbm"] = info.coverage.threshold_dbm;
-  coverage["min_dbm"] = info.coverage.min_dbm;
-  coverage["max_dbm"] = info.coverage.max_dbm;
-  d["coverage"] = coverage;
+  d["coverage"] = CoverageSummaryDict(info.coverage);
   d["out_of_bounds"] = info.out_of_bounds;
   d["scenario"] = ScenarioDict(info.scenario);
   return d;
