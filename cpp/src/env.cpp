@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "pca_state_io.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay {
@@ -238,6 +240,57 @@ void Environment::Observe() {
   put(scenario_.bs);
   for (const Point3& p : scenario_.uavs) put(p);
   for (const Point3& p : scenario_.users) put(p);
+}
+
+// ---- checkpoint state -------------------------------------------------------
+
+namespace {
+constexpr char kEnvStateMagic[8] = {'U', 'A', 'V', 'R', 'E', 'N', 'V', '1'};
+constexpr std::uint32_t kEnvStateVersion = 1;
+}  // namespace
+
+std::string Environment::SaveState() const {
+  if (!needs_reset_) {
+    throw std::logic_error(
+        "Environment.save_state: only at an episode boundary (after the last "
+        "step, before reset)");
+  }
+  ByteWriter out(kEnvStateMagic, kEnvStateVersion);
+  out.Str(ConfigToYaml(config_));
+  std::ostringstream rng;
+  rng << episode_rng_;
+  out.Str(rng.str());
+  out.U32(compressor_ ? 1 : 0);
+  if (compressor_) compressor_->WriteState(out);  // last: checks the end
+  return out.Finish();
+}
+
+void Environment::LoadState(const std::string& bytes, const std::string& source) {
+  ByteReader in(bytes, kEnvStateMagic, kEnvStateVersion, source);
+  if (in.Str("config") != ConfigToYaml(config_)) {
+    in.Fail("the environment state was written for another configuration");
+  }
+  std::istringstream rng(in.Str("episode stream"));
+  std::mt19937_64 episode;
+  rng >> episode;
+  if (rng.fail()) in.Fail("bad episode random state");
+  const bool has_compressor = in.U32("compressor") != 0;
+  if (has_compressor != (compressor_ != nullptr)) {
+    in.Fail("compressor presence differs from this configuration");
+  }
+  if (compressor_) {
+    MapCompressor loaded = MapCompressor::ReadState(in);
+    if (loaded.image_shape() != compressor_->image_shape()) {
+      in.Fail("compressor image shape differs from this environment's");
+    }
+    *compressor_ = std::move(loaded);
+  } else {
+    in.ExpectEnd();
+  }
+  episode_rng_ = episode;
+  needs_reset_ = true;
+  episode_ended_ = true;
+  step_ = 0;
 }
 
 }  // namespace uavrelay

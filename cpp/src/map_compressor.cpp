@@ -337,19 +337,41 @@ void MapCompressor::RebuildStack() {
 
 // ---- files ------------------------------------------------------------------
 
-void MapCompressor::Save(const std::string& path) const {
-  ByteWriter out(kCompressorMagic, kCompressorVersion);
+void MapCompressor::WriteFields(ByteWriter& out, bool with_pending) const {
   out.U32(static_cast<std::uint32_t>(grid_));
   out.U32(options_.mode == CompressionMode::kRows ? 0 : 1);
   out.U32(static_cast<std::uint32_t>(options_.stack_depth));
   out.U32(static_cast<std::uint32_t>(options_.fit_batch_maps));
-  PcaStateIo::Write(pca_, out);
+  if (with_pending) {
+    const std::size_t n =
+        static_cast<std::size_t>(pending_count_) * samples_per_map() * features();
+    out.U32(static_cast<std::uint32_t>(pending_count_));
+    out.F64Array(pending_.data(), n);
+  }
+  PcaStateIo::Write(pca_, out);  // last: its reader checks the end
+}
+
+void MapCompressor::Save(const std::string& path) const {
+  ByteWriter out(kCompressorMagic, kCompressorVersion);
+  WriteFields(out, /*with_pending=*/false);
   WriteFileAtomically(path, out.Finish());
+}
+
+void MapCompressor::WriteState(ByteWriter& out) const {
+  WriteFields(out, /*with_pending=*/true);
 }
 
 MapCompressor MapCompressor::Load(const std::string& path) {
   ByteReader in(ReadFileBytes(path), kCompressorMagic, kCompressorVersion,
                 path);
+  return ReadFields(in, /*with_pending=*/false);
+}
+
+MapCompressor MapCompressor::ReadState(ByteReader& in) {
+  return ReadFields(in, /*with_pending=*/true);
+}
+
+MapCompressor MapCompressor::ReadFields(ByteReader& in, bool with_pending) {
   const std::uint32_t grid = in.U32("grid");
   const std::uint32_t mode = in.U32("mode");
   const std::uint32_t depth = in.U32("stack_depth");
@@ -363,6 +385,15 @@ MapCompressor MapCompressor::Load(const std::string& path) {
   }
   if (batch < 1 || batch > (1u << 24)) {
     in.Fail("bad fit_batch_maps " + std::to_string(batch));
+  }
+  std::uint32_t pending_maps = 0;
+  std::vector<double> pending;
+  if (with_pending) {
+    pending_maps = in.U32("pending maps");
+    if (pending_maps >= batch) in.Fail("bad pending count " + std::to_string(pending_maps));
+    const std::size_t per_map = static_cast<std::size_t>(grid) * grid;
+    pending.resize(pending_maps * per_map);
+    in.F64Array(pending.data(), pending.size(), "pending maps");
   }
   IncrementalPCA pca = PcaStateIo::Read(in);  // checks the end of the state
   MapCompressorOptions options;
@@ -383,6 +414,13 @@ MapCompressor MapCompressor::Load(const std::string& path) {
             CompressionModeName(options.mode) + " mode");
   }
   out->pca_ = std::move(pca);
+  if (pending_maps > 0) {
+    const int spm = out->samples_per_map();
+    out->pending_.resize(static_cast<Eigen::Index>(out->options_.fit_batch_maps) * spm,
+                         out->features());
+    std::copy(pending.begin(), pending.end(), out->pending_.data());
+    out->pending_count_ = static_cast<int>(pending_maps);
+  }
   if (out->fitted()) {
     const int k = out->pca_.n_components();
     out->image_cols_ = out->options_.mode == CompressionMode::kRows

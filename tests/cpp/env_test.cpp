@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "env_test_config.hpp"
+#include "uavrelay/error.hpp"
 #include "uavrelay/coverage.hpp"
 #include "uavrelay/radio.hpp"
 
@@ -432,6 +433,55 @@ TEST(EnvironmentUavs, SeveralUavsWithPcaStack) {
     EXPECT_EQ(r.observation.map.cols(), env.map_shape().second);
     EXPECT_TRUE(std::isfinite(r.reward));
   }
+}
+
+}  // namespace
+}  // namespace uavrelay
+
+namespace uavrelay {
+namespace {
+
+// Checkpoint state: a new environment of the same config plus LoadState
+// continues exactly like the original, including unfitted PCA maps.
+TEST(EnvironmentState, SaveLoadContinuesExactly) {
+  Config c = testing_env::SmallConfig("pca_stack");
+  c.env.episode.steps = 7;  // 7 steps per episode, fits every 20 maps: pending
+  c.env.pca.fit_batch_maps = 20;
+  c.env.users.mobility = "random_walk";
+  c.env.users.speed_m_per_step = 50.0;
+  c.env.uavs.start = "random";
+  Environment a(c);
+  std::vector<float> action = {0.3f, -0.5f, 0.2f};
+  auto run_episode = [&](Environment& env) {
+    env.Reset();
+    double total = 0.0;
+    for (int t = 0; t < 7; ++t) total += env.Step(action.data(), 3).reward;
+    return total;
+  };
+  run_episode(a);
+  run_episode(a);
+  EXPECT_THROW(
+      {
+        Environment mid(c);
+        mid.Reset();
+        mid.Step(action.data(), 3);
+        mid.SaveState();
+      },
+      std::logic_error);
+  const std::string state = a.SaveState();
+  Environment b(c);
+  b.LoadState(state, "test state");
+  for (int e = 0; e < 3; ++e) {
+    EXPECT_EQ(run_episode(a), run_episode(b)) << "episode " << e;
+    EXPECT_TRUE(testing_env::SameObservation(a.observation(), b.observation()));
+  }
+  Config other = c;
+  other.env.users.count += 1;
+  Environment d(other);
+  EXPECT_THROW(d.LoadState(state, "test state"), Error);
+  std::string corrupt = state;
+  corrupt[corrupt.size() / 2] ^= 0x7f;
+  EXPECT_THROW(b.LoadState(corrupt, "test state"), Error);
 }
 
 }  // namespace

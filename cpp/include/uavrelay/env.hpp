@@ -142,6 +142,16 @@ class Environment {
   // nullptr in the raw observation mode.
   const MapCompressor* compressor() const { return compressor_.get(); }
 
+  // Checkpoint state, written at an episode boundary (needs_reset()): the
+  // episode random stream and the compressor (basis and maps not fitted
+  // yet). Terrain, per-run scenario and warm-up follow from the config, so
+  // a new Environment of the same config plus LoadState continues exactly
+  // where the saved one stood. LoadState throws uavrelay::Error naming
+  // `source` for a corrupt state or one written for another config;
+  // SaveState throws std::logic_error in the middle of an episode.
+  std::string SaveState() const;
+  void LoadState(const std::string& bytes, const std::string& source);
+
   // The power terms for UAVs at the given positions over the current
   // scenario (no state change); the scenario oracle calls this.
   PowerEvaluation EvaluatePower(const std::vector<Point3>& uavs) const;

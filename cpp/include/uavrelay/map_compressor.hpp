@@ -31,6 +31,9 @@
 
 namespace uavrelay {
 
+class ByteWriter;  // cpp/src/pca_state_io.hpp
+class ByteReader;
+
 enum class CompressionMode { kRows, kMaps };
 
 // "rows" or "maps"; throws std::invalid_argument naming `mode` otherwise.
@@ -99,7 +102,15 @@ class MapCompressor {
   void Save(const std::string& path) const;
   static MapCompressor Load(const std::string& path);
 
+  // The state for checkpoints: what Save writes plus the maps collected by
+  // Observe and not fitted yet (the history is not kept: ResetHistory
+  // after reading). Errors as Load.
+  void WriteState(ByteWriter& out) const;
+  static MapCompressor ReadState(ByteReader& in);
+
  private:
+  void WriteFields(ByteWriter& out, bool with_pending) const;
+  static MapCompressor ReadFields(ByteReader& in, bool with_pending);
   void RequireFitted(const char* what) const;
   void RequireMap(const Eigen::Ref<const RowMatrixXf>& map,
                   const char* name) const;
