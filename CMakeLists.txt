@@ -9,6 +9,7 @@ project(uavrelay VERSION 0.1.0 LANGUAGES CXX)
 option(UAVRELAY_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVRELAY_BUILD_PYTHON "Build the pybind11 module uavrelay._core" ON)
 option(UAVRELAY_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(UAVRELAY_BUILD_RL "Build the uavrelay_rl agents library (LibTorch)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -60,6 +61,10 @@ add_library(uavrelay STATIC
   cpp/src/env_reward.cpp
   cpp/src/vector_env.cpp
   cpp/src/oracle.cpp
+  cpp/src/rl/sum_tree.cpp
+  cpp/src/rl/replay.cpp
+  cpp/src/rl/replay_io.cpp
+  cpp/src/rl/prioritized_replay.cpp
 )
 add_library(uavrelay::uavrelay ALIAS uavrelay)
 target_include_directories(uavrelay PUBLIC
@@ -74,6 +79,32 @@ target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno
 # Our OpenMP parallelism is explicit (coverage rows); Eigen must not split
 # small products across threads (it made a 64 x 64 x k product 20x slower).
 target_compile_definitions(uavrelay PUBLIC EIGEN_DONT_PARALLELIZE)
+
+# ---- agents library (LibTorch) ---------------------------------------------
+# uavrelay_rl: networks, TD3 / TD3-PCA / E-TD3 (cpp/include/uavrelay/rl/).
+# Its public headers never include LibTorch (pimpl), so Torch is PRIVATE
+# (a static library still passes it on to the link). Each LibTorch
+# translation unit takes about a minute to compile: keep them few.
+if(UAVRELAY_BUILD_RL)
+  find_package(Torch REQUIRED)
+  add_library(uavrelay_rl STATIC
+    cpp/src/rl/agent_options.cpp
+    cpp/src/rl/networks.cpp
+    cpp/src/rl/td3.cpp
+  )
+  add_library(uavrelay::uavrelay_rl ALIAS uavrelay_rl)
+  target_link_libraries(uavrelay_rl PUBLIC uavrelay PRIVATE ${TORCH_LIBRARIES} yaml-cpp)
+  # Internal headers of the core (YAML guard, ByteWriter/ByteReader).
+  target_include_directories(uavrelay_rl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+  separate_arguments(UAVRELAY_TORCH_CXX_FLAGS UNIX_COMMAND "${TORCH_CXX_FLAGS}")
+  target_compile_options(uavrelay_rl PRIVATE ${UAVRELAY_TORCH_CXX_FLAGS}
+                         -Wall -Wextra -fno-math-errno)
+  install(TARGETS uavrelay_rl EXPORT uavrelayRlTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT uavrelayRlTargets NAMESPACE uavrelay::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uavrelay)
+endif()
 
 # ---- install: CMake package uavrelay::uavrelay ----------------------------
 install(TARGETS uavrelay EXPORT uavrelayTargets

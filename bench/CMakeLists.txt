@@ -4,3 +4,8 @@ add_executable(coverage_bench coverage_bench.cpp)
 target_link_libraries(coverage_bench PRIVATE uavrelay benchmark::benchmark)
 add_executable(env_bench env_bench.cpp)
 target_link_libraries(env_bench PRIVATE uavrelay benchmark::benchmark)
+# One E-TD3 update (LibTorch agents), against bench/etd3_update_torch.py.
+if(TARGET uavrelay_rl)
+  add_executable(etd3_update_bench etd3_update_bench.cpp)
+  target_link_libraries(etd3_update_bench PRIVATE uavrelay_rl benchmark::benchmark BLAS::BLAS)
+endif()

@@ -52,6 +52,14 @@ void ByteWriter::F64Array(const double* data, std::size_t n) {
   I64(static_cast<std::int64_t>(n));
   bytes_.append(reinterpret_cast<const char*>(data), n * sizeof(double));
 }
+void ByteWriter::F32Array(const float* data, std::size_t n) {
+  I64(static_cast<std::int64_t>(n));
+  bytes_.append(reinterpret_cast<const char*>(data), n * sizeof(float));
+}
+void ByteWriter::U8Array(const std::uint8_t* data, std::size_t n) {
+  I64(static_cast<std::int64_t>(n));
+  bytes_.append(reinterpret_cast<const char*>(data), n);
+}
 std::string ByteWriter::Finish() const {
   std::string out = bytes_;
   AppendLe(&out, Fnv1a(bytes_.data(), bytes_.size()));
@@ -125,8 +133,28 @@ void ByteReader::F64Array(double* data, std::size_t n, const char* field) {
          " values, expected " + std::to_string(n));
   }
   Need(n * sizeof(double), field);
-  std::memcpy(data, bytes_.data() + pos_, n * sizeof(double));
+  if (n > 0) std::memcpy(data, bytes_.data() + pos_, n * sizeof(double));
   pos_ += n * sizeof(double);
+}
+void ByteReader::F32Array(float* data, std::size_t n, const char* field) {
+  const std::int64_t stored = I64(field);
+  if (stored != static_cast<std::int64_t>(n)) {
+    Fail(std::string("field ") + field + " holds " + std::to_string(stored) +
+         " values, expected " + std::to_string(n));
+  }
+  Need(n * sizeof(float), field);
+  if (n > 0) std::memcpy(data, bytes_.data() + pos_, n * sizeof(float));
+  pos_ += n * sizeof(float);
+}
+void ByteReader::U8Array(std::uint8_t* data, std::size_t n, const char* field) {
+  const std::int64_t stored = I64(field);
+  if (stored != static_cast<std::int64_t>(n)) {
+    Fail(std::string("field ") + field + " holds " + std::to_string(stored) +
+         " values, expected " + std::to_string(n));
+  }
+  Need(n, field);
+  if (n > 0) std::memcpy(data, bytes_.data() + pos_, n);
+  pos_ += n;
 }
 void ByteReader::ExpectEnd() {
   if (pos_ != end_) {

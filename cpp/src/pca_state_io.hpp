@@ -34,6 +34,8 @@ class ByteWriter {
   void F64(double v);
   void Str(const std::string& s);
   void F64Array(const double* data, std::size_t n);
+  void F32Array(const float* data, std::size_t n);
+  void U8Array(const std::uint8_t* data, std::size_t n);
   // Returns the bytes with the checksum appended.
   std::string Finish() const;
 
@@ -53,6 +55,8 @@ class ByteReader {
   std::string Str(const char* field);
   // n doubles; throws when fewer bytes remain.
   void F64Array(double* data, std::size_t n, const char* field);
+  void F32Array(float* data, std::size_t n, const char* field);
+  void U8Array(std::uint8_t* data, std::size_t n, const char* field);
   // Throws unless every byte before the checksum was read.
   void ExpectEnd();
   [[noreturn]] void Fail(const std::string& problem) const;

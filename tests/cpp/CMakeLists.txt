@@ -21,9 +21,31 @@ set(UAVRELAY_CORE_TESTS
   env_reward_test
   vector_env_test
   oracle_test
+  rl/sum_tree_test
+  rl/replay_test
+  rl/prioritized_replay_test
+  rl/replay_env_test
 )
-foreach(name ${UAVRELAY_CORE_TESTS})
-  add_executable(${name} ${name}.cpp)
+foreach(path ${UAVRELAY_CORE_TESTS})
+  get_filename_component(name ${path} NAME)  # rl/replay_test -> replay_test
+  add_executable(${name} ${path}.cpp)
   target_link_libraries(${name} PRIVATE uavrelay GTest::gtest GTest::gtest_main GDAL::GDAL)
+  # Tests may use the internal headers (ByteWriter/ByteReader) of cpp/src.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The agents (uavrelay_rl, LibTorch). networks_test is the one test that
+# includes LibTorch (autograd reference); the others use the public API.
+if(TARGET uavrelay_rl)
+  foreach(name agent_options_test td3_test networks_test)
+    add_executable(${name} rl/${name}.cpp)
+    target_link_libraries(${name} PRIVATE uavrelay_rl GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE UAVRELAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endforeach()
+  target_link_libraries(networks_test PRIVATE ${TORCH_LIBRARIES})
+  target_include_directories(networks_test PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+  separate_arguments(UAVRELAY_TORCH_TEST_FLAGS UNIX_COMMAND "${TORCH_CXX_FLAGS}")
+  target_compile_options(networks_test PRIVATE ${UAVRELAY_TORCH_TEST_FLAGS})
+endif()

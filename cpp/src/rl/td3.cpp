@@ -1,0 +1,558 @@
+// Td3Agent (td3.hpp): the TD3 / TD3-PCA / E-TD3 update over the networks of
+// networks.hpp, checkpoints, and the process's compute threads.
+#include "uavrelay/rl/td3.hpp"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+
+#include "networks.hpp"
+#include "pca_state_io.hpp"
+#include "uavrelay/env.hpp"
+#include "uavrelay/error.hpp"
+
+namespace uavrelay::rl {
+
+namespace {
+
+using internal::ConvMlp;
+using internal::NetworkSpec;
+using internal::Workspace;
+
+constexpr char kMagic[8] = "UAVRTD3";
+constexpr std::uint32_t kFormatVersion = 1;
+// DeriveSeed streams of options.seed.
+constexpr std::uint64_t kInitStream = 1;
+constexpr std::uint64_t kNoiseStream = 2;
+// Adam as torch.optim.Adam's defaults (and Fujimoto's TD3).
+constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kAdamEps = 1e-8;
+
+std::atomic<int> g_threads{0};
+
+double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Box-Muller from two raw draws (one normal per pair).
+double StandardNormal(std::mt19937_64& rng) {
+  const double u1 = 1.0 - Uniform01(rng);  // (0, 1]
+  const double u2 = Uniform01(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+at::Tensor Zeros(std::int64_t n) { return at::zeros({n}, at::TensorOptions().dtype(at::kFloat)); }
+at::Tensor Empty(std::initializer_list<std::int64_t> shape) {
+  return at::empty(shape, at::TensorOptions().dtype(at::kFloat));
+}
+
+NetworkSpec MakeSpec(const AgentOptions& o, const ObservationShape& s, bool critic) {
+  NetworkSpec spec;
+  spec.rows = s.map_rows;
+  spec.cols = s.map_cols;
+  spec.vector_size = s.vector_size;
+  spec.action_size = critic ? s.action_size : 0;
+  spec.output_size = critic ? 1 : s.action_size;
+  spec.tanh_output = !critic;
+  spec.conv_channels = o.conv_channels;
+  spec.conv_kernels = o.conv_kernels;
+  spec.conv_strides = o.conv_strides;
+  spec.dense = o.dense;
+  spec.leaky_slope = static_cast<float>(o.leaky_slope);
+  return spec;
+}
+
+const AgentOptions& Checked(const AgentOptions& options, const ObservationShape& s) {
+  options.Validate();
+  auto require = [](bool ok, const char* field, int v, const char* what) {
+    if (!ok) {
+      throw std::invalid_argument(std::string("shape.") + field + ": must be " + what +
+                                  ", got " + std::to_string(v));
+    }
+  };
+  require(s.map_rows >= 1, "map_rows", s.map_rows, ">= 1");
+  require(s.map_cols >= 1, "map_cols", s.map_cols, ">= 1");
+  require(s.vector_size >= 0, "vector_size", s.vector_size, ">= 0");
+  require(s.action_size >= 1, "action_size", s.action_size, ">= 1");
+  return options;
+}
+
+// The first non-finite value of a batch input, for NaN-loss messages.
+std::string FindNonFinite(const BatchView& b, const ObservationShape& s) {
+  const std::int64_t n = b.size;
+  const std::int64_t map = std::int64_t{s.map_rows} * s.map_cols;
+  const struct {
+    const char* name;
+    const float* data;
+    std::int64_t count;
+  } inputs[] = {{"rewards", b.rewards, n},
+                {"dones", b.dones, n},
+                {"weights", b.weights, n},
+                {"actions", b.actions, n * s.action_size},
+                {"vectors", b.vectors, n * s.vector_size},
+                {"next_vectors", b.next_vectors, n * s.vector_size},
+                {"maps", b.maps, n * map},
+                {"next_maps", b.next_maps, n * map}};
+  for (const auto& in : inputs) {
+    if (in.data == nullptr) continue;
+    for (std::int64_t i = 0; i < in.count; ++i) {
+      if (!std::isfinite(in.data[i])) {
+        return std::string("non-finite batch input ") + in.name + "[" + std::to_string(i) +
+               "] = " + FormatValue(in.data[i]);
+      }
+    }
+  }
+  return "the batch is finite: the networks diverged (parameters or outputs overflow; "
+         "lower the learning rates)";
+}
+
+void WriteTensor(ByteWriter& out, const at::Tensor& t) {
+  out.F32Array(t.data_ptr<float>(), static_cast<std::size_t>(t.numel()));
+}
+void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field) {
+  in.F32Array(t.data_ptr<float>(), static_cast<std::size_t>(t.numel()), field);
+}
+
+std::vector<ParameterInfo> Layout(const ConvMlp& arch, const std::string& prefix,
+                                  std::int64_t base) {
+  std::vector<ParameterInfo> out;
+  for (const auto& b : arch.blocks()) out.push_back({prefix + b.name, base + b.offset, b.shape});
+  return out;
+}
+
+}  // namespace
+
+void SetComputeThreads(int threads) {
+  if (threads < 0) {
+    throw std::invalid_argument("threads: must be >= 0, got " + std::to_string(threads));
+  }
+  const int n = threads == 0 ? kDefaultComputeThreads : threads;
+  const char* e1 = getenv("XP_AT"); const char* e2 = getenv("XP_BLAS"); const char* e3 = getenv("XP_LOOP");
+  at::set_num_threads(e1 ? atoi(e1) : n);
+  using SetBlasThreads = void (*)(int);
+  if (auto* set = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
+    set(e2 ? atoi(e2) : n);
+  }
+  g_threads.store(e3 ? atoi(e3) : n);
+}
+
+int ComputeThreads() { return g_threads.load(); }
+
+struct Td3Agent::Impl {
+  Impl(const AgentOptions& o, const ObservationShape& s)
+      : options(Checked(o, s)),
+        shape(s),
+        actor_arch(MakeSpec(o, s, /*critic=*/false)),
+        critic_arch(MakeSpec(o, s, /*critic=*/true)) {}
+
+  int threads() const { return std::max(1, g_threads.load()); }
+  std::int64_t actor_size() const { return actor_arch.num_parameters(); }
+  std::int64_t critic_size() const { return critic_arch.num_parameters(); }
+
+  void Allocate() {
+    const std::int64_t na = actor_size(), nc = critic_size();
+    actor = Zeros(na);
+    actor_target = Zeros(na);
+    actor_grad = Zeros(na);
+    actor_m = Zeros(na);
+    actor_v = Zeros(na);
+    critics = Zeros(2 * nc);
+    critic_targets = Zeros(2 * nc);
+    critic_grad = Zeros(2 * nc);
+    critic_m = Zeros(2 * nc);
+    critic_v = Zeros(2 * nc);
+    q1 = critics.narrow(0, 0, nc);
+    q2 = critics.narrow(0, nc, nc);
+    q1_target = critic_targets.narrow(0, 0, nc);
+    q2_target = critic_targets.narrow(0, nc, nc);
+    q1_grad = critic_grad.narrow(0, 0, nc);
+    q2_grad = critic_grad.narrow(0, nc, nc);
+  }
+
+  void Initialise() {
+    std::mt19937_64 rng(DeriveSeed(options.seed, kInitStream));
+    actor_arch.Initialise(actor.data_ptr<float>(), rng);
+    critic_arch.Initialise(q1.data_ptr<float>(), rng);
+    critic_arch.Initialise(q2.data_ptr<float>(), rng);
+    actor_target.copy_(actor);
+    critic_targets.copy_(critics);
+    noise_rng.seed(DeriveSeed(options.seed, kNoiseStream));
+  }
+
+  void ResizeBatch(int b) {
+    if (batch == b) return;
+    actor_arch.Resize(&ws_actor, b);
+    actor_arch.Resize(&ws_actor_target, b);
+    critic_arch.Resize(&ws_q1, b);
+    critic_arch.Resize(&ws_q2, b);
+    critic_arch.Resize(&ws_q1_target, b);
+    critic_arch.Resize(&ws_q2_target, b);
+    target_action = Empty({b, shape.action_size});
+    grad_q1 = Empty({b, 1});
+    grad_q2 = Empty({b, 1});
+    grad_action = Empty({b, shape.action_size});
+    y.assign(b, 0.0f);
+    batch = b;
+  }
+
+  at::Tensor& Group(NetworkRole role) {
+    switch (role) {
+      case NetworkRole::kActor: return actor;
+      case NetworkRole::kCritics: return critics;
+      case NetworkRole::kActorTarget: return actor_target;
+      case NetworkRole::kCriticTargets: return critic_targets;
+    }
+    throw std::invalid_argument("role: unknown network role");
+  }
+
+  void CheckBatch(const BatchView& b) const {
+    auto require = [](bool ok, const char* field) {
+      if (!ok) throw std::invalid_argument(std::string("batch.") + field + ": must not be null");
+    };
+    if (b.size < 1) {
+      throw std::invalid_argument("batch.size: must be >= 1, got " + std::to_string(b.size));
+    }
+    require(b.maps != nullptr, "maps");
+    require(b.next_maps != nullptr, "next_maps");
+    require(b.actions != nullptr, "actions");
+    require(b.rewards != nullptr, "rewards");
+    require(b.dones != nullptr, "dones");
+    require(shape.vector_size == 0 || b.vectors != nullptr, "vectors");
+    require(shape.vector_size == 0 || b.next_vectors != nullptr, "next_vectors");
+  }
+
+  double sigma() const {
+    const double start = options.exploration_noise;
+    const double decayed = start * std::pow(options.noise_decay, static_cast<double>(episodes));
+    return std::max(std::min(options.noise_min, start), decayed);
+  }
+
+  AgentOptions options;
+  ObservationShape shape;
+  ConvMlp actor_arch, critic_arch;
+  // Flat buffers: the actor, and both critics (Q1 then Q2) as one group.
+  at::Tensor actor, actor_target, actor_grad, actor_m, actor_v;
+  at::Tensor critics, critic_targets, critic_grad, critic_m, critic_v;
+  at::Tensor q1, q2, q1_target, q2_target, q1_grad, q2_grad;  // views
+  // Update work space (sized for `batch`).
+  int batch = 0;
+  Workspace ws_actor, ws_actor_target, ws_q1, ws_q2, ws_q1_target, ws_q2_target;
+  at::Tensor target_action, grad_q1, grad_q2, grad_action;
+  std::vector<float> y;
+  // Act and introspection.
+  Workspace ws_act, ws_eval_actor, ws_eval_critic;
+  std::mt19937_64 noise_rng;  // target policy smoothing
+  std::int64_t updates = 0, actor_updates = 0, episodes = 0;
+};
+
+Td3Agent::Td3Agent(const AgentOptions& options, const ObservationShape& shape)
+    : impl_(std::make_unique<Impl>(options, shape)) {
+  if (ComputeThreads() == 0 || (options.threads != 0 && options.threads != ComputeThreads())) {
+    SetComputeThreads(options.threads);
+  }
+  impl_->Allocate();
+  impl_->Initialise();
+}
+
+Td3Agent::~Td3Agent() = default;
+Td3Agent::Td3Agent(Td3Agent&&) noexcept = default;
+Td3Agent& Td3Agent::operator=(Td3Agent&&) noexcept = default;
+
+std::vector<float> Td3Agent::Act(const float* map, const float* vector, bool explore,
+                                 std::mt19937_64& rng) {
+  std::vector<float> action(impl_->shape.action_size);
+  Act(map, vector, explore, rng, action.data());
+  return action;
+}
+
+void Td3Agent::Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng,
+                   float* action) {
+  Impl& m = *impl_;
+  if (map == nullptr || (m.shape.vector_size > 0 && vector == nullptr) || action == nullptr) {
+    throw std::invalid_argument("Act: map, vector and action must not be null");
+  }
+  at::NoGradGuard no_grad;
+  m.actor_arch.Resize(&m.ws_act, 1);
+  const at::Tensor& pi = m.actor_arch.Forward(m.actor, map, vector, nullptr, &m.ws_act, 1);
+  const float* p = pi.data_ptr<float>();
+  const double sigma = explore ? m.sigma() : 0.0;
+  for (int i = 0; i < m.shape.action_size; ++i) {
+    double a = p[i];
+    if (explore) a += sigma * StandardNormal(rng);
+    action[i] = static_cast<float>(std::clamp(a, -1.0, 1.0));
+  }
+}
+
+std::vector<float> Td3Agent::RandomAction(std::mt19937_64& rng) const {
+  std::vector<float> action(impl_->shape.action_size);
+  for (float& a : action) a = static_cast<float>(2.0 * Uniform01(rng) - 1.0);
+  return action;
+}
+
+UpdateStats Td3Agent::Update(const BatchView& b) {
+  Impl& m = *impl_;
+  m.CheckBatch(b);
+  at::NoGradGuard no_grad;
+  const int threads = m.threads();
+  const int n = b.size;
+  const int na = m.shape.action_size;
+  m.ResizeBatch(n);
+  const AgentOptions& o = m.options;
+
+  // Target: a' = clip(pi'(s') + clip(noise), -1, 1); y = r + gamma (1 - d) min(Q1', Q2').
+  const at::Tensor& next_pi = m.actor_arch.Forward(m.actor_target, b.next_maps, b.next_vectors,
+                                                   nullptr, &m.ws_actor_target, threads);
+  {
+    const float* p = next_pi.data_ptr<float>();
+    float* ta = m.target_action.data_ptr<float>();
+    for (std::int64_t i = 0; i < std::int64_t{n} * na; ++i) {
+      const double noise = std::clamp(o.policy_noise * StandardNormal(m.noise_rng),
+                                      -o.noise_clip, o.noise_clip);
+      ta[i] = static_cast<float>(std::clamp(p[i] + noise, -1.0, 1.0));
+    }
+  }
+  const float* ta = m.target_action.data_ptr<float>();
+  const float* q1n = m.critic_arch.Forward(m.q1_target, b.next_maps, b.next_vectors, ta,
+                                           &m.ws_q1_target, threads).data_ptr<float>();
+  const float* q2n = m.critic_arch.Forward(m.q2_target, b.next_maps, b.next_vectors, ta,
+                                           &m.ws_q2_target, threads).data_ptr<float>();
+  const float gamma = static_cast<float>(o.gamma);
+  for (int i = 0; i < n; ++i) {
+    m.y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1n[i], q2n[i]);
+  }
+
+  // Critic loss and its gradient with respect to Q1 and Q2.
+  const float* q1 = m.critic_arch.Forward(m.q1, b.maps, b.vectors, b.actions, &m.ws_q1,
+                                          threads).data_ptr<float>();
+  const float* q2 = m.critic_arch.Forward(m.q2, b.maps, b.vectors, b.actions, &m.ws_q2,
+                                          threads).data_ptr<float>();
+  UpdateStats stats;
+  stats.td_errors.resize(n);
+  float* g1 = m.grad_q1.data_ptr<float>();
+  float* g2 = m.grad_q2.data_ptr<float>();
+  const double delta = o.huber_delta;
+  auto loss = [&](double x, double* grad) {
+    if (!o.huber) {
+      *grad = 2.0 * x;
+      return x * x;
+    }
+    const double ax = std::abs(x);
+    if (ax <= delta) {
+      *grad = x;
+      return 0.5 * x * x;
+    }
+    *grad = x > 0 ? delta : -delta;
+    return delta * (ax - 0.5 * delta);
+  };
+  double sum1 = 0.0, sum2 = 0.0, sum_q = 0.0, sum_y = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double w = b.weights ? b.weights[i] : 1.0;
+    const double x1 = static_cast<double>(q1[i]) - m.y[i];
+    const double x2 = static_cast<double>(q2[i]) - m.y[i];
+    double d1 = 0.0, d2 = 0.0;
+    sum1 += w * loss(x1, &d1);
+    sum2 += w * loss(x2, &d2);
+    g1[i] = static_cast<float>(w * d1 / n);
+    g2[i] = static_cast<float>(w * d2 / n);
+    stats.td_errors[i] = static_cast<float>(std::abs(x1));
+    sum_q += q1[i];
+    sum_y += m.y[i];
+  }
+  stats.critic_loss = (sum1 + sum2) / n;
+  stats.mean_q = sum_q / n;
+  stats.mean_target = sum_y / n;
+  stats.targets = m.y;
+  if (!std::isfinite(stats.critic_loss)) {
+    throw Error("critic loss is " + FormatValue(stats.critic_loss) + " at update " +
+                std::to_string(m.updates + 1) + ": " + FindNonFinite(b, m.shape));
+  }
+  m.critic_arch.Backward(m.q1, m.grad_q1, &m.ws_q1, m.q1_grad, at::Tensor(), threads);
+  m.critic_arch.Backward(m.q2, m.grad_q2, &m.ws_q2, m.q2_grad, at::Tensor(), threads);
+  internal::AdamStep(m.critics.data_ptr<float>(), m.critic_grad.data_ptr<float>(),
+                     m.critic_m.data_ptr<float>(), m.critic_v.data_ptr<float>(),
+                     m.critics.numel(), o.critic_lr, kBeta1, kBeta2, kAdamEps, m.updates + 1,
+                     threads);
+  ++m.updates;
+
+  stats.actor_updated = m.updates % o.policy_delay == 0;
+  stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
+  if (!stats.actor_updated) return stats;
+
+  // Actor: L_a = -mean Q1(s, pi(s)) with the updated Q1; the critic pass
+  // stops at dL/da (no critic weight gradients).
+  const at::Tensor& pi = m.actor_arch.Forward(m.actor, b.maps, b.vectors, nullptr, &m.ws_actor,
+                                              threads);
+  const float* q = m.critic_arch.Forward(m.q1, b.maps, b.vectors, pi.data_ptr<float>(),
+                                         &m.ws_q1, threads).data_ptr<float>();
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) sum += q[i];
+  stats.actor_loss = -sum / n;
+  if (!std::isfinite(stats.actor_loss)) {
+    throw Error("actor loss is " + FormatValue(stats.actor_loss) + " at update " +
+                std::to_string(m.updates) + ": " + FindNonFinite(b, m.shape));
+  }
+  m.grad_q1.fill_(static_cast<float>(-1.0 / n));
+  m.critic_arch.Backward(m.q1, m.grad_q1, &m.ws_q1, at::Tensor(), m.grad_action, threads);
+  m.actor_arch.Backward(m.actor, m.grad_action, &m.ws_actor, m.actor_grad, at::Tensor(),
+                        threads);
+  internal::AdamStep(m.actor.data_ptr<float>(), m.actor_grad.data_ptr<float>(),
+                     m.actor_m.data_ptr<float>(), m.actor_v.data_ptr<float>(), m.actor.numel(),
+                     o.actor_lr, kBeta1, kBeta2, kAdamEps, m.actor_updates + 1, threads);
+  ++m.actor_updates;
+  const float tau = static_cast<float>(o.tau);
+  internal::PolyakUpdate(m.actor_target.data_ptr<float>(), m.actor.data_ptr<float>(),
+                         m.actor.numel(), tau, threads);
+  internal::PolyakUpdate(m.critic_targets.data_ptr<float>(), m.critics.data_ptr<float>(),
+                         m.critics.numel(), tau, threads);
+  return stats;
+}
+
+void Td3Agent::EndEpisode() { ++impl_->episodes; }
+double Td3Agent::exploration_sigma() const { return impl_->sigma(); }
+std::int64_t Td3Agent::updates() const { return impl_->updates; }
+std::int64_t Td3Agent::actor_updates() const { return impl_->actor_updates; }
+std::int64_t Td3Agent::episodes() const { return impl_->episodes; }
+std::int64_t Td3Agent::parameter_count() const {
+  return impl_->actor_size() + 2 * impl_->critic_size();
+}
+const AgentOptions& Td3Agent::options() const { return impl_->options; }
+const ObservationShape& Td3Agent::shape() const { return impl_->shape; }
+
+std::string Td3Agent::Describe() const {
+  return "actor: " + impl_->actor_arch.Describe() + " (" +
+         std::to_string(impl_->actor_size()) + " parameters); each critic: " +
+         impl_->critic_arch.Describe() + " (" + std::to_string(impl_->critic_size()) +
+         " parameters)";
+}
+
+void Td3Agent::Save(std::string* bytes) const {
+  if (bytes == nullptr) throw std::invalid_argument("bytes: must not be null");
+  const Impl& m = *impl_;
+  ByteWriter out(kMagic, kFormatVersion);
+  out.Str(m.options.algorithm);
+  out.Str(m.actor_arch.Describe());
+  out.Str(m.critic_arch.Describe());
+  out.I64(m.updates);
+  out.I64(m.actor_updates);
+  out.I64(m.episodes);
+  std::ostringstream rng;
+  rng << m.noise_rng;
+  out.Str(rng.str());
+  for (const at::Tensor* t : {&m.actor, &m.actor_target, &m.actor_m, &m.actor_v, &m.critics,
+                              &m.critic_targets, &m.critic_m, &m.critic_v}) {
+    WriteTensor(out, *t);
+  }
+  *bytes = out.Finish();
+}
+
+void Td3Agent::Load(const std::string& bytes) {
+  Impl& m = *impl_;
+  ByteReader in(bytes, kMagic, kFormatVersion, "agent state");
+  const std::string algorithm = in.Str("algorithm");
+  const std::string actor = in.Str("actor architecture");
+  const std::string critic = in.Str("critic architecture");
+  if (actor != m.actor_arch.Describe()) {
+    in.Fail("the saved actor (" + actor + ") does not match this agent's (" +
+            m.actor_arch.Describe() + ")");
+  }
+  if (critic != m.critic_arch.Describe()) {
+    in.Fail("the saved critics (" + critic + ") do not match this agent's (" +
+            m.critic_arch.Describe() + ")");
+  }
+  const std::int64_t updates = in.I64("updates");
+  const std::int64_t actor_updates = in.I64("actor_updates");
+  const std::int64_t episodes = in.I64("episodes");
+  if (updates < 0 || actor_updates < 0 || episodes < 0 || actor_updates > updates) {
+    in.Fail("invalid counters (updates " + std::to_string(updates) + ", actor updates " +
+            std::to_string(actor_updates) + ", episodes " + std::to_string(episodes) + ")");
+  }
+  std::mt19937_64 rng;
+  std::istringstream rng_text(in.Str("noise rng"));
+  rng_text >> rng;
+  if (rng_text.fail()) in.Fail("invalid noise rng state");
+  // Read into fresh buffers, so a failure leaves this agent unchanged.
+  const std::int64_t na = m.actor_size(), nc = 2 * m.critic_size();
+  std::vector<at::Tensor> t = {Zeros(na), Zeros(na), Zeros(na), Zeros(na),
+                               Zeros(nc), Zeros(nc), Zeros(nc), Zeros(nc)};
+  const char* names[] = {"actor", "actor_target", "actor_adam_m", "actor_adam_v",
+                         "critics", "critic_targets", "critic_adam_m", "critic_adam_v"};
+  for (std::size_t i = 0; i < t.size(); ++i) ReadTensor(in, t[i], names[i]);
+  in.ExpectEnd();
+  (void)algorithm;  // informative: the options stay this agent's
+  m.actor.copy_(t[0]);
+  m.actor_target.copy_(t[1]);
+  m.actor_m.copy_(t[2]);
+  m.actor_v.copy_(t[3]);
+  m.critics.copy_(t[4]);
+  m.critic_targets.copy_(t[5]);
+  m.critic_m.copy_(t[6]);
+  m.critic_v.copy_(t[7]);
+  m.updates = updates;
+  m.actor_updates = actor_updates;
+  m.episodes = episodes;
+  m.noise_rng = rng;
+}
+
+std::vector<float> Td3Agent::Parameters(NetworkRole role) const {
+  const at::Tensor& t = impl_->Group(role);
+  const float* p = t.data_ptr<float>();
+  return std::vector<float>(p, p + t.numel());
+}
+
+void Td3Agent::SetParameters(NetworkRole role, const std::vector<float>& values) {
+  at::Tensor& t = impl_->Group(role);
+  if (static_cast<std::int64_t>(values.size()) != t.numel()) {
+    throw std::invalid_argument("values: expected " + std::to_string(t.numel()) +
+                                " parameters, got " + std::to_string(values.size()));
+  }
+  std::memcpy(t.data_ptr<float>(), values.data(), sizeof(float) * values.size());
+}
+
+std::vector<ParameterInfo> Td3Agent::ParameterLayout(NetworkRole role) const {
+  const Impl& m = *impl_;
+  if (role == NetworkRole::kActor || role == NetworkRole::kActorTarget) {
+    return Layout(m.actor_arch, "", 0);
+  }
+  std::vector<ParameterInfo> out = Layout(m.critic_arch, "q1.", 0);
+  for (auto& p : Layout(m.critic_arch, "q2.", m.critic_size())) out.push_back(std::move(p));
+  return out;
+}
+
+std::vector<float> Td3Agent::ActorOutput(const float* maps, const float* vectors, int batch,
+                                         bool target) const {
+  Impl& m = *impl_;
+  if (batch < 1) throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(batch));
+  at::NoGradGuard no_grad;
+  m.actor_arch.Resize(&m.ws_eval_actor, batch);
+  const at::Tensor& out = m.actor_arch.Forward(target ? m.actor_target : m.actor, maps, vectors,
+                                               nullptr, &m.ws_eval_actor, m.threads());
+  const float* p = out.data_ptr<float>();
+  return std::vector<float>(p, p + out.numel());
+}
+
+std::vector<float> Td3Agent::QValues(const float* maps, const float* vectors,
+                                     const float* actions, int batch, int critic,
+                                     bool target) const {
+  Impl& m = *impl_;
+  if (batch < 1) throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(batch));
+  if (critic != 0 && critic != 1) {
+    throw std::invalid_argument("critic: must be 0 or 1, got " + std::to_string(critic));
+  }
+  at::NoGradGuard no_grad;
+  m.critic_arch.Resize(&m.ws_eval_critic, batch);
+  const at::Tensor& params =
+      critic == 0 ? (target ? m.q1_target : m.q1) : (target ? m.q2_target : m.q2);
+  const at::Tensor& out = m.critic_arch.Forward(params, maps, vectors, actions,
+                                                &m.ws_eval_critic, m.threads());
+  const float* p = out.data_ptr<float>();
+  return std::vector<float>(p, p + out.numel());
+}
+
+}  // namespace uavrelay::rl
