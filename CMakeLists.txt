@@ -88,9 +88,15 @@ target_compile_definitions(uavrelay PUBLIC EIGEN_DONT_PARALLELIZE)
 if(UAVRELAY_BUILD_RL)
   find_package(Torch REQUIRED)
   add_library(uavrelay_rl STATIC
+    cpp/src/rl/yaml_fields.cpp
     cpp/src/rl/agent_options.cpp
+    cpp/src/rl/train_options.cpp
     cpp/src/rl/networks.cpp
     cpp/src/rl/td3.cpp
+    cpp/src/rl/checkpoint.cpp
+    cpp/src/rl/trainer.cpp
+    cpp/src/rl/trainer_progress.cpp
+    cpp/src/rl/trained_agent.cpp
   )
   add_library(uavrelay::uavrelay_rl ALIAS uavrelay_rl)
   target_link_libraries(uavrelay_rl PUBLIC uavrelay PRIVATE ${TORCH_LIBRARIES} yaml-cpp)

@@ -247,6 +247,14 @@ void Environment::Observe() {
 namespace {
 constexpr char kEnvStateMagic[8] = {'U', 'A', 'V', 'R', 'E', 'N', 'V', '1'};
 constexpr std::uint32_t kEnvStateVersion = 1;
+// What an environment state depends on: the seed and the env section (the
+// agents' and trainer's sections do not change the environment).
+std::string EnvironmentIdentity(const Config& config) {
+  Config c = config;
+  c.extra_sections.clear();
+  return ConfigToYaml(c);
+}
+
 }  // namespace
 
 std::string Environment::SaveState() const {
@@ -256,7 +264,7 @@ std::string Environment::SaveState() const {
         "step, before reset)");
   }
   ByteWriter out(kEnvStateMagic, kEnvStateVersion);
-  out.Str(ConfigToYaml(config_));
+  out.Str(EnvironmentIdentity(config_));
   std::ostringstream rng;
   rng << episode_rng_;
   out.Str(rng.str());
@@ -267,7 +275,7 @@ std::string Environment::SaveState() const {
 
 void Environment::LoadState(const std::string& bytes, const std::string& source) {
   ByteReader in(bytes, kEnvStateMagic, kEnvStateVersion, source);
-  if (in.Str("config") != ConfigToYaml(config_)) {
+  if (in.Str("config") != EnvironmentIdentity(config_)) {
     in.Fail("the environment state was written for another configuration");
   }
   std::istringstream rng(in.Str("episode stream"));

@@ -38,9 +38,10 @@ endforeach()
 # The agents (uavrelay_rl, LibTorch). networks_test is the one test that
 # includes LibTorch (autograd reference); the others use the public API.
 if(TARGET uavrelay_rl)
-  foreach(name agent_options_test td3_test networks_test)
+  foreach(name agent_options_test train_options_test td3_test networks_test trainer_test)
     add_executable(${name} rl/${name}.cpp)
     target_link_libraries(${name} PRIVATE uavrelay_rl GTest::gtest GTest::gtest_main)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
     target_compile_definitions(${name} PRIVATE UAVRELAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endforeach()

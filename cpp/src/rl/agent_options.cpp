@@ -19,6 +19,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config_fields.hpp"
+#include "yaml_fields.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {
@@ -26,10 +27,12 @@ namespace uavrelay::rl {
 namespace {
 
 using config_internal::Printable;
-
-const std::string kIntTag = "tag:yaml.org,2002:int";
-const std::string kFloatTag = "tag:yaml.org,2002:float";
-const std::string kStrTag = "tag:yaml.org,2002:str";
+using yaml_fields::EditDistance;
+using yaml_fields::EmitValue;
+using yaml_fields::Fail;
+using yaml_fields::Quote;
+using yaml_fields::Read;
+using yaml_fields::Value;
 
 // Every YAML field, in the order of agent_options.hpp.
 template <typename F, typename... O>
@@ -64,12 +67,6 @@ void ForEachAgentField(F&& f, O&... o) {
   f("seed", o.seed...);
   f("threads", o.threads...);
 }
-
-[[noreturn]] void Fail(const std::string& path, const std::string& what) {
-  throw std::invalid_argument(Printable(path, 200) + ": " + what);
-}
-
-std::string Quote(const std::string& s) { return "'" + Printable(s, 60) + "'"; }
 
 // ---- validation ------------------------------------------------------------
 
@@ -109,124 +106,6 @@ void RequireOneOf(const char* field, const std::string& v, const std::vector<std
   std::string list;
   for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
   Fail(std::string("agent.") + field, "must be one of " + list + ", got " + Quote(v));
-}
-
-// ---- YAML readers ------------------------------------------------------------
-
-struct Value {
-  std::string path;
-  YAML::Node node;
-
-  std::string Describe() const {
-    if (!node.IsDefined() || node.IsNull()) return "null";
-    if (node.IsSequence()) return "a sequence";
-    if (node.IsMap()) return "a mapping";
-    return node.Tag() == "?" ? Quote(node.Scalar()) : "the string " + Quote(node.Scalar());
-  }
-  bool Numeric() const {
-    return node.IsScalar() &&
-           (node.Tag() == "?" || node.Tag() == kIntTag || node.Tag() == kFloatTag);
-  }
-};
-
-std::int64_t ReadInteger(const Value& v, std::int64_t lo, std::int64_t hi) {
-  if (!v.Numeric() || !config_internal::IsYamlInteger(v.node.Scalar())) {
-    Fail(v.path, "must be an integer, got " + v.Describe());
-  }
-  const std::string& s = v.node.Scalar();
-  const char* first = s.data() + (s[0] == '+' ? 1 : 0);
-  std::int64_t x = 0;
-  const auto r = std::from_chars(first, s.data() + s.size(), x);
-  if (r.ec != std::errc() || x < lo || x > hi) {
-    Fail(v.path, "integer out of range, got " + Printable(s, 60));
-  }
-  return x;
-}
-
-void Read(const Value& v, int& out) {
-  out = static_cast<int>(ReadInteger(v, std::numeric_limits<int>::min(),
-                                     std::numeric_limits<int>::max()));
-}
-void Read(const Value& v, std::int64_t& out) {
-  out = ReadInteger(v, std::numeric_limits<std::int64_t>::min(),
-                    std::numeric_limits<std::int64_t>::max());
-}
-void Read(const Value& v, std::uint64_t& out) {
-  if (!v.Numeric() || !config_internal::IsYamlInteger(v.node.Scalar()) ||
-      v.node.Scalar()[0] == '-') {
-    Fail(v.path, "must be an integer >= 0, got " + v.Describe());
-  }
-  const std::string& s = v.node.Scalar();
-  const char* first = s.data() + (s[0] == '+' ? 1 : 0);
-  std::uint64_t x = 0;
-  const auto r = std::from_chars(first, s.data() + s.size(), x);
-  if (r.ec != std::errc()) Fail(v.path, "integer out of range, got " + Printable(s, 60));
-  out = x;
-}
-void Read(const Value& v, double& out) {
-  if (!v.Numeric()) Fail(v.path, "must be a number, got " + v.Describe());
-  const std::string& s = v.node.Scalar();
-  const std::size_t sign = !s.empty() && (s[0] == '-' || s[0] == '+');
-  const std::string rest = s.substr(sign);
-  if (rest == ".nan" || rest == ".NaN" || rest == ".NAN") {
-    out = std::numeric_limits<double>::quiet_NaN();  // rejected by Validate
-    return;
-  }
-  if (rest == ".inf" || rest == ".Inf" || rest == ".INF") {
-    out = (s[0] == '-' ? -1.0 : 1.0) * std::numeric_limits<double>::infinity();
-    return;
-  }
-  if (!config_internal::IsYamlReal(s)) Fail(v.path, "must be a number, got " + v.Describe());
-  const char* first = s.data() + (s[0] == '+' ? 1 : 0);
-  double x = 0.0;
-  const auto r = std::from_chars(first, s.data() + s.size(), x);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-    Fail(v.path, "number out of range, got " + Printable(s, 60));
-  }
-  out = x;
-}
-void Read(const Value& v, bool& out) {
-  const std::string s = v.node.IsScalar() ? v.node.Scalar() : "";
-  if (v.Numeric() && (s == "true" || s == "True" || s == "TRUE")) {
-    out = true;
-  } else if (v.Numeric() && (s == "false" || s == "False" || s == "FALSE")) {
-    out = false;
-  } else {
-    Fail(v.path, "must be true or false, got " + v.Describe());
-  }
-}
-void Read(const Value& v, std::string& out) {
-  if (!v.node.IsScalar() || v.node.Scalar().empty()) {
-    Fail(v.path, "must be a string, got " + v.Describe());
-  }
-  out = v.node.Scalar();
-}
-void Read(const Value& v, std::vector<int>& out) {
-  if (!v.node.IsSequence()) Fail(v.path, "must be a sequence of integers, got " + v.Describe());
-  std::vector<int> r;
-  for (std::size_t i = 0; i < v.node.size(); ++i) {
-    int x = 0;
-    Read(Value{v.path + "[" + std::to_string(i) + "]", v.node[i]}, x);
-    r.push_back(x);
-  }
-  out = std::move(r);
-}
-
-// ---- key lookup --------------------------------------------------------------
-
-std::size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
-      diag = up;
-    }
-  }
-  return row[b.size()];
 }
 
 bool IsAlgorithm(const std::string& name) {
@@ -309,26 +188,6 @@ void Collect(const YAML::Node& map, const std::vector<std::string>& prefix,
     } else {
       Fail(path, "unknown key" + Suggestion(comps));
     }
-  }
-}
-
-template <typename T>
-std::string EmitValue(const T& v) {
-  if constexpr (std::is_same_v<T, double>) {
-    return config_internal::FormatYamlDouble(v);
-  } else if constexpr (std::is_same_v<T, bool>) {
-    return v ? "true" : "false";
-  } else if constexpr (std::is_same_v<T, std::string>) {
-    if (config_internal::PlainSafe(v)) return v;
-    YAML::Emitter out;
-    out << YAML::DoubleQuoted << v;
-    return out.c_str();
-  } else if constexpr (std::is_same_v<T, std::vector<int>>) {
-    std::string s = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
-    return s + "]";
-  } else {
-    return std::to_string(v);
   }
 }
 

@@ -1,0 +1,40 @@
+// Options of the training loop (the `train:` section of a configuration;
+// no LibTorch). The paper trains each algorithm for 500 episodes (Fig. 4);
+// the evaluation and checkpoint schedule is ours.
+//
+// YAML: the mapping under `train:` (Config::extra_sections["train"]), keys
+// as below, nested or dotted; unknown keys and bad values are
+// std::invalid_argument naming the full path ("train.eval_every: must be
+// >= 0, got -1").
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace uavrelay::rl {
+
+struct TrainOptions {
+  std::int64_t episodes = 500;   // training episodes (Fig. 4), >= 1
+  // Evaluation: every eval_every training episodes (0 = never),
+  // eval_episodes episodes without exploration noise on a copy of the
+  // environment (the training episode stream is untouched).
+  int eval_every = 10;
+  int eval_episodes = 1;  // >= 1
+  // A checkpoint after every checkpoint_every episodes (0 = only at the end
+  // of the run) and always after the last one.
+  int checkpoint_every = 10;
+
+  void Validate() const;
+};
+
+bool operator==(const TrainOptions& a, const TrainOptions& b);
+
+// Defaults, then the keys of the YAML text of a `train:` section (empty
+// text keeps the defaults), then Validate.
+TrainOptions TrainOptionsFromYaml(const std::string& yaml_text_of_train_section);
+// One train.<field> per line; TrainOptionsFromYaml of it gives equal options.
+std::string TrainOptionsToYaml(const TrainOptions& options);
+const std::vector<std::string>& TrainOptionKeys();
+
+}  // namespace uavrelay::rl

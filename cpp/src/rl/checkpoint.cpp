@@ -1,0 +1,151 @@
+// The checkpoint file of a training run (checkpoint.hpp).
+#include "uavrelay/rl/checkpoint.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "pca_state_io.hpp"
+#include "uavrelay/error.hpp"
+
+namespace uavrelay::rl {
+
+namespace {
+
+constexpr char kMagic[8] = {'U', 'A', 'V', 'R', 'C', 'K', 'P', 'T'};
+constexpr std::uint32_t kFormatVersion = 1;
+
+// The record fields in file order (EpisodeCsvColumns order).
+template <typename F, typename R>
+void ForEachRecordField(F&& f, R& r) {
+  f(r.episode);
+  f(r.steps);
+  f(r.episode_return);
+  f(r.mean_reward);
+  f(r.r1);
+  f(r.r2);
+  f(r.r3);
+  f(r.penalty);
+  f(r.min_user_power_dbm);
+  f(r.mean_user_power_dbm);
+  f(r.coverage);
+  f(r.critic_loss);
+  f(r.actor_loss);
+  f(r.updates);
+  f(r.total_steps);
+  f(r.exploration_sigma);
+  f(r.wall_time_s);
+  f(r.eval_return);
+  f(r.eval_min_user_power_dbm);
+}
+
+}  // namespace
+
+std::string WriteCheckpointBytes(const Checkpoint& c) {
+  ByteWriter out(kMagic, kFormatVersion);
+  out.Str(c.library_version);
+  out.Str(c.algorithm);
+  out.I64(static_cast<std::int64_t>(c.seed));
+  out.Str(c.config_yaml);
+  out.I64(c.shape.map_rows);
+  out.I64(c.shape.map_cols);
+  out.I64(c.shape.vector_size);
+  out.I64(c.shape.action_size);
+  out.I64(c.episodes_done);
+  out.I64(c.total_steps);
+  out.F64(c.wall_time_s);
+  out.Str(c.agent_state);
+  out.Str(c.replay_state);
+  out.Str(c.env_state);
+  out.Str(c.action_rng);
+  out.Str(c.replay_rng);
+  out.I64(static_cast<std::int64_t>(c.history.size()));
+  for (const EpisodeRecord& r : c.history) {
+    ForEachRecordField(
+        [&](const auto& v) {
+          if constexpr (std::is_floating_point_v<std::decay_t<decltype(v)>>) {
+            out.F64(v);
+          } else {
+            out.I64(static_cast<std::int64_t>(v));
+          }
+        },
+        r);
+  }
+  return out.Finish();
+}
+
+Checkpoint ReadCheckpointBytes(const std::string& bytes, const std::string& source) {
+  ByteReader in(bytes, kMagic, kFormatVersion, source);
+  Checkpoint c;
+  c.library_version = in.Str("library_version");
+  c.algorithm = in.Str("algorithm");
+  c.seed = static_cast<std::uint64_t>(in.I64("seed"));
+  c.config_yaml = in.Str("config");
+  auto dim = [&](const char* field, std::int64_t lo) {
+    const std::int64_t v = in.I64(field);
+    if (v < lo || v > (1 << 24)) {
+      in.Fail(std::string(field) + ": out of range, got " + std::to_string(v));
+    }
+    return static_cast<int>(v);
+  };
+  c.shape.map_rows = dim("shape.map_rows", 1);
+  c.shape.map_cols = dim("shape.map_cols", 1);
+  c.shape.vector_size = dim("shape.vector_size", 0);
+  c.shape.action_size = dim("shape.action_size", 1);
+  c.episodes_done = in.I64("episodes_done");
+  c.total_steps = in.I64("total_steps");
+  c.wall_time_s = in.F64("wall_time_s");
+  if (c.episodes_done < 0 || c.total_steps < 0) in.Fail("negative counters");
+  c.agent_state = in.Str("agent");
+  c.replay_state = in.Str("replay");
+  c.env_state = in.Str("environment");
+  c.action_rng = in.Str("action_rng");
+  c.replay_rng = in.Str("replay_rng");
+  const std::int64_t n = in.I64("history.size");
+  if (n != c.episodes_done) {
+    in.Fail("history holds " + std::to_string(n) + " episodes, expected " +
+            std::to_string(c.episodes_done));
+  }
+  c.history.resize(static_cast<std::size_t>(n));
+  for (EpisodeRecord& r : c.history) {
+    ForEachRecordField(
+        [&](auto& v) {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_floating_point_v<T>) {
+            v = in.F64("history");
+          } else {
+            v = static_cast<T>(in.I64("history"));
+          }
+        },
+        r);
+  }
+  in.ExpectEnd();
+  return c;
+}
+
+void SaveCheckpointFile(const Checkpoint& checkpoint, const std::string& path) {
+  WriteFileAtomically(path, WriteCheckpointBytes(checkpoint));
+}
+
+Checkpoint LoadCheckpointFile(const std::string& path) {
+  return ReadCheckpointBytes(ReadFileBytes(path), path);
+}
+
+std::string ResolveCheckpointPath(const std::string& run_folder_or_checkpoint) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(run_folder_or_checkpoint, ec)) {
+    const fs::path p = fs::path(run_folder_or_checkpoint) / kCheckpointFile;
+    if (!fs::exists(p, ec)) {
+      throw Error(run_folder_or_checkpoint + ": no " + kCheckpointFile +
+                  " in this folder (is it a training run folder?)");
+    }
+    return p.string();
+  }
+  if (!fs::exists(run_folder_or_checkpoint, ec)) {
+    throw Error(run_folder_or_checkpoint + ": no such run folder or checkpoint file");
+  }
+  return run_folder_or_checkpoint;
+}
+
+}  // namespace uavrelay::rl

@@ -1,0 +1,574 @@
+// The training loop, run folder, checkpoints and resume (trainer.hpp).
+// No LibTorch: the agent is used through td3.hpp.
+#include "uavrelay/rl/trainer.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <utility>
+
+#include "config_fields.hpp"
+#include "pca_state_io.hpp"
+#include "trainer_progress.hpp"
+#include "uavrelay/env.hpp"
+#include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/rl/prioritized_replay.hpp"
+#include "uavrelay/rl/replay.hpp"
+#include "uavrelay/rl/td3.hpp"
+#include "uavrelay/rl/trained_agent.hpp"
+#include "uavrelay/version.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+namespace uavrelay::rl {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// DeriveSeed streams of the run seed (trainer.hpp).
+constexpr std::uint64_t kAgentStream = 101;
+constexpr std::uint64_t kActionStream = 102;
+constexpr std::uint64_t kReplayStream = 103;
+
+constexpr char kReplayMagic[8] = {'U', 'A', 'V', 'R', 'R', 'P', 'L', 'Y'};
+
+std::string RngText(const std::mt19937_64& rng) {
+  std::ostringstream s;
+  s << rng;
+  return s.str();
+}
+
+void RngFromText(const std::string& text, std::mt19937_64* rng, const std::string& source,
+                 const char* field) {
+  std::istringstream s(text);
+  s >> *rng;
+  if (s.fail()) throw Error(source + ": " + field + ": not a random-generator state");
+}
+
+// ---- JSON of the resolved configuration -------------------------------------
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (const unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string JsonScalar(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "null";
+  const std::string& s = node.Scalar();
+  if (node.Tag() == "?" || node.Tag() == "tag:yaml.org,2002:int" ||
+      node.Tag() == "tag:yaml.org,2002:float") {
+    if (s == "true" || s == "false") return s;
+    if (s == "null" || s == "~" || s.empty()) return "null";
+    if (config_internal::IsYamlInteger(s) || config_internal::IsYamlReal(s)) {
+      if (s.find('.') == 0 || s.find("0x") != std::string::npos ||
+          s.find("0o") != std::string::npos || s[0] == '+') {
+        return JsonString(s);
+      }
+      return s;
+    }
+  }
+  return JsonString(s);
+}
+
+void AppendJson(const YAML::Node& node, int indent, std::string* out) {
+  const std::string pad(indent + 2, ' ');
+  if (node.IsMap()) {
+    if (node.size() == 0) {
+      *out += "{}";
+      return;
+    }
+    *out += "{\n";
+    bool first = true;
+    for (const auto& kv : node) {
+      if (!first) *out += ",\n";
+      first = false;
+      *out += pad + JsonString(kv.first.Scalar()) + ": ";
+      AppendJson(kv.second, indent + 2, out);
+    }
+    *out += "\n" + std::string(indent, ' ') + "}";
+  } else if (node.IsSequence()) {
+    *out += "[";
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      if (i) *out += ", ";
+      AppendJson(node[i], indent + 2, out);
+    }
+    *out += "]";
+  } else {
+    *out += JsonScalar(node);
+  }
+}
+
+std::string YamlToJson(const std::string& yaml, int indent) {
+  std::string out;
+  AppendJson(YAML::Load(yaml), indent, &out);
+  return out;
+}
+
+// The first line where two YAML texts differ, for "another run" messages.
+std::string FirstDifference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  while (true) {
+    const bool ga = static_cast<bool>(std::getline(sa, la));
+    const bool gb = static_cast<bool>(std::getline(sb, lb));
+    if (!ga && !gb) return "";
+    if (!ga) la = "(nothing)";
+    if (!gb) lb = "(nothing)";
+    if (la != lb) {
+      auto trim = [](std::string s) {
+        const auto p = s.find_first_not_of(' ');
+        return p == std::string::npos ? s : s.substr(p);
+      };
+      return "checkpoint has '" + trim(la) + "', this run has '" + trim(lb) + "'";
+    }
+  }
+}
+
+bool IsTerminal(int fd) { return ::isatty(fd) == 1; }
+
+}  // namespace
+
+// ---- episode records ----------------------------------------------------------
+
+const std::vector<std::string>& EpisodeCsvColumns() {
+  static const std::vector<std::string> columns = {
+      "episode",     "steps",   "return",      "mean_reward",  "r1",
+      "r2",          "r3",      "penalty",     "min_user_power_dbm",
+      "mean_user_power_dbm",    "coverage",    "critic_loss",  "actor_loss",
+      "updates",     "total_steps",            "sigma",        "wall_time_s",
+      "eval_return", "eval_min_user_power_dbm"};
+  return columns;
+}
+
+std::vector<double> EpisodeValues(const EpisodeRecord& r) {
+  return {static_cast<double>(r.episode), static_cast<double>(r.steps), r.episode_return,
+          r.mean_reward, r.r1, r.r2, r.r3, r.penalty, r.min_user_power_dbm,
+          r.mean_user_power_dbm, r.coverage, r.critic_loss, r.actor_loss,
+          static_cast<double>(r.updates), static_cast<double>(r.total_steps),
+          r.exploration_sigma, r.wall_time_s, r.eval_return, r.eval_min_user_power_dbm};
+}
+
+std::string EpisodesCsv(const std::vector<EpisodeRecord>& history) {
+  std::string out;
+  const auto& columns = EpisodeCsvColumns();
+  for (std::size_t i = 0; i < columns.size(); ++i) out += (i ? "," : "") + columns[i];
+  out += "\n";
+  char buf[64];
+  for (const EpisodeRecord& r : history) {
+    const std::vector<double> v = EpisodeValues(r);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i) out += ",";
+      if (!std::isfinite(v[i])) continue;  // NaN: empty field
+      if (i == 0 || i == 1 || i == 13 || i == 14) {
+        std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v[i]));
+      } else {
+        std::snprintf(buf, sizeof buf, "%.9g", v[i]);
+      }
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+// ---- the trainer ----------------------------------------------------------------
+
+struct Trainer::Impl {
+  RunOptions run;
+  Config config;  // resolved
+  std::uint64_t seed = 0;
+  AgentOptions agent_options;
+  TrainOptions train_options;
+  std::unique_ptr<Environment> env;
+  std::unique_ptr<Environment> eval_env;  // built at the first evaluation
+  std::unique_ptr<ReplayMemory> replay;
+  std::unique_ptr<Td3Agent> agent;
+  ObservationShape shape;
+  std::mt19937_64 action_rng, replay_rng;
+  std::int64_t episodes_done = 0;
+  std::int64_t total_steps = 0;
+  double wall_before = 0.0;  // training seconds of earlier sessions (resume)
+  std::vector<EpisodeRecord> history;
+  ReplayBatch batch;
+  std::vector<float> action;
+
+  fs::path Path(const char* file) const { return fs::path(run.out_dir) / file; }
+
+  void Resolve(const Config& requested) {
+    if (run.algorithm != "td3" && run.algorithm != "td3_pca" && run.algorithm != "etd3") {
+      throw std::invalid_argument("algo: must be one of td3, td3_pca, etd3, got '" +
+                                  config_internal::Printable(run.algorithm, 60) + "'");
+    }
+    seed = run.seed ? *run.seed : static_cast<std::uint64_t>(requested.seed);
+    if (seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      throw std::invalid_argument("seed: must be <= 2^63 - 1, got " + std::to_string(seed));
+    }
+    const auto section = [&](const char* name) {
+      const auto it = requested.extra_sections.find(name);
+      return it == requested.extra_sections.end() ? std::string() : it->second;
+    };
+    agent_options = AgentOptionsFromYaml(section("agent"), run.algorithm);
+    train_options = TrainOptionsFromYaml(section("train"));
+    if (run.episodes) {
+      if (*run.episodes < 1) {
+        throw std::invalid_argument("episodes: must be >= 1, got " +
+                                    std::to_string(*run.episodes));
+      }
+      train_options.episodes = *run.episodes;
+    }
+    config = WithOverrides(requested,
+                           {"seed=" + std::to_string(seed),
+                            "env.observation.mode=" + agent_options.observation,
+                            "train.episodes=" + std::to_string(train_options.episodes)});
+    AgentOptions seeded = agent_options;
+    seeded.seed = DeriveSeed(seed, kAgentStream) + agent_options.seed;
+    agent_options = seeded;
+  }
+
+  void Build() {
+    env = std::make_unique<Environment>(config);
+    const auto [rows, cols] = env->map_shape();
+    shape = ObservationShape{rows, cols, env->vector_size(), env->action_size()};
+    ReplayOptions ro;
+    ro.capacity = agent_options.replay_capacity;
+    ro.map_rows = rows;
+    ro.stack_depth = agent_options.observation == "pca_stack" ? config.env.pca.stack_depth : 1;
+    ro.frame_cols = cols / ro.stack_depth;
+    ro.vector_size = shape.vector_size;
+    ro.action_size = shape.action_size;
+    if (agent_options.per) {
+      PrioritizedReplayOptions po;
+      po.alpha = agent_options.per_alpha;
+      po.epsilon = agent_options.per_eps;
+      po.beta.beta0 = agent_options.per_beta0;
+      po.beta.beta_final = 1.0;
+      po.beta.steps = agent_options.per_beta_steps;
+      replay = std::make_unique<PrioritizedReplayMemory>(ro, po);
+    } else {
+      replay = std::make_unique<ReplayMemory>(ro);
+    }
+    agent = std::make_unique<Td3Agent>(agent_options, shape);
+    action_rng.seed(DeriveSeed(seed, kActionStream));
+    replay_rng.seed(DeriveSeed(seed, kReplayStream));
+    action.assign(static_cast<std::size_t>(shape.action_size), 0.0f);
+  }
+
+  Checkpoint MakeCheckpoint() const {
+    Checkpoint c;
+    c.library_version = kVersion;
+    c.algorithm = run.algorithm;
+    c.seed = seed;
+    c.config_yaml = ConfigToYaml(config);
+    c.shape = shape;
+    c.episodes_done = episodes_done;
+    c.total_steps = total_steps;
+    c.wall_time_s = history.empty() ? 0.0 : history.back().wall_time_s;
+    agent->Save(&c.agent_state);
+    ByteWriter w(kReplayMagic, 1);
+    replay->Save(w);
+    c.replay_state = w.Finish();
+    c.env_state = env->SaveState();
+    c.action_rng = RngText(action_rng);
+    c.replay_rng = RngText(replay_rng);
+    c.history = history;
+    return c;
+  }
+
+  void Restore(const std::string& path) {
+    Checkpoint c = LoadCheckpointFile(path);
+    if (c.algorithm != run.algorithm) {
+      throw Error(path + ": written by a " + c.algorithm + " run, this run is " +
+                  run.algorithm + " (choose another --out, or the same --algo)");
+    }
+    if (c.seed != seed) {
+      throw Error(path + ": written by a run with seed " + std::to_string(c.seed) +
+                  ", this run has seed " + std::to_string(seed));
+    }
+    // train.episodes may differ (extending a run); everything else must not.
+    const Config saved =
+        WithOverrides(ConfigFromYaml(c.config_yaml, path),
+                      {"train.episodes=" + std::to_string(train_options.episodes)});
+    const std::string a = ConfigToYaml(saved), b = ConfigToYaml(config);
+    if (a != b) {
+      throw Error(path + ": written for another configuration: " + FirstDifference(a, b));
+    }
+    if (!(c.shape == shape)) throw Error(path + ": observation shape differs from this run's");
+    agent->Load(c.agent_state);
+    ByteReader r(c.replay_state, kReplayMagic, 1, path + " (replay)");
+    replay = LoadReplayMemory(r);
+    r.ExpectEnd();
+    if (replay->options().capacity != agent_options.replay_capacity) {
+      throw Error(path + ": replay capacity " + std::to_string(replay->options().capacity) +
+                  " differs from agent.replay_capacity " +
+                  std::to_string(agent_options.replay_capacity));
+    }
+    env->LoadState(c.env_state, path);
+    RngFromText(c.action_rng, &action_rng, path, "action_rng");
+    RngFromText(c.replay_rng, &replay_rng, path, "replay_rng");
+    episodes_done = c.episodes_done;
+    total_steps = c.total_steps;
+    wall_before = c.wall_time_s;
+    history = std::move(c.history);
+  }
+
+  void WriteRunJson() const {
+    std::ostringstream j;
+    j << "{\n"
+      << "  \"library\": \"uavrelay\",\n"
+      << "  \"library_version\": " << JsonString(kVersion) << ",\n"
+      << "  \"algorithm\": " << JsonString(run.algorithm) << ",\n"
+      << "  \"seed\": " << seed << ",\n"
+      << "  \"episodes\": " << train_options.episodes << ",\n"
+      << "  \"observation\": " << JsonString(agent_options.observation) << ",\n"
+      << "  \"agent\": " << YamlToJson(AgentOptionsToYaml(agent_options), 2) << ",\n"
+      << "  \"train\": " << YamlToJson(TrainOptionsToYaml(train_options), 2) << ",\n"
+      << "  \"config\": " << YamlToJson(ConfigToYaml(config), 2) << ",\n"
+      << "  \"config_yaml\": " << JsonString(ConfigToYaml(config)) << "\n"
+      << "}\n";
+    WriteFileAtomically(Path(kRunFile).string(), j.str());
+  }
+
+  void WriteOutputs(bool checkpoint) const {
+    if (run.out_dir.empty()) return;
+    if (checkpoint) SaveCheckpointFile(MakeCheckpoint(), Path(kCheckpointFile).string());
+    WriteFileAtomically(Path(kEpisodesFile).string(), EpisodesCsv(history));
+  }
+
+  [[noreturn]] void Fault(std::int64_t episode, int step, const std::string& what) const {
+    std::string kept = "no checkpoint was written yet";
+    if (!run.out_dir.empty()) {
+      std::error_code ec;
+      if (fs::exists(Path(kCheckpointFile), ec)) {
+        kept = "the last good checkpoint is kept in " + Path(kCheckpointFile).string();
+      }
+    }
+    throw TrainingError("training stopped at episode " + std::to_string(episode) + ", step " +
+                        std::to_string(step) + ": " + what + "; " + kept);
+  }
+
+  // Mean return and last-step min user power over the evaluation episodes.
+  std::pair<double, double> EvaluateNow() {
+    if (!eval_env) eval_env = std::make_unique<Environment>(config);
+    eval_env->LoadState(env->SaveState(), "training environment");
+    double ret = 0.0, power = 0.0;
+    std::mt19937_64 unused(0);
+    for (int i = 0; i < train_options.eval_episodes; ++i) {
+      const Observation* obs = &eval_env->Reset(EvaluationSeed(seed, i));
+      double episode_return = 0.0;
+      while (true) {
+        agent->Act(obs->map.data(), obs->vector.data(), false, unused, action.data());
+        const auto step = eval_env->Step(action.data(), shape.action_size);
+        episode_return += step.reward;
+        obs = &step.observation;
+        if (step.terminated || step.truncated) {
+          power += step.info.power.min_user_power_dbm;
+          break;
+        }
+      }
+      ret += episode_return;
+    }
+    return {ret / train_options.eval_episodes, power / train_options.eval_episodes};
+  }
+
+  // One training episode; false when should_stop ended it.
+  bool Episode(const std::chrono::steady_clock::time_point& session_start) {
+    const std::int64_t episode = episodes_done + 1;
+    EpisodeRecord rec;
+    rec.episode = episode;
+    rec.exploration_sigma = agent->exploration_sigma();
+    const Observation* obs = &env->Reset();
+    replay->AddFirst(*obs);
+    double critic_sum = 0.0, actor_sum = 0.0;
+    std::int64_t critic_n = 0, actor_n = 0;
+    int step = 0;
+    while (true) {
+      if (run.should_stop && run.should_stop()) return false;
+      ++step;
+      if (total_steps < agent_options.warmup_steps) {
+        const std::vector<float> a = agent->RandomAction(action_rng);
+        std::copy(a.begin(), a.end(), action.begin());
+      } else {
+        agent->Act(obs->map.data(), obs->vector.data(), true, action_rng, action.data());
+      }
+      bool ended = false;
+      try {
+        const auto result = env->Step(action.data(), shape.action_size);
+        if (!std::isfinite(result.reward)) {
+          Fault(episode, step, "the reward is " + FormatValue(result.reward));
+        }
+        replay->Add(action.data(), static_cast<float>(result.reward), result.terminated,
+                    result.observation);
+        obs = &result.observation;
+        ended = result.terminated || result.truncated;
+        rec.episode_return += result.reward;
+        rec.r1 += result.info.reward.r1;
+        rec.r2 += result.info.reward.r2;
+        rec.r3 += result.info.reward.r3;
+        rec.penalty += result.info.reward.penalty;
+        rec.min_user_power_dbm = result.info.power.min_user_power_dbm;
+        rec.mean_user_power_dbm = result.info.power.mean_user_power_dbm;
+        rec.coverage = result.info.coverage.covered_fraction;
+      } catch (const std::invalid_argument& e) {
+        Fault(episode, step, e.what());  // a non-finite observation
+      }
+      ++total_steps;
+      if (total_steps > agent_options.warmup_steps &&
+          replay->size() >= agent_options.batch_size) {
+        for (int u = 0; u < agent_options.updates_per_step; ++u) {
+          replay->Sample(agent_options.batch_size, replay_rng, batch);
+          BatchView view;
+          view.size = batch.size;
+          view.maps = batch.maps.data();
+          view.vectors = batch.vectors.data();
+          view.actions = batch.actions.data();
+          view.rewards = batch.rewards.data();
+          view.dones = batch.dones.data();
+          view.next_maps = batch.next_maps.data();
+          view.next_vectors = batch.next_vectors.data();
+          view.weights = replay->prioritized() ? batch.weights.data() : nullptr;
+          UpdateStats stats;
+          try {
+            stats = agent->Update(view);
+          } catch (const Error& e) {
+            Fault(episode, step, e.what());
+          }
+          critic_sum += stats.critic_loss;
+          ++critic_n;
+          if (stats.actor_updated) {
+            actor_sum += stats.actor_loss;
+            ++actor_n;
+          }
+          if (replay->prioritized()) replay->UpdatePriorities(batch.indices, stats.td_errors);
+        }
+      }
+      if (ended) break;
+    }
+    agent->EndEpisode();
+    rec.steps = step;
+    rec.mean_reward = rec.episode_return / step;
+    rec.r1 /= step;
+    rec.r2 /= step;
+    rec.r3 /= step;
+    rec.penalty /= step;
+    rec.critic_loss = critic_n ? critic_sum / critic_n : kNaN;
+    rec.actor_loss = actor_n ? actor_sum / actor_n : kNaN;
+    rec.updates = agent->updates();
+    rec.total_steps = total_steps;
+    rec.eval_return = kNaN;
+    rec.eval_min_user_power_dbm = kNaN;
+    if (train_options.eval_every > 0 && episode % train_options.eval_every == 0) {
+      std::tie(rec.eval_return, rec.eval_min_user_power_dbm) = EvaluateNow();
+    }
+    rec.wall_time_s =
+        wall_before +
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count();
+    history.push_back(rec);
+    episodes_done = episode;
+    return true;
+  }
+};
+
+Trainer::Trainer(const Config& config, RunOptions options) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.run = std::move(options);
+  m.Resolve(config);
+  if (!m.run.out_dir.empty()) {
+    std::error_code ec;
+    const fs::path ckpt = m.Path(kCheckpointFile);
+    if (!m.run.resume && fs::exists(ckpt, ec)) {
+      throw Error(m.run.out_dir + ": already holds a training run (" + kCheckpointFile +
+                  "); resume it (--resume, resume=True) or choose another output folder");
+    }
+    if (m.run.resume && !fs::exists(ckpt, ec)) {
+      throw Error(m.run.out_dir + ": nothing to resume: no " + kCheckpointFile);
+    }
+    fs::create_directories(m.run.out_dir, ec);
+    if (ec) throw Error(m.run.out_dir + ": cannot create the run folder: " + ec.message());
+  } else if (m.run.resume) {
+    throw std::invalid_argument("resume: needs an output folder (out_dir) holding a checkpoint");
+  }
+  m.Build();
+  if (m.run.resume) m.Restore(m.Path(kCheckpointFile).string());
+  if (!m.run.out_dir.empty()) {
+    m.WriteRunJson();
+    m.WriteOutputs(/*checkpoint=*/false);  // episodes.csv as of the checkpoint
+  }
+}
+
+Trainer::~Trainer() = default;
+Trainer::Trainer(Trainer&&) noexcept = default;
+Trainer& Trainer::operator=(Trainer&&) noexcept = default;
+
+bool Trainer::Run() {
+  Impl& m = *impl_;
+  const auto start = std::chrono::steady_clock::now();
+  m.wall_before = m.history.empty() ? m.wall_before : m.history.back().wall_time_s;
+  std::function<void(const std::string&)> writer = m.run.progress_writer;
+  bool terminal = m.run.progress_is_terminal.value_or(false);
+  if (!writer) {
+    writer = [](const std::string& s) {
+      std::cerr << s;
+      std::cerr.flush();
+    };
+    if (!m.run.progress_is_terminal) terminal = IsTerminal(2);
+  }
+  internal::ProgressReporter progress(m.run.progress, terminal, writer,
+                                      m.run.algorithm + " seed " + std::to_string(m.seed),
+                                      m.episodes_done, m.train_options.episodes);
+  const int every = m.train_options.checkpoint_every;
+  while (m.episodes_done < m.train_options.episodes) {
+    if (!m.Episode(start)) {
+      progress.Finish();
+      return false;
+    }
+    const bool last = m.episodes_done == m.train_options.episodes;
+    m.WriteOutputs(last || (every > 0 && m.episodes_done % every == 0));
+    progress.Episode(m.history.back());
+    if (m.run.on_episode) m.run.on_episode(m.history.back());
+  }
+  progress.Finish();
+  return true;
+}
+
+const std::vector<EpisodeRecord>& Trainer::history() const { return impl_->history; }
+std::int64_t Trainer::episodes_done() const { return impl_->episodes_done; }
+std::int64_t Trainer::total_steps() const { return impl_->total_steps; }
+const Config& Trainer::config() const { return impl_->config; }
+const AgentOptions& Trainer::agent_options() const { return impl_->agent_options; }
+const TrainOptions& Trainer::train_options() const { return impl_->train_options; }
+std::uint64_t Trainer::seed() const { return impl_->seed; }
+const Td3Agent& Trainer::agent() const { return *impl_->agent; }
+const Environment& Trainer::environment() const { return *impl_->env; }
+const ReplayMemory& Trainer::replay() const { return *impl_->replay; }
+
+void Trainer::SaveCheckpoint(const std::string& path) const {
+  SaveCheckpointFile(impl_->MakeCheckpoint(), path);
+}
+
+}  // namespace uavrelay::rl

@@ -1,0 +1,390 @@
+// Trainer: the training loop, run folder, checkpoints and resume
+// (cpp/include/uavrelay/rl/trainer.hpp), on tiny configurations that train
+// in seconds. No LibTorch here.
+#include "uavrelay/rl/trainer.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "uavrelay/env.hpp"
+#include "uavrelay/error.hpp"
+#include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/rl/replay.hpp"
+#include "uavrelay/rl/td3.hpp"
+#include "uavrelay/rl/trained_agent.hpp"
+
+namespace uavrelay::rl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// An 8 x 8 grid, 3 users, 10-step episodes and small networks.
+Config TinyConfig(std::vector<std::string> extra = {}) {
+  std::vector<std::string> o = {
+      "env.grid.cells=8",          "env.users.count=3",
+      "env.episode.steps=10",      "env.pca.warmup_maps=8",
+      "env.pca.fit_batch_maps=8",  "env.movement.max_horizontal_m=2000",
+      "agent.conv_channels=[4, 4, 4]", "agent.dense=[32, 32]",
+      "agent.warmup_steps=20",     "agent.batch_size=16",
+      "agent.replay_capacity=2000", "train.eval_every=2",
+      "train.checkpoint_every=1"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return DefaultConfig(o);
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    static std::atomic<int> counter{0};
+    path = fs::temp_directory_path() /
+           ("uavrelay_trainer_test_" + std::to_string(::getpid()) + "_" +
+            std::to_string(counter++));
+    fs::remove_all(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const char* f) const { return (path / f).string(); }
+};
+
+RunOptions Quiet(const std::string& algo, std::int64_t episodes, const std::string& out = "") {
+  RunOptions r;
+  r.algorithm = algo;
+  r.seed = 3;
+  r.episodes = episodes;
+  r.out_dir = out;
+  r.progress = ProgressMode::kNone;
+  return r;
+}
+
+// Every field but the wall time.
+void ExpectSameHistory(const std::vector<EpisodeRecord>& a, const std::vector<EpisodeRecord>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EpisodeRecord x = a[i], y = b[i];
+    x.wall_time_s = y.wall_time_s = 0.0;
+    const std::vector<double> vx = EpisodeValues(x), vy = EpisodeValues(y);
+    for (std::size_t k = 0; k < vx.size(); ++k) {
+      if (std::isnan(vx[k]) && std::isnan(vy[k])) continue;
+      EXPECT_EQ(vx[k], vy[k]) << "episode " << i + 1 << " column " << EpisodeCsvColumns()[k];
+    }
+  }
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+template <typename F>
+std::string MessageOf(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+TEST(TrainerTest, ResolvesTheAlgorithmsObservationAndSeed) {
+  for (const auto& [algo, mode] : std::vector<std::pair<std::string, std::string>>{
+           {"td3", "raw"}, {"td3_pca", "pca"}, {"etd3", "pca_stack"}}) {
+    Trainer t(TinyConfig(), Quiet(algo, 3));
+    EXPECT_EQ(t.config().env.observation.mode, mode) << algo;
+    EXPECT_EQ(t.config().seed, 3);
+    EXPECT_EQ(t.train_options().episodes, 3);
+    EXPECT_EQ(t.agent_options().per, algo == "etd3");
+    EXPECT_EQ(t.replay().prioritized(), algo == "etd3");
+    EXPECT_EQ(t.replay().options().stack_depth, algo == "etd3" ? 4 : 1);
+  }
+  // Ablation in one line: E-TD3 without the stack.
+  Trainer t(TinyConfig({"agent.etd3.observation=pca"}), Quiet("etd3", 1));
+  EXPECT_EQ(t.config().env.observation.mode, "pca");
+  EXPECT_TRUE(t.agent_options().per);
+}
+
+TEST(TrainerTest, TrainsAndRecordsEveryEpisode) {
+  for (const std::string algo : {"td3", "td3_pca", "etd3"}) {
+    Trainer t(TinyConfig(), Quiet(algo, 4));
+    EXPECT_TRUE(t.Run());
+    const auto& h = t.history();
+    ASSERT_EQ(h.size(), 4u) << algo;
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      EXPECT_EQ(h[i].episode, static_cast<std::int64_t>(i + 1));
+      EXPECT_EQ(h[i].steps, 10);
+      EXPECT_EQ(h[i].total_steps, 10 * static_cast<std::int64_t>(i + 1));
+      EXPECT_NEAR(h[i].mean_reward * 10, h[i].episode_return, 1e-9);
+      EXPECT_GE(h[i].coverage, 0.0);
+      EXPECT_LE(h[i].coverage, 1.0);
+      EXPECT_TRUE(std::isfinite(h[i].min_user_power_dbm));
+      // Evaluations after episodes 2 and 4 only.
+      EXPECT_EQ(std::isnan(h[i].eval_return), (i + 1) % 2 != 0) << algo << " " << i;
+    }
+    // Warm-up of 20 steps: no update in episodes 1-2, then one per step.
+    EXPECT_TRUE(std::isnan(h[0].critic_loss));
+    EXPECT_EQ(h[1].updates, 0);
+    EXPECT_EQ(h[2].updates, 10);
+    EXPECT_EQ(h[3].updates, 20);
+    EXPECT_TRUE(std::isfinite(h[3].critic_loss));
+    EXPECT_TRUE(std::isfinite(h[3].actor_loss));
+    EXPECT_EQ(t.agent().updates(), 20);
+    EXPECT_EQ(t.agent().actor_updates(), 10);  // policy delay 2
+  }
+}
+
+TEST(TrainerTest, ETd3NoiseDecaysPerEpisode) {
+  Trainer t(TinyConfig(), Quiet("etd3", 3));
+  t.Run();
+  const auto& h = t.history();
+  EXPECT_DOUBLE_EQ(h[0].exploration_sigma, 0.1);
+  EXPECT_DOUBLE_EQ(h[1].exploration_sigma, 0.1 * 0.99);
+  EXPECT_NEAR(h[2].exploration_sigma, 0.1 * 0.99 * 0.99, 1e-15);
+  Trainer plain(TinyConfig(), Quiet("td3", 2));
+  plain.Run();
+  EXPECT_DOUBLE_EQ(plain.history()[1].exploration_sigma, 0.1);
+}
+
+TEST(TrainerTest, SameSeedSameNumbersOtherSeedOtherNumbers) {
+  Trainer a(TinyConfig(), Quiet("etd3", 3)), b(TinyConfig(), Quiet("etd3", 3));
+  a.Run();
+  b.Run();
+  ExpectSameHistory(a.history(), b.history());
+  RunOptions other = Quiet("etd3", 3);
+  other.seed = 4;
+  Trainer c(TinyConfig(), other);
+  c.Run();
+  EXPECT_NE(a.history()[2].episode_return, c.history()[2].episode_return);
+}
+
+TEST(TrainerTest, RunFolderHoldsRunJsonCsvAndCheckpoint) {
+  TempDir dir;
+  Trainer t(TinyConfig(), Quiet("td3_pca", 3, dir.path.string()));
+  t.Run();
+  const std::string json = ReadText(dir / kRunFile);
+  for (const char* key : {"\"algorithm\": \"td3_pca\"", "\"seed\": 3", "\"library_version\"",
+                          "\"config\"", "\"config_yaml\"", "\"cells\": 8", "\"agent\"",
+                          "\"train\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  }
+  const std::string csv = ReadText(dir / kEpisodesFile);
+  EXPECT_EQ(csv, EpisodesCsv(t.history()));
+  std::istringstream lines(csv);
+  std::string header, line;
+  std::getline(lines, header);
+  EXPECT_EQ(header.rfind("episode,steps,return,mean_reward,r1,r2,r3", 0), 0u) << header;
+  int rows = 0;
+  while (std::getline(lines, line)) ++rows;
+  EXPECT_EQ(rows, 3);
+  const Checkpoint c = LoadCheckpointFile(dir / kCheckpointFile);
+  EXPECT_EQ(c.episodes_done, 3);
+  EXPECT_EQ(c.algorithm, "td3_pca");
+  EXPECT_EQ(c.seed, 3u);
+  // No temporary files left behind.
+  for (const auto& e : fs::directory_iterator(dir.path)) {
+    EXPECT_EQ(e.path().extension(), e.path().extension() == ".tmp" ? ".none" : e.path().extension());
+  }
+}
+
+TEST(TrainerTest, ResumedRunEqualsUninterruptedOne) {
+  for (const std::string algo : {"td3", "etd3"}) {
+    TempDir full_dir, split_dir;
+    Trainer full(TinyConfig(), Quiet(algo, 5, full_dir.path.string()));
+    ASSERT_TRUE(full.Run());
+    {
+      // Interrupted in the middle of episode 4 (the checkpoint after 3 stays).
+      RunOptions o = Quiet(algo, 5, split_dir.path.string());
+      int steps = 0;
+      o.should_stop = [&steps] { return ++steps > 35; };
+      Trainer first(TinyConfig(), o);
+      EXPECT_FALSE(first.Run());
+      EXPECT_EQ(first.episodes_done(), 3);
+      EXPECT_EQ(LoadCheckpointFile(split_dir / kCheckpointFile).episodes_done, 3);
+    }
+    RunOptions o = Quiet(algo, 5, split_dir.path.string());
+    o.resume = true;
+    Trainer resumed(TinyConfig(), o);
+    EXPECT_EQ(resumed.episodes_done(), 3);
+    ASSERT_TRUE(resumed.Run());
+    ExpectSameHistory(full.history(), resumed.history());
+    EXPECT_EQ(ReadText(full_dir / kCheckpointFile).size(),
+              ReadText(split_dir / kCheckpointFile).size());
+    // Identical networks: identical actions.
+    TrainedAgent a = TrainedAgent::Load(full_dir.path.string());
+    TrainedAgent b = TrainedAgent::Load(split_dir.path.string());
+    EXPECT_EQ(a.agent().Parameters(NetworkRole::kActor), b.agent().Parameters(NetworkRole::kActor));
+    EXPECT_EQ(a.agent().Parameters(NetworkRole::kCriticTargets),
+              b.agent().Parameters(NetworkRole::kCriticTargets));
+  }
+}
+
+TEST(TrainerTest, ARunCanBeExtendedOnResume) {
+  TempDir full_dir, split_dir;
+  Trainer full(TinyConfig(), Quiet("etd3", 4, full_dir.path.string()));
+  full.Run();
+  Trainer first(TinyConfig(), Quiet("etd3", 2, split_dir.path.string()));
+  first.Run();
+  RunOptions o = Quiet("etd3", 4, split_dir.path.string());
+  o.resume = true;
+  Trainer more(TinyConfig(), o);
+  more.Run();
+  ExpectSameHistory(full.history(), more.history());
+  // Resuming a finished run does nothing.
+  Trainer done(TinyConfig(), o);
+  EXPECT_TRUE(done.Run());
+  EXPECT_EQ(done.history().size(), 4u);
+}
+
+TEST(TrainerTest, RunFolderMistakesAreClearErrors) {
+  TempDir dir;
+  EXPECT_NE(MessageOf([&] {
+              RunOptions o = Quiet("etd3", 2, dir.path.string());
+              o.resume = true;
+              Trainer t(TinyConfig(), o);
+            }).find("nothing to resume"),
+            std::string::npos);
+  Trainer(TinyConfig(), Quiet("etd3", 1, dir.path.string())).Run();
+  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig(), Quiet("etd3", 2, dir.path.string())); })
+                .find("already holds a training run"),
+            std::string::npos);
+  RunOptions o = Quiet("etd3", 2, dir.path.string());
+  o.resume = true;
+  // Another configuration, algorithm or seed.
+  const std::string msg = MessageOf([&] { Trainer t(TinyConfig({"env.users.count=4"}), o); });
+  EXPECT_NE(msg.find("another configuration"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("count: 3"), std::string::npos) << msg;
+  o.algorithm = "td3";
+  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig(), o); }).find("etd3 run"), std::string::npos);
+  o.algorithm = "etd3";
+  o.seed = 9;
+  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig(), o); }).find("seed 3"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig(), Quiet("ddpg", 1)); }).find("algo: must be"),
+            std::string::npos);
+  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig({"train.eval_every=-1"}), Quiet("td3", 1)); })
+                .find("train.eval_every: must be >= 0, got -1"),
+            std::string::npos);
+  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig({"train.episodez=3"}), Quiet("td3", 1)); })
+                .find("did you mean train.episodes"),
+            std::string::npos);
+}
+
+TEST(TrainerTest, CorruptTruncatedAndForeignCheckpointsAreErrorsNotCrashes) {
+  TempDir dir;
+  Trainer(TinyConfig(), Quiet("etd3", 1, dir.path.string())).Run();
+  const std::string path = dir / kCheckpointFile;
+  const std::string good = ReadText(path);
+  RunOptions o = Quiet("etd3", 2, dir.path.string());
+  o.resume = true;
+  auto expect_error = [&](const std::string& bytes, const char* what) {
+    WriteText(path, bytes);
+    bool threw = false;
+    try {
+      Trainer t(TinyConfig(), o);
+    } catch (const Error& e) {
+      threw = true;
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << what << ": " << e.what();
+    }
+    EXPECT_TRUE(threw) << what;
+    EXPECT_THROW(TrainedAgent::Load(path), Error) << what;
+  };
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x20;
+  expect_error(flipped, "flipped byte");
+  expect_error(good.substr(0, good.size() / 3), "truncated");
+  expect_error("", "empty");
+  expect_error("this is not a checkpoint at all, just some text\n", "foreign text");
+  std::string foreign = good;
+  foreign[4] = 'X';  // another magic
+  expect_error(foreign, "foreign magic");
+  WriteText(path, good);
+  Trainer t(TinyConfig(), o);
+  EXPECT_TRUE(t.Run());
+}
+
+TEST(TrainerTest, NonFiniteLossStopsWithEpisodeAndStepAndKeepsTheCheckpoint) {
+  TempDir dir;
+  // A learning rate that makes the critic's weights overflow in a few steps.
+  const Config config = TinyConfig({"agent.critic_lr=1e38", "agent.actor_lr=1e38"});
+  Trainer t(config, Quiet("td3", 20, dir.path.string()));
+  std::string msg;
+  try {
+    t.Run();
+  } catch (const TrainingError& e) {
+    msg = e.what();
+  }
+  ASSERT_FALSE(msg.empty()) << "no TrainingError";
+  EXPECT_NE(msg.find("training stopped at episode "), std::string::npos) << msg;
+  EXPECT_NE(msg.find(", step "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("last good checkpoint"), std::string::npos) << msg;
+  const Checkpoint c = LoadCheckpointFile(dir / kCheckpointFile);
+  EXPECT_EQ(c.episodes_done, t.episodes_done());
+  EXPECT_GE(c.episodes_done, 2);  // the warm-up episodes
+  EXPECT_NO_THROW(TrainedAgent::Load(dir.path.string()));
+}
+
+TEST(TrainerTest, ProgressLinesAndBar) {
+  std::string text;
+  RunOptions o = Quiet("td3", 4);
+  o.progress = ProgressMode::kLines;
+  o.progress_writer = [&](const std::string& s) { text += s; };
+  Trainer(TinyConfig(), o).Run();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4) << text;
+  EXPECT_NE(text.find("td3 seed 3 4/4 ep | return "), std::string::npos) << text;
+  EXPECT_NE(text.find("ETA"), std::string::npos);
+  EXPECT_NE(text.find("| eval "), std::string::npos);
+  EXPECT_EQ(text.find('\r'), std::string::npos);
+  text.clear();
+  o.progress = ProgressMode::kAuto;
+  o.progress_is_terminal = true;
+  Trainer(TinyConfig(), o).Run();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\r'), 4) << text;
+  EXPECT_NE(text.find("[####################] 4/4"), std::string::npos) << text;
+  EXPECT_EQ(text.back(), '\n');
+}
+
+// E-TD3 learns: on a tiny scenario (10-step episodes on an 8 x 8 grid, the
+// paper's reward with the normalised r3) its greedy policy beats a random
+// policy on the trainer's evaluation episodes after 40 episodes (400 steps).
+// Learning rates are raised from Table 3's (1e-5 would need thousands of
+// episodes); every E-TD3 switch (stack, PER, Huber, noise decay) is on.
+TEST(TrainerTest, ETd3BeatsARandomPolicy) {
+  const Config config = TinyConfig(
+      {"env.reward.r3=normalised_min", "env.movement.max_vertical_m=10",
+       "env.movement.max_horizontal_m=1000", "train.eval_every=5", "train.eval_episodes=2",
+       "agent.etd3.actor_lr=1e-4", "agent.etd3.critic_lr=1e-3", "agent.warmup_steps=100"});
+  Trainer t(config, Quiet("etd3", 40));
+  ASSERT_TRUE(t.Run());
+  EXPECT_TRUE(t.agent_options().per && t.agent_options().huber);
+  EXPECT_EQ(t.config().env.observation.mode, "pca_stack");
+  // The random policy on the same evaluation episodes, 10 times each.
+  Environment env(t.config());
+  std::mt19937_64 rng(7);
+  double random_return = 0.0;
+  const int trials = 20;
+  for (int k = 0; k < trials; ++k) {
+    env.Reset(EvaluationSeed(t.seed(), k % 2));
+    while (true) {
+      const std::vector<float> a = t.agent().RandomAction(rng);
+      const auto s = env.Step(a.data(), static_cast<int>(a.size()));
+      random_return += s.reward;
+      if (s.truncated || s.terminated) break;
+    }
+  }
+  random_return /= trials;
+  const double trained = t.history().back().eval_return;
+  EXPECT_GT(trained, 1.05 * random_return) << "random policy " << random_return;
+}
+
+}  // namespace
+}  // namespace uavrelay::rl
