@@ -38,7 +38,8 @@ endforeach()
 # The agents (uavrelay_rl, LibTorch). networks_test is the one test that
 # includes LibTorch (autograd reference); the others use the public API.
 if(TARGET uavrelay_rl)
-  foreach(name agent_options_test train_options_test td3_test networks_test trainer_test)
+  foreach(name agent_options_test train_options_test td3_test networks_test
+               checkpoint_test trainer_test trained_agent_test)
     add_executable(${name} rl/${name}.cpp)
     target_link_libraries(${name} PRIVATE uavrelay_rl GTest::gtest GTest::gtest_main)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
