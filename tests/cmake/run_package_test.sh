@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs uavrelay from an existing build tree into a temporary prefix and
-# builds examples/cpp/coverage_example against it with find_package(uavrelay):
-# the CMake package test of the install rules.
+# builds examples/cpp/coverage_example (uavrelay::uavrelay) and, when the
+# agents library was built, examples/cpp/train_example (uavrelay::uavrelay_rl)
+# against it with find_package(uavrelay): the CMake package test of the
+# install rules.
 set -euo pipefail
 build=${1:?usage: run_package_test.sh BUILD_DIR}
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -17,4 +19,17 @@ cmake --build "$work/example" > "$work/build.log" || { cat "$work/build.log"; ex
 out=$("$work/example/coverage_example")
 echo "$out"
 grep -q "mean .* dBm" <<< "$out"
-echo "package test: 1 passed, 0 failed"
+passed=1
+if compgen -G "$work/prefix/lib*/cmake/uavrelay/uavrelayRlTargets.cmake" > /dev/null; then
+  cmake -S "$root/examples/cpp/train_example" -B "$work/train" "${gen[@]}" \
+    -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure_rl.log" \
+    || { cat "$work/configure_rl.log"; exit 1; }
+  cmake --build "$work/train" > "$work/build_rl.log" || { cat "$work/build_rl.log"; exit 1; }
+  out=$("$work/train/train_example" "$work/run" 2> "$work/train.log") \
+    || { cat "$work/train.log"; exit 1; }
+  echo "$out"
+  grep -q "trained 4 episodes" <<< "$out"
+  test -f "$work/run/checkpoint.bin"
+  passed=2
+fi
+echo "package test: $passed passed, 0 failed"
