@@ -149,6 +149,21 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/env.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
+  # The agents (training, trained agents) when uavrelay_rl is built; without
+  # it `import uavrelay` still works and uavrelay.train raises an error
+  # naming UAVRELAY_BUILD_RL. The bindings never include LibTorch headers.
+  if(TARGET uavrelay_rl)
+    target_sources(_core PRIVATE
+      bindings/rl/agent_options.cpp
+      bindings/rl/train_options.cpp
+      bindings/rl/checkpoint.cpp
+      bindings/rl/trainer.cpp
+      bindings/rl/trained_agent.cpp
+    )
+    target_link_libraries(_core PRIVATE uavrelay_rl)
+    target_compile_definitions(_core PRIVATE UAVRELAY_WITH_RL=1)
+    target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
+  endif()
   set_target_properties(_core PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay)
 endif()

@@ -8,6 +8,10 @@
 
 namespace uavrelay {
 struct CoverageSummary;
+namespace rl {
+struct AgentOptions;
+struct TrainOptions;
+}  // namespace rl
 }  // namespace uavrelay
 
 namespace uavrelay::bindings {
@@ -25,6 +29,20 @@ void RegisterMapCompressor(pybind11::module_& m);
 void RegisterPcaAnalysis(pybind11::module_& m);
 void RegisterConfig(pybind11::module_& m);
 void RegisterEnv(pybind11::module_& m);
+
+#ifdef UAVRELAY_WITH_RL
+// {"algorithm": ..., one key per AgentOptionKeys() field} and {one key per
+// TrainOptionKeys() field} (bindings/rl/agent_options.cpp, train_options.cpp).
+pybind11::dict AgentOptionsDict(const rl::AgentOptions& options);
+pybind11::dict TrainOptionsDict(const rl::TrainOptions& options);
+
+// The agents (uavrelay_rl), bindings/rl/ mirroring cpp/include/uavrelay/rl/.
+void RegisterAgentOptions(pybind11::module_& m);
+void RegisterTrainOptions(pybind11::module_& m);
+void RegisterCheckpoint(pybind11::module_& m);
+void RegisterTrainer(pybind11::module_& m);  // after RegisterError (TrainingError)
+void RegisterTrainedAgent(pybind11::module_& m);
+#endif
 
 // A uavrelay.IncrementalPCA (Python) holding a copy of `pca`, for
 // MapCompressor.pca (defined in bindings/pca.cpp, which owns that class).

@@ -6,7 +6,9 @@
 #include "uavrelay/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "uavrelay C++ core: terrain, radio model, coverage maps, incremental PCA";
+  m.doc() =
+      "uavrelay C++ core: terrain, radio model, coverage maps, incremental PCA, environment, "
+      "and (with uavrelay_rl) the TD3 / TD3-PCA / E-TD3 agents";
   m.attr("__version__") = uavrelay::kVersion;
   uavrelay::bindings::RegisterError(m);
   uavrelay::bindings::RegisterTerrain(m);
@@ -17,4 +19,14 @@ PYBIND11_MODULE(_core, m) {
   uavrelay::bindings::RegisterPcaAnalysis(m);
   uavrelay::bindings::RegisterConfig(m);
   uavrelay::bindings::RegisterEnv(m);
+#ifdef UAVRELAY_WITH_RL
+  m.attr("has_rl") = true;
+  uavrelay::bindings::RegisterAgentOptions(m);
+  uavrelay::bindings::RegisterTrainOptions(m);
+  uavrelay::bindings::RegisterCheckpoint(m);
+  uavrelay::bindings::RegisterTrainer(m);
+  uavrelay::bindings::RegisterTrainedAgent(m);
+#else
+  m.attr("has_rl") = false;  // built with UAVRELAY_BUILD_RL=OFF
+#endif
 }

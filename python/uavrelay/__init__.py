@@ -3,8 +3,10 @@
 The C++ core (``uavrelay._core``) holds the radio model of the paper
 (eqs. 1-4: path loss, knife-edge terrain diffraction, forest loss), terrain
 grids (synthetic, numpy arrays, or rasters through GDAL) and coverage maps
-(eqs. 6 and 8). This package re-exports it and adds plotting and the
-``uavrelay`` command line.
+(eqs. 6 and 8), the environment, and the TD3 / TD3-PCA / E-TD3 agents
+(training with ``uavrelay.train``, trained agents with ``uavrelay.Agent``).
+This package re-exports it and adds plotting and the ``uavrelay`` command
+line.
 
 Quick start::
 
@@ -13,6 +15,9 @@ Quick start::
     radio = uavrelay.RadioModel(diffraction="bullington")
     cmap = uavrelay.coverage_map(terrain, radio, (14000, 14000, 120))
     uavrelay.coverage_summary(cmap, threshold_dbm=-90)
+
+    history = uavrelay.train("configs/quick.yaml", algo="etd3", out="runs/quick")
+    agent = uavrelay.Agent.load("runs/quick")
 """
 from ._core import (  # noqa: F401
     Config,
@@ -40,34 +45,64 @@ from ._core import (  # noqa: F401
 )
 
 from .env import UavRelayEnv, VectorUavRelayEnv, best_position  # noqa: E402
+# The agents (uavrelay_rl): training and trained agents. Without them (a
+# build with UAVRELAY_BUILD_RL=OFF) the names exist and raise uavrelay.Error.
+from .training import (  # noqa: E402
+    ALGORITHMS,
+    TrainingError,
+    agent_defaults,
+    agent_options,
+    checkpoint_info,
+    episode_columns,
+    read_history,
+    train,
+    train_options,
+)
+from .agent import Agent  # noqa: E402
+from . import _core as _core_module  # noqa: E402
+
+# Whether this build has the agents (CMake option UAVRELAY_BUILD_RL).
+HAS_RL = bool(getattr(_core_module, "has_rl", False))
+del _core_module
 
 DIFFRACTION_METHODS = ("none", "single", "bullington", "deygout")
 
 __all__ = [
+    "ALGORITHMS",
+    "Agent",
     "Config",
     "Error",
+    "HAS_RL",
     "IncrementalPCA",
     "MapCompressor",
     "NotFittedError",
     "RadioModel",
     "Terrain",
+    "TrainingError",
     "DIFFRACTION_METHODS",
     "UavRelayEnv",
     "VectorUavRelayEnv",
     "best_position",
     "__version__",
+    "agent_defaults",
+    "agent_options",
     "channel_gain_db",
+    "checkpoint_info",
     "coverage_map",
     "config_from_dict",
     "config_from_yaml",
     "config_keys",
     "coverage_summary",
     "default_config",
+    "episode_columns",
     "load_config",
     "knife_edge_loss_db",
     "path_loss_db",
     "pca_variance_curve",
+    "read_history",
     "reconstruction_mae_db",
     "terrain_profile",
+    "train",
+    "train_options",
     "write_geotiff",
 ]

@@ -5,6 +5,8 @@ Subcommands:
   config     print the resolved configuration (YAML) after --set overrides
   rollout    run episodes of the environment with a simple policy
   oracle     the best relay position for a scenario (grid search)
+  train      train TD3, TD3-PCA or E-TD3 into a run folder (Ctrl-C: exit 130)
+  evaluate   evaluate a trained run against the scenario oracle
 
 A bad argument exits with status 2 and one line on stderr, never a traceback.
 """
@@ -261,6 +263,129 @@ def cmd_oracle(args) -> int:
     return 0
 
 
+def _resume_command(argv):
+    """The command line that continues an interrupted `uavrelay train`."""
+    import shlex
+
+    argv = list(argv)
+    if "--resume" not in argv:
+        argv.append("--resume")
+    return shlex.join(["uavrelay", *argv])
+
+
+def cmd_train(args) -> int:
+    from . import training
+
+    out = Path(args.out)
+    checkpoint = out / training.CHECKPOINT_FILE
+    if args.resume and not checkpoint.exists():
+        raise UsageError(f"--resume: '{out}' holds no {training.CHECKPOINT_FILE} to continue; "
+                         f"run without --resume to start a new run")
+    if not args.resume and checkpoint.exists():
+        raise UsageError(f"--out: '{out}' already holds a run ({training.CHECKPOINT_FILE}); "
+                         f"add --resume to continue it, or choose another --out")
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out: '{out}' exists and is not a directory")
+    config = config_from_args(args)
+    trainer = training.make_trainer(config, algo=args.algo, seed=args.seed,
+                                    episodes=args.episodes, out=out, progress=args.progress,
+                                    resume=args.resume)
+    try:
+        trainer.run()
+    except KeyboardInterrupt:  # the trainer ended a progress bar's line
+        info = training.interruption(trainer)
+        message = training.interruption_message(info, _resume_command(args.argv))
+        print(f"uavrelay train: {message}", file=sys.stderr)
+        return 130
+    history = training.history_frame(trainer.history)
+    done = int(trainer.episodes_done)
+    print(f"trained {args.algo} (seed {trainer.seed}) for {done} episodes in all, "
+          f"{int(trainer.total_steps)} steps")
+    if len(history):
+        last = history.iloc[-1]
+        print(f"last episode {int(last['episode'])}: return {last['return']:.3f}, "
+              f"min user power {last['min_user_power_dbm']:.1f} dBm, "
+              f"critic loss {last['critic_loss']:.4g}, sigma {last['sigma']:.3g}")
+        evals = history.dropna(subset=["eval_return"])
+        if len(evals):
+            best = evals.loc[evals["eval_return"].idxmax()]
+            print(f"evaluation: last {evals['eval_return'].iloc[-1]:.3f} (episode "
+                  f"{int(evals['episode'].iloc[-1])}), best {best['eval_return']:.3f} "
+                  f"(episode {int(best['episode'])})")
+    print(f"wrote {out.resolve()} ({training.EPISODES_FILE}, {training.RUN_FILE}, "
+          f"{training.CHECKPOINT_FILE}); evaluate with: uavrelay evaluate --run {out}")
+    return 0
+
+
+def _json_value(v):
+    if isinstance(v, (np.floating, float)):
+        return None if not np.isfinite(v) else float(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v
+
+
+def _uav_list(row, prefix, n):
+    return [[_json_value(row[f"{prefix}uav{i}_{a}"]) for a in "xyz"] for i in range(n)]
+
+
+def cmd_evaluate(args) -> int:
+    import json
+
+    from .agent import Agent, EVALUATION_COLUMNS
+
+    if args.episodes < 1:
+        raise UsageError(f"--episodes: must be >= 1, got {args.episodes}")
+    agent = Agent.load(args.run)
+    df = agent.evaluate(episodes=args.episodes, oracle=not args.no_oracle)
+    n_uavs = agent.num_uavs
+    summary = {k: _json_value(df.attrs[k])
+               for k in ("mean_return", "mean_oracle_fraction", "mean_min_power_gap_db")}
+    if args.json:
+        episodes = []
+        for _, row in df.iterrows():
+            e = {k: _json_value(row[k]) for k in EVALUATION_COLUMNS}
+            e["episode"] = int(row["episode"])
+            e["seed"] = int(row["seed"])
+            e["steps"] = int(row["steps"])
+            e["final_uavs"] = _uav_list(row, "", n_uavs)
+            e["oracle_uavs"] = None if args.no_oracle else _uav_list(row, "oracle_", n_uavs)
+            episodes.append(e)
+        doc = {"run": str(args.run), "checkpoint": agent.source, "algorithm": agent.algorithm,
+               "seed": int(agent.seed), "episodes_trained": int(agent.episodes_trained),
+               "oracle": not args.no_oracle, "summary": summary, "episodes": episodes}
+        print(json.dumps(doc, indent=2, allow_nan=False))
+        return 0
+    print(f"{agent.algorithm} (seed {agent.seed}) after {agent.episodes_trained} episodes, "
+          f"from {agent.source}")
+    for _, row in df.iterrows():
+        where = "; ".join(
+            f"UAV {i} at ({row[f'uav{i}_x']:.0f}, {row[f'uav{i}_y']:.0f}, "
+            f"{row[f'uav{i}_z']:.0f}) m" for i in range(n_uavs))
+        line = (f"episode {int(row['episode'])} (seed {int(row['seed'])}): return "
+                f"{row['return']:.3f}, {where}, min user power "
+                f"{row['min_user_power_dbm']:.1f} dBm")
+        if not args.no_oracle:
+            if np.isfinite(row["oracle_fraction"]):
+                line += f"; {100 * row['oracle_fraction']:.1f}% of the oracle's hover reward "
+            else:  # the fraction is defined for a positive oracle value only
+                line += "; no fraction of the oracle's hover reward (it is <= 0) "
+            line += (f"({row['final_hover_reward']:.3f} / {row['oracle_hover_reward']:.3f}), "
+                     f"min power gap {row['min_power_gap_db']:.1f} dB")
+        print(line)
+    line = f"mean return {df.attrs['mean_return']:.3f} over {len(df)} episodes"
+    if not args.no_oracle:
+        fraction = df.attrs["mean_oracle_fraction"]
+        line += (f"; mean fraction of the oracle's value "
+                 f"{fraction:.3f}" if np.isfinite(fraction) else
+                 "; mean fraction of the oracle's value n/a (oracle hover reward <= 0)")
+        line += f", mean min power gap {df.attrs['mean_min_power_gap_db']:.1f} dB"
+    print(line)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     import uavrelay
 
@@ -313,6 +438,36 @@ def build_parser() -> argparse.ArgumentParser:
     orc.add_argument("--refinements", type=int, default=3)
     orc.add_argument("--objective", default="min_power", choices=("min_power", "r3", "mean_power"))
     orc.set_defaults(func=cmd_oracle)
+
+    tr = sub.add_parser("train", help="train TD3, TD3-PCA or E-TD3 into a run folder",
+                        description="Train an agent (the C++ loop) and write the run folder: "
+                                    "episodes.csv, run.json, checkpoint.bin. Ctrl-C stops at a "
+                                    "step boundary with the last checkpoint intact (exit 130); "
+                                    "--resume continues.")
+    _add_config_args(tr)
+    tr.add_argument("--algo", default="etd3", choices=("td3", "td3_pca", "etd3"),
+                    help="td3 (raw map), td3_pca (PCA map) or etd3 (default)")
+    tr.add_argument("--seed", type=int, default=0, help="run seed (default 0)")
+    tr.add_argument("--episodes", type=int, default=None,
+                    help="episodes in all, counting those before a resume "
+                         "(default: train.episodes)")
+    tr.add_argument("--out", required=True, metavar="DIR", help="the run folder")
+    tr.add_argument("--resume", action="store_true",
+                    help="continue the run in --out from its checkpoint")
+    tr.add_argument("--progress", default="auto", choices=("auto", "bar", "lines", "none"),
+                    help="auto: a bar on a terminal, else plain lines (default)")
+    tr.set_defaults(func=cmd_train)
+
+    ev = sub.add_parser("evaluate", help="evaluate a trained run against the scenario oracle",
+                        description="Episodes of a trained policy without exploration noise: "
+                                    "reward, final positions and the fraction of the scenario "
+                                    "oracle's value.")
+    ev.add_argument("--run", required=True, metavar="DIR|FILE",
+                    help="a run folder or a checkpoint file")
+    ev.add_argument("--episodes", type=int, default=10, help="default 10")
+    ev.add_argument("--no-oracle", action="store_true", help="skip the oracle's grid search")
+    ev.add_argument("--json", action="store_true", help="print JSON instead of text")
+    ev.set_defaults(func=cmd_evaluate)
     return parser
 
 
@@ -325,6 +480,7 @@ def main(argv=None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)
         if not getattr(args, "func", None):
             parser.print_help()
             return 2

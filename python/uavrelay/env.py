@@ -42,11 +42,30 @@ class UavRelayEnv(spaces.env_base()):
     def __init__(self, config=None, overrides=None, render_mode=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
-        self.config = Config.from_any(config)
+        config = Config.from_any(config)
         if overrides:
-            self.config = self.config.with_overrides(overrides)
+            config = config.with_overrides(overrides)
+        self._setup(_core.Environment(config), render_mode)
+
+    @classmethod
+    def _from_core(cls, core_env, render_mode=None):
+        """A UavRelayEnv around an existing ``_core.Environment`` (not copied).
+
+        ``uavrelay.Agent.make_env`` uses it for an environment in a
+        checkpoint's state (its PCA basis)."""
+        if not isinstance(core_env, _core.Environment):
+            raise TypeError(f"core_env: expected a uavrelay._core.Environment, "
+                            f"got {type(core_env).__name__}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+        env = cls.__new__(cls)
+        env._setup(core_env, render_mode)
+        return env
+
+    def _setup(self, core_env, render_mode):
+        self._env = core_env
+        self.config = core_env.config
         self.render_mode = render_mode
-        self._env = _core.Environment(self.config)
         rows, cols = self._env.map_shape
         raw = self.config.get("env.observation.mode") == "raw"
         low, high = (0.0, 1.0) if raw else (-np.inf, np.inf)

@@ -28,3 +28,16 @@ def flat():
 @pytest.fixture(scope="session")
 def repo_root():
     return os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+@pytest.fixture(scope="session")
+def trained_run(tmp_path_factory, repo_root):
+    """A tiny E-TD3 run of 4 episodes (evaluated after episodes 2 and 4)."""
+    if not uavrelay.HAS_RL:
+        pytest.skip("built without the agents (UAVRELAY_BUILD_RL=OFF)")
+    from training_config import TINY, quick_yaml
+
+    out = tmp_path_factory.mktemp("runs") / "etd3"
+    history = uavrelay.train(quick_yaml(repo_root), algo="etd3", seed=3, episodes=4, out=out,
+                             progress=False, overrides=TINY)
+    return out, history

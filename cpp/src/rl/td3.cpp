@@ -134,13 +134,13 @@ void SetComputeThreads(int threads) {
     throw std::invalid_argument("threads: must be >= 0, got " + std::to_string(threads));
   }
   const int n = threads == 0 ? kDefaultComputeThreads : threads;
-  const char* e1 = getenv("XP_AT"); const char* e2 = getenv("XP_BLAS"); const char* e3 = getenv("XP_LOOP");
-  at::set_num_threads(e1 ? atoi(e1) : n);
+  at::set_num_threads(n);
+  // OpenBLAS keeps its own thread pool, which at::set_num_threads does not reach.
   using SetBlasThreads = void (*)(int);
   if (auto* set = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
-    set(e2 ? atoi(e2) : n);
+    set(n);
   }
-  g_threads.store(e3 ? atoi(e3) : n);
+  g_threads.store(n);
 }
 
 int ComputeThreads() { return g_threads.load(); }

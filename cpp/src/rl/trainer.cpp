@@ -188,7 +188,7 @@ std::string EpisodesCsv(const std::vector<EpisodeRecord>& history) {
       if (i == 0 || i == 1 || i == 13 || i == 14) {
         std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v[i]));
       } else {
-        std::snprintf(buf, sizeof buf, "%.9g", v[i]);
+        std::snprintf(buf, sizeof buf, "%.17g", v[i]);
       }
       out += buf;
     }

@@ -1,0 +1,231 @@
+"""``uavrelay.train``: TD3, TD3-PCA and E-TD3 training from Python.
+
+    history = uavrelay.train("configs/quick.yaml", algo="etd3", seed=0,
+                             out="runs/quick-etd3")
+    history.plot(x="episode", y=["return", "eval_return"])
+
+The loop runs in C++ (``uavrelay._core.Trainer``, cpp/include/uavrelay/rl/
+trainer.hpp) with the GIL released; this module resolves the arguments and
+turns the per-episode history into a pandas DataFrame with the columns of
+``episodes.csv`` (``uavrelay.EPISODE_COLUMNS``). Ctrl-C stops training at
+an environment-step boundary and raises ``KeyboardInterrupt``; the last
+checkpoint of the run folder is intact and ``resume=True`` continues from it.
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from . import _core
+
+ALGORITHMS = ("td3", "td3_pca", "etd3")
+PROGRESS_MODES = ("auto", "bar", "lines", "none")
+# Columns of the history that hold counts (int64 in the DataFrame, as
+# pandas.read_csv reads them from episodes.csv).
+INT_COLUMNS = ("episode", "steps", "updates", "total_steps")
+
+CHECKPOINT_FILE = getattr(_core, "CHECKPOINT_FILE", "checkpoint.bin")
+EPISODES_FILE = getattr(_core, "EPISODES_FILE", "episodes.csv")
+RUN_FILE = getattr(_core, "RUN_FILE", "run.json")
+
+if hasattr(_core, "TrainingError"):
+    TrainingError = _core.TrainingError
+else:  # built without the agents: the name still exists for except clauses
+    class TrainingError(_core.Error):
+        """Training stopped by a numerical fault (a NaN or infinite loss)."""
+
+
+def require_rl():
+    """Raise uavrelay.Error unless the module was built with the agents."""
+    if not getattr(_core, "has_rl", False):
+        raise _core.Error("uavrelay was built without the agents (CMake option "
+                          "UAVRELAY_BUILD_RL=OFF); rebuild with -DUAVRELAY_BUILD_RL=ON to "
+                          "train or load agents")
+
+
+def episode_columns():
+    """The columns of episodes.csv and of train()'s DataFrame, in order."""
+    require_rl()
+    return list(_core.episode_csv_columns())
+
+
+def _check_int(name, value, minimum, allow_none=True):
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _progress_mode(progress):
+    if progress is True:
+        return "auto"
+    if progress is False or progress is None:
+        return "none"
+    if isinstance(progress, str) and progress in PROGRESS_MODES:
+        return progress
+    raise ValueError(f"progress: must be True, False or one of {', '.join(PROGRESS_MODES)}, "
+                     f"got {progress!r}")
+
+
+def _config(config, overrides):
+    return _core.Config.from_any(config, overrides)
+
+
+def history_frame(columns):
+    """A DataFrame of ``{column: array}`` (Trainer.history), counts as int64."""
+    import pandas as pd
+
+    df = pd.DataFrame({name: np.asarray(values) for name, values in columns.items()})
+    for name in INT_COLUMNS:
+        if name in df.columns:
+            df[name] = df[name].astype(np.int64)
+    return df
+
+
+def read_history(run_folder):
+    """The episodes.csv of a run folder as a DataFrame (empty fields: NaN)."""
+    import pandas as pd
+
+    return pd.read_csv(os.path.join(os.fspath(run_folder), EPISODES_FILE))
+
+
+def agent_defaults(algo="etd3"):
+    """The defaults of an algorithm (Table 3 and its switches) as a dict."""
+    require_rl()
+    return _core.agent_defaults(algo)
+
+
+def agent_options(config=None, algo="etd3", overrides=None):
+    """The resolved options ``algo`` trains with under ``config``'s agent section.
+
+    ``config`` and ``overrides`` as in train(); ValueError naming the key for
+    an unknown key or a bad value (``agent.etd3.actor_lr: must be > 0``).
+    """
+    require_rl()
+    _check_algo(algo)
+    return _core.agent_options(_config(config, overrides), algo)
+
+
+def train_options(config=None, overrides=None):
+    """The training schedule (the train section) of a configuration as a dict."""
+    require_rl()
+    return _core.train_options(_config(config, overrides))
+
+
+def checkpoint_info(run_folder_or_checkpoint):
+    """What a checkpoint holds (algorithm, seed, episodes_done, ...), read and checked.
+
+    uavrelay.Error naming the path for a missing, corrupt, truncated or
+    foreign file.
+    """
+    require_rl()
+    return _core.checkpoint_info(run_folder_or_checkpoint)
+
+
+def _check_algo(algo):
+    if algo not in ALGORITHMS:
+        raise ValueError(f"algo: must be one of {', '.join(ALGORITHMS)}, got {algo!r}")
+
+
+def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=True,
+                 resume=False, overrides=None, callback=None):
+    """The ``_core.Trainer`` of a run, built but not run (train() runs it)."""
+    require_rl()
+    _check_algo(algo)
+    seed = _check_int("seed", seed, 0)
+    episodes = _check_int("episodes", episodes, 1)
+    out = "" if out is None else os.fspath(out)
+    if resume and not out:
+        raise ValueError("resume: needs out, the run folder to continue")
+    cfg = _config(config, overrides)
+    return _core.Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
+                         resume=bool(resume), progress=_progress_mode(progress),
+                         on_episode=callback)
+
+
+def interruption(trainer):
+    """Where an interrupted run stopped, and what its run folder still holds.
+
+    A dict: ``episode`` (the unfinished one, 1-based), ``step`` (its steps
+    taken), ``episodes_done``, ``episodes`` (the run's total),
+    ``checkpoint`` (path or None), ``checkpoint_episode`` (the episodes it
+    holds, or None without a checkpoint), ``checkpoint_every`` and ``out``.
+    """
+    done = int(trainer.episodes_done)
+    info = {"episode": done + 1, "step": int(trainer.steps_in_episode), "episodes_done": done,
+            "episodes": int(trainer.train_options["episodes"]), "checkpoint": None,
+            "checkpoint_episode": None,
+            "checkpoint_every": int(trainer.train_options["checkpoint_every"]),
+            "out": trainer.out or None}
+    if trainer.out:
+        path = os.path.join(trainer.out, CHECKPOINT_FILE)
+        if os.path.exists(path):
+            info["checkpoint"] = path
+            try:
+                info["checkpoint_episode"] = int(_core.checkpoint_info(path)["episodes_done"])
+            except _core.Error:  # pragma: no cover - the trainer never leaves a bad file
+                info["checkpoint"] = None
+    return info
+
+
+def interruption_message(info, resume_hint):
+    """Two lines for an interrupted run (the CLI and train() use them)."""
+    where = (f"interrupted in episode {info['episode']} of {info['episodes']} "
+             f"(after {info['step']} of its steps)")
+    if not info["out"]:
+        return f"{where}; nothing was saved (no run folder, out=None)"
+    if info["checkpoint"] is None:
+        every = info["checkpoint_every"]
+        when = (f"every {every} episodes" if every > 0 else "at the end of the run")
+        return (f"{where}; no checkpoint was written yet (one is written {when}), "
+                f"so a new run starts over")
+    return (f"{where}; the last checkpoint {info['checkpoint']} holds episode "
+            f"{info['checkpoint_episode']}.\nresume with: {resume_hint}")
+
+
+def train(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=True,
+          resume=False, overrides=None, callback=None):
+    """Train an agent and return its per-episode history (a pandas DataFrame).
+
+    config     a uavrelay.Config, a dict, the path of a YAML file, or None for
+               the defaults; ``overrides`` (dotted keys, as load_config) apply
+               on top, e.g. {"agent.critic_lr": 1e-4, "train.eval_every": 5}.
+    algo       "td3" (raw map), "td3_pca" (PCA map) or "etd3" (the paper's
+               E-TD3: PCA stack, prioritized replay, Huber loss, noise decay).
+    seed       the run seed (replaces config.seed; None keeps config's).
+    episodes   train.episodes in all, counting those before a resume.
+    out        the run folder (episodes.csv, run.json, checkpoint.bin); None
+               writes nothing.
+    progress   True (a bar on a terminal, else plain lines), False, or one of
+               "auto", "bar", "lines", "none"; written to sys.stderr.
+    resume     continue the run in ``out`` from its checkpoint (same resolved
+               configuration, algorithm and seed; uavrelay.Error otherwise).
+    callback   optional ``f(record: dict)`` after every training episode; an
+               exception it raises stops training and is re-raised.
+
+    The DataFrame has one row per training episode, columns
+    ``uavrelay.episode_columns()`` (those of episodes.csv), and ``attrs``
+    algorithm, seed, out. Errors: ValueError for bad arguments or
+    configuration keys, uavrelay.Error for unreadable or mismatched
+    checkpoints, uavrelay.TrainingError when a loss becomes NaN (naming the
+    episode and step; the last good checkpoint is kept). Ctrl-C stops at a
+    step boundary and raises KeyboardInterrupt with a note on where it
+    stopped and how to resume.
+    """
+    trainer = make_trainer(config, algo=algo, seed=seed, episodes=episodes, out=out,
+                           progress=progress, resume=resume, overrides=overrides,
+                           callback=callback)
+    try:
+        trainer.run()
+    except KeyboardInterrupt as e:
+        if hasattr(e, "add_note"):  # Python >= 3.11
+            e.add_note("uavrelay.train: " + interruption_message(
+                interruption(trainer),
+                f"uavrelay.train(..., out={trainer.out!r}, resume=True)"))
+        raise
+    df = history_frame(trainer.history)
+    df.attrs.update({"algorithm": trainer.algorithm, "seed": int(trainer.seed),
+                     "out": trainer.out or None})
+    return df

@@ -1,0 +1,267 @@
+"""uavrelay.train: history, run folder, resume, bad checkpoints, NaN, GIL."""
+import json
+import math
+import threading
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import uavrelay
+from training_config import TINY, quick_yaml
+
+pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
+
+
+def tiny_train(repo_root, out=None, algo="etd3", episodes=3, seed=0, overrides=None, **kw):
+    return uavrelay.train(quick_yaml(repo_root), algo=algo, seed=seed, episodes=episodes,
+                          out=out, progress=kw.pop("progress", False),
+                          overrides={**TINY, **(overrides or {})}, **kw)
+
+
+@pytest.mark.parametrize("algo", ["td3", "td3_pca", "etd3"])
+def test_each_algorithm_trains_and_writes_its_run_folder(tmp_path, repo_root, algo):
+    out = tmp_path / algo
+    df = tiny_train(repo_root, out, algo=algo, episodes=3)
+    assert list(df.columns) == uavrelay.episode_columns()
+    assert len(df) == 3
+    assert df["episode"].tolist() == [1, 2, 3]
+    assert df["steps"].tolist() == [10, 10, 10]
+    assert df["total_steps"].tolist() == [10, 20, 30]
+    assert df["episode"].dtype == np.int64
+    # Updates start after the 20 warm-up steps: none in episodes 1-2.
+    assert df["updates"].tolist() == [0, 0, 10]
+    assert df["critic_loss"].iloc[:2].isna().all() and np.isfinite(df["critic_loss"].iloc[2])
+    assert df["eval_return"].isna().tolist() == [True, False, True]
+    assert np.isfinite(df["return"]).all()
+    assert df.attrs["algorithm"] == algo and df.attrs["seed"] == 0
+    if algo == "etd3":  # exploration noise decays per episode
+        assert df["sigma"].iloc[2] < df["sigma"].iloc[0]
+    else:
+        assert df["sigma"].nunique() == 1
+
+    files = {p.name for p in out.iterdir()}
+    assert {"episodes.csv", "run.json", "checkpoint.bin"} <= files
+    csv = pd.read_csv(out / "episodes.csv")
+    assert list(csv.columns) == list(df.columns)
+    pd.testing.assert_frame_equal(csv, df, check_exact=False, rtol=1e-8, check_dtype=False)  # %.9g
+    run = json.loads((out / "run.json").read_text())
+    assert run["algorithm"] == algo
+    assert run["seed"] == 0
+    assert run["library_version"] == uavrelay.__version__
+    assert run["config"]["env"]["grid"]["cells"] == 8
+    assert run["config"]["env"]["observation"]["mode"] == {
+        "td3": "raw", "td3_pca": "pca", "etd3": "pca_stack"}[algo]
+    info = uavrelay.checkpoint_info(out)
+    assert (info["algorithm"], info["seed"], info["episodes_done"]) == (algo, 0, 3)
+    assert info["total_steps"] == 30
+
+
+def test_without_out_nothing_is_written_and_seeds_differ(tmp_path, repo_root, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    a = tiny_train(repo_root, None, algo="td3", episodes=2, seed=1)
+    b = tiny_train(repo_root, None, algo="td3", episodes=2, seed=1)
+    c = tiny_train(repo_root, None, algo="td3", episodes=2, seed=2)
+    assert not list(tmp_path.iterdir())
+    assert a.attrs["out"] is None
+    cols = [c for c in a.columns if c != "wall_time_s"]
+    pd.testing.assert_frame_equal(a[cols], b[cols])
+    assert not np.allclose(a["return"], c["return"])
+
+
+def test_config_forms_and_seed_none(repo_root):
+    cfg = uavrelay.load_config(quick_yaml(repo_root), overrides={**TINY, "seed": 5})
+    a = uavrelay.train(cfg, algo="td3", seed=None, episodes=1, progress=False)
+    b = uavrelay.train(cfg.to_dict(), algo="td3", seed=5, episodes=1, progress=False)
+    assert a.attrs["seed"] == 5
+    assert a["return"].tolist() == b["return"].tolist()
+
+
+def test_agent_defaults_and_options(repo_root):
+    d = uavrelay.agent_defaults("etd3")
+    assert set(d) == set(uavrelay._core.agent_option_keys()) | {"algorithm"}
+    assert d["algorithm"] == "etd3" and d["observation"] == "pca_stack"
+    assert d["per"] is True and d["huber"] is True and d["noise_decay"] == pytest.approx(0.99)
+    assert d["actor_lr"] == pytest.approx(1e-5) and d["critic_lr"] == pytest.approx(6.4e-4)
+    assert d["dense"] == [512, 256, 256]
+    t = uavrelay.agent_defaults("td3")
+    assert (t["observation"], t["per"], t["gamma"]) == ("raw", False, pytest.approx(0.99))
+    o = uavrelay.agent_options(quick_yaml(repo_root), "td3_pca",
+                               overrides={"agent.dense": [8], "agent.td3_pca.gamma": 0.5,
+                                          "agent.etd3.gamma": 0.1})
+    assert o["dense"] == [8] and o["gamma"] == 0.5 and o["algorithm"] == "td3_pca"
+    assert uavrelay.train_options(overrides={"train.eval_every": 3})["eval_every"] == 3
+    assert uavrelay.ALGORITHMS == ("td3", "td3_pca", "etd3")
+    with pytest.raises(ValueError, match="ddpg"):
+        uavrelay.agent_defaults("ddpg")
+    with pytest.raises(ValueError, match=r"agent\.actr_lr: unknown key \(did you mean "
+                                         r"agent\.actor_lr\?\)"):
+        uavrelay.agent_options(overrides={"agent.actr_lr": 1e-3})
+    with pytest.raises(ValueError, match="agent.batch_size"):
+        uavrelay.agent_options(overrides={"agent.batch_size": 0})
+
+
+@pytest.mark.parametrize("kwargs, error, message", [
+    ({"algo": "ddpg"}, ValueError, "algo: must be one of td3, td3_pca, etd3, got 'ddpg'"),
+    ({"episodes": 0}, ValueError, "episodes: must be an integer >= 1, got 0"),
+    ({"episodes": 2.5}, ValueError, "episodes"),
+    ({"seed": -1}, ValueError, "seed"),
+    ({"resume": True}, ValueError, "resume: needs out"),
+    ({"progress": "fancy"}, ValueError, "progress"),
+    ({"overrides": {"train.eval_evry": 1}}, ValueError, "train.eval_evry"),
+    ({"overrides": {"agent.critic_lr": -1}}, ValueError, "agent.critic_lr: must be > 0"),
+    ({"config": 42}, TypeError, "config"),
+])
+def test_bad_arguments(repo_root, kwargs, error, message):
+    args = {"config": quick_yaml(repo_root), "episodes": 1, "progress": False,
+            "overrides": TINY}
+    extra = dict(kwargs)
+    if "overrides" in extra:
+        extra["overrides"] = {**TINY, **extra["overrides"]}
+    with pytest.raises(error, match=message.replace(".", r"\.").replace("(", r"\(")):
+        uavrelay.train(**{**args, **extra})
+
+
+def test_resume_equals_an_uninterrupted_run(tmp_path, repo_root):
+    whole = tiny_train(repo_root, tmp_path / "whole", episodes=4)
+    first = tiny_train(repo_root, tmp_path / "split", episodes=2)
+    assert len(first) == 2
+    resumed = tiny_train(repo_root, tmp_path / "split", episodes=4, resume=True)
+    cols = [c for c in whole.columns if c != "wall_time_s"]
+    pd.testing.assert_frame_equal(resumed[cols], whole[cols], check_exact=True)
+    assert resumed["wall_time_s"].is_monotonic_increasing
+    pd.testing.assert_frame_equal(uavrelay.read_history(tmp_path / "split")[cols],
+                                  uavrelay.read_history(tmp_path / "whole")[cols],
+                                  check_exact=True)
+    a = uavrelay.Agent.load(tmp_path / "whole")
+    b = uavrelay.Agent.load(tmp_path / "split")
+    obs, _ = a.make_env().reset(seed=9)
+    np.testing.assert_array_equal(a.act(obs), b.act(obs))
+
+
+def test_resume_needs_the_same_run(tmp_path, repo_root):
+    out = tmp_path / "run"
+    tiny_train(repo_root, out, algo="td3", episodes=1)
+    with pytest.raises(uavrelay.Error, match="already holds"):
+        tiny_train(repo_root, out, algo="td3", episodes=2)
+    for change in ({"overrides": {"env.users.count": 4}}, {"algo": "td3_pca"}, {"seed": 1},
+                   {"overrides": {"agent.critic_lr": 1e-4}}):
+        kwargs = {"algo": "td3", "episodes": 2, **change}
+        with pytest.raises(uavrelay.Error) as e:
+            tiny_train(repo_root, out, resume=True, **kwargs)
+        assert str(out) in str(e.value)
+    with pytest.raises(uavrelay.Error, match="nothing to resume"):
+        tiny_train(repo_root, tmp_path / "empty", algo="td3", episodes=2, resume=True)
+    # The failed attempts left the run as it was.
+    assert uavrelay.checkpoint_info(out)["episodes_done"] == 1
+    assert len(tiny_train(repo_root, out, algo="td3", episodes=2, resume=True)) == 2
+
+
+def test_corrupt_truncated_and_foreign_checkpoints(tmp_path, repo_root):
+    out = tmp_path / "run"
+    tiny_train(repo_root, out, algo="td3_pca", episodes=1)
+    good = (out / "checkpoint.bin").read_bytes()
+    corrupt = bytearray(good)
+    corrupt[len(good) // 2] ^= 0xFF
+    cases = {"corrupt.bin": bytes(corrupt), "truncated.bin": good[: len(good) // 3],
+             "foreign.bin": (out / "run.json").read_bytes(), "empty.bin": b""}
+    for name, data in cases.items():
+        path = tmp_path / name
+        path.write_bytes(data)
+        for load in (uavrelay.Agent.load, uavrelay.checkpoint_info):
+            with pytest.raises(uavrelay.Error) as e:
+                load(path)
+            assert str(path) in str(e.value), (name, str(e.value))
+    with pytest.raises(uavrelay.Error, match="missing.bin"):
+        uavrelay.Agent.load(tmp_path / "missing.bin")
+    # A run folder with a damaged checkpoint cannot be resumed (and is not changed).
+    (out / "checkpoint.bin").write_bytes(good[:-7])
+    with pytest.raises(uavrelay.Error, match="checkpoint.bin"):
+        tiny_train(repo_root, out, algo="td3_pca", episodes=2, resume=True)
+    assert (out / "checkpoint.bin").read_bytes() == good[:-7]
+
+
+def test_nan_loss_raises_training_error_and_keeps_the_last_checkpoint(tmp_path, repo_root):
+    out = tmp_path / "nan"
+    with pytest.raises(uavrelay.TrainingError) as e:
+        tiny_train(repo_root, out, algo="td3", episodes=6,
+                   overrides={"agent.critic_lr": 1e38, "agent.actor_lr": 1e38})
+    message = str(e.value)
+    assert isinstance(e.value, uavrelay.Error)
+    assert "episode 3, step" in message, message  # updates start in episode 3
+    assert "checkpoint" in message
+    info = uavrelay.checkpoint_info(out)
+    assert info["episodes_done"] == 2
+    assert len(uavrelay.read_history(out)) == 2
+    agent = uavrelay.Agent.load(out)
+    assert np.isfinite(agent.act(agent.make_env().reset(seed=0)[0])).all()
+
+
+def test_progress_goes_to_sys_stderr(repo_root, capsys):
+    tiny_train(repo_root, None, algo="td3", episodes=2, progress="lines")
+    err = capsys.readouterr().err
+    assert "td3 seed 0" in err and "2/2 ep" in err
+    tiny_train(repo_root, None, algo="td3", episodes=2, progress=False)
+    assert capsys.readouterr().err == ""
+
+
+def test_callback_sees_records_and_its_exception_stops_training(tmp_path, repo_root):
+    seen = []
+    tiny_train(repo_root, None, algo="td3", episodes=2, callback=seen.append)
+    assert [r["episode"] for r in seen] == [1, 2]
+    assert isinstance(seen[0]["steps"], int) and isinstance(seen[0]["return"], float)
+    assert set(seen[0]) == set(uavrelay.episode_columns())
+
+    def stop_at_2(record):
+        if record["episode"] == 2:
+            raise RuntimeError("enough")
+
+    out = tmp_path / "cb"
+    with pytest.raises(RuntimeError, match="enough"):
+        tiny_train(repo_root, out, algo="td3", episodes=5, callback=stop_at_2)
+    assert uavrelay.checkpoint_info(out)["episodes_done"] == 2
+
+
+def test_run_releases_the_gil(repo_root):
+    cfg = uavrelay.load_config(quick_yaml(repo_root), overrides={**TINY,
+                                                                 "env.episode.steps": 100})
+    trainer = uavrelay._core.Trainer(cfg, algorithm="td3", episodes=3, progress="none",
+                                     check_signals=False)
+    worker = threading.Thread(target=trainer.run)
+    count = 0
+    worker.start()
+    while trainer.total_steps == 0:  # wait until run() is under way
+        pass
+    if worker.is_alive():
+        with pytest.raises(RuntimeError, match="already running"):
+            trainer.run()
+        with pytest.raises(RuntimeError, match="in progress"):
+            trainer.history
+    while worker.is_alive():
+        count += 1
+    worker.join()
+    assert trainer.completed and trainer.episodes_done == 3
+    assert trainer.signal_checks == 0
+    # A held GIL would have blocked this thread for the whole run.
+    assert count > 10000, count
+
+
+def test_signal_check_costs_little(repo_root):
+    """Checking for Ctrl-C before every step (GIL + PyErr_CheckSignals) is cheap."""
+    import time
+
+    cfg = uavrelay.load_config(quick_yaml(repo_root), overrides={**TINY,
+                                                                 "env.episode.steps": 200})
+    times = {}
+    for check in (False, True, False, True):
+        t = uavrelay._core.Trainer(cfg, algorithm="td3", episodes=1, progress="none",
+                                   check_signals=check)
+        start = time.perf_counter()
+        t.run()
+        times.setdefault(check, []).append(time.perf_counter() - start)
+        if check:
+            assert t.signal_checks == 200
+    with_check, without = min(times[True]), min(times[False])
+    # 200 checks take well under a millisecond; allow for timing noise.
+    assert with_check < without * 2 + 0.05, times
+    assert not math.isnan(with_check)
