@@ -35,10 +35,33 @@ env:
     # curves of the three algorithms are then comparable episode by episode.
     redraw: per_run
 
+  reward:
+    # r3 as printed (min P / mean |P| in dBm) rewards equal powers over
+    # strong ones and is negative (docs/env.md); the normalised weakest-user
+    # power makes the quick learning curves and the oracle fraction of
+    # `uavrelay evaluate` meaningful. configs/paper.yaml keeps the printed r3.
+    r3: normalised_min
+
   pca:
-    # Rows mode at 99.5% variance as in the paper (about 22% of 16 = 3-4
-    # components). A small warm-up and fit batch: 20 maps from random
-    # positions fit the first basis in milliseconds at 16 x 16.
-    variance: 0.995
+    # Rows mode with the paper's share of features, 22% (4 of 16 components):
+    # on 16 x 16 synthetic maps the paper's 99.5% variance target keeps 15 of
+    # 16 components (measured: the E-TD3 stack would be 16 x 60, four times
+    # the raw map), so the fraction is used here. A small warm-up and fit
+    # batch: 20 maps from random positions fit the first basis in
+    # milliseconds at 16 x 16.
+    fraction: 0.22
     warmup_maps: 20
     fit_batch_maps: 20
+
+# The agents (docs/training.md): Table 3 as in configs/paper.yaml, with
+# networks of Table 1's shape at half the convolution channels and half the
+# dense widths, which train about 3x faster on 2 cores at 16 x 16.
+agent:
+  conv_channels: [16, 32, 32]
+  dense: [256, 128, 128]
+
+train:
+  episodes: 100          # the paper trains 500 (Fig. 4)
+  eval_every: 10
+  eval_episodes: 1
+  checkpoint_every: 10

@@ -453,6 +453,13 @@ def test_shipped_configs_load(configs_dir):
     assert quick.get("env.grid.cells") <= 32
     assert quick.get("env.episode.steps") <= 100
     assert quick.get("env.pca.warmup_maps") <= 50
+    # The paper's 22% of the features: the E-TD3 stack of 4 compressed maps
+    # has the raw map's shape (16 x 4k, k = 4).
+    stacked = uavrelay.UavRelayEnv(quick, overrides={"env.observation.mode": "pca_stack"})
+    assert stacked.observation_space["map"].shape == (16, 16)
+    if uavrelay.HAS_RL:
+        assert uavrelay.train_options(quick)["episodes"] == 100
+        assert uavrelay.agent_options(quick, "etd3")["dense"] == [256, 128, 128]
     paper = uavrelay.load_config(configs_dir / "paper.yaml")
     assert paper.get("env.grid.cells") == 64
     assert paper.get("env.users.count") == 15
