@@ -31,7 +31,8 @@ foreach(path ${UAVRELAY_CORE_TESTS})
   add_executable(${name} ${path}.cpp)
   target_link_libraries(${name} PRIVATE uavrelay GTest::gtest GTest::gtest_main GDAL::GDAL)
   # Tests may use the internal headers (ByteWriter/ByteReader) of cpp/src.
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src
+                             ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
@@ -42,7 +43,8 @@ if(TARGET uavrelay_rl)
                checkpoint_test trainer_test trained_agent_test)
     add_executable(${name} rl/${name}.cpp)
     target_link_libraries(${name} PRIVATE uavrelay_rl GTest::gtest GTest::gtest_main)
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src
+                               ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${name} PRIVATE UAVRELAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endforeach()

@@ -16,22 +16,14 @@
 #include <vector>
 
 #include "uavrelay/error.hpp"
+#include "test_messages.hpp"
 
 namespace uavrelay {
 namespace {
 
 namespace fs = std::filesystem;
 
-template <typename E = std::invalid_argument, typename F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no exception";
-  return "";
-}
+using uavrelay::test::MessageOf;
 
 std::string YamlError(const std::string& yaml) {
   return MessageOf([&] { ConfigFromYaml(yaml); });

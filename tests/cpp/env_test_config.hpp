@@ -12,6 +12,7 @@
 
 #include "uavrelay/config.hpp"
 #include "uavrelay/env.hpp"
+#include "test_messages.hpp"
 
 namespace uavrelay::testing_env {
 
@@ -30,19 +31,7 @@ inline Config SmallConfig(const std::string& mode = "raw",
   return c;
 }
 
-template <typename E, typename F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "no exception";
-  return "";
-}
+using uavrelay::test::MessageOf;
 
 // Three action values per UAV from a fixed recurrence (values in [-1, 1]).
 inline std::vector<float> Actions(int size, int step) {

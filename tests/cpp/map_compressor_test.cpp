@@ -13,6 +13,7 @@
 
 #include "coverage_maps_for_tests.hpp"
 #include "uavrelay/error.hpp"
+#include "test_messages.hpp"
 
 namespace uavrelay {
 namespace {
@@ -20,16 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing_maps::CoverageMaps;
 
-template <typename E, typename F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no exception";
-  return "";
-}
+using uavrelay::test::MessageOf;
 
 MapCompressorOptions Options(CompressionMode mode, std::optional<int> n,
                              std::optional<double> variance = std::nullopt, int depth = 4,

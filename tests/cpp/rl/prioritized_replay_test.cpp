@@ -17,6 +17,7 @@
 #include "pca_state_io.hpp"
 #include "replay_reference.hpp"
 #include "uavrelay/error.hpp"
+#include "test_messages.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -27,32 +28,12 @@ using testing_replay::ExpectRowMatches;
 const char kMagic[8] = {'T', 'E', 'S', 'T', 'P', 'E', 'R', '1'};
 
 ReplayOptions Small(std::int64_t capacity, int depth) {
-  ReplayOptions o;
-  o.capacity = capacity;
-  o.map_rows = 2;
-  o.frame_cols = 2;
-  o.stack_depth = depth;
-  o.vector_size = 3;
-  o.action_size = 2;
-  return o;
+  return testing_replay::SmallOptions(capacity, depth, 2, 2, 3, 2);
 }
 
-template <typename E, typename F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no exception";
-  return "";
-}
+using uavrelay::test::MessageOf;
 
-std::string Saved(const ReplayMemory& m) {
-  ByteWriter w(kMagic, 1);
-  m.Save(w);
-  return w.Finish();
-}
+std::string Saved(const ReplayMemory& m) { return testing_replay::SavedBytes(m, kMagic); }
 
 // One episode of n steps (absolute transition indices 1..n).
 void OneEpisode(PrioritizedReplayMemory& m, int n) {

@@ -12,9 +12,30 @@
 #include <random>
 #include <vector>
 
+#include "pca_state_io.hpp"
 #include "uavrelay/rl/replay.hpp"
 
 namespace uavrelay::rl::testing_replay {
+
+// Small memories for the tests: frames rows x cols, `depth` frames a stack.
+inline ReplayOptions SmallOptions(std::int64_t capacity, int depth, int rows, int cols,
+                                  int vector_size, int action_size) {
+  ReplayOptions o;
+  o.capacity = capacity;
+  o.map_rows = rows;
+  o.frame_cols = cols;
+  o.stack_depth = depth;
+  o.vector_size = vector_size;
+  o.action_size = action_size;
+  return o;
+}
+
+// Save's bytes in a writer of the tests' own magic `magic` (version 1).
+inline std::string SavedBytes(const ReplayMemory& m, const char magic[8]) {
+  ByteWriter w(magic, 1);
+  m.Save(w);
+  return w.Finish();
+}
 
 struct NaiveTransition {
   std::vector<float> map, vector, action, next_map, next_vector;

@@ -19,6 +19,7 @@
 #include "pca_state_io.hpp"
 #include "replay_reference.hpp"
 #include "uavrelay/error.hpp"
+#include "test_messages.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -29,32 +30,12 @@ using testing_replay::ExpectRowMatches;
 const char kMagic[8] = {'T', 'E', 'S', 'T', 'R', 'P', 'L', '1'};
 
 ReplayOptions Small(std::int64_t capacity, int depth) {
-  ReplayOptions o;
-  o.capacity = capacity;
-  o.map_rows = 3;
-  o.frame_cols = 2;
-  o.stack_depth = depth;
-  o.vector_size = 4;
-  o.action_size = 3;
-  return o;
+  return testing_replay::SmallOptions(capacity, depth, 3, 2, 4, 3);
 }
 
-template <typename E, typename F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no exception";
-  return "";
-}
+using uavrelay::test::MessageOf;
 
-std::string Saved(const ReplayMemory& m) {
-  ByteWriter w(kMagic, 1);
-  m.Save(w);
-  return w.Finish();
-}
+std::string Saved(const ReplayMemory& m) { return testing_replay::SavedBytes(m, kMagic); }
 
 // Stacks rebuilt by index equal the naive ones: several depths, capacities
 // small enough to wrap many times, episodes of 1..6 steps, terminal and

@@ -6,19 +6,12 @@
 #include <gtest/gtest.h>
 
 #include "uavrelay/config.hpp"
+#include "test_messages.hpp"
 
 namespace uavrelay::rl {
 namespace {
 
-template <typename F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
+using uavrelay::test::MessageOf;
 
 TEST(TrainOptionsTest, DefaultsArePaperAndOurs) {
   const TrainOptions o = TrainOptionsFromYaml("");

@@ -19,6 +19,7 @@
 #include "uavrelay/rl/replay.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trained_agent.hpp"
+#include "test_messages.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -88,15 +89,7 @@ void WriteText(const std::string& path, const std::string& text) {
   out << text;
 }
 
-template <typename F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
+using uavrelay::test::MessageOf;
 
 TEST(TrainerTest, ResolvesTheAlgorithmsObservationAndSeed) {
   for (const auto& [algo, mode] : std::vector<std::pair<std::string, std::string>>{

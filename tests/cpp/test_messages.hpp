@@ -1,0 +1,27 @@
+// MessageOf: the message of the exception a callable throws, so tests can
+// check that errors name the field and the value. A missing exception or one
+// of another type is a test failure (and returns "").
+#pragma once
+
+#include <exception>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace uavrelay::test {
+
+template <typename E = std::exception, typename F>
+std::string MessageOf(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << "no exception";
+  return "";
+}
+
+}  // namespace uavrelay::test
