@@ -11,6 +11,7 @@ PACKAGES=(
   python3 python3-dev python3-venv python3-pip python3-setuptools python3-wheel
   python3-numpy python3-matplotlib python3-pytest python3-sklearn
   python3-distributed python3-tqdm python3-torch python3-gdal python3-yaml python3-pandas
+  python3-nbclient python3-nbformat python3-ipykernel
 )
 
 missing=()

@@ -7,6 +7,8 @@ Subcommands:
   oracle     the best relay position for a scenario (grid search)
   train      train TD3, TD3-PCA or E-TD3 into a run folder (Ctrl-C: exit 130)
   evaluate   evaluate a trained run against the scenario oracle
+  experiment a sweep of (variant, seed) training runs on Dask (exit 1 if a run failed)
+  report     report.md and PNG figures of an experiment folder (docs/analysis.md)
 
 A bad argument exits with status 2 and one line on stderr, never a traceback.
 """
@@ -386,6 +388,49 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
+def cmd_experiment(args) -> int:
+    from . import experiments
+
+    config = config_from_args(args)
+    try:
+        df = experiments.run(config, algos=args.algos, seeds=args.seeds, episodes=args.episodes,
+                             out=args.out, workers=args.workers, scheduler=args.scheduler,
+                             progress=args.progress)
+    except KeyboardInterrupt:
+        import shlex
+
+        print(f"uavrelay experiment: interrupted; finished runs are kept, and the same command "
+              f"skips them and resumes the others from their checkpoints:\n"
+              f"{shlex.join(['uavrelay', *args.argv])}", file=sys.stderr)
+        return 130
+    counts = df["status"].value_counts()
+    print(f"experiment {df.attrs['out']}: {len(df)} runs: {counts.get('done', 0)} done, "
+          f"{counts.get('failed', 0)} failed, {counts.get('skipped', 0)} skipped "
+          f"(finished before)")
+    for _, row in df[df["status"] == "failed"].iterrows():
+        print(f"failed: {row['variant']} seed {row['seed']}: {row['error']}")
+    print(f"wrote {df.attrs['out']} (experiment.json, runs/<variant>/seed-<k>/)"
+          + ("; run the same command again to retry the failed runs" if df.attrs["failed"]
+             else ""))
+    return 1 if df.attrs["failed"] else 0
+
+
+def cmd_report(args) -> int:
+    import shlex
+
+    from . import report
+
+    if args.oracle_episodes < 0:
+        raise UsageError(f"--oracle-episodes: must be >= 0, got {args.oracle_episodes}")
+    if args.pca_maps < 6:
+        raise UsageError(f"--pca-maps: must be >= 6, got {args.pca_maps}")
+    path = report.write_report(args.experiment, out=args.out,
+                               oracle_episodes=args.oracle_episodes, pca_maps=args.pca_maps,
+                               command=shlex.join(["uavrelay", *args.argv]))
+    print(f"wrote {path.resolve()} and its figures in {path.parent.resolve()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     import uavrelay
 
@@ -468,6 +513,46 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--no-oracle", action="store_true", help="skip the oracle's grid search")
     ev.add_argument("--json", action="store_true", help="print JSON instead of text")
     ev.set_defaults(func=cmd_evaluate)
+
+    ex = sub.add_parser("experiment", help="a sweep of training runs (variants x seeds) on Dask",
+                        description="Train every (variant, seed) as a Dask task on a local "
+                                    "cluster or an existing scheduler, into OUT/runs/<variant>/"
+                                    "seed-<k>/. The same command again skips finished runs and "
+                                    "resumes the others from their checkpoints. Exit status 1 "
+                                    "if a run failed (docs/experiments.md).")
+    _add_config_args(ex)
+    ex.add_argument("--algos", default="td3,td3_pca,etd3", metavar="A,B",
+                    help="td3, td3_pca, etd3, etd3-no_stack, etd3-no_per, etd3-no_huber, "
+                         "etd3-no_decay, or 'ablations' for the four etd3-no_* "
+                         "(default td3,td3_pca,etd3)")
+    ex.add_argument("--seeds", default="0-4", metavar="SEEDS",
+                    help="'0-99', '0,3,7' or '0-4,9' (default 0-4)")
+    ex.add_argument("--episodes", type=int, default=None,
+                    help="episodes per run (default: train.episodes)")
+    ex.add_argument("--out", required=True, metavar="DIR", help="the experiment folder")
+    where = ex.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None,
+                       help="worker processes of a local cluster (default: the cores)")
+    where.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                       help="a running Dask scheduler (dask-scheduler) instead")
+    ex.add_argument("--progress", default="auto", choices=("auto", "bar", "lines", "none"),
+                    help="auto: a bar on a terminal, else a line per run (default)")
+    ex.set_defaults(func=cmd_experiment)
+
+    rp = sub.add_parser("report", help="report.md and figures of an experiment folder",
+                        description="Learning curves, episodes to convergence, final reward, "
+                                    "oracle fraction, ablations, PCA figures and learned paths "
+                                    "of the finished runs of an experiment, beside the paper's "
+                                    "numbers (docs/analysis.md).")
+    rp.add_argument("experiment", metavar="DIR", help="the experiment folder (results/NAME)")
+    rp.add_argument("--out", default=None, metavar="DIR",
+                    help="where report.md and the PNGs go (default DIR/report)")
+    rp.add_argument("--oracle-episodes", type=int, default=5,
+                    help="evaluation episodes per run against the scenario oracle "
+                         "(default 5; 0 skips)")
+    rp.add_argument("--pca-maps", type=int, default=300,
+                    help="coverage maps for the Fig. 3 / Fig. 5 analogues (default 300)")
+    rp.set_defaults(func=cmd_report)
     return parser
 
 

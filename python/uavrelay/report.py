@@ -1,0 +1,223 @@
+"""``uavrelay report``: report.md and PNG figures for an experiment folder.
+
+    from uavrelay import report
+    report.write_report("results/quick", out="results/quick/report", oracle_episodes=5)
+
+Reads the finished runs (uavrelay.analysis), draws the Fig. 4 analogue
+(learning curves), the Fig. 3 and Fig. 5 analogues (PCA on coverage maps of
+the experiment's terrain and configuration), one coverage map per variant
+with the learned path of its first seed, and writes report.md with the
+convergence, final-reward, oracle and ablation tables and our numbers next
+to the paper's. Definitions: docs/analysis.md.
+"""
+from __future__ import annotations
+
+import math
+import os
+import platform
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from . import analysis as ua
+from . import report_figures as figs
+from .report_text import render_markdown
+
+PAPER_EPISODES = {"etd3": 120, "td3_pca": 300, "td3": 450}
+VARIANCE_TARGETS = (0.96, 0.98, 0.995)
+
+
+def machine():
+    """cores, CPU model and platform, for the report."""
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {"cores": os.cpu_count(), "cpu": model or platform.processor() or "unknown",
+            "platform": platform.platform(), "python": platform.python_version()}
+
+
+def _compressor_kwargs(config):
+    n, fraction, variance = (config.get(f"env.pca.{k}") for k in
+                             ("n_components", "fraction", "variance"))
+    if n:
+        return {"n_components": int(n), "variance": None}
+    if fraction:
+        return {"fraction": float(fraction), "variance": None}
+    return {"variance": 0.995 if variance is None else float(variance)}
+
+
+def pca_study(config, maps=300, seed=0):
+    """The Fig. 3 / Fig. 5 numbers on coverage maps of ``config``'s scenario.
+
+    ``maps`` coverage maps from random relay positions (x, y uniform over
+    the area, heights uniform in the UAV bounds; the experiment's terrain,
+    radio and powers); two thirds fit, one third held out. Returns a dict:
+    curve (pca_variance_curve of the fitted maps, rows or maps as
+    env.pca.mode), fraction_at (feature fraction reaching each of 96%, 98%,
+    99.5%), components and mae_mean / mae_std (held-out MAE per component
+    count), chosen (the configured compressor's count) and mae_chosen,
+    mae_22 (at 22% of the features, rows mode), grid, mode, maps.
+    """
+    from .env import UavRelayEnv
+
+    env = UavRelayEnv(config, overrides={"env.observation.mode": "raw"})
+    terrain, radio = env.terrain, env.radio
+    lo, hi = config.get("env.uavs.min_height_m"), config.get("env.uavs.max_height_m")
+    power, rx = config.get("env.uavs.power_dbm"), config.get("env.users.height_m")
+    rng = np.random.default_rng(seed)
+    size = terrain.size_m
+    stack = np.stack([_core.coverage_map(terrain, radio, (rng.uniform(0, size),
+                                                          rng.uniform(0, size),
+                                                          rng.uniform(lo, hi)),
+                                         tx_power_dbm=power, rx_height_m=rx)
+                      for _ in range(maps)])
+    n_fit = max(2, 2 * maps // 3)
+    train, test = stack[:n_fit], stack[n_fit:]
+    mode = config.get("env.pca.mode")
+    grid = terrain.cells
+    curve = _core.pca_variance_curve(train, mode=mode)
+    cum = np.asarray(curve["cumulative_variance"])
+    fraction_at = {}
+    for t in VARIANCE_TARGETS:
+        i = int(np.searchsorted(cum, t - 1e-12))
+        fraction_at[t] = float(curve["fraction"][i]) if i < len(cum) else math.nan
+    n_features = grid if mode == "rows" else grid * grid
+    top = grid if mode == "rows" else min(n_fit - 1, n_features)
+    ks = np.unique(np.linspace(1, top, min(top, 32)).round().astype(int))
+
+    def mae(**kwargs):
+        c = _core.MapCompressor(grid, mode=mode, fit_batch_maps=len(train), **kwargs)
+        c.fit_batch(train)
+        e = _core.reconstruction_mae_db(c, test)
+        return float(e.mean()), float(e.std()), c
+
+    rows = [mae(n_components=int(k), variance=None) for k in ks]
+    m_chosen, _, chosen = mae(**_compressor_kwargs(config))
+    mae_22 = mae(fraction=0.22, variance=None)[0] if mode == "rows" else math.nan
+    return {"curve": curve, "fraction_at": fraction_at, "components": ks,
+            "mae_mean": np.array([r[0] for r in rows]), "mae_std": np.array([r[1] for r in rows]),
+            "chosen": int(chosen.n_components), "mae_chosen": m_chosen, "mae_22": mae_22,
+            "grid": grid, "mode": mode, "maps": maps, "n_fit": len(train),
+            "n_features": n_features}
+
+
+def rollout(run_folder):
+    """One greedy episode of a run's agent on its first evaluation scenario.
+
+    Returns path (steps + 1, uavs, 3), the final coverage map, bs, users,
+    return, the evaluation row (with the oracle's position) and the agent.
+    """
+    from .agent import Agent
+
+    agent = Agent.load(run_folder)
+    ev = agent.evaluate(episodes=1, oracle=True)
+    env = agent.make_env()
+    obs, info = env.reset(seed=int(ev["seed"].iloc[0]))
+    path, total, done = [np.array(info["scenario"]["uavs"], dtype=float)], 0.0, False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(agent.act(obs))
+        total += reward
+        path.append(np.array(info["scenario"]["uavs"], dtype=float))
+        done = terminated or truncated
+    n = agent.num_uavs
+    oracle = np.array([[ev[f"oracle_uav{i}_{a}"].iloc[0] for a in "xyz"] for i in range(n)])
+    return {"path": np.stack(path), "map": np.asarray(env.coverage_map_dbm),
+            "bs": np.asarray(info["scenario"]["bs"]), "users": np.asarray(info["scenario"]["users"]),
+            "return": total, "evaluation": ev.iloc[0], "oracle": oracle, "terrain": env.terrain,
+            "min_user_power_dbm": float(info["min_user_power_dbm"])}
+
+
+def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, command=None,
+                 n_boot=10000, seed=0):
+    """Write report.md and the PNG figures for the experiment in ``path``.
+
+    out              folder for report.md and the figures (default PATH/report)
+    oracle_episodes  evaluation episodes per run against the scenario oracle (0: skip)
+    pca_maps         coverage maps for the Fig. 3 / Fig. 5 analogues
+    smooth           moving-average window of the learning-curve figure
+    command          the command line that made the report (for the report)
+    n_boot, seed     bootstrap resamples and seed of the ratio intervals
+
+    Returns the path of report.md. uavrelay.Error for a folder that is not an
+    experiment or has no finished run; ValueError for a bad argument.
+    """
+    oracle_episodes = int(oracle_episodes)
+    if oracle_episodes < 0:
+        raise ValueError(f"oracle_episodes: must be >= 0, got {oracle_episodes}")
+    if int(pca_maps) < 6:
+        raise ValueError(f"pca_maps: must be >= 6, got {pca_maps}")
+    root = Path(path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ua.ExperimentWarning)
+        df = ua.load_experiment(root)
+    skipped = [str(w.message) for w in caught if issubclass(w.category, ua.ExperimentWarning)]
+    out = Path(out) if out is not None else root / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    doc = df.attrs["experiment"]
+    config = _core.config_from_yaml(doc["config_yaml"])
+    variants = figs.variant_order(df["variant"].unique())
+    r = {"path": root, "out": out, "doc": doc, "config": config, "variants": variants,
+         "skipped": skipped, "runs": df.attrs["runs"], "machine": machine(), "command": command,
+         "smooth": smooth, "figures": {}}
+
+    r["curves"] = ua.learning_curves(df, smooth=smooth)
+    r["conv_runs"] = ua.episodes_to_convergence(df)
+    r["conv"] = ua.episodes_to_convergence(df, per="variant")
+    r["final"] = ua.final_reward(df, per="variant")
+    r["wall"] = df.groupby(["variant", "seed"])["wall_time_s"].max()
+    r["ratios"] = [ua.convergence_ratio(df, num, "etd3", n_boot=n_boot, seed=seed)
+                   for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
+    r["ablation"] = ua.ablation_table(df, seed=seed)
+    mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
+    main = [v for v in variants if not v.startswith("etd3-no_")]
+    figs.plot_learning_curves(r["curves"], out / "learning_curves.png", mean_conv, variants=main)
+    r["figures"]["learning_curves"] = "learning_curves.png"
+    if len(r["ablation"]):
+        abl = [v for v in variants if v == "etd3" or v.startswith("etd3-no_")]
+        figs.plot_learning_curves(r["curves"], out / "ablation_curves.png", mean_conv,
+                                  variants=abl, title="E-TD3 ablations: mean return per episode "
+                                                      "and 95% t-interval")
+        r["figures"]["ablation_curves"] = "ablation_curves.png"
+
+    r["oracle"] = ua.oracle_table(root, episodes=oracle_episodes) if oracle_episodes else None
+
+    r["pca"] = pca_study(config, maps=int(pca_maps), seed=seed)
+    figs.plot_pca_variance(r["pca"]["curve"], out / "pca_variance.png")
+    figs.plot_reconstruction_mae(r["pca"]["components"], r["pca"]["mae_mean"],
+                                 r["pca"]["mae_std"], out / "reconstruction_mae.png",
+                                 chosen=r["pca"]["chosen"], n_features=r["pca"]["n_features"]
+                                 if r["pca"]["mode"] == "rows" else None)
+    r["figures"]["pca_variance"] = "pca_variance.png"
+    r["figures"]["reconstruction_mae"] = "reconstruction_mae.png"
+
+    runs = r["runs"]
+    r["paths"] = {}
+    for v in variants:
+        done = runs[(runs["variant"] == v) & (runs["status"] == "done")].sort_values("seed")
+        if done.empty:
+            continue
+        first = done.iloc[0]
+        ro = rollout(first["folder"])
+        name = f"path_{v}.png"
+        figs.plot_learned_path(
+            ro["terrain"], ro["map"], ro["path"], ro["bs"], ro["users"], out / name,
+            oracle_xyz=ro["oracle"],
+            title=f"{v}, seed {int(first['seed'])}: learned path\nreturn {ro['return']:.2f}, "
+                  f"weakest user {ro['min_user_power_dbm']:.1f} dBm")
+        ro["seed"] = int(first["seed"])
+        r["paths"][v] = ro
+        r["figures"][f"path_{v}"] = name
+
+    report = out / "report.md"
+    tmp = out / ".report.md.tmp"
+    tmp.write_text(render_markdown(r, PAPER_EPISODES))
+    os.replace(tmp, report)
+    return report

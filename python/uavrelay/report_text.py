@@ -1,0 +1,292 @@
+"""The text of report.md (``uavrelay report``): tables and the comparison with the paper.
+
+``render_markdown(r, paper_episodes)`` turns what report.write_report
+computed into markdown. Numbers are printed as measured; a paper value that
+our runs do not reproduce is said so, with the difference.
+"""
+from __future__ import annotations
+
+import datetime
+import math
+import shlex
+
+import numpy as np
+
+from . import _core
+
+PAPER_VARIANCE = {0.96: 0.07, 0.98: 0.11, 0.995: 0.22}
+PAPER_MAE_DB = 3.0
+PAPER_RATIO = 450 / 120
+RELATIVE_MATCH = 0.20  # "reproduced" without an interval: within 20% of the paper's value
+
+
+def f(x, fmt=".1f", na="n/a"):
+    try:
+        if x is None or not np.isfinite(float(x)):
+            return na
+    except (TypeError, ValueError):
+        return na
+    return format(float(x), fmt)
+
+
+def ci(mean, lo, hi, fmt=".1f"):
+    if not np.isfinite(lo) or not np.isfinite(hi):
+        return f(mean, fmt)
+    return f"{f(mean, fmt)} [{f(lo, fmt)}, {f(hi, fmt)}]"
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def verdict(ours, paper, lo=math.nan, hi=math.nan):
+    """Whether ``ours`` reproduces ``paper``: inside our interval when there
+    is one, else within RELATIVE_MATCH of the paper's value."""
+    if not np.isfinite(ours):
+        return "not measured"
+    diff = ours - paper
+    rel = f"{diff:+.3g} ({100 * diff / paper:+.0f}%)"
+    if np.isfinite(lo) and np.isfinite(hi):
+        ok = lo <= paper <= hi
+        return f"{'yes' if ok else 'no'}: {rel}, paper value {'inside' if ok else 'outside'} " \
+               f"our 95% interval"
+    ok = abs(diff) <= RELATIVE_MATCH * abs(paper)
+    return f"{'yes' if ok else 'no'}: {rel}"
+
+
+def _commands(r):
+    doc = r["doc"]
+    names = ",".join(r["doc"]["variants"])
+    seeds = ",".join(str(s) for s in doc.get("seeds", []))
+    exp = (f"uavrelay experiment --config CONFIG.yaml --algos {names} --seeds {seeds} "
+           f"--episodes {doc.get('episodes')} --out {shlex.quote(str(r['path']))}")
+    rep = r["command"] or f"uavrelay report {shlex.quote(str(r['path']))}"
+    return ["## Commands", "",
+            "The sweep (reconstructed from experiment.json; CONFIG.yaml is the configuration "
+            "whose resolved form is at the end of this report):", "", "```", exp, "```", "",
+            "This report:", "", "```", rep, "```", ""]
+
+
+def _config_summary(r):
+    c = r["config"]
+    keys = ["seed", "env.area_m", "env.grid.cells", "env.episode.steps", "env.users.count",
+            "env.uavs.count", "env.terrain.source", "env.radio.diffraction", "env.reward.r3",
+            "env.reward.r2", "env.scenario.redraw", "env.pca.mode", "env.pca.n_components",
+            "env.pca.fraction", "env.pca.variance", "train.episodes", "train.eval_every",
+            "agent.conv_channels", "agent.dense", "agent.warmup_steps"]
+    rows = []
+    for k in keys:
+        try:
+            rows.append((f"`{k}`", c.get(k)))
+        except (ValueError, KeyError, IndexError):
+            continue
+    doc = r["doc"]
+    variants = [(f"`{n}`", s.get("algorithm"), s.get("overrides") or "")
+                for n, s in doc["variants"].items()]
+    return ["## Configuration", "", f"Episodes per run: {doc.get('episodes')}; seeds: "
+            f"{doc.get('seeds')}; experiment written by uavrelay {doc.get('library_version')}.",
+            "", table(["key", "value"], rows), "", table(["variant", "algorithm", "overrides"],
+                                                        variants), ""]
+
+
+def _runs(r):
+    runs = r["runs"]
+    wall = r["wall"]
+    rows = []
+    for _, x in runs.iterrows():
+        t = wall.get((x["variant"], x["seed"]), math.nan) if x["status"] == "done" else math.nan
+        rows.append((x["variant"], x["algorithm"], x["seed"], x["status"], x["episodes"],
+                     f(t, ".1f"), f(x["wall_time_s"], ".1f"), x["error"] or ""))
+    done = runs[runs["status"] == "done"]
+    total = float(np.nansum([wall.get((v, s), math.nan) for v, s in
+                             zip(done["variant"], done["seed"])]))
+    lines = ["## Runs", "", f"{len(done)} finished of {len(runs)} planned or found; training "
+             f"time summed over finished runs {total:.1f} s (episodes.csv wall_time_s, across "
+             f"resumes). Only finished runs enter the statistics.", "",
+             table(["variant", "algorithm", "seed", "status", "episodes", "training s",
+                    "last attempt s (status.json)", "error"], rows), ""]
+    if r["skipped"]:
+        lines += ["Skipped:", ""] + [f"- {s}" for s in r["skipped"]] + [""]
+    return lines
+
+
+def _convergence(r, paper_episodes):
+    conv, a = r["conv"], r["conv"].attrs
+    rows = []
+    for _, x in conv.iterrows():
+        note = "" if x["converged"] == x["runs"] else \
+            f"{x['runs'] - x['converged']} of {x['runs']} runs did not converge"
+        rows.append((x["variant"], x["runs"], x["converged"],
+                     ci(x["mean"], x["lower"], x["upper"]), f(x["median"]),
+                     f(x["mean_censored"]), paper_episodes.get(x["variant"], ""), note))
+    lines = ["## Episodes to convergence", "",
+             f"Definition (docs/analysis.md), the same for every variant: the first episode "
+             f"after which the {a['window']}-episode trailing moving average of the return "
+             f"stays within {100 * a['tolerance']:g}% of the curve's range (max - min of the "
+             f"moving average) of the plateau, the mean of the last "
+             f"{100 * a['plateau_fraction']:g}% of the episodes. A run that only gets there "
+             f"inside its plateau window has not converged.", "",
+             table(["variant", "runs", "converged", "mean episodes [95% t-interval] "
+                    "(converged runs)", "median", "mean, not-converged at run length",
+                    "paper", "note"], rows), ""]
+    for q in r["ratios"]:
+        bound = {"exact": "", "lower": " (a lower bound: some numerator runs did not converge "
+                 "and count at their length)", "upper": " (an upper bound: some denominator "
+                 "runs did not converge and count at their length)",
+                 "none": " (not a measurement: runs of both variants did not converge and "
+                 "count at their length)"}[q["bound"]]
+        bound += (f"; not converged: {q['not_converged_numerator']} {q['numerator']}, "
+                  f"{q['not_converged_denominator']} {q['denominator']}")
+        lines += [f"Ratio {q['numerator']} / {q['denominator']} of mean episodes to "
+                  f"convergence: **{f(q['ratio'], '.2f')}**, 95% {q['method']} "
+                  f"[{f(q['lower'], '.2f')}, {f(q['upper'], '.2f')}] ({q['n_boot']} resamples, "
+                  f"seed {q['seed']}, {'paired' if q['paired'] else 'unpaired'}){bound}.", ""]
+    return lines
+
+
+def _final(r):
+    rows = [(x["variant"], x["runs"], ci(x["mean"], x["lower"], x["upper"], ".3f"),
+             ci(x["eval_mean"], x["eval_lower"], x["eval_upper"], ".3f"),
+             f(x["min_user_power_dbm"])) for _, x in r["final"].iterrows()]
+    last = r["final"].attrs.get("last", 10)
+    return ["## Final reward", "", f"Mean return of the last {last} training episodes (with "
+            f"exploration noise) and the return of the last evaluation (greedy), mean and 95% "
+            f"t-interval over seeds; weakest-user power over the last {last} episodes.", "",
+            table(["variant", "runs", f"return, last {last} episodes", "last evaluation return",
+                   "weakest user (dBm)"], rows), ""]
+
+
+def _oracle(r):
+    o = r["oracle"]
+    if o is None:
+        return ["## Against the scenario oracle", "", "Skipped (--oracle-episodes 0).", ""]
+    rows = []
+    for v, g in o.groupby("variant", sort=False):
+        frac = g["oracle_fraction"]
+        rows.append((v, len(g), f(frac.mean(), ".3f") if frac.notna().all() else
+                     "n/a (oracle hover reward <= 0)", f(g["min_power_gap_db"].mean()),
+                     f(g["min_user_power_dbm"].mean()), f(g["oracle_min_user_power_dbm"].mean())))
+    return ["## Against the scenario oracle", "",
+            f"Each finished run's final policy, greedy, for {int(o['episodes'].iloc[0])} "
+            f"evaluation episodes (uavrelay.Agent.evaluate). Fraction = final hover reward / the "
+            f"oracle's (undefined with the printed r3, whose hover reward is negative); gap = "
+            f"the oracle's best weakest-user power minus the policy's.", "",
+            table(["variant", "runs", "oracle fraction", "min-power gap (dB)",
+                   "weakest user (dBm)", "oracle's weakest user (dBm)"], rows), ""]
+
+
+def _ablation(r):
+    t = r["ablation"]
+    if not len(t):
+        return ["## Ablations", "", "The experiment has no ablation variants (etd3-no_*).", ""]
+    rows = [(x["variant"], x["element"], f"{x['converged']}/{x['runs']}", f(x["convergence"]),
+             ci(x["delta_convergence"], x["delta_lower"], x["delta_upper"]),
+             f(x["final"], ".3f"), f(x["delta_final"], "+.3f"), x["verdict"])
+            for _, x in t.iterrows()]
+    return ["## Ablations", "", f"E-TD3 with one element removed against full E-TD3 "
+            f"({f(t.attrs['reference_convergence'])} episodes to convergence, final return "
+            f"{f(t.attrs['reference_final'], '.3f')}); not-converged runs count at their length; "
+            f"delta = ablation - E-TD3 with a 95% bootstrap interval over seeds. A positive delta "
+            f"whose interval excludes 0 means the element buys speed-up.", "",
+            table(["variant", "removed", "converged", "episodes", "delta episodes [95%]",
+                   "final return", "delta final", "verdict"], rows), "",
+            "![E-TD3 ablations](ablation_curves.png)", ""]
+
+
+def _pca(r):
+    p = r["pca"]
+    rows = [(f"{100 * t:g}%", f"{100 * PAPER_VARIANCE[t]:g}%", f(100 * p["fraction_at"][t], ".1f")
+             + "%") for t in PAPER_VARIANCE]
+    return ["## PCA of the coverage maps (Fig. 3 and Fig. 5 analogues)", "",
+            f"{p['maps']} coverage maps ({p['grid']} x {p['grid']}) of the experiment's terrain, "
+            f"radio and powers from random relay positions; {p['n_fit']} fitted, the rest held "
+            f"out; `{p['mode']}` mode ({p['n_features']} features).", "",
+            table(["explained variance", "paper: features", "ours: features"], rows), "",
+            f"Held-out reconstruction MAE: {f(p['mae_chosen'], '.2f')} dB with the experiment's "
+            f"compressor ({p['chosen']} components), {f(p['mae_22'], '.2f')} dB at 22% of the "
+            f"features; paper about {PAPER_MAE_DB:g} dB.", "",
+            "![Fig. 3 analogue](pca_variance.png)", "", "![Fig. 5 analogue](reconstruction_mae.png)",
+            ""]
+
+
+def _paths(r):
+    lines = ["## Learned paths", "", "One greedy episode of each variant's first finished seed "
+             "on its first evaluation scenario: coverage map of the final position over the "
+             "terrain (hillshade, forest outlined), BS (square), users (dots), the relay's path "
+             "(red, start circle, end triangle) and the oracle's position (star).", ""]
+    for v, ro in r["paths"].items():
+        ev = ro["evaluation"]
+        lines += [f"### {v} (seed {ro['seed']})", "", f"Return {ro['return']:.3f}, weakest user "
+                  f"{ro['min_user_power_dbm']:.1f} dBm (oracle "
+                  f"{f(ev['oracle_min_user_power_dbm'])} dBm).", "",
+                  f"![{v} learned path](path_{v}.png)", ""]
+    return lines
+
+
+def _paper(r, paper_episodes):
+    conv = r["conv"].set_index("variant")
+    episodes = int(r["doc"].get("episodes", 0))
+    rows = []
+    for v, paper in paper_episodes.items():
+        if v not in conv.index:
+            rows.append((f"{v}: episodes to converge", paper, "not run", "not measured"))
+            continue
+        x = conv.loc[v]
+        ours = ci(x["mean"], x["lower"], x["upper"])
+        text = verdict(x["mean"], paper, x["lower"], x["upper"])
+        if x["converged"] < x["runs"]:
+            text += f"; {x['runs'] - x['converged']} of {x['runs']} runs did not converge"
+        if episodes < paper:
+            text += f"; runs of {episodes} episodes cannot show convergence at {paper}"
+        rows.append((f"{v}: episodes to converge", paper, ours, text))
+    for q in r["ratios"]:
+        if q["numerator"] == "td3":
+            rows.append(("TD3 / E-TD3 episodes", f"{PAPER_RATIO:.2f}",
+                         f"{f(q['ratio'], '.2f')} [{f(q['lower'], '.2f')}, "
+                         f"{f(q['upper'], '.2f')}]",
+                         verdict(q["ratio"], PAPER_RATIO, q["lower"], q["upper"])
+                         if q["bound"] == "exact" else
+                         f"not measured: the ratio is a bound ({q['bound']}), since runs did "
+                         f"not converge"))
+    p = r["pca"]
+    for t, share in PAPER_VARIANCE.items():
+        ours = 100 * p["fraction_at"][t]
+        rows.append((f"features for {100 * t:g}% variance", f"{100 * share:g}%",
+                     f(ours, ".1f") + "%", verdict(ours, 100 * share)))
+    rows.append(("reconstruction MAE (dB), experiment's compressor", f"~{PAPER_MAE_DB:g}",
+                 f(p["mae_chosen"], ".2f"), verdict(p["mae_chosen"], PAPER_MAE_DB)))
+    return ["## Our numbers beside the paper's", "",
+            f"'yes' when the paper's value lies inside our 95% interval, or, without an "
+            f"interval, within {100 * RELATIVE_MATCH:g}% of it; differences are ours minus the "
+            f"paper's.", "", table(["quantity", "paper", "ours", "reproduced?"], rows), ""]
+
+
+def render_markdown(r, paper_episodes):
+    m = r["machine"]
+    now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    lines = [f"# Experiment report: {r['path'].name}", "",
+             f"Generated {now} by uavrelay {_core.__version__} from `{r['path']}`.", "",
+             "Figures: " + ", ".join(f"`{v}`" for v in r["figures"].values()) + ".", ""]
+    lines += _paper(r, paper_episodes)
+    lines += _commands(r)
+    lines += ["## Machine", "", f"{m['cores']} cores ({m['cpu']}), {m['platform']}, Python "
+              f"{m['python']}.", ""]
+    lines += _config_summary(r)
+    lines += _runs(r)
+    lines += ["## Learning curves (Fig. 4 analogue)", "",
+              f"Mean return per episode over seeds, each run smoothed by a {r['smooth']}-episode "
+              f"trailing moving average; the band is the 95% Student t interval of the mean "
+              f"over seeds (none with one seed). Dotted lines: mean episodes to convergence.", "",
+              "![Fig. 4 analogue](learning_curves.png)", ""]
+    lines += _convergence(r, paper_episodes)
+    lines += _final(r)
+    lines += _oracle(r)
+    lines += _ablation(r)
+    lines += _pca(r)
+    lines += _paths(r)
+    lines += ["## Resolved configuration", "", "<details><summary>config_yaml of "
+              "experiment.json</summary>", "", "```yaml", r["doc"]["config_yaml"].rstrip(), "```",
+              "", "</details>", ""]
+    return "\n".join(lines)

@@ -1,0 +1,92 @@
+"""`uavrelay report`: report.md and figures of a tiny real experiment, end to end."""
+import os
+import re
+
+import numpy as np
+import pytest
+
+import uavrelay
+from uavrelay import cli
+
+FIGURES = ("learning_curves.png", "pca_variance.png", "reconstruction_mae.png", "path_td3.png",
+           "path_etd3.png")
+
+
+@pytest.fixture(scope="module")
+def experiment(tmp_path_factory, repo_root):
+    if not uavrelay.HAS_RL:
+        pytest.skip("built without the agents")
+    from experiment_fixture import shared_experiment
+
+    return shared_experiment(tmp_path_factory, repo_root)
+
+
+@pytest.fixture(scope="module")
+def report_dir(experiment, tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    rc = cli.main(["report", str(experiment), "--out", str(out), "--oracle-episodes", "1",
+                   "--pca-maps", "30"])
+    assert rc == 0
+    return out
+
+
+def test_report_names_each_figure_and_the_figures_are_images(report_dir):
+    import matplotlib.image
+
+    text = (report_dir / "report.md").read_text()
+    for name in FIGURES:
+        assert f"]({name})" in text, name
+        path = report_dir / name
+        assert path.stat().st_size > 1000
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        image = matplotlib.image.imread(path)
+        assert image.ndim == 3 and image.shape[0] > 100 and image.shape[1] > 100
+        assert np.ptp(image[..., :3]) > 0  # not blank
+
+
+def test_report_contents(report_dir, experiment):
+    text = (report_dir / "report.md").read_text()
+    for heading in ("Our numbers beside the paper's", "Commands", "Machine", "Configuration",
+                    "Runs", "Learning curves (Fig. 4 analogue)", "Episodes to convergence",
+                    "Final reward", "Against the scenario oracle", "Ablations",
+                    "PCA of the coverage maps (Fig. 3 and Fig. 5 analogues)", "Learned paths"):
+        assert f"## {heading}" in text, heading
+    assert f"{os.cpu_count()} cores" in text
+    assert f"uavrelay report {experiment} --out {report_dir}" in text
+    # Six-episode runs cannot converge: the report says so instead of a number.
+    assert "2 of 2 runs did not converge" in text
+    assert "runs of 6 episodes cannot show convergence at 450" in text
+    assert re.search(r"TD3 / E-TD3 episodes \| 3.75 \| .* \| not measured", text)
+    # Failed and unfinished runs are listed and skipped.
+    assert "| etd3-no_per | etd3 | 0 | failed |" in text
+    assert "skipping etd3-no_per seed 1 (unfinished)" in text
+    # Paper values are all in the comparison table.
+    for paper in ("| 120 |", "| 300 |", "| 450 |", "| 22% |", "| ~3 |"):
+        assert paper in text, paper
+
+
+def test_report_default_out_is_inside_the_experiment(experiment, tmp_path):
+    from uavrelay import report
+
+    path = report.write_report(experiment, out=tmp_path / "r", oracle_episodes=0, pca_maps=12)
+    assert path.name == "report.md" and "Skipped (--oracle-episodes 0)." in path.read_text()
+
+
+def test_bad_input(tmp_path, capsys, experiment):
+    assert cli.main(["report", str(tmp_path / "nothing")]) == 1
+    assert "not an experiment folder (no such directory)" in capsys.readouterr().err
+    assert cli.main(["report", str(tmp_path)]) == 1
+    assert "not an experiment folder (no experiment.json" in capsys.readouterr().err
+    assert cli.main(["report", str(experiment), "--oracle-episodes", "-1"]) == 2
+    assert "--oracle-episodes: must be >= 0, got -1" in capsys.readouterr().err
+
+    from uavrelay import experiment_layout as layout
+
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    layout.write_json_atomic(str(empty / "experiment.json"),
+                             layout.new_experiment("seed: 0\n", 4, ["td3"], [0],
+                                                   uavrelay.__version__))
+    assert cli.main(["report", str(empty)]) == 1
+    err = capsys.readouterr().err
+    assert "no finished runs (1 missing" in err and err.count("\n") == 1
