@@ -1,7 +1,9 @@
 # uavrelay: the two commands of the README, and the developer targets.
-#   make demo   install what is missing, build, render a coverage map (PNG)
+#   make demo   install what is missing, build, compare TD3 with E-TD3 on the
+#               quick preset (3 seeds each) and write the report with its
+#               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
-#   make bench  Release build and the benchmarks (bench/)
+#   make bench  Release build and the benchmarks (bench/; a few minutes)
 SHELL := /bin/bash
 BUILD ?= build
 VENV ?= .venv
@@ -34,10 +36,15 @@ install: venv build
 	UAVRELAY_BUILD_DIR=$(abspath $(BUILD)) CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) \
 	  $(PY) -m pip install --no-build-isolation --no-deps --no-index -q .
 
+# The quick comparison: TD3 against E-TD3 on configs/quick.yaml, 3 seeds
+# each, on 2 worker processes; running it again reuses finished runs.
+DEMO_OUT ?= results/demo
 demo: install
-	@mkdir -p results/demo
-	$(VENV)/bin/uavrelay coverage --terrain synthetic --cells 128 --seed 0 \
-	  --uav 14000,14000,120 --bs 4000,22000 --out results/demo/coverage.png
+	$(VENV)/bin/uavrelay experiment --config configs/quick.yaml --algos td3,etd3 \
+	  --seeds 0-2 --out $(DEMO_OUT) --workers $(JOBS)
+	$(VENV)/bin/uavrelay report $(DEMO_OUT) --oracle-episodes 1
+	@echo "demo: learning curves in $(abspath $(DEMO_OUT))/report/learning_curves.png," \
+	  "report in $(abspath $(DEMO_OUT))/report/report.md"
 
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
@@ -51,7 +58,7 @@ test-python: install
 test: deps test-cpp test-package test-python
 
 bench: install
-	cmake --build $(BUILD) -j $(JOBS) --target coverage_bench env_bench
+	cmake --build $(BUILD) -j $(JOBS) --target coverage_bench env_bench etd3_update_bench
 	$(PY) bench/run.py --build $(BUILD)
 
 clean:
