@@ -41,7 +41,7 @@ install: venv build
 DEMO_OUT ?= results/demo
 demo: install
 	$(VENV)/bin/uavrelay experiment --config configs/quick.yaml --algos td3,etd3 \
-	  --seeds 0-2 --out $(DEMO_OUT) --workers $(JOBS)
+	  --seeds 0-2 --episodes 80 --out $(DEMO_OUT) --workers $(JOBS)
 	$(VENV)/bin/uavrelay report $(DEMO_OUT) --oracle-episodes 1
 	@echo "demo: learning curves in $(abspath $(DEMO_OUT))/report/learning_curves.png," \
 	  "report in $(abspath $(DEMO_OUT))/report/report.md"
