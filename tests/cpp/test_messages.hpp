@@ -16,8 +16,15 @@ std::string MessageOf(F&& f) {
     f();
   } catch (const E& e) {
     return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
+  } catch (...) {
+    std::string what = "(not a std::exception)";
+    try {
+      throw;
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    ADD_FAILURE() << "wrong exception type: " << what;
     return "";
   }
   ADD_FAILURE() << "no exception";
