@@ -22,9 +22,9 @@ import time
 import traceback
 
 from . import experiment_layout as layout
+from .training import PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
 
 SCHEDULER_TIMEOUT_S = 5
-PROGRESS_MODES = ("auto", "bar", "lines", "none")
 SUMMARY_COLUMNS = ("variant", "algorithm", "seed", "status", "episodes", "wall_time_s", "error",
                    "resumed", "run_dir")
 
@@ -35,17 +35,6 @@ def _seconds(t):
 
 def _count(items, noun):
     return f"{len(items)} {noun}{'s' if len(items) != 1 else ''}"
-
-
-def _progress_mode(progress):
-    if progress is True:
-        return "auto"
-    if progress is False or progress is None:
-        return "none"
-    if isinstance(progress, str) and progress in PROGRESS_MODES:
-        return progress
-    raise ValueError(f"progress: must be True, False or one of {', '.join(PROGRESS_MODES)}, "
-                     f"got {progress!r}")
 
 
 def _error_text(e):
