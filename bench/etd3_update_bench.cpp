@@ -3,6 +3,8 @@
 //
 //   build/bench/etd3_update_bench [--benchmark_filter=...]
 //   /usr/bin/python3 bench/etd3_update_torch.py --cpp build/bench/etd3_update_bench
+//   python bench/run.py --build build --parts etd3   (both; the table of
+//                                                    docs/performance.md)
 //
 // Shapes (vector 3 x (1 + 1 + 15) = 51, action 3; k = ceil(0.22 G)):
 //   raw16 16 x 16, pca16 16 x 4, stack16 16 x 16 (4k = 16),
@@ -13,9 +15,15 @@
 // Counters: updates_per_s, and GFLOP/s of the GEMM work (counted layer by
 // layer: forward 2MKN per layer and network pass, weight gradient 2MKN,
 // input gradient 2MKN except for the first convolution; the actor step's
-// critic pass only down to the action columns), against BM_SgemmPeak, a
-// 512^3 and a 100 x 2358 x 512 OpenBLAS sgemm. Each benchmark sets the
-// process's compute threads (SetComputeThreads) to its threads:N.
+// critic pass only down to the action columns), against BM_SgemmPeak: a
+// 512^3 OpenBLAS sgemm and the largest layer's, dense-1 of the critic at
+// 16 x 16 (100 x 2358 x 512) and at 32 x 32 (100 x 12598 x 512). Each
+// benchmark sets the process's compute threads (SetComputeThreads) to its
+// threads:N. The timed loop runs whole cycles of policy_delay = 2 updates
+// (one critic-only, one with the actor step; KeepRunningBatch), and the
+// iterations, times and counters are per update. At 2 threads run it with
+// OMP_WAIT_POLICY=passive: with libgomp's default spinning, 2 threads are
+// slower than 1 on 2 cores (docs/performance.md).
 #include <cblas.h>
 
 #include <array>
@@ -142,8 +150,9 @@ void BM_Etd3Update(benchmark::State& state, Shape shape, int threads) {
   const Data data = MakeData(shape.rows, shape.cols);
   const BatchView batch = data.view();
   for (int i = 0; i < 4; ++i) agent.Update(batch);  // allocation, first calls
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(agent.Update(batch));
+  const int cycle = o.policy_delay;  // updates per actor step
+  while (state.KeepRunningBatch(cycle)) {
+    for (int i = 0; i < cycle; ++i) benchmark::DoNotOptimize(agent.Update(batch));
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["updates_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
@@ -176,7 +185,8 @@ const bool kRegistered = [] {
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }
-    for (const auto& g : std::vector<std::array<int, 3>>{{512, 512, 512}, {100, 2358, 512}}) {
+    for (const auto& g : std::vector<std::array<int, 3>>{
+             {512, 512, 512}, {100, 2358, 512}, {100, 12598, 512}}) {
       benchmark::RegisterBenchmark(("BM_SgemmPeak/" + std::to_string(g[0]) + "x" +
                                     std::to_string(g[1]) + "x" + std::to_string(g[2]) +
                                     "/threads:" + std::to_string(threads))

@@ -20,18 +20,53 @@ is not timed on either side. Shapes, as bench/etd3_update_bench.cpp:
 are kept so the table reads like the C++ one). Vector: 3 x (1 BS + 1 UAV +
 15 users) = 51; action 3.
 
-Two Python variants are timed: "plain" (torch.optim.Adam defaults, which on
-CPU in torch 1.13 is the per-parameter loop, and Fujimoto's Polyak loop
-`tp.data.copy_(tau * p.data + (1 - tau) * tp.data)`), and "foreach"
-(Adam(foreach=True) and torch._foreach_mul_/_foreach_add_ for Polyak), the
-best a Python user gets without writing kernels.
+Python variants (--variants):
+  plain  Fujimoto's TD3.py as written: torch.optim.Adam defaults (on CPU in
+         torch 1.13 the per-parameter loop), Polyak by
+         `tp.data.copy_(tau * p.data + (1 - tau) * tp.data)`, and the actor
+         loss back-propagated into Q1's weights too (discarded by the next
+         zero_grad).
+  tuned  the best idiomatic PyTorch we found: Adam(foreach=True),
+         torch._foreach_mul_/_foreach_add_ for Polyak, and Q1 frozen
+         (requires_grad_(False)) for the actor step, as Spinning Up's TD3 does
+         (about 5 % faster than without the freeze). Same parameters as
+         plain after the same updates (to 1e-8).
+  +malloc  either, in a process whose glibc malloc keeps freed blocks
+         (MALLOC_ENV below). Autograd allocates every activation, gradient and
+         temporary afresh at each step; with glibc's default (dynamic)
+         thresholds the multi-MB blocks go back to the kernel and are faulted
+         in again at the next step, which costs PyTorch about half of its
+         update time here. The same code; a process-level setting, so listed
+         separately. The C++ agent allocates its buffers once and is not
+         affected (measured: same rate with and without).
+The C++ agent's backward passes are hand-written (cpp/src/rl/networks.hpp)
+and stop at dL/da in the actor step.
+
+Each Python measurement runs in a fresh process (the allocator state a
+shape leaves would change the next shape's rate by up to 2.5x).
+
+Timing: 4 warm-up updates, then whole cycles of policy_delay = 2 updates
+(one critic-only, one with the actor step) for at least --seconds and 6
+updates; the rate is updates per second of wall time. With --repeats R,
+R rounds over the shapes (a fresh agent each time), and the best rate of
+each side.
 
     /usr/bin/python3 bench/etd3_update_torch.py [--threads 1] [--seconds 3]
-        [--shapes raw16,stack32] [--cpp build-rl/bench/etd3_update_bench]
-        [--json FILE]
+        [--repeats 1] [--shapes raw16,stack32]
+        [--cpp build/bench/etd3_update_bench] [--json FILE]
 
-With --cpp it also runs the LibTorch benchmark (same shapes and threads)
-and prints both side by side with the ratio.
+--threads sets both sides: torch.set_num_threads and OPENBLAS_NUM_THREADS
+here (before torch loads OpenBLAS), SetComputeThreads in the C++ program.
+With --cpp it runs the LibTorch benchmark too, shape by shape right after
+the Python measurement of the same shape (same threads, --seconds as
+--benchmark_min_time) and the sgemm benchmarks after each (the peak is the
+best of them), and prints both side by side with the ratio and LibTorch's
+GFLOP/s. The JSON also records the CPU time other processes took while
+measuring (from /proc/stat), since the machine may be shared.
+`python bench/run.py --build BUILD --parts etd3` (part of `make bench`) runs
+it for 1 thread, 2 threads and 2 threads with OMP_WAIT_POLICY=passive (set
+in the environment: libgomp reads it at load time) and writes the table of
+docs/performance.md.
 """
 from __future__ import annotations
 
@@ -128,23 +163,27 @@ class Critic(nn.Module):
 
 
 class ETD3:
-    def __init__(self, rows, cols, foreach):
+    """tuned=False: Fujimoto's TD3.py as written; tuned=True: Adam(foreach=True),
+    foreach Polyak, and Q1 frozen (requires_grad False) for the actor step, as
+    Spinning Up's TD3 does, so autograd skips the critic's weight gradients."""
+
+    def __init__(self, rows, cols, tuned):
         self.actor = Net(rows, cols, VECTOR, ACTION, True)
         self.actor_target = Net(rows, cols, VECTOR, ACTION, True)
         self.actor_target.load_state_dict(self.actor.state_dict())
         self.critic = Critic(rows, cols)
         self.critic_target = Critic(rows, cols)
         self.critic_target.load_state_dict(self.critic.state_dict())
-        kw = {"foreach": True} if foreach else {}
+        kw = {"foreach": True} if tuned else {}
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=1e-5, **kw)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=6.4e-4, **kw)
-        self.foreach = foreach
+        self.tuned = tuned
         self.gamma, self.tau, self.delta = 0.95, 0.005, 1.0
         self.policy_noise, self.noise_clip, self.policy_delay = 0.2, 0.5, 2
         self.it = 0
 
     def polyak(self, net, target):
-        if self.foreach:
+        if self.tuned:
             tp = [p.data for p in target.parameters()]
             sp = [p.data for p in net.parameters()]
             torch._foreach_mul_(tp, 1 - self.tau)
@@ -170,10 +209,14 @@ class ETD3:
         self.critic_opt.step()
         td = (q1 - y).detach().abs().squeeze(1).numpy()  # PER priorities
         if self.it % self.policy_delay == 0:
+            if self.tuned:
+                self.critic.q1.requires_grad_(False)
             actor_loss = -self.critic.q1(m, v, self.actor(m, v)).mean()
             self.actor_opt.zero_grad()
             actor_loss.backward()
             self.actor_opt.step()
+            if self.tuned:
+                self.critic.q1.requires_grad_(True)
             with torch.no_grad():
                 self.polyak(self.critic, self.critic_target)
                 self.polyak(self.actor, self.actor_target)
@@ -188,79 +231,248 @@ def batch(rows, cols, gen):
             u(BATCH, 1) * 0.5 + 0.5)
 
 
+
 def time_updates(agent, b, seconds):
+    """Updates per second over whole actor/critic cycles, after 4 warm-up updates."""
     for _ in range(4):  # warm-up (allocator, first-call dispatch)
         agent.update(b)
     n, t0 = 0, time.perf_counter()
     while True:
-        for _ in range(2):  # whole actor/critic cycles
+        for _ in range(agent.policy_delay):  # whole actor/critic cycles
             agent.update(b)
-        n += 2
+        n += agent.policy_delay
         dt = time.perf_counter() - t0
         if dt >= seconds and n >= 6:
             return n / dt
 
 
-def run_cpp(exe, names, threads, seconds):
-    filt = "|".join(names)
-    cmd = [exe, f"--benchmark_filter=BM_Etd3Update/({filt})/threads:{threads}$",
-           "--benchmark_format=json", f"--benchmark_min_time={seconds}"]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    rates = {}
-    for bm in json.loads(out)["benchmarks"]:
+def run_cpp(exe, pattern, seconds):
+    """Runs the Google Benchmark program on the benchmarks matching `pattern`
+    (a regex over names such as BM_Etd3Update/raw16/threads:1/real_time);
+    returns {name: benchmark JSON record}."""
+    cmd = [exe, f"--benchmark_filter={pattern}", "--benchmark_format=json",
+           f"--benchmark_min_time={seconds}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed (exit {proc.returncode}):\n{proc.stderr}")
+    records = {}
+    for bm in json.loads(proc.stdout)["benchmarks"]:
         if bm.get("run_type", "iteration") == "iteration":
-            rates[bm["name"].split("/")[1]] = bm["updates_per_s"]
-    return rates
+            records[bm["name"]] = bm
+    if not records:
+        sys.exit(f"{' '.join(cmd)}: no benchmark matched")
+    return records
+
+
+class CpuMeter:
+    """CPU seconds used by the whole machine and by this process (with its
+    finished children) between start() and stop(): the difference is what
+    other jobs took from the cores while we measured (Linux /proc/stat)."""
+
+    def __init__(self):
+        self.hz = os.sysconf("SC_CLK_TCK")
+
+    @staticmethod
+    def _busy_ticks():
+        try:
+            with open("/proc/stat") as f:
+                v = [int(x) for x in f.readline().split()[1:]]
+        except (OSError, ValueError):
+            return None
+        return sum(v[:8]) - v[3] - v[4]  # all but idle and iowait (guest is in user)
+
+    @staticmethod
+    def _own_seconds():
+        t = os.times()
+        return t.user + t.system + t.children_user + t.children_system
+
+    def start(self):
+        self.t0, self.b0, self.o0 = time.perf_counter(), self._busy_ticks(), self._own_seconds()
+        return self
+
+    def stop(self):
+        wall = time.perf_counter() - self.t0
+        own = self._own_seconds() - self.o0
+        b1 = self._busy_ticks()
+        other = None if b1 is None or self.b0 is None else \
+            max(0.0, (b1 - self.b0) / self.hz - own)
+        return {"wall_s": wall, "own_cpu_s": own, "other_cpu_s": other,
+                "other_cores": None if other is None else other / wall}
+
+
+def machine_info():
+    cpu = "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    try:
+        load = float(open("/proc/loadavg").read().split()[0])
+    except (OSError, ValueError):
+        load = None
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
+                                capture_output=True, text=True, check=True).stdout.strip()
+        # Read-only: do the agent sources (or anything C++) differ from HEAD?
+        rl = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp/src/rl/td3.cpp",
+                             "cpp/src/rl/networks.cpp", "cpp/src/rl/networks.hpp",
+                             "bench/etd3_update_bench.cpp"], cwd=root).returncode != 0
+        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp", "bindings",
+                                "CMakeLists.txt"], cwd=root).returncode != 0
+    except (OSError, subprocess.CalledProcessError):
+        commit, rl, dirty = "unknown", False, False
+    return {"nproc": len(os.sched_getaffinity(0)), "cpu_model": cpu, "loadavg": load,
+            "python": sys.version.split()[0], "torch": torch.__version__,
+            "commit": commit + ("+dirty" if dirty else ""), "agent_sources_modified": rl,
+            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+
+
+# "+malloc" variants: glibc's malloc with fixed thresholds (which also stops
+# their dynamic adjustment), so that freed blocks up to 32 MiB stay in the heap
+# and are reused instead of being unmapped and faulted in again at the next
+# step. Same code; a process-level setting (environment of the measuring
+# process only).
+MALLOC_ENV = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_": str(1 << 30)}
+
+
+def parse_variant(spec):
+    """'tuned+malloc' -> (tuned: bool, environment additions)."""
+    base, _, extra = spec.partition("+")
+    if base not in ("plain", "tuned") or extra not in ("", "malloc"):
+        sys.exit(f"--variants: unknown {spec!r}; plain or tuned, optionally +malloc")
+    return base == "tuned", (MALLOC_ENV if extra else {})
+
+
+def measure_python(name, variant, threads, seconds):
+    """One Python measurement in a fresh process (so the allocator state left by
+    other shapes or variants does not carry over): updates/s."""
+    _, extra_env = parse_variant(variant)
+    env = dict(os.environ)
+    for k in MALLOC_ENV:
+        env.pop(k, None)
+    env.update(extra_env)
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", name, variant,
+           "--threads", str(threads), "--seconds", f"{seconds:g}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed (exit {proc.returncode}):\n{proc.stderr}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])["updates_per_s"]
+
+
+def worker(name, variant, seconds):
+    tuned, _ = parse_variant(variant)
+    torch.manual_seed(0)
+    rows, cols = shapes()[name]
+    b = batch(rows, cols, torch.Generator().manual_seed(0))
+    rate = time_updates(ETD3(rows, cols, tuned=tuned), b, seconds)
+    print(json.dumps({"updates_per_s": rate}))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--seconds", type=float, default=3.0)
+    ap.add_argument("--threads", type=int, default=1,
+                    help="compute threads of both sides (torch.set_num_threads and "
+                         "OPENBLAS_NUM_THREADS here, SetComputeThreads in C++)")
+    ap.add_argument("--seconds", type=float, default=3.0,
+                    help="minimum measuring time per shape and variant")
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="rounds over all shapes; the tables give the best round")
     ap.add_argument("--shapes", default=",".join(shapes()))
-    ap.add_argument("--variants", default="plain,foreach")
+    ap.add_argument("--variants", default="plain,tuned,tuned+malloc",
+                    help="plain | tuned, each optionally +malloc")
     ap.add_argument("--cpp", default=None, help="path of bench/etd3_update_bench")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--worker", nargs=2, metavar=("SHAPE", "VARIANT"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    torch.manual_seed(0)
-    gen = torch.Generator().manual_seed(0)
+    if args.worker:
+        return worker(*args.worker, args.seconds)
     names = args.shapes.split(",")
     variants = args.variants.split(",")
-    table = {}
-    for name in names:
-        rows, cols = shapes()[name]
-        b = batch(rows, cols, gen)
-        table[name] = {"rows": rows, "cols": cols}
-        for var in variants:
-            agent = ETD3(rows, cols, foreach=(var == "foreach"))
-            table[name][var] = time_updates(agent, b, args.seconds)
-            print(f"  {name:8s} {var:8s} {table[name][var]:8.2f} updates/s", flush=True)
-    if args.cpp:
-        cpp = run_cpp(args.cpp, names, args.threads, args.seconds)
+    for v in variants:
+        parse_variant(v)
+    unknown = [n for n in names if n not in shapes()]
+    if unknown:
+        sys.exit(f"--shapes: unknown {unknown}; choose from {list(shapes())}")
+    if len(set(names)) != len(names):
+        sys.exit(f"--shapes: listed twice: {args.shapes}")
+    info = machine_info()
+    info["threads"] = args.threads
+    info["omp_wait_policy"] = os.environ.get("OMP_WAIT_POLICY")
+    info["malloc_env"] = MALLOC_ENV
+    meter = CpuMeter().start()
+    table = {name: {"rows": shapes()[name][0], "cols": shapes()[name][1],
+                    "runs": {v: [] for v in variants + (["libtorch"] if args.cpp else [])},
+                    "wall_s": 0.0, "other_cpu_s": 0.0} for name in names}
+    sgemm_runs = {}
+    # Rounds of: shape by shape, Python then LibTorch, so that both sides of a
+    # ratio are measured seconds apart under the same load; best of the rounds.
+    for rnd in range(args.repeats):
         for name in names:
-            table[name]["libtorch"] = cpp.get(name, float("nan"))
+            r = table[name]
+            m = CpuMeter().start()
+            for var in variants:
+                rate = measure_python(name, var, args.threads, args.seconds)
+                r["runs"][var].append(rate)
+                print(f"  {name:8s} {'py ' + var:18s} {rate:8.2f} updates/s", flush=True)
+            if args.cpp:
+                bm = run_cpp(args.cpp, f"^BM_Etd3Update/{name}/threads:{args.threads}/",
+                             args.seconds)
+                rec = next(iter(bm.values()))
+                r["runs"]["libtorch"].append(rec["updates_per_s"])
+                r["gflop_per_update"] = rec["GFLOP_per_s"] / rec["updates_per_s"]
+                r["parameters"] = rec["parameters"]
+                # The sgemm peak under the same load, right after.
+                bm = run_cpp(args.cpp, f"^BM_SgemmPeak/.*/threads:{args.threads}/", 0.3)
+                for k, v in bm.items():
+                    sgemm_runs.setdefault(k.split("/")[1], []).append(v["GFLOP_per_s"])
+                print(f"  {name:8s} {'LibTorch':18s} {rec['updates_per_s']:8.2f} updates/s, "
+                      f"{rec['GFLOP_per_s']:.1f} GFLOP/s; sgemm " +
+                      ", ".join(f"{k.split('/')[1]} {v['GFLOP_per_s']:.1f}"
+                                for k, v in bm.items()), flush=True)
+            load = m.stop()
+            r["wall_s"] += load["wall_s"]
+            r["other_cpu_s"] += load["other_cpu_s"] or 0.0
+    for name, r in table.items():
+        for key, rates in r["runs"].items():
+            r[key] = max(rates)
+        if args.cpp:
+            r["libtorch_gflops"] = r["libtorch"] * r["gflop_per_update"]
+        r["other_cores"] = r["other_cpu_s"] / r["wall_s"]
+    sgemm = {k: max(v) for k, v in sgemm_runs.items()}  # best of all the shapes' runs
+    info["load"] = meter.stop()
     print(f"\nE-TD3 update, batch {BATCH}, Table 1 network, {args.threads} thread(s), "
-          f"torch {torch.__version__}:")
-    head = f"{'shape':8s} {'map':>7s}"
-    for var in variants:
-        head += f" {'py ' + var:>12s}"
+          f"torch {torch.__version__}, best of {args.repeats}; updates/s:")
+    w = max(14, max(len(v) for v in variants) + 3)
+    head = f"{'shape':8s} {'map':>7s}" + "".join(f" {'py ' + v:>{w}s}" for v in variants)
     if args.cpp:
-        head += f" {'LibTorch':>10s}" + "".join(f" {'x ' + var:>10s}" for var in variants)
-    print(head + "   (updates/s)")
+        head += f" {'LibTorch':>10s}" + "".join(f" {'x ' + v:>{w}s}" for v in variants)
+        head += f" {'GFLOP/s':>8s}"
+    print(head)
     for name in names:
         r = table[name]
         line = f"{name:8s} {r['rows']:>3d}x{r['cols']:<3d}"
-        for var in variants:
-            line += f" {r[var]:12.2f}"
+        line += "".join(f" {r[v]:{w}.2f}" for v in variants)
         if args.cpp:
             line += f" {r['libtorch']:10.2f}"
-            line += "".join(f" {r['libtorch'] / r[var]:10.2f}" for var in variants)
-        print(line)
+            line += "".join(f" {r['libtorch'] / r[v]:{w}.2f}" for v in variants)
+            line += f" {r['libtorch_gflops']:8.1f}"
+        print(line + f"   (other processes: {r['other_cores']:.2f} cores)")
+    if sgemm:
+        print("sgemm (OpenBLAS, GFLOP/s): " +
+              ", ".join(f"{k} {v:.1f}" for k, v in sgemm.items()))
+    other = info["load"]["other_cores"]
+    if other is not None:
+        print(f"other processes used {other:.2f} cores on average while measuring")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"threads": args.threads, "torch": torch.__version__,
-                       "nproc": os.cpu_count(), "table": table}, f, indent=1)
+            json.dump({"machine": info, "threads": args.threads, "batch": BATCH,
+                       "seconds": args.seconds, "repeats": args.repeats,
+                       "variants": variants, "nproc": os.cpu_count(),
+                       "torch": torch.__version__, "table": table, "sgemm_gflops": sgemm},
+                      f, indent=1)
 
 
 if __name__ == "__main__":

@@ -9,9 +9,20 @@
    reference, then the speed and growth tables; JSON to
    bench/results/coverage_vs_numpy.json); a failed agreement check aborts;
 3. rewrites the measured tables of docs/performance.md between the markers
-   <!-- coverage:begin --> and <!-- coverage:end -->.
+   <!-- coverage:begin --> and <!-- coverage:end -->;
+4. runs bench/pca_vs_sklearn.py and BUILD_DIR/bench/env_bench (the `pca` and
+   `env` blocks);
+5. runs bench/etd3_update_torch.py --cpp BUILD_DIR/bench/etd3_update_bench
+   for 1 thread, 2 threads, and 2 threads with OMP_WAIT_POLICY=passive: one
+   E-TD3 update in PyTorch (Python) and in LibTorch (uavrelay::rl::Td3Agent)
+   at 16 x 16 and 32 x 32, shape by shape in the same run, and the sgemm
+   peak (JSON to bench/results/etd3_update_threads*.json; the `etd3` block).
 
-The whole run takes well under a minute on 2 cores (budget: 5 minutes).
+    python bench/run.py --build BUILD_DIR --parts etd3   (one part only)
+
+Parts 1-4 take about a minute on 2 cores, part 5 about three and a half
+minutes on an otherwise idle machine (2-thread runs take much longer when
+other jobs hold a core); budget: 5 minutes in all.
 """
 from __future__ import annotations
 
@@ -196,6 +207,154 @@ def run_env_benchmark(build_dir: Path, min_time: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+# The target's map sizes (raw16 and raw32 have the stack's shape, so make bench
+# times the stack only; pca16,pca32 are the TD3-PCA observations).
+ETD3_SHAPES = "stack16,stack32"
+# Python variants (bench/etd3_update_torch.py --variants); with more than one
+# thread the literal Fujimoto code (plain) is left out to keep make bench short.
+ETD3_VARIANTS = "plain,tuned,tuned+malloc"
+ETD3_VARIANTS_MULTI = "tuned,tuned+malloc"
+# What each shape of bench/etd3_update_bench.cpp is.
+ETD3_OBSERVATION = {"raw": "raw map (TD3)", "pca": "compressed map (TD3-PCA)",
+                    "stack": "E-TD3 stack of 4 compressed maps (= raw map's shape)"}
+ETD3_TARGET = 1.5  # LibTorch updates/s over PyTorch's, at 16 x 16 and 32 x 32
+
+
+def run_etd3_benchmark(build_dir: Path, configs, seconds: float, repeats: int,
+                       shapes: str = ETD3_SHAPES) -> list[dict]:
+    """bench/etd3_update_torch.py --cpp for each configuration ("1", "2", or
+    "2:passive": 2 threads with OMP_WAIT_POLICY=passive for both sides) -> its JSONs."""
+    exe = build_dir / "bench" / "etd3_update_bench"
+    if not exe.exists():
+        sys.exit(f"run.py: {exe} not found; build it with "
+                 f"cmake --build {build_dir} --target etd3_update_bench")
+    runs = []
+    for config in configs:
+        threads, _, policy = config.partition(":")
+        threads = int(threads)
+        env = dict(os.environ)
+        env.pop("OMP_WAIT_POLICY", None)
+        if policy:
+            env["OMP_WAIT_POLICY"] = policy
+        out = RESULTS / (f"etd3_update_threads{threads}" + (f"_{policy}" if policy else "") +
+                         ".json")
+        cmd = [sys.executable, str(HERE / "etd3_update_torch.py"), "--threads", str(threads),
+               "--seconds", f"{seconds:g}", "--repeats", str(repeats), "--shapes", shapes,
+               "--variants", ETD3_VARIANTS if threads == 1 else ETD3_VARIANTS_MULTI,
+               "--cpp", str(exe),
+               "--json", str(out)]
+        print("$ " + (f"OMP_WAIT_POLICY={policy} " if policy else "") + " ".join(cmd),
+              flush=True)
+        t0 = time.perf_counter()
+        if subprocess.run(cmd, env=env).returncode != 0:
+            sys.exit("run.py: etd3_update_torch.py failed (see above)")
+        print(f"  etd3 ({config}): {time.perf_counter() - t0:.1f} s -> {out}", flush=True)
+        run = json.loads(out.read_text())
+        run["policy"] = policy
+        runs.append(run)
+    return runs
+
+
+ETD3_BUSY = 0.2  # cores taken by other processes above which a row is flagged
+
+
+def _etd3_label(run: dict) -> str:
+    t = run["threads"]
+    label = f"{t} thread{'s' if t > 1 else ''}"
+    return label + (f", OMP_WAIT_POLICY={run['policy']}" if run.get("policy") else "")
+
+
+def render_etd3(runs: list[dict], command: str, total_s: float) -> str:
+    """The `etd3` block: updates/s PyTorch against LibTorch, GFLOP/s against sgemm."""
+    m = runs[0]["machine"]
+    L = [f"Measured {m['date']} on {m['nproc']} cores ({m['cpu_model']}), commit "
+         f"`{m['commit']}`" + (" (agent or benchmark sources differ from it)"
+                               if m["agent_sources_modified"] else "") +
+         f", Python {m['python']}, torch {m['torch']} (Debian's python3-torch; the C++ side "
+         f"links the same libtorch). Command: `{command}`, {total_s:.0f} s for this part; "
+         + (f"best of {runs[0]['repeats']} rounds, " if runs[0].get("repeats", 1) > 1
+            else "one round, ") +
+         f"at least {runs[0]['seconds']:g} s and 6 updates per side and shape. "
+         "Raw data: `bench/results/etd3_update_threads*.json` (not committed).", ""]
+    loads = []
+    for run in runs:
+        ld = run["machine"].get("load", {})
+        if ld.get("other_cores") is not None:
+            loads.append(f"{ld['other_cores']:.2f} cores on average during the "
+                         f"{_etd3_label(run)} run ({ld['wall_s']:.0f} s)")
+    if loads:
+        L += ["Other processes took " + ", ".join(loads) +
+              f" (from /proc/stat; 1-minute load average {m['loadavg']} at the start); "
+              "the last column gives it per row.", ""]
+    variants = []  # the union, in order
+    for run in runs:
+        variants += [v for v in run["variants"] if v not in variants]
+    malloc = " ".join(f"{k}={v}" for k, v in m.get("malloc_env", {}).items())
+    L += ["One update (batch 100, Table 1 networks, E-TD3 options): updates/s, higher is "
+          "better. PyTorch `plain`: Fujimoto's TD3.py as written; `tuned`: Adam(foreach=True), "
+          "foreach Polyak, Q1 frozen for the actor step; `+malloc`: the same in a process "
+          f"with `{malloc}` (glibc keeps freed blocks; see below). Each Python measurement "
+          "is a fresh process. Ratio: LibTorch over each PyTorch variant, measured seconds "
+          "apart. GFLOP/s: LibTorch's GEMM work per second against the fastest sgemm of "
+          "the same threads.", ""]
+    head = ("| threads | map | observation | " +
+            " | ".join(f"PyTorch {v}" for v in variants) + " | LibTorch | " +
+            " | ".join(f"LibTorch / {v}" for v in variants) +
+            " | GFLOP per update | LibTorch GFLOP/s | of sgemm peak | other processes "
+            "(cores) |")
+    L += [head, "|---|---|---|" + "---:|" * (2 * len(variants) + 5)]
+    for run in runs:
+        peak = max(run["sgemm_gflops"].values()) if run["sgemm_gflops"] else float("nan")
+        for name, r in run["table"].items():
+            kind = name.rstrip("0123456789")
+            ratios = [r["libtorch"] / r[v] if v in r else None for v in variants]
+            L.append(f"| {_etd3_label(run)} | {r['rows']} x {r['cols']} | "
+                     f"{ETD3_OBSERVATION[kind]} | " +
+                     " | ".join(f"{r[v]:.2f}" if v in r else "-" for v in variants) +
+                     f" | **{r['libtorch']:.2f}** | " +
+                     " | ".join(f"**{x:.2f}x**" if x is not None else "-" for x in ratios) +
+                     f" | {r['gflop_per_update']:.2f} | {r['libtorch_gflops']:.1f} | "
+                     f"{100 * r['libtorch_gflops'] / peak:.0f} % | "
+                     f"{r.get('other_cores', float('nan')):.2f} |")
+    L += ["", "sgemm (OpenBLAS `cblas_sgemm`, `BM_SgemmPeak`, M x K x N; the last two are "
+          "the critic's first dense layer at 16 x 16 and 32 x 32; the best of the runs "
+          "after each shape), GFLOP/s: " + "; ".join(
+              f"{_etd3_label(run)}: " + ", ".join(
+                  f"{k} {v:.1f}" for k, v in run["sgemm_gflops"].items()) for run in runs) +
+          ".", ""]
+    for run in runs:
+        vs = run["variants"]
+        default = [v for v in vs if "+malloc" not in v]
+        groups = [("PyTorch as written and run by default (" +
+                   ("the faster of " if len(default) > 1 else "") + ", ".join(default) + ")",
+                   default),
+                  ("PyTorch with the allocator setting (" +
+                   ", ".join(v for v in vs if "+malloc" in v) + ")",
+                   [v for v in vs if "+malloc" in v])]
+        rows = {name: r for name, r in run["table"].items() if not name.startswith("pca")}
+        if not rows:
+            continue
+        parts = []
+        for title, group in groups:
+            if not group:
+                continue
+            ratio = {f"{r['rows']}x{r['cols']}": min(r["libtorch"] / r[v] for v in group)
+                     for r in rows.values()}
+            ok = all(x >= ETD3_TARGET for x in ratio.values())
+            parts.append(f"against {title}: **{'met' if ok else 'not met'}** (" +
+                         ", ".join(f"{k}: {x:.2f}x" for k, x in ratio.items()) + ")")
+        busy = max(r.get("other_cores", 0.0) for r in rows.values())
+        line = (f"Target (LibTorch >= {ETD3_TARGET}x the updates/s of PyTorch at 16 x 16 "
+                f"and 32 x 32), {_etd3_label(run)}: " + "; ".join(parts))
+        if busy > ETD3_BUSY:
+            line += (f". Other processes took up to {busy:.2f} of the {m['nproc']} cores "
+                     "during these rows" +
+                     (f", so the {run['threads']} threads did not have {run['threads']} "
+                      "cores" if run["threads"] > 1 and busy > 0.5 else ""))
+        L += [line + ".", ""]
+    return "\n".join(L).rstrip() + "\n"
+
+
 def update_doc(block: str, begin: str = BEGIN, end: str = END,
                heading: str = "## Measured") -> None:
     text = DOC.read_text() if DOC.exists() else "# Performance\n"
@@ -211,6 +370,9 @@ def update_doc(block: str, begin: str = BEGIN, end: str = END,
     print(f"  updated {DOC}")
 
 
+PARTS = ("coverage", "pca", "env", "etd3")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description="Run the benchmarks (make bench).")
     parser.add_argument("--build", required=True, type=Path,
@@ -218,50 +380,109 @@ def main(argv=None) -> int:
     parser.add_argument("--min-time", type=float, default=0.05,
                         help="--benchmark_min_time of coverage_bench, seconds")
     parser.add_argument("--no-cpp", action="store_true",
-                        help="skip the Google Benchmark program")
+                        help="skip the Google Benchmark programs (and the etd3 part)")
     parser.add_argument("--no-doc", action="store_true",
                         help="do not rewrite docs/performance.md")
+    parser.add_argument("--parts", default=",".join(PARTS),
+                        help="comma-separated subset of " + ",".join(PARTS))
+    parser.add_argument("--etd3-seconds", type=float, default=1.5,
+                        help="etd3: minimum measuring time per shape and side, seconds")
+    parser.add_argument("--etd3-repeats", type=int, default=1,
+                        help="etd3: rounds over the shapes (best round reported)")
+    parser.add_argument("--etd3-threads", default="1,2,2:passive",
+                        help="etd3: thread counts, comma-separated; N:passive runs both "
+                             "sides with OMP_WAIT_POLICY=passive")
+    parser.add_argument("--etd3-shapes", default=ETD3_SHAPES,
+                        help="etd3: shapes of bench/etd3_update_bench.cpp "
+                             "(raw16,pca16,stack16,raw32,pca32,stack32)")
     args = parser.parse_args(argv)
+    parts = [p for p in args.parts.split(",") if p]
+    if not parts or any(p not in PARTS for p in parts):
+        parser.error(f"--parts: choose from {','.join(PARTS)}, got {args.parts!r}")
     t0 = time.perf_counter()
     RESULTS.mkdir(parents=True, exist_ok=True)
-    bench_json = None if args.no_cpp else run_google_benchmark(args.build, args.min_time)
-    numpy_out = RESULTS / "coverage_vs_numpy.json"
-    cmd = [sys.executable, str(HERE / "coverage_vs_numpy.py"), "--out", str(numpy_out)]
-    print("$ " + " ".join(cmd), flush=True)
-    if subprocess.run(cmd).returncode != 0:
-        sys.exit("run.py: coverage_vs_numpy.py failed (see above); docs/performance.md "
-                 "not updated")
-    numpy_json = json.loads(numpy_out.read_text())
-    total = time.perf_counter() - t0
     command = "python bench/run.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    if not args.no_doc:
-        update_doc(render(numpy_json, bench_json, total, str(args.build), command))
 
-    env_block = None if args.no_cpp else run_env_benchmark(args.build, args.min_time)
+    numpy_json = None
+    if "coverage" in parts:
+        bench_json = None if args.no_cpp else run_google_benchmark(args.build, args.min_time)
+        numpy_out = RESULTS / "coverage_vs_numpy.json"
+        cmd = [sys.executable, str(HERE / "coverage_vs_numpy.py"), "--out", str(numpy_out)]
+        print("$ " + " ".join(cmd), flush=True)
+        if subprocess.run(cmd).returncode != 0:
+            sys.exit("run.py: coverage_vs_numpy.py failed (see above); docs/performance.md "
+                     "not updated")
+        numpy_json = json.loads(numpy_out.read_text())
+        total = time.perf_counter() - t0
+        if not args.no_doc:
+            update_doc(render(numpy_json, bench_json, total, str(args.build), command))
+
+    env_block = None if args.no_cpp or "env" not in parts else \
+        run_env_benchmark(args.build, args.min_time)
 
     # Incremental PCA against scikit-learn, and map compression.
-    pca_out = RESULTS / "pca_vs_sklearn.json"
-    cmd = [sys.executable, str(HERE / "pca_vs_sklearn.py"), "--out", str(pca_out)]
-    print("$ " + " ".join(cmd), flush=True)
-    if subprocess.run(cmd).returncode != 0:
-        sys.exit("run.py: pca_vs_sklearn.py failed (see above)")
-    if not args.no_doc:
-        sys.path.insert(0, str(HERE))
-        import pca_vs_sklearn  # noqa: E402
-
-        m = numpy_json["machine"]
-        header = (f"Measured {numpy_json['date']} on {m['nproc']} cores ({m['cpu_model']}), "
-                  f"commit `{numpy_json['commit']}`, command `{command}`. Raw data: "
+    pca_json = None
+    if "pca" in parts:
+        pca_out = RESULTS / "pca_vs_sklearn.json"
+        cmd = [sys.executable, str(HERE / "pca_vs_sklearn.py"), "--out", str(pca_out)]
+        print("$ " + " ".join(cmd), flush=True)
+        if subprocess.run(cmd).returncode != 0:
+            sys.exit("run.py: pca_vs_sklearn.py failed (see above)")
+        pca_json = json.loads(pca_out.read_text())
+    if not args.no_doc and (pca_json is not None or env_block is not None):
+        if numpy_json is not None:
+            m, date, commit = numpy_json["machine"], numpy_json["date"], numpy_json["commit"]
+        else:  # without the coverage part: the machine from here
+            m = {"nproc": len(os.sched_getaffinity(0)), "cpu_model": _cpu_model()}
+            date = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+            commit = _git_commit()
+        header = (f"Measured {date} on {m['nproc']} cores ({m['cpu_model']}), "
+                  f"commit `{commit}`, command `{command}`. Raw data: "
                   "`bench/results/pca_vs_sklearn.json`.\n\n")
-        update_doc(header + pca_vs_sklearn.render(json.loads(pca_out.read_text())),
-                   "<!-- pca:begin -->", "<!-- pca:end -->",
-                   "## Incremental PCA and map compression")
+        if pca_json is not None:
+            sys.path.insert(0, str(HERE))
+            import pca_vs_sklearn  # noqa: E402
+
+            update_doc(header + pca_vs_sklearn.render(pca_json),
+                       "<!-- pca:begin -->", "<!-- pca:end -->",
+                       "## Incremental PCA and map compression")
         if env_block is not None:
             update_doc(header.replace("`bench/results/pca_vs_sklearn.json`",
                                       "`bench/results/env_bench.json`") + env_block,
                        "<!-- env:begin -->", "<!-- env:end -->", "## Environment steps")
+
+    # One E-TD3 update: LibTorch (C++) against PyTorch (Python), side by side.
+    if "etd3" in parts and not args.no_cpp:
+        t_etd3 = time.perf_counter()
+        configs = [c for c in args.etd3_threads.split(",") if c]
+        runs = run_etd3_benchmark(args.build, configs, args.etd3_seconds, args.etd3_repeats,
+                                  args.etd3_shapes)
+        if not args.no_doc:
+            update_doc(render_etd3(runs, command, time.perf_counter() - t_etd3),
+                       "<!-- etd3:begin -->", "<!-- etd3:end -->",
+                       "## E-TD3 update: LibTorch against PyTorch")
     print(f"bench/run.py: done in {time.perf_counter() - t0:.1f} s")
     return 0
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
+    except (OSError, StopIteration):
+        return "unknown"
+
+
+def _git_commit() -> str:
+    """Short HEAD commit, '+dirty' when the C++ sources differ from it (read-only)."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp", "bindings",
+                                "CMakeLists.txt"], cwd=ROOT).returncode != 0
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return commit + ("+dirty" if dirty else "")
 
 
 if __name__ == "__main__":
