@@ -174,6 +174,14 @@ std::vector<double> EpisodeValues(const EpisodeRecord& r) {
           r.exploration_sigma, r.wall_time_s, r.eval_return, r.eval_min_user_power_dbm};
 }
 
+namespace {
+// Columns holding counts, written as integers.
+bool IsCountColumn(const std::string& column) {
+  return column == "episode" || column == "steps" || column == "updates" ||
+         column == "total_steps";
+}
+}  // namespace
+
 std::string EpisodesCsv(const std::vector<EpisodeRecord>& history) {
   std::string out;
   const auto& columns = EpisodeCsvColumns();
@@ -185,7 +193,7 @@ std::string EpisodesCsv(const std::vector<EpisodeRecord>& history) {
     for (std::size_t i = 0; i < v.size(); ++i) {
       if (i) out += ",";
       if (!std::isfinite(v[i])) continue;  // NaN: empty field
-      if (i == 0 || i == 1 || i == 13 || i == 14) {
+      if (IsCountColumn(columns[i])) {
         std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v[i]));
       } else {
         std::snprintf(buf, sizeof buf, "%.17g", v[i]);

@@ -186,7 +186,7 @@ TEST(TrainerTest, RunFolderHoldsRunJsonCsvAndCheckpoint) {
   EXPECT_EQ(c.seed, 3u);
   // No temporary files left behind.
   for (const auto& e : fs::directory_iterator(dir.path)) {
-    EXPECT_EQ(e.path().extension(), e.path().extension() == ".tmp" ? ".none" : e.path().extension());
+    EXPECT_NE(e.path().extension(), ".tmp") << e.path();
   }
 }
 
