@@ -46,6 +46,7 @@ add_library(uavrelay STATIC
   cpp/src/path_loss.cpp
   cpp/src/diffraction.cpp
   cpp/src/radio.cpp
+  cpp/src/profile_walk.cpp
   cpp/src/coverage.cpp
   cpp/src/pca.cpp
   cpp/src/pca_state_io.cpp
@@ -75,7 +76,21 @@ target_link_libraries(uavrelay
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE GDAL::GDAL yaml-cpp BLAS::BLAS LAPACK::LAPACK)
 # -fno-math-errno: sqrt/log10 inline (the library never reads errno).
-target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
+# -ffp-contract=off: no fused multiply-adds behind our back, so the scalar
+# and AVX2 profile walks (cpp/src/profile_walk.hpp) agree bit for bit.
+target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno
+                       -ffp-contract=off)
+# The AVX2 profile walk, on x86-64 only; chosen at run time by CPU support.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(uavrelay PRIVATE cpp/src/profile_walk_avx2.cpp
+                                  cpp/src/coverage_row_avx2.cpp
+                                  cpp/src/coverage_row_avx512.cpp)
+  set_source_files_properties(cpp/src/profile_walk_avx2.cpp cpp/src/coverage_row_avx2.cpp
+                              PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(cpp/src/coverage_row_avx512.cpp
+                              PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f")
+  target_compile_definitions(uavrelay PRIVATE UAVRELAY_HAVE_AVX2_WALK)
+endif()
 # Our OpenMP parallelism is explicit (coverage rows); Eigen must not split
 # small products across threads (it made a 64 x 64 x k product 20x slower).
 target_compile_definitions(uavrelay PUBLIC EIGEN_DONT_PARALLELIZE)

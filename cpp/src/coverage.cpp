@@ -8,9 +8,75 @@
 #include <stdexcept>
 #include <string>
 
+#include "coverage_row.hpp"
+#include "profile_walk.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/simd.hpp"
 
 namespace uavrelay {
+
+namespace {
+
+#ifdef UAVRELAY_HAVE_AVX2_WALK
+// The vectorised path (coverage_row.hpp): row by row, each UAV's gains,
+// then the forest loss and the best server, as the scalar loop below.
+void CoverageRows(const Terrain& terrain, const RadioModel& radio,
+                  const std::vector<Point3>& uavs, const std::vector<double>& tx_abs,
+                  const CoverageOptions& options, double log10_carrier,
+                  double wavelength, int threads, std::vector<float>* map) {
+  const int g = terrain.cells();
+  const double cell = terrain.cell_size_m();
+  const bool under_canopy = options.rx_height_m < radio.canopy_height_m;
+  const bool wide = internal::Avx512WalkAvailable();
+#pragma omp parallel num_threads(threads)
+  {
+    const int padded = internal::RowScratchSize(g);
+    std::vector<double> scratch(6 * static_cast<std::size_t>(padded));
+    std::vector<double> gain(g), best(g);
+    std::vector<internal::CoverageRowInputs> inputs(uavs.size());
+    const double* inv = internal::Reciprocals(2 * g + 2);
+    for (std::size_t u = 0; u < uavs.size(); ++u) {
+      internal::CoverageRowInputs& in = inputs[u];
+      in.terrain = &terrain;
+      in.tx_x = uavs[u].x;
+      in.tx_y = uavs[u].y;
+      in.tx_abs = tx_abs[u];
+      in.rx_height_m = options.rx_height_m;
+      in.method = radio.diffraction;
+      in.inv_2ka = 1.0 / (2.0 * radio.earth_k * kEarthRadiusM);
+      in.wavelength_m = wavelength;
+      in.log10_carrier = log10_carrier;
+      in.link = options.link;
+      in.inv = inv;
+    }
+#pragma omp for schedule(dynamic, 2)
+    for (int i = 0; i < g; ++i) {
+      const double y = (i + 0.5) * cell;
+      std::fill(best.begin(), best.end(), -std::numeric_limits<double>::infinity());
+      for (std::size_t u = 0; u < uavs.size(); ++u) {
+        if (wide) {
+          internal::CoverageRowAvx512(inputs[u], i, scratch.data(), gain.data());
+        } else {
+          internal::CoverageRowAvx2(inputs[u], i, scratch.data(), gain.data());
+        }
+        for (int j = 0; j < g; ++j) {
+          const double forest_db =
+              under_canopy && terrain.ForestAtPoint((j + 0.5) * cell, y)
+                  ? -radio.forest_loss_db
+                  : 0.0;
+          best[j] = std::max(best[j], gain[j] + forest_db);
+        }
+      }
+      float* out = map->data() + static_cast<std::size_t>(i) * g;
+      for (int j = 0; j < g; ++j) {
+        out[j] = static_cast<float>(options.tx_power_dbm + best[j]);
+      }
+    }
+  }
+}
+#endif
+
+}  // namespace
 
 std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
                                const std::vector<Point3>& uavs,
@@ -48,6 +114,16 @@ std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
   const int threads =
       options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
 
+#ifdef UAVRELAY_HAVE_AVX2_WALK
+  const bool rows_kernel = (radio.diffraction == Diffraction::kSingle ||
+                      radio.diffraction == Diffraction::kBullington) &&
+                     SimdEnabled() && internal::Avx2WalkAvailable();
+  if (rows_kernel) {
+    CoverageRows(terrain, radio, uavs, tx_abs, options, log10_carrier, wavelength,
+                 threads, &map);
+    return map;
+  }
+#endif
 #pragma omp parallel num_threads(threads)
   {
     PathProfile scratch;

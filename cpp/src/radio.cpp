@@ -7,6 +7,7 @@
 
 #include "uavrelay/error.hpp"
 #include "uavrelay/knife_edge.hpp"
+#include "profile_walk.hpp"
 
 namespace uavrelay {
 
@@ -68,72 +69,12 @@ void SampleProfileInto(const Terrain& terrain, const RadioModel& radio,
 
 namespace {
 
-// 1/k for k = 0.. (entry 0 unused), grown per thread as longer paths come.
-const double* Reciprocals(int n) {
-  thread_local std::vector<double> table(1, 0.0);
-  if (static_cast<int>(table.size()) <= n) {
-    const int old = static_cast<int>(table.size());
-    table.resize(std::max(n + 1, 2 * old));
-    for (int k = old; k < static_cast<int>(table.size()); ++k) table[k] = 1.0 / k;
-  }
-  return table.data();
-}
-
-// Bilinear ground height without the border clamps of Terrain::GroundAt,
-// for points inside the hull of the cell centres.
-struct InteriorGround {
-  const float* e;
-  int cells;
-  double inv_cell;
-  double operator()(double x, double y) const {
-    const double u = x * inv_cell - 0.5;
-    const double v = y * inv_cell - 0.5;
-    int j = static_cast<int>(u);
-    int i = static_cast<int>(v);
-    if (j > cells - 2) j = cells - 2;
-    if (i > cells - 2) i = cells - 2;
-    const double fu = u - j, fv = v - i;
-    const float* r0 = e + static_cast<std::size_t>(i) * cells + j;
-    const float* r1 = r0 + cells;
-    const double top = r0[0] + fu * (r0[1] - r0[0]);
-    const double bottom = r1[0] + fu * (r1[1] - r1[0]);
-    return top + fv * (bottom - top);
-  }
-};
-
-// `single` and `bullington` in one pass over the profile, without storing
-// it: the same sample points, heights and maxima as SampleProfileInto +
-// DiffractionLossDb, with the divisions by d_i and d - d_i replaced by
-// (m / d) / k factors from a table.
-template <typename Ground>
-double FusedLossDb(const Ground& ground, Diffraction method, double x0,
-                   double y0, double dx, double dy, double d, int segments,
-                   double hts, double hrs, double inv_2ka,
-                   double wavelength_m) {
-  const double* inv = Reciprocals(segments);
-  const double step = 1.0 / segments;
-  const double m_over_d = segments / d;
-  const double slope = (hrs - hts) / d;
-  double key = -1.0e300, s_tim = -1.0e300, s_rim = -1.0e300;
-  for (int k = 1; k < segments; ++k) {
-    const double t = k * step;
-    const double dk = t * d;
-    const double h = ground(x0 + t * dx, y0 + t * dy) + dk * (d - dk) * inv_2ka;
-    const double r1 = m_over_d * inv[k];             // 1 / d_k
-    const double r2 = m_over_d * inv[segments - k];  // 1 / (d - d_k)
-    const double e = h - (hts + slope * dk);
-    // Plain comparisons: std::fmax is a libm call without -ffast-math.
-    const double kk = e * std::fabs(e) * r1 * r2;
-    key = kk > key ? kk : key;
-    if (method == Diffraction::kBullington) {
-      const double a = (h - hts) * r1, b = (h - hrs) * r2;
-      s_tim = a > s_tim ? a : s_tim;
-      s_rim = b > s_rim ? b : s_rim;
-    }
-  }
-  const double v_max = FresnelFromOrderKey(key, d, wavelength_m);
+// Single or Bullington loss from the maxima of a profile walk.
+double LossFromMaxima(Diffraction method, const internal::ProfileMaxima& m,
+                      double d, double hts, double hrs, double wavelength_m) {
+  const double v_max = FresnelFromOrderKey(m.key, d, wavelength_m);
   if (method == Diffraction::kSingle) return KnifeEdgeLossDb(v_max);
-  return BullingtonFromMaxima(d, hts, hrs, s_tim, s_rim, v_max, wavelength_m);
+  return BullingtonFromMaxima(d, hts, hrs, m.s_tim, m.s_rim, v_max, wavelength_m);
 }
 
 bool InsideCentreHull(const Terrain& t, double x, double y) {
@@ -159,20 +100,27 @@ ChannelGain ChannelGainUnchecked(const Terrain& terrain, const RadioModel& radio
     const int segments = std::max(
         1, static_cast<int>(std::ceil(horizontal_m / terrain.cell_size_m() - 1e-9)));
     if (segments >= 2) {
-      const double inv_2ka = 1.0 / (2.0 * radio.earth_k * kEarthRadiusM);
-      if (InsideCentreHull(terrain, tx.x, tx.y) &&
-          InsideCentreHull(terrain, rx.x, rx.y)) {
-        const InteriorGround ground{terrain.elevation().data(), terrain.cells(),
-                                    1.0 / terrain.cell_size_m()};
-        diffraction_loss_db = FusedLossDb(ground, radio.diffraction, tx.x, tx.y, dx,
-                                          dy, horizontal_m, segments, tx_abs, rx_abs,
-                                          inv_2ka, wavelength_m);
-      } else {
-        auto ground = [&terrain](double x, double y) { return terrain.GroundAt(x, y); };
-        diffraction_loss_db = FusedLossDb(ground, radio.diffraction, tx.x, tx.y, dx,
-                                          dy, horizontal_m, segments, tx_abs, rx_abs,
-                                          inv_2ka, wavelength_m);
-      }
+      internal::ProfileWalk w;
+      w.elevation = terrain.elevation().data();
+      w.cells = terrain.cells();
+      w.inv_cell = 1.0 / terrain.cell_size_m();
+      w.x0 = tx.x;
+      w.y0 = tx.y;
+      w.dx = dx;
+      w.dy = dy;
+      w.d = horizontal_m;
+      w.segments = segments;
+      w.hts = tx_abs;
+      w.hrs = rx_abs;
+      w.inv_2ka = 1.0 / (2.0 * radio.earth_k * kEarthRadiusM);
+      w.inv = internal::Reciprocals(segments);
+      w.bullington = radio.diffraction == Diffraction::kBullington;
+      const internal::ProfileMaxima m =
+          InsideCentreHull(terrain, tx.x, tx.y) && InsideCentreHull(terrain, rx.x, rx.y)
+              ? internal::WalkInteriorProfile(w)
+              : internal::WalkClampedProfile(terrain, w);
+      diffraction_loss_db = LossFromMaxima(radio.diffraction, m, horizontal_m,
+                                           tx_abs, rx_abs, wavelength_m);
     }
   } else {
     SampleProfileInto(terrain, radio, tx, tx_abs, rx, rx_abs, scratch);

@@ -13,6 +13,7 @@ set(UAVRELAY_CORE_TESTS
   terrain_file_forest_test
   raster_writer_test
   coverage_test
+  simd_test
   pca_test
   map_compressor_test
   pca_analysis_test

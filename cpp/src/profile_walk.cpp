@@ -1,0 +1,122 @@
+#include "profile_walk.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "profile_walk_scalar.hpp"
+#include "uavrelay/simd.hpp"
+#include "uavrelay/terrain.hpp"
+
+namespace uavrelay {
+namespace internal {
+
+namespace {
+
+bool SimdWantedByEnvironment() {
+  const char* value = std::getenv("UAVRELAY_SIMD");
+  return value == nullptr || (std::strcmp(value, "off") != 0 &&
+                              std::strcmp(value, "0") != 0);
+}
+
+// UAVRELAY_SIMD=avx2 keeps the four-lane kernels on an AVX-512 CPU.
+bool Avx512WantedByEnvironment() {
+  const char* value = std::getenv("UAVRELAY_SIMD");
+  return value == nullptr || std::strcmp(value, "avx2") != 0;
+}
+
+std::atomic<bool>& SimdSwitch() {
+  static std::atomic<bool> enabled{SimdWantedByEnvironment()};
+  return enabled;
+}
+
+}  // namespace
+
+ProfileMaxima WalkInteriorProfileScalar(const ProfileWalk& w) {
+  const double step = 1.0 / w.segments;
+  const double m_over_d = w.segments / w.d;
+  const double slope = (w.hrs - w.hts) / w.d;
+  ProfileMaxima m;
+  for (int k = 1; k < w.segments; ++k) WalkPoint(w, k, step, m_over_d, slope, &m);
+  return m;
+}
+
+const double* Reciprocals(int n) {
+  thread_local std::vector<double> table(1, 0.0);
+  if (static_cast<int>(table.size()) <= n) {
+    const int old = static_cast<int>(table.size());
+    table.resize(std::max(n + 1, 2 * old));
+    for (int k = old; k < static_cast<int>(table.size()); ++k) table[k] = 1.0 / k;
+  }
+  return table.data();
+}
+
+ProfileMaxima WalkClampedProfile(const Terrain& terrain, const ProfileWalk& w) {
+  const double step = 1.0 / w.segments;
+  const double m_over_d = w.segments / w.d;
+  const double slope = (w.hrs - w.hts) / w.d;
+  ProfileMaxima m;
+  for (int k = 1; k < w.segments; ++k) {
+    const double t = k * step;
+    const double dk = t * w.d;
+    const double h = terrain.GroundAt(w.x0 + t * w.dx, w.y0 + t * w.dy) +
+                     dk * (w.d - dk) * w.inv_2ka;
+    const double q1 = m_over_d * w.inv[k];
+    const double q2 = m_over_d * w.inv[w.segments - k];
+    const double e = h - (w.hts + slope * dk);
+    const double kk = e * std::fabs(e) * q1 * q2;
+    m.key = kk > m.key ? kk : m.key;
+    if (w.bullington) {
+      const double a = (h - w.hts) * q1, b = (h - w.hrs) * q2;
+      m.s_tim = a > m.s_tim ? a : m.s_tim;
+      m.s_rim = b > m.s_rim ? b : m.s_rim;
+    }
+  }
+  return m;
+}
+
+#ifndef UAVRELAY_HAVE_AVX2_WALK
+bool Avx2WalkAvailable() { return false; }
+bool Avx512WalkAvailable() { return false; }
+ProfileMaxima WalkInteriorProfileAvx2(const ProfileWalk& w) {
+  return WalkInteriorProfileScalar(w);
+}
+#else
+bool Avx2WalkAvailable() {
+  static const bool available =
+      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return available;
+}
+bool Avx512WalkAvailable() {
+  static const bool available =
+      Avx2WalkAvailable() && __builtin_cpu_supports("avx512f") &&
+      Avx512WantedByEnvironment();
+  return available;
+}
+#endif
+
+
+ProfileMaxima WalkInteriorProfile(const ProfileWalk& w) {
+  if (Avx2WalkAvailable() && SimdSwitch().load(std::memory_order_relaxed)) {
+    return WalkInteriorProfileAvx2(w);
+  }
+  return WalkInteriorProfileScalar(w);
+}
+
+}  // namespace internal
+
+void SetSimdEnabled(bool enabled) { internal::SimdSwitch().store(enabled); }
+
+bool SimdEnabled() { return internal::SimdSwitch().load(); }
+
+const char* SimdKernel() {
+  if (!internal::Avx2WalkAvailable() || !SimdEnabled()) return "scalar";
+  return internal::Avx512WalkAvailable() ? "avx512" : "avx2";
+}
+
+bool SimdAvailable() { return internal::Avx2WalkAvailable(); }
+
+}  // namespace uavrelay

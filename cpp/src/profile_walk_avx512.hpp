@@ -1,0 +1,119 @@
+// The AVX-512 body of the profile walk (profile_walk.hpp): the AVX2 walk of
+// profile_walk_avx2.hpp eight points per iteration. Same arithmetic lane by
+// lane, the same clamps, the last point repeated in unused lanes, so its
+// maxima are bit-identical to the scalar walk's. Inline, for the unit
+// compiled with -mavx512f (coverage_row_avx512.cpp).
+#pragma once
+
+#include <immintrin.h>
+
+#include "profile_walk.hpp"
+
+namespace uavrelay::internal {
+
+struct Avx512Terrain {
+  explicit Avx512Terrain(const float* elevation, int cells, double inv_cell)
+      : row0(elevation),
+        row1(elevation + cells),
+        inv_cell(_mm512_set1_pd(inv_cell)),
+        max_index(_mm512_set1_pd(cells - 1)),
+        clamp(_mm256_set1_epi32(cells - 2)),
+        cells(_mm256_set1_epi32(cells)) {}
+  const float* row0;  // gathered 8 bytes = (e[idx], e[idx + 1])
+  const float* row1;  // the same one row down
+  __m512d inv_cell;
+  __m512d max_index;
+  __m256i clamp;
+  __m256i cells;
+};
+
+inline double HorizontalMax512(__m512d x, double best) {
+  const double lanes = _mm512_reduce_max_pd(x);
+  return lanes > best ? lanes : best;
+}
+
+inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk& w) {
+  const double step = 1.0 / w.segments;
+  const double m_over_d = w.segments / w.d;
+  const double slope = (w.hrs - w.hts) / w.d;
+  const __m512d v_step = _mm512_set1_pd(step);
+  const __m512d v_d = _mm512_set1_pd(w.d);
+  const __m512d v_x0 = _mm512_set1_pd(w.x0), v_y0 = _mm512_set1_pd(w.y0);
+  const __m512d v_dx = _mm512_set1_pd(w.dx), v_dy = _mm512_set1_pd(w.dy);
+  const __m512d v_half = _mm512_set1_pd(0.5);
+  const __m512d v_inv_2ka = _mm512_set1_pd(w.inv_2ka);
+  const __m512d v_m_over_d = _mm512_set1_pd(m_over_d);
+  const __m512d v_hts = _mm512_set1_pd(w.hts), v_hrs = _mm512_set1_pd(w.hrs);
+  const __m512d v_slope = _mm512_set1_pd(slope);
+  const __m512d zero = _mm512_setzero_pd();
+  // (e[idx], e[idx + 1]) pairs in 16 floats -> e[idx] x 8, e[idx + 1] x 8.
+  const __m512i deinterleave =
+      _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 1, 3, 5, 7, 9, 11, 13, 15);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+
+  __m512d key = _mm512_set1_pd(-1.0e300);
+  __m512d s_tim = key, s_rim = key;
+  const int last = w.segments - 1;  // points k = 1 .. last
+  for (int k = 1; k <= last; k += 8) {
+    const __m256i ks =
+        _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k), lane), _mm256_set1_epi32(last));
+    const __m512d kv = _mm512_cvtepi32_pd(ks);
+    __m512d inv_k, inv_rest;
+    if (k + 7 <= last) {
+      inv_k = _mm512_loadu_pd(w.inv + k);
+      inv_rest = _mm512_permutexvar_pd(_mm512_setr_epi64(7, 6, 5, 4, 3, 2, 1, 0),
+                                       _mm512_loadu_pd(w.inv + (w.segments - k - 7)));
+    } else {
+      inv_k = _mm512_i32gather_pd(ks, w.inv, 8);
+      inv_rest = _mm512_i32gather_pd(_mm256_sub_epi32(_mm256_set1_epi32(w.segments), ks),
+                                     w.inv, 8);
+    }
+    const __m512d t = _mm512_mul_pd(kv, v_step);
+    const __m512d dk = _mm512_mul_pd(t, v_d);
+    const __m512d u_raw = _mm512_sub_pd(
+        _mm512_mul_pd(_mm512_add_pd(v_x0, _mm512_mul_pd(t, v_dx)), terrain.inv_cell), v_half);
+    const __m512d v_raw = _mm512_sub_pd(
+        _mm512_mul_pd(_mm512_add_pd(v_y0, _mm512_mul_pd(t, v_dy)), terrain.inv_cell), v_half);
+    const __m512d u = _mm512_min_pd(_mm512_max_pd(u_raw, zero), terrain.max_index);
+    const __m512d v = _mm512_min_pd(_mm512_max_pd(v_raw, zero), terrain.max_index);
+    const __m256i j = _mm256_min_epi32(_mm512_cvttpd_epi32(u), terrain.clamp);
+    const __m256i i = _mm256_min_epi32(_mm512_cvttpd_epi32(v), terrain.clamp);
+    const __m512d fu = _mm512_sub_pd(u, _mm512_cvtepi32_pd(j));
+    const __m512d fv = _mm512_sub_pd(v, _mm512_cvtepi32_pd(i));
+    const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(i, terrain.cells), j);
+    const __m512 p0 = _mm512_permutexvar_ps(
+        deinterleave, _mm512_castsi512_ps(_mm512_i32gather_epi64(index, terrain.row0, 4)));
+    const __m512 p1 = _mm512_permutexvar_ps(
+        deinterleave, _mm512_castsi512_ps(_mm512_i32gather_epi64(index, terrain.row1, 4)));
+    const __m256 a0 = _mm512_castps512_ps256(p0);
+    const __m256 b0 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p0), 1));
+    const __m256 a1 = _mm512_castps512_ps256(p1);
+    const __m256 b1 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p1), 1));
+    const __m512d top = _mm512_add_pd(
+        _mm512_cvtps_pd(a0), _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b0, a0))));
+    const __m512d bottom = _mm512_add_pd(
+        _mm512_cvtps_pd(a1), _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b1, a1))));
+    const __m512d ground = _mm512_add_pd(top, _mm512_mul_pd(fv, _mm512_sub_pd(bottom, top)));
+    const __m512d h = _mm512_add_pd(
+        ground, _mm512_mul_pd(_mm512_mul_pd(dk, _mm512_sub_pd(v_d, dk)), v_inv_2ka));
+    const __m512d q1 = _mm512_mul_pd(v_m_over_d, inv_k);
+    const __m512d q2 = _mm512_mul_pd(v_m_over_d, inv_rest);
+    const __m512d e = _mm512_sub_pd(h, _mm512_add_pd(v_hts, _mm512_mul_pd(v_slope, dk)));
+    const __m512d kk =
+        _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(e, _mm512_abs_pd(e)), q1), q2);
+    key = _mm512_max_pd(kk, key);
+    if (w.bullington) {
+      s_tim = _mm512_max_pd(_mm512_mul_pd(_mm512_sub_pd(h, v_hts), q1), s_tim);
+      s_rim = _mm512_max_pd(_mm512_mul_pd(_mm512_sub_pd(h, v_hrs), q2), s_rim);
+    }
+  }
+  ProfileMaxima m;
+  m.key = HorizontalMax512(key, m.key);
+  if (w.bullington) {
+    m.s_tim = HorizontalMax512(s_tim, m.s_tim);
+    m.s_rim = HorizontalMax512(s_rim, m.s_rim);
+  }
+  return m;
+}
+
+}  // namespace uavrelay::internal
