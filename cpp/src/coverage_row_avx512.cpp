@@ -20,4 +20,9 @@ void CoverageRowAvx512(const CoverageRowInputs& in, int row, double* scratch,
                     [&avx](const ProfileWalk& w) { return WalkAvx512(avx, w); });
 }
 
+ProfileMaxima WalkInteriorProfileAvx512(const ProfileWalk& w) {
+  const Avx512Terrain avx(w.elevation, w.cells, w.inv_cell);
+  return WalkAvx512(avx, w);
+}
+
 }  // namespace uavrelay::internal

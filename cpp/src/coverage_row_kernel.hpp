@@ -11,6 +11,7 @@
 
 #include "coverage_row.hpp"
 #include "profile_walk.hpp"
+#include "profile_walk_avx2.hpp"
 #include "simd_math_avx2.hpp"
 #include "uavrelay/knife_edge.hpp"
 #include "uavrelay/radio.hpp"
@@ -58,31 +59,84 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
     const long long bits = -1;
     __builtin_memcpy(&all_ones, &bits, sizeof bits);
   }
-  // Phase 1, cell by cell: geometry and the profile maxima.
-  for (int j = 0; j < padded; ++j) {
-    if (j >= g) {  // padding lanes: harmless values, results unused
-      d_arr[j] = 1.0;
-      hrs_arr[j] = in.tx_abs;
-      key_arr[j] = tim_arr[j] = rim_arr[j] = -1.0e300;
-      walked[j] = 0.0;
-      continue;
+  // Phase 0, four cells at a time: the receiver's ground (as
+  // Terrain::GroundAt), the distance and the walk's derived values, with the
+  // scalar path's operations (IEEE sqrt, division and ceil are exact, so the
+  // values are the same).
+  double* dx_arr = scratch + 6 * padded;
+  double* step_arr = scratch + 7 * padded;
+  double* mod_arr = scratch + 8 * padded;
+  double* slope_arr = scratch + 9 * padded;
+  int* seg_arr = reinterpret_cast<int*>(scratch + 10 * padded);
+  {
+    const __m256d v_cell = _mm256_set1_pd(cell), v_inv_cell = _mm256_set1_pd(1.0 / cell);
+    const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
+    const __m256d max_index = _mm256_set1_pd(g - 1);
+    const __m128i clamp = _mm_set1_epi32(g - 2);
+    const __m256i deinterleave = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+    const auto* row0 = reinterpret_cast<const long long*>(terrain.elevation().data());
+    const auto* row1 = reinterpret_cast<const long long*>(terrain.elevation().data() + g);
+    const double v_scalar = y * (1.0 / cell) - 0.5;
+    const double v_clamped =
+        v_scalar < 0.0 ? 0.0 : (v_scalar > g - 1.0 ? g - 1.0 : v_scalar);
+    const int i_row = std::min(static_cast<int>(v_clamped), g - 2);
+    const __m256d fv = _mm256_set1_pd(v_clamped - i_row);
+    const __m256d tx_x = _mm256_set1_pd(in.tx_x), dy = _mm256_set1_pd(y - in.tx_y);
+    const __m256d hts = _mm256_set1_pd(in.tx_abs), rx_h = _mm256_set1_pd(in.rx_height_m);
+    for (int j = 0; j < padded; j += 4) {
+      const __m256d jv = _mm256_cvtepi32_pd(_mm_add_epi32(_mm_set1_epi32(j),
+                                                          _mm_setr_epi32(0, 1, 2, 3)));
+      const __m256d x = _mm256_mul_pd(_mm256_add_pd(jv, half), v_cell);
+      const __m256d u = _mm256_min_pd(
+          _mm256_max_pd(_mm256_sub_pd(_mm256_mul_pd(x, v_inv_cell), half), zero), max_index);
+      const __m128i jj = _mm_min_epi32(_mm256_cvttpd_epi32(u), clamp);
+      const __m256d fu = _mm256_sub_pd(u, _mm256_cvtepi32_pd(jj));
+      const __m128i index = _mm_add_epi32(_mm_set1_epi32(i_row * g), jj);
+      const __m256 p0 = _mm256_permutevar8x32_ps(
+          _mm256_castsi256_ps(GatherPairs(row0, index)), deinterleave);
+      const __m256 p1 = _mm256_permutevar8x32_ps(
+          _mm256_castsi256_ps(GatherPairs(row1, index)), deinterleave);
+      const __m128 a0 = _mm256_castps256_ps128(p0), b0 = _mm256_extractf128_ps(p0, 1);
+      const __m128 a1 = _mm256_castps256_ps128(p1), b1 = _mm256_extractf128_ps(p1, 1);
+      const __m256d top = _mm256_add_pd(
+          _mm256_cvtps_pd(a0), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b0, a0))));
+      const __m256d bottom = _mm256_add_pd(
+          _mm256_cvtps_pd(a1), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b1, a1))));
+      const __m256d rx_abs = _mm256_add_pd(
+          _mm256_add_pd(top, _mm256_mul_pd(fv, _mm256_sub_pd(bottom, top))), rx_h);
+      const __m256d dx = _mm256_sub_pd(x, tx_x);
+      const __m256d d =
+          _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));
+      const __m128i seg = _mm_max_epi32(
+          _mm256_cvttpd_epi32(_mm256_round_pd(
+              _mm256_sub_pd(_mm256_div_pd(d, v_cell), _mm256_set1_pd(1e-9)),
+              _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)),
+          _mm_set1_epi32(1));
+      const __m256d seg_d = _mm256_cvtepi32_pd(seg);
+      _mm256_storeu_pd(d_arr + j, d);
+      _mm256_storeu_pd(hrs_arr + j, rx_abs);
+      _mm256_storeu_pd(dx_arr + j, dx);
+      _mm256_storeu_pd(step_arr + j, _mm256_div_pd(_mm256_set1_pd(1.0), seg_d));
+      _mm256_storeu_pd(mod_arr + j, _mm256_div_pd(seg_d, d));
+      _mm256_storeu_pd(slope_arr + j, _mm256_div_pd(_mm256_sub_pd(rx_abs, hts), d));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(seg_arr + j), seg);
     }
-    const double x = (j + 0.5) * cell;
-    const double rx_abs = terrain.GroundAt(x, y) + in.rx_height_m;
-    const double dx = x - in.tx_x, dy = y - in.tx_y;
-    const double d = std::sqrt(dx * dx + dy * dy);
-    const int segments =
-        std::max(1, static_cast<int>(std::ceil(d / cell - 1e-9)));
-    d_arr[j] = d;
-    hrs_arr[j] = rx_abs;
-    walked[j] = 0.0;
+  }
+  // Phase 1, cell by cell: the profile maxima.
+  const double dy_row = y - in.tx_y;
+  for (int j = 0; j < padded; ++j) {
     key_arr[j] = tim_arr[j] = rim_arr[j] = -1.0e300;
-    if (segments < 2) continue;
-    w.dx = dx;
-    w.dy = dy;
-    w.d = d;
-    w.segments = segments;
-    w.hrs = rx_abs;
+    walked[j] = 0.0;
+    // Padding, `none`, or no intermediate point.
+    if (j >= g || in.method == Diffraction::kNone || seg_arr[j] < 2) continue;
+    w.dx = dx_arr[j];
+    w.dy = dy_row;
+    w.d = d_arr[j];
+    w.segments = seg_arr[j];
+    w.hrs = hrs_arr[j];
+    w.step = step_arr[j];
+    w.m_over_d = mod_arr[j];
+    w.slope = slope_arr[j];
     const ProfileMaxima m = walk(w);
     key_arr[j] = m.key;
     tim_arr[j] = m.s_tim;
@@ -111,7 +165,9 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
     const __m256d v_max = _mm256_or_pd(
         _mm256_sqrt_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), v2)), sign);
     __m256d loss;
-    if (in.method == Diffraction::kSingle) {
+    if (in.method == Diffraction::kNone) {
+      loss = _mm256_setzero_pd();
+    } else if (in.method == Diffraction::kSingle) {
       loss = KnifeEdgeAvx2(v_max);
     } else {
       const __m256d s_tim = _mm256_loadu_pd(tim_arr + j);

@@ -36,9 +36,7 @@ std::atomic<bool>& SimdSwitch() {
 }  // namespace
 
 ProfileMaxima WalkInteriorProfileScalar(const ProfileWalk& w) {
-  const double step = 1.0 / w.segments;
-  const double m_over_d = w.segments / w.d;
-  const double slope = (w.hrs - w.hts) / w.d;
+  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
   ProfileMaxima m;
   for (int k = 1; k < w.segments; ++k) WalkPoint(w, k, step, m_over_d, slope, &m);
   return m;
@@ -55,9 +53,7 @@ const double* Reciprocals(int n) {
 }
 
 ProfileMaxima WalkClampedProfile(const Terrain& terrain, const ProfileWalk& w) {
-  const double step = 1.0 / w.segments;
-  const double m_over_d = w.segments / w.d;
-  const double slope = (w.hrs - w.hts) / w.d;
+  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
   ProfileMaxima m;
   for (int k = 1; k < w.segments; ++k) {
     const double t = k * step;

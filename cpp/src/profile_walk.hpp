@@ -40,7 +40,18 @@ struct ProfileWalk {
   double inv_2ka = 0.0;         // 1 / (2 k a), 1/m
   const double* inv = nullptr;  // inv[k] = 1 / k for k = 1 .. segments
   bool bullington = false;      // also keep s_tim and s_rim
+  // Derived by PrepareWalk (or the row kernel, with the same operations).
+  double step = 0.0;      // 1 / segments
+  double m_over_d = 0.0;  // segments / d
+  double slope = 0.0;     // (hrs - hts) / d
 };
+
+// Fills the derived fields of *w from the others.
+inline void PrepareWalk(ProfileWalk* w) {
+  w->step = 1.0 / w->segments;
+  w->m_over_d = w->segments / w->d;
+  w->slope = (w->hrs - w->hts) / w->d;
+}
 
 struct ProfileMaxima {
   double key = -1.0e300;
@@ -56,6 +67,8 @@ const double* Reciprocals(int n);
 // the cell centres, with Terrain::GroundAt's clamps (w.elevation unused).
 ProfileMaxima WalkClampedProfile(const Terrain& terrain, const ProfileWalk& w);
 
+// The walks below need a prepared walk (PrepareWalk).
+
 // The walk with the fastest implementation available and enabled.
 ProfileMaxima WalkInteriorProfile(const ProfileWalk& w);
 
@@ -70,5 +83,8 @@ bool Avx512WalkAvailable();
 
 // Only when Avx2WalkAvailable().
 ProfileMaxima WalkInteriorProfileAvx2(const ProfileWalk& w);
+
+// Only when Avx512WalkAvailable() (coverage_row_avx512.cpp).
+ProfileMaxima WalkInteriorProfileAvx512(const ProfileWalk& w);
 
 }  // namespace uavrelay::internal

@@ -56,9 +56,7 @@ inline double HorizontalMax(__m256d x, double best) {
 // centres: the result equals WalkInteriorProfileScalar there and
 // WalkClampedProfile everywhere.
 inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) {
-  const double step = 1.0 / w.segments;
-  const double m_over_d = w.segments / w.d;
-  const double slope = (w.hrs - w.hts) / w.d;
+  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
   const __m256d v_step = _mm256_set1_pd(step);
   const __m256d v_d = _mm256_set1_pd(w.d);
   const __m256d v_x0 = _mm256_set1_pd(w.x0), v_y0 = _mm256_set1_pd(w.y0);

@@ -1,11 +1,13 @@
 // The AVX-512 body of the profile walk (profile_walk.hpp): the AVX2 walk of
 // profile_walk_avx2.hpp eight points per iteration. Same arithmetic lane by
-// lane, the same clamps, the last point repeated in unused lanes, so its
+// lane and the same clamps; lanes past the last point are masked out, so its
 // maxima are bit-identical to the scalar walk's. Inline, for the unit
 // compiled with -mavx512f (coverage_row_avx512.cpp).
 #pragma once
 
 #include <immintrin.h>
+
+#include <algorithm>
 
 #include "profile_walk.hpp"
 
@@ -33,9 +35,7 @@ inline double HorizontalMax512(__m512d x, double best) {
 }
 
 inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk& w) {
-  const double step = 1.0 / w.segments;
-  const double m_over_d = w.segments / w.d;
-  const double slope = (w.hrs - w.hts) / w.d;
+  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
   const __m512d v_step = _mm512_set1_pd(step);
   const __m512d v_d = _mm512_set1_pd(w.d);
   const __m512d v_x0 = _mm512_set1_pd(w.x0), v_y0 = _mm512_set1_pd(w.y0);
@@ -50,24 +50,22 @@ inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk&
   const __m512i deinterleave =
       _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 1, 3, 5, 7, 9, 11, 13, 15);
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m512i reverse = _mm512_setr_epi64(7, 6, 5, 4, 3, 2, 1, 0);
 
   __m512d key = _mm512_set1_pd(-1.0e300);
   __m512d s_tim = key, s_rim = key;
   const int last = w.segments - 1;  // points k = 1 .. last
   for (int k = 1; k <= last; k += 8) {
-    const __m256i ks =
-        _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k), lane), _mm256_set1_epi32(last));
-    const __m512d kv = _mm512_cvtepi32_pd(ks);
-    __m512d inv_k, inv_rest;
-    if (k + 7 <= last) {
-      inv_k = _mm512_loadu_pd(w.inv + k);
-      inv_rest = _mm512_permutexvar_pd(_mm512_setr_epi64(7, 6, 5, 4, 3, 2, 1, 0),
-                                       _mm512_loadu_pd(w.inv + (w.segments - k - 7)));
-    } else {
-      inv_k = _mm512_i32gather_pd(ks, w.inv, 8);
-      inv_rest = _mm512_i32gather_pd(_mm256_sub_epi32(_mm256_set1_epi32(w.segments), ks),
-                                     w.inv, 8);
-    }
+    // Lanes past the last point are masked out: not loaded, not counted.
+    const int left = last - k + 1;
+    const __mmask8 live = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
+    const __m512d kv = _mm512_cvtepi32_pd(_mm256_add_epi32(_mm256_set1_epi32(k), lane));
+    const __m512d inv_k = _mm512_maskz_loadu_pd(live, w.inv + k);
+    // inv[segments - k - 7 .. segments - k], reversed to lanes k .. k + 7;
+    // for the live lanes only (the others would read before the table).
+    const __m512d inv_rest = _mm512_permutexvar_pd(
+        reverse, _mm512_maskz_loadu_pd(static_cast<__mmask8>(live << (8 - std::min(left, 8))),
+                                       w.inv + (w.segments - k - 7)));
     const __m512d t = _mm512_mul_pd(kv, v_step);
     const __m512d dk = _mm512_mul_pd(t, v_d);
     const __m512d u_raw = _mm512_sub_pd(
@@ -101,10 +99,12 @@ inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk&
     const __m512d e = _mm512_sub_pd(h, _mm512_add_pd(v_hts, _mm512_mul_pd(v_slope, dk)));
     const __m512d kk =
         _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(e, _mm512_abs_pd(e)), q1), q2);
-    key = _mm512_max_pd(kk, key);
+    key = _mm512_mask_max_pd(key, live, kk, key);
     if (w.bullington) {
-      s_tim = _mm512_max_pd(_mm512_mul_pd(_mm512_sub_pd(h, v_hts), q1), s_tim);
-      s_rim = _mm512_max_pd(_mm512_mul_pd(_mm512_sub_pd(h, v_hrs), q2), s_rim);
+      s_tim = _mm512_mask_max_pd(s_tim, live, _mm512_mul_pd(_mm512_sub_pd(h, v_hts), q1),
+                                 s_tim);
+      s_rim = _mm512_mask_max_pd(s_rim, live, _mm512_mul_pd(_mm512_sub_pd(h, v_hrs), q2),
+                                 s_rim);
     }
   }
   ProfileMaxima m;

@@ -115,6 +115,7 @@ ChannelGain ChannelGainUnchecked(const Terrain& terrain, const RadioModel& radio
       w.inv_2ka = 1.0 / (2.0 * radio.earth_k * kEarthRadiusM);
       w.inv = internal::Reciprocals(segments);
       w.bullington = radio.diffraction == Diffraction::kBullington;
+      internal::PrepareWalk(&w);
       const internal::ProfileMaxima m =
           InsideCentreHull(terrain, tx.x, tx.y) && InsideCentreHull(terrain, rx.x, rx.y)
               ? internal::WalkInteriorProfile(w)

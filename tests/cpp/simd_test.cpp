@@ -1,6 +1,6 @@
 // The vectorised coverage path against the scalar reference (simd.hpp,
 // cpp/src/profile_walk.hpp, cpp/src/coverage_row.hpp):
-// - the AVX2 profile walk returns bit-identical maxima to the scalar walks,
+// - the AVX2 and AVX-512 profile walks return bit-identical maxima to the scalar walks,
 //   inside the hull of the cell centres and in the border strip;
 // - the AVX2 and AVX-512 coverage rows equal the scalar ChannelGain to
 //   1e-9 dB (their log10 and exp are not libm's);
@@ -43,6 +43,7 @@ internal::ProfileWalk MakeWalk(const Terrain& t, double x0, double y0, double x1
   w.inv_2ka = 1.0 / (2.0 * (4.0 / 3.0) * kEarthRadiusM);
   w.inv = internal::Reciprocals(w.segments);
   w.bullington = bullington;
+  internal::PrepareWalk(&w);
   return w;
 }
 
@@ -72,20 +73,33 @@ TEST_F(SimdTest, Avx2WalkIsBitIdenticalToTheScalarWalks) {
       ASSERT_TRUE(SameBits(fast.key, ref.key)) << n << ": " << fast.key << " vs " << ref.key;
       ASSERT_TRUE(SameBits(fast.s_tim, ref.s_tim)) << n;
       ASSERT_TRUE(SameBits(fast.s_rim, ref.s_rim)) << n;
+      if (internal::Avx512WalkAvailable()) {
+        const internal::ProfileMaxima wide = internal::WalkInteriorProfileAvx512(w);
+        ASSERT_TRUE(SameBits(wide.key, ref.key)) << n << ": " << wide.key << " vs " << ref.key;
+        ASSERT_TRUE(SameBits(wide.s_tim, ref.s_tim)) << n;
+        ASSERT_TRUE(SameBits(wide.s_rim, ref.s_rim)) << n;
+      }
       ++walks;
     }
   }
-  // Short walks (1 to 8 points) exercise the repeated-last-point lanes.
-  for (int segments = 2; segments <= 9; ++segments) {
-    internal::ProfileWalk w = MakeWalk(t, 5000.0, 6000.0, 5000.0 + 400.0 * segments,
+  // Short walks (1 to 17 points) exercise the repeated or masked lanes.
+  for (int segments = 2; segments <= 18; ++segments) {
+    internal::ProfileWalk w = MakeWalk(t, 5000.0, 6000.0, 5000.0 + 200.0 * segments,
                                        6100.0, true);
     w.segments = segments;
     w.inv = internal::Reciprocals(segments);
+    internal::PrepareWalk(&w);
     const internal::ProfileMaxima fast = internal::WalkInteriorProfileAvx2(w);
     const internal::ProfileMaxima ref = internal::WalkInteriorProfileScalar(w);
     EXPECT_TRUE(SameBits(fast.key, ref.key) && SameBits(fast.s_tim, ref.s_tim) &&
                 SameBits(fast.s_rim, ref.s_rim))
         << segments << " segments";
+    if (internal::Avx512WalkAvailable()) {
+      const internal::ProfileMaxima wide = internal::WalkInteriorProfileAvx512(w);
+      EXPECT_TRUE(SameBits(wide.key, ref.key) && SameBits(wide.s_tim, ref.s_tim) &&
+                  SameBits(wide.s_rim, ref.s_rim))
+          << segments << " segments, avx512";
+    }
   }
   EXPECT_EQ(walks, 4000);
 }
@@ -107,7 +121,8 @@ void ExpectRowsMatchChannelGain(const Terrain& t, Diffraction method, const Poin
   in.log10_carrier = std::log10(radio.carrier_hz);
   in.link = link;
   in.inv = internal::Reciprocals(2 * g + 2);
-  std::vector<double> scratch(6 * internal::RowScratchSize(g)), gain(g);
+  std::vector<double> scratch(internal::kRowScratchArrays * internal::RowScratchSize(g)),
+      gain(g);
   for (int i = 0; i < g; ++i) {
     if (wide) {
       internal::CoverageRowAvx512(in, i, scratch.data(), gain.data());
@@ -135,7 +150,7 @@ TEST_F(SimdTest, CoverageRowsEqualTheScalarChannelGain) {
         {s, 0.4 * s, 5.0},           // edge, low
     };
     for (const Point3& uav : uavs) {
-      for (Diffraction m : {Diffraction::kSingle, Diffraction::kBullington}) {
+      for (Diffraction m : {Diffraction::kNone, Diffraction::kSingle, Diffraction::kBullington}) {
         for (Link link : {Link::kUav, Link::kBs}) {
           ExpectRowsMatchChannelGain(t, m, uav, link, false);
           if (internal::Avx512WalkAvailable()) {
@@ -154,7 +169,7 @@ TEST_F(SimdTest, MapsWithAndWithoutSimdDifferByAtMostOneFloatStep) {
       {{0.3 * s, 0.7 * s, 120.0}},
       {{0.1 * s, 0.2 * s, 60.0}, {0.8 * s, 0.9 * s, 200.0}, {s, s, 10.0}},
   };
-  for (Diffraction m : {Diffraction::kSingle, Diffraction::kBullington}) {
+  for (Diffraction m : {Diffraction::kNone, Diffraction::kSingle, Diffraction::kBullington}) {
     RadioModel radio;
     radio.diffraction = m;
     for (const auto& fleet : fleets) {

@@ -2,7 +2,7 @@
 // each terrain profile, single and Bullington diffraction) runs.
 //
 // The library carries a scalar path and, on x86-64, vectorised kernels for
-// `single` and `bullington` diffraction: a profile walk that does the scalar
+// `none`, `single` and `bullington` diffraction: a profile walk that does the scalar
 // walk's arithmetic four (AVX2) or eight (AVX-512) points at a time, with
 // bit-identical maxima, and a per-row finish (J(v), Bullington, path loss)
 // four cells at a time with its own log10 and exp. A map from the
@@ -14,7 +14,7 @@
 // the eight-lane walk), unless the environment variable UAVRELAY_SIMD is
 // "off" or "0" (scalar) or "avx2" (no AVX-512) when the library first asks,
 // or SetSimdEnabled(false) is called. Thread-safe; takes effect for coverage
-// maps started afterwards. `none` and `deygout` always run scalar.
+// maps started afterwards. `deygout` always runs scalar.
 #pragma once
 
 namespace uavrelay {
