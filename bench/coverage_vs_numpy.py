@@ -12,6 +12,10 @@ Three parts, all in one run (part of `make bench`, not a timed test):
 3. Growth: uavrelay time against cells per side 16..256 for every diffraction
    method, with the exponent p of time ~ cells^p fitted (log-log least
    squares) over 64..256.
+4. SIMD: the vectorised kernels (uavrelay.simd_kernel()) against the
+   library's own scalar path (uavrelay.set_simd(False)), every diffraction
+   method: first agreement (at most one float32 step per cell, else exit 1),
+   then the speed of both on one thread.
 
 Writes bench/results/coverage_vs_numpy.json (machine, date, commit, all
 timings) and prints the tables.
@@ -236,6 +240,77 @@ def speed():
     return rows
 
 
+SIMD_CELLS = (16, 64, 128)
+
+
+def check_simd():
+    """Vectorised against scalar maps: agreement (one float32 step), then speed."""
+    kernel = uavrelay.simd_kernel()
+    out = {"kernel": kernel, "available": uavrelay.simd_available(), "agreement": [],
+           "speed": []}
+    if kernel == "scalar":
+        print("SIMD: no vectorised kernel on this machine (uavrelay.simd_kernel() == "
+              "'scalar'); skipped\n")
+        return out
+    failures = []
+    try:
+        for cells in SIMD_CELLS:
+            terrain = terrain_for(cells)
+            for method in METHODS:
+                radio = uavrelay.RadioModel(diffraction=method)
+                worst, worst_steps, differing = 0.0, 0.0, 0
+                for uav in CHECK_UAVS:
+                    uavrelay.set_simd(False)
+                    ref = uavrelay.coverage_map(terrain, radio, uav, num_threads=1)
+                    uavrelay.set_simd(True)
+                    fast = uavrelay.coverage_map(terrain, radio, uav, num_threads=1)
+                    diff = np.abs(fast.astype(np.float64) - ref.astype(np.float64))
+                    steps = diff / np.spacing(np.abs(ref)).astype(np.float64)
+                    worst = max(worst, float(diff.max()))
+                    worst_steps = max(worst_steps, float(steps.max()))
+                    differing += int(np.count_nonzero(diff))
+                    if steps.max() > 1.0001:
+                        failures.append(f"{cells} cells, {method}, UAV {uav}: "
+                                        f"{steps.max():.2f} float32 steps ({diff.max():.3g} dB)")
+                out["agreement"].append({"cells": cells, "method": method,
+                                         "max_abs_diff_db": worst,
+                                         "max_float32_steps": worst_steps,
+                                         "cells_differing": differing,
+                                         "cells_compared": len(CHECK_UAVS) * cells * cells})
+        if failures:
+            print("SIMD AGREEMENT CHECK FAILED (vectorised vs scalar maps):", file=sys.stderr)
+            for f in failures:
+                print("  " + f, file=sys.stderr)
+            sys.exit(1)
+        print(f"SIMD ({kernel}) against the scalar path, {len(CHECK_UAVS)} UAV positions: "
+              "at most one float32 step per cell:")
+        for r in out["agreement"]:
+            print(f"  {r['cells']:4d} cells  {r['method']:10s} max |diff| "
+                  f"{r['max_abs_diff_db']:.3g} dB, {r['cells_differing']} of "
+                  f"{r['cells_compared']} cells differ")
+        for cells in (64, 128, 256):
+            terrain = terrain_for(cells)
+            for method in METHODS:
+                radio = uavrelay.RadioModel(diffraction=method)
+                row = {"cells": cells, "method": method}
+                for label, enabled in (("scalar", False), ("simd", True)):
+                    uavrelay.set_simd(enabled)
+                    row[label] = stats(time_calls(
+                        lambda: uavrelay.coverage_map(terrain, radio, UAV, num_threads=1),
+                        min_repeats=5, min_total_s=0.2))
+                row["ratio_best"] = row["scalar"]["best_s"] / row["simd"]["best_s"]
+                out["speed"].append(row)
+    finally:
+        uavrelay.set_simd(True)
+    print(f"\nSpeed, one thread, scalar path / {kernel} (best of repeats):")
+    for r in out["speed"]:
+        print(f"  {r['cells']:4d} cells  {r['method']:10s} scalar "
+              f"{r['scalar']['best_s'] * 1e3:8.3f} ms  {kernel} {r['simd']['best_s'] * 1e3:8.3f} ms"
+              f"  {r['ratio_best']:5.2f}x")
+    print()
+    return out
+
+
 def fit_exponent(cells, seconds):
     x = np.log(np.asarray(cells, dtype=float))
     y = np.log(np.asarray(seconds, dtype=float))
@@ -291,9 +366,11 @@ def main(argv=None):
     print(f"machine: {m['nproc']} cores, {m['cpu_model']}; commit {info['commit']}; "
           f"{info['date']}; uavrelay from {m['uavrelay_module']}\n")
     info["loadavg_start"] = loadavg()
+    info["machine"]["simd_kernel"] = uavrelay.simd_kernel()
     info["agreement"] = check_agreement()
     info["speed_single"] = speed()
     info["growth"] = growth()
+    info["simd"] = check_simd()
     info["loadavg_end"] = loadavg()
     info["elapsed_s"] = time.perf_counter() - t_start
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -1,5 +1,7 @@
-// uavrelay.coverage_map and uavrelay.coverage_summary.
+// uavrelay.coverage_map, uavrelay.coverage_summary and the SIMD switch
+// (uavrelay.simd_kernel, uavrelay.set_simd).
 #include "uavrelay/coverage.hpp"
+#include "uavrelay/simd.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -60,6 +62,22 @@ void RegisterCoverage(py::module_& m) {
       },
       py::arg("map_dbm"), py::arg("threshold_dbm") = -90.0,
       "Eq. 6 aggregated in linear power, and the covered fraction above threshold_dbm.");
+
+  m.def("simd_kernel", [] { return std::string(SimdKernel()); },
+        "The coverage kernel in use: 'avx512', 'avx2' or 'scalar' (simd.hpp).");
+  m.def("simd_available", &SimdAvailable,
+        "Whether this build and CPU can run the vectorised coverage kernels.");
+  m.def(
+      "set_simd",
+      [](bool enabled) {
+        const bool before = SimdEnabled();
+        SetSimdEnabled(enabled);
+        return before;
+      },
+      py::arg("enabled"),
+      "Switch the vectorised coverage kernels on or off (maps are equal to one float32\n"
+      "step either way); returns the previous setting. UAVRELAY_SIMD=off|avx2 in the\n"
+      "environment sets the default.");
 }
 
 }  // namespace uavrelay::bindings

@@ -76,3 +76,23 @@ def test_summary_linear_aggregation():
 
 def test_error_type_is_exported():
     assert issubclass(uavrelay.Error, RuntimeError)
+
+
+def test_simd_switch_changes_speed_not_maps(terrain):
+    kernel = uavrelay.simd_kernel()
+    assert kernel in ("avx512", "avx2", "scalar")
+    assert (kernel != "scalar") == uavrelay.simd_available()
+    uavs = np.array([(3000.0, 5000.0, 80.0), (0.0, 8000.0, 20.0)])
+    try:
+        for method in uavrelay.DIFFRACTION_METHODS:
+            r = uavrelay.RadioModel(diffraction=method)
+            assert uavrelay.set_simd(False) is True
+            assert uavrelay.simd_kernel() == "scalar"
+            ref = uavrelay.coverage_map(terrain, r, uavs)
+            assert uavrelay.set_simd(True) is False
+            fast = uavrelay.coverage_map(terrain, r, uavs)
+            # One float32 step at most (the vector log10/exp are not libm's).
+            np.testing.assert_array_less(np.abs(fast - ref),
+                                         np.spacing(np.abs(ref)) * 1.0001 + 1e-12)
+    finally:
+        uavrelay.set_simd(True)
