@@ -34,7 +34,7 @@ struct CoverageRowInputs {
 };
 
 // Scratch of kRowScratchArrays * RowScratchSize(cells) doubles per thread.
-inline constexpr int kRowScratchArrays = 11;
+inline constexpr int kRowScratchArrays = 12;
 inline int RowScratchSize(int cells) { return (cells + 3) / 4 * 4; }
 
 // gain_db[j] for j = 0 .. cells - 1 of grid row `row`.

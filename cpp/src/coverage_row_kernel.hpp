@@ -63,11 +63,12 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
   // Terrain::GroundAt), the distance and the walk's derived values, with the
   // scalar path's operations (IEEE sqrt, division and ceil are exact, so the
   // values are the same).
-  double* dx_arr = scratch + 6 * padded;
-  double* step_arr = scratch + 7 * padded;
-  double* mod_arr = scratch + 8 * padded;
-  double* slope_arr = scratch + 9 * padded;
-  int* seg_arr = reinterpret_cast<int*>(scratch + 10 * padded);
+  double* du_arr = scratch + 6 * padded;
+  double* dv_arr = scratch + 7 * padded;
+  double* dstep_arr = scratch + 8 * padded;
+  double* mod_arr = scratch + 9 * padded;
+  double* slope_arr = scratch + 10 * padded;
+  int* seg_arr = reinterpret_cast<int*>(scratch + 11 * padded);
   {
     const __m256d v_cell = _mm256_set1_pd(cell), v_inv_cell = _mm256_set1_pd(1.0 / cell);
     const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
@@ -113,30 +114,33 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
               _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)),
           _mm_set1_epi32(1));
       const __m256d seg_d = _mm256_cvtepi32_pd(seg);
+      const __m256d step = _mm256_div_pd(_mm256_set1_pd(1.0), seg_d);
       _mm256_storeu_pd(d_arr + j, d);
       _mm256_storeu_pd(hrs_arr + j, rx_abs);
-      _mm256_storeu_pd(dx_arr + j, dx);
-      _mm256_storeu_pd(step_arr + j, _mm256_div_pd(_mm256_set1_pd(1.0), seg_d));
+      _mm256_storeu_pd(dstep_arr + j, _mm256_mul_pd(step, d));
+      _mm256_storeu_pd(du_arr + j, _mm256_mul_pd(_mm256_mul_pd(dx, step), v_inv_cell));
+      _mm256_storeu_pd(dv_arr + j, _mm256_mul_pd(_mm256_mul_pd(dy, step), v_inv_cell));
       _mm256_storeu_pd(mod_arr + j, _mm256_div_pd(seg_d, d));
       _mm256_storeu_pd(slope_arr + j, _mm256_div_pd(_mm256_sub_pd(rx_abs, hts), d));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(seg_arr + j), seg);
     }
   }
   // Phase 1, cell by cell: the profile maxima.
-  const double dy_row = y - in.tx_y;
+  w.u0 = w.x0 * w.inv_cell - 0.5;
+  w.v0 = w.y0 * w.inv_cell - 0.5;
   for (int j = 0; j < padded; ++j) {
     key_arr[j] = tim_arr[j] = rim_arr[j] = -1.0e300;
     walked[j] = 0.0;
     // Padding, `none`, or no intermediate point.
     if (j >= g || in.method == Diffraction::kNone || seg_arr[j] < 2) continue;
-    w.dx = dx_arr[j];
-    w.dy = dy_row;
     w.d = d_arr[j];
     w.segments = seg_arr[j];
     w.hrs = hrs_arr[j];
-    w.step = step_arr[j];
     w.m_over_d = mod_arr[j];
     w.slope = slope_arr[j];
+    w.dstep = dstep_arr[j];
+    w.du = du_arr[j];
+    w.dv = dv_arr[j];
     const ProfileMaxima m = walk(w);
     key_arr[j] = m.key;
     tim_arr[j] = m.s_tim;

@@ -36,9 +36,8 @@ std::atomic<bool>& SimdSwitch() {
 }  // namespace
 
 ProfileMaxima WalkInteriorProfileScalar(const ProfileWalk& w) {
-  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
   ProfileMaxima m;
-  for (int k = 1; k < w.segments; ++k) WalkPoint(w, k, step, m_over_d, slope, &m);
+  for (int k = 1; k < w.segments; ++k) WalkPoint(w, k, /*clamp=*/false, &m);
   return m;
 }
 
@@ -53,24 +52,9 @@ const double* Reciprocals(int n) {
 }
 
 ProfileMaxima WalkClampedProfile(const Terrain& terrain, const ProfileWalk& w) {
-  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
+  (void)terrain;  // w.elevation is the terrain's; GroundAt's clamps are in WalkPoint
   ProfileMaxima m;
-  for (int k = 1; k < w.segments; ++k) {
-    const double t = k * step;
-    const double dk = t * w.d;
-    const double h = terrain.GroundAt(w.x0 + t * w.dx, w.y0 + t * w.dy) +
-                     dk * (w.d - dk) * w.inv_2ka;
-    const double q1 = m_over_d * w.inv[k];
-    const double q2 = m_over_d * w.inv[w.segments - k];
-    const double e = h - (w.hts + slope * dk);
-    const double kk = e * std::fabs(e) * q1 * q2;
-    m.key = kk > m.key ? kk : m.key;
-    if (w.bullington) {
-      const double a = (h - w.hts) * q1, b = (h - w.hrs) * q2;
-      m.s_tim = a > m.s_tim ? a : m.s_tim;
-      m.s_rim = b > m.s_rim ? b : m.s_rim;
-    }
-  }
+  for (int k = 1; k < w.segments; ++k) WalkPoint(w, k, /*clamp=*/true, &m);
   return m;
 }
 

@@ -41,16 +41,25 @@ struct ProfileWalk {
   const double* inv = nullptr;  // inv[k] = 1 / k for k = 1 .. segments
   bool bullington = false;      // also keep s_tim and s_rim
   // Derived by PrepareWalk (or the row kernel, with the same operations).
-  double step = 0.0;      // 1 / segments
+  // Point k lies at grid coordinates (u0 + k du, v0 + k dv), in cells from
+  // the first cell centre, and at d_k = k dstep from the transmitter.
   double m_over_d = 0.0;  // segments / d
   double slope = 0.0;     // (hrs - hts) / d
+  double dstep = 0.0;     // d / segments, as (1 / segments) d
+  double u0 = 0.0, v0 = 0.0;  // x0 / cell - 1/2, y0 / cell - 1/2
+  double du = 0.0, dv = 0.0;  // (dx / segments) / cell, (dy / segments) / cell
 };
 
 // Fills the derived fields of *w from the others.
 inline void PrepareWalk(ProfileWalk* w) {
-  w->step = 1.0 / w->segments;
+  const double step = 1.0 / w->segments;
   w->m_over_d = w->segments / w->d;
   w->slope = (w->hrs - w->hts) / w->d;
+  w->dstep = step * w->d;
+  w->u0 = w->x0 * w->inv_cell - 0.5;
+  w->v0 = w->y0 * w->inv_cell - 0.5;
+  w->du = w->dx * step * w->inv_cell;
+  w->dv = w->dy * step * w->inv_cell;
 }
 
 struct ProfileMaxima {

@@ -56,12 +56,11 @@ inline double HorizontalMax(__m256d x, double best) {
 // centres: the result equals WalkInteriorProfileScalar there and
 // WalkClampedProfile everywhere.
 inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) {
-  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
-  const __m256d v_step = _mm256_set1_pd(step);
+  const double m_over_d = w.m_over_d, slope = w.slope;
   const __m256d v_d = _mm256_set1_pd(w.d);
-  const __m256d v_x0 = _mm256_set1_pd(w.x0), v_y0 = _mm256_set1_pd(w.y0);
-  const __m256d v_dx = _mm256_set1_pd(w.dx), v_dy = _mm256_set1_pd(w.dy);
-  const __m256d v_half = _mm256_set1_pd(0.5);
+  const __m256d v_u0 = _mm256_set1_pd(w.u0), v_v0 = _mm256_set1_pd(w.v0);
+  const __m256d v_du = _mm256_set1_pd(w.du), v_dv = _mm256_set1_pd(w.dv);
+  const __m256d v_dstep = _mm256_set1_pd(w.dstep);
   const __m256d v_inv_2ka = _mm256_set1_pd(w.inv_2ka);
   const __m256d v_m_over_d = _mm256_set1_pd(m_over_d);
   const __m256d v_hts = _mm256_set1_pd(w.hts), v_hrs = _mm256_set1_pd(w.hrs);
@@ -69,6 +68,7 @@ inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) 
   const __m256d v_abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256i deinterleave = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
 
+  const __m256d zero = _mm256_setzero_pd();
   __m256d key = _mm256_set1_pd(-1.0e300);
   __m256d s_tim = key, s_rim = key;
   const int last = w.segments - 1;  // points k = 1 .. last
@@ -88,16 +88,9 @@ inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) 
       inv_k = GatherPd(w.inv, lanes);
       inv_rest = GatherPd(w.inv, _mm_sub_epi32(_mm_set1_epi32(w.segments), lanes));
     }
-    const __m256d t = _mm256_mul_pd(kv, v_step);
-    const __m256d dk = _mm256_mul_pd(t, v_d);
-    const __m256d u_raw = _mm256_sub_pd(
-        _mm256_mul_pd(_mm256_add_pd(v_x0, _mm256_mul_pd(t, v_dx)), terrain.inv_cell),
-        v_half);
-    const __m256d v_raw = _mm256_sub_pd(
-        _mm256_mul_pd(_mm256_add_pd(v_y0, _mm256_mul_pd(t, v_dy)), terrain.inv_cell),
-        v_half);
-    // u < 0 ? 0 : (u > max ? max : u), as GroundAt.
-    const __m256d zero = _mm256_setzero_pd();
+    const __m256d dk = _mm256_mul_pd(kv, v_dstep);
+    const __m256d u_raw = _mm256_add_pd(v_u0, _mm256_mul_pd(kv, v_du));
+    const __m256d v_raw = _mm256_add_pd(v_v0, _mm256_mul_pd(kv, v_dv));
     const __m256d u = _mm256_min_pd(_mm256_max_pd(u_raw, zero), terrain.max_index);
     const __m256d v = _mm256_min_pd(_mm256_max_pd(v_raw, zero), terrain.max_index);
     const __m128i j = _mm_min_epi32(_mm256_cvttpd_epi32(u), terrain.clamp);

@@ -35,12 +35,11 @@ inline double HorizontalMax512(__m512d x, double best) {
 }
 
 inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk& w) {
-  const double step = w.step, m_over_d = w.m_over_d, slope = w.slope;
-  const __m512d v_step = _mm512_set1_pd(step);
+  const double m_over_d = w.m_over_d, slope = w.slope;
   const __m512d v_d = _mm512_set1_pd(w.d);
-  const __m512d v_x0 = _mm512_set1_pd(w.x0), v_y0 = _mm512_set1_pd(w.y0);
-  const __m512d v_dx = _mm512_set1_pd(w.dx), v_dy = _mm512_set1_pd(w.dy);
-  const __m512d v_half = _mm512_set1_pd(0.5);
+  const __m512d v_u0 = _mm512_set1_pd(w.u0), v_v0 = _mm512_set1_pd(w.v0);
+  const __m512d v_du = _mm512_set1_pd(w.du), v_dv = _mm512_set1_pd(w.dv);
+  const __m512d v_dstep = _mm512_set1_pd(w.dstep);
   const __m512d v_inv_2ka = _mm512_set1_pd(w.inv_2ka);
   const __m512d v_m_over_d = _mm512_set1_pd(m_over_d);
   const __m512d v_hts = _mm512_set1_pd(w.hts), v_hrs = _mm512_set1_pd(w.hrs);
@@ -66,12 +65,9 @@ inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk&
     const __m512d inv_rest = _mm512_permutexvar_pd(
         reverse, _mm512_maskz_loadu_pd(static_cast<__mmask8>(live << (8 - std::min(left, 8))),
                                        w.inv + (w.segments - k - 7)));
-    const __m512d t = _mm512_mul_pd(kv, v_step);
-    const __m512d dk = _mm512_mul_pd(t, v_d);
-    const __m512d u_raw = _mm512_sub_pd(
-        _mm512_mul_pd(_mm512_add_pd(v_x0, _mm512_mul_pd(t, v_dx)), terrain.inv_cell), v_half);
-    const __m512d v_raw = _mm512_sub_pd(
-        _mm512_mul_pd(_mm512_add_pd(v_y0, _mm512_mul_pd(t, v_dy)), terrain.inv_cell), v_half);
+    const __m512d dk = _mm512_mul_pd(kv, v_dstep);
+    const __m512d u_raw = _mm512_add_pd(v_u0, _mm512_mul_pd(kv, v_du));
+    const __m512d v_raw = _mm512_add_pd(v_v0, _mm512_mul_pd(kv, v_dv));
     const __m512d u = _mm512_min_pd(_mm512_max_pd(u_raw, zero), terrain.max_index);
     const __m512d v = _mm512_min_pd(_mm512_max_pd(v_raw, zero), terrain.max_index);
     const __m256i j = _mm256_min_epi32(_mm512_cvttpd_epi32(u), terrain.clamp);

@@ -11,12 +11,18 @@
 namespace uavrelay::internal {
 
 // Folds point k of the walk into *m.
-inline void WalkPoint(const ProfileWalk& w, int k, double step,
-                      double m_over_d, double slope, ProfileMaxima* m) {
-  const double t = k * step;
-  const double dk = t * w.d;
-  const double u = (w.x0 + t * w.dx) * w.inv_cell - 0.5;
-  const double v = (w.y0 + t * w.dy) * w.inv_cell - 0.5;
+// With `clamp`, the grid coordinates are clamped to the cell centres as
+// Terrain::GroundAt does (no change inside their hull).
+inline void WalkPoint(const ProfileWalk& w, int k, bool clamp, ProfileMaxima* m) {
+  const double m_over_d = w.m_over_d, slope = w.slope;
+  const double dk = k * w.dstep;
+  double u = w.u0 + k * w.du;
+  double v = w.v0 + k * w.dv;
+  if (clamp) {
+    const double max_index = w.cells - 1.0;
+    u = u < 0.0 ? 0.0 : (u > max_index ? max_index : u);
+    v = v < 0.0 ? 0.0 : (v > max_index ? max_index : v);
+  }
   int j = static_cast<int>(u);
   int i = static_cast<int>(v);
   if (j > w.cells - 2) j = w.cells - 2;
