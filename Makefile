@@ -58,7 +58,7 @@ test-python: install
 test: deps test-cpp test-package test-python
 
 bench: install
-	cmake --build $(BUILD) -j $(JOBS) --target coverage_bench env_bench etd3_update_bench
+	cmake --build $(BUILD) -j $(JOBS) --target bench_programs
 	$(PY) bench/run.py --build $(BUILD)
 
 clean:

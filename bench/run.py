@@ -55,18 +55,27 @@ def fit_exponent(cells, seconds):
 
 
 def run_google_benchmark(build_dir: Path, min_time: float,
-                         program: str = "coverage_bench") -> dict:
-    """Runs BUILD/bench/PROGRAM with JSON output; returns the parsed JSON."""
+                         program: str = "coverage_bench", env: dict | None = None,
+                         benchmark_filter: str | None = None,
+                         out_name: str | None = None) -> dict:
+    """Runs BUILD/bench/PROGRAM with JSON output; returns the parsed JSON.
+    env: extra environment variables; benchmark_filter: --benchmark_filter;
+    out_name: the JSON's name in bench/results/ (default PROGRAM.json)."""
     exe = build_dir / "bench" / program
     if not exe.exists():
         sys.exit(f"run.py: {exe} not found; build it with "
                  f"cmake --build {build_dir} --target {program}")
-    out = RESULTS / f"{program}.json"
+    out = RESULTS / (out_name or f"{program}.json")
     cmd = [str(exe), "--benchmark_format=json", f"--benchmark_out={out}",
            "--benchmark_out_format=json", f"--benchmark_min_time={min_time}"]
-    print("$ " + " ".join(cmd), flush=True)
+    if benchmark_filter:
+        cmd.append(f"--benchmark_filter={benchmark_filter}")
+    full_env = dict(os.environ, **(env or {}))
+    print("$ " + " ".join(f"{k}={v}" for k, v in (env or {}).items()) +
+          (" " if env else "") + " ".join(cmd), flush=True)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          env=full_env)
     if proc.returncode != 0:
         sys.stderr.write(proc.stderr)
         sys.exit(f"run.py: {program} failed (exit {proc.returncode})")
@@ -159,6 +168,26 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
                           "p: least-squares slope of log(time) against log(cells) over "
                           "64, 128, 256 cells.")
         L.append("")
+    simd = numpy_json.get("simd")
+    if simd and simd.get("speed"):
+        k = simd["kernel"]
+        L.append(f"**Vectorised kernels** (`{k}`, chosen at run time; `uavrelay.set_simd(False)` "
+                 "or `UAVRELAY_SIMD=off` gives the scalar path) against the scalar path, "
+                 "one thread, from Python. Agreement checked first, with the four UAV "
+                 "positions above at 16, 64 and 128 cells: " +
+                 ", ".join(f"{r['method']} {r['cells_differing']} of {r['cells_compared']}"
+                           for r in simd["agreement"] if r["cells"] == 128) +
+                 " cells differ at 128 cells (at most "
+                 f"{max(r['max_float32_steps'] for r in simd['agreement']):.0f} float32 step, "
+                 f"{max(r['max_abs_diff_db'] for r in simd['agreement']):.2g} dB, over all "
+                 "sizes).")
+        L.append("")
+        L.append(f"| cells | diffraction | scalar (ms) | {k} (ms) | speed-up |")
+        L.append("|---:|---|---:|---:|---:|")
+        for r in simd["speed"]:
+            L.append(f"| {r['cells']} | {r['method']} | {r['scalar']['best_s'] * 1e3:.3f} | "
+                     f"{r['simd']['best_s'] * 1e3:.3f} | **{r['ratio_best']:.2f}x** |")
+        L.append("")
     if bench_json is not None:
         ctx = bench_json.get("context", {})
         gb = google_benchmark_times(bench_json)
@@ -177,34 +206,89 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
     return "\n".join(L).rstrip() + "\n"
 
 
-def run_env_benchmark(build_dir: Path, min_time: float) -> str:
-    """env_bench (Google Benchmark) -> a markdown block."""
-    data = run_google_benchmark(build_dir, min_time, "env_bench")
+# One thread for the target: OpenMP and OpenBLAS (the PCA's products) both.
+ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+ENV_TARGET_FILTER = "BM_EnvStep/cells:64/mode:2/method:2$"
+ENV_TARGET = 2000.0
+
+
+def _env_rows(data: dict):
     step_rows, vec_rows = [], {}
     for b in data["benchmarks"]:
         if b.get("run_type", "iteration") != "iteration":
             continue
         fields = dict(part.split(":") for part in b["name"].split("/")[1:] if ":" in part)
-        if b["name"].startswith("BM_EnvStep"):
+        if b["name"].startswith("BM_EnvStep/"):
             mode, method = b.get("label", "/").split("/")
             step_rows.append((int(fields["cells"]), mode, method, b["steps_per_s"],
                               b["real_time"]))
-        else:
+        elif b["name"].startswith("BM_VectorEnvStep"):
             vec_rows.setdefault(int(fields["cells"]), {})[int(fields["envs"])] = \
                 b["env_steps_per_s"]
-    lines = ["**Environment step** (`bench/env_bench.cpp`, one `Environment`, one thread, "
-             "15 users, random actions; default config otherwise):", "",
+    return step_rows, vec_rows
+
+
+def run_env_benchmark(build_dir: Path, min_time: float) -> tuple[str, dict]:
+    """Agreement, then env_bench (Google Benchmark) -> (markdown block, results)."""
+    sys.path.insert(0, str(HERE))
+    import env_agreement  # noqa: E402
+
+    agreement = env_agreement.run()
+    print("  " + env_agreement.describe(agreement), flush=True)
+    if not agreement["passed"]:
+        sys.exit("run.py: the environment with SIMD differs from the scalar path; "
+                 "nothing timed")
+    data = run_google_benchmark(build_dir, min_time, "env_bench", env=ONE_THREAD,
+                                benchmark_filter="BM_EnvStep/")
+    step_rows = _env_rows(data)[0]
+    # VectorEnv on all cores (it makes OpenBLAS single-threaded itself).
+    vec_rows = _env_rows(run_google_benchmark(build_dir, min_time, "env_bench",
+                                              benchmark_filter="BM_VectorEnvStep",
+                                              out_name="env_bench_vector.json"))[1]
+    # The target row on its own, longer, in three settings side by side.
+    settings = (("one thread, vectorised kernels (the target)", ONE_THREAD),
+                ("one thread, UAVRELAY_SIMD=off", dict(ONE_THREAD, UAVRELAY_SIMD="off")),
+                ("OpenBLAS's default threads", {"OMP_NUM_THREADS": "1"}))
+    target_rows = []
+    for k, (label, env) in enumerate(settings):
+        d = run_google_benchmark(build_dir, 1.0, "env_bench", env=env,
+                                 benchmark_filter=ENV_TARGET_FILTER,
+                                 out_name=f"env_bench_target{k}.json")
+        rate = _env_rows(d)[0][0][3]
+        target_rows.append({"setting": label, "env": env, "steps_per_s": rate})
+    results = {"agreement": agreement, "kernel": agreement["kernel"],
+               "steps": [{"cells": c, "mode": m, "diffraction": d, "steps_per_s": r,
+                          "us_per_step": us} for c, m, d, r, us in step_rows],
+               "vector_env": {str(c): row for c, row in vec_rows.items()},
+               "target_settings": target_rows,
+               "target_rate": target_rows[0]["steps_per_s"],
+               "target_rate_scalar": target_rows[1]["steps_per_s"]}
+    kernel = agreement["kernel"]
+    lines = [env_agreement.describe(agreement), "",
+             "**Environment step** (`bench/env_bench.cpp`, one `Environment`, one thread: "
+             "`OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1`; 15 users, random actions; "
+             f"default config otherwise; coverage kernel `{kernel}`):", "",
              "| cells | observation | diffraction | steps/s | us/step |",
              "|---:|---|---|---:|---:|"]
     for cells, mode, method, rate, us in step_rows:
         lines.append(f"| {cells} | {mode} | {method} | {rate:,.0f} | {us:.0f} |")
-    lines += ["", f"**VectorEnv** (pca_stack, Bullington; {os.cpu_count()} cores): "
+    lines += ["", "**The target row** (64 x 64, pca_stack, Bullington), "
+              "`--benchmark_min_time=1`, run after the table, setting by setting:", "",
+              "| setting | steps/s |", "|---|---:|"]
+    for r in target_rows:
+        env_s = " ".join(f"{k}={v}" for k, v in r["env"].items())
+        lines.append(f"| {r['setting']} (`{env_s}`) | {r['steps_per_s']:,.0f} |")
+    rate = results["target_rate"]
+    lines += ["", f"Target (>= {ENV_TARGET:,.0f} steps/s, one thread): "
+              f"**{'met' if rate >= ENV_TARGET else 'not met'}** ({rate:,.0f} steps/s; "
+              f"{results['target_rate_scalar']:,.0f} with the scalar path).", ""]
+    lines += [f"**VectorEnv** (pca_stack, Bullington; {os.cpu_count()} cores): "
               "environment steps per second, all environments together", "",
               "| cells | 1 env | 2 envs | 4 envs |", "|---:|---:|---:|---:|"]
     for cells, row in sorted(vec_rows.items()):
         lines.append(f"| {cells} | " + " | ".join(f"{row.get(n, float('nan')):,.0f}"
                                                  for n in (1, 2, 4)) + " |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n", results
 
 
 # The target's map sizes (raw16 and raw32 have the stack's shape, so make bench
@@ -370,7 +454,23 @@ def update_doc(block: str, begin: str = BEGIN, end: str = END,
     print(f"  updated {DOC}")
 
 
-PARTS = ("coverage", "pca", "env", "etd3")
+PARTS = ("coverage", "pca", "env", "etd3", "train", "scaling")
+RESULTS_JSON = HERE / "results.json"
+TARGETS_BEGIN, TARGETS_END = "<!-- targets:begin -->", "<!-- targets:end -->"
+
+
+def _machine_header(command: str) -> dict:
+    return {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+            "commit": _git_commit(), "command": command,
+            "nproc": len(os.sched_getaffinity(0)), "cpu_model": _cpu_model(),
+            "loadavg_start": os.getloadavg()[0]}
+
+
+def _helper_module(name: str):
+    sys.path.insert(0, str(HERE))
+    import importlib
+
+    return importlib.import_module(name)
 
 
 def main(argv=None) -> int:
@@ -402,9 +502,21 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     RESULTS.mkdir(parents=True, exist_ok=True)
     command = "python bench/run.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    # bench/results.json keeps the last result of every part; this run replaces
+    # the parts it runs.
+    record = json.loads(RESULTS_JSON.read_text()) if RESULTS_JSON.exists() else {}
+    record.setdefault("parts", {})
+    record["last_run"] = _machine_header(command)
+    elapsed = record.setdefault("part_seconds", {})
+
+    def finish(part: str, data, t_part: float) -> None:
+        record["parts"][part] = data
+        record["parts"][part + "_measured"] = record["last_run"]
+        elapsed[part] = time.perf_counter() - t_part
 
     numpy_json = None
     if "coverage" in parts:
+        t_part = time.perf_counter()
         bench_json = None if args.no_cpp else run_google_benchmark(args.build, args.min_time)
         numpy_out = RESULTS / "coverage_vs_numpy.json"
         cmd = [sys.executable, str(HERE / "coverage_vs_numpy.py"), "--out", str(numpy_out)]
@@ -413,54 +525,79 @@ def main(argv=None) -> int:
             sys.exit("run.py: coverage_vs_numpy.py failed (see above); docs/performance.md "
                      "not updated")
         numpy_json = json.loads(numpy_out.read_text())
-        total = time.perf_counter() - t0
+        finish("coverage", numpy_json, t_part)
         if not args.no_doc:
-            update_doc(render(numpy_json, bench_json, total, str(args.build), command))
+            update_doc(render(numpy_json, bench_json, time.perf_counter() - t_part,
+                              str(args.build), command))
 
-    env_block = None if args.no_cpp or "env" not in parts else \
-        run_env_benchmark(args.build, args.min_time)
+    m = record["last_run"]
+    header = (f"Measured {m['date']} on {m['nproc']} cores ({m['cpu_model']}), "
+              f"commit `{m['commit']}`, command `{command}`. Raw data: RAW.\n\n")
+    if "env" in parts and not args.no_cpp:
+        t_part = time.perf_counter()
+        env_block, env_results = run_env_benchmark(args.build, args.min_time)
+        finish("env", env_results, t_part)
+        if not args.no_doc:
+            update_doc(header.replace("RAW", "`bench/results/env_bench*.json`") + env_block,
+                       "<!-- env:begin -->", "<!-- env:end -->", "## Environment steps")
 
     # Incremental PCA against scikit-learn, and map compression.
-    pca_json = None
     if "pca" in parts:
+        t_part = time.perf_counter()
         pca_out = RESULTS / "pca_vs_sklearn.json"
         cmd = [sys.executable, str(HERE / "pca_vs_sklearn.py"), "--out", str(pca_out)]
         print("$ " + " ".join(cmd), flush=True)
         if subprocess.run(cmd).returncode != 0:
             sys.exit("run.py: pca_vs_sklearn.py failed (see above)")
         pca_json = json.loads(pca_out.read_text())
-    if not args.no_doc and (pca_json is not None or env_block is not None):
-        if numpy_json is not None:
-            m, date, commit = numpy_json["machine"], numpy_json["date"], numpy_json["commit"]
-        else:  # without the coverage part: the machine from here
-            m = {"nproc": len(os.sched_getaffinity(0)), "cpu_model": _cpu_model()}
-            date = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-            commit = _git_commit()
-        header = (f"Measured {date} on {m['nproc']} cores ({m['cpu_model']}), "
-                  f"commit `{commit}`, command `{command}`. Raw data: "
-                  "`bench/results/pca_vs_sklearn.json`.\n\n")
-        if pca_json is not None:
-            sys.path.insert(0, str(HERE))
-            import pca_vs_sklearn  # noqa: E402
-
-            update_doc(header + pca_vs_sklearn.render(pca_json),
+        finish("pca", pca_json, t_part)
+        if not args.no_doc:
+            pca_vs_sklearn = _helper_module("pca_vs_sklearn")
+            update_doc(header.replace("RAW", "`bench/results/pca_vs_sklearn.json`") +
+                       pca_vs_sklearn.render(pca_json),
                        "<!-- pca:begin -->", "<!-- pca:end -->",
                        "## Incremental PCA and map compression")
-        if env_block is not None:
-            update_doc(header.replace("`bench/results/pca_vs_sklearn.json`",
-                                      "`bench/results/env_bench.json`") + env_block,
-                       "<!-- env:begin -->", "<!-- env:end -->", "## Environment steps")
 
     # One E-TD3 update: LibTorch (C++) against PyTorch (Python), side by side.
     if "etd3" in parts and not args.no_cpp:
-        t_etd3 = time.perf_counter()
+        t_part = time.perf_counter()
         configs = [c for c in args.etd3_threads.split(",") if c]
         runs = run_etd3_benchmark(args.build, configs, args.etd3_seconds, args.etd3_repeats,
                                   args.etd3_shapes)
+        finish("etd3", runs, t_part)
         if not args.no_doc:
-            update_doc(render_etd3(runs, command, time.perf_counter() - t_etd3),
+            update_doc(render_etd3(runs, command, time.perf_counter() - t_part),
                        "<!-- etd3:begin -->", "<!-- etd3:end -->",
                        "## E-TD3 update: LibTorch against PyTorch")
+
+    # The whole training loop, and how the costs grow (their own modules).
+    for part, module, title in (("train", "train_loop_torch",
+                                 "## Whole training loop: C++ trainer against a Python loop"),
+                                ("scaling", "scaling", "## How the costs grow")):
+        if part not in parts or args.no_cpp:
+            continue
+        t_part = time.perf_counter()
+        mod = _helper_module(module)
+        data = mod.run(args.build)
+        finish(part, data, t_part)
+        if not args.no_doc:
+            update_doc(mod.render(data), f"<!-- {part}:begin -->", f"<!-- {part}:end -->",
+                       title)
+
+    targets = _helper_module("targets")
+    record["targets"] = targets.evaluate(record["parts"])
+    RESULTS_JSON.write_text(json.dumps(record, indent=1) + "\n")
+    print(f"  wrote {RESULTS_JSON}")
+    if not args.no_doc:
+        lr = record["last_run"]
+        measured = sorted({record["parts"][p + "_measured"]["commit"] for p in PARTS
+                           if p + "_measured" in record["parts"]})
+        head = (f"From `bench/results.json`, last written {lr['date']} by `{lr['command']}` "
+                f"on {lr['nproc']} cores ({lr['cpu_model']}); parts measured at commit(s) "
+                + ", ".join(f"`{c}`" for c in measured) + ". Each part's section below gives "
+                "its own date, command and raw data.")
+        update_doc(targets.render(record["targets"], head), TARGETS_BEGIN, TARGETS_END,
+                   "## Targets")
     print(f"bench/run.py: done in {time.perf_counter() - t0:.1f} s")
     return 0
 

@@ -1,0 +1,116 @@
+"""Issue 7's speed targets, judged from one `make bench` run (bench/run.py).
+
+evaluate(parts) reads the parts' results (the dicts bench/run.py collects in
+bench/results.json) and returns one row per target: what, against, target,
+measured (a number and a unit), met (True / False / None when the part did
+not run). render(rows, header) gives the markdown table of
+docs/performance.md's `targets` block.
+"""
+from __future__ import annotations
+
+
+def _coverage(parts, cells):
+    cov = parts.get("coverage")
+    if not cov:
+        return None
+    for r in cov["speed_single"]:
+        if r["cells"] == cells:
+            return r
+    return None
+
+
+def _row(what, against, target, measured=None, unit="", met=None, note=""):
+    return {"what": what, "against": against, "target": target, "measured": measured,
+            "unit": unit, "met": met, "note": note}
+
+
+def evaluate(parts: dict) -> list[dict]:
+    rows = []
+    for cells, goal in ((128, 200.0), (64, 50.0)):
+        r = _coverage(parts, cells)
+        what = f"coverage map, `single` diffraction, {cells} x {cells} cells"
+        against = "straightforward NumPy of the same model (bench/numpy_coverage.py)"
+        if r is None:
+            rows.append(_row(what, against, f">= {goal:g}x"))
+            continue
+        one, default = r["threads_1"]["ratio_best"], r["threads_default"]["ratio_best"]
+        rows.append(_row(what, against, f">= {goal:g}x", one, "x (1 thread)", one >= goal,
+                         f"{default:.0f}x with the default threads"))
+    env = parts.get("env")
+    what = "environment step, 64 x 64, compressed-stack observation, Bullington"
+    if env and env.get("target_rate") is not None:
+        rate = env["target_rate"]
+        rows.append(_row(what, "absolute, one thread", ">= 2,000 steps/s", rate, "steps/s",
+                         rate >= 2000.0,
+                         f"{env.get('target_rate_scalar', float('nan')):,.0f} steps/s with "
+                         "UAVRELAY_SIMD=off"))
+    else:
+        rows.append(_row(what, "absolute, one thread", ">= 2,000 steps/s"))
+    etd3 = parts.get("etd3")
+    what = "E-TD3 update, batch 100, Table 1 network, 16 x 16 and 32 x 32"
+    against = "the same update in PyTorch from Python (bench/etd3_update_torch.py)"
+    one = None
+    if etd3:
+        one = next((r for r in etd3 if r["threads"] == 1 and not r.get("policy")), None)
+    if one:
+        table = {k: v for k, v in one["table"].items() if k.startswith("stack")}
+        default = [v for v in one["variants"] if "+malloc" not in v]
+        ratio = min(r["libtorch"] / max(r[v] for v in default) for r in table.values())
+        malloc = [v for v in one["variants"] if "+malloc" in v]
+        note = ""
+        if malloc:
+            rm = min(r["libtorch"] / r[malloc[0]] for r in table.values())
+            note = f"{rm:.2f}x against PyTorch with glibc's malloc thresholds raised"
+        rows.append(_row(what, against, ">= 1.5x", ratio, "x (worse map size, 1 thread)",
+                         ratio >= 1.5, note))
+        peak = max(one["sgemm_gflops"].values())
+        frac = min(r["libtorch_gflops"] / peak for r in table.values())
+        rows.append(_row("update FLOP/s", "measured sgemm peak on this machine (1 thread)",
+                         "report; aim >= 50%", 100.0 * frac, "% (worse map size)",
+                         frac >= 0.5))
+    else:
+        rows.append(_row(what, against, ">= 1.5x"))
+        rows.append(_row("update FLOP/s", "measured sgemm peak", "report; aim >= 50%"))
+    train = parts.get("train")
+    what = "whole training loop (env step + replay + update), quick preset"
+    against = "a Python loop driving uavrelay.UavRelayEnv with the PyTorch agent"
+    if train and train.get("ratio"):
+        r = train["ratio"]
+        rows.append(_row(what, against, ">= 1.5x steps/s", r["python"], "x", r["python"] >= 1.5,
+                         f"{r['python_malloc']:.2f}x against the same Python loop with "
+                         "glibc's malloc thresholds raised"))
+    else:
+        rows.append(_row(what, against, ">= 1.5x steps/s"))
+    pca = parts.get("pca")
+    what = "IncrementalPCA partial_fit, 100 maps of 64 x 64"
+    if pca:
+        ratio = pca["modes"]["maps"]["ratio_best"]
+        rows.append(_row(what, "scikit-learn", ">= 3x", ratio, "x", ratio >= 3.0,
+                         f"rows mode (6400 x 64): {pca['modes']['rows']['ratio_best']:.1f}x"))
+    else:
+        rows.append(_row(what, "scikit-learn", ">= 3x"))
+    scaling = parts.get("scaling")
+    what = "replay memory per transition, E-TD3"
+    against = "naive (s, a, r, s', done) with full stacks"
+    replay = (scaling or {}).get("replay_ratio")
+    if replay is not None:
+        rows.append(_row(what, against, "<= 30%", 100.0 * replay, "%", replay <= 0.30,
+                         (scaling or {}).get("replay_note", "")))
+    else:
+        rows.append(_row(what, against, "<= 30%"))
+    return rows
+
+
+def render(rows: list[dict], header: str) -> str:
+    L = [header, "", "| what | against | target | measured | verdict | note |",
+         "|---|---|---|---:|---|---|"]
+    for r in rows:
+        if r["measured"] is None:
+            measured, verdict = "-", "not run"
+        else:
+            v = r["measured"]
+            measured = (f"{v:,.0f}" if abs(v) >= 100 else f"{v:.2f}") + " " + r["unit"]
+            verdict = "**met**" if r["met"] else "**not met**"
+        L.append(f"| {r['what']} | {r['against']} | {r['target']} | {measured} | {verdict} | "
+                 f"{r['note']} |")
+    return "\n".join(L) + "\n"
