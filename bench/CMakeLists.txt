@@ -8,4 +8,13 @@ target_link_libraries(env_bench PRIVATE uavrelay benchmark::benchmark)
 if(TARGET uavrelay_rl)
   add_executable(etd3_update_bench etd3_update_bench.cpp)
   target_link_libraries(etd3_update_bench PRIVATE uavrelay_rl benchmark::benchmark BLAS::BLAS)
+  # What the trainer builds (shapes, parameter count, schedule), for the
+  # same-work check of bench/train_loop_torch.py.
+  add_executable(train_loop_bench train_loop_bench.cpp)
+  target_link_libraries(train_loop_bench PRIVATE uavrelay_rl)
+endif()
+# Everything `make bench` runs.
+add_custom_target(bench_programs DEPENDS coverage_bench env_bench)
+if(TARGET uavrelay_rl)
+  add_dependencies(bench_programs etd3_update_bench train_loop_bench)
 endif()

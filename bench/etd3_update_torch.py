@@ -113,31 +113,41 @@ def shapes():
 
 # Table 1: Conv2d(1,32,k4,s2) - Conv2d(32,64,k2,s1) - Conv2d(64,64,k1,s1).
 CONVS = ((1, 32, 4, 2), (32, 64, 2, 1), (64, 64, 1, 1))
+# Table 1: the dense layers after the concatenation.
+DENSE = (512, 256, 256)
 
 
-def conv_stack(rows, cols):
+def convs_from(channels, kernels, strides):
+    """CONVS-style (in, out, kernel, stride) layers from agent.conv_channels,
+    conv_kernels and conv_strides (bench/train_loop_torch.py: other widths)."""
+    ins = (1,) + tuple(channels[:-1])
+    return tuple(zip(ins, channels, kernels, strides))
+
+
+def conv_stack(rows, cols, convs=CONVS):
     """The convolutions and the flattened size. As in cpp/src/rl/networks.cpp, a
     dimension smaller than a kernel is zero-padded by ceil((k - n) / 2) on each
     side, the least that leaves an output of at least 1 (16 x 4 maps)."""
     layers = []
-    for cin, cout, k, s in CONVS:
+    for cin, cout, k, s in convs:
         ph = max(0, -(-(k - rows) // 2))
         pw = max(0, -(-(k - cols) // 2))
         layers.append(nn.Conv2d(cin, cout, k, s, padding=(ph, pw)))
         rows = (rows + 2 * ph - k) // s + 1
         cols = (cols + 2 * pw - k) // s + 1
-    return nn.ModuleList(layers), CONVS[-1][1] * rows * cols
+    return nn.ModuleList(layers), convs[-1][1] * rows * cols
 
 
 class Net(nn.Module):
-    """Conv stack - flatten - concat(vector [, action]) - 512 - 256 - 256 - out."""
+    """Conv stack - flatten - concat(vector [, action]) - 512 - 256 - 256 - out
+    (other widths with convs / dense)."""
 
-    def __init__(self, rows, cols, extra, out, tanh):
+    def __init__(self, rows, cols, extra, out, tanh, convs=CONVS, dense=DENSE):
         super().__init__()
-        self.convs, flat = conv_stack(rows, cols)
-        widths = [flat + extra, 512, 256, 256]
+        self.convs, flat = conv_stack(rows, cols, convs)
+        widths = [flat + extra] + list(dense)
         self.dense = nn.ModuleList([nn.Linear(a, b) for a, b in zip(widths, widths[1:])])
-        self.out = nn.Linear(256, out)
+        self.out = nn.Linear(widths[-1], out)
         self.tanh = tanh
 
     def forward(self, m, v, a=None):
@@ -153,10 +163,10 @@ class Net(nn.Module):
 
 
 class Critic(nn.Module):
-    def __init__(self, rows, cols):
+    def __init__(self, rows, cols, convs=CONVS, dense=DENSE):
         super().__init__()
-        self.q1 = Net(rows, cols, VECTOR + ACTION, 1, False)
-        self.q2 = Net(rows, cols, VECTOR + ACTION, 1, False)
+        self.q1 = Net(rows, cols, VECTOR + ACTION, 1, False, convs, dense)
+        self.q2 = Net(rows, cols, VECTOR + ACTION, 1, False, convs, dense)
 
     def forward(self, m, v, a):
         return self.q1(m, v, a), self.q2(m, v, a)
@@ -165,14 +175,15 @@ class Critic(nn.Module):
 class ETD3:
     """tuned=False: Fujimoto's TD3.py as written; tuned=True: Adam(foreach=True),
     foreach Polyak, and Q1 frozen (requires_grad False) for the actor step, as
-    Spinning Up's TD3 does, so autograd skips the critic's weight gradients."""
+    Spinning Up's TD3 does, so autograd skips the critic's weight gradients.
+    convs / dense: the networks' widths (default Table 1)."""
 
-    def __init__(self, rows, cols, tuned):
-        self.actor = Net(rows, cols, VECTOR, ACTION, True)
-        self.actor_target = Net(rows, cols, VECTOR, ACTION, True)
+    def __init__(self, rows, cols, tuned, convs=CONVS, dense=DENSE):
+        self.actor = Net(rows, cols, VECTOR, ACTION, True, convs, dense)
+        self.actor_target = Net(rows, cols, VECTOR, ACTION, True, convs, dense)
         self.actor_target.load_state_dict(self.actor.state_dict())
-        self.critic = Critic(rows, cols)
-        self.critic_target = Critic(rows, cols)
+        self.critic = Critic(rows, cols, convs, dense)
+        self.critic_target = Critic(rows, cols, convs, dense)
         self.critic_target.load_state_dict(self.critic.state_dict())
         kw = {"foreach": True} if tuned else {}
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=1e-5, **kw)

@@ -1,0 +1,618 @@
+"""The whole E-TD3 training loop: the C++ trainer against a Python loop with PyTorch.
+
+Issue 7's target: the whole training loop (environment step + replay +
+update) of the quick preset (configs/quick.yaml) at >= 1.5x the environment
+steps per second of a Python loop a typical user would write around
+`uavrelay.UavRelayEnv` with a PyTorch agent, both on one compute thread,
+measured in the same run.
+
+C++ side: the real trainer, `uavrelay.train(configs/quick.yaml, algo="etd3")`
+(uavrelay::rl::Trainer: it releases the GIL and runs the whole loop in C++;
+its per-episode `wall_time_s` gives the timed window). Python side: the loop
+below, with the PyTorch E-TD3 agent of bench/etd3_update_torch.py (`tuned`:
+Adam(foreach=True), foreach Polyak, Q1 frozen for the actor step; the same
+update code, built here at the quick preset's widths agent.conv_channels
+[16, 32, 32] and agent.dense [256, 128, 128]) and a NumPy proportional
+prioritized replay that follows the C++ one (cpp/src/rl/prioritized_replay.cpp):
+a sum tree over the slots, new transitions at the running maximum priority,
+stratified draws (one uniform prefix per 1/batch of the total), importance
+weights (N P(i))^-beta over the batch maximum, beta linear from 0.4 to 1 over
+50,000 sampled batches, priorities (|Q1 - y| + 1e-6)^0.6 with the largest
+|delta| for an index drawn twice. Both sides therefore run the same algorithm
+as the quick preset trains it (E-TD3: PCA stack, PER, Huber loss, noise
+decay). Storage differs: the C++ replay keeps one frame per step and rebuilds
+stacks by index, the Python one stores (s, a, r, terminated, s') per
+transition, as a user would.
+
+Schedule (both sides, from the trainer: cpp/include/uavrelay/rl/trainer.hpp):
+agent.warmup_steps = 1000 uniform random actions first (20 episodes of 50
+steps; environment + replay only, timed separately), then pi(s) + N(0, sigma)
+clipped (sigma 0.1 x 0.99 per episode), after every step once past the
+warm-up: updates_per_step = 1 update on a batch of 100 drawn from the replay
+(actor and targets every policy_delay = 2 updates), priorities fed back. One
+further episode with updates is not timed (steady state: allocator, first
+dispatch), then `timed` episodes (2 x seconds_scale, at least 1) of 50 steps
+are: env steps/s = timed steps / their wall time. Evaluation episodes are
+switched off on the C++ side (train.eval_every = 0) because the Python loop
+has none; nothing is written (out=None).
+
+Each measurement runs in a fresh process (`--worker cpp|python`) with
+OPENBLAS_NUM_THREADS=1 and OMP_NUM_THREADS=1 in its environment; the Python
+worker calls torch.set_num_threads(1), the C++ one sets agent.threads = 1
+(SetComputeThreads(1)). The Python side is measured twice: as started by
+default, and with MALLOC_MMAP_THRESHOLD_=33554432
+MALLOC_TRIM_THRESHOLD_=1073741824 (glibc keeps freed blocks;
+docs/performance.md, "E-TD3 update"). With --repeats R, R rounds of the
+three measurements, and the best of each.
+
+Before timing: a same-work check. BUILD/bench/train_loop_bench reports what
+the trainer builds (observation shape, trainable parameter count, batch
+size, updates per step, policy delay, warm-up, prioritized replay), which is
+compared with the Python environment's observation and the PyTorch networks
+(asserted). After timing, both workers' update counts in the timed window
+are asserted equal to steps x updates_per_step. The two sides cannot give the
+same numbers (different random streams, initialisation and float summation
+order), so only the work is compared, not the learning.
+
+    python bench/train_loop_torch.py --build BUILD [--out bench/results/train_loop.json]
+        [--seconds-scale 1] [--repeats 2]
+
+needs BUILD/bench/train_loop_bench (cmake --build BUILD --target
+train_loop_bench) and `uavrelay` importable with the agents (HAS_RL).
+From a driver: `run(build_dir, seconds_scale) -> dict`, `render(dict) -> str`.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+CONFIG = ROOT / "configs" / "quick.yaml"
+ALGO = "etd3"
+SEED = 0
+TARGET = 1.5  # C++ trainer env steps/s over the Python loop's
+BASE_TIMED_EPISODES = 2
+STEADY_EPISODES = 1  # with updates, after the warm-up, not timed
+# The C++ trainer runs evaluation episodes every train.eval_every episodes;
+# the Python loop has none, so they are off. One compute thread.
+OVERRIDES = {"train.eval_every": 0, "agent.threads": 1}
+THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+BUSY = 0.2  # cores taken by other processes above which render() flags the run
+
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))
+
+
+def _etd3():
+    """bench/etd3_update_torch.py, imported without its side effect on this
+    process's environment (it sets OPENBLAS_NUM_THREADS from --threads in
+    sys.argv, which would leak into a driver such as bench/run.py; the
+    measuring processes get THREAD_ENV instead)."""
+    saved = os.environ.get("OPENBLAS_NUM_THREADS")
+    import etd3_update_torch
+
+    if saved is None:
+        os.environ.pop("OPENBLAS_NUM_THREADS", None)
+    else:
+        os.environ["OPENBLAS_NUM_THREADS"] = saved
+    return etd3_update_torch
+
+
+# ---- the Python side: a loop a user would write ------------------------------------
+
+class SumTree:
+    """Sums of priorities over a power-of-two leaf array (as
+    cpp/src/rl/sum_tree.cpp); batch updates and searches NumPy-vectorised over
+    the indices, one tree level per step."""
+
+    def __init__(self, capacity):
+        import numpy as np
+
+        self.np = np
+        self.depth = max(0, (capacity - 1).bit_length())
+        self.leaves = 1 << self.depth
+        self.tree = np.zeros(2 * self.leaves)
+
+    def set_one(self, slot, priority):
+        t = self.tree
+        j = slot + self.leaves
+        t[j] = priority
+        j //= 2
+        while j >= 1:
+            t[j] = t[2 * j] + t[2 * j + 1]
+            j //= 2
+
+    def set(self, slots, priorities):
+        """Repeated slots: the last value wins (NumPy assignment order)."""
+        t = self.tree
+        j = slots + self.leaves
+        t[j] = priorities
+        for _ in range(self.depth):  # a parent listed twice gets the same sum twice
+            j = j // 2
+            t[j] = t[2 * j] + t[2 * j + 1]
+
+    def total(self):
+        return self.tree[1]
+
+    def get(self, slots):
+        return self.tree[slots + self.leaves]
+
+    def find(self, prefix):
+        """The leaf of each prefix sum: left unless prefix >= the left sum and the
+        right subtree is not empty (rounding), as SumTree::Find."""
+        np = self.np
+        t = self.tree
+        u = np.array(prefix, dtype=np.float64)
+        j = np.ones(len(u), dtype=np.int64)
+        for _ in range(self.depth):
+            j2 = 2 * j
+            left = t[j2]
+            right = (u >= left) & (t[j2 + 1] > 0.0)
+            u -= left * right
+            j = j2 + right
+        return j - self.leaves
+
+
+class PrioritizedReplay:
+    """Proportional prioritized replay in NumPy, following
+    cpp/src/rl/prioritized_replay.cpp (see the module docstring)."""
+
+    def __init__(self, capacity, map_shape, vector_size, action_size, alpha, eps, beta0,
+                 beta_steps, seed):
+        import numpy as np
+
+        self.np = np
+        f = np.float32
+        self.maps = np.zeros((capacity,) + tuple(map_shape), f)
+        self.vectors = np.zeros((capacity, vector_size), f)
+        self.actions = np.zeros((capacity, action_size), f)
+        self.rewards = np.zeros((capacity, 1), f)
+        self.dones = np.zeros((capacity, 1), f)
+        self.next_maps = np.zeros((capacity,) + tuple(map_shape), f)
+        self.next_vectors = np.zeros((capacity, vector_size), f)
+        self.tree = SumTree(capacity)
+        self.capacity, self.size, self.pos = capacity, 0, 0
+        self.alpha, self.eps, self.beta0, self.beta_steps = alpha, eps, beta0, beta_steps
+        self.max_priority, self.sample_calls = 1.0, 0
+        self.rng = np.random.default_rng(seed)
+
+    def __len__(self):
+        return self.size
+
+    def add(self, obs, action, reward, terminated, next_obs):
+        i = self.pos
+        self.maps[i] = obs["map"]
+        self.vectors[i] = obs["vector"]
+        self.actions[i] = action
+        self.rewards[i] = reward
+        self.dones[i] = float(terminated)
+        self.next_maps[i] = next_obs["map"]
+        self.next_vectors[i] = next_obs["vector"]
+        self.tree.set_one(i, self.max_priority)
+        self.pos = (i + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, batch):
+        """(tensors m, v, a, r, d, m2, v2, w as etd3_update_torch.ETD3.update takes
+        them, indices)."""
+        import torch
+
+        np = self.np
+        total = self.tree.total()
+        segment = total / batch
+        prefix = np.minimum((np.arange(batch) + self.rng.random(batch)) * segment, total)
+        idx = self.tree.find(prefix)
+        t = min(1.0, self.sample_calls / self.beta_steps) if self.beta_steps > 0 else 1.0
+        beta = self.beta0 + (1.0 - self.beta0) * t
+        w = (self.size * (self.tree.get(idx) / total)) ** -beta
+        w = (w / w.max()).astype(np.float32)[:, None]
+        self.sample_calls += 1
+        b = tuple(torch.from_numpy(x[idx]) for x in (
+            self.maps, self.vectors, self.actions, self.rewards, self.dones,
+            self.next_maps, self.next_vectors)) + (torch.from_numpy(w),)
+        return b, idx
+
+    def update_priorities(self, idx, td_errors):
+        np = self.np
+        p = np.clip((np.abs(td_errors).astype(np.float64) + self.eps) ** self.alpha,
+                    np.finfo(np.float64).tiny, 1e250)
+        order = np.argsort(p, kind="stable")  # an index drawn twice: the largest last
+        self.tree.set(idx[order], p[order])
+        self.max_priority = max(self.max_priority, float(p.max()))
+
+
+def agent_widths(options):
+    e = _etd3()
+
+    convs = e.convs_from(options["conv_channels"], options["conv_kernels"],
+                         options["conv_strides"])
+    return convs, tuple(options["dense"])
+
+
+def make_python_side(options, seed=SEED):
+    """The environment, the PyTorch E-TD3 agent and the replay, as the loop uses them."""
+    import uavrelay
+    e = _etd3()
+
+    env = uavrelay.UavRelayEnv(str(CONFIG), overrides={
+        "seed": seed, "env.observation.mode": options["observation"]})
+    rows, cols = env.observation_space["map"].shape
+    convs, dense = agent_widths(options)
+    agent = e.ETD3(rows, cols, tuned=True, convs=convs, dense=dense)
+    replay = PrioritizedReplay(options["replay_capacity"], (rows, cols),
+                               env.observation_space["vector"].shape[0],
+                               env.action_space.shape[0], options["per_alpha"],
+                               options["per_eps"], options["per_beta0"],
+                               options["per_beta_steps"], seed + 103)
+    return env, agent, replay
+
+
+def parameter_count(agent):
+    return sum(p.numel() for m in (agent.actor, agent.critic) for p in m.parameters())
+
+
+def python_loop(options, warmup_episodes, steady_episodes, timed_episodes):
+    """The loop; returns the episode end times and the timed window's phases."""
+    import numpy as np
+    import torch
+
+    torch.manual_seed(SEED)
+    env, agent, replay = make_python_side(options)
+    rng = np.random.default_rng(SEED + 102)
+    warmup, batch = options["warmup_steps"], options["batch_size"]
+    sigma0, decay, floor = (options["exploration_noise"], options["noise_decay"],
+                            options["noise_min"])
+    n_act = env.action_space.shape[0]
+    first_timed = warmup_episodes + steady_episodes
+    phases = dict.fromkeys(("act", "env", "replay", "update"), 0.0)
+    clock = time.perf_counter
+    total_steps, updates, updates_timed = 0, 0, 0
+    ends = []
+    t_start = clock()
+    for episode in range(first_timed + timed_episodes):
+        timed = episode >= first_timed
+        obs, _ = env.reset()
+        sigma = max(min(floor, sigma0), sigma0 * decay ** episode)
+        while True:
+            t0 = clock()
+            if total_steps < warmup:
+                action = rng.uniform(-1.0, 1.0, n_act).astype(np.float32)
+            else:
+                with torch.no_grad():
+                    a = agent.actor(torch.from_numpy(obs["map"])[None],
+                                    torch.from_numpy(obs["vector"])[None])[0].numpy()
+                action = np.clip(a + rng.normal(0.0, sigma, n_act), -1.0, 1.0).astype(
+                    np.float32)
+            t1 = clock()
+            next_obs, reward, terminated, truncated, _ = env.step(action)
+            t2 = clock()
+            replay.add(obs, action, reward, terminated, next_obs)
+            obs = next_obs
+            total_steps += 1
+            t3 = clock()
+            t_replay, t_update = t3 - t2, 0.0
+            if total_steps > warmup and len(replay) >= batch:
+                for _ in range(options["updates_per_step"]):
+                    u0 = clock()
+                    b, idx = replay.sample(batch)
+                    u1 = clock()
+                    _, td = agent.update(b)
+                    u2 = clock()
+                    replay.update_priorities(idx, td)
+                    t_replay += clock() - u2 + (u1 - u0)
+                    t_update += u2 - u1
+                    updates += 1
+                    updates_timed += timed
+            if timed:
+                phases["act"] += t1 - t0
+                phases["env"] += t2 - t1
+                phases["replay"] += t_replay
+                phases["update"] += t_update
+            if terminated or truncated:
+                break
+        ends.append(clock() - t_start)
+    return {"episode_end_s": ends, "phases_s": phases, "total_steps": total_steps,
+            "updates": updates, "updates_timed": updates_timed,
+            "parameters": parameter_count(agent),
+            "map_shape": list(env.observation_space["map"].shape),
+            "vector_size": int(env.observation_space["vector"].shape[0]),
+            "batch_size": batch, "updates_per_step": options["updates_per_step"],
+            "replay": "prioritized (proportional, NumPy sum tree)"}
+
+
+def cpp_loop(warmup_episodes, steady_episodes, timed_episodes):
+    """uavrelay.train: the C++ trainer; episode end times from its history."""
+    import uavrelay
+
+    episodes = warmup_episodes + steady_episodes + timed_episodes
+    t0 = time.perf_counter()
+    h = uavrelay.train(str(CONFIG), algo=ALGO, seed=SEED, episodes=episodes, progress=False,
+                       overrides=OVERRIDES)
+    call_s = time.perf_counter() - t0
+    return {"episode_end_s": [float(x) for x in h["wall_time_s"]],
+            "updates_by_episode": [int(x) for x in h["updates"]],
+            "total_steps": int(h["total_steps"].iloc[-1]), "call_s": call_s,
+            "steps_by_episode": [int(x) for x in h["steps"]]}
+
+
+def worker(side, warmup_episodes, steady_episodes, timed_episodes):
+    import uavrelay
+
+    options = uavrelay.agent_options(str(CONFIG), ALGO, OVERRIDES)
+    if side == "python":
+        import torch
+
+        torch.set_num_threads(1)
+        out = python_loop(options, warmup_episodes, steady_episodes, timed_episodes)
+        out["torch_threads"] = torch.get_num_threads()
+    else:
+        out = cpp_loop(warmup_episodes, steady_episodes, timed_episodes)
+    out["episode_steps"] = int(uavrelay.load_config(str(CONFIG)).get("env.episode.steps"))
+    print(json.dumps(out))
+
+
+# ---- the driver -------------------------------------------------------------------
+
+def _summarise(raw, warmup_episodes, steady_episodes, timed_episodes, updates_per_step):
+    """steps/s of the timed window and of the warm-up, from episode end times."""
+    ends = raw["episode_end_s"]
+    steps_per_episode = raw["episode_steps"]
+    first = warmup_episodes + steady_episodes
+    assert len(ends) == first + timed_episodes, (len(ends), first + timed_episodes)
+    timed_s = ends[-1] - ends[first - 1]
+    timed_steps = timed_episodes * steps_per_episode
+    # Warm-up rate without the first episode (its reset follows construction).
+    warm_s = ends[warmup_episodes - 1] - ends[0]
+    out = {"timed_steps": timed_steps, "timed_s": timed_s,
+           "timed_episode_s": [b - a for a, b in zip(ends[first - 1:], ends[first:])],
+           "steps_per_s": timed_steps / timed_s, "ms_per_step": 1e3 * timed_s / timed_steps,
+           "warmup_steps_per_s": (warmup_episodes - 1) * steps_per_episode / warm_s,
+           "warmup_ms_per_step": 1e3 * warm_s / ((warmup_episodes - 1) * steps_per_episode)}
+    if "updates_by_episode" in raw:  # C++: updates so far, per episode
+        u = raw["updates_by_episode"]
+        out["updates_timed"], out["updates"] = u[-1] - u[first - 1], u[-1]
+    else:
+        out["updates_timed"], out["updates"] = raw["updates_timed"], raw["updates"]
+        out["phases_ms_per_step"] = {k: 1e3 * v / timed_steps
+                                     for k, v in raw["phases_s"].items()}
+        out["phases_ms_per_step"]["other"] = out["ms_per_step"] - sum(
+            out["phases_ms_per_step"].values())
+    # No update during the warm-up, one per step (x updates_per_step) after it.
+    expected = (steady_episodes + timed_episodes) * steps_per_episode * updates_per_step
+    assert out["updates"] == expected, f"updates: {out['updates']}, expected {expected}"
+    assert out["updates_timed"] == timed_steps * updates_per_step, \
+        f"updates in the timed window: {out['updates_timed']}, expected " \
+        f"{timed_steps} x {updates_per_step}"
+    # Environment + replay insert (+ the random action): the warm-up step.
+    out["env_replay_share_estimate"] = out["warmup_ms_per_step"] / out["ms_per_step"]
+    return out
+
+
+def _measure(side, extra_env, warmup_episodes, steady_episodes, timed_episodes):
+    e = _etd3()
+
+    env = dict(os.environ)
+    for k in e.MALLOC_ENV:
+        env.pop(k, None)
+    env.update(THREAD_ENV)
+    env.update(extra_env)
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", side,
+           "--episodes", str(warmup_episodes), str(steady_episodes), str(timed_episodes)]
+    meter = e.CpuMeter().start()
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    load = meter.stop()
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed (exit {proc.returncode}):\n{proc.stderr}")
+    raw = json.loads(proc.stdout.strip().splitlines()[-1])
+    raw["process_wall_s"] = load["wall_s"]
+    raw["other_cores"] = load["other_cores"]
+    return raw
+
+
+def same_work_check(build_dir: Path, options: dict) -> dict:
+    """What the C++ trainer builds (train_loop_bench) against the Python side."""
+    import uavrelay
+
+    exe = Path(build_dir) / "bench" / "train_loop_bench"
+    if not exe.exists():
+        raise SystemExit(f"train_loop_torch.py: {exe} not found; build it with "
+                         f"cmake --build {build_dir} --target train_loop_bench")
+    cmd = [str(exe), str(CONFIG)] + [f"{k}={v}" for k, v in OVERRIDES.items()]
+    proc = subprocess.run(cmd, capture_output=True, text=True,
+                          env={**os.environ, **THREAD_ENV})
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed (exit {proc.returncode}):\n{proc.stderr}")
+    cpp = json.loads(proc.stdout.strip().splitlines()[-1])
+    env, agent, replay = make_python_side(options)
+    obs, _ = env.reset(seed=SEED)
+    py = {"map_shape": list(obs["map"].shape), "vector_size": int(obs["vector"].shape[0]),
+          "action_size": int(env.action_space.shape[0]), "parameters": parameter_count(agent),
+          "batch_size": options["batch_size"], "updates_per_step": options["updates_per_step"],
+          "policy_delay": agent.policy_delay, "warmup_steps": options["warmup_steps"],
+          "prioritized": True, "observation": env.config.get("env.observation.mode")}
+    checked = []
+    for key in ("map_shape", "vector_size", "action_size", "parameters", "batch_size",
+                "updates_per_step", "policy_delay", "warmup_steps", "prioritized",
+                "observation"):
+        assert py[key] == cpp[key], f"same-work check: {key}: Python {py[key]}, C++ {cpp[key]}"
+        checked.append(f"{key} {cpp[key]}")
+    # The update's constants (hard-coded in etd3_update_torch.ETD3) against the options.
+    hyper = {"actor_lr": agent.actor_opt.param_groups[0]["lr"],
+             "critic_lr": agent.critic_opt.param_groups[0]["lr"], "gamma": agent.gamma,
+             "tau": agent.tau, "policy_noise": agent.policy_noise,
+             "noise_clip": agent.noise_clip, "huber_delta": agent.delta, "huber": True,
+             "per": True, "leaky_slope": 0.01}
+    for key, value in hyper.items():
+        assert value == options[key], f"same-work check: {key}: Python {value}, " \
+                                      f"options {options[key]}"
+    checked.append("update constants " + ", ".join(f"{k} {v:g}" if isinstance(v, float)
+                                                    else f"{k} {v}" for k, v in hyper.items()))
+    assert (agent.actor.dense[0].in_features ==
+            int(cpp["describe"].split("features ")[1].split(" ")[0]) + py["vector_size"])
+    assert uavrelay.HAS_RL
+    return {"cpp": cpp, "python": py, "checked": checked}
+
+
+def run(build_dir: Path, seconds_scale: float = 1.0, repeats: int = 2) -> dict:
+    """The whole benchmark: check, then `repeats` rounds of (C++, Python,
+    Python + malloc setting), each in a fresh process; a JSON-ready dict."""
+    import uavrelay
+    e = _etd3()
+
+    t_run = time.perf_counter()
+    options = uavrelay.agent_options(str(CONFIG), ALGO, OVERRIDES)
+    steps = int(uavrelay.load_config(str(CONFIG)).get("env.episode.steps"))
+    if options["warmup_steps"] % steps:
+        raise SystemExit("train_loop_torch.py: agent.warmup_steps is not a whole number of "
+                         "episodes; the episode windows would not line up")
+    warmup_episodes = options["warmup_steps"] // steps
+    timed_episodes = max(1, round(BASE_TIMED_EPISODES * seconds_scale))
+    check = same_work_check(build_dir, options)
+    print("same work: " + "; ".join(check["checked"]), flush=True)
+    print("  (the two sides draw different random numbers: same work, not the same "
+          "trajectories or losses)", flush=True)
+    info = e.machine_info()
+    info["loadavg_start"] = info.pop("loadavg")
+    meter = e.CpuMeter().start()
+    sides = {"cpp": ("cpp", {}), "python": ("python", {}),
+             "python_malloc": ("python", e.MALLOC_ENV)}
+    runs = {k: [] for k in sides}
+    for rnd in range(repeats):
+        for name, (side, extra) in sides.items():
+            raw = _measure(side, extra, warmup_episodes, STEADY_EPISODES, timed_episodes)
+            s = _summarise(raw, warmup_episodes, STEADY_EPISODES, timed_episodes,
+                           options["updates_per_step"])
+            s["other_cores"] = raw["other_cores"]
+            s["process_wall_s"] = raw["process_wall_s"]
+            runs[name].append(s)
+            print(f"  round {rnd + 1} {name:14s} {s['steps_per_s']:7.2f} steps/s "
+                  f"({s['ms_per_step']:.2f} ms/step; warm-up {s['warmup_steps_per_s']:,.0f} "
+                  f"steps/s; process {raw['process_wall_s']:.1f} s; other processes "
+                  f"{raw['other_cores'] or 0:.2f} cores)", flush=True)
+    best = {k: max(v, key=lambda s: s["steps_per_s"]) for k, v in runs.items()}
+    ratio = {"python": best["cpp"]["steps_per_s"] / best["python"]["steps_per_s"],
+             "python_malloc": best["cpp"]["steps_per_s"] /
+             best["python_malloc"]["steps_per_s"]}
+    info["load"] = meter.stop()
+    command = f"python bench/train_loop_torch.py --build {build_dir}" + \
+        (f" --seconds-scale {seconds_scale:g}" if seconds_scale != 1.0 else "") + \
+        (f" --repeats {repeats}" if repeats != 2 else "")
+    return {
+        "benchmark": "train_loop", "date": info["date"], "commit": info["commit"],
+        "command": command,
+        "machine": info, "config": str(CONFIG.relative_to(ROOT)), "algorithm": ALGO,
+        "seed": SEED, "overrides": OVERRIDES, "thread_env": THREAD_ENV,
+        "malloc_env": e.MALLOC_ENV, "python_agent": "etd3_update_torch.ETD3(tuned=True)",
+        "replay_python": "proportional prioritized, NumPy sum tree (as the C++ PER)",
+        "replay_cpp": "proportional prioritized (PrioritizedReplayMemory)",
+        "schedule": {"episode_steps": steps, "warmup_steps": options["warmup_steps"],
+                     "warmup_episodes": warmup_episodes, "steady_episodes": STEADY_EPISODES,
+                     "timed_episodes": timed_episodes, "timed_steps": timed_episodes * steps,
+                     "batch_size": options["batch_size"],
+                     "updates_per_step": options["updates_per_step"],
+                     "policy_delay": options["policy_delay"]},
+        "repeats": repeats, "seconds_scale": seconds_scale, "check": check, "runs": runs,
+        "best": best, "ratio": ratio, "target": TARGET,
+        "met": ratio["python"] >= TARGET, "met_vs_malloc": ratio["python_malloc"] >= TARGET,
+        "total_s": time.perf_counter() - t_run,
+    }
+
+
+def render(data: dict) -> str:
+    m, sch, b, r = data["machine"], data["schedule"], data["best"], data["ratio"]
+    malloc = " ".join(f"{k}={v}" for k, v in data["malloc_env"].items())
+    L = [f"Measured {data['date']} on {m['nproc']} cores ({m['cpu_model']}), commit "
+         f"`{data['commit']}`, Python {m['python']}, torch {m['torch']}: the whole E-TD3 "
+         f"training loop of `{data['config']}` (16 x 16 PCA stack, prioritized replay, batch "
+         f"{sch['batch_size']}, {sch['updates_per_step']} update per step, actor every "
+         f"{sch['policy_delay']}), the C++ trainer (`uavrelay.train`) against a Python loop "
+         f"over `uavrelay.UavRelayEnv` with the PyTorch agent of "
+         f"`bench/etd3_update_torch.py` (`tuned`) and a NumPy prioritized replay; one "
+         f"compute thread each, each measurement a fresh process. After "
+         f"{sch['warmup_steps']} warm-up steps (random actions, no updates) and "
+         f"{sch['steady_episodes'] * sch['episode_steps']} untimed steps with updates, "
+         f"{sch['timed_steps']} timed steps with updates; best of {data['repeats']} "
+         f"round(s). Command: `{data['command']}`, {data['total_s']:.0f} s in all. Raw data: "
+         f"`bench/results/train_loop.json` (not committed).", ""]
+    ld = m.get("load", {})
+    if ld.get("other_cores") is not None:
+        L += [f"Other processes took {ld['other_cores']:.2f} cores on average while "
+              f"measuring (from /proc/stat; 1-minute load average {m['loadavg_start']} at "
+              f"the start).", ""]
+    L += [f"Same work (asserted): {'; '.join(data['check']['checked'])}. Different random "
+          f"streams on the two sides, so the trajectories and losses differ.", ""]
+    rows = [("C++ trainer (`uavrelay.train`)", "cpp"),
+            ("Python loop, PyTorch", "python"),
+            (f"Python loop, PyTorch, `{malloc}`", "python_malloc")]
+    L += ["| loop | env steps/s with updates | ms per step | warm-up steps/s (env + replay) "
+          "| C++ / this | other processes (cores) |", "|---|---:|---:|---:|---:|---:|"]
+    for label, key in rows:
+        s = b[key]
+        x = "-" if key == "cpp" else f"**{r[key]:.2f}x**"
+        L.append(f"| {label} | **{s['steps_per_s']:.1f}** | {s['ms_per_step']:.2f} | "
+                 f"{s['warmup_steps_per_s']:,.0f} | {x} | {s.get('other_cores') or 0:.2f} |")
+    L += ["", "Time per timed step (ms) by phase, Python loop (act: policy forward and "
+          "noise; env: `env.step`; replay: insert, draw, tensors, priorities; update: "
+          "`ETD3.update`):", "",
+          "| phase | default | " + f"`{malloc}` |", "|---|---:|---:|"]
+    for phase in ("act", "env", "replay", "update", "other"):
+        cells = []
+        for key in ("python", "python_malloc"):
+            s = b[key]
+            v = s["phases_ms_per_step"][phase]
+            cells.append(f"{v:.3f} ({100 * v / s['ms_per_step']:.0f} %)")
+        L.append(f"| {phase} | " + " | ".join(cells) + " |")
+    c = b["cpp"]
+    L += ["", f"C++ trainer (no per-phase clock in it): a warm-up step (environment, replay "
+          f"insert, random action) takes {c['warmup_ms_per_step']:.3f} ms, "
+          f"{100 * c['env_replay_share_estimate']:.1f} % of a timed step; the rest "
+          f"(policy, replay draw, update, priorities) is "
+          f"{c['ms_per_step'] - c['warmup_ms_per_step']:.2f} ms.", ""]
+    busy = max(s.get("other_cores") or 0.0 for s in b.values())
+    if busy > BUSY:
+        L += [f"**Busy machine**: other processes took up to {busy:.2f} of the "
+              f"{m['nproc']} cores during the best runs; single-thread rates drop and "
+              f"vary under load, so the ratios below are less reliable than on an idle "
+              f"machine.", ""]
+    verdict = "met" if data["met"] else "not met"
+    L.append(f"Target (whole training loop, quick preset, C++ >= {data['target']}x the "
+             f"env steps/s of a Python loop driving `uavrelay.UavRelayEnv` with the PyTorch "
+             f"agent) **{verdict}** ({r['python']:.2f}x); against the same loop with the "
+             f"allocator setting: **{'met' if data['met_vs_malloc'] else 'not met'}** "
+             f"({r['python_malloc']:.2f}x).")
+    return "\n".join(L).rstrip() + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build", type=Path, help="CMake build tree with bench/train_loop_bench")
+    ap.add_argument("--out", type=Path, default=HERE / "results" / "train_loop.json")
+    ap.add_argument("--seconds-scale", type=float, default=1.0,
+                    help=f"timed episodes = {BASE_TIMED_EPISODES} x this (at least 1)")
+    ap.add_argument("--repeats", type=int, default=2, help="rounds; the best of each side")
+    ap.add_argument("--worker", choices=("cpp", "python"), help=argparse.SUPPRESS)
+    ap.add_argument("--episodes", nargs=3, type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.worker:
+        return worker(args.worker, *args.episodes)
+    if args.build is None:
+        ap.error("--build is required")
+    data = run(args.build, args.seconds_scale, args.repeats)
+    data["command"] = "python bench/train_loop_torch.py " + " ".join(
+        argv if argv is not None else sys.argv[1:])
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(data, indent=1))
+    print()
+    print(render(data))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
