@@ -2,7 +2,15 @@
 //   BM_EnvStep        one Environment, one thread: cells x observation mode
 //                     x diffraction method (the target: 64 x 64,
 //                     pca_stack, > 2,000 steps/s);
-//   BM_VectorEnvStep  VectorEnvironment with 1, 2, 4 environments.
+//   BM_VectorEnvStep  VectorEnvironment with 1, 2, 4 environments;
+//   BM_EnvStepScaling one Environment, one thread, 32 x 32, pca_stack,
+//                     Bullington: users {15, 50, 100, 200} x UAVs {1..4}
+//                     (bench/scaling.py fits the growth; a step computes
+//                     U coverage maps of G^2 cells, U x N user links and U
+//                     backhaul links, each an O(G) terrain profile, and
+//                     once whatever U the coverage summary, O(G^2), the PCA
+//                     compression, O(G^2 k), and every fit_batch_maps steps
+//                     a partial fit, amortised O(G^3)).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -18,12 +26,15 @@ namespace {
 const char* kModes[] = {"raw", "pca", "pca_stack"};
 const char* kMethods[] = {"none", "single", "bullington", "deygout"};
 
-uavrelay::Config MakeConfig(int cells, int mode, int method) {
+uavrelay::Config MakeConfig(int cells, int mode, int method, int users = 15,
+                            int uavs = 1) {
   return uavrelay::DefaultConfig({
       "env.grid.cells=" + std::to_string(cells),
       std::string("env.observation.mode=") + kModes[mode],
       std::string("env.radio.diffraction=") + kMethods[method],
       "env.episode.steps=1000000",
+      "env.users.count=" + std::to_string(users),
+      "env.uavs.count=" + std::to_string(uavs),
   });
 }
 
@@ -79,6 +90,46 @@ BENCHMARK(BM_VectorEnvStep)
     ->ArgNames({"cells", "envs"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+
+// Step time against users and UAVs (bench/scaling.py). Episodes of the
+// default 100 steps, each starting with every UAV above the BS (the reset is
+// not timed; the partial PCA fits, one per 100 steps, are): in one endless
+// episode the random walks would take each UAV somewhere else, and a UAV's
+// coverage map costs more near a corner (longer profiles) than in the middle,
+// which would blur the growth in U. The label keeps BM_EnvStep's
+// "mode/method" form, with the sizes after the method.
+void BM_EnvStepScaling(benchmark::State& state) {
+  const int cells = static_cast<int>(state.range(0));
+  const int users = static_cast<int>(state.range(1));
+  const int uavs = static_cast<int>(state.range(2));
+  uavrelay::Config config = MakeConfig(cells, 2, 2, users, uavs);
+  config.env.episode.steps = 100;
+  uavrelay::Environment env(config);
+  env.Reset(0);
+  const int n = 3 * uavs;  // the action: 3 per UAV
+  const std::vector<float> actions = RandomActions(n * 1024, 3);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto result = env.Step(actions.data() + n * (k++ % 1024), n);
+    benchmark::DoNotOptimize(result.reward);
+    if (result.truncated) {
+      state.PauseTiming();
+      env.Reset();
+      state.ResumeTiming();
+    }
+  }
+  state.SetLabel(std::string(kModes[2]) + "/" + kMethods[2] + " " + std::to_string(users) +
+                 " users " + std::to_string(uavs) + " UAVs");
+  state.counters["steps_per_s"] =
+      benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+// A fixed 500 steps (5 episodes, 5 partial PCA fits) per run, so that every
+// run amortises the same fits; bench/scaling.py repeats the runs.
+BENCHMARK(BM_EnvStepScaling)
+    ->ArgsProduct({{32}, {15, 50, 100, 200}, {1, 2, 3, 4}})
+    ->ArgNames({"cells", "users", "uavs"})
+    ->Iterations(500)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

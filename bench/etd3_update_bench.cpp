@@ -24,16 +24,39 @@
 // iterations, times and counters are per update. At 2 threads run it with
 // OMP_WAIT_POLICY=passive: with libgomp's default spinning, 2 threads are
 // slower than 1 on 2 cores (docs/performance.md).
+//
+// Scaling (bench/scaling.py):
+//   BM_Etd3UpdateScaling/cells:G/threads:1  the same update on the E-TD3
+//       stack G x 4k, k = ceil(0.22 G), for G = 8, 16, 24, 32, 48; counters
+//       also GFLOP_per_update (the GEMM count above), so the measured
+//       growth can be set against the counted one (the convolutions and the
+//       first dense layer grow with the map cells, the rest is constant);
+//   BM_ReplayBytes/cells:G  the E-TD3 replay memory (prioritized, stack 4,
+//       k = ceil(0.22 G), 15 users and 1 UAV): BytesPerTransition,
+//       NaiveBytesPerTransition (s and s' as full stacks), their ratio (the
+//       target: <= 0.3), the ratio with the episode-start slots of 100-step
+//       episodes, and the resident bytes per slot measured around the
+//       constructor (/proc/self/statm), uniform and prioritized (the sum
+//       tree's share; in a forked child, see SlotResidentBytes). The timed
+//       loop is one Sample of batch 100.
 #include <cblas.h>
+#include <malloc.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <utility>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "uavrelay/rl/prioritized_replay.hpp"
+#include "uavrelay/rl/replay.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace {
@@ -176,7 +199,157 @@ void BM_SgemmPeak(benchmark::State& state, int m, int k, int n, int threads) {
       double(state.iterations()) * 2.0 * m * k * n * 1e-9, benchmark::Counter::kIsRate);
 }
 
+// The update at map size G (the E-TD3 stack's shape, as stack16 and stack32).
+Shape StackShape(int g) {
+  return {nullptr, g, 4 * static_cast<int>(std::ceil(0.22 * g))};
+}
+
+void BM_Etd3UpdateScaling(benchmark::State& state, int g, int threads) {
+  const Shape shape = StackShape(g);
+  BM_Etd3Update(state, shape, threads);
+  const AgentOptions o = DefaultsFor("etd3");
+  state.counters["GFLOP_per_update"] = UpdateFlops(o, shape.rows, shape.cols) * 1e-9;
+  state.counters["map_rows"] = shape.rows;
+  state.counters["map_cols"] = shape.cols;
+}
+
+// Resident bytes of this process (/proc/self/statm), -1 when unreadable.
+double ResidentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return -1.0;
+  long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%ld %ld", &size, &resident);
+  std::fclose(f);
+  return n == 2 ? double(resident) * double(sysconf(_SC_PAGESIZE)) : -1.0;
+}
+
+// Resident bytes per slot that constructing a replay memory of these options
+// adds, measured in a forked child (its own allocator state: with mmap for
+// every block over 64 KiB, and malloc_trim first, so that free heap blocks
+// left by the parent's earlier benchmarks, already resident, cannot hide the
+// new allocation; see also ResidentPerSlot); -1 on failure.
+double SlotResidentBytes(const uavrelay::rl::ReplayOptions& o, bool prioritized) {
+  int fds[2];
+  if (pipe(fds) != 0) return -1.0;
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    return -1.0;
+  }
+  if (pid == 0) {
+    close(fds[0]);
+    // Free blocks the parent left in the heap are resident (and shared with
+    // the parent): give their pages back first, so that reusing them counts.
+    malloc_trim(0);
+    mallopt(M_MMAP_THRESHOLD, 64 * 1024);
+    double per_slot = -1.0;
+    const double before = ResidentBytes();
+    if (prioritized) {
+      uavrelay::rl::PrioritizedReplayMemory m(o);
+      per_slot = (ResidentBytes() - before) / double(o.capacity);
+    } else {
+      uavrelay::rl::ReplayMemory m(o);
+      per_slot = (ResidentBytes() - before) / double(o.capacity);
+    }
+    const ssize_t written = write(fds[1], &per_slot, sizeof per_slot);
+    _exit(written == sizeof per_slot ? 0 : 1);
+  }
+  close(fds[1]);
+  double per_slot = -1.0;
+  if (read(fds[0], &per_slot, sizeof per_slot) != sizeof per_slot) per_slot = -1.0;
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return per_slot;
+}
+
+constexpr int kReplayCells[] = {8, 16, 24, 32, 48, 64};
+
+uavrelay::rl::ReplayOptions ReplayOptionsFor(int g) {
+  uavrelay::rl::ReplayOptions o;
+  o.capacity = 20000;
+  o.map_rows = g;
+  o.frame_cols = static_cast<int>(std::ceil(0.22 * g));
+  o.stack_depth = 4;
+  o.vector_size = kVector;
+  o.action_size = kAction;
+  return o;
+}
+
+// {G: (uniform, prioritized) resident bytes per slot}, measured for every G
+// at the first call, before this process allocates any replay memory itself
+// (a forked child reuses the parent's free heap blocks, already resident).
+const std::map<int, std::pair<double, double>>& ResidentPerSlot() {
+  static const std::map<int, std::pair<double, double>> table = [] {
+    std::map<int, std::pair<double, double>> t;
+    for (int g : kReplayCells) {
+      const auto o = ReplayOptionsFor(g);
+      t[g] = {SlotResidentBytes(o, false), SlotResidentBytes(o, true)};
+    }
+    return t;
+  }();
+  return table;
+}
+
+void BM_ReplayBytes(benchmark::State& state) {
+  using uavrelay::rl::PrioritizedReplayMemory;
+  using uavrelay::rl::ReplayBatch;
+  const int g = static_cast<int>(state.range(0));
+  constexpr int kEpisode = 100;  // env.episode.steps default
+  const auto o = ReplayOptionsFor(g);
+  const auto it = ResidentPerSlot().find(g);
+  const double uniform_rss = it == ResidentPerSlot().end() ? -1.0 : it->second.first;
+  const double prioritized_rss = it == ResidentPerSlot().end() ? -1.0 : it->second.second;
+  PrioritizedReplayMemory memory(o);
+
+  std::mt19937_64 rng(0);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> frame(o.frame_size()), vec(o.vector_size), act(o.action_size);
+  auto fill = [&](std::vector<float>& v) {
+    for (float& x : v) x = u(rng);
+  };
+  for (int step = 0; step < 2000; ++step) {  // 20 episodes
+    fill(frame);
+    fill(vec);
+    if (step % kEpisode == 0) {
+      memory.AddFirst(frame.data(), vec.data());
+    } else {
+      fill(act);
+      memory.Add(act.data(), u(rng), false, frame.data(), vec.data());
+    }
+  }
+  ReplayBatch batch;
+  for (auto _ : state) {
+    memory.Sample(kBatch, rng, batch);
+    benchmark::DoNotOptimize(batch.maps.data());
+  }
+  const double bytes = double(memory.BytesPerTransition());
+  const double naive = double(memory.NaiveBytesPerTransition());
+  state.counters["frame_cols"] = o.frame_cols;
+  state.counters["bytes_per_transition"] = bytes;
+  state.counters["naive_bytes_per_transition"] = naive;
+  state.counters["bytes_ratio"] = memory.BytesRatio();
+  state.counters["bytes_ratio_with_starts"] = bytes * (kEpisode + 1.0) / kEpisode / naive;
+  state.counters["rss_bytes_per_slot_uniform"] = uniform_rss;
+  state.counters["rss_bytes_per_slot_prioritized"] = prioritized_rss;
+  state.SetLabel(std::to_string(g) + "x" + std::to_string(o.frame_cols) + " frames, stack 4");
+}
+BENCHMARK(BM_ReplayBytes)
+    ->ArgName("cells")
+    ->Apply([](benchmark::internal::Benchmark* b) {
+      for (int g : kReplayCells) b->Arg(g);
+    })
+    ->Unit(benchmark::kMicrosecond);
+
 const bool kRegistered = [] {
+  for (int g : {8, 16, 24, 32, 48}) {
+    benchmark::RegisterBenchmark(
+        ("BM_Etd3UpdateScaling/cells:" + std::to_string(g) + "/threads:1").c_str(),
+        BM_Etd3UpdateScaling, g, 1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
   for (int threads : {1, 2}) {
     for (const Shape& s : Shapes()) {
       benchmark::RegisterBenchmark(
