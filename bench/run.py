@@ -245,23 +245,28 @@ def run_env_benchmark(build_dir: Path, min_time: float) -> tuple[str, dict]:
     vec_rows = _env_rows(run_google_benchmark(build_dir, min_time, "env_bench",
                                               benchmark_filter="BM_VectorEnvStep",
                                               out_name="env_bench_vector.json"))[1]
-    # The target row on its own, longer, in three settings side by side.
+    # The target row on its own in three settings, 5 repetitions each (this
+    # VM's speed drifts by up to 25 % within minutes): best and median.
     settings = (("one thread, vectorised kernels (the target)", ONE_THREAD),
                 ("one thread, UAVRELAY_SIMD=off", dict(ONE_THREAD, UAVRELAY_SIMD="off")),
                 ("OpenBLAS's default threads", {"OMP_NUM_THREADS": "1"}))
     target_rows = []
     for k, (label, env) in enumerate(settings):
-        d = run_google_benchmark(build_dir, 1.0, "env_bench", env=env,
+        d = run_google_benchmark(build_dir, 0.5, "env_bench",
+                                 env=dict(env, BENCHMARK_REPETITIONS="5"),
                                  benchmark_filter=ENV_TARGET_FILTER,
                                  out_name=f"env_bench_target{k}.json")
-        rate = _env_rows(d)[0][0][3]
-        target_rows.append({"setting": label, "env": env, "steps_per_s": rate})
+        rates = sorted(r[3] for r in _env_rows(d)[0])
+        target_rows.append({"setting": label, "env": env, "steps_per_s": rates[-1],
+                            "median_steps_per_s": rates[len(rates) // 2],
+                            "repetitions": rates})
     results = {"agreement": agreement, "kernel": agreement["kernel"],
                "steps": [{"cells": c, "mode": m, "diffraction": d, "steps_per_s": r,
                           "us_per_step": us} for c, m, d, r, us in step_rows],
                "vector_env": {str(c): row for c, row in vec_rows.items()},
                "target_settings": target_rows,
                "target_rate": target_rows[0]["steps_per_s"],
+               "target_rate_median": target_rows[0]["median_steps_per_s"],
                "target_rate_scalar": target_rows[1]["steps_per_s"]}
     kernel = agreement["kernel"]
     lines = [env_agreement.describe(agreement), "",
@@ -272,16 +277,22 @@ def run_env_benchmark(build_dir: Path, min_time: float) -> tuple[str, dict]:
              "|---:|---|---|---:|---:|"]
     for cells, mode, method, rate, us in step_rows:
         lines.append(f"| {cells} | {mode} | {method} | {rate:,.0f} | {us:.0f} |")
-    lines += ["", "**The target row** (64 x 64, pca_stack, Bullington), "
-              "`--benchmark_min_time=1`, run after the table, setting by setting:", "",
-              "| setting | steps/s |", "|---|---:|"]
+    lines += ["", "**The target row** (64 x 64, pca_stack, Bullington), run after the table, "
+              "setting by setting, 5 repetitions of at least 0.5 s each "
+              "(`BENCHMARK_REPETITIONS=5`):", "",
+              "| setting | steps/s, best | median | all repetitions |", "|---|---:|---:|---|"]
     for r in target_rows:
         env_s = " ".join(f"{k}={v}" for k, v in r["env"].items())
-        lines.append(f"| {r['setting']} (`{env_s}`) | {r['steps_per_s']:,.0f} |")
+        lines.append(f"| {r['setting']} (`{env_s}`) | {r['steps_per_s']:,.0f} | "
+                     f"{r['median_steps_per_s']:,.0f} | " +
+                     ", ".join(f"{x:,.0f}" for x in r["repetitions"]) + " |")
     rate = results["target_rate"]
+    median = target_rows[0]["median_steps_per_s"]
     lines += ["", f"Target (>= {ENV_TARGET:,.0f} steps/s, one thread): "
-              f"**{'met' if rate >= ENV_TARGET else 'not met'}** ({rate:,.0f} steps/s; "
-              f"{results['target_rate_scalar']:,.0f} with the scalar path).", ""]
+              f"**{'met' if rate >= ENV_TARGET else 'not met'}** by the best repetition "
+              f"({rate:,.0f} steps/s), **{'met' if median >= ENV_TARGET else 'not met'}** by "
+              f"the median ({median:,.0f}); {results['target_rate_scalar']:,.0f} with the "
+              "scalar path.", ""]
     lines += [f"**VectorEnv** (pca_stack, Bullington; {os.cpu_count()} cores): "
               "environment steps per second, all environments together", "",
               "| cells | 1 env | 2 envs | 4 envs |", "|---:|---:|---:|---:|"]

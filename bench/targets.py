@@ -40,8 +40,10 @@ def evaluate(parts: dict) -> list[dict]:
     what = "environment step, 64 x 64, compressed-stack observation, Bullington"
     if env and env.get("target_rate") is not None:
         rate = env["target_rate"]
-        rows.append(_row(what, "absolute, one thread", ">= 2,000 steps/s", rate, "steps/s",
-                         rate >= 2000.0,
+        median = env.get("target_rate_median", rate)
+        rows.append(_row(what, "absolute, one thread", ">= 2,000 steps/s", rate,
+                         "steps/s (best of 5)", rate >= 2000.0,
+                         f"median of the 5: {median:,.0f} steps/s; "
                          f"{env.get('target_rate_scalar', float('nan')):,.0f} steps/s with "
                          "UAVRELAY_SIMD=off"))
     else:

@@ -29,6 +29,10 @@ void CoverageRows(const Terrain& terrain, const RadioModel& radio,
   const double cell = terrain.cell_size_m();
   const bool under_canopy = options.rx_height_m < radio.canopy_height_m;
   const bool wide = internal::Avx512WalkAvailable();
+  // The 8-lane walk loads each point's four corners at once from these
+  // (measured 1.3x faster than its two gathers; docs/performance.md).
+  const std::vector<float> quads =
+      wide ? internal::CornerQuads(terrain) : std::vector<float>();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const int padded = internal::RowScratchSize(g);
@@ -49,6 +53,7 @@ void CoverageRows(const Terrain& terrain, const RadioModel& radio,
       in.log10_carrier = log10_carrier;
       in.link = options.link;
       in.inv = inv;
+      in.corner_quads = quads.empty() ? nullptr : quads.data();
     }
 #pragma omp for schedule(dynamic, 2)
     for (int i = 0; i < g; ++i) {

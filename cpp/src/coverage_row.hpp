@@ -14,6 +14,8 @@
 // float32 rounding step (tests/cpp/coverage_row_test.cpp).
 #pragma once
 
+#include <vector>
+
 #include "uavrelay/diffraction.hpp"
 #include "uavrelay/path_loss.hpp"
 #include "uavrelay/terrain.hpp"
@@ -31,7 +33,14 @@ struct CoverageRowInputs {
   double log10_carrier = 0.0;
   Link link = Link::kUav;
   const double* inv = nullptr;  // 1 / k for k = 1 .. 2 cells + 2
+  // CornerQuads(*terrain) for the AVX-512 walk, or nullptr (gathers).
+  const float* corner_quads = nullptr;
 };
+
+// For every cell (i, j) with i, j <= cells - 2, the four corners of its
+// bilinear patch (e[i][j], e[i][j+1], e[i+1][j], e[i+1][j+1]) at
+// 4 (i cells + j): one 16-byte load per profile point instead of two gathers.
+std::vector<float> CornerQuads(const Terrain& terrain);
 
 // Scratch of kRowScratchArrays * RowScratchSize(cells) doubles per thread.
 inline constexpr int kRowScratchArrays = 12;

@@ -104,8 +104,9 @@ TEST_F(SimdTest, Avx2WalkIsBitIdenticalToTheScalarWalks) {
   EXPECT_EQ(walks, 4000);
 }
 
+// wide: the AVX-512 kernel, with its corner quads when `quads`, else gathers.
 void ExpectRowsMatchChannelGain(const Terrain& t, Diffraction method, const Point3& uav,
-                                Link link, bool wide) {
+                                Link link, bool wide, bool quads = false) {
   RadioModel radio;
   radio.diffraction = method;
   const int g = t.cells();
@@ -121,6 +122,8 @@ void ExpectRowsMatchChannelGain(const Terrain& t, Diffraction method, const Poin
   in.log10_carrier = std::log10(radio.carrier_hz);
   in.link = link;
   in.inv = internal::Reciprocals(2 * g + 2);
+  const std::vector<float> corner_quads = internal::CornerQuads(t);
+  if (quads) in.corner_quads = corner_quads.data();
   std::vector<double> scratch(internal::kRowScratchArrays * internal::RowScratchSize(g)),
       gain(g);
   for (int i = 0; i < g; ++i) {
@@ -154,7 +157,8 @@ TEST_F(SimdTest, CoverageRowsEqualTheScalarChannelGain) {
         for (Link link : {Link::kUav, Link::kBs}) {
           ExpectRowsMatchChannelGain(t, m, uav, link, false);
           if (internal::Avx512WalkAvailable()) {
-            ExpectRowsMatchChannelGain(t, m, uav, link, true);
+            ExpectRowsMatchChannelGain(t, m, uav, link, true, false);
+            ExpectRowsMatchChannelGain(t, m, uav, link, true, true);
           }
         }
       }
