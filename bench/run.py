@@ -1,28 +1,26 @@
-"""`make bench` driver: Google Benchmark + the NumPy comparison -> docs/performance.md.
+"""`make bench` driver: every benchmark part, side by side in one run.
 
-    python bench/run.py --build BUILD_DIR
+    python bench/run.py --build BUILD_DIR [--parts coverage,env,pca,etd3,train,scaling]
 
-1. runs BUILD_DIR/bench/coverage_bench (Google Benchmark; JSON to
-   bench/results/coverage_bench.json), a short --benchmark_min_time so the
-   whole sweep (cells 16..256 x 4 methods x 1, 2 threads) takes seconds;
-2. runs bench/coverage_vs_numpy.py (agreement check against the NumPy
-   reference, then the speed and growth tables; JSON to
-   bench/results/coverage_vs_numpy.json); a failed agreement check aborts;
-3. rewrites the measured tables of docs/performance.md between the markers
-   <!-- coverage:begin --> and <!-- coverage:end -->;
-4. runs bench/pca_vs_sklearn.py and BUILD_DIR/bench/env_bench (the `pca` and
-   `env` blocks);
-5. runs bench/etd3_update_torch.py --cpp BUILD_DIR/bench/etd3_update_bench
-   for 1 thread, 2 threads, and 2 threads with OMP_WAIT_POLICY=passive: one
-   E-TD3 update in PyTorch (Python) and in LibTorch (uavrelay::rl::Td3Agent)
-   at 16 x 16 and 32 x 32, shape by shape in the same run, and the sgemm
-   peak (JSON to bench/results/etd3_update_threads*.json; the `etd3` block).
+Parts (each checks its fast path against its reference before timing, and
+rewrites its block of docs/performance.md between <!-- PART:begin --> and
+<!-- PART:end -->):
+  coverage  BUILD/bench/coverage_bench (Google Benchmark) and
+            bench/coverage_vs_numpy.py (NumPy reference agreement, speed,
+            growth, vectorised against scalar kernels);
+  env       bench/env_agreement.py, then BUILD/bench/env_bench at one thread,
+            the target row in three settings, and VectorEnv;
+  pca       bench/pca_vs_sklearn.py;
+  etd3      bench/etd3_update_torch.py --cpp BUILD/bench/etd3_update_bench
+            at 1 thread, 2 threads and 2 threads with OMP_WAIT_POLICY=passive;
+  train     bench/train_loop_torch.py (C++ trainer against a Python loop);
+  scaling   bench/scaling.py (users, UAVs, map size, replay capacity).
+Then bench/results.json (every part's last result and the target verdicts
+of bench/targets.py) and the `targets` block.
 
-    python bench/run.py --build BUILD_DIR --parts etd3   (one part only)
-
-Parts 1-4 take about a minute on 2 cores, part 5 about three and a half
-minutes on an otherwise idle machine (2-thread runs take much longer when
-other jobs hold a core); budget: 5 minutes in all.
+About 6 minutes in all on 2 idle cores (measured: `make bench` 6 min 3 s
+including the incremental build); the etd3 part is the longest (about 2.5
+minutes).
 """
 from __future__ import annotations
 
