@@ -1,9 +1,10 @@
 // The AVX-512 coverage-row kernel (coverage_row.hpp): the AVX2 kernel with
 // the eight-lane profile walk. Compiled with -mavx2 -mfma -mavx512f
 // (CMakeLists.txt); called only after Avx512WalkAvailable().
-// GCC 12's AVX-512 gather and reduce intrinsics leave their pass-through
-// operand undefined on purpose and then warn about it.
+// GCC 12's AVX-512 gather, extract and reduce intrinsics leave their
+// pass-through operand undefined on purpose and then warn about it.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 
 #include "coverage_row.hpp"
 #include "coverage_row_kernel.hpp"

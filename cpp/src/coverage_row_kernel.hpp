@@ -74,7 +74,6 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
     const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
     const __m256d max_index = _mm256_set1_pd(g - 1);
     const __m128i clamp = _mm_set1_epi32(g - 2);
-    const __m256i deinterleave = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
     const auto* row0 = reinterpret_cast<const long long*>(terrain.elevation().data());
     const auto* row1 = reinterpret_cast<const long long*>(terrain.elevation().data() + g);
     const double v_scalar = y * (1.0 / cell) - 0.5;
@@ -93,18 +92,8 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
       const __m128i jj = _mm_min_epi32(_mm256_cvttpd_epi32(u), clamp);
       const __m256d fu = _mm256_sub_pd(u, _mm256_cvtepi32_pd(jj));
       const __m128i index = _mm_add_epi32(_mm_set1_epi32(i_row * g), jj);
-      const __m256 p0 = _mm256_permutevar8x32_ps(
-          _mm256_castsi256_ps(GatherPairs(row0, index)), deinterleave);
-      const __m256 p1 = _mm256_permutevar8x32_ps(
-          _mm256_castsi256_ps(GatherPairs(row1, index)), deinterleave);
-      const __m128 a0 = _mm256_castps256_ps128(p0), b0 = _mm256_extractf128_ps(p0, 1);
-      const __m128 a1 = _mm256_castps256_ps128(p1), b1 = _mm256_extractf128_ps(p1, 1);
-      const __m256d top = _mm256_add_pd(
-          _mm256_cvtps_pd(a0), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b0, a0))));
-      const __m256d bottom = _mm256_add_pd(
-          _mm256_cvtps_pd(a1), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b1, a1))));
-      const __m256d rx_abs = _mm256_add_pd(
-          _mm256_add_pd(top, _mm256_mul_pd(fv, _mm256_sub_pd(bottom, top))), rx_h);
+      const __m256d rx_abs =
+          _mm256_add_pd(BilinearAvx2(row0, row1, index, fu, fv), rx_h);
       const __m256d dx = _mm256_sub_pd(x, tx_x);
       const __m256d d =
           _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));

@@ -43,6 +43,26 @@ inline __m256i GatherPairs(const long long* base, __m128i index) {
                                      _mm256_set1_epi64x(-1), 4);
 }
 
+// Terrain::GroundAt's bilinear step, four lanes: e0 + fu (e1 - e0) along
+// both rows (the differences in float), then along fv, from the gathered
+// pairs of cell `index` (row0, row1 as in Avx2Terrain).
+inline __m256d BilinearAvx2(const long long* row0, const long long* row1, __m128i index,
+                            __m256d fu, __m256d fv) {
+  // (e[idx], e[idx + 1]) pairs -> (e[idx] x 4, e[idx + 1] x 4).
+  const __m256i deinterleave = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+  const __m256 p0 = _mm256_permutevar8x32_ps(
+      _mm256_castsi256_ps(GatherPairs(row0, index)), deinterleave);
+  const __m256 p1 = _mm256_permutevar8x32_ps(
+      _mm256_castsi256_ps(GatherPairs(row1, index)), deinterleave);
+  const __m128 a0 = _mm256_castps256_ps128(p0), b0 = _mm256_extractf128_ps(p0, 1);
+  const __m128 a1 = _mm256_castps256_ps128(p1), b1 = _mm256_extractf128_ps(p1, 1);
+  const __m256d top = _mm256_add_pd(
+      _mm256_cvtps_pd(a0), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b0, a0))));
+  const __m256d bottom = _mm256_add_pd(
+      _mm256_cvtps_pd(a1), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b1, a1))));
+  return _mm256_add_pd(top, _mm256_mul_pd(fv, _mm256_sub_pd(bottom, top)));
+}
+
 inline double HorizontalMax(__m256d x, double best) {
   __m256d m = _mm256_max_pd(x, _mm256_permute2f128_pd(x, x, 1));
   m = _mm256_max_pd(m, _mm256_permute_pd(m, 0x5));
@@ -66,8 +86,6 @@ inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) 
   const __m256d v_hts = _mm256_set1_pd(w.hts), v_hrs = _mm256_set1_pd(w.hrs);
   const __m256d v_slope = _mm256_set1_pd(slope);
   const __m256d v_abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
-  const __m256i deinterleave = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
-
   const __m256d zero = _mm256_setzero_pd();
   __m256d key = _mm256_set1_pd(-1.0e300);
   __m256d s_tim = key, s_rim = key;
@@ -98,21 +116,7 @@ inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) 
     const __m256d fu = _mm256_sub_pd(u, _mm256_cvtepi32_pd(j));
     const __m256d fv = _mm256_sub_pd(v, _mm256_cvtepi32_pd(i));
     const __m128i index = _mm_add_epi32(_mm_mullo_epi32(i, terrain.cells), j);
-    const __m256 p0 = _mm256_permutevar8x32_ps(
-        _mm256_castsi256_ps(GatherPairs(terrain.row0, index)),
-        deinterleave);
-    const __m256 p1 = _mm256_permutevar8x32_ps(
-        _mm256_castsi256_ps(GatherPairs(terrain.row1, index)),
-        deinterleave);
-    const __m128 a0 = _mm256_castps256_ps128(p0), b0 = _mm256_extractf128_ps(p0, 1);
-    const __m128 a1 = _mm256_castps256_ps128(p1), b1 = _mm256_extractf128_ps(p1, 1);
-    // As the scalar walk: e0 + fu * (e1 - e0), the difference in float.
-    const __m256d top = _mm256_add_pd(
-        _mm256_cvtps_pd(a0), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b0, a0))));
-    const __m256d bottom = _mm256_add_pd(
-        _mm256_cvtps_pd(a1), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b1, a1))));
-    const __m256d ground =
-        _mm256_add_pd(top, _mm256_mul_pd(fv, _mm256_sub_pd(bottom, top)));
+    const __m256d ground = BilinearAvx2(terrain.row0, terrain.row1, index, fu, fv);
     const __m256d h = _mm256_add_pd(
         ground, _mm256_mul_pd(_mm256_mul_pd(dk, _mm256_sub_pd(v_d, dk)), v_inv_2ka));
     const __m256d q1 = _mm256_mul_pd(v_m_over_d, inv_k);
