@@ -66,6 +66,7 @@ add_library(uavrelay STATIC
   cpp/src/rl/replay.cpp
   cpp/src/rl/replay_io.cpp
   cpp/src/rl/prioritized_replay.cpp
+  cpp/src/rl/memory_estimate.cpp
 )
 add_library(uavrelay::uavrelay ALIAS uavrelay)
 target_include_directories(uavrelay PUBLIC

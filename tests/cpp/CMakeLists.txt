@@ -26,6 +26,7 @@ set(UAVRELAY_CORE_TESTS
   rl/replay_test
   rl/prioritized_replay_test
   rl/replay_env_test
+  rl/memory_estimate_test
 )
 foreach(path ${UAVRELAY_CORE_TESTS})
   get_filename_component(name ${path} NAME)  # rl/replay_test -> replay_test
@@ -54,3 +55,4 @@ if(TARGET uavrelay_rl)
   separate_arguments(UAVRELAY_TORCH_TEST_FLAGS UNIX_COMMAND "${TORCH_CXX_FLAGS}")
   target_compile_options(networks_test PRIVATE ${UAVRELAY_TORCH_TEST_FLAGS})
 endif()
+

@@ -19,6 +19,7 @@
 #include "trainer_progress.hpp"
 #include "uavrelay/env.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/rl/memory_estimate.hpp"
 #include "uavrelay/rl/prioritized_replay.hpp"
 #include "uavrelay/rl/replay.hpp"
 #include "uavrelay/rl/td3.hpp"
@@ -270,6 +271,12 @@ struct Trainer::Impl {
     ro.frame_cols = cols / ro.stack_depth;
     ro.vector_size = shape.vector_size;
     ro.action_size = shape.action_size;
+    // The networks first (small), then refuse a replay the machine cannot hold
+    // before allocating it.
+    agent = std::make_unique<Td3Agent>(agent_options, shape);
+    RequireMemoryFits(
+        EstimateTrainingMemory(ro, agent_options.per, agent->parameter_count()),
+        agent_options.replay_capacity, AvailableMemoryBytes());
     if (agent_options.per) {
       PrioritizedReplayOptions po;
       po.alpha = agent_options.per_alpha;
@@ -281,7 +288,6 @@ struct Trainer::Impl {
     } else {
       replay = std::make_unique<ReplayMemory>(ro);
     }
-    agent = std::make_unique<Td3Agent>(agent_options, shape);
     action_rng.seed(DeriveSeed(seed, kActionStream));
     replay_rng.seed(DeriveSeed(seed, kReplayStream));
     action.assign(static_cast<std::size_t>(shape.action_size), 0.0f);
