@@ -21,6 +21,7 @@ set(UAVRELAY_CORE_TESTS
   env_test
   env_reward_test
   vector_env_test
+  concurrency_stress_test
   oracle_test
   rl/sum_tree_test
   rl/replay_test
