@@ -88,7 +88,10 @@ def read_history(run_folder):
     """The episodes.csv of a run folder as a DataFrame (empty fields: NaN)."""
     import pandas as pd
 
-    return pd.read_csv(os.path.join(os.fspath(run_folder), EPISODES_FILE))
+    # round_trip: pandas' default float parser is off by an ulp at times; the
+    # file's 17 digits then give back the trainer's doubles exactly.
+    return pd.read_csv(os.path.join(os.fspath(run_folder), EPISODES_FILE),
+                       float_precision="round_trip")
 
 
 def agent_defaults(algo="etd3"):

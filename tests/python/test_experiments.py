@@ -166,6 +166,15 @@ def test_local_cluster_sweep_then_skip(tmp_path, repo_root, capsys):
             assert run["algorithm"] == algorithm and run["seed"] == seed
             assert run["agent"]["per"] is (variant == "etd3")
             assert len(uavrelay.read_history(folder)) == EPISODES
+            # Two worker processes at once give what one run in this process gives.
+            _, overrides = layout.VARIANTS[variant]
+            serial = uavrelay.train(quick_yaml(repo_root), algo=algorithm, seed=seed,
+                                    episodes=EPISODES, progress=False,
+                                    overrides={**TINY, **(overrides or {})})
+            pd.testing.assert_frame_equal(uavrelay.read_history(folder).drop(
+                                              columns=["wall_time_s"]),
+                                          serial.drop(columns=["wall_time_s"]),
+                                          check_exact=True, check_dtype=False)
 
     # Again: everything is skipped, no cluster is started and nothing is rewritten.
     before = snapshot(out)
