@@ -4,6 +4,12 @@
 #               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
+#   make test-asan  the core library and its C++ tests under AddressSanitizer
+#               and UndefinedBehaviorSanitizer (GCC, build-asan/)
+#   make test-asan-python  the Python tests against the instrumented module
+#   make fuzz SECONDS=60  libFuzzer harnesses of the loaders (tests/fuzz/,
+#               clang-14, build-fuzz/), each run for SECONDS seconds
+#   docs/testing.md: what each covers, durations, what is not covered.
 SHELL := /bin/bash
 BUILD ?= build
 VENV ?= .venv
@@ -12,7 +18,8 @@ JOBS ?= 2
 SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
-.PHONY: all deps venv build install demo test test-cpp test-python test-package bench clean
+.PHONY: all deps venv build install demo test test-cpp test-python test-package bench clean \
+  asan-build test-asan test-asan-python fuzz fuzz-build fuzz-corpus
 
 all: build
 
@@ -60,6 +67,78 @@ test: deps test-cpp test-package test-python
 bench: install
 	cmake --build $(BUILD) -j $(JOBS) --target bench_programs
 	$(PY) bench/run.py --build $(BUILD)
+
+# ---- sanitizers (docs/testing.md) -------------------------------------------
+# The core library, the bindings and the C++ tests, built with GCC under
+# ASan + UBSan (any UB finding aborts the test). The LibTorch agents are left
+# out (UAVRELAY_BUILD_RL=OFF): LibTorch itself is not instrumented and its
+# translation units take minutes each under the sanitizers.
+ASAN_BUILD ?= build-asan
+SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+$(ASAN_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS="-O1 $(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)" \
+	  -DCMAKE_SHARED_LINKER_FLAGS="$(SAN_FLAGS)" -DUAVRELAY_BUILD_RL=OFF \
+	  -DUAVRELAY_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(SYSTEM_PYTHON)
+
+asan-build: deps $(ASAN_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+
+test-asan: asan-build
+	cd $(ASAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
+
+# The Python tests with the instrumented _core module: the package's .py
+# files and the module are linked into $(ASAN_BUILD)/pyroot (not installed,
+# so the console-script test is deselected); libasan is
+# preloaded into the (uninstrumented) interpreter; no leak checking, since
+# CPython does not free everything at exit by design. libstdc++ is preloaded
+# too: the interpreter does not link it, and without it at start-up ASan's
+# __cxa_throw interceptor finds no real function and aborts at the first C++
+# exception ("CHECK failed: asan_interceptors.cpp ... real___cxa_throw").
+test-asan-python: asan-build
+	rm -rf $(ASAN_BUILD)/pyroot && mkdir -p $(ASAN_BUILD)/pyroot/uavrelay
+	ln -s $(abspath python/uavrelay)/*.py $(ASAN_BUILD)/pyroot/uavrelay/
+	ln -s $(abspath $(ASAN_BUILD))/python/uavrelay/_core*.so $(ASAN_BUILD)/pyroot/uavrelay/
+	PYTHONPATH=$(abspath $(ASAN_BUILD))/pyroot \
+	  LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so)" \
+	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  $(SYSTEM_PYTHON) -m pytest -q -p no:cacheprovider tests/python \
+	  --deselect tests/python/test_cli.py::test_console_script_exists $(PYTEST_ARGS)
+
+# ---- fuzzing (tests/fuzz/, docs/testing.md) ---------------------------------
+FUZZ_BUILD ?= build-fuzz
+SECONDS ?= 60
+FUZZERS := fuzz_config fuzz_terrain_file fuzz_pca_state fuzz_checkpoint
+# -rss_limit_mb also limits single allocations: a loader that believes a
+# corrupt length and asks for gigabytes is a finding.
+FUZZ_FLAGS ?= -rss_limit_mb=2048 -timeout=30 -print_final_stats=1
+
+$(FUZZ_BUILD)/CMakeCache.txt:
+	cmake -S tests/fuzz -B $(FUZZ_BUILD) -G Ninja -DCMAKE_CXX_COMPILER=clang++-14
+
+fuzz-build: deps $(FUZZ_BUILD)/CMakeCache.txt
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+
+# Rewrites the seed corpora (tests/fuzz/corpus/) with the library's writers.
+fuzz-corpus: fuzz-build
+	$(FUZZ_BUILD)/make_fuzz_corpus tests/fuzz/corpus
+
+# Each harness for SECONDS seconds; new inputs go to $(FUZZ_BUILD)/corpus/,
+# crashes to $(FUZZ_BUILD)/crashes/ (and the target fails).
+fuzz: fuzz-build
+	@mkdir -p $(FUZZ_BUILD)/crashes
+	@for h in $(FUZZERS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$h; \
+	  echo "fuzz: $$h for $(SECONDS) s"; \
+	  $(FUZZ_BUILD)/$$h $(FUZZ_FLAGS) -max_total_time=$(SECONDS) \
+	    -artifact_prefix=$(FUZZ_BUILD)/crashes/$$h- \
+	    $(FUZZ_BUILD)/corpus/$$h tests/fuzz/corpus/$$h 2> $(FUZZ_BUILD)/$$h.log \
+	    || { tail -n 60 $(FUZZ_BUILD)/$$h.log; echo "fuzz: $$h failed (log $(FUZZ_BUILD)/$$h.log)"; exit 1; }; \
+	  grep -E "^(#[0-9]+.*DONE|stat::number_of_executed_units)" $(FUZZ_BUILD)/$$h.log | tail -n 2; \
+	done
 
 clean:
 	rm -rf $(BUILD) $(VENV)

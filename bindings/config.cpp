@@ -24,7 +24,8 @@ namespace {
 
 py::module_ Yaml() { return py::module_::import("yaml"); }
 
-py::object Plain(py::handle v, int depth = 0);
+// path: the dotted key path of v, for messages ("config" at the top).
+py::object Plain(py::handle v, int depth = 0, const std::string& path = "config");
 
 // yaml.SafeDumper quoting also the strings a YAML 1.2 reader (yaml-cpp)
 // would take for a number, bool or null ("1e5", ".5", "y"), which PyYAML,
@@ -57,27 +58,30 @@ Dumper.add_representer(str, _str)
 }
 
 // yaml.dump with Dumper, on one line (flow) or in block style.
-std::string Dump(py::handle data, bool flow) {
+std::string Dump(py::handle data, bool flow, const std::string& path = "config") {
   return py::str(Yaml().attr("dump")(
-      Plain(data), py::arg("Dumper") = Dumper(), py::arg("default_flow_style") = flow,
+      Plain(data, 0, path), py::arg("Dumper") = Dumper(), py::arg("default_flow_style") = flow,
       py::arg("sort_keys") = false, py::arg("allow_unicode") = true,
       py::arg("width") = std::numeric_limits<double>::infinity()));
 }
 
 // Plain Python data for yaml.dump: tuples become lists, numpy arrays
 // and scalars their .tolist(), os.PathLike objects their path string.
-py::object Plain(py::handle v, int depth) {
-  if (depth > 100) throw py::value_error("config: data nested deeper than 100 levels");
+py::object Plain(py::handle v, int depth, const std::string& path) {
+  if (depth > 100) throw py::value_error(path + ": data nested deeper than 100 levels");
   if (py::isinstance<py::dict>(v)) {
     py::dict out;
     for (auto item : py::reinterpret_borrow<py::dict>(v)) {
-      out[item.first] = Plain(item.second, depth + 1);
+      const std::string key = py::str(item.first);
+      const std::string child = path == "config" ? key : path + "." + key;
+      out[item.first] = Plain(item.second, depth + 1, child.size() > 200 ? path : child);
     }
     return std::move(out);
   }
   if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
     py::list out;
-    for (auto item : v) out.append(Plain(item, depth + 1));
+    std::size_t i = 0;
+    for (auto item : v) out.append(Plain(item, depth + 1, path + "[" + std::to_string(i++) + "]"));
     return std::move(out);
   }
   if (py::isinstance<py::str>(v) || py::isinstance<py::bool_>(v) || py::isinstance<py::int_>(v) ||
@@ -86,17 +90,19 @@ py::object Plain(py::handle v, int depth) {
   }
   const py::type t = py::type::of(v);
   const std::string module = py::str(t.attr("__module__"));
-  if (module == "numpy" && py::hasattr(v, "tolist")) return Plain(v.attr("tolist")(), depth + 1);
+  if (module == "numpy" && py::hasattr(v, "tolist")) {
+    return Plain(v.attr("tolist")(), depth + 1, path);
+  }
   if (py::isinstance(v, py::module_::import("os").attr("PathLike"))) {
     return py::module_::import("os").attr("fspath")(v);
   }
-  throw py::type_error("config: cannot write a value of type " +
+  throw py::type_error(path + ": cannot write a value of type " +
                        std::string(py::str(t.attr("__name__"))) + " as YAML");
 }
 
 // One value as YAML text on one line ("64", "[1, 2]", "null", "'5'").
-std::string DumpValue(py::handle value) {
-  std::string text = Dump(value, /*flow=*/true);
+std::string DumpValue(py::handle value, const std::string& path = "config") {
+  std::string text = Dump(value, /*flow=*/true, path);
   // yaml.dump ends a scalar document with "\n...\n".
   for (const std::string end : {"\n...\n", "...\n", "\n"}) {
     if (text.size() >= end.size() && text.compare(text.size() - end.size(), end.size(), end) == 0) {
@@ -116,7 +122,8 @@ std::vector<std::string> ToOverrides(py::handle overrides) {
         throw py::type_error("overrides: keys must be dotted key strings, got " +
                              std::string(py::repr(item.first)));
       }
-      out.push_back(item.first.cast<std::string>() + "=" + DumpValue(item.second));
+      const std::string key = item.first.cast<std::string>();
+      out.push_back(key + "=" + DumpValue(item.second, key.size() > 200 ? "overrides" : key));
     }
     return out;
   }

@@ -18,6 +18,20 @@ inline std::vector<Point3> ToPoints(pybind11::handle obj, const std::string& nam
                                     bool allow_many) {
   namespace py = pybind11;
   py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  // Only real numbers: numpy's forced cast would otherwise drop imaginary
+  // parts and parse strings ("1", "2", "3").
+  py::array raw;
+  try {
+    raw = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (raw) {
+    const char kind = raw.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b' && kind != 'O') {
+      throw std::invalid_argument(name + ": must be real numbers (x, y, z) in metres, got dtype " +
+                                  std::string(py::str(raw.dtype())));
+    }
+  }
   try {
     a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
   } catch (const py::error_already_set&) {
@@ -42,6 +56,30 @@ inline std::vector<Point3> ToPoints(pybind11::handle obj, const std::string& nam
     out[k] = {a.data()[3 * k], a.data()[3 * k + 1], a.data()[3 * k + 2]};
   }
   return out;
+}
+
+// A float64 array (any shape) of real numbers: bool, integer and float
+// dtypes. Strings, objects and complex numbers (numpy's forced cast would
+// parse the strings and drop the imaginary parts) throw
+// std::invalid_argument naming `name`.
+inline pybind11::array_t<double, pybind11::array::forcecast> ToRealArray(
+    pybind11::handle obj, const std::string& name) {
+  namespace py = pybind11;
+  py::array raw;
+  try {
+    raw = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!raw) {
+    throw std::invalid_argument(name + ": must be real numbers, got " +
+                                std::string(py::str(py::type::of(obj).attr("__name__"))));
+  }
+  const char kind = raw.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') {
+    throw std::invalid_argument(name + ": must be real numbers, got dtype " +
+                                std::string(py::str(raw.dtype())));
+  }
+  return py::array_t<double, py::array::forcecast>::ensure(raw);
 }
 
 inline Point3 ToPoint(pybind11::handle obj, const std::string& name) {

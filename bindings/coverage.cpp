@@ -55,7 +55,8 @@ void RegisterCoverage(py::module_& m) {
   m.def(
       "coverage_summary",
       [](py::array map_in, double threshold_dbm) {
-        auto map = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(map_in);
+        auto map = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(
+            ToRealArray(map_in, "map_dbm"));
         if (!map) throw std::invalid_argument("map_dbm: must be a numeric array");
         std::vector<float> v(map.data(), map.data() + map.size());
         return CoverageSummaryDict(SummarizeCoverage(v, threshold_dbm));

@@ -57,7 +57,7 @@ forest_loss_db: extra loss for a receiver in forest below canopy_height_m.)doc")
       [](py::object distance_m, py::object carrier_hz, const std::string& link) {
         const Link l = ParseLink(link);
         auto f = py::vectorize([l](double d, double fc) { return PathLossDb(d, fc, l); });
-        return f(distance_m, carrier_hz);
+        return f(ToRealArray(distance_m, "distance_m"), ToRealArray(carrier_hz, "carrier_hz"));
       },
       py::arg("distance_m"), py::arg("carrier_hz") = 2.0e9, py::arg("link") = "uav",
       "Path loss of eqs. 3 (link='bs') and 4 (link='uav') as a gain in dB (negative).");
@@ -71,7 +71,7 @@ forest_loss_db: extra loss for a receiver in forest below canopy_height_m.)doc")
           }
           return KnifeEdgeLossDb(x);
         });
-        return f(v);
+        return f(ToRealArray(v, "v"));
       },
       py::arg("v"), "ITU-R P.526 J(v) in dB (>= 0), vectorised over numpy arrays.");
 

@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "bindings.hpp"
+#include "convert.hpp"
+#include "uavrelay/error.hpp"
 #include "uavrelay/raster_writer.hpp"
 
 namespace py = pybind11;
@@ -42,6 +44,11 @@ void Require2d(const py::array& a, const char* name) {
 Terrain FromArray(py::array elevation_in, double cell_size_m,
                   std::optional<py::array> forest_in) {
   Require2d(elevation_in, "elevation");
+  const char kind = elevation_in.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') {
+    throw std::invalid_argument("elevation: must be real numbers, got dtype " +
+                                std::string(py::str(elevation_in.dtype())));
+  }
   FloatArray elevation = FloatArray::ensure(elevation_in);
   if (!elevation) throw std::invalid_argument("elevation: must be numeric");
   const int rows = static_cast<int>(elevation.shape(0));
@@ -55,6 +62,11 @@ Terrain FromArray(py::array elevation_in, double cell_size_m,
           "forest: shape (" + std::to_string(forest_in->shape(0)) + ", " +
           std::to_string(forest_in->shape(1)) + ") differs from elevation's (" +
           std::to_string(rows) + ", " + std::to_string(cols) + ")");
+    }
+    const char forest_kind = forest_in->dtype().kind();
+    if (forest_kind != 'f' && forest_kind != 'i' && forest_kind != 'u' && forest_kind != 'b') {
+      throw std::invalid_argument("forest: must be boolean or numeric, got dtype " +
+                                  std::string(py::str(forest_in->dtype())));
     }
     auto forest = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(*forest_in);
     if (!forest) throw std::invalid_argument("forest: must be boolean or numeric");
@@ -122,7 +134,14 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
                                return py::make_tuple(t.georeference().origin_x,
                                                      t.georeference().origin_y);
                              })
-      .def("ground_at", &Terrain::GroundAt, py::arg("x"), py::arg("y"),
+      .def("ground_at",
+           [](const Terrain& t, double x, double y) {
+             // GroundAt is the unchecked hot path; NaN would index out of bounds.
+             RequireFinite("x", x);
+             RequireFinite("y", y);
+             return t.GroundAt(x, y);
+           },
+           py::arg("x"), py::arg("y"),
            "Bilinear ground elevation (m) at grid-frame coordinates.")
       .def("__repr__", [](const Terrain& t) {
         return "<uavrelay.Terrain " + std::to_string(t.cells()) + "x" +
@@ -135,7 +154,7 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
       [](const std::string& path, py::array values_in, const Terrain& terrain,
          const std::string& description) {
         Require2d(values_in, "values");
-        FloatArray values = FloatArray::ensure(values_in);
+        FloatArray values = FloatArray::ensure(ToRealArray(values_in, "values"));
         if (!values) throw std::invalid_argument("values: must be numeric");
         if (values.shape(0) != terrain.rows() || values.shape(1) != terrain.cols()) {
           throw std::invalid_argument(

@@ -5,6 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config ninja-build
+  clang-14 libclang-rt-14-dev libomp-14-dev
   libtorch-dev libopenblas0-pthread libopenblas-dev
   libeigen3-dev pybind11-dev libgdal-dev gdal-bin libyaml-cpp-dev
   libcli11-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev

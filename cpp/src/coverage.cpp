@@ -16,6 +16,10 @@
 
 namespace uavrelay {
 
+// More threads than any machine has (OpenMP aborts the process when asked
+// for 2^31 of them).
+constexpr int kMaxThreads = 1024;
+
 namespace {
 
 #ifdef UAVRELAY_HAVE_AVX2_WALK
@@ -106,6 +110,10 @@ std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
   if (options.num_threads < 0) {
     throw std::invalid_argument("num_threads: must be >= 0, got " +
                                 std::to_string(options.num_threads));
+  }
+  if (options.num_threads > kMaxThreads) {
+    throw std::invalid_argument("num_threads: must be <= " + std::to_string(kMaxThreads) +
+                                ", got " + std::to_string(options.num_threads));
   }
 
   const int g = terrain.cells();

@@ -56,12 +56,22 @@ void MapCompressorOptions::Validate() const {
                                 std::to_string(static_cast<int>(mode)));
   }
   pca.Validate();
+  // Upper bounds as for env.pca in config.cpp: a stack of 10^9 maps is a
+  // typo, not a plan (it was std::bad_alloc).
   if (stack_depth < 1) {
     throw std::invalid_argument("stack_depth: must be >= 1, got " +
                                 std::to_string(stack_depth));
   }
+  if (stack_depth > 64) {
+    throw std::invalid_argument("stack_depth: must be <= 64, got " +
+                                std::to_string(stack_depth));
+  }
   if (fit_batch_maps < 1) {
     throw std::invalid_argument("fit_batch_maps: must be >= 1, got " +
+                                std::to_string(fit_batch_maps));
+  }
+  if (fit_batch_maps > 10000000) {
+    throw std::invalid_argument("fit_batch_maps: must be <= 10000000, got " +
                                 std::to_string(fit_batch_maps));
   }
 }
@@ -176,9 +186,14 @@ bool MapCompressor::Observe(const Eigen::Ref<const RowMatrixXf>& map) {
   bool fitted_now = false;
   if (pending_count_ == options_.fit_batch_maps) fitted_now = FlushPending();
   const int spm = samples_per_map();
-  if (pending_.rows() == 0) {
-    pending_.resize(static_cast<Eigen::Index>(options_.fit_batch_maps) * spm,
-                    features());
+  const Eigen::Index needed = static_cast<Eigen::Index>(pending_count_ + 1) * spm;
+  if (pending_.rows() < needed) {
+    // Grow geometrically up to the batch, so that a large fit_batch_maps
+    // allocates as maps arrive instead of fit_batch_maps * G^2 doubles up
+    // front (std::bad_alloc on the first map).
+    const Eigen::Index full = static_cast<Eigen::Index>(options_.fit_batch_maps) * spm;
+    pending_.conservativeResize(std::min(full, std::max(needed, 2 * pending_.rows())),
+                                features());
   }
   MapToSamples(map, pending_, pending_count_ * spm);
   ++pending_count_;
@@ -392,6 +407,11 @@ MapCompressor MapCompressor::ReadFields(ByteReader& in, bool with_pending) {
     pending_maps = in.U32("pending maps");
     if (pending_maps >= batch) in.Fail("bad pending count " + std::to_string(pending_maps));
     const std::size_t per_map = static_cast<std::size_t>(grid) * grid;
+    // Check the length before allocating (pending_maps * G^2 doubles).
+    if (pending_maps * per_map > in.remaining() / sizeof(double)) {
+      in.Fail("truncated at field pending maps (" + std::to_string(pending_maps) +
+              " maps of " + Shape(grid, grid) + ")");
+    }
     pending.resize(pending_maps * per_map);
     in.F64Array(pending.data(), pending.size(), "pending maps");
   }
@@ -416,8 +436,7 @@ MapCompressor MapCompressor::ReadFields(ByteReader& in, bool with_pending) {
   out->pca_ = std::move(pca);
   if (pending_maps > 0) {
     const int spm = out->samples_per_map();
-    out->pending_.resize(static_cast<Eigen::Index>(out->options_.fit_batch_maps) * spm,
-                         out->features());
+    out->pending_.resize(static_cast<Eigen::Index>(pending_maps) * spm, out->features());
     std::copy(pending.begin(), pending.end(), out->pending_.data());
     out->pending_count_ = static_cast<int>(pending_maps);
   }

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <limits>
 #include <stdexcept>
@@ -18,6 +19,10 @@
 #include "uavrelay/error.hpp"
 
 namespace uavrelay {
+
+// More threads than any machine has (OpenMP aborts the process when asked
+// for 2^31 of them).
+constexpr int kMaxThreads = 1024;
 namespace {
 
 enum class Objective { kR3, kMinPower, kMeanPower };
@@ -35,6 +40,13 @@ void RequireAtLeast(const char* name, int value, int minimum) {
     throw std::invalid_argument(std::string(name) + ": must be >= " +
                                 std::to_string(minimum) + ", got " +
                                 std::to_string(value));
+  }
+}
+
+void RequireAtMost(const char* name, int value, int maximum) {
+  if (value > maximum) {
+    throw std::invalid_argument(std::string(name) + ": must be <= " + std::to_string(maximum) +
+                                ", got " + std::to_string(value));
   }
 }
 
@@ -99,7 +111,24 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
   RequireAtLeast("grid_z", options.grid_z, 1);
   RequireAtLeast("refinements", options.refinements, 0);
   RequireAtLeast("sweeps", options.sweeps, 1);
+  // Upper bounds: the candidate lists are grid_xy^2 * grid_z points (2^31
+  // per axis was std::bad_alloc), and 2^31 refinements or sweeps never end.
+  RequireAtMost("grid_xy", options.grid_xy, 1000);
+  RequireAtMost("grid_z", options.grid_z, 1000);
+  RequireAtMost("refinements", options.refinements, 64);
+  RequireAtMost("sweeps", options.sweeps, 1000);
+  const std::int64_t points = std::int64_t{options.grid_xy} * options.grid_xy * options.grid_z;
+  if (points > 10000000) {
+    throw std::invalid_argument("grid_xy, grid_z: grid_xy^2 * grid_z must be <= 10000000 "
+                                "candidate points, got " + std::to_string(options.grid_xy) +
+                                "^2 * " + std::to_string(options.grid_z) + " = " +
+                                std::to_string(points));
+  }
   RequireAtLeast("num_threads", options.num_threads, 0);
+  if (options.num_threads > kMaxThreads) {
+    throw std::invalid_argument("num_threads: must be <= " + std::to_string(kMaxThreads) +
+                                ", got " + std::to_string(options.num_threads));
+  }
   const Objective objective = ParseObjective(options.objective);
   const int threads =
       options.num_threads > 0 ? options.num_threads : omp_get_max_threads();

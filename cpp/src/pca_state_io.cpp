@@ -243,6 +243,14 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
             ", basis " + std::to_string(internal) + ", components " +
             std::to_string(k) + ", samples " + std::to_string(seen) + ")");
   }
+  // The arrays must be in the file before anything is allocated for them
+  // (mean, var, basis, singular values; 8-byte count + values each).
+  const std::int64_t array_bytes = (2 * f + internal * f + internal) * 8 + 4 * 8;
+  if (static_cast<std::uint64_t>(array_bytes) > in.remaining()) {
+    in.Fail("truncated: sizes (features " + std::to_string(f) + ", basis " +
+            std::to_string(internal) + ") need " + std::to_string(array_bytes) +
+            " bytes, " + std::to_string(in.remaining()) + " left");
+  }
   p.n_features_ = static_cast<int>(f);
   p.n_internal_ = static_cast<int>(internal);
   p.n_components_ = static_cast<int>(k);
@@ -257,7 +265,8 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
   p.singular_.resize(internal);
   in.F64Array(p.singular_.data(), internal, "singular_values");
   const std::int64_t all_n = in.I64("spectrum length");
-  if (all_n < internal || all_n > kMaxFeatures) {
+  if (all_n < internal || all_n > kMaxFeatures ||
+      static_cast<std::uint64_t>(all_n) * 16 > in.remaining()) {
     in.Fail("bad spectrum length " + std::to_string(all_n));
   }
   p.all_variance_.resize(all_n);
@@ -273,6 +282,11 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
   if (seen > 0) {
     p.components_f_ = p.basis_.topRows(k).cast<float>();
     p.mean_f_ = p.mean_.cast<float>();
+    // Transforms use these float32 copies: a finite double beyond the float
+    // range would make every compressed image non-finite.
+    if (!p.components_f_.allFinite() || !p.mean_f_.allFinite()) {
+      in.Fail("components or mean beyond the float32 range");
+    }
   }
   return p;
 }

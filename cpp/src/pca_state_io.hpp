@@ -59,6 +59,8 @@ class ByteReader {
   void U8Array(std::uint8_t* data, std::size_t n, const char* field);
   // Throws unless every byte before the checksum was read.
   void ExpectEnd();
+  // Bytes left before the checksum (to check a length before allocating).
+  std::size_t remaining() const { return end_ - pos_; }
   [[noreturn]] void Fail(const std::string& problem) const;
   const std::string& path() const { return path_; }
 

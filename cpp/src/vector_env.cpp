@@ -28,6 +28,10 @@
 #include "uavrelay/error.hpp"
 
 namespace uavrelay {
+
+// More threads than any machine has (OpenMP aborts the process when asked
+// for 2^31 of them).
+constexpr int kMaxThreads = 1024;
 namespace {
 
 // OpenBLAS on one thread for the lifetime of the guard when `active`.
@@ -65,6 +69,10 @@ VectorEnvironment::VectorEnvironment(const Config& config, int num_envs,
   if (num_threads < 0) {
     throw std::invalid_argument("num_threads: must be >= 0, got " +
                                 std::to_string(num_threads));
+  }
+  if (num_threads > kMaxThreads) {
+    throw std::invalid_argument("num_threads: must be <= " + std::to_string(kMaxThreads) +
+                                ", got " + std::to_string(num_threads));
   }
   if (num_threads_ == 0) num_threads_ = omp_get_max_threads();
   config.Validate();  // once, with the caller's message, before any thread

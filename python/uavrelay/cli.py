@@ -34,6 +34,25 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: error: {message} (see --help)")
 
 
+def _bounded_int(lo, hi):
+    """An argparse type: an integer in [lo, hi], so that a huge value is a usage
+    error instead of an overflow in the C++ call behind the command."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid int value: '{text}'") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{value} is out of range [{lo}, {hi}]")
+        return value
+    parse.__name__ = "int"
+    return parse
+
+
+_INT = _bounded_int(-2 ** 31, 2 ** 31 - 1)      # counts and sizes: C++ int
+_SEED = _bounded_int(-2 ** 63, 2 ** 63 - 1)     # seeds: C++ int64
+
+
 def _floats(text: str, count: int, name: str):
     parts = text.split(",")
     if len(parts) != count:
@@ -63,14 +82,14 @@ def _add_terrain_args(p):
     g.add_argument("--forest-classes", default="1", metavar="C1,C2",
                    help="forest raster values meaning forest ('' = any non-zero; default 1)")
     g.add_argument("--forest-resampling", default="mode", choices=("mode", "nearest"))
-    g.add_argument("--cells", type=int, default=128, help="cells per side (default 128)")
+    g.add_argument("--cells", type=_INT, default=128, help="cells per side (default 128)")
     g.add_argument("--size-m", type=float, default=28000.0,
                    help="side of the square area in metres (default 28000)")
     g.add_argument("--center", default=None, metavar="A,B",
                    help="window centre for a DEM: lon,lat (default) or x,y with "
                         "--center-crs projected; default the raster's centre")
     g.add_argument("--center-crs", default="lonlat", choices=("lonlat", "projected"))
-    g.add_argument("--seed", type=int, default=0, help="synthetic terrain seed (default 0)")
+    g.add_argument("--seed", type=_SEED, default=0, help="synthetic terrain seed (default 0)")
     g.add_argument("--relief-m", type=float, default=300.0,
                    help="synthetic relief in metres (default 300)")
     g.add_argument("--forest-fraction", type=float, default=0.3,
@@ -451,7 +470,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--rx-height-m", type=float, default=1.5)
     g.add_argument("--threshold-dbm", type=float, default=-90.0,
                    help="sensitivity for the covered fraction (default -90 dBm)")
-    g.add_argument("--threads", type=int, default=0, help="0 = all cores")
+    g.add_argument("--threads", type=_INT, default=0, help="0 = all cores")
     cov.add_argument("--out", required=True, metavar="FILE", help=".png, .npy, .tif or .tiff")
     cov.set_defaults(func=cmd_coverage)
 
@@ -467,8 +486,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "prints the return per episode.")
     _add_config_args(ro)
     ro.add_argument("--policy", default="random", choices=("zero", "random", "oracle"))
-    ro.add_argument("--episodes", type=int, default=1)
-    ro.add_argument("--seed", type=int, default=0)
+    ro.add_argument("--episodes", type=_INT, default=1)
+    ro.add_argument("--seed", type=_SEED, default=0)
     ro.add_argument("--out", default=None, metavar="CSV", help="per-episode CSV")
     ro.add_argument("--render", default=None, metavar="PNG", help="picture of the last step")
     ro.set_defaults(func=cmd_rollout)
@@ -477,10 +496,10 @@ def build_parser() -> argparse.ArgumentParser:
                          description="Grid search (coarse, then refined) for the relay "
                                      "position that maximises the power objective.")
     _add_config_args(orc)
-    orc.add_argument("--seed", type=int, default=0, help="episode seed of the scenario")
-    orc.add_argument("--grid-xy", type=int, default=9)
-    orc.add_argument("--grid-z", type=int, default=5)
-    orc.add_argument("--refinements", type=int, default=3)
+    orc.add_argument("--seed", type=_SEED, default=0, help="episode seed of the scenario")
+    orc.add_argument("--grid-xy", type=_INT, default=9)
+    orc.add_argument("--grid-z", type=_INT, default=5)
+    orc.add_argument("--refinements", type=_INT, default=3)
     orc.add_argument("--objective", default="min_power", choices=("min_power", "r3", "mean_power"))
     orc.set_defaults(func=cmd_oracle)
 
@@ -492,8 +511,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_config_args(tr)
     tr.add_argument("--algo", default="etd3", choices=("td3", "td3_pca", "etd3"),
                     help="td3 (raw map), td3_pca (PCA map) or etd3 (default)")
-    tr.add_argument("--seed", type=int, default=0, help="run seed (default 0)")
-    tr.add_argument("--episodes", type=int, default=None,
+    tr.add_argument("--seed", type=_SEED, default=0, help="run seed (default 0)")
+    tr.add_argument("--episodes", type=_INT, default=None,
                     help="episodes in all, counting those before a resume "
                          "(default: train.episodes)")
     tr.add_argument("--out", required=True, metavar="DIR", help="the run folder")
@@ -509,7 +528,7 @@ def build_parser() -> argparse.ArgumentParser:
                                     "oracle's value.")
     ev.add_argument("--run", required=True, metavar="DIR|FILE",
                     help="a run folder or a checkpoint file")
-    ev.add_argument("--episodes", type=int, default=10, help="default 10")
+    ev.add_argument("--episodes", type=_INT, default=10, help="default 10")
     ev.add_argument("--no-oracle", action="store_true", help="skip the oracle's grid search")
     ev.add_argument("--json", action="store_true", help="print JSON instead of text")
     ev.set_defaults(func=cmd_evaluate)
@@ -527,11 +546,11 @@ def build_parser() -> argparse.ArgumentParser:
                          "(default td3,td3_pca,etd3)")
     ex.add_argument("--seeds", default="0-4", metavar="SEEDS",
                     help="'0-99', '0,3,7' or '0-4,9' (default 0-4)")
-    ex.add_argument("--episodes", type=int, default=None,
+    ex.add_argument("--episodes", type=_INT, default=None,
                     help="episodes per run (default: train.episodes)")
     ex.add_argument("--out", required=True, metavar="DIR", help="the experiment folder")
     where = ex.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None,
+    where.add_argument("--workers", type=_INT, default=None,
                        help="worker processes of a local cluster (default: the cores)")
     where.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                        help="a running Dask scheduler (dask-scheduler) instead")
@@ -547,10 +566,10 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("experiment", metavar="DIR", help="the experiment folder (results/NAME)")
     rp.add_argument("--out", default=None, metavar="DIR",
                     help="where report.md and the PNGs go (default DIR/report)")
-    rp.add_argument("--oracle-episodes", type=int, default=5,
+    rp.add_argument("--oracle-episodes", type=_INT, default=5,
                     help="evaluation episodes per run against the scenario oracle "
                          "(default 5; 0 skips)")
-    rp.add_argument("--pca-maps", type=int, default=300,
+    rp.add_argument("--pca-maps", type=_INT, default=300,
                     help="coverage maps for the Fig. 3 / Fig. 5 analogues (default 300)")
     rp.set_defaults(func=cmd_report)
     return parser

@@ -26,12 +26,21 @@ def _check_action(action, size):
     if a.shape not in ((size,), (size // 3, 3)):
         raise ValueError(f"action: must have shape ({size},) (3 values per UAV), "
                          f"got {a.shape}")
-    a = a.astype(np.float32, copy=False).reshape(size)
+    a = a.reshape(size)
     bad = ~np.isfinite(a)
     if bad.any():
         i = int(np.argmax(bad))
         raise ValueError(f"action[{i}]: must be finite, got {a[i]}")
-    return np.ascontiguousarray(a)
+    # Finite values beyond float32's range (1e300) are clipped like any value
+    # outside [-1, 1], not turned into inf by the cast.
+    return np.ascontiguousarray(_clip_float32(a), dtype=np.float32)
+
+
+def _clip_float32(a):
+    if a.dtype.kind == "f" and a.dtype.itemsize > 4:
+        top = float(np.finfo(np.float32).max)
+        return np.clip(a, -top, top)
+    return a
 
 
 class UavRelayEnv(spaces.env_base()):
@@ -182,10 +191,10 @@ class VectorUavRelayEnv:
             raise ValueError(f"actions: must be a numeric array, got dtype {a.dtype}")
         if a.shape != (n, size):
             raise ValueError(f"actions: must have shape ({n}, {size}), got {a.shape}")
-        a = np.ascontiguousarray(a, dtype=np.float32)
         if not np.isfinite(a).all():
             i, j = np.argwhere(~np.isfinite(a))[0]
             raise ValueError(f"actions[{i}, {j}]: must be finite, got {a[i, j]}")
+        a = np.ascontiguousarray(_clip_float32(a), dtype=np.float32)
         maps, vectors, rewards, terminated, truncated, infos = self._venv.step(a)
         return {"map": maps, "vector": vectors}, rewards, terminated, truncated, infos
 

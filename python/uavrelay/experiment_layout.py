@@ -53,6 +53,9 @@ VARIANTS = {
 # Names that stand for several variants.
 SHORTHANDS = {"ablations": ("etd3-no_stack", "etd3-no_per", "etd3-no_huber", "etd3-no_decay")}
 SEED_FORMS = "'0-99' (a range, both ends included), '0,3,7' (a list) or '0-4,9' (both)"
+# More seeds than this in one experiment is a typo (0-999999999), not a plan:
+# the list of runs would not fit in memory.
+MAX_SEEDS = 100_000
 
 
 def _valid_names():
@@ -127,6 +130,9 @@ def parse_seeds(seeds):
             if hi < lo:
                 raise ValueError(f"seeds: range '{text}'{where} ends before it starts; "
                                  f"write it as '{hi}-{lo}'")
+            if hi - lo + 1 + len(values) > MAX_SEEDS:
+                raise ValueError(f"seeds: range '{text}'{where} holds {hi - lo + 1} seeds; "
+                                 f"an experiment takes at most {MAX_SEEDS}")
             values += range(lo, hi + 1)
     else:
         try:

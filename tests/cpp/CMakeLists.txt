@@ -23,6 +23,7 @@ set(UAVRELAY_CORE_TESTS
   vector_env_test
   concurrency_stress_test
   oracle_test
+  bad_input_test
   rl/sum_tree_test
   rl/replay_test
   rl/prioritized_replay_test
@@ -57,3 +58,25 @@ if(TARGET uavrelay_rl)
   target_compile_options(networks_test PRIVATE ${UAVRELAY_TORCH_TEST_FLAGS})
 endif()
 
+# The fuzz harnesses (tests/fuzz/) without libFuzzer: each replays its seed
+# corpus and the inputs that once crashed a loader (tests/fuzz/corpus/).
+# Small core-only programs; checkpoint.cpp includes no LibTorch header, so
+# the checkpoint harness compiles it in instead of linking uavrelay_rl.
+set(UAVRELAY_FUZZ_DIR ${PROJECT_SOURCE_DIR}/tests/fuzz)
+foreach(h fuzz_config fuzz_terrain_file fuzz_pca_state fuzz_checkpoint)
+  add_executable(${h}_replay ${UAVRELAY_FUZZ_DIR}/${h}.cpp ${UAVRELAY_FUZZ_DIR}/replay_main.cpp)
+  target_link_libraries(${h}_replay PRIVATE uavrelay GDAL::GDAL)
+  target_include_directories(${h}_replay PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${UAVRELAY_FUZZ_DIR})
+  add_test(NAME ${h}_corpus COMMAND ${h}_replay ${UAVRELAY_FUZZ_DIR}/corpus/${h})
+endforeach()
+target_sources(fuzz_checkpoint_replay PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src/rl/checkpoint.cpp)
+
+# Without the agents (UAVRELAY_BUILD_RL=OFF, e.g. make test-asan) the
+# checkpoint container still gets its test: checkpoint.cpp needs no LibTorch.
+if(NOT TARGET uavrelay_rl)
+  add_executable(checkpoint_test rl/checkpoint_test.cpp ${PROJECT_SOURCE_DIR}/cpp/src/rl/checkpoint.cpp)
+  target_link_libraries(checkpoint_test PRIVATE uavrelay GTest::gtest GTest::gtest_main)
+  target_include_directories(checkpoint_test PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src
+                             ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(checkpoint_test DISCOVERY_TIMEOUT 60)
+endif()

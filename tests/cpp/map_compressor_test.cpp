@@ -12,6 +12,7 @@
 #include <string>
 
 #include "coverage_maps_for_tests.hpp"
+#include "pca_state_io.hpp"
 #include "uavrelay/error.hpp"
 #include "test_messages.hpp"
 
@@ -386,4 +387,26 @@ TEST(MapCompressorTest, RejectsBadOptions) {
 }
 
 }  // namespace
+// Regression (tests/fuzz/fuzz_pca_state, selector 2; the input is
+// tests/fuzz/corpus/fuzz_pca_state/crash-pending-maps-huge-alloc.bin): a
+// compressor state claiming 2^24 - 1 pending 1024 x 1024 maps (here 4096 x
+// 4096) made ReadState allocate 2^44 (2^48) doubles before reading them
+// (ASan: allocation-size-too-big;
+// without ASan std::bad_alloc, not the documented uavrelay::Error).
+TEST(MapCompressorTest, ReadStateChecksPendingMapsBeforeAllocating) {
+  ByteWriter w("FUZZMCST", 1);
+  w.U32(4096);           // grid
+  w.U32(0);              // rows mode
+  w.U32(4);              // stack depth
+  w.U32(1u << 24);       // fit_batch_maps
+  w.U32((1u << 24) - 1);  // pending maps, with no data after them
+  ByteReader in(w.Finish(), "FUZZMCST", 1, "state.bin");
+  try {
+    MapCompressor::ReadState(in);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pending maps"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace uavrelay

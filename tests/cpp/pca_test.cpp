@@ -7,13 +7,17 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "pca_state_io.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay {
@@ -193,4 +197,68 @@ TEST(PcaTest, SaveLoadAndCorruptFiles) {
 }
 
 }  // namespace
+// Regression, found by tests/fuzz/fuzz_pca_state (the input is
+// tests/fuzz/corpus/fuzz_pca_state/crash-mean-beyond-float32.bin): a state
+// whose mean held a finite double beyond the float32 range (-3.4e195) loaded,
+// and its float copy made every compressed image -inf (Decompress then threw
+// std::invalid_argument). Load now rejects it.
+TEST(PcaTest, LoadRejectsValuesBeyondTheFloatRange) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "uavrelay_pca_float_range.pca").string();
+  PcaOptions o;
+  o.n_components = 2;
+  IncrementalPCA pca(o);
+  pca.Fit(Data(20, 4, 4, 5));
+  pca.Save(path);
+  // Rewrite the file with mean[0] = -3.4e195 and a correct checksum:
+  // header 12, selection 4 + 8, frozen 4, four counters 32, noise 8, count 8.
+  std::string body = ReadFileBytes(path);
+  body.resize(body.size() - 8);
+  const double big = -3.4e195;
+  std::memcpy(&body[76], &big, 8);
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char ch : body) {
+    h ^= ch;
+    h *= 1099511628211ULL;
+  }
+  body.append(reinterpret_cast<const char*>(&h), 8);
+  WriteFileAtomically(path, body);
+  try {
+    IncrementalPCA::Load(path);
+    FAIL() << "loaded a mean beyond the float32 range";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("float32"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+// Hardening found reviewing the fuzzed reader: sizes are checked against the
+// bytes left before anything is allocated (a 1 MB file with 65536 features
+// and a 32768-row basis used to reserve 16 GB for the basis first).
+TEST(PcaTest, LoadChecksSizesAgainstTheFileBeforeAllocating) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "uavrelay_pca_sizes.pca").string();
+  const std::int64_t f = 1 << 16;
+  ByteWriter w("UAVRPCA1", 1);
+  w.U32(1);    // n_components selection
+  w.F64(1.0);
+  w.U32(0);    // not frozen
+  w.I64(f);    // n_features
+  w.I64(1 << 15);  // n_internal
+  w.I64(1);    // n_components
+  w.I64(1);    // n_samples_seen
+  w.F64(0.0);  // noise variance
+  const std::vector<double> zeros(static_cast<std::size_t>(f), 0.0);
+  w.F64Array(zeros.data(), zeros.size());  // mean
+  w.F64Array(zeros.data(), zeros.size());  // var; no basis follows
+  WriteFileAtomically(path, w.Finish());
+  try {
+    IncrementalPCA::Load(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated: sizes"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 }  // namespace uavrelay

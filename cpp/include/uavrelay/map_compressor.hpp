@@ -131,8 +131,8 @@ class MapCompressor {
   int grid_;
   MapCompressorOptions options_;
   IncrementalPCA pca_;
-  // Maps collected by Observe, already laid out as PCA samples (allocated
-  // on the first Observe: fit_batch_maps * G^2 doubles).
+  // Maps collected by Observe, already laid out as PCA samples (grown as
+  // maps arrive, up to fit_batch_maps * G^2 doubles).
   RowMatrixXd pending_;
   int pending_count_ = 0;
   // Ring buffer of the last stack_depth raw maps; slot history_head_ holds

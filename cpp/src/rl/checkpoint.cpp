@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "pca_state_io.hpp"
@@ -106,6 +107,12 @@ Checkpoint ReadCheckpointBytes(const std::string& bytes, const std::string& sour
     in.Fail("history holds " + std::to_string(n) + " episodes, expected " +
             std::to_string(c.episodes_done));
   }
+  // 19 eight-byte fields per episode must be in the file before allocating.
+  constexpr std::size_t kRecordBytes = 19 * 8;
+  if (static_cast<std::uint64_t>(n) > in.remaining() / kRecordBytes) {
+    in.Fail("truncated: history of " + std::to_string(n) + " episodes, " +
+            std::to_string(in.remaining()) + " bytes left");
+  }
   c.history.resize(static_cast<std::size_t>(n));
   for (EpisodeRecord& r : c.history) {
     ForEachRecordField(
@@ -114,7 +121,12 @@ Checkpoint ReadCheckpointBytes(const std::string& bytes, const std::string& sour
           if constexpr (std::is_floating_point_v<T>) {
             v = in.F64("history");
           } else {
-            v = static_cast<T>(in.I64("history"));
+            const std::int64_t x = in.I64("history");
+            // EpisodeRecord::steps is an int: reject, do not wrap.
+            if (x < std::numeric_limits<T>::min() || x > std::numeric_limits<T>::max()) {
+              in.Fail("history: integer field out of range, got " + std::to_string(x));
+            }
+            v = static_cast<T>(x);
           }
         },
         r);

@@ -3,10 +3,12 @@
 #include "uavrelay/rl/checkpoint.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "pca_state_io.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {
@@ -98,4 +100,70 @@ TEST(CheckpointTest, RunFolderOrFile) {
 }
 
 }  // namespace
+// A checkpoint's bytes up to the history, written field by field, so a test
+// can put any value in the counters and records.
+ByteWriter CheckpointHead(std::int64_t episodes, std::int64_t history_size) {
+  ByteWriter w("UAVRCKPT", 1);
+  for (const char* s : {"0.1.0", "etd3"}) w.Str(s);
+  w.I64(7);  // seed
+  w.Str("seed: 7\n");
+  for (std::int64_t d : {4, 4, 6, 2}) w.I64(d);  // shape
+  w.I64(episodes);
+  w.I64(0);  // total steps
+  w.F64(0.0);
+  for (int i = 0; i < 5; ++i) w.Str("");  // agent, replay, env, two RNGs
+  w.I64(history_size);
+  return w;
+}
+
+// Regression (tests/fuzz/fuzz_checkpoint; the input is
+// tests/fuzz/corpus/fuzz_checkpoint/crash-history-huge-alloc.bin): a
+// checkpoint claiming 2^40 episodes made ReadCheckpointBytes allocate the
+// whole history before reading it (ASan: allocation-size-too-big; without
+// ASan std::bad_alloc, not uavrelay::Error).
+TEST(CheckpointTest, HugeHistoryIsAnErrorNotAnAllocation) {
+  const std::int64_t n = std::int64_t{1} << 40;
+  try {
+    ReadCheckpointBytes(CheckpointHead(n, n).Finish(), "ckpt.bin");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("history of"), std::string::npos) << e.what();
+  }
+}
+
+// Regression, found by tests/fuzz/fuzz_checkpoint (its check that a read
+// checkpoint writes back to the same bytes; the input is
+// tests/fuzz/corpus/fuzz_checkpoint/crash-steps-out-of-int-range.bin): a
+// record's steps (an int) of 2^47 was silently truncated to 0. Now an error.
+TEST(CheckpointTest, RecordIntegersOutOfRangeAreErrors) {
+  for (std::int64_t steps : {std::int64_t{1} << 47, -(std::int64_t{1} << 40)}) {
+    ByteWriter w = CheckpointHead(1, 1);
+    w.I64(1);      // episode
+    w.I64(steps);  // steps
+    for (int i = 0; i < 11; ++i) w.F64(0.0);  // return .. actor_loss
+    w.I64(0);      // updates
+    w.I64(0);      // total_steps
+    for (int i = 0; i < 4; ++i) w.F64(0.0);   // sigma .. eval_min_user_power_dbm
+    try {
+      ReadCheckpointBytes(w.Finish(), "ckpt.bin");
+      FAIL() << steps;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    }
+  }
+  // In range it reads back exactly.
+  ByteWriter w = CheckpointHead(1, 1);
+  w.I64(1);
+  w.I64(123);
+  for (int i = 0; i < 11; ++i) w.F64(0.5);
+  w.I64(2);
+  w.I64(3);
+  for (int i = 0; i < 4; ++i) w.F64(0.25);
+  const std::string bytes = w.Finish();
+  const Checkpoint c = ReadCheckpointBytes(bytes, "ckpt.bin");
+  ASSERT_EQ(c.history.size(), 1u);
+  EXPECT_EQ(c.history[0].steps, 123);
+  EXPECT_EQ(WriteCheckpointBytes(c), bytes);
+}
+
 }  // namespace uavrelay::rl

@@ -1,0 +1,177 @@
+// Writes the seed corpora of the harnesses with the library's own writers:
+//   make_fuzz_corpus <tests/fuzz/corpus>
+// (make fuzz runs it before fuzzing; the files are small and committed).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "fuzz_common.hpp"
+#include "pca_state_io.hpp"
+#include "uavrelay/config.hpp"
+#include "uavrelay/map_compressor.hpp"
+#include "uavrelay/pca.hpp"
+#include "uavrelay/raster_writer.hpp"
+#include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/terrain.hpp"
+
+#include <cpl_conv.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
+
+namespace fs = std::filesystem;
+using uavrelay::RowMatrixXd;
+using uavrelay::RowMatrixXf;
+
+namespace {
+
+void Put(const fs::path& dir, const std::string& name, const std::string& bytes) {
+  fs::create_directories(dir);
+  std::ofstream out(dir / name, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string Slurp(const std::string& path) { return uavrelay::ReadFileBytes(path); }
+
+RowMatrixXd Random(int rows, int cols, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n;
+  RowMatrixXd x(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) x(i, j) = n(rng) * (1 + j % 3);
+  return x;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_fuzz_corpus CORPUS_DIR\n");
+    return 2;
+  }
+  const fs::path root = argv[1];
+  const std::string tmp = (fs::temp_directory_path() / "uavrelay_corpus.tmp").string();
+
+  // config: the resolved default configuration, and a small hand-written one.
+  Put(root / "fuzz_config", "default.yaml", uavrelay::ConfigToYaml(uavrelay::DefaultConfig()));
+  Put(root / "fuzz_config", "small.yaml",
+      "seed: 3\nenv:\n  grid:\n    cells: 16\n  pca:\n    n_components: 4\n"
+      "agent:\n  td3:\n    actor_lr: 5.0e-4\n");
+
+  // PCA state: selector byte (0 PCA, 1 MapCompressor) + file without checksum.
+  {
+    uavrelay::PcaOptions o;
+    o.n_components = 3;
+    uavrelay::IncrementalPCA pca(o);
+    pca.Fit(Random(12, 6, 1));
+    pca.Save(tmp);
+    Put(root / "fuzz_pca_state", "pca_n3.bin",
+        std::string(1, '\0') + uavrelay::fuzz::WithoutChecksum(Slurp(tmp)));
+    uavrelay::PcaOptions v;
+    v.variance = 0.9;
+    uavrelay::IncrementalPCA pv(v);
+    pv.Fit(Random(10, 5, 2));
+    pv.Save(tmp);
+    Put(root / "fuzz_pca_state", "pca_variance.bin",
+        std::string(1, '\0') + uavrelay::fuzz::WithoutChecksum(Slurp(tmp)));
+  }
+  for (int mode = 0; mode < 2; ++mode) {
+    uavrelay::MapCompressorOptions o;
+    o.mode = mode ? uavrelay::CompressionMode::kMaps : uavrelay::CompressionMode::kRows;
+    o.pca = uavrelay::PcaOptions{};
+    o.pca.n_components = 2;
+    uavrelay::MapCompressor c(4, o);
+    std::vector<RowMatrixXf> maps;
+    for (int i = 0; i < 4; ++i) maps.push_back(Random(4, 4, 10 + i).cast<float>());
+    c.FitBatch(maps);
+    c.Save(tmp);
+    Put(root / "fuzz_pca_state", mode ? "compressor_maps.bin" : "compressor_rows.bin",
+        std::string(1, '\1') + uavrelay::fuzz::WithoutChecksum(Slurp(tmp)));
+    // The state with two pending maps (fit_batch_maps 4).
+    uavrelay::MapCompressorOptions po = o;
+    po.fit_batch_maps = 4;
+    uavrelay::MapCompressor pc(4, po);
+    pc.FitBatch(maps);
+    pc.Observe(maps[0]);
+    pc.Observe(maps[1]);
+    uavrelay::ByteWriter w(uavrelay::fuzz::kCompressorStateMagic, 1);
+    pc.WriteState(w);
+    Put(root / "fuzz_pca_state", mode ? "state_maps.bin" : "state_rows.bin",
+        std::string(1, '\2') + uavrelay::fuzz::WithoutChecksum(w.Finish()));
+  }
+
+  // Checkpoint container: small blobs, two history records.
+  {
+    uavrelay::rl::Checkpoint c;
+    c.library_version = "0.1.0";
+    c.algorithm = "etd3";
+    c.seed = 7;
+    c.config_yaml = "seed: 7\n";
+    c.shape.map_rows = 4;
+    c.shape.map_cols = 4;
+    c.shape.vector_size = 6;
+    c.shape.action_size = 2;
+    c.episodes_done = 2;
+    c.total_steps = 20;
+    c.wall_time_s = 1.5;
+    c.agent_state = "agent";
+    c.replay_state = "replay";
+    c.env_state = "env";
+    c.action_rng = "1 2 3";
+    c.replay_rng = "4 5 6";
+    c.history.resize(2);
+    c.history[0].episode = 1;
+    c.history[1].episode = 2;
+    Put(root / "fuzz_checkpoint", "two_episodes.bin",
+        uavrelay::fuzz::WithoutChecksum(uavrelay::rl::WriteCheckpointBytes(c)));
+    c.episodes_done = 0;
+    c.history.clear();
+    Put(root / "fuzz_checkpoint", "empty_history.bin",
+        uavrelay::fuzz::WithoutChecksum(uavrelay::rl::WriteCheckpointBytes(c)));
+  }
+  // Rasters: selector byte (bit 0-1: file name, bit 2: 200 m window; see
+  // fuzz_terrain_file.cpp) + a small GeoTIFF in UTM zone 32N.
+  {
+    OGRSpatialReferenceH srs = OSRNewSpatialReference(nullptr);
+    OSRImportFromEPSG(srs, 32632);
+    char* wkt = nullptr;
+    OSRExportToWkt(srs, &wkt);
+    uavrelay::GeoReference geo;
+    geo.known = true;
+    geo.crs_wkt = wkt;
+    geo.origin_x = 400000.0;
+    geo.origin_y = 5100000.0;
+    for (int cells : {8, 20}) {
+      std::vector<float> z(static_cast<std::size_t>(cells) * cells);
+      for (std::size_t i = 0; i < z.size(); ++i) z[i] = 500.0f + 3.0f * (i % 17);
+      uavrelay::Terrain t = uavrelay::Terrain::FromArray(z, cells, cells, 2000.0 / cells);
+      t.set_georeference(geo);
+      const std::string tif = tmp + ".tif";
+      uavrelay::WriteGeoTiff(tif, z, t, "elevation");
+      Put(root / "fuzz_terrain_file", "utm_" + std::to_string(cells) + ".bin",
+          std::string(1, cells == 8 ? '\0' : '\4') + Slurp(tif));
+      std::remove(tif.c_str());
+    }
+    // Int16 with a nodata value and a few nodata cells.
+    GDALAllRegister();
+    const std::string tif = tmp + ".tif";
+    GDALDatasetH ds = GDALCreate(GDALGetDriverByName("GTiff"), tif.c_str(), 10, 10, 1,
+                                 GDT_Int16, nullptr);
+    double gt[6] = {400000.0, 200.0, 0.0, 5100000.0, 0.0, -200.0};
+    GDALSetGeoTransform(ds, gt);
+    GDALSetProjection(ds, wkt);
+    GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+    GDALSetRasterNoDataValue(band, -32768);
+    std::int16_t v[100];
+    for (int i = 0; i < 100; ++i) v[i] = (i % 7 == 0) ? -32768 : static_cast<std::int16_t>(800 + i);
+    if (GDALRasterIO(band, GF_Write, 0, 0, 10, 10, v, 10, 10, GDT_Int16, 0, 0) != CE_None) return 1;
+    GDALClose(ds);
+    Put(root / "fuzz_terrain_file", "int16_nodata.bin", std::string(1, '\0') + Slurp(tif));
+    std::remove(tif.c_str());
+    CPLFree(wkt);
+    OSRDestroySpatialReference(srs);
+  }
+  std::remove(tmp.c_str());
+  return 0;
+}
