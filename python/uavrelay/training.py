@@ -85,13 +85,30 @@ def history_frame(columns):
 
 
 def read_history(run_folder):
-    """The episodes.csv of a run folder as a DataFrame (empty fields: NaN)."""
+    """The episodes.csv of a run folder as a DataFrame (empty fields: NaN).
+
+    Raises uavrelay.Error when the folder has no episodes.csv, or when the
+    file is not one the trainer wrote (other columns, non-numeric values)."""
     import pandas as pd
 
-    # round_trip: pandas' default float parser is off by an ulp at times; the
-    # file's 17 digits then give back the trainer's doubles exactly.
-    return pd.read_csv(os.path.join(os.fspath(run_folder), EPISODES_FILE),
-                       float_precision="round_trip")
+    path = os.path.join(os.fspath(run_folder), EPISODES_FILE)
+    if not os.path.isfile(path):
+        raise _core.Error(f"{os.fspath(run_folder)}: no {EPISODES_FILE} (not a training run "
+                          "folder, or no episode written yet)")
+    try:
+        # round_trip: pandas' default float parser is off by an ulp at times;
+        # the file's 17 digits then give back the trainer's doubles exactly.
+        df = pd.read_csv(path, float_precision="round_trip")
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
+        raise _core.Error(f"{path}: not an episodes file: {e}") from None
+    expected = episode_columns() if getattr(_core, "has_rl", False) else None
+    if expected is not None and list(df.columns) != expected:
+        raise _core.Error(f"{path}: not an episodes file: columns {list(df.columns)[:4]}..., "
+                          f"expected {expected[:4]}...")
+    bad = [c for c in df.columns if not pd.api.types.is_numeric_dtype(df[c])]
+    if bad:
+        raise _core.Error(f"{path}: not an episodes file: column {bad[0]!r} is not numeric")
+    return df
 
 
 def agent_defaults(algo="etd3"):

@@ -961,3 +961,17 @@ def test_cli_program_bad_arguments(tmp_path, name):
                                          env.get("PYTHONPATH", "").split(os.pathsep) if p])
     r = subprocess.run(_cli() + args, capture_output=True, text=True, timeout=60, env=env)
     _check_cli_result(tmp_path, name, r.returncode, r.stderr)
+
+
+@pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
+@pytest.mark.parametrize("content, message", [
+    (None, "no episodes.csv"),
+    (b"", "not an episodes file"),
+    (b"a,b\n1,2\n", "not an episodes file: columns"),
+    (b"\xff\xfe\x00junk\n\x00\x01", "not an episodes file"),
+])
+def test_read_history_of_a_folder_that_is_not_a_run(tmp_path, content, message):
+    if content is not None:
+        (tmp_path / "episodes.csv").write_bytes(content)
+    with pytest.raises(uavrelay.Error, match=message):
+        uavrelay.read_history(tmp_path)
