@@ -12,13 +12,31 @@
 #include "coverage_row.hpp"
 #include "profile_walk.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/thread_limits.hpp"
 #include "uavrelay/simd.hpp"
 
 namespace uavrelay {
 
-// More threads than any machine has (OpenMP aborts the process when asked
-// for 2^31 of them).
-constexpr int kMaxThreads = 1024;
+
+namespace internal {
+
+std::vector<float> CornerQuads(const Terrain& terrain) {
+  const int g = terrain.cells();
+  const float* e = terrain.elevation().data();
+  std::vector<float> quads(4 * static_cast<std::size_t>(g) * g, 0.0f);
+  for (int i = 0; i + 1 < g; ++i) {
+    for (int j = 0; j + 1 < g; ++j) {
+      const std::size_t c = static_cast<std::size_t>(i) * g + j;
+      quads[4 * c] = e[c];
+      quads[4 * c + 1] = e[c + 1];
+      quads[4 * c + 2] = e[c + g];
+      quads[4 * c + 3] = e[c + g + 1];
+    }
+  }
+  return quads;
+}
+
+}  // namespace internal
 
 namespace {
 
@@ -30,7 +48,6 @@ void CoverageRows(const Terrain& terrain, const RadioModel& radio,
                   const CoverageOptions& options, double log10_carrier,
                   double wavelength, int threads, std::vector<float>* map) {
   const int g = terrain.cells();
-  const double cell = terrain.cell_size_m();
   const bool under_canopy = options.rx_height_m < radio.canopy_height_m;
   const bool wide = internal::Avx512WalkAvailable();
   // The 8-lane walk loads each point's four corners at once from these
@@ -107,14 +124,7 @@ std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
     throw std::invalid_argument("rx_height_m: must be >= 0, got " +
                                 FormatValue(options.rx_height_m));
   }
-  if (options.num_threads < 0) {
-    throw std::invalid_argument("num_threads: must be >= 0, got " +
-                                std::to_string(options.num_threads));
-  }
-  if (options.num_threads > kMaxThreads) {
-    throw std::invalid_argument("num_threads: must be <= " + std::to_string(kMaxThreads) +
-                                ", got " + std::to_string(options.num_threads));
-  }
+  RequireThreadCount("num_threads", options.num_threads);
 
   const int g = terrain.cells();
   const double cell = terrain.cell_size_m();

@@ -39,7 +39,8 @@ struct CoverageRowInputs {
 
 // For every cell (i, j) with i, j <= cells - 2, the four corners of its
 // bilinear patch (e[i][j], e[i][j+1], e[i+1][j], e[i+1][j+1]) at
-// 4 (i cells + j): one 16-byte load per profile point instead of two gathers.
+// 4 (i cells + j): one 16-byte load per profile point instead of two gathers
+// (defined in coverage.cpp, which builds them once per map).
 std::vector<float> CornerQuads(const Terrain& terrain);
 
 // Scratch of kRowScratchArrays * RowScratchSize(cells) doubles per thread.

@@ -17,12 +17,10 @@
 #include <string>
 
 #include "uavrelay/error.hpp"
+#include "uavrelay/thread_limits.hpp"
 
 namespace uavrelay {
 
-// More threads than any machine has (OpenMP aborts the process when asked
-// for 2^31 of them).
-constexpr int kMaxThreads = 1024;
 namespace {
 
 enum class Objective { kR3, kMinPower, kMeanPower };
@@ -124,11 +122,7 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
                                 "^2 * " + std::to_string(options.grid_z) + " = " +
                                 std::to_string(points));
   }
-  RequireAtLeast("num_threads", options.num_threads, 0);
-  if (options.num_threads > kMaxThreads) {
-    throw std::invalid_argument("num_threads: must be <= " + std::to_string(kMaxThreads) +
-                                ", got " + std::to_string(options.num_threads));
-  }
+  RequireThreadCount("num_threads", options.num_threads);
   const Objective objective = ParseObjective(options.objective);
   const int threads =
       options.num_threads > 0 ? options.num_threads : omp_get_max_threads();

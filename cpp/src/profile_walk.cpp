@@ -7,10 +7,8 @@
 #include <cstring>
 #include <vector>
 
-#include "coverage_row.hpp"
 #include "profile_walk_scalar.hpp"
 #include "uavrelay/simd.hpp"
-#include "uavrelay/terrain.hpp"
 
 namespace uavrelay {
 namespace internal {
@@ -52,24 +50,7 @@ const double* Reciprocals(int n) {
   return table.data();
 }
 
-std::vector<float> CornerQuads(const Terrain& terrain) {
-  const int g = terrain.cells();
-  const float* e = terrain.elevation().data();
-  std::vector<float> quads(4 * static_cast<std::size_t>(g) * g, 0.0f);
-  for (int i = 0; i + 1 < g; ++i) {
-    for (int j = 0; j + 1 < g; ++j) {
-      const std::size_t c = static_cast<std::size_t>(i) * g + j;
-      quads[4 * c] = e[c];
-      quads[4 * c + 1] = e[c + 1];
-      quads[4 * c + 2] = e[c + g];
-      quads[4 * c + 3] = e[c + g + 1];
-    }
-  }
-  return quads;
-}
-
-ProfileMaxima WalkClampedProfile(const Terrain& terrain, const ProfileWalk& w) {
-  (void)terrain;  // w.elevation is the terrain's; GroundAt's clamps are in WalkPoint
+ProfileMaxima WalkClampedProfile(const ProfileWalk& w) {
   ProfileMaxima m;
   for (int k = 1; k < w.segments; ++k) WalkPoint(w, k, /*clamp=*/true, &m);
   return m;

@@ -22,10 +22,6 @@
 // SetSimdEnabled(false) or UAVRELAY_SIMD=off in the environment says not.
 #pragma once
 
-namespace uavrelay {
-class Terrain;
-}
-
 namespace uavrelay::internal {
 
 struct ProfileWalk {
@@ -73,8 +69,8 @@ struct ProfileMaxima {
 const double* Reciprocals(int n);
 
 // The same walk for paths that touch the border strip outside the hull of
-// the cell centres, with Terrain::GroundAt's clamps (w.elevation unused).
-ProfileMaxima WalkClampedProfile(const Terrain& terrain, const ProfileWalk& w);
+// the cell centres, with Terrain::GroundAt's clamps.
+ProfileMaxima WalkClampedProfile(const ProfileWalk& w);
 
 // The walks below need a prepared walk (PrepareWalk).
 

@@ -119,7 +119,7 @@ ChannelGain ChannelGainUnchecked(const Terrain& terrain, const RadioModel& radio
       const internal::ProfileMaxima m =
           InsideCentreHull(terrain, tx.x, tx.y) && InsideCentreHull(terrain, rx.x, rx.y)
               ? internal::WalkInteriorProfile(w)
-              : internal::WalkClampedProfile(terrain, w);
+              : internal::WalkClampedProfile(w);
       diffraction_loss_db = LossFromMaxima(radio.diffraction, m, horizontal_m,
                                            tx_abs, rx_abs, wavelength_m);
     }

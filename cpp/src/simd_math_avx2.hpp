@@ -7,8 +7,9 @@
 // with log10(2) split in two. For positive normal finite x.
 // Exp: x = n ln 2 + r, |r| <= ln(2) / 2, Taylor series of e^r to r^13
 // (truncation 4e-18), scaled by 2^n. For x in [-700, 700].
-// Both agree with glibc's log10 and exp to a few units in the last place
-// (tests/cpp/coverage_row_test.cpp measures it).
+// Both are within a few units in the last place of glibc's log10 and exp;
+// tests/cpp/simd_test.cpp checks their effect end to end (coverage rows
+// equal the scalar ChannelGain, which uses libm, to 1e-9 dB).
 #pragma once
 
 #include <immintrin.h>

@@ -26,12 +26,10 @@
 #include <string>
 
 #include "uavrelay/error.hpp"
+#include "uavrelay/thread_limits.hpp"
 
 namespace uavrelay {
 
-// More threads than any machine has (OpenMP aborts the process when asked
-// for 2^31 of them).
-constexpr int kMaxThreads = 1024;
 namespace {
 
 // OpenBLAS on one thread for the lifetime of the guard when `active`.
@@ -66,14 +64,7 @@ VectorEnvironment::VectorEnvironment(const Config& config, int num_envs,
     throw std::invalid_argument("num_envs: must be >= 1, got " +
                                 std::to_string(num_envs));
   }
-  if (num_threads < 0) {
-    throw std::invalid_argument("num_threads: must be >= 0, got " +
-                                std::to_string(num_threads));
-  }
-  if (num_threads > kMaxThreads) {
-    throw std::invalid_argument("num_threads: must be <= " + std::to_string(kMaxThreads) +
-                                ", got " + std::to_string(num_threads));
-  }
+  RequireThreadCount("num_threads", num_threads);
   if (num_threads_ == 0) num_threads_ = omp_get_max_threads();
   config.Validate();  // once, with the caller's message, before any thread
   // Construction (terrain, PCA warm-up) is the slow part: build in parallel.

@@ -69,7 +69,7 @@ TEST_F(SimdTest, Avx2WalkIsBitIdenticalToTheScalarWalks) {
       const internal::ProfileWalk w = MakeWalk(t, x0, y0, x1, y1, bullington);
       const internal::ProfileMaxima fast = internal::WalkInteriorProfileAvx2(w);
       const internal::ProfileMaxima ref =
-          border ? internal::WalkClampedProfile(t, w) : internal::WalkInteriorProfileScalar(w);
+          border ? internal::WalkClampedProfile(w) : internal::WalkInteriorProfileScalar(w);
       ASSERT_TRUE(SameBits(fast.key, ref.key)) << n << ": " << fast.key << " vs " << ref.key;
       ASSERT_TRUE(SameBits(fast.s_tim, ref.s_tim)) << n;
       ASSERT_TRUE(SameBits(fast.s_rim, ref.s_rim)) << n;

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "uavrelay/rl/sum_tree.hpp"
+
 namespace uavrelay::rl {
 
 namespace {
@@ -17,7 +19,6 @@ std::uint64_t NextPowerOfTwo(std::uint64_t n) {
   return p;
 }
 
-constexpr std::uint64_t kSumTreeBytesPerLeaf = 32;  // sum_tree.hpp
 constexpr std::uint64_t kCopiesPerParameter = 5;    // params, grads, m, v, target
 
 }  // namespace
@@ -25,15 +26,12 @@ constexpr std::uint64_t kCopiesPerParameter = 5;    // params, grads, m, v, targ
 MemoryEstimate EstimateTrainingMemory(const ReplayOptions& replay, bool prioritized,
                                       std::int64_t parameter_count) {
   MemoryEstimate e;
-  const std::uint64_t slot =
-      sizeof(float) * (static_cast<std::uint64_t>(replay.frame_size()) + replay.vector_size +
-                       replay.action_size + 1) +
-      2 * sizeof(std::uint8_t);
+  const std::uint64_t slot = replay.bytes_per_slot();
   const auto capacity = static_cast<std::uint64_t>(replay.capacity < 0 ? 0 : replay.capacity);
   e.replay_bytes = capacity * slot;
   e.bytes_per_transition = slot;
   if (prioritized) {
-    const std::uint64_t tree = NextPowerOfTwo(capacity) * kSumTreeBytesPerLeaf;
+    const std::uint64_t tree = NextPowerOfTwo(capacity) * SumTree::kBytesPerLeaf;
     e.replay_bytes += tree;
     e.bytes_per_transition += capacity ? (tree + capacity - 1) / capacity : 0;
   }

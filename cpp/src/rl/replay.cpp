@@ -382,11 +382,7 @@ void ReplayMemory::UpdatePriorities(const std::vector<std::int64_t>& indices,
 
 // ---- sizes ----------------------------------------------------------------------
 
-std::size_t ReplayMemory::BytesPerTransition() const {
-  const ReplayOptions& o = options_;
-  return sizeof(float) * (o.frame_size() + o.vector_size + o.action_size + 1) +
-         2 * sizeof(std::uint8_t);
-}
+std::size_t ReplayMemory::BytesPerTransition() const { return options_.bytes_per_slot(); }
 
 std::size_t ReplayMemory::NaiveBytesPerTransition() const {
   const ReplayOptions& o = options_;

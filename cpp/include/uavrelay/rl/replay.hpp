@@ -80,6 +80,13 @@ struct ReplayOptions {
   // Columns and floats of an observation map (the network input).
   int map_cols() const { return stack_depth * frame_cols; }
   int map_size() const { return map_rows * map_cols(); }
+  // Bytes one slot stores: its frame, vector, action, reward and the
+  // terminal and episode-start flags (ReplayMemory::BytesPerTransition).
+  std::size_t bytes_per_slot() const {
+    return sizeof(float) * (static_cast<std::size_t>(frame_size()) + vector_size +
+                            action_size + 1) +
+           2 * sizeof(std::uint8_t);
+  }
 
   // Throws std::invalid_argument naming the field and value.
   void Validate() const;

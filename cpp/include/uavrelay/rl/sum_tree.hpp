@@ -20,6 +20,7 @@
 // 32 bytes per leaf (sum and max arrays of 2 * leaves doubles).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,10 @@ namespace uavrelay::rl {
 
 class SumTree {
  public:
+  // Memory per leaf (sum and max, each 2 doubles per leaf); leaves are the
+  // capacity rounded up to a power of two.
+  static constexpr std::size_t kBytesPerLeaf = 4 * sizeof(double);
+
   // capacity >= 1 (std::invalid_argument naming `capacity` otherwise); every
   // leaf starts at priority 0.
   explicit SumTree(std::int64_t capacity);
