@@ -7,6 +7,10 @@
 #   make test-asan  the core library and its C++ tests under AddressSanitizer
 #               and UndefinedBehaviorSanitizer (GCC, build-asan/)
 #   make test-asan-python  the Python tests against the instrumented module
+#   make test-asan-rl  the LibTorch agents and their tests under the same
+#               sanitizers (build-asan-rl/; slow to build)
+#   make test-tsan  VectorEnv, coverage, oracle and the concurrency stress
+#               test under ThreadSanitizer (clang-14, libomp + archer)
 #   make fuzz SECONDS=60  libFuzzer harnesses of the loaders (tests/fuzz/,
 #               clang-14, build-fuzz/), each run for SECONDS seconds
 #   docs/testing.md: what each covers, durations, what is not covered.
@@ -19,7 +23,7 @@ SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
 .PHONY: all deps venv build install demo test test-cpp test-python test-package bench clean \
-  asan-build test-asan test-asan-python fuzz fuzz-build fuzz-corpus
+  asan-build test-asan test-asan-python asan-rl-build test-asan-rl tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
 
@@ -90,6 +94,27 @@ asan-build: deps $(ASAN_BUILD)/CMakeCache.txt
 test-asan: asan-build
 	cd $(ASAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
 
+# The LibTorch agents (uavrelay_rl) and their C++ tests under the same
+# sanitizers, in a build of their own (build-asan-rl/, no bindings): LibTorch
+# is not instrumented, so this checks our side of every tensor call, the
+# replay, trainer and checkpoint code around it. Slow to build (docs/testing.md).
+ASAN_RL_BUILD ?= build-asan-rl
+ASAN_RL_TESTS := agent_options_test train_options_test td3_test networks_test checkpoint_test \
+  trainer_test trained_agent_test fuzz_agent_state_replay
+
+$(ASAN_RL_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(ASAN_RL_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS="-O1 $(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)" \
+	  -DCMAKE_SHARED_LINKER_FLAGS="$(SAN_FLAGS)" -DUAVRELAY_BUILD_PYTHON=OFF \
+	  -DUAVRELAY_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(SYSTEM_PYTHON)
+
+asan-rl-build: deps $(ASAN_RL_BUILD)/CMakeCache.txt
+	cmake --build $(ASAN_RL_BUILD) -j $(JOBS) --target $(ASAN_RL_TESTS)
+
+test-asan-rl: asan-rl-build
+	cd $(ASAN_RL_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) \
+	  -R '^(AgentOptions|TrainOptions|Td3|Networks|Checkpoint|Trainer|TrainedAgent)[A-Za-z]*Test\.|^fuzz_agent_state_corpus$$'
+
 # The Python tests with the instrumented _core module: the package's .py
 # files and the module are linked into $(ASAN_BUILD)/pyroot (not installed,
 # so the console-script test is deselected); libasan is
@@ -108,10 +133,38 @@ test-asan-python: asan-build
 	  $(SYSTEM_PYTHON) -m pytest -q -p no:cacheprovider tests/python \
 	  --deselect tests/python/test_cli.py::test_console_script_exists $(PYTEST_ARGS)
 
+# ---- ThreadSanitizer (docs/testing.md) --------------------------------------
+# The multithreaded parts (VectorEnv, coverage rows, oracle, the concurrency
+# stress test) under TSan, built with clang-14 so that OpenMP is LLVM's
+# libomp; libarcher (OMP_TOOL_LIBRARIES) tells TSan about OpenMP's barriers
+# and locks, without which every parallel region is a false report.
+TSAN_BUILD ?= build-tsan
+TSAN_TESTS := concurrency_stress_test vector_env_test coverage_test oracle_test simd_test
+TSAN_FLAGS := -fsanitize=thread -g -O1
+ARCHER := /usr/lib/llvm-14/lib/libarcher.so
+
+$(TSAN_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+	  -DCMAKE_CXX_FLAGS="$(TSAN_FLAGS)" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="" \
+	  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" \
+	  -DUAVRELAY_BUILD_RL=OFF -DUAVRELAY_BUILD_BENCH=OFF -DUAVRELAY_BUILD_PYTHON=OFF
+
+tsan-build: deps $(TSAN_BUILD)/CMakeCache.txt
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TESTS)
+
+test-tsan: tsan-build
+	@for t in $(TSAN_TESTS); do \
+	  echo "tsan: $$t"; \
+	  OMP_TOOL_LIBRARIES=$(ARCHER) \
+	  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 history_size=4" \
+	    $(TSAN_BUILD)/tests/cpp/$$t --gtest_brief=1 || exit 1; \
+	done
+
 # ---- fuzzing (tests/fuzz/, docs/testing.md) ---------------------------------
 FUZZ_BUILD ?= build-fuzz
 SECONDS ?= 60
-FUZZERS := fuzz_config fuzz_terrain_file fuzz_pca_state fuzz_checkpoint
+FUZZERS := fuzz_config fuzz_terrain_file fuzz_pca_state fuzz_checkpoint fuzz_agent_state
 # -rss_limit_mb also limits single allocations: a loader that believes a
 # corrupt length and asks for gigabytes is a finding.
 FUZZ_FLAGS ?= -rss_limit_mb=2048 -timeout=30 -print_final_stats=1

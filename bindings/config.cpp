@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "bindings.hpp"
+#include "int_arg.hpp"
 
 namespace py = pybind11;
 
@@ -221,9 +222,9 @@ YAML for their owners. Invalid values raise ValueError naming the key path.)doc"
            "KeyError for unknown paths.")
       .def_property(
           "seed", [](const Config& c) { return c.seed; },
-          [](Config& c, std::int64_t seed) {
+          [](Config& c, const IntArg& seed) {
             Config next = c;
-            next.seed = seed;
+            next.seed = seed.As<std::int64_t>("seed");
             next.Validate();
             c = std::move(next);
           },

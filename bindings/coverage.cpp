@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "bindings.hpp"
+#include "int_arg.hpp"
 #include "convert.hpp"
 
 namespace py = pybind11;
@@ -30,12 +31,12 @@ void RegisterCoverage(py::module_& m) {
   m.def(
       "coverage_map",
       [](const Terrain& terrain, const RadioModel& radio, py::object uav_xyz,
-         double tx_power_dbm, double rx_height_m, const std::string& link, int num_threads) {
+         double tx_power_dbm, double rx_height_m, const std::string& link, const IntArg& num_threads) {
         CoverageOptions o;
         o.tx_power_dbm = tx_power_dbm;
         o.rx_height_m = rx_height_m;
         o.link = ParseLink(link);
-        o.num_threads = num_threads;
+        o.num_threads = num_threads.As<int>("num_threads");
         const std::vector<Point3> uavs = ToPoints(uav_xyz, "uav_xyz", /*allow_many=*/true);
         std::vector<float> map;
         {

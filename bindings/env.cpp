@@ -5,10 +5,14 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cstdint>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "int_arg.hpp"
 #include "uavrelay/oracle.hpp"
 #include "uavrelay/vector_env.hpp"
 
@@ -124,7 +128,8 @@ void RegisterEnv(py::module_& m) {
       .def(py::init<const Config&>(), py::arg("config"))
       .def(
           "reset",
-          [](Environment& e, std::optional<std::uint64_t> seed) {
+          [](Environment& e, const std::optional<IntArg>& seed_arg) {
+            const std::optional<std::uint64_t> seed = OptionalAs<std::uint64_t>(seed_arg, "seed");
             {
               py::gil_scoped_release release;
               e.Reset(seed);
@@ -182,8 +187,11 @@ void RegisterEnv(py::module_& m) {
 
   py::class_<VectorEnvironment>(m, "VectorEnvironment",
                                 "N environments stepped in parallel threads (vector_env.hpp).")
-      .def(py::init<const Config&, int, int>(), py::arg("config"), py::arg("num_envs"),
-           py::arg("num_threads") = 0)
+      .def(py::init([](const Config& config, const IntArg& num_envs, const IntArg& num_threads) {
+             return std::make_unique<VectorEnvironment>(config, num_envs.As<int>("num_envs"),
+                                                        num_threads.As<int>("num_threads"));
+           }),
+           py::arg("config"), py::arg("num_envs"), py::arg("num_threads") = 0)
       .def_property_readonly("num_envs", &VectorEnvironment::num_envs)
       .def_property_readonly("action_size",
                              [](const VectorEnvironment& v) { return v.env(0).action_size(); })
@@ -196,7 +204,8 @@ void RegisterEnv(py::module_& m) {
                              })
       .def(
           "reset",
-          [](VectorEnvironment& v, std::optional<std::uint64_t> seed) {
+          [](VectorEnvironment& v, const std::optional<IntArg>& seed_arg) {
+            const std::optional<std::uint64_t> seed = OptionalAs<std::uint64_t>(seed_arg, "seed");
             {
               py::gil_scoped_release release;
               v.Reset(seed);
@@ -218,15 +227,16 @@ void RegisterEnv(py::module_& m) {
 
   m.def(
       "best_position",
-      [](const Environment& env, int grid_xy, int grid_z, int refinements, int sweeps,
-         const std::string& objective, int num_threads) {
+      [](const Environment& env, const IntArg& grid_xy, const IntArg& grid_z,
+         const IntArg& refinements, const IntArg& sweeps, const std::string& objective,
+         const IntArg& num_threads) {
         OracleOptions o;
-        o.grid_xy = grid_xy;
-        o.grid_z = grid_z;
-        o.refinements = refinements;
-        o.sweeps = sweeps;
+        o.grid_xy = grid_xy.As<int>("grid_xy");
+        o.grid_z = grid_z.As<int>("grid_z");
+        o.refinements = refinements.As<int>("refinements");
+        o.sweeps = sweeps.As<int>("sweeps");
         o.objective = objective;
-        o.num_threads = num_threads;
+        o.num_threads = num_threads.As<int>("num_threads");
         OracleResult r;
         {
           py::gil_scoped_release release;

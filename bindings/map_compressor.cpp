@@ -8,6 +8,7 @@
 #include <string>
 
 #include "bindings.hpp"
+#include "int_arg.hpp"
 #include "map_arrays.hpp"
 
 namespace py = pybind11;
@@ -31,9 +32,11 @@ std::string ToPath(py::handle path) {
 
 py::tuple Shape(std::pair<int, int> s) { return py::make_tuple(s.first, s.second); }
 
-MapCompressor Make(int grid, const std::string& mode, std::optional<int> n_components,
-                   py::object variance, std::optional<double> fraction, int stack_depth,
-                   int fit_batch_maps) {
+MapCompressor Make(const IntArg& grid, const std::string& mode,
+                   const std::optional<IntArg>& n_components_arg, py::object variance,
+                   std::optional<double> fraction, const IntArg& stack_depth,
+                   const IntArg& fit_batch_maps) {
+  const std::optional<int> n_components = OptionalAs<int>(n_components_arg, "n_components");
   MapCompressorOptions o;
   o.mode = ParseCompressionMode(mode);
   o.pca = PcaOptions{};  // not the 0.995 of MapCompressorOptions
@@ -44,9 +47,9 @@ MapCompressor Make(int grid, const std::string& mode, std::optional<int> n_compo
   } else if (!variance.is_none()) {
     o.pca.variance = variance.cast<double>();
   }
-  o.stack_depth = stack_depth;
-  o.fit_batch_maps = fit_batch_maps;
-  return MapCompressor(grid, o);
+  o.stack_depth = stack_depth.As<int>("stack_depth");
+  o.fit_batch_maps = fit_batch_maps.As<int>("fit_batch_maps");
+  return MapCompressor(grid.As<int>("grid"), o);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "bindings.hpp"
+#include "int_arg.hpp"
 #include "convert.hpp"
 #include "uavrelay/error.hpp"
 
@@ -36,7 +37,8 @@ void PartialFit(PyIncrementalPCA& self, py::handle x_in) {
   self.pca.PartialFit(AsRowMap(x));
 }
 
-void Fit(PyIncrementalPCA& self, py::handle x_in, std::optional<int> batch_size) {
+void Fit(PyIncrementalPCA& self, py::handle x_in, const std::optional<IntArg>& batch_size_arg) {
+  const std::optional<int> batch_size = OptionalAs<int>(batch_size_arg, "batch_size");
   auto x = To2dDouble(x_in, "X");
   const int size = batch_size.value_or(self.batch_size.value_or(0));
   if (batch_size && *batch_size < 1) {
@@ -77,10 +79,12 @@ variance (the fewest components whose explained-variance ratio of the total
 variance reaches the target, the paper's 99.5%; re-selected after each
 partial fit until freeze()). batch_size is fit()'s default batch
 (5 * n_features when None).)doc")
-      .def(py::init([](std::optional<int> n_components, std::optional<double> variance,
-                       std::optional<double> fraction, std::optional<int> batch_size) {
+      .def(py::init([](const std::optional<IntArg>& n_components,
+                       std::optional<double> variance, std::optional<double> fraction,
+                       const std::optional<IntArg>& batch_size_arg) {
+             const std::optional<int> batch_size = OptionalAs<int>(batch_size_arg, "batch_size");
              PcaOptions o;
-             o.n_components = n_components;
+             o.n_components = OptionalAs<int>(n_components, "n_components");
              o.variance = variance;
              o.fraction = fraction;
              if (batch_size && *batch_size < 1) {
@@ -100,7 +104,7 @@ partial fit until freeze()). batch_size is fit()'s default batch
           py::arg("X"), "Update the basis with one batch (rows are samples); returns self.")
       .def(
           "fit",
-          [](py::object self, py::handle x, std::optional<int> batch_size) {
+          [](py::object self, py::handle x, const std::optional<IntArg>& batch_size) {
             Fit(self.cast<PyIncrementalPCA&>(), x, batch_size);
             return self;
           },
@@ -109,7 +113,7 @@ partial fit until freeze()). batch_size is fit()'s default batch
       .def("transform", &Transform, py::arg("X"), "Scores (X - mean_) @ components_.T.")
       .def(
           "fit_transform",
-          [](PyIncrementalPCA& self, py::handle x, std::optional<int> batch_size) {
+          [](PyIncrementalPCA& self, py::handle x, const std::optional<IntArg>& batch_size) {
             Fit(self, x, batch_size);
             return Transform(self, x);
           },

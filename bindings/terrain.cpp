@@ -4,10 +4,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 
 #include "bindings.hpp"
+#include "int_arg.hpp"
 #include "convert.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/raster_writer.hpp"
@@ -85,7 +87,14 @@ Square metric terrain grid: elevation (float32, m), forest mask, cell size.
 Grid frame: row 0 is the raster's first row (north for north-up rasters);
 the centre of cell (i, j) is at x = (j + 0.5) * cell, y = (i + 0.5) * cell.
 Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
-      .def_static("synthetic", &Terrain::Synthetic, py::arg("size_m") = 28000.0,
+      .def_static(
+          "synthetic",
+          [](double size_m, const IntArg& cells, const IntArg& seed, double relief_m,
+             double forest_fraction) {
+            return Terrain::Synthetic(size_m, cells.As<int>("cells"),
+                                      seed.As<std::uint64_t>("seed"), relief_m, forest_fraction);
+          },
+          py::arg("size_m") = 28000.0,
                   py::arg("cells") = 128, py::arg("seed") = 0, py::arg("relief_m") = 300.0,
                   py::arg("forest_fraction") = 0.3,
                   "Seeded fractal terrain spanning [0, relief_m] with forest patches.")
@@ -95,18 +104,21 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
       .def_static(
           "from_file",
           [](const std::string& dem_path, std::optional<std::string> forest_path,
-             double size_m, int cells, std::optional<std::array<double, 2>> center,
-             bool center_is_lonlat, std::vector<int> forest_classes,
-             const std::string& forest_resampling, int band) {
+             double size_m, const IntArg& cells, std::optional<std::array<double, 2>> center,
+             bool center_is_lonlat, const std::vector<IntArg>& forest_classes,
+             const std::string& forest_resampling, const IntArg& band) {
             TerrainFileOptions o;
             o.forest_path = forest_path.value_or("");
             o.size_m = size_m;
-            o.cells = cells;
+            o.cells = cells.As<int>("cells");
             o.center = center;
             o.center_is_lonlat = center_is_lonlat;
-            o.forest_classes = std::move(forest_classes);
+            o.forest_classes.clear();
+            for (const IntArg& c : forest_classes) {
+              o.forest_classes.push_back(c.As<int>("forest_classes"));
+            }
             o.forest_resampling = forest_resampling;
-            o.band = band;
+            o.band = band.As<int>("band");
             py::gil_scoped_release release;
             return Terrain::FromFile(dem_path, o);
           },

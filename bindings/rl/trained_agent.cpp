@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "bindings.hpp"
+#include "int_arg.hpp"
 #include "map_arrays.hpp"
 #include "uavrelay/error.hpp"
 
@@ -172,7 +173,8 @@ uavrelay.Agent. TrainedAgent.load(path, noise_seed=0) raises uavrelay.Error
 naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
       .def_static(
           "load",
-          [](py::handle path, std::uint64_t noise_seed) {
+          [](py::handle path, const IntArg& noise_seed_arg) {
+            const std::uint64_t noise_seed = noise_seed_arg.As<std::uint64_t>("noise_seed");
             const std::string p = Fspath(path);
             py::gil_scoped_release release;
             return std::make_unique<PyTrainedAgent>(rl::TrainedAgent::Load(p), noise_seed);
@@ -184,7 +186,8 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
            "agent's (naming both) or non-finite values.")
       .def(
           "reseed_noise",
-          [](PyTrainedAgent& self, std::uint64_t seed) {
+          [](PyTrainedAgent& self, const IntArg& seed_arg) {
+            const std::uint64_t seed = seed_arg.As<std::uint64_t>("seed");
             py::gil_scoped_release release;
             std::lock_guard<std::mutex> lock(self.mutex);
             self.rng.seed(seed);
@@ -200,13 +203,13 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
           "state (its PCA basis).")
       .def(
           "evaluate",
-          [](PyTrainedAgent& self, int episodes, bool oracle, bool explore,
-             std::uint64_t seed_offset) {
+          [](PyTrainedAgent& self, const IntArg& episodes, bool oracle, bool explore,
+             const IntArg& seed_offset) {
             rl::EvaluationOptions o;
-            o.episodes = episodes;
+            o.episodes = episodes.As<int>("episodes");
             o.oracle = oracle;
             o.explore = explore;
-            o.seed_offset = seed_offset;
+            o.seed_offset = seed_offset.As<std::uint64_t>("seed_offset");
             rl::EvaluationResult r;
             {
               py::gil_scoped_release release;
@@ -245,8 +248,9 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
 
   m.def(
       "evaluation_seed",
-      [](std::uint64_t run_seed, std::int64_t episode_index) {
-        return rl::EvaluationSeed(run_seed, episode_index);
+      [](const IntArg& run_seed, const IntArg& episode_index) {
+        return rl::EvaluationSeed(run_seed.As<std::uint64_t>("run_seed"),
+                                  episode_index.As<std::int64_t>("episode_index"));
       },
       py::arg("run_seed"), py::arg("episode_index"),
       "The Reset seed of evaluation episode episode_index of a run seed (stream 104).");

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "bindings.hpp"
+#include "int_arg.hpp"
 
 namespace py = pybind11;
 
@@ -134,8 +135,9 @@ void Guarded(CallbackState* state, F&& f) {
 }
 
 std::unique_ptr<PyTrainer> MakeTrainer(const Config& config_in, const std::string& algorithm,
-                                       std::optional<std::uint64_t> seed,
-                                       std::optional<std::int64_t> episodes, const std::string& out,
+                                       const std::optional<IntArg>& seed,
+                                       const std::optional<IntArg>& episodes,
+                                       const std::string& out,
                                        bool resume, const std::string& progress,
                                        py::object on_episode, bool check_signals) {
   if (!on_episode.is_none() && !PyCallable_Check(on_episode.ptr())) {
@@ -147,8 +149,8 @@ std::unique_ptr<PyTrainer> MakeTrainer(const Config& config_in, const std::strin
 
   rl::RunOptions options;
   options.algorithm = algorithm;
-  options.seed = seed;
-  options.episodes = episodes;
+  options.seed = OptionalAs<std::uint64_t>(seed, "seed");
+  options.episodes = OptionalAs<std::int64_t>(episodes, "episodes");
   options.out_dir = out;
   options.resume = resume;
   options.progress = ParseProgress(progress);

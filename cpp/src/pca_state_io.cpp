@@ -19,14 +19,6 @@ constexpr std::size_t kHeader = 12;  // magic + version
 constexpr std::int64_t kMaxFeatures = 1 << 24;
 constexpr std::int64_t kMaxElements = std::int64_t{1} << 31;
 
-std::uint64_t Fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 template <typename T>
 void AppendLe(std::string* out, T v) {
@@ -36,6 +28,20 @@ void AppendLe(std::string* out, T v) {
 }
 
 }  // namespace
+
+std::uint64_t Fnv1a(const char* data, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+std::string WithChecksum(std::string body) {
+  AppendLe(&body, Fnv1a(body.data(), body.size()));
+  return body;
+}
 
 ByteWriter::ByteWriter(const char magic[8], std::uint32_t version) {
   bytes_.append(magic, 8);

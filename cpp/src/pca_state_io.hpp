@@ -72,6 +72,11 @@ class ByteReader {
   std::string path_;
 };
 
+// The FNV-1a 64-bit checksum that ends every file of this layout, and a
+// body with it appended (tests and fuzz harnesses that edit a file's fields).
+std::uint64_t Fnv1a(const char* data, std::size_t n);
+std::string WithChecksum(std::string body);
+
 // Reads a whole file (uavrelay::Error naming the path when it cannot) and
 // writes one atomically (temporary file in the same directory, then rename).
 std::string ReadFileBytes(const std::string& path);

@@ -70,6 +70,15 @@ foreach(h fuzz_config fuzz_terrain_file fuzz_pca_state fuzz_checkpoint)
   add_test(NAME ${h}_corpus COMMAND ${h}_replay ${UAVRELAY_FUZZ_DIR}/corpus/${h})
 endforeach()
 target_sources(fuzz_checkpoint_replay PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src/rl/checkpoint.cpp)
+if(TARGET uavrelay_rl)
+  add_executable(fuzz_agent_state_replay ${UAVRELAY_FUZZ_DIR}/fuzz_agent_state.cpp
+                 ${UAVRELAY_FUZZ_DIR}/replay_main.cpp)
+  target_link_libraries(fuzz_agent_state_replay PRIVATE uavrelay_rl)
+  target_include_directories(fuzz_agent_state_replay PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src
+                             ${UAVRELAY_FUZZ_DIR})
+  add_test(NAME fuzz_agent_state_corpus COMMAND fuzz_agent_state_replay
+           ${UAVRELAY_FUZZ_DIR}/corpus/fuzz_agent_state)
+endif()
 
 # Without the agents (UAVRELAY_BUILD_RL=OFF, e.g. make test-asan) the
 # checkpoint container still gets its test: checkpoint.cpp needs no LibTorch.

@@ -216,13 +216,7 @@ TEST(PcaTest, LoadRejectsValuesBeyondTheFloatRange) {
   body.resize(body.size() - 8);
   const double big = -3.4e195;
   std::memcpy(&body[76], &big, 8);
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char ch : body) {
-    h ^= ch;
-    h *= 1099511628211ULL;
-  }
-  body.append(reinterpret_cast<const char*>(&h), 8);
-  WriteFileAtomically(path, body);
+  WriteFileAtomically(path, WithChecksum(body));
   try {
     IncrementalPCA::Load(path);
     FAIL() << "loaded a mean beyond the float32 range";

@@ -22,11 +22,14 @@ string(REPLACE ";" " " _san "${UAVRELAY_FUZZ_SAN}")
 set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} -fsanitize=fuzzer-no-link ${_san}")
 set(CMAKE_EXE_LINKER_FLAGS "${CMAKE_EXE_LINKER_FLAGS} ${_san}")
 
-# Only the core library: no tests, bindings, benchmarks or LibTorch agents.
+# The core library, and the agents (uavrelay_rl, LibTorch) for the agent
+# state harness unless -DUAVRELAY_FUZZ_RL=OFF: no tests, bindings or
+# benchmarks. LibTorch itself is not instrumented; our side of it is.
+option(UAVRELAY_FUZZ_RL "Also fuzz the agent state (builds uavrelay_rl with clang)" ON)
 set(UAVRELAY_BUILD_TESTS OFF)
 set(UAVRELAY_BUILD_PYTHON OFF)
 set(UAVRELAY_BUILD_BENCH OFF)
-set(UAVRELAY_BUILD_RL OFF)
+set(UAVRELAY_BUILD_RL ${UAVRELAY_FUZZ_RL})
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../.. uavrelay EXCLUDE_FROM_ALL)
 find_package(GDAL CONFIG REQUIRED)
 
@@ -45,15 +48,26 @@ uavrelay_fuzzer(fuzz_terrain_file)
 uavrelay_fuzzer(fuzz_pca_state)
 # The checkpoint container (cpp/src/rl/checkpoint.cpp) includes no LibTorch
 # header and needs nothing of uavrelay_rl but itself, so it is compiled into
-# the harness directly; the agent blob inside it (Td3Agent::Load) is LibTorch
-# and is not fuzzed.
+# the harness directly; the agent blob inside it is fuzz_agent_state's.
 uavrelay_fuzzer(fuzz_checkpoint ${UAVRELAY_ROOT}/cpp/src/rl/checkpoint.cpp)
 
 # Writes the seed corpora (tests/fuzz/corpus/) with the library's writers.
-add_executable(make_fuzz_corpus make_fuzz_corpus.cpp ${UAVRELAY_ROOT}/cpp/src/rl/checkpoint.cpp)
+add_executable(make_fuzz_corpus make_fuzz_corpus.cpp)
 target_link_libraries(make_fuzz_corpus PRIVATE uavrelay GDAL::GDAL)
 target_include_directories(make_fuzz_corpus PRIVATE ${UAVRELAY_ROOT}/cpp/src
                            ${CMAKE_CURRENT_SOURCE_DIR})
+set(UAVRELAY_FUZZERS fuzz_config fuzz_terrain_file fuzz_pca_state fuzz_checkpoint)
 
-add_custom_target(fuzzers ALL DEPENDS fuzz_config fuzz_terrain_file fuzz_pca_state
-                                      fuzz_checkpoint make_fuzz_corpus)
+if(UAVRELAY_FUZZ_RL)
+  # Td3Agent::Load: the agent state (networks, targets, Adam moments,
+  # counters, noise RNG) inside every checkpoint.
+  uavrelay_fuzzer(fuzz_agent_state)
+  target_link_libraries(fuzz_agent_state PRIVATE uavrelay_rl)
+  target_link_libraries(make_fuzz_corpus PRIVATE uavrelay_rl)
+  target_compile_definitions(make_fuzz_corpus PRIVATE UAVRELAY_FUZZ_RL)
+  list(APPEND UAVRELAY_FUZZERS fuzz_agent_state)
+else()
+  target_sources(make_fuzz_corpus PRIVATE ${UAVRELAY_ROOT}/cpp/src/rl/checkpoint.cpp)
+endif()
+
+add_custom_target(fuzzers ALL DEPENDS ${UAVRELAY_FUZZERS} make_fuzz_corpus)

@@ -10,8 +10,9 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <string>
+
+#include "pca_state_io.hpp"  // uavrelay::WithChecksum (cpp/src)
 
 namespace uavrelay::fuzz {
 
@@ -19,24 +20,10 @@ namespace uavrelay::fuzz {
 // embeds that state in the environment's; any magic works for ByteReader).
 inline constexpr char kCompressorStateMagic[8] = {'F', 'U', 'Z', 'Z', 'M', 'C', 'S', 'T'};
 
-inline std::uint64_t Fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 // body + its little-endian FNV-1a checksum: a file the readers accept up to
 // the checksum check.
 inline std::string WithChecksum(const std::uint8_t* data, std::size_t size) {
-  std::string out(reinterpret_cast<const char*>(data), size);
-  const std::uint64_t h = Fnv1a(out.data(), out.size());
-  char buf[8];
-  std::memcpy(buf, &h, 8);
-  out.append(buf, 8);
-  return out;
+  return uavrelay::WithChecksum(std::string(reinterpret_cast<const char*>(data), size));
 }
 
 // The corpus form of a file written by the library: without its checksum.

@@ -16,6 +16,12 @@
 #include "uavrelay/rl/checkpoint.hpp"
 #include "uavrelay/terrain.hpp"
 
+#ifdef UAVRELAY_FUZZ_RL
+#include <vector>
+
+#include "fuzz_agent.hpp"
+#endif
+
 #include <cpl_conv.h>
 #include <gdal.h>
 #include <ogr_srs_api.h>
@@ -130,6 +136,40 @@ int main(int argc, char** argv) {
     Put(root / "fuzz_checkpoint", "empty_history.bin",
         uavrelay::fuzz::WithoutChecksum(uavrelay::rl::WriteCheckpointBytes(c)));
   }
+#ifdef UAVRELAY_FUZZ_RL
+  // Agent state (fuzz_agent.hpp's agent): fresh, and after updates and
+  // episodes (Adam moments, counters and the noise RNG away from zero).
+  {
+    using uavrelay::fuzz::kFuzzAgentShape;
+    uavrelay::rl::Td3Agent agent(uavrelay::fuzz::FuzzAgentOptions(), kFuzzAgentShape);
+    std::string bytes;
+    agent.Save(&bytes);
+    Put(root / "fuzz_agent_state", "fresh.bin", uavrelay::fuzz::WithoutChecksum(bytes));
+    const int b = 4, m = kFuzzAgentShape.map_rows * kFuzzAgentShape.map_cols;
+    const int v = kFuzzAgentShape.vector_size, a = kFuzzAgentShape.action_size;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<float> maps(b * m), vectors(b * v), actions(b * a), rewards(b), dones(b, 0.0f),
+        next_maps(b * m), next_vectors(b * v);
+    for (auto* x : {&maps, &vectors, &actions, &rewards, &next_maps, &next_vectors}) {
+      for (float& f : *x) f = u(rng);
+    }
+    uavrelay::rl::BatchView batch;
+    batch.size = b;
+    batch.maps = maps.data();
+    batch.vectors = vectors.data();
+    batch.actions = actions.data();
+    batch.rewards = rewards.data();
+    batch.dones = dones.data();
+    batch.next_maps = next_maps.data();
+    batch.next_vectors = next_vectors.data();
+    for (int i = 0; i < 5; ++i) agent.Update(batch);
+    agent.EndEpisode();
+    agent.EndEpisode();
+    agent.Save(&bytes);
+    Put(root / "fuzz_agent_state", "updated.bin", uavrelay::fuzz::WithoutChecksum(bytes));
+  }
+#endif
   // Rasters: selector byte (bit 0-1: file name, bit 2: 200 m window; see
   // fuzz_terrain_file.cpp) + a small GeoTIFF in UTM zone 32N.
   {

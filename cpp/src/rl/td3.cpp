@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -116,8 +117,23 @@ std::string FindNonFinite(const BatchView& b, const ObservationShape& s) {
 void WriteTensor(ByteWriter& out, const at::Tensor& t) {
   out.F32Array(t.data_ptr<float>(), static_cast<std::size_t>(t.numel()));
 }
-void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field) {
-  in.F32Array(t.data_ptr<float>(), static_cast<std::size_t>(t.numel()), field);
+// A saved agent never holds a non-finite value (Update refuses a step that
+// would make one) nor a negative Adam second moment (sqrt(v) would be NaN);
+// a file that does was edited or damaged, and acting with it would give NaN
+// actions, so Load rejects it naming the tensor and the index.
+void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field,
+                bool non_negative) {
+  float* p = t.data_ptr<float>();
+  const std::int64_t n = t.numel();
+  in.F32Array(p, static_cast<std::size_t>(n), field);
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (!std::isfinite(p[i]) || (non_negative && p[i] < 0.0f)) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%.9g", p[i]);
+      in.Fail(std::string(field) + "[" + std::to_string(i) + "] is " + value +
+              (non_negative ? ", not a finite value >= 0" : ", not a finite value"));
+    }
+  }
 }
 
 std::vector<ParameterInfo> Layout(const ConvMlp& arch, const std::string& prefix,
@@ -483,7 +499,10 @@ void Td3Agent::Load(const std::string& bytes) {
                                Zeros(nc), Zeros(nc), Zeros(nc), Zeros(nc)};
   const char* names[] = {"actor", "actor_target", "actor_adam_m", "actor_adam_v",
                          "critics", "critic_targets", "critic_adam_m", "critic_adam_v"};
-  for (std::size_t i = 0; i < t.size(); ++i) ReadTensor(in, t[i], names[i]);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const bool second_moment = i == 3 || i == 7;  // actor_adam_v, critic_adam_v
+    ReadTensor(in, t[i], names[i], second_moment);
+  }
   in.ExpectEnd();
   (void)algorithm;  // informative: the options stay this agent's
   m.actor.copy_(t[0]);

@@ -8,12 +8,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "pca_state_io.hpp"  // WithChecksum
+#include "test_messages.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {
@@ -85,6 +88,8 @@ std::vector<double> RefForward(const std::vector<float>& params, std::int64_t ba
 }
 
 // ---- fixtures ------------------------------------------------------------------
+
+using test::MessageOf;
 
 AgentOptions Tiny(const std::string& algorithm = "td3") {
   AgentOptions o = DefaultsFor(algorithm);
@@ -473,6 +478,40 @@ TEST(Td3Test, LoadRejectsCorruptTruncatedAndForeignStates) {
   }
   EXPECT_EQ(a.Parameters(NetworkRole::kActor), before);
   EXPECT_NO_THROW(a.Load(bytes));
+}
+
+// A state whose checksum is right but whose numbers no agent can hold: a
+// NaN weight would make every action NaN, a negative Adam second moment a
+// NaN update. Load names the tensor and index and leaves the agent as it was.
+TEST(Td3Test, LoadRejectsNonFiniteParametersAndNegativeSecondMoments) {
+  Td3Agent a(Tiny(), kShape);
+  std::string bytes;
+  a.Save(&bytes);
+  std::string body = bytes.substr(0, bytes.size() - 8);
+  const std::vector<float> actor = a.Parameters(NetworkRole::kActor);
+  const std::size_t tensor_bytes = 8 + sizeof(float) * actor.size();  // count + values
+  const std::size_t at = body.find(std::string(reinterpret_cast<const char*>(actor.data()), 16));
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t adam_v = at + 3 * tensor_bytes;  // actor, target, adam m, adam v
+  const auto edited = [&](std::size_t offset, float value) {
+    std::string b = body;
+    std::memcpy(&b[offset], &value, sizeof value);
+    return WithChecksum(b);
+  };
+  const std::string messages[] = {
+      MessageOf<Error>([&] { a.Load(edited(at + 4, std::nanf(""))); }),
+      MessageOf<Error>([&] { a.Load(edited(at, INFINITY)); }),
+      MessageOf<Error>([&] { a.Load(edited(adam_v + 4 * 2, -1e-3f)); }),
+  };
+  EXPECT_NE(messages[0].find("actor[1] is nan, not a finite value"), std::string::npos)
+      << messages[0];
+  EXPECT_NE(messages[1].find("actor[0] is inf"), std::string::npos) << messages[1];
+  EXPECT_NE(messages[2].find("actor_adam_v[2] is -0.00100000005, not a finite value >= 0"),
+            std::string::npos)
+      << messages[2];
+  EXPECT_EQ(a.Parameters(NetworkRole::kActor), actor);
+  // A negative first moment is a legal state.
+  EXPECT_NO_THROW(a.Load(edited(at + 2 * tensor_bytes + 8, -1e-3f)));
 }
 
 // ---- shapes, bad input, exploration -------------------------------------------------
