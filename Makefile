@@ -73,6 +73,8 @@ bench: install
 	$(PY) bench/run.py --build $(BUILD)
 
 # ---- sanitizers (docs/testing.md) -------------------------------------------
+# -g1 (line tables only) rather than -g: the reports keep function, file and
+# line, and the instrumented build takes about half the time.
 # The core library, the bindings and the C++ tests, built with GCC under
 # ASan + UBSan (any UB finding aborts the test). The LibTorch agents are left
 # out (UAVRELAY_BUILD_RL=OFF): LibTorch itself is not instrumented and its
@@ -83,7 +85,7 @@ SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:d
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 $(ASAN_BUILD)/CMakeCache.txt:
-	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 \
 	  -DCMAKE_CXX_FLAGS="-O1 $(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)" \
 	  -DCMAKE_SHARED_LINKER_FLAGS="$(SAN_FLAGS)" -DUAVRELAY_BUILD_RL=OFF \
 	  -DUAVRELAY_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(SYSTEM_PYTHON)
@@ -100,10 +102,10 @@ test-asan: asan-build
 # replay, trainer and checkpoint code around it. Slow to build (docs/testing.md).
 ASAN_RL_BUILD ?= build-asan-rl
 ASAN_RL_TESTS := agent_options_test train_options_test td3_test networks_test checkpoint_test \
-  trainer_test trained_agent_test fuzz_agent_state_replay
+  trainer_test trained_agent_test concurrent_training_test fuzz_agent_state_replay
 
 $(ASAN_RL_BUILD)/CMakeCache.txt:
-	cmake -S . -B $(ASAN_RL_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+	cmake -S . -B $(ASAN_RL_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 \
 	  -DCMAKE_CXX_FLAGS="-O1 $(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)" \
 	  -DCMAKE_SHARED_LINKER_FLAGS="$(SAN_FLAGS)" -DUAVRELAY_BUILD_PYTHON=OFF \
 	  -DUAVRELAY_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(SYSTEM_PYTHON)
@@ -113,7 +115,7 @@ asan-rl-build: deps $(ASAN_RL_BUILD)/CMakeCache.txt
 
 test-asan-rl: asan-rl-build
 	cd $(ASAN_RL_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) \
-	  -R '^(AgentOptions|TrainOptions|Td3|Networks|Checkpoint|Trainer|TrainedAgent)[A-Za-z]*Test\.|^fuzz_agent_state_corpus$$'
+	  -R '^(AgentOptions|TrainOptions|Td3|Networks|Checkpoint|Trainer|TrainedAgent|ConcurrentTraining)Test\.|^fuzz_agent_state_corpus$$'
 
 # The Python tests with the instrumented _core module: the package's .py
 # files and the module are linked into $(ASAN_BUILD)/pyroot (not installed,
@@ -139,8 +141,9 @@ test-asan-python: asan-build
 # libomp; libarcher (OMP_TOOL_LIBRARIES) tells TSan about OpenMP's barriers
 # and locks, without which every parallel region is a false report.
 TSAN_BUILD ?= build-tsan
-TSAN_TESTS := concurrency_stress_test vector_env_test coverage_test oracle_test simd_test
-TSAN_FLAGS := -fsanitize=thread -g -O1
+TSAN_TESTS := concurrency_stress_test vector_env_test coverage_test oracle_test simd_test \
+  concurrent_training_test
+TSAN_FLAGS := -fsanitize=thread -g1 -O1
 ARCHER := /usr/lib/llvm-14/lib/libarcher.so
 
 $(TSAN_BUILD)/CMakeCache.txt:
@@ -148,17 +151,24 @@ $(TSAN_BUILD)/CMakeCache.txt:
 	  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
 	  -DCMAKE_CXX_FLAGS="$(TSAN_FLAGS)" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="" \
 	  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" \
-	  -DUAVRELAY_BUILD_RL=OFF -DUAVRELAY_BUILD_BENCH=OFF -DUAVRELAY_BUILD_PYTHON=OFF
+	  -DUAVRELAY_BUILD_BENCH=OFF -DUAVRELAY_BUILD_PYTHON=OFF
 
 tsan-build: deps $(TSAN_BUILD)/CMakeCache.txt
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TESTS)
 
+TSAN_RUN := OMP_TOOL_LIBRARIES=$(ARCHER) \
+  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 history_size=4 ignore_noninstrumented_modules=1"
+
 test-tsan: tsan-build
+	clang++-14 -fopenmp $(TSAN_FLAGS) tests/sanitizers/tsan_canary.cpp -o $(TSAN_BUILD)/tsan_canary
+	@if $(TSAN_RUN) $(TSAN_BUILD)/tsan_canary > $(TSAN_BUILD)/tsan_canary.log 2>&1 \
+	    || ! grep -q "ThreadSanitizer: data race" $(TSAN_BUILD)/tsan_canary.log; then \
+	  cat $(TSAN_BUILD)/tsan_canary.log; \
+	  echo "tsan: the deliberate race of tests/sanitizers/tsan_canary.cpp was not reported"; exit 1; \
+	fi; echo "tsan: canary race reported, as it must be"
 	@for t in $(TSAN_TESTS); do \
 	  echo "tsan: $$t"; \
-	  OMP_TOOL_LIBRARIES=$(ARCHER) \
-	  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 history_size=4" \
-	    $(TSAN_BUILD)/tests/cpp/$$t --gtest_brief=1 || exit 1; \
+	  $(TSAN_RUN) $(TSAN_BUILD)/tests/cpp/$$t --gtest_brief=1 || exit 1; \
 	done
 
 # ---- fuzzing (tests/fuzz/, docs/testing.md) ---------------------------------

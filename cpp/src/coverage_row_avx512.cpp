@@ -3,7 +3,9 @@
 // (CMakeLists.txt); called only after Avx512WalkAvailable().
 // GCC 12's AVX-512 gather, extract and reduce intrinsics leave their
 // pass-through operand undefined on purpose and then warn about it.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
 #include "coverage_row.hpp"

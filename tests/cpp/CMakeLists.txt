@@ -44,7 +44,7 @@ endforeach()
 # includes LibTorch (autograd reference); the others use the public API.
 if(TARGET uavrelay_rl)
   foreach(name agent_options_test train_options_test td3_test networks_test
-               checkpoint_test trainer_test trained_agent_test)
+               checkpoint_test trainer_test trained_agent_test concurrent_training_test)
     add_executable(${name} rl/${name}.cpp)
     target_link_libraries(${name} PRIVATE uavrelay_rl GTest::gtest GTest::gtest_main)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src

@@ -246,6 +246,36 @@ def test_run_releases_the_gil(repo_root):
     assert count > 10000, count
 
 
+def test_trainings_on_threads_equal_serial_runs(repo_root):
+    """As a Dask worker with --nthreads 2 runs them: each gives its serial numbers.
+
+    uavrelay.train releases the GIL while C++ trains, so the runs really
+    overlap (tests/cpp/rl/concurrent_training_test.cpp is the C++ side, also
+    run under ThreadSanitizer by make test-tsan).
+    """
+    jobs = [("etd3", 1), ("td3", 2)]
+    serial = [tiny_train(repo_root, None, algo=a, episodes=3, seed=s) for a, s in jobs]
+    parallel = [None] * len(jobs)
+    errors = []
+
+    def work(i):
+        try:
+            parallel[i] = tiny_train(repo_root, None, algo=jobs[i][0], episodes=3,
+                                     seed=jobs[i][1])
+        except BaseException as e:  # noqa: BLE001 - reported by the main thread
+            errors.append(e)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(jobs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    for a, b in zip(serial, parallel):
+        cols = [c for c in a.columns if c != "wall_time_s"]
+        pd.testing.assert_frame_equal(a[cols], b[cols])
+
+
 def test_signal_check_costs_little(repo_root):
     """Checking for Ctrl-C before every step (GIL + PyErr_CheckSignals) is cheap."""
     import time
