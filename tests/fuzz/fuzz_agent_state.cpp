@@ -2,8 +2,9 @@
 // (uavrelay/rl/td3.hpp), for the agent of fuzz_agent.hpp. Input: the state
 // without its checksum, which the harness appends (fuzz_common.hpp).
 // Documented failure: uavrelay::Error, after which the agent is unchanged.
-// A state that loads gives finite actions, and saving it and loading that
-// again reproduces the saved bytes (the saved form is canonical).
+// A state that loads acts in [-1, 1] or, when its finite weights overflow
+// float32 on the way, throws uavrelay::Error (Act); saving it and loading
+// that again reproduces the saved bytes (the saved form is canonical).
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -49,7 +50,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<float> vec(kFuzzAgentShape.vector_size, 0.5f);
   std::mt19937_64 rng(1);
   for (bool explore : {false, true}) {
-    for (float a : agent.Act(map.data(), vec.data(), explore, rng)) {
+    std::vector<float> action;
+    try {
+      action = agent.Act(map.data(), vec.data(), explore, rng);
+    } catch (const uavrelay::Error&) {
+      continue;  // finite weights whose products overflow float32: documented
+    }
+    for (float a : action) {
       if (!std::isfinite(a) || a < -1.0f || a > 1.0f) Finding("an action outside [-1, 1]");
     }
   }

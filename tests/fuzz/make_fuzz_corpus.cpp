@@ -17,9 +17,8 @@
 #include "uavrelay/terrain.hpp"
 
 #ifdef UAVRELAY_FUZZ_RL
-#include <vector>
-
 #include "fuzz_agent.hpp"
+#include "rl/random_batch.hpp"  // tests/cpp
 #endif
 
 #include <cpl_conv.h>
@@ -145,25 +144,8 @@ int main(int argc, char** argv) {
     std::string bytes;
     agent.Save(&bytes);
     Put(root / "fuzz_agent_state", "fresh.bin", uavrelay::fuzz::WithoutChecksum(bytes));
-    const int b = 4, m = kFuzzAgentShape.map_rows * kFuzzAgentShape.map_cols;
-    const int v = kFuzzAgentShape.vector_size, a = kFuzzAgentShape.action_size;
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    std::vector<float> maps(b * m), vectors(b * v), actions(b * a), rewards(b), dones(b, 0.0f),
-        next_maps(b * m), next_vectors(b * v);
-    for (auto* x : {&maps, &vectors, &actions, &rewards, &next_maps, &next_vectors}) {
-      for (float& f : *x) f = u(rng);
-    }
-    uavrelay::rl::BatchView batch;
-    batch.size = b;
-    batch.maps = maps.data();
-    batch.vectors = vectors.data();
-    batch.actions = actions.data();
-    batch.rewards = rewards.data();
-    batch.dones = dones.data();
-    batch.next_maps = next_maps.data();
-    batch.next_vectors = next_vectors.data();
-    for (int i = 0; i < 5; ++i) agent.Update(batch);
+    const uavrelay::rl::Batch batch = uavrelay::rl::RandomBatch(4, kFuzzAgentShape, 5);
+    for (int i = 0; i < 5; ++i) agent.Update(batch.view());
     agent.EndEpisode();
     agent.EndEpisode();
     agent.Save(&bytes);

@@ -1,6 +1,5 @@
 """uavrelay.train: history, run folder, resume, bad checkpoints, NaN, GIL."""
 import json
-import math
 import threading
 
 import numpy as np
@@ -276,22 +275,19 @@ def test_trainings_on_threads_equal_serial_runs(repo_root):
         pd.testing.assert_frame_equal(a[cols], b[cols])
 
 
-def test_signal_check_costs_little(repo_root):
-    """Checking for Ctrl-C before every step (GIL + PyErr_CheckSignals) is cheap."""
-    import time
+def test_signal_check_once_per_step(repo_root):
+    """run() checks for Ctrl-C (GIL + PyErr_CheckSignals) before every step, and only then.
 
+    What the check costs is not timed here (timings belong in bench/): it is
+    one GIL round trip per environment step.
+    """
     cfg = uavrelay.load_config(quick_yaml(repo_root), overrides={**TINY,
                                                                  "env.episode.steps": 200})
-    times = {}
-    for check in (False, True, False, True):
+    for check, expected in ((False, 0), (True, 200)):
         t = uavrelay._core.Trainer(cfg, algorithm="td3", episodes=1, progress="none",
                                    check_signals=check)
-        start = time.perf_counter()
         t.run()
-        times.setdefault(check, []).append(time.perf_counter() - start)
-        if check:
-            assert t.signal_checks == 200
-    with_check, without = min(times[True]), min(times[False])
-    # 200 checks take well under a millisecond; allow for timing noise.
-    assert with_check < without * 2 + 0.05, times
-    assert not math.isnan(with_check)
+        assert t.signal_checks == expected
+        assert t.completed and t.episodes_done == 1
+
+

@@ -298,6 +298,17 @@ void Td3Agent::Act(const float* map, const float* vector, bool explore, std::mt1
   m.actor_arch.Resize(&m.ws_act, 1);
   const at::Tensor& pi = m.actor_arch.Forward(m.actor, map, vector, nullptr, &m.ws_act, 1);
   const float* p = pi.data_ptr<float>();
+  // Finite parameters can still overflow float32 on the way (a state with
+  // weights of 1e29 passes Load's checks); tanh(NaN) is NaN and clamping
+  // does not help, so such an action is an error, not a NaN for the caller.
+  for (int i = 0; i < m.shape.action_size; ++i) {
+    if (!std::isfinite(p[i])) {
+      throw Error("Act: the actor's output " + std::to_string(i) + " is " +
+                  (std::isnan(p[i]) ? "nan" : "inf") +
+                  " for this observation: its parameters overflow float32 "
+                  "(a damaged or hand-edited agent state?)");
+    }
+  }
   const double sigma = explore ? m.sigma() : 0.0;
   for (int i = 0; i < m.shape.action_size; ++i) {
     double a = p[i];

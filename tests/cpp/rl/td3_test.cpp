@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "pca_state_io.hpp"  // WithChecksum
+#include "random_batch.hpp"
 #include "test_messages.hpp"
 #include "uavrelay/error.hpp"
 
@@ -102,52 +103,6 @@ AgentOptions Tiny(const std::string& algorithm = "td3") {
 }
 
 const ObservationShape kShape{6, 5, 2, 2};
-
-struct Batch {
-  std::vector<float> maps, vectors, actions, rewards, dones, next_maps, next_vectors, weights;
-  BatchView view(bool with_weights = false) const {
-    BatchView v;
-    v.size = static_cast<int>(rewards.size());
-    v.maps = maps.data();
-    v.vectors = vectors.data();
-    v.actions = actions.data();
-    v.rewards = rewards.data();
-    v.dones = dones.data();
-    v.next_maps = next_maps.data();
-    v.next_vectors = next_vectors.data();
-    v.weights = with_weights ? weights.data() : nullptr;
-    return v;
-  }
-  const float* map(int i, const ObservationShape& s, bool next = false) const {
-    return (next ? next_maps : maps).data() + std::size_t(i) * s.map_rows * s.map_cols;
-  }
-  const float* vec(int i, const ObservationShape& s, bool next = false) const {
-    return (next ? next_vectors : vectors).data() + std::size_t(i) * s.vector_size;
-  }
-};
-
-Batch RandomBatch(int n, const ObservationShape& s, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  auto fill = [&](std::size_t count) {
-    std::vector<float> v(count);
-    for (float& x : v) x = u(rng);
-    return v;
-  };
-  Batch b;
-  const std::size_t map = std::size_t(s.map_rows) * s.map_cols;
-  b.maps = fill(n * map);
-  b.vectors = fill(std::size_t(n) * s.vector_size);
-  b.actions = fill(std::size_t(n) * s.action_size);
-  b.rewards = fill(n);
-  b.dones.resize(n);
-  for (int i = 0; i < n; ++i) b.dones[i] = i % 3 == 0 ? 1.0f : 0.0f;
-  b.next_maps = fill(n * map);
-  b.next_vectors = fill(std::size_t(n) * s.vector_size);
-  b.weights = fill(n);
-  for (float& w : b.weights) w = 0.5f + 0.5f * std::abs(w);
-  return b;
-}
 
 std::int64_t Offset(const Td3Agent& agent, NetworkRole role, const std::string& name) {
   for (const auto& p : agent.ParameterLayout(role)) {
@@ -512,6 +467,21 @@ TEST(Td3Test, LoadRejectsNonFiniteParametersAndNegativeSecondMoments) {
   EXPECT_EQ(a.Parameters(NetworkRole::kActor), actor);
   // A negative first moment is a legal state.
   EXPECT_NO_THROW(a.Load(edited(at + 2 * tensor_bytes + 8, -1e-3f)));
+}
+
+// Found by fuzz_agent_state (corpus crash-actor-weight-overflows.bin): finite
+// weights of 1e29 pass Load, but the forward pass overflows float32 and
+// tanh(NaN) made a NaN action. Act now says so instead.
+TEST(Td3Test, ActWithWeightsThatOverflowIsAnErrorNotANan) {
+  Td3Agent a(Tiny(), kShape);
+  std::vector<float> actor = a.Parameters(NetworkRole::kActor);
+  for (float& w : actor) w = w < 0 ? -1e29f : 1e29f;
+  a.SetParameters(NetworkRole::kActor, actor);
+  const Batch s = RandomBatch(1, kShape, 7);
+  std::mt19937_64 rng(1);
+  const std::string message =
+      MessageOf<Error>([&] { a.Act(s.maps.data(), s.vectors.data(), false, rng); });
+  EXPECT_NE(message.find("overflow float32"), std::string::npos) << message;
 }
 
 // ---- shapes, bad input, exploration -------------------------------------------------

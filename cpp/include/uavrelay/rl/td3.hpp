@@ -108,6 +108,8 @@ class Td3Agent {
   // vector_size), plus N(0, exploration_sigma()) per component when
   // explore, clipped to [-1, 1]. Noise draws come from `rng` (raw 64-bit
   // outputs, Box-Muller: the same numbers with any standard library).
+  // uavrelay::Error when the actor's output is not finite (parameters that
+  // overflow float32, as only a damaged or edited state has them).
   std::vector<float> Act(const float* map, const float* vector, bool explore,
                          std::mt19937_64& rng);
   void Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng,
