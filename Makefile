@@ -4,13 +4,12 @@
 #               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
-#   make test-asan  the core library and its C++ tests under AddressSanitizer
-#               and UndefinedBehaviorSanitizer (GCC, build-asan/)
+#   make test-asan  the library (core and agents) and its C++ tests under
+#               AddressSanitizer and UndefinedBehaviorSanitizer (GCC, build-asan/)
 #   make test-asan-python  the Python tests against the instrumented module
-#   make test-asan-rl  the LibTorch agents and their tests under the same
-#               sanitizers (build-asan-rl/; slow to build)
-#   make test-tsan  VectorEnv, coverage, oracle and the concurrency stress
-#               test under ThreadSanitizer (clang-14, libomp + archer)
+#   make test-tsan  VectorEnv, coverage, oracle, the stress tests and
+#               concurrent trainers under ThreadSanitizer (clang-14, libomp
+#               + archer, build-tsan/)
 #   make fuzz SECONDS=60  libFuzzer harnesses of the loaders (tests/fuzz/,
 #               clang-14, build-fuzz/), each run for SECONDS seconds
 #   docs/testing.md: what each covers, durations, what is not covered.
@@ -23,7 +22,7 @@ SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
 .PHONY: all deps venv build install demo test test-cpp test-python test-package bench clean \
-  asan-build test-asan test-asan-python asan-rl-build test-asan-rl tsan-build test-tsan fuzz fuzz-build fuzz-corpus
+  asan-build test-asan test-asan-python tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
 
@@ -75,10 +74,10 @@ bench: install
 # ---- sanitizers (docs/testing.md) -------------------------------------------
 # -g1 (line tables only) rather than -g: the reports keep function, file and
 # line, and the instrumented build takes about half the time.
-# The core library, the bindings and the C++ tests, built with GCC under
-# ASan + UBSan (any UB finding aborts the test). The LibTorch agents are left
-# out (UAVRELAY_BUILD_RL=OFF): LibTorch itself is not instrumented and its
-# translation units take minutes each under the sanitizers.
+# The core library, the LibTorch agents, the bindings and every C++ test,
+# built with GCC under ASan + UBSan (any UB finding aborts the test).
+# LibTorch itself is not instrumented: this checks our side of every tensor
+# call and everything around it.
 ASAN_BUILD ?= build-asan
 SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
@@ -87,7 +86,7 @@ SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:d
 $(ASAN_BUILD)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 \
 	  -DCMAKE_CXX_FLAGS="-O1 $(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)" \
-	  -DCMAKE_SHARED_LINKER_FLAGS="$(SAN_FLAGS)" -DUAVRELAY_BUILD_RL=OFF \
+	  -DCMAKE_SHARED_LINKER_FLAGS="$(SAN_FLAGS)" \
 	  -DUAVRELAY_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(SYSTEM_PYTHON)
 
 asan-build: deps $(ASAN_BUILD)/CMakeCache.txt
@@ -95,27 +94,6 @@ asan-build: deps $(ASAN_BUILD)/CMakeCache.txt
 
 test-asan: asan-build
 	cd $(ASAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
-
-# The LibTorch agents (uavrelay_rl) and their C++ tests under the same
-# sanitizers, in a build of their own (build-asan-rl/, no bindings): LibTorch
-# is not instrumented, so this checks our side of every tensor call, the
-# replay, trainer and checkpoint code around it. Slow to build (docs/testing.md).
-ASAN_RL_BUILD ?= build-asan-rl
-ASAN_RL_TESTS := agent_options_test train_options_test td3_test networks_test checkpoint_test \
-  trainer_test trained_agent_test concurrent_training_test fuzz_agent_state_replay
-
-$(ASAN_RL_BUILD)/CMakeCache.txt:
-	cmake -S . -B $(ASAN_RL_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 \
-	  -DCMAKE_CXX_FLAGS="-O1 $(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SAN_FLAGS)" \
-	  -DCMAKE_SHARED_LINKER_FLAGS="$(SAN_FLAGS)" -DUAVRELAY_BUILD_PYTHON=OFF \
-	  -DUAVRELAY_BUILD_BENCH=OFF -DPython_EXECUTABLE=$(SYSTEM_PYTHON)
-
-asan-rl-build: deps $(ASAN_RL_BUILD)/CMakeCache.txt
-	cmake --build $(ASAN_RL_BUILD) -j $(JOBS) --target $(ASAN_RL_TESTS)
-
-test-asan-rl: asan-rl-build
-	cd $(ASAN_RL_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS) \
-	  -R '^(AgentOptions|TrainOptions|Td3|Networks|Checkpoint|Trainer|TrainedAgent|ConcurrentTraining)Test\.|^fuzz_agent_state_corpus$$'
 
 # The Python tests with the instrumented _core module: the package's .py
 # files and the module are linked into $(ASAN_BUILD)/pyroot (not installed,
