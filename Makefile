@@ -72,12 +72,11 @@ bench: install
 	$(PY) bench/run.py --build $(BUILD)
 
 # ---- sanitizers (docs/testing.md) -------------------------------------------
-# -g1 (line tables only) rather than -g: the reports keep function, file and
-# line, and the instrumented build takes about half the time.
 # The core library, the LibTorch agents, the bindings and every C++ test,
 # built with GCC under ASan + UBSan (any UB finding aborts the test).
 # LibTorch itself is not instrumented: this checks our side of every tensor
-# call and everything around it.
+# call and everything around it. -g1 (line tables only) rather than -g: the
+# reports keep function, file and line, and the build takes about half the time.
 ASAN_BUILD ?= build-asan
 SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
@@ -114,10 +113,11 @@ test-asan-python: asan-build
 	  --deselect tests/python/test_cli.py::test_console_script_exists $(PYTEST_ARGS)
 
 # ---- ThreadSanitizer (docs/testing.md) --------------------------------------
-# The multithreaded parts (VectorEnv, coverage rows, oracle, the concurrency
-# stress test) under TSan, built with clang-14 so that OpenMP is LLVM's
-# libomp; libarcher (OMP_TOOL_LIBRARIES) tells TSan about OpenMP's barriers
-# and locks, without which every parallel region is a false report.
+# The multithreaded parts (VectorEnv, coverage rows, oracle, the stress test,
+# trainers on threads) under TSan, built with clang-14 so that OpenMP is
+# LLVM's libomp; libarcher (OMP_TOOL_LIBRARIES) tells TSan about OpenMP's
+# barriers and locks, without which every parallel region is a false report.
+# The canary must show both: archer loaded, and its deliberate race reported.
 TSAN_BUILD ?= build-tsan
 TSAN_TESTS := concurrency_stress_test vector_env_test coverage_test oracle_test simd_test \
   concurrent_training_test
@@ -139,11 +139,12 @@ TSAN_RUN := OMP_TOOL_LIBRARIES=$(ARCHER) \
 
 test-tsan: tsan-build
 	clang++-14 -fopenmp $(TSAN_FLAGS) tests/sanitizers/tsan_canary.cpp -o $(TSAN_BUILD)/tsan_canary
-	@if $(TSAN_RUN) $(TSAN_BUILD)/tsan_canary > $(TSAN_BUILD)/tsan_canary.log 2>&1 \
-	    || ! grep -q "ThreadSanitizer: data race" $(TSAN_BUILD)/tsan_canary.log; then \
+	@if ARCHER_OPTIONS=verbose=1 $(TSAN_RUN) $(TSAN_BUILD)/tsan_canary > $(TSAN_BUILD)/tsan_canary.log 2>&1 \
+	    || ! grep -q "ThreadSanitizer: data race" $(TSAN_BUILD)/tsan_canary.log \
+	    || ! grep -q "Archer detected OpenMP application" $(TSAN_BUILD)/tsan_canary.log; then \
 	  cat $(TSAN_BUILD)/tsan_canary.log; \
-	  echo "tsan: the deliberate race of tests/sanitizers/tsan_canary.cpp was not reported"; exit 1; \
-	fi; echo "tsan: canary race reported, as it must be"
+	  echo "tsan: tests/sanitizers/tsan_canary.cpp: archer not loaded or its race not reported"; exit 1; \
+	fi; echo "tsan: canary: archer loaded and the race reported, as they must be"
 	@for t in $(TSAN_TESTS); do \
 	  echo "tsan: $$t"; \
 	  $(TSAN_RUN) $(TSAN_BUILD)/tests/cpp/$$t --gtest_brief=1 || exit 1; \

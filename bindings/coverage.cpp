@@ -9,8 +9,8 @@
 #include <stdexcept>
 
 #include "bindings.hpp"
-#include "int_arg.hpp"
 #include "convert.hpp"
+#include "int_arg.hpp"
 
 namespace py = pybind11;
 
@@ -31,7 +31,8 @@ void RegisterCoverage(py::module_& m) {
   m.def(
       "coverage_map",
       [](const Terrain& terrain, const RadioModel& radio, py::object uav_xyz,
-         double tx_power_dbm, double rx_height_m, const std::string& link, const IntArg& num_threads) {
+         double tx_power_dbm, double rx_height_m, const std::string& link,
+         const IntArg& num_threads) {
         CoverageOptions o;
         o.tx_power_dbm = tx_power_dbm;
         o.rx_height_m = rx_height_m;

@@ -34,23 +34,21 @@ class IntArg {
   T As(const std::string& name) const {
     static_assert(std::is_integral_v<T>, "IntArg::As<T>: T must be an integer type");
     namespace py = pybind11;
-    const py::object zero = py::int_(0);
-    const bool negative = PyObject_RichCompareBool(value_.ptr(), zero.ptr(), Py_LT) == 1;
+    int overflow = 0;  // -1 / +1: below / above the long long range
+    const long long v = PyLong_AsLongLongAndOverflow(value_.ptr(), &overflow);
     bool fits = false;
     T out{};
-    if (negative) {
+    if (overflow == 0 && !PyErr_Occurred()) {
       if constexpr (std::is_signed_v<T>) {
-        int overflow = 0;
-        const long long v = PyLong_AsLongLongAndOverflow(value_.ptr(), &overflow);
-        fits = overflow == 0 && !PyErr_Occurred() &&
-               v >= static_cast<long long>(std::numeric_limits<T>::min());
-        out = static_cast<T>(v);
+        fits = v >= std::numeric_limits<T>::min() && v <= std::numeric_limits<T>::max();
+      } else {
+        fits = v >= 0 && static_cast<unsigned long long>(v) <= std::numeric_limits<T>::max();
       }
-    } else {
-      const unsigned long long v = PyLong_AsUnsignedLongLong(value_.ptr());
-      fits = !PyErr_Occurred() &&
-             v <= static_cast<unsigned long long>(std::numeric_limits<T>::max());
       out = static_cast<T>(v);
+    } else if (overflow > 0 && std::is_unsigned_v<T>) {  // (2**63, 2**64) fits uint64
+      const unsigned long long u = PyLong_AsUnsignedLongLong(value_.ptr());
+      fits = !PyErr_Occurred() && u <= std::numeric_limits<T>::max();
+      out = static_cast<T>(u);
     }
     PyErr_Clear();
     if (!fits) {

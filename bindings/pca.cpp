@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "bindings.hpp"
-#include "int_arg.hpp"
 #include "convert.hpp"
+#include "int_arg.hpp"
 #include "uavrelay/error.hpp"
 
 namespace py = pybind11;

@@ -9,8 +9,8 @@
 #include <stdexcept>
 
 #include "bindings.hpp"
-#include "int_arg.hpp"
 #include "convert.hpp"
+#include "int_arg.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/raster_writer.hpp"
 

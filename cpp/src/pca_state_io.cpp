@@ -19,7 +19,6 @@ constexpr std::size_t kHeader = 12;  // magic + version
 constexpr std::int64_t kMaxFeatures = 1 << 24;
 constexpr std::int64_t kMaxElements = std::int64_t{1} << 31;
 
-
 template <typename T>
 void AppendLe(std::string* out, T v) {
   char buf[sizeof(T)];

@@ -93,9 +93,12 @@ class UavRelayEnv(spaces.env_base()):
         if seed is not None:
             if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
                 raise ValueError(f"seed: must be a non-negative integer, got {seed!r}")
+        # The core validates first (seed beyond 2**64: ValueError), so a
+        # rejected reset leaves the spaces' generators as they were.
+        m, v, info = self._env.reset(None if seed is None else int(seed))
+        if seed is not None:
             self.action_space.seed(int(seed))
             self.observation_space.seed(int(seed) + 1)
-        m, v, info = self._env.reset(None if seed is None else int(seed))
         self._last_info = info
         return {"map": m, "vector": v}, info
 

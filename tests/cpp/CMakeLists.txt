@@ -80,7 +80,7 @@ if(TARGET uavrelay_rl)
            ${UAVRELAY_FUZZ_DIR}/corpus/fuzz_agent_state)
 endif()
 
-# Without the agents (UAVRELAY_BUILD_RL=OFF, e.g. make test-asan) the
+# Without the agents (UAVRELAY_BUILD_RL=OFF) the
 # checkpoint container still gets its test: checkpoint.cpp needs no LibTorch.
 if(NOT TARGET uavrelay_rl)
   add_executable(checkpoint_test rl/checkpoint_test.cpp ${PROJECT_SOURCE_DIR}/cpp/src/rl/checkpoint.cpp)

@@ -184,8 +184,13 @@ def test_non_integers_stay_type_errors(value):
 
 def test_public_wrappers_name_the_argument(core_env):
     env = uavrelay.UavRelayEnv(overrides=SMALL_ENV)
+    env.reset(seed=5)
+    twin = uavrelay.UavRelayEnv(overrides=SMALL_ENV)
+    twin.reset(seed=5)
     with pytest.raises(ValueError, match="^seed: "):
         env.reset(seed=2 ** 70)
+    # The rejected reset left the action space's generator alone.
+    np.testing.assert_array_equal(env.action_space.sample(), twin.action_space.sample())
     obs, _ = env.reset(seed=1)  # still usable
     assert obs["map"].shape == (8, 8)
     vec = uavrelay.VectorUavRelayEnv(num_envs=2, overrides=SMALL_ENV)

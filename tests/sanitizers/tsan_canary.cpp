@@ -1,7 +1,9 @@
 // A deliberate data race in an OpenMP loop: `make test-tsan` builds and runs
-// it first and requires ThreadSanitizer to report it. A TSan set-up that
-// would stay silent (archer not loaded, the wrong OpenMP runtime, flags lost)
-// therefore fails the target instead of passing every test vacuously.
+// it first and requires both that archer announces itself (ARCHER_OPTIONS=
+// verbose=1) and that ThreadSanitizer reports the race. A set-up that would
+// stay silent (flags lost, the wrong OpenMP runtime, archer missing, so
+// OpenMP's barriers unknown to TSan) fails the target instead of passing
+// or failing every test for the wrong reason.
 #include <cstdio>
 
 int main() {

@@ -298,19 +298,17 @@ void Td3Agent::Act(const float* map, const float* vector, bool explore, std::mt1
   m.actor_arch.Resize(&m.ws_act, 1);
   const at::Tensor& pi = m.actor_arch.Forward(m.actor, map, vector, nullptr, &m.ws_act, 1);
   const float* p = pi.data_ptr<float>();
-  // Finite parameters can still overflow float32 on the way (a state with
-  // weights of 1e29 passes Load's checks); tanh(NaN) is NaN and clamping
-  // does not help, so such an action is an error, not a NaN for the caller.
+  const double sigma = explore ? m.sigma() : 0.0;
   for (int i = 0; i < m.shape.action_size; ++i) {
+    // Finite parameters can still overflow float32 on the way (a state with
+    // weights of 1e29 passes Load's checks); tanh(NaN) is NaN and clamping
+    // keeps it, so such an action is an error, not a NaN for the caller.
     if (!std::isfinite(p[i])) {
       throw Error("Act: the actor's output " + std::to_string(i) + " is " +
                   (std::isnan(p[i]) ? "nan" : "inf") +
                   " for this observation: its parameters overflow float32 "
                   "(a damaged or hand-edited agent state?)");
     }
-  }
-  const double sigma = explore ? m.sigma() : 0.0;
-  for (int i = 0; i < m.shape.action_size; ++i) {
     double a = p[i];
     if (explore) a += sigma * StandardNormal(rng);
     action[i] = static_cast<float>(std::clamp(a, -1.0, 1.0));
@@ -508,11 +506,13 @@ void Td3Agent::Load(const std::string& bytes) {
   const std::int64_t na = m.actor_size(), nc = 2 * m.critic_size();
   std::vector<at::Tensor> t = {Zeros(na), Zeros(na), Zeros(na), Zeros(na),
                                Zeros(nc), Zeros(nc), Zeros(nc), Zeros(nc)};
-  const char* names[] = {"actor", "actor_target", "actor_adam_m", "actor_adam_v",
-                         "critics", "critic_targets", "critic_adam_m", "critic_adam_v"};
+  // {name, whether it is an Adam second moment (>= 0)}, in Save's order.
+  const std::pair<const char*, bool> fields[] = {
+      {"actor", false},   {"actor_target", false},   {"actor_adam_m", false},
+      {"actor_adam_v", true}, {"critics", false},    {"critic_targets", false},
+      {"critic_adam_m", false}, {"critic_adam_v", true}};
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const bool second_moment = i == 3 || i == 7;  // actor_adam_v, critic_adam_v
-    ReadTensor(in, t[i], names[i], second_moment);
+    ReadTensor(in, t[i], fields[i].first, /*non_negative=*/fields[i].second);
   }
   in.ExpectEnd();
   (void)algorithm;  // informative: the options stay this agent's
