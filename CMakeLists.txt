@@ -62,6 +62,7 @@ add_library(uavrelay STATIC
   cpp/src/env_reward.cpp
   cpp/src/vector_env.cpp
   cpp/src/oracle.cpp
+  cpp/src/baselines.cpp
   cpp/src/rl/sum_tree.cpp
   cpp/src/rl/replay.cpp
   cpp/src/rl/replay_io.cpp

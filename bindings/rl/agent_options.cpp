@@ -32,6 +32,7 @@ py::dict AgentOptionsDict(const rl::AgentOptions& o) {
   d["exploration_noise"] = o.exploration_noise;
   d["noise_decay"] = o.noise_decay;
   d["noise_min"] = o.noise_min;
+  d["preactivation_penalty"] = o.preactivation_penalty;
   d["huber"] = o.huber;
   d["huber_delta"] = o.huber_delta;
   d["per"] = o.per;

@@ -122,7 +122,8 @@ py::array PointsArray(const std::vector<std::vector<Point3>>& per_episode) {
 }
 
 // {"episodes": {column: array}, "final_uavs": (n, U, 3), "oracle_uavs":
-// (n, U, 3), "mean_return", "mean_oracle_fraction", "mean_min_power_gap_db"}.
+// (n, U, 3), "mean_return", "mean_oracle_fraction", "mean_min_power_gap_db",
+// "oracle_flight_fraction", "baselines": {policy: {"return", "min_power_dbm"}}}.
 py::dict EvaluationDict(const rl::EvaluationResult& r) {
   const py::ssize_t n = static_cast<py::ssize_t>(r.episodes.size());
   py::array_t<std::uint64_t> seed(n);
@@ -161,6 +162,17 @@ py::dict EvaluationDict(const rl::EvaluationResult& r) {
   d["mean_return"] = r.mean_return;
   d["mean_oracle_fraction"] = r.mean_oracle_fraction;
   d["mean_min_power_gap_db"] = r.mean_min_power_gap_db;
+  d["oracle_flight_fraction"] = r.oracle_flight_fraction;
+  py::dict baselines;
+  for (const BaselineResult* b :
+       {&r.baselines.random, &r.baselines.hover, &r.baselines.oracle_flight}) {
+    if (b->policy.empty()) continue;
+    py::dict e;
+    e["return"] = b->mean_return;
+    e["min_power_dbm"] = b->mean_min_user_power_dbm;
+    baselines[py::str(b->policy)] = e;
+  }
+  d["baselines"] = baselines;
   return d;
 }
 
@@ -204,8 +216,9 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
       .def(
           "evaluate",
           [](PyTrainedAgent& self, const IntArg& episodes, bool oracle, bool explore,
-             const IntArg& seed_offset) {
+             const IntArg& seed_offset, bool baselines) {
             rl::EvaluationOptions o;
+            o.baselines = baselines;
             o.episodes = episodes.As<int>("episodes");
             o.oracle = oracle;
             o.explore = explore;
@@ -219,7 +232,7 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
             return EvaluationDict(r);
           },
           py::arg("episodes") = 10, py::arg("oracle") = true, py::arg("explore") = false,
-          py::arg("seed_offset") = 0,
+          py::arg("seed_offset") = 0, py::arg("baselines") = true,
           "Episodes of the policy (evaluation seeds of the run); a dict of per-episode columns, "
           "final and oracle UAV positions and the means.")
       .def_property_readonly(

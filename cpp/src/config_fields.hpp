@@ -68,6 +68,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.reward.c1", c.env.reward.c1...);
   f("env.reward.c2", c.env.reward.c2...);
   f("env.reward.c3", c.env.reward.c3...);
+  f("env.reward.r1", c.env.reward.r1...);
   f("env.reward.r2", c.env.reward.r2...);
   f("env.reward.r3", c.env.reward.r3...);
   f("env.reward.backhaul_min_dbm", c.env.reward.backhaul_min_dbm...);

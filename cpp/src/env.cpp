@@ -161,6 +161,7 @@ Environment::StepResult Environment::Step(const float* action, int size) {
   MoveUsers();
 
   bool out_of_bounds = false;
+  double overshoot = 0.0;  // fraction of the axis's max step
   const double zmin = env.uavs.min_height_m, zmax = env.uavs.max_height_m;
   for (int u = 0; u < num_uavs_; ++u) {
     Point3& p = scenario_.uavs[u];
@@ -174,6 +175,14 @@ Environment::StepResult Environment::Step(const float* action, int size) {
     if (x < 0.0 || x > area_m_ || y < 0.0 || y > area_m_ || z < zmin ||
         z > zmax) {
       out_of_bounds = true;
+      const double h = env.movement.max_horizontal_m;
+      const double v = env.movement.max_vertical_m;
+      const double past_x = std::fmax(-x, x - area_m_);
+      const double past_y = std::fmax(-y, y - area_m_);
+      const double past_z = std::fmax(zmin - z, z - zmax);
+      // A move of 0 m per step cannot overshoot; guard the division anyway.
+      if (h > 0.0) overshoot = std::fmax(overshoot, std::fmax(past_x, past_y) / h);
+      if (v > 0.0) overshoot = std::fmax(overshoot, past_z / v);
     }
     // Distances before the move, to the users' current positions, so that
     // the sign of r2 reflects the UAV's own motion.
@@ -185,7 +194,7 @@ Environment::StepResult Environment::Step(const float* action, int size) {
   ++step_;
   info_.step = step_;
   info_.out_of_bounds = out_of_bounds;
-  info_.reward = ScoreStep(out_of_bounds);
+  info_.reward = ScoreStep(out_of_bounds, overshoot);
   info_.scenario.bs = scenario_.bs;
   info_.scenario.users = scenario_.users;  // same sizes: no allocation
   info_.scenario.uavs = scenario_.uavs;

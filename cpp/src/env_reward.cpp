@@ -98,11 +98,15 @@ double Environment::MeanUserDistance(const Point3& uav) const {
   return scenario_.users.empty() ? 0.0 : sum / scenario_.users.size();
 }
 
-RewardTerms Environment::ScoreStep(bool out_of_bounds) const {
+RewardTerms Environment::ScoreStep(bool out_of_bounds, double overshoot) const {
   const RewardConfig& reward = config_.env.reward;
   const Terrain& terrain = *terrain_;
   RewardTerms terms;
-  terms.r1 = out_of_bounds ? 0.0 : 1.0;  // eqs. 10-11
+  if (reward.r1 == "graded") {
+    terms.r1 = 1.0 - std::fmin(1.0, overshoot);
+  } else {
+    terms.r1 = out_of_bounds ? 0.0 : 1.0;  // eqs. 10-11
+  }
 
   // Eq. 12 per UAV, averaged; heights above sea level throughout.
   const bool is_signed = reward.r2 == "signed";

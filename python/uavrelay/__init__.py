@@ -47,7 +47,13 @@ from ._core import (  # noqa: F401
     write_geotiff,
 )
 
-from .env import UavRelayEnv, VectorUavRelayEnv, best_position  # noqa: E402
+from .env import (  # noqa: E402
+    BASELINE_POLICIES,
+    UavRelayEnv,
+    VectorUavRelayEnv,
+    baseline_returns,
+    best_position,
+)
 # The agents (uavrelay_rl): training and trained agents. Without them (a
 # build with UAVRELAY_BUILD_RL=OFF) the names exist and raise uavrelay.Error.
 from .training import (  # noqa: E402
@@ -75,6 +81,7 @@ DIFFRACTION_METHODS = ("none", "single", "bullington", "deygout")
 __all__ = [
     "ALGORITHMS",
     "Agent",
+    "BASELINE_POLICIES",
     "Config",
     "Error",
     "HAS_RL",
@@ -90,6 +97,7 @@ __all__ = [
     "best_position",
     "__version__",
     "agent_defaults",
+    "baseline_returns",
     "agent_options",
     "channel_gain_db",
     "checkpoint_info",

@@ -92,7 +92,7 @@ class Agent:
         return UavRelayEnv._from_core(self._agent.make_environment(), render_mode=render_mode)
 
     # -- evaluation ------------------------------------------------------------
-    def evaluate(self, episodes=10, oracle=True, explore=False, seed_offset=0):
+    def evaluate(self, episodes=10, oracle=True, explore=False, seed_offset=0, baselines=True):
         """Run ``episodes`` episodes of the policy; a DataFrame, one row per episode.
 
         Episodes use the run's evaluation seeds (those of eval_return in
@@ -106,14 +106,19 @@ class Agent:
         then uav{i}_x, uav{i}_y, uav{i}_z (final positions, grid frame, z
         above ground) and oracle_uav{i}_x/y/z. ``attrs`` holds the summary:
         mean_return, mean_oracle_fraction, mean_min_power_gap_db, episodes,
-        oracle, explore, source, algorithm, episodes_trained.
+        oracle, explore, source, algorithm, episodes_trained, and with
+        ``baselines`` (uavrelay.baseline_returns over the same episodes)
+        ``baselines`` ({"random", "hover", "oracle_flight": {"return",
+        "min_power_dbm"}}) and ``oracle_flight_fraction`` (mean_return over
+        the oracle flight's mean return).
         """
         import pandas as pd
 
         if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) \
                 or episodes < 1:
             raise ValueError(f"episodes: must be an integer >= 1, got {episodes!r}")
-        r = self._agent.evaluate(int(episodes), bool(oracle), bool(explore), int(seed_offset))
+        r = self._agent.evaluate(int(episodes), bool(oracle), bool(explore), int(seed_offset),
+                                 bool(baselines))
         cols = r["episodes"]
         n = len(cols["seed"])
         data = {"episode": np.arange(n, dtype=np.int64)}
@@ -136,6 +141,8 @@ class Agent:
             "episodes": int(episodes), "oracle": bool(oracle), "explore": bool(explore),
             "source": self.source, "algorithm": self.algorithm,
             "episodes_trained": self.episodes_trained,
+            "baselines": {k: dict(v) for k, v in r["baselines"].items()},
+            "oracle_flight_fraction": float(r["oracle_flight_fraction"]),
         })
         return df
 

@@ -343,3 +343,9 @@ from .analysis_compare import (  # noqa: E402,F401  (ratio, final reward, ablati
     oracle_fraction,
     oracle_table,
 )
+from .analysis_baselines import (  # noqa: E402,F401  (baselines, convergence to the oracle flight)
+    oracle_convergence,
+    oracle_convergence_episode,
+    oracle_convergence_ratio,
+    run_baselines,
+)

@@ -235,6 +235,10 @@ def oracle_fraction(path, variant, seed, episodes=10):
     fraction = float(ev.attrs["mean_oracle_fraction"])
     return {"variant": variant, "seed": int(seed), "episodes": episodes,
             "oracle_fraction": fraction, "fraction_defined": bool(np.isfinite(fraction)),
+            "oracle_flight_fraction": float(ev.attrs["oracle_flight_fraction"]),
+            "oracle_flight_return": float(ev.attrs["baselines"]["oracle_flight"]["return"]),
+            "hover_return": float(ev.attrs["baselines"]["hover"]["return"]),
+            "random_return": float(ev.attrs["baselines"]["random"]["return"]),
             "min_power_gap_db": float(ev.attrs["mean_min_power_gap_db"]),
             "min_user_power_dbm": float(ev["min_user_power_dbm"].mean()),
             "oracle_min_user_power_dbm": float(ev["oracle_min_user_power_dbm"].mean()),

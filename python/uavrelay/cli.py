@@ -360,10 +360,14 @@ def cmd_evaluate(args) -> int:
     if args.episodes < 1:
         raise UsageError(f"--episodes: must be >= 1, got {args.episodes}")
     agent = Agent.load(args.run)
-    df = agent.evaluate(episodes=args.episodes, oracle=not args.no_oracle)
+    df = agent.evaluate(episodes=args.episodes, oracle=not args.no_oracle,
+                        baselines=not args.no_oracle)
     n_uavs = agent.num_uavs
     summary = {k: _json_value(df.attrs[k])
-               for k in ("mean_return", "mean_oracle_fraction", "mean_min_power_gap_db")}
+               for k in ("mean_return", "mean_oracle_fraction", "mean_min_power_gap_db",
+                         "oracle_flight_fraction")}
+    summary["baselines"] = {k: {kk: _json_value(vv) for kk, vv in v.items()}
+                            for k, v in df.attrs["baselines"].items()}
     if args.json:
         episodes = []
         for _, row in df.iterrows():
@@ -404,6 +408,14 @@ def cmd_evaluate(args) -> int:
                  "; mean fraction of the oracle's value n/a (oracle hover reward <= 0)")
         line += f", mean min power gap {df.attrs['mean_min_power_gap_db']:.1f} dB"
     print(line)
+    if not args.no_oracle:
+        b = df.attrs["baselines"]
+        flight = df.attrs["oracle_flight_fraction"]
+        print(f"greedy return {df.attrs['mean_return']:.3f} against random "
+              f"{b['random']['return']:.3f}, hover {b['hover']['return']:.3f}, oracle flight "
+              f"{b['oracle_flight']['return']:.3f}: "
+              + (f"{100 * flight:.1f}% of the oracle flight" if np.isfinite(flight)
+                 else "no fraction of the oracle flight (its return is <= 0)"))
     return 0
 
 

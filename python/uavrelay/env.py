@@ -218,3 +218,36 @@ def best_position(env, grid_xy=9, grid_z=5, refinements=3, sweeps=2, objective="
     core = env.core if isinstance(env, UavRelayEnv) else env
     return _core.best_position(core, grid_xy=grid_xy, grid_z=grid_z, refinements=refinements,
                                sweeps=sweeps, objective=objective, num_threads=num_threads)
+
+
+BASELINE_POLICIES = tuple(_core.baseline_policies)
+
+
+def baseline_returns(env, episodes=1, seed_offset=0, random_seed=0,
+                     policies=BASELINE_POLICIES, grid_xy=9, grid_z=5, refinements=3):
+    """Returns of the reference policies on ``env`` (cpp/include/uavrelay/baselines.hpp).
+
+    ``env`` is a ``UavRelayEnv``, a ``_core.Environment``, or a config (path,
+    dict or ``Config``) from which one is built. Policies: ``random``
+    (uniform actions), ``hover`` (the zero action: stay at the start) and
+    ``oracle_flight`` (fly to ``best_position``'s position at full speed per
+    axis, then hover). Episode i resets with the trainer's evaluation seed i
+    (plus ``seed_offset``), so the numbers compare with a run's
+    ``eval_return``. The env is reset by this call.
+
+    Returns ``{policy: {"return", "min_power_dbm", "episodes": [...]},
+    "oracle": {"uav_xyz", "min_power_dbm", "hover_reward"}}`` (means over
+    the episodes)."""
+    if isinstance(env, UavRelayEnv):
+        core = env.core
+    elif isinstance(env, _core.Environment):
+        core = env
+    else:
+        core = UavRelayEnv(env).core
+    unknown = [p for p in policies if p not in BASELINE_POLICIES]
+    if unknown:
+        raise ValueError(f"policies: must be among {', '.join(BASELINE_POLICIES)}, "
+                         f"got {unknown[0]!r}")
+    return _core.baseline_returns(core, episodes=episodes, seed_offset=seed_offset,
+                                  random_seed=random_seed, policies=list(policies),
+                                  grid_xy=grid_xy, grid_z=grid_z, refinements=refinements)

@@ -178,12 +178,20 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     r["ablation"] = ua.ablation_table(df, seed=seed)
     mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
     main = [v for v in variants if not v.startswith("etd3-no_")]
-    figs.plot_learning_curves(r["curves"], out / "learning_curves.png", mean_conv, variants=main)
+    r["baselines"] = ua.run_baselines(root)
+    lines = {k: float(r["baselines"][k].mean()) for k in ("random", "hover", "oracle_flight")}
+    r["baseline_means"] = lines
+    r["oracle_conv"] = ua.oracle_convergence(df, r["baselines"])
+    r["oracle_ratios"] = [ua.oracle_convergence_ratio(df, r["baselines"], num, "etd3",
+                                                      n_boot=n_boot, seed=seed)
+                          for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
+    figs.plot_learning_curves(r["curves"], out / "learning_curves.png", mean_conv, variants=main,
+                              baselines=lines)
     r["figures"]["learning_curves"] = "learning_curves.png"
     if len(r["ablation"]):
         abl = [v for v in variants if v == "etd3" or v.startswith("etd3-no_")]
         figs.plot_learning_curves(r["curves"], out / "ablation_curves.png", mean_conv,
-                                  variants=abl, title="E-TD3 ablations: mean return per episode "
+                                  variants=abl, baselines=lines, title="E-TD3 ablations: mean return per episode "
                                                       "and 95% t-interval")
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 

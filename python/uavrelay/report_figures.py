@@ -23,11 +23,19 @@ def variant_order(names):
     return sorted(names, key=lambda n: (ORDER.index(n) if n in ORDER else len(ORDER), n))
 
 
-def plot_learning_curves(curves, path, convergence=None, title=None, variants=None):
+BASELINE_STYLES = {"random": ("random policy", "0.55", ":"),
+                   "hover": ("hover at the start", "0.3", "--"),
+                   "oracle_flight": ("oracle flight", "black", "-.")}
+
+
+def plot_learning_curves(curves, path, convergence=None, title=None, variants=None,
+                         baselines=None):
     """Mean return per episode and its band per variant (learning_curves output).
 
     ``convergence``: optional {variant: mean episodes to convergence}, drawn
-    as dotted vertical lines in the variant's colour.
+    as dotted vertical lines in the variant's colour. ``baselines``: optional
+    {"random" | "hover" | "oracle_flight": mean return}, drawn as labelled
+    horizontal lines.
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8.0, 5.0))
@@ -45,6 +53,12 @@ def plot_learning_curves(curves, path, convergence=None, title=None, variants=No
                                 alpha=0.2, linewidth=0)
             if convergence and np.isfinite(convergence.get(name, np.nan)):
                 ax.axvline(convergence[name], color=color, linestyle=":", linewidth=1)
+        for key, value in (baselines or {}).items():
+            if not np.isfinite(value):
+                continue
+            label, color, style = BASELINE_STYLES.get(key, (key, "0.5", ":"))
+            ax.axhline(value, color=color, linestyle=style, linewidth=1.2,
+                       label=f"{label} ({value:.1f})")
         attrs = curves.attrs
         ax.set_xlabel("episode")
         ax.set_ylabel(f"{attrs.get('column', 'return')} (moving average of "

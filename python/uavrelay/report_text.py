@@ -263,12 +263,50 @@ def _paper(r, paper_episodes):
             f"paper's.", "", table(["quantity", "paper", "ours", "reproduced?"], rows), ""]
 
 
+def _against_baselines(r):
+    """The first lines: each variant's greedy return against the baselines."""
+    b = r["baseline_means"]
+    conv = r["oracle_conv"]
+    lines = [f"Greedy evaluation at the end of training, as a fraction of the oracle flight "
+             f"(fly to the scenario oracle's position at full speed, then hover; mean return "
+             f"{f(b['oracle_flight'])}; hovering at the start {f(b['hover'])}, the random "
+             f"policy {f(b['random'])}):", ""]
+    for v in r["variants"]:
+        g = conv[conv["variant"] == v]
+        if g.empty:
+            continue
+        m, lo, hi = _t(g["final_fraction"])
+        below = int((g["final_return"] < g["hover"]).sum())
+        conv_n = int(g["converged"].sum())
+        lines.append(f"- **{v}**: {ci(100 * m, 100 * lo, 100 * hi)}% of the oracle flight over "
+                     f"{len(g)} seeds (95% t-interval); {below} below hovering; "
+                     f"{conv_n} of {len(g)} reached 90% of the flight to stay"
+                     + (f" (mean episode {f(g['convergence_episode'].mean())})" if conv_n else "")
+                     + ".")
+    for ratio in r.get("oracle_ratios", []):
+        lines.append(f"- episodes to 90% of the oracle flight, {ratio['numerator']} / "
+                     f"{ratio['denominator']}: {ci(ratio['ratio'], ratio['lower'], ratio['upper'], '.2f')}"
+                     f" (95% bootstrap; {ratio['bound']}; paper: {PAPER_RATIO:.2f})")
+    return lines + [""]
+
+
+def _t(values):
+    from .analysis import t_interval
+
+    values = np.asarray(values, float)
+    values = values[np.isfinite(values)]
+    if len(values) == 0:
+        return math.nan, math.nan, math.nan
+    return t_interval(values)
+
+
 def render_markdown(r, paper_episodes):
     m = r["machine"]
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     lines = [f"# Experiment report: {r['path'].name}", "",
              f"Generated {now} by uavrelay {_core.__version__} from `{r['path']}`.", "",
              "Figures: " + ", ".join(f"`{v}`" for v in r["figures"].values()) + ".", ""]
+    lines += _against_baselines(r)
     lines += _paper(r, paper_episodes)
     lines += _commands(r)
     lines += ["## Machine", "", f"{m['cores']} cores ({m['cpu']}), {m['platform']}, Python "

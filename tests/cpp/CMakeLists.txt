@@ -23,6 +23,7 @@ set(UAVRELAY_CORE_TESTS
   vector_env_test
   concurrency_stress_test
   oracle_test
+  baselines_test
   bad_input_test
   rl/sum_tree_test
   rl/replay_test

@@ -52,6 +52,43 @@ TEST(EnvironmentBounds, AttemptedExitIsClippedAndZeroesR1) {
   EXPECT_EQ(env.scenario().uavs[0].z, c.env.uavs.min_height_m);
 }
 
+TEST(EnvironmentBounds, GradedR1FallsWithTheAttemptedOvershoot) {
+  Config c = SmallConfig();
+  c.env.reward.r1 = "graded";
+  c.env.movement.max_horizontal_m = 1000.0;
+  c.env.movement.max_vertical_m = 30.0;
+  c.env.uavs.start_height_m = c.env.uavs.max_height_m - 15.0;
+  Environment env(c);
+  env.Reset();
+  // Inside the bounds: 1, as the step reading.
+  StepInfo r = StepWith(env, {0.0f, 0.0f, 0.1f}).info;
+  EXPECT_FALSE(r.out_of_bounds);
+  EXPECT_EQ(r.reward.r1, 1.0);
+  // At 288 m, +27 m: 15 m past the 300 m ceiling = 0.5 of the 30 m step.
+  r = StepWith(env, {0.0f, 0.0f, 0.9f}).info;
+  EXPECT_TRUE(r.out_of_bounds);
+  EXPECT_NEAR(r.reward.r1, 1.0 - 15.0 / 30.0, 1e-6);
+  EXPECT_EQ(env.scenario().uavs[0].z, c.env.uavs.max_height_m);
+  // At the ceiling, pushing at full speed: 0, as the step reading.
+  r = StepWith(env, {0.0f, 0.0f, 1.0f}).info;
+  EXPECT_NEAR(r.reward.r1, 0.0, 1e-9);
+  // Horizontal overshoot counts against the horizontal step; the largest wins.
+  Config h = c;
+  h.env.uavs.start_height_m = 100.0;
+  Environment e2(h);
+  e2.Reset();
+  const double x0 = e2.scenario().uavs[0].x;
+  const float push = static_cast<float>((h.env.area_m - x0 + 250.0) / 1000.0);
+  if (push <= 1.0f) {
+    r = StepWith(e2, {push, 0.0f, 0.0f}).info;
+    EXPECT_NEAR(r.reward.r1, 0.75, 1e-3);
+    EXPECT_NEAR(r.reward.total,
+                h.env.reward.c1 * r.reward.r1 + h.env.reward.c2 * r.reward.r2 +
+                    h.env.reward.c3 * r.reward.r3,
+                1e-9);
+  }
+}
+
 TEST(EnvironmentBounds, ActionsOutsideUnitBoxAreClipped) {
   const Config c = SmallConfig();
   Environment a(c), b(c);

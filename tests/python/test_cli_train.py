@@ -61,14 +61,21 @@ def test_train_then_evaluate(tmp_path, repo_root, capsys):
     assert lines[0].startswith("td3 (seed 2) after 2 episodes")
     assert lines[1].startswith("episode 0 (seed ") and "UAV 0 at (" in lines[1]
     assert "of the oracle's hover reward" in lines[1] and "min power gap" in lines[1]
-    assert lines[-1].startswith("mean return") and "oracle's value" in lines[-1]
+    assert lines[-2].startswith("mean return") and "oracle's value" in lines[-2]
+    assert lines[-1].startswith("greedy return") and "random" in lines[-1]
+    assert "hover" in lines[-1] and "of the oracle flight" in lines[-1]
 
     assert cli.main(["evaluate", "--run", str(out / "checkpoint.bin"), "--episodes", "1",
                      "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["algorithm"] == "td3" and doc["seed"] == 2 and doc["episodes_trained"] == 2
     assert set(doc["summary"]) == {"mean_return", "mean_oracle_fraction",
-                                   "mean_min_power_gap_db"}
+                                   "mean_min_power_gap_db", "oracle_flight_fraction",
+                                   "baselines"}
+    assert set(doc["summary"]["baselines"]) == set(uavrelay.BASELINE_POLICIES)
+    flight = doc["summary"]["baselines"]["oracle_flight"]["return"]
+    assert doc["summary"]["oracle_flight_fraction"] == pytest.approx(
+        doc["summary"]["mean_return"] / flight)
     (episode,) = doc["episodes"]
     assert len(episode["final_uavs"]) == 1 and len(episode["final_uavs"][0]) == 3
     assert 0 < episode["oracle_fraction"] <= 1.5

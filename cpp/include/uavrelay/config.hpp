@@ -92,6 +92,11 @@ struct RewardConfig {
   double c1 = 1.0;  // r1, eq. 10-11
   double c2 = 1.0;  // r2, eq. 12
   double c3 = 1.0;  // r3, eq. 13
+  // "step": r1 = 0 on a step where a UAV tried to leave (eqs. 10-11);
+  // "graded": r1 = 1 - the largest attempted overshoot past a bound, as a
+  // fraction of that axis's maximum step (0 when pushing into a bound at
+  // full speed from it, 1 inside), so the penalty grows with the push.
+  std::string r1 = "step";
   std::string r2 = "signed";  // "signed" or "printed"
   // "printed": r3 = min P / mean |P| in dBm (eq. 13); "normalised_min":
   // (min P - observation.min_dbm) / (observation.max_dbm - min_dbm), which

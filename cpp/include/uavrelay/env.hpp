@@ -11,7 +11,8 @@
 // [-1, 1] are clipped; NaN, infinities and wrong sizes are errors.
 // Reward (eqs. 10-14, as read in shared/DESIGN.md section 3):
 //   r1 = 1 while every UAV stays inside the bounds; 0 on a step where one
-//        tried to leave (the position is clipped either way);
+//        tried to leave (the position is clipped either way); "graded":
+//        1 - the largest overshoot as a fraction of the axis's max step;
 //   r2 = ||p_t - p_t-1|| / mean_j ||u_j - p_t||  ("printed"), or the same
 //        with the sign of the decrease of the mean user distance
 //        ("signed", default); averaged over UAVs. Distances are 3-D with
@@ -173,7 +174,9 @@ class Environment {
                          PowerEvaluation* out) const;
   // Mean 3-D distance (heights above sea level) from a UAV to the users.
   double MeanUserDistance(const Point3& uav) const;
-  RewardTerms ScoreStep(bool out_of_bounds) const;
+  // overshoot: the largest attempted move past a bound over UAVs and axes,
+  // as a fraction of that axis's maximum step (0 inside the bounds).
+  RewardTerms ScoreStep(bool out_of_bounds, double overshoot) const;
 
   Config config_;
   int num_uavs_ = 1;

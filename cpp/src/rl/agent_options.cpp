@@ -49,6 +49,7 @@ void ForEachAgentField(F&& f, O&... o) {
   f("exploration_noise", o.exploration_noise...);
   f("noise_decay", o.noise_decay...);
   f("noise_min", o.noise_min...);
+  f("preactivation_penalty", o.preactivation_penalty...);
   f("huber", o.huber...);
   f("huber_delta", o.huber_delta...);
   f("per", o.per...);
@@ -211,6 +212,7 @@ void AgentOptions::Validate() const {
     Fail("agent.noise_decay", "must be in (0, 1], got " + FormatValue(noise_decay));
   }
   RequireNonNegative("noise_min", noise_min);
+  RequireNonNegative("preactivation_penalty", preactivation_penalty);
   RequireFinitePositive("huber_delta", huber_delta);
   RequireNonNegative("per_alpha", per_alpha);
   RequireRange("per_beta0", per_beta0, 0.0, 1.0, "[0, 1]");

@@ -222,6 +222,7 @@ void ConvMlp::Resize(Workspace* ws, int batch) const {
     ws->grad_dense.push_back(Empty({batch, width}));
   }
   ws->output = Empty({batch, spec_.output_size});
+  if (spec_.tanh_output) ws->pre_tanh = Empty({batch, spec_.output_size});
   ws->grad_output = Empty({batch, spec_.output_size});
   if (max_col > 0) ws->grad_col = Empty({max_col});
   ws->ones = at::ones({max_rows}, at::TensorOptions().dtype(at::kFloat));
@@ -268,13 +269,16 @@ const at::Tensor& ConvMlp::Forward(const at::Tensor& params, const float* maps,
   }
   const std::size_t last = nc + spec_.dense.size();
   at::addmm_out(ws->output, Bias(params, last), x, Weight(params, last).t());
-  if (spec_.tanh_output) ws->output.tanh_();
+  if (spec_.tanh_output) {
+    ws->pre_tanh.copy_(ws->output);
+    ws->output.tanh_();
+  }
   return ws->output;
 }
 
 void ConvMlp::Backward(const at::Tensor& params, const at::Tensor& grad_output, Workspace* ws,
                        const at::Tensor& grads, const at::Tensor& grad_action,
-                       int threads) const {
+                       int threads, float preactivation_l2) const {
   const int batch = ws->batch;
   const float slope = spec_.leaky_slope;
   const bool weights = grads.defined();
@@ -288,6 +292,11 @@ void ConvMlp::Backward(const at::Tensor& params, const at::Tensor& grad_output, 
     const float* y = ws->output.data_ptr<float>();
     float* d = delta.data_ptr<float>();
     for (std::int64_t i = 0; i < delta.numel(); ++i) d[i] = g[i] * (1.0f - y[i] * y[i]);
+    if (preactivation_l2 > 0.0f) {
+      const float* u = ws->pre_tanh.data_ptr<float>();
+      const float scale = 2.0f * preactivation_l2 / static_cast<float>(delta.numel());
+      for (std::int64_t i = 0; i < delta.numel(); ++i) d[i] += scale * u[i];
+    }
   } else {
     delta.copy_(grad_output);
   }

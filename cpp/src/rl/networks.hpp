@@ -81,6 +81,7 @@ struct Workspace {
   at::Tensor input;                   // dense-1 input (B, features + vector + action)
   std::vector<at::Tensor> dense_out;  // dense j: (B, width_j), after LeakyReLU
   at::Tensor output;                  // (B, output_size), after tanh for the actor
+  at::Tensor pre_tanh;                // (B, output_size), before it (tanh outputs only)
   // Backward.
   at::Tensor grad_output;              // (B, output_size), before the tanh
   std::vector<at::Tensor> grad_dense;  // (B, width_j)
@@ -124,9 +125,13 @@ class ConvMlp {
   // writes every parameter's gradient there (overwriting, no accumulation)
   // and back-propagates through the convolutions. With grad_action defined
   // ((B, action_size), a critic), writes dLoss/dAction; without grads the
-  // pass stops there (the critic in the actor step).
+  // pass stops there (the critic in the actor step). For a tanh output,
+  // preactivation_l2 > 0 adds the gradient of preactivation_l2 * mean(u^2)
+  // over the batch and outputs, u the pre-tanh output (the actor's
+  // saturation penalty, agent.preactivation_penalty).
   void Backward(const at::Tensor& params, const at::Tensor& grad_output, Workspace* ws,
-                const at::Tensor& grads, const at::Tensor& grad_action, int threads = 1) const;
+                const at::Tensor& grads, const at::Tensor& grad_action, int threads = 1,
+                float preactivation_l2 = 0.0f) const;
 
  private:
   // Weight (out, in) and bias (out) views of layer `index` of blocks_ / 2.

@@ -419,6 +419,13 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
   double sum = 0.0;
   for (int i = 0; i < n; ++i) sum += q[i];
   stats.actor_loss = -sum / n;
+  if (o.preactivation_penalty > 0.0) {
+    const float* u = m.ws_actor.pre_tanh.data_ptr<float>();
+    const std::int64_t count = std::int64_t{n} * na;
+    double sq = 0.0;
+    for (std::int64_t i = 0; i < count; ++i) sq += static_cast<double>(u[i]) * u[i];
+    stats.actor_loss += o.preactivation_penalty * sq / static_cast<double>(count);
+  }
   if (!std::isfinite(stats.actor_loss)) {
     throw Error("actor loss is " + FormatValue(stats.actor_loss) + " at update " +
                 std::to_string(m.updates) + ": " + FindNonFinite(b, m.shape));
@@ -426,7 +433,7 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
   m.grad_q1.fill_(static_cast<float>(-1.0 / n));
   m.critic_arch.Backward(m.q1, m.grad_q1, &m.ws_q1, at::Tensor(), m.grad_action, threads);
   m.actor_arch.Backward(m.actor, m.grad_action, &m.ws_actor, m.actor_grad, at::Tensor(),
-                        threads);
+                        threads, static_cast<float>(o.preactivation_penalty));
   internal::AdamStep(m.actor.data_ptr<float>(), m.actor_grad.data_ptr<float>(),
                      m.actor_m.data_ptr<float>(), m.actor_v.data_ptr<float>(), m.actor.numel(),
                      o.actor_lr, kBeta1, kBeta2, kAdamEps, m.actor_updates + 1, threads);

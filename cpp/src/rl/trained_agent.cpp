@@ -6,18 +6,18 @@
 #include <stdexcept>
 #include <string>
 
+#include "uavrelay/baselines.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
 
 namespace uavrelay::rl {
 
 namespace {
-constexpr std::uint64_t kEvaluationStream = 104;  // trainer.hpp
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 std::uint64_t EvaluationSeed(std::uint64_t run_seed, std::int64_t episode_index) {
-  return DeriveSeed(run_seed, kEvaluationStream) + static_cast<std::uint64_t>(episode_index);
+  return EvaluationResetSeed(run_seed, episode_index);
 }
 
 struct TrainedAgent::Impl {
@@ -172,6 +172,19 @@ EvaluationResult Evaluate(TrainedAgent& agent, const EvaluationOptions& options)
   }
   result.mean_oracle_fraction = fraction_n ? fraction_sum / fraction_n : kNaN;
   result.mean_min_power_gap_db = options.oracle ? gap_sum / options.episodes : kNaN;
+  result.oracle_flight_fraction = kNaN;
+  if (options.baselines) {
+    std::unique_ptr<Environment> reference = agent.MakeEnvironment();
+    BaselineOptions b;
+    b.episodes = options.episodes;
+    b.seed_offset = options.seed_offset;
+    b.random_seed = agent.seed();
+    b.oracle = options.oracle_options;
+    b.oracle.objective = "min_power";
+    result.baselines = RunBaselines(*reference, b);
+    const double flight = result.baselines.oracle_flight.mean_return;
+    if (flight > 0.0) result.oracle_flight_fraction = result.mean_return / flight;
+  }
   return result;
 }
 

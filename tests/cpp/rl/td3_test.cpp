@@ -294,6 +294,53 @@ TEST(Td3Test, ActorLossIsMinusMeanQ1OfThePolicy) {
   EXPECT_NEAR(s.actor_loss, -mean, 1e-5);
 }
 
+TEST(Td3Test, PreactivationPenaltyAddsToTheActorLossAndPullsBackFromSaturation) {
+  AgentOptions o = Tiny();
+  o.policy_delay = 1;
+  o.preactivation_penalty = 0.5;
+  o.actor_lr = 1e-2;
+  Td3Agent agent(o, kShape);
+  // Critics that ignore the action (every weight 0): only the penalty moves the actor.
+  for (NetworkRole role : {NetworkRole::kCritics, NetworkRole::kCriticTargets}) {
+    std::vector<float> p(agent.Parameters(role).size(), 0.0f);
+    p[Offset(agent, role, "q1.out.bias")] = 2.0f;
+    p[Offset(agent, role, "q2.out.bias")] = 2.0f;
+    agent.SetParameters(role, p);
+  }
+  // An actor pushed towards saturation: a large output bias.
+  std::vector<float> actor = agent.Parameters(NetworkRole::kActor);
+  actor[Offset(agent, NetworkRole::kActor, "out.bias")] = 3.0f;
+  agent.SetParameters(NetworkRole::kActor, actor);
+  const Batch b = RandomBatch(8, kShape, 5);
+  auto mean_u2 = [&](const std::vector<float>& params) {
+    double sum = 0.0;
+    for (int i = 0; i < 8; ++i) {
+      for (double a : RefForward(params, 0, o, kShape, false, b.map(i, kShape), b.vec(i, kShape),
+                                 nullptr)) {
+        sum += std::atanh(a) * std::atanh(a);
+      }
+    }
+    return sum / (8 * kShape.action_size);
+  };
+  const double before = mean_u2(actor);
+  const UpdateStats s = agent.Update(b.view());
+  ASSERT_TRUE(s.actor_updated);
+  // The actor loss uses the critics after this update's step (Q1 = its bias).
+  const double q1 = agent.Parameters(NetworkRole::kCritics)[Offset(agent, NetworkRole::kCritics,
+                                                                   "q1.out.bias")];
+  EXPECT_NEAR(s.actor_loss, -q1 + 0.5 * before, 1e-5);
+  EXPECT_LT(mean_u2(agent.Parameters(NetworkRole::kActor)), before);
+  // Without the penalty the same step leaves the actor where it was.
+  o.preactivation_penalty = 0.0;
+  Td3Agent plain(o, kShape);
+  for (NetworkRole role : {NetworkRole::kCritics, NetworkRole::kCriticTargets}) {
+    plain.SetParameters(role, agent.Parameters(role));
+  }
+  plain.SetParameters(NetworkRole::kActor, actor);
+  plain.Update(b.view());
+  EXPECT_EQ(plain.Parameters(NetworkRole::kActor), actor);
+}
+
 // ---- critic losses ---------------------------------------------------------------
 
 // Critics that output constants: every weight 0, out.bias = c (so Q1 = 0.5,

@@ -63,6 +63,11 @@ struct AgentOptions {
   double exploration_noise = 0.1;
   double noise_decay = 1.0;  // per episode, (0, 1]; etd3: 0.99 (ours)
   double noise_min = 0.01;   // floor of the decayed sigma (ours)
+  // Actor saturation penalty (ours): the actor loss adds
+  // preactivation_penalty * mean(u^2), u the actor's output before tanh,
+  // so that the policy is pulled back from tanh's flat tails, where the
+  // critic's gradient no longer reaches it. 0 is Fujimoto's TD3.
+  double preactivation_penalty = 0.0;  // >= 0
 
   // Critic loss per sample x = Q_i - y: x^2 (MSE, Fujimoto's F.mse_loss, no
   // 1/2 factor), or with huber the Huber loss of Algorithm 1: x^2 / 2 for

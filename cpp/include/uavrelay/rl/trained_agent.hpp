@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "uavrelay/baselines.hpp"
 #include "uavrelay/config.hpp"
 #include "uavrelay/env.hpp"
 #include "uavrelay/oracle.hpp"
@@ -83,6 +84,9 @@ struct EvaluationOptions {
   std::uint64_t seed_offset = 0;
   bool oracle = true;
   OracleOptions oracle_options;
+  // The random, hover and oracle-flight returns (baselines.hpp) over the
+  // same episodes, on a second environment in the checkpoint's state.
+  bool baselines = true;
 };
 
 struct EvaluationResult {
@@ -90,6 +94,9 @@ struct EvaluationResult {
   double mean_return = 0.0;
   double mean_oracle_fraction = 0.0;  // NaN without oracle
   double mean_min_power_gap_db = 0.0;
+  // With options.baselines (else empty results and NaN):
+  Baselines baselines;
+  double oracle_flight_fraction = 0.0;  // mean_return / oracle flight's mean return
 };
 
 // Runs options.episodes episodes of the agent's policy on an environment in

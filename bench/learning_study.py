@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""The learning study of docs/learning.md: cells of (configuration
+overrides) x algorithms x seeds, trained with uavrelay's sweep runner, then
+every final agent evaluated greedily against the random, hover and
+oracle-flight baselines.
+
+    .venv/bin/python bench/learning_study.py run --cells paper,c2_off \
+        --algos td3 --seeds 100-104 --episodes 100 --out results/study
+    .venv/bin/python bench/learning_study.py table results/study
+
+``run`` trains each cell into OUT/<cell>/ (an experiment folder: finished
+runs are skipped, unfinished ones resumed), ``table`` evaluates every run
+folder under the given folders (cached in OUT/<cell>/evaluation.json) and
+prints one row per (cell, algorithm): greedy return over the oracle
+flight's (mean, 95% t-interval, min), runs below hovering, and the weakest
+user's power gap to the oracle in dB. Study seeds are 100 and up; the
+seeds that docs/reproduction.md reports are 0-19, never used to tune.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+import uavrelay  # noqa: E402
+from uavrelay import experiment_layout  # noqa: E402
+
+def _rates(actor, critic, batch):
+    """The same learning rates and batch size for every algorithm (the
+    per-algorithm keys of configs/paper-printed.yaml win over agent.*)."""
+    out = [f"agent.batch_size={batch}"]
+    for algo in ("td3", "td3_pca", "etd3"):
+        out += [f"agent.{algo}.actor_lr={actor}", f"agent.{algo}.critic_lr={critic}"]
+    return out
+
+
+# Each cell changes the previous formulation by one or two keys; the base is
+# configs/paper-printed.yaml (the paper's readings on the quick scale).
+CELLS = {
+    "printed": [],
+    "c2_off": ["env.reward.c2=0"],
+    "c2_off_rates": ["env.reward.c2=0"] + _rates(3e-4, 3e-4, 256),
+    "graded_r1": ["env.reward.c2=0", "env.reward.r1=graded"] + _rates(3e-4, 3e-4, 256),
+    "graded_r1_pre": ["env.reward.c2=0", "env.reward.r1=graded", "agent.preactivation_penalty=0.1"]
+    + _rates(3e-4, 3e-4, 256),
+    "graded_r1_c3": ["env.reward.c2=0", "env.reward.r1=graded", "env.reward.c3=4"]
+    + _rates(3e-4, 3e-4, 256),
+}
+
+
+def t_interval(x):
+    x = np.asarray(x, float)
+    n = len(x)
+    if n < 2:
+        return float(x.mean()), float("nan"), float("nan")
+    # two-sided 95% t quantiles for n - 1 degrees of freedom (1..30)
+    q = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+         2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+         2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+    t = q[min(n - 2, len(q) - 1)]
+    h = t * x.std(ddof=1) / math.sqrt(n)
+    return float(x.mean()), float(x.mean() - h), float(x.mean() + h)
+
+
+def evaluate_run(run_dir):
+    agent = uavrelay.Agent.load(run_dir)
+    df = agent.evaluate(episodes=1)
+    b = df.attrs["baselines"]
+    row = df.iloc[0]
+    hist = uavrelay.read_history(run_dir)
+    return {"run": str(run_dir), "algorithm": agent.algorithm, "seed": int(agent.seed),
+            "episodes": int(agent.episodes_trained), "greedy_return": float(row["return"]),
+            "random": b["random"]["return"], "hover": b["hover"]["return"],
+            "oracle_flight": b["oracle_flight"]["return"],
+            "oracle_flight_fraction": df.attrs["oracle_flight_fraction"],
+            "min_power_gap_db": float(row["min_power_gap_db"]),
+            "wall_time_s": float(hist["wall_time_s"].iloc[-1])}
+
+
+def evaluate_cell(cell_dir):
+    cache = cell_dir / "evaluation.json"
+    done = json.loads(cache.read_text()) if cache.exists() else {}
+    for run_json in sorted(cell_dir.glob("runs/*/seed-*/run.json")):
+        run_dir = run_json.parent
+        key = str(run_dir.relative_to(cell_dir))
+        csv = run_dir / "episodes.csv"
+        mtime = csv.stat().st_mtime if csv.exists() else 0
+        if key in done and done[key].get("mtime") == mtime:
+            continue
+        status = run_dir / "status.json"
+        if status.exists() and json.loads(status.read_text()).get("status") != "done":
+            continue
+        if not (run_dir / "checkpoint.bin").exists():
+            continue
+        r = evaluate_run(run_dir)
+        r["variant"] = run_dir.parent.name
+        r["mtime"] = mtime
+        done[key] = r
+    cache.write_text(json.dumps(done, indent=1))
+    return list(done.values())
+
+
+def table(folders):
+    lines = ["| cell | variant | runs | episodes | greedy / oracle flight: mean [95% CI] | min "
+             "| below hover | min-power gap dB: mean [95% CI] | train s per run |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for folder in folders:
+        folder = Path(folder)
+        cells = [folder] if (folder / "experiment.json").exists() else sorted(
+            p.parent for p in folder.glob("*/experiment.json"))
+        for cell_dir in cells:
+            rows = evaluate_cell(cell_dir)
+            for variant in sorted({r["variant"] for r in rows}):
+                rs = sorted((r for r in rows if r["variant"] == variant), key=lambda r: r["seed"])
+                fr = [r["oracle_flight_fraction"] for r in rs]
+                gap = [r["min_power_gap_db"] for r in rs]
+                below = sum(r["greedy_return"] < r["hover"] for r in rs)
+                m, lo, hi = t_interval(fr)
+                gm, glo, ghi = t_interval(gap)
+                eps = sorted({r["episodes"] for r in rs})
+                wall = np.mean([r["wall_time_s"] for r in rs])
+                lines.append(f"| {cell_dir.name} | {variant} | {len(rs)} | "
+                             f"{','.join(map(str, eps))} | {m:.3f} [{lo:.3f}, {hi:.3f}] | "
+                             f"{min(fr):.3f} | {below} | {gm:.1f} [{glo:.1f}, {ghi:.1f}] | "
+                             f"{wall:.0f} |")
+    return "\n".join(lines)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--config", default=str(HERE.parent / "configs" / "paper-printed.yaml"))
+    r.add_argument("--cells", required=True, help=f"comma-separated, of {', '.join(CELLS)}")
+    r.add_argument("--algos", default="td3")
+    r.add_argument("--seeds", default="100-104")
+    r.add_argument("--episodes", type=int, default=100)
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="extra overrides for every cell")
+    r.add_argument("--workers", type=int, default=2)
+    r.add_argument("--out", default="results/study")
+    t = sub.add_parser("table")
+    t.add_argument("folders", nargs="+")
+    args = p.parse_args()
+    if args.cmd == "table":
+        print(table(args.folders))
+        return
+    for cell in args.cells.split(","):
+        if cell not in CELLS:
+            sys.exit(f"--cells: unknown cell {cell!r} (known: {', '.join(CELLS)})")
+        start = time.time()
+        summary = uavrelay.experiments.run(
+            args.config, algos=args.algos, seeds=experiment_layout.parse_seeds(args.seeds),
+            episodes=args.episodes, out=os.path.join(args.out, cell), workers=args.workers,
+            overrides=CELLS[cell] + args.set, progress=False)
+        failed = summary[summary["status"] == "failed"]
+        print(f"{cell}: {len(summary)} runs in {time.time() - start:.0f} s"
+              + (f", {len(failed)} failed: {failed['error'].iloc[0]}" if len(failed) else ""),
+              flush=True)
+
+
+if __name__ == "__main__":
+    main()
