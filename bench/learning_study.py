@@ -50,6 +50,14 @@ CELLS = {
     "graded_r1": ["env.reward.c2=0", "env.reward.r1=graded"] + _rates(3e-4, 3e-4, 256),
     "graded_r1_pre": ["env.reward.c2=0", "env.reward.r1=graded", "agent.preactivation_penalty=0.1"]
     + _rates(3e-4, 3e-4, 256),
+    "overshoot_pre": ["env.reward.c2=0", "env.reward.r1=overshoot",
+                      "agent.preactivation_penalty=0.1"] + _rates(3e-4, 3e-4, 256),
+    "overshoot_pre_g95": ["env.reward.c2=0", "env.reward.r1=overshoot",
+                          "agent.preactivation_penalty=0.1", "agent.td3.gamma=0.95",
+                          "agent.td3_pca.gamma=0.95", "agent.etd3.gamma=0.95"]
+    + _rates(3e-4, 3e-4, 256),
+    "overshoot_pre_b100": ["env.reward.c2=0", "env.reward.r1=overshoot",
+                           "agent.preactivation_penalty=0.1"] + _rates(3e-4, 3e-4, 100),
     "graded_r1_c3": ["env.reward.c2=0", "env.reward.r1=graded", "env.reward.c3=4"]
     + _rates(3e-4, 3e-4, 256),
 }

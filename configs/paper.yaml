@@ -65,7 +65,9 @@ env:
     c1: 1.0
     c2: 1.0
     c3: 1.0
+    r1: step                 # eqs. 10-11: 0 on a step that tried to leave
     r2: signed               # the text's reading of eq. 12 (shared/DESIGN.md)
+    r3: printed              # eq. 13: min P / mean |P|
     backhaul_min_dbm: null
     backhaul_penalty: 1.0
 
@@ -99,4 +101,5 @@ agent:
     critic_lr: 6.4e-4
     gamma: 0.95
   batch_size: 100
+  preactivation_penalty: 0.0   # Fujimoto's TD3: no saturation penalty
   tau: 0.005

@@ -36,10 +36,17 @@ env:
     redraw: per_run
 
   reward:
-    # r3 as printed (min P / mean |P| in dBm) rewards equal powers over
-    # strong ones and is negative (docs/env.md); the normalised weakest-user
-    # power makes the quick learning curves and the oracle fraction of
-    # `uavrelay evaluate` meaningful. configs/paper.yaml keeps the printed r3.
+    # The formulation that learns (docs/learning.md; every departure from the
+    # paper in docs/model.md): the weakest user's power on the observation
+    # scale as the objective (r3 normalised_min), r2 off (the displacement
+    # term rewards motion, not position, and drew every agent into the
+    # bounds), and r1 as minus the attempted overshoot past a bound, 0
+    # inside: a penalty that grows with the push, without eq. 10's constant
+    # 1 per step. configs/paper-printed.yaml keeps the paper's readings.
+    c1: 1.0
+    c2: 0.0
+    c3: 1.0
+    r1: overshoot
     r3: normalised_min
 
   pca:
@@ -53,15 +60,23 @@ env:
     warmup_maps: 20
     fit_batch_maps: 20
 
-# The agents (docs/training.md): Table 3 as in configs/paper.yaml, with
-# networks of Table 1's shape at half the convolution channels and half the
-# dense widths, which train about 3x faster on 2 cores at 16 x 16.
+# The agents (docs/training.md): networks of Table 1's shape at half the
+# convolution channels and half the dense widths (about 3x faster on 2 cores
+# at 16 x 16), and one learning setting for the three algorithms, measured
+# in docs/learning.md: Adam 3e-4 for actor and critics, batch 256 and the
+# actor's saturation penalty. Table 3's per-algorithm rates (E-TD3's actor
+# at 1e-5) are in configs/paper-printed.yaml.
 agent:
   conv_channels: [16, 32, 32]
   dense: [256, 128, 128]
+  actor_lr: 3.0e-4
+  critic_lr: 3.0e-4
+  gamma: 0.99
+  batch_size: 256
+  preactivation_penalty: 0.1
 
 train:
   episodes: 100          # the paper trains 500 (Fig. 4)
-  eval_every: 10
+  eval_every: 5
   eval_episodes: 1
   checkpoint_every: 10

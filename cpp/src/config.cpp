@@ -154,7 +154,7 @@ void ValidateLearningProblem(const EnvConfig& env) {
   RealIn("env.reward.c1", w.c1, -kMaxAbsWeight, kMaxAbsWeight);
   RealIn("env.reward.c2", w.c2, -kMaxAbsWeight, kMaxAbsWeight);
   RealIn("env.reward.c3", w.c3, -kMaxAbsWeight, kMaxAbsWeight);
-  OneOf("env.reward.r1", w.r1, {"step", "graded"});
+  OneOf("env.reward.r1", w.r1, {"step", "graded", "overshoot"});
   OneOf("env.reward.r2", w.r2, {"signed", "printed"});
   OneOf("env.reward.r3", w.r3, {"printed", "normalised_min"});
   if (w.backhaul_min_dbm) {

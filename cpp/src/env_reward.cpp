@@ -98,12 +98,18 @@ double Environment::MeanUserDistance(const Point3& uav) const {
   return scenario_.users.empty() ? 0.0 : sum / scenario_.users.size();
 }
 
+double InBoundsR1(const RewardConfig& reward) {
+  return reward.r1 == "overshoot" ? 0.0 : 1.0;
+}
+
 RewardTerms Environment::ScoreStep(bool out_of_bounds, double overshoot) const {
   const RewardConfig& reward = config_.env.reward;
   const Terrain& terrain = *terrain_;
   RewardTerms terms;
   if (reward.r1 == "graded") {
     terms.r1 = 1.0 - std::fmin(1.0, overshoot);
+  } else if (reward.r1 == "overshoot") {
+    terms.r1 = -std::fmin(1.0, overshoot);
   } else {
     terms.r1 = out_of_bounds ? 0.0 : 1.0;  // eqs. 10-11
   }

@@ -207,7 +207,7 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
   result.objective = best.objective;
   result.feasible = best.feasible;
   const RewardConfig& reward = cfg.reward;
-  result.hover_reward = reward.c1 * 1.0 + reward.c3 * result.power.r3;
+  result.hover_reward = reward.c1 * InBoundsR1(reward) + reward.c3 * result.power.r3;
   if (!best.feasible) result.hover_reward -= reward.backhaul_penalty;
   return result;
 }

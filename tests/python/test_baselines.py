@@ -73,6 +73,15 @@ def test_graded_r1_is_one_inside_and_falls_with_the_push():
     assert info["reward"]["r1"] == 1.0
     _, _, _, _, info = env.step(np.array([0, 0, 0.5], np.float32))  # 311 m: 11 m past
     assert info["reward"]["r1"] == pytest.approx(1 - 11 / 30, abs=1e-6)
+    env = make_env(**{"env.reward.r1": "overshoot", "env.uavs.start_height_m": 290.0})
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0, 0, 0.2], np.float32))
+    assert info["reward"]["r1"] == 0.0
+    _, r, _, _, info = env.step(np.array([0, 0, 0.5], np.float32))
+    assert info["reward"]["r1"] == pytest.approx(-11 / 30, abs=1e-6)
+    assert r == pytest.approx(info["reward"]["r1"] + info["reward"]["r3"], abs=1e-12)
+    with pytest.raises(ValueError, match="env.reward.r1: must be one of step, graded, overshoot"):
+        make_env(**{"env.reward.r1": "soft"})
 
 
 @pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")

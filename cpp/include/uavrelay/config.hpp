@@ -88,20 +88,26 @@ struct ScenarioConfig {
   std::string redraw = "per_run";
 };
 
+// The defaults are the formulation that learns (docs/learning.md): r2 off,
+// r1 as the overshoot penalty, r3 the weakest user's power;
+// configs/paper.yaml and configs/paper-printed.yaml keep the paper's
+// readings (c2 = 1, r1 step, r3 printed or normalised_min).
 struct RewardConfig {
   double c1 = 1.0;  // r1, eq. 10-11
-  double c2 = 1.0;  // r2, eq. 12
+  double c2 = 0.0;  // r2, eq. 12
   double c3 = 1.0;  // r3, eq. 13
   // "step": r1 = 0 on a step where a UAV tried to leave (eqs. 10-11);
   // "graded": r1 = 1 - the largest attempted overshoot past a bound, as a
   // fraction of that axis's maximum step (0 when pushing into a bound at
-  // full speed from it, 1 inside), so the penalty grows with the push.
-  std::string r1 = "step";
+  // full speed from it, 1 inside), so the penalty grows with the push;
+  // "overshoot": minus that fraction (0 inside, -1 for a full push), the
+  // graded reading without its constant 1 per step.
+  std::string r1 = "overshoot";
   std::string r2 = "signed";  // "signed" or "printed"
   // "printed": r3 = min P / mean |P| in dBm (eq. 13); "normalised_min":
   // (min P - observation.min_dbm) / (observation.max_dbm - min_dbm), which
   // grows with the weakest user's power (docs/env.md explains why).
-  std::string r3 = "printed";
+  std::string r3 = "normalised_min";
   std::optional<double> backhaul_min_dbm;  // constraint on the BS-UAV link
   double backhaul_penalty = 1.0;           // subtracted when it is violated
 };

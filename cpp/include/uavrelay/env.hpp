@@ -13,6 +13,7 @@
 //   r1 = 1 while every UAV stays inside the bounds; 0 on a step where one
 //        tried to leave (the position is clipped either way); "graded":
 //        1 - the largest overshoot as a fraction of the axis's max step;
+//        "overshoot": minus that fraction (0 inside the bounds);
 //   r2 = ||p_t - p_t-1|| / mean_j ||u_j - p_t||  ("printed"), or the same
 //        with the sign of the decrease of the mean user distance
 //        ("signed", default); averaged over UAVs. Distances are 3-D with
@@ -200,6 +201,10 @@ class Environment {
   bool needs_reset_ = true;
   bool episode_ended_ = false;
 };
+
+// r1 on a step that stays inside the bounds: 1 (step, graded) or 0
+// (overshoot); what hovering earns from r1.
+double InBoundsR1(const RewardConfig& reward);
 
 // A 64-bit seed for stream `stream` of run seed `seed` (SplitMix64), so that
 // streams are independent and stable across versions.

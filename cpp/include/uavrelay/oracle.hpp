@@ -46,8 +46,8 @@ struct OracleResult {
   // meeting it (largest worst-UAV backhaul power).
   bool feasible = true;
   PowerEvaluation power;
-  // What a policy hovering there earns per step: c1 * 1 + c3 * r3 (r2 = 0
-  // without motion), minus the backhaul penalty if it applies.
+  // What a policy hovering there earns per step: c1 * InBoundsR1 + c3 * r3
+  // (r2 = 0 without motion), minus the backhaul penalty if it applies.
   double hover_reward = 0.0;
   int evaluations = 0;
 };

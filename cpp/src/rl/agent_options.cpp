@@ -265,21 +265,14 @@ const std::vector<std::string>& AgentOptionKeys() {
 AgentOptions DefaultsFor(const std::string& algorithm) {
   AgentOptions o;
   o.algorithm = algorithm;
+  // One learning setting for the three (AgentOptions' defaults,
+  // docs/learning.md); Table 3's rates are in configs/paper.yaml.
   if (algorithm == "td3") {
     o.observation = "raw";
-    o.actor_lr = 1e-3;
-    o.critic_lr = 4e-4;
-    o.gamma = 0.99;
   } else if (algorithm == "td3_pca") {
     o.observation = "pca";
-    o.actor_lr = 1e-3;
-    o.critic_lr = 5e-4;
-    o.gamma = 0.95;
   } else if (algorithm == "etd3") {
     o.observation = "pca_stack";
-    o.actor_lr = 1e-5;
-    o.critic_lr = 6.4e-4;
-    o.gamma = 0.95;
     o.per = true;
     o.huber = true;
     o.noise_decay = 0.99;

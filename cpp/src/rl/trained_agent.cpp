@@ -141,7 +141,7 @@ EvaluationResult Evaluate(TrainedAgent& agent, const EvaluationOptions& options)
         e.mean_user_power_dbm = step.info.power.mean_user_power_dbm;
         e.coverage = step.info.coverage.covered_fraction;
         e.final_uavs = step.info.scenario.uavs;
-        e.final_hover_reward = reward.c1 + reward.c3 * step.info.power.r3 -
+        e.final_hover_reward = reward.c1 * InBoundsR1(reward) + reward.c3 * step.info.power.r3 -
                                step.info.reward.penalty;
         break;
       }

@@ -6,8 +6,8 @@
 // target networks updated every policy_delay = 2 critic updates, Polyak
 // tau = 0.005, Gaussian exploration noise 0.1, uniform random actions for a
 // warm-up period. The networks are Table 1 of the paper
-// (shared/paper/viana-uav-relay-etd3.tex; shared/DESIGN.md section 3) and
-// the per-algorithm hyper-parameters are its Table 3:
+// (shared/paper/viana-uav-relay-etd3.tex; shared/DESIGN.md section 3). The
+// paper's per-algorithm hyper-parameters are its Table 3:
 //
 //                   td3      td3_pca   etd3
 //   actor_lr        1e-3     1e-3      1e-5
@@ -15,6 +15,11 @@
 //   gamma           0.99     0.95      0.95
 //   batch_size      100      100       100
 //   tau             0.005    0.005     0.005
+//
+// With them no variant learns the relay task (docs/learning.md), so the
+// defaults are one setting for all three that does: Fujimoto's rates and
+// batch, gamma 0.99, and the actor's saturation penalty. Table 3 is kept as
+// written in configs/paper.yaml and configs/paper-printed.yaml.
 //
 // E-TD3 (the paper's Algorithm 1) adds, each a separate switch so that an
 // ablation is one line: the stacked observation (observation: pca_stack),
@@ -46,11 +51,11 @@ struct AgentOptions {
   // the trainer sets env.observation.mode from it.
   std::string observation = "raw";
 
-  // Table 3.
-  double actor_lr = 1e-3;   // Adam (beta 0.9, 0.999, eps 1e-8, as PyTorch)
-  double critic_lr = 4e-4;  // one Adam over both critics
+  // docs/learning.md (Table 3: see above).
+  double actor_lr = 3e-4;   // Adam (beta 0.9, 0.999, eps 1e-8, as PyTorch)
+  double critic_lr = 3e-4;  // one Adam over both critics
   double gamma = 0.99;      // discount, [0, 1]
-  int batch_size = 100;
+  int batch_size = 256;
   double tau = 0.005;  // Polyak factor: theta' <- tau theta + (1 - tau) theta'
 
   // Fujimoto et al. (actions are in [-1, 1], so the values are as printed).
@@ -67,7 +72,7 @@ struct AgentOptions {
   // preactivation_penalty * mean(u^2), u the actor's output before tanh,
   // so that the policy is pulled back from tanh's flat tails, where the
   // critic's gradient no longer reaches it. 0 is Fujimoto's TD3.
-  double preactivation_penalty = 0.0;  // >= 0
+  double preactivation_penalty = 0.1;  // >= 0
 
   // Critic loss per sample x = Q_i - y: x^2 (MSE, Fujimoto's F.mse_loss, no
   // 1/2 factor), or with huber the Huber loss of Algorithm 1: x^2 / 2 for
@@ -118,8 +123,8 @@ inline bool operator!=(const AgentOptions& a, const AgentOptions& b) { return !(
 // "td3", "td3_pca", "etd3".
 const std::vector<std::string>& AgentAlgorithms();
 
-// Table 3 and the switches of `algorithm`: td3 (observation raw), td3_pca
-// (pca), etd3 (pca_stack, per, huber, noise_decay 0.99). Throws
+// The defaults and the switches of `algorithm`: td3 (observation raw),
+// td3_pca (pca), etd3 (pca_stack, per, huber, noise_decay 0.99). Throws
 // std::invalid_argument for another name.
 AgentOptions DefaultsFor(const std::string& algorithm);
 

@@ -67,7 +67,7 @@ struct EvaluationEpisode {
   std::vector<Point3> final_uavs;  // grid frame, z above ground
   // The scenario oracle (oracle.hpp) on the episode's last scenario:
   // objective "r3" for the reward fraction, "min_power" for the power gap.
-  double final_hover_reward = 0.0;   // c1 + c3 r3 - penalty at the final positions
+  double final_hover_reward = 0.0;   // c1 r1 + c3 r3 - penalty (in-bounds r1) at the final positions
   double oracle_hover_reward = 0.0;  // the same at the oracle's positions
   double oracle_fraction = 0.0;      // final_hover_reward / oracle_hover_reward
   double oracle_min_user_power_dbm = 0.0;

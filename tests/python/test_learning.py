@@ -1,0 +1,44 @@
+"""Learning regression: E-TD3 with the library's default formulation must
+beat hovering at the start within a few dozen episodes, on every one of
+three seeds of a tiny preset (8 x 8 maps, 20-step episodes, small networks).
+
+The preset is configs/quick.yaml shrunk, so it exercises the same reward,
+bounds handling and agent options; a change that breaks learning (a sign, a
+saturated actor, a reward that rewards pushing into the bounds) drops the
+greedy return to or below hovering's. The margin asks for at least a
+quarter of the way from hovering to the oracle flight.
+"""
+import pytest
+
+import uavrelay
+
+pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
+
+TINY_LEARNING = {
+    "env.grid.cells": 8,
+    "env.episode.steps": 20,
+    "env.pca.warmup_maps": 10,
+    "env.pca.fit_batch_maps": 10,
+    "agent.conv_channels": [4, 8, 8],
+    "agent.dense": [64, 64, 64],
+    "agent.warmup_steps": 200,
+    "agent.replay_capacity": 5000,
+    "train.eval_every": 5,
+    "train.checkpoint_every": 100,
+}
+EPISODES = 40
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_etd3_beats_hovering(tmp_path, repo_root, seed):
+    config = f"{repo_root}/configs/quick.yaml"
+    out = tmp_path / f"etd3-{seed}"
+    uavrelay.train(config, algo="etd3", seed=seed, episodes=EPISODES, out=out, progress=False,
+                   overrides=TINY_LEARNING)
+    ev = uavrelay.Agent.load(out).evaluate(episodes=1)
+    b = ev.attrs["baselines"]
+    hover, flight = b["hover"]["return"], b["oracle_flight"]["return"]
+    greedy = ev.attrs["mean_return"]
+    assert flight > hover  # the scenario has something to learn
+    assert greedy > hover + 0.25 * (flight - hover), (
+        f"seed {seed}: greedy {greedy:.2f}, hover {hover:.2f}, oracle flight {flight:.2f}")
