@@ -3,6 +3,8 @@
 #               quick preset (3 seeds each) and write the report with its
 #               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
+#   make reproduce PART=accept|compare|table3|ablate  the sweeps of
+#               docs/reproduction.md (long; each part resumable)
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
 #   make test-asan  the library (core and agents) and its C++ tests under
 #               AddressSanitizer and UndefinedBehaviorSanitizer (GCC, build-asan/)
@@ -21,7 +23,7 @@ JOBS ?= 2
 SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
-.PHONY: all deps venv build install demo test test-cpp test-python test-package bench clean \
+.PHONY: all deps venv build install demo reproduce test test-cpp test-python test-package bench clean \
   asan-build test-asan test-asan-python tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
@@ -55,6 +57,31 @@ demo: install
 	$(VENV)/bin/uavrelay report $(DEMO_OUT) --oracle-episodes 1
 	@echo "demo: learning curves in $(abspath $(DEMO_OUT))/report/learning_curves.png," \
 	  "report in $(abspath $(DEMO_OUT))/report/report.md"
+
+# The measurements of docs/reproduction.md, in parts that can be run
+# separately (each sweep skips finished runs and resumes unfinished ones):
+#   make reproduce PART=accept   TD3, TD3-PCA, E-TD3 x 10 seeds, quick preset
+#   make reproduce PART=compare  20 seeds x 300 episodes each, learnable default
+#   make reproduce PART=table3   the same with Table 3 and the paper's readings
+#   make reproduce PART=ablate   E-TD3 ablations, 10 seeds x 300 episodes
+PART ?= accept
+REPRO_OUT ?= results
+reproduce: install
+	@case "$(PART)" in \
+	  accept) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
+	    --algos td3,td3_pca,etd3 --seeds 0-9 --out $(REPRO_OUT)/quick-accept --workers $(JOBS) && \
+	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-accept --oracle-episodes 1 ;; \
+	  compare) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
+	    --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 --out $(REPRO_OUT)/quick-compare \
+	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
+	  table3) set -x; $(VENV)/bin/uavrelay experiment --config configs/paper-printed.yaml \
+	    --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 --out $(REPRO_OUT)/quick-table3 \
+	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-table3 --oracle-episodes 1 ;; \
+	  ablate) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
+	    --algos etd3,ablations --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-ablate \
+	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-ablate --oracle-episodes 1 ;; \
+	  *) echo "PART: must be accept, compare, table3 or ablate, got '$(PART)'"; exit 2 ;; \
+	esac
 
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -28,6 +28,11 @@ inline Config SmallConfig(const std::string& mode = "raw",
   c.env.observation.mode = mode;
   c.env.pca.warmup_maps = 20;
   c.env.pca.fit_batch_maps = 10;
+  // The paper's readings of eqs. 10-13, which these tests check term by term
+  // (the library's defaults are docs/learning.md's formulation).
+  c.env.reward.c2 = 1.0;
+  c.env.reward.r1 = "step";
+  c.env.reward.r3 = "printed";
   return c;
 }
 

@@ -200,3 +200,49 @@ def test_an_experiment_without_finished_runs(tmp_path):
     with pytest.warns(ua.ExperimentWarning):
         with pytest.raises(uavrelay.Error, match=r"no finished runs \(1 unfinished, 1 missing"):
             ua.load_experiment(tmp_path)
+
+
+# -- baselines and convergence to the oracle flight ----------------------------------------
+
+def test_oracle_convergence_episode_by_hand():
+    episodes = [5, 10, 15, 20, 25, 30]
+    # window 2: moving averages end at 10..30: 1.5, 5.5, 9, 9.5, 9.5 (target 9)
+    assert ua.oracle_convergence_episode(episodes, [1, 2, 9, 9, 10, 9], 9, window=2) == 20
+    assert ua.oracle_convergence_episode(episodes, [9, 9, 9, 9, 9, 9], 9, window=2) == 10
+    # falls below at the end: never converged
+    assert ua.oracle_convergence_episode(episodes, [9, 9, 9, 9, 9, 1], 9, window=2) is None
+    assert ua.oracle_convergence_episode(episodes[:1], [9], 9, window=2) is None
+    assert ua.oracle_convergence_episode(episodes, [9] * 6, float("nan"), window=2) is None
+
+
+def test_run_baselines_and_oracle_convergence(experiment):
+    with pytest.warns(ua.ExperimentWarning):
+        df = ua.load_experiment(experiment)
+    b = ua.run_baselines(experiment)
+    assert os.path.exists(os.path.join(experiment, "baselines.json"))
+    assert sorted(zip(b["variant"], b["seed"])) == [("etd3", 0), ("etd3", 1), ("td3", 0),
+                                                   ("td3", 1)]
+    # The baselines are those of each run's own scenario and evaluation seeds.
+    run = os.path.join(experiment, "runs", "td3", "seed-1")
+    agent = uavrelay.Agent.load(run)
+    ref = uavrelay.baseline_returns(agent.make_env(), random_seed=1)
+    row = b[(b["variant"] == "td3") & (b["seed"] == 1)].iloc[0]
+    for policy in uavrelay.BASELINE_POLICIES:
+        assert row[policy] == pytest.approx(ref[policy]["return"], rel=1e-9)
+    # Same scenario (seed) for both variants: same baselines.
+    assert b.groupby("seed")["oracle_flight"].nunique().eq(1).all()
+    pd.testing.assert_frame_equal(ua.run_baselines(experiment), b)  # cached
+    conv = ua.oracle_convergence(df, b)
+    assert len(conv) == 4
+    last = df.dropna(subset=["eval_return"]).groupby(["variant", "seed"])["eval_return"].last()
+    for r in conv.itertuples():
+        assert r.final_return == pytest.approx(last[(r.variant, r.seed)])
+        assert r.final_fraction == pytest.approx(r.final_return / r.oracle_flight)
+        assert r.converged == np.isfinite(r.convergence_episode)
+    ratio = ua.oracle_convergence_ratio(df, b, "td3", "etd3", n_boot=200)
+    assert ratio["paired"] and ratio["n_numerator"] == 2
+    assert ratio["bound"] in ("exact", "lower", "upper", "none")
+    with pytest.raises(ValueError, match="fraction: must be in"):
+        ua.oracle_convergence(df, b, fraction=0)
+    with pytest.raises(ValueError, match="variant 'ddpg'"):
+        ua.oracle_convergence_ratio(df, b, "ddpg", "etd3")

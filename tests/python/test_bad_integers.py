@@ -99,6 +99,12 @@ def _cases(request):
         "best_position.refinements": lambda v: _core.best_position(env(), refinements=v),
         "best_position.sweeps": lambda v: _core.best_position(env(), sweeps=v),
         "best_position.num_threads": lambda v: _core.best_position(env(), num_threads=v),
+        "baseline_returns.episodes": lambda v: _core.baseline_returns(env(), episodes=v),
+        "baseline_returns.seed_offset": lambda v: _core.baseline_returns(env(), seed_offset=v),
+        "baseline_returns.random_seed": lambda v: _core.baseline_returns(env(), random_seed=v),
+        "baseline_returns.grid_xy": lambda v: _core.baseline_returns(env(), grid_xy=v),
+        "baseline_returns.grid_z": lambda v: _core.baseline_returns(env(), grid_z=v),
+        "baseline_returns.refinements": lambda v: _core.baseline_returns(env(), refinements=v),
         "IncrementalPCA.__init__.n_components": lambda v: _core.IncrementalPCA(n_components=v),
         "IncrementalPCA.__init__.batch_size": lambda v: _core.IncrementalPCA(batch_size=v),
         "IncrementalPCA.fit.batch_size": lambda v: _core.IncrementalPCA().fit(x, batch_size=v),
@@ -140,7 +146,7 @@ def test_huge_integers_are_value_errors_naming_the_argument(request, value):
     for key, call in sorted(_cases(request).items()):
         parameter = key.rsplit(".", 1)[1]
         if isinstance(value, np.uint64) and parameter in ("seed", "run_seed", "noise_seed",
-                                                          "seed_offset"):
+                                                          "seed_offset", "random_seed"):
             continue  # 2**64 - 1 is a valid unsigned 64-bit seed
         with pytest.raises(ValueError) as info:
             call(value)

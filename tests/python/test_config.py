@@ -55,7 +55,8 @@ VALUES = {
     "env.reward.c2": -2.0,
     "env.reward.c3": 3.0,
     "env.reward.r2": "printed",
-    "env.reward.r3": "normalised_min",
+    "env.reward.r1": "step",
+    "env.reward.r3": "printed",
     "env.reward.backhaul_min_dbm": -80.0,
     "env.reward.backhaul_penalty": 4.0,
     "env.observation.mode": "raw",
@@ -468,8 +469,15 @@ def test_shipped_configs_load(configs_dir):
     assert paper.get("agent.td3_pca") == {"actor_lr": 1e-3, "critic_lr": 5e-4, "gamma": 0.95}
     assert paper.get("agent.etd3") == {"actor_lr": 1e-5, "critic_lr": 6.4e-4, "gamma": 0.95}
     assert (paper.get("agent.batch_size"), paper.get("agent.tau")) == (100, 0.005)
-    # paper.yaml writes every env key, and agrees with the defaults on them.
-    assert paper.to_dict()["env"] == uavrelay.default_config().to_dict()["env"]
+    assert (paper.get("agent.preactivation_penalty"), paper.get("env.reward.c2"),
+            paper.get("env.reward.r1"), paper.get("env.reward.r3")) == (0.0, 1.0, "step",
+                                                                         "printed")
+    # paper.yaml writes every env key, and agrees with the defaults on them but
+    # the reward readings (the defaults are the formulation that learns).
+    readings = {"c2": 0.0, "r1": "overshoot", "r3": "normalised_min"}
+    env = paper.to_dict()["env"]
+    env["reward"].update(readings)
+    assert env == uavrelay.default_config().to_dict()["env"]
     for c in (quick, paper):
         assert uavrelay.config_from_yaml(c.to_yaml()) == c
         assert uavrelay.config_from_dict(c.to_dict()) == c

@@ -4,8 +4,11 @@ import pytest
 
 import uavrelay
 
+# The paper's readings of eqs. 10-13, which these tests check term by term
+# (the library's defaults are docs/learning.md's formulation).
 SMALL = {"env.grid.cells": 16, "env.users.count": 5, "env.episode.steps": 8,
-         "env.pca.warmup_maps": 20, "env.pca.fit_batch_maps": 20}
+         "env.pca.warmup_maps": 20, "env.pca.fit_batch_maps": 20,
+         "env.reward.c2": 1.0, "env.reward.r1": "step", "env.reward.r3": "printed"}
 
 
 def make(**extra):
@@ -219,8 +222,13 @@ def test_oracle_beats_random_positions():
         assert p["r3"] <= best["objective"] + 1e-12
         assert p["min_user_power_dbm"] <= strongest["objective"] + 1e-9
     assert best["uav_xyz"].shape == (1, 3)
-    # Defaults c1 = c3 = 1 and no backhaul constraint: hovering earns 1 + r3.
+    # c1 = c3 = 1, r1 a step and no backhaul constraint: hovering earns 1 + r3.
     assert best["hover_reward"] == pytest.approx(1.0 + best["objective"], abs=1e-9)
+    # With r1 as the overshoot penalty hovering earns r3 alone.
+    penalty = make(**{"env.reward.r1": "overshoot"})
+    penalty.reset(seed=6)
+    b = uavrelay.best_position(penalty, grid_xy=5, grid_z=3, refinements=2, objective="r3")
+    assert b["hover_reward"] == pytest.approx(b["objective"], abs=1e-9)
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -5,9 +5,12 @@ three seeds of a tiny preset (8 x 8 maps, 20-step episodes, small networks).
 The preset is configs/quick.yaml shrunk, so it exercises the same reward,
 bounds handling and agent options; a change that breaks learning (a sign, a
 saturated actor, a reward that rewards pushing into the bounds) drops the
-greedy return to or below hovering's. The margin asks for at least a
-quarter of the way from hovering to the oracle flight.
+greedy return to or below hovering's. The seeds are the first three whose
+scenario has something to learn (hovering at the start earns less than 70%
+of the oracle flight); the margin asks for 40% of the way from
+hovering to the oracle flight.
 """
+import functools
 import pytest
 
 import uavrelay
@@ -29,9 +32,24 @@ TINY_LEARNING = {
 EPISODES = 40
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_etd3_beats_hovering(tmp_path, repo_root, seed):
+@functools.lru_cache(maxsize=None)
+def learnable_seeds(config, count=3):
+    seeds = []
+    for seed in range(100):
+        env = uavrelay.UavRelayEnv(config, overrides={**TINY_LEARNING, "seed": seed,
+                                                      "env.observation.mode": "raw"})
+        b = uavrelay.baseline_returns(env, policies=["hover", "oracle_flight"])
+        if b["hover"]["return"] < 0.7 * b["oracle_flight"]["return"]:
+            seeds.append(seed)
+        if len(seeds) == count:
+            return tuple(seeds)
+    raise AssertionError("fewer than 3 of 100 seeds have something to learn")
+
+
+@pytest.mark.parametrize("index", [0, 1, 2])
+def test_etd3_beats_hovering(tmp_path, repo_root, index):
     config = f"{repo_root}/configs/quick.yaml"
+    seed = learnable_seeds(config)[index]
     out = tmp_path / f"etd3-{seed}"
     uavrelay.train(config, algo="etd3", seed=seed, episodes=EPISODES, out=out, progress=False,
                    overrides=TINY_LEARNING)
@@ -40,5 +58,5 @@ def test_etd3_beats_hovering(tmp_path, repo_root, seed):
     hover, flight = b["hover"]["return"], b["oracle_flight"]["return"]
     greedy = ev.attrs["mean_return"]
     assert flight > hover  # the scenario has something to learn
-    assert greedy > hover + 0.25 * (flight - hover), (
+    assert greedy > hover + 0.4 * (flight - hover), (
         f"seed {seed}: greedy {greedy:.2f}, hover {hover:.2f}, oracle flight {flight:.2f}")

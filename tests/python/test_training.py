@@ -81,7 +81,8 @@ def test_agent_defaults_and_options(repo_root):
     assert set(d) == set(uavrelay._core.agent_option_keys()) | {"algorithm"}
     assert d["algorithm"] == "etd3" and d["observation"] == "pca_stack"
     assert d["per"] is True and d["huber"] is True and d["noise_decay"] == pytest.approx(0.99)
-    assert d["actor_lr"] == pytest.approx(1e-5) and d["critic_lr"] == pytest.approx(6.4e-4)
+    assert d["actor_lr"] == pytest.approx(3e-4) and d["critic_lr"] == pytest.approx(3e-4)
+    assert d["batch_size"] == 256 and d["preactivation_penalty"] == pytest.approx(0.1)
     assert d["dense"] == [512, 256, 256]
     t = uavrelay.agent_defaults("td3")
     assert (t["observation"], t["per"], t["gamma"]) == ("raw", False, pytest.approx(0.99))

@@ -1,4 +1,4 @@
-// AgentOptions: Table 3 defaults, validation messages, the YAML `agent:`
+// AgentOptions: the default learning setting, validation messages, the YAML `agent:`
 // section with per-algorithm keys, and configs/paper.yaml.
 #include "uavrelay/rl/agent_options.hpp"
 
@@ -21,21 +21,18 @@ std::string ErrorOf(const std::string& yaml, const std::string& algorithm = "etd
   return "";
 }
 
-TEST(AgentOptionsTest, DefaultsAreTable3) {
+// One learning setting for the three algorithms (docs/learning.md); Table
+// 3's rates are in configs/paper.yaml (ShippedConfigsLoad checks them).
+TEST(AgentOptionsTest, DefaultsAreTheLearnableSetting) {
   const AgentOptions td3 = DefaultsFor("td3");
   const AgentOptions pca = DefaultsFor("td3_pca");
   const AgentOptions etd3 = DefaultsFor("etd3");
-  EXPECT_EQ(td3.actor_lr, 1e-3);
-  EXPECT_EQ(pca.actor_lr, 1e-3);
-  EXPECT_EQ(etd3.actor_lr, 1e-5);
-  EXPECT_EQ(td3.critic_lr, 4e-4);
-  EXPECT_EQ(pca.critic_lr, 5e-4);
-  EXPECT_EQ(etd3.critic_lr, 6.4e-4);
-  EXPECT_EQ(td3.gamma, 0.99);
-  EXPECT_EQ(pca.gamma, 0.95);
-  EXPECT_EQ(etd3.gamma, 0.95);
   for (const AgentOptions* o : {&td3, &pca, &etd3}) {
-    EXPECT_EQ(o->batch_size, 100);
+    EXPECT_EQ(o->actor_lr, 3e-4);
+    EXPECT_EQ(o->critic_lr, 3e-4);
+    EXPECT_EQ(o->gamma, 0.99);
+    EXPECT_EQ(o->preactivation_penalty, 0.1);
+    EXPECT_EQ(o->batch_size, 256);
     EXPECT_EQ(o->tau, 0.005);
     EXPECT_EQ(o->policy_noise, 0.2);
     EXPECT_EQ(o->noise_clip, 0.5);
@@ -105,7 +102,7 @@ TEST(AgentOptionsTest, GeneralThenPerAlgorithmKeys) {
   EXPECT_TRUE(etd3.huber);
   EXPECT_EQ(etd3.batch_size, 64);
   EXPECT_EQ(etd3.dense, (std::vector<int>{64, 32}));
-  EXPECT_EQ(etd3.gamma, 0.95);
+  EXPECT_EQ(etd3.gamma, 0.99);       // the default: not named in the text
   const AgentOptions td3 = AgentOptionsFromYaml(yaml, "td3");
   EXPECT_EQ(td3.actor_lr, 0.5);
   EXPECT_EQ(td3.batch_size, 64);
@@ -154,12 +151,15 @@ TEST(AgentOptionsTest, PaperYamlAgentSectionParses) {
   ASSERT_NE(it, config.extra_sections.end());
   for (const std::string& algorithm : AgentAlgorithms()) {
     const AgentOptions o = AgentOptionsFromYaml(it->second, algorithm);
-    const AgentOptions d = DefaultsFor(algorithm);
-    EXPECT_EQ(o.actor_lr, d.actor_lr) << algorithm;
-    EXPECT_EQ(o.critic_lr, d.critic_lr) << algorithm;
-    EXPECT_EQ(o.gamma, d.gamma) << algorithm;
+    // Table 3 as printed.
+    const double actor = algorithm == "etd3" ? 1e-5 : 1e-3;
+    const double critic = algorithm == "td3" ? 4e-4 : algorithm == "td3_pca" ? 5e-4 : 6.4e-4;
+    EXPECT_EQ(o.actor_lr, actor) << algorithm;
+    EXPECT_EQ(o.critic_lr, critic) << algorithm;
+    EXPECT_EQ(o.gamma, algorithm == "td3" ? 0.99 : 0.95) << algorithm;
     EXPECT_EQ(o.batch_size, 100);
     EXPECT_EQ(o.tau, 0.005);
+    EXPECT_EQ(o.preactivation_penalty, 0.0);
   }
   // An override reaching into the section, as the CLI's --set does.
   const Config c2 = WithOverrides(config, {"agent.etd3.actor_lr=3e-5"});

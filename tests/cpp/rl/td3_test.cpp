@@ -99,6 +99,7 @@ AgentOptions Tiny(const std::string& algorithm = "td3") {
   o.batch_size = 8;
   o.replay_capacity = 100;
   o.seed = 3;
+  o.preactivation_penalty = 0.0;  // Fujimoto's actor loss, as the references compute
   return o;
 }
 
