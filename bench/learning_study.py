@@ -103,8 +103,8 @@ def evaluate_cell(cell_dir):
         if key in done and done[key].get("mtime") == mtime:
             continue
         status = run_dir / "status.json"
-        if status.exists() and json.loads(status.read_text()).get("status") != "done":
-            continue
+        if not status.exists() or json.loads(status.read_text()).get("status") != "done":
+            continue  # failed, or still training
         if not (run_dir / "checkpoint.bin").exists():
             continue
         r = evaluate_run(run_dir)
