@@ -159,7 +159,10 @@ class Net(nn.Module):
         for d in self.dense:
             x = F.leaky_relu(d(x), 0.01)
         x = self.out(x)
-        return torch.tanh(x) if self.tanh else x
+        if not self.tanh:
+            return x
+        self.pre_tanh = x  # for the saturation penalty
+        return torch.tanh(x)
 
 
 class Critic(nn.Module):
@@ -176,9 +179,12 @@ class ETD3:
     """tuned=False: Fujimoto's TD3.py as written; tuned=True: Adam(foreach=True),
     foreach Polyak, and Q1 frozen (requires_grad False) for the actor step, as
     Spinning Up's TD3 does, so autograd skips the critic's weight gradients.
-    convs / dense: the networks' widths (default Table 1)."""
+    convs / dense: the networks' widths (default Table 1); the learning rates,
+    gamma and the actor's saturation penalty default to the library's
+    (AgentOptions, docs/learning.md)."""
 
-    def __init__(self, rows, cols, tuned, convs=CONVS, dense=DENSE):
+    def __init__(self, rows, cols, tuned, convs=CONVS, dense=DENSE, actor_lr=3e-4,
+                 critic_lr=3e-4, gamma=0.99, preactivation_penalty=0.1):
         self.actor = Net(rows, cols, VECTOR, ACTION, True, convs, dense)
         self.actor_target = Net(rows, cols, VECTOR, ACTION, True, convs, dense)
         self.actor_target.load_state_dict(self.actor.state_dict())
@@ -186,10 +192,11 @@ class ETD3:
         self.critic_target = Critic(rows, cols, convs, dense)
         self.critic_target.load_state_dict(self.critic.state_dict())
         kw = {"foreach": True} if tuned else {}
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=1e-5, **kw)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=6.4e-4, **kw)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=actor_lr, **kw)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=critic_lr, **kw)
         self.tuned = tuned
-        self.gamma, self.tau, self.delta = 0.95, 0.005, 1.0
+        self.gamma, self.tau, self.delta = gamma, 0.005, 1.0
+        self.preactivation_penalty = preactivation_penalty
         self.policy_noise, self.noise_clip, self.policy_delay = 0.2, 0.5, 2
         self.it = 0
 
@@ -223,6 +230,9 @@ class ETD3:
             if self.tuned:
                 self.critic.q1.requires_grad_(False)
             actor_loss = -self.critic.q1(m, v, self.actor(m, v)).mean()
+            if self.preactivation_penalty:
+                actor_loss = actor_loss + self.preactivation_penalty * \
+                    self.actor.pre_tanh.pow(2).mean()
             self.actor_opt.zero_grad()
             actor_loss.backward()
             self.actor_opt.step()

@@ -244,7 +244,9 @@ def make_python_side(options, seed=SEED):
         "seed": seed, "env.observation.mode": options["observation"]})
     rows, cols = env.observation_space["map"].shape
     convs, dense = agent_widths(options)
-    agent = e.ETD3(rows, cols, tuned=True, convs=convs, dense=dense)
+    agent = e.ETD3(rows, cols, tuned=True, convs=convs, dense=dense,
+                   actor_lr=options["actor_lr"], critic_lr=options["critic_lr"],
+                   gamma=options["gamma"], preactivation_penalty=options["preactivation_penalty"])
     replay = PrioritizedReplay(options["replay_capacity"], (rows, cols),
                                env.observation_space["vector"].shape[0],
                                env.action_space.shape[0], options["per_alpha"],
@@ -442,8 +444,9 @@ def same_work_check(build_dir: Path, options: dict) -> dict:
                 "observation"):
         assert py[key] == cpp[key], f"same-work check: {key}: Python {py[key]}, C++ {cpp[key]}"
         checked.append(f"{key} {cpp[key]}")
-    # The update's constants (hard-coded in etd3_update_torch.ETD3) against the options.
+    # The update's constants (etd3_update_torch.ETD3's) against the options.
     hyper = {"actor_lr": agent.actor_opt.param_groups[0]["lr"],
+             "preactivation_penalty": agent.preactivation_penalty,
              "critic_lr": agent.critic_opt.param_groups[0]["lr"], "gamma": agent.gamma,
              "tau": agent.tau, "policy_noise": agent.policy_noise,
              "noise_clip": agent.noise_clip, "huber_delta": agent.delta, "huber": True,
