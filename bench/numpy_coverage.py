@@ -1,6 +1,6 @@
 """A straightforward NumPy reference of ``uavrelay.coverage_map`` (bench/ only).
 
-Written from the radio model (shared/DESIGN.md section 3, cpp/include/uavrelay/
+Written from the radio model (docs/model.md, cpp/include/uavrelay/
 radio.hpp, diffraction.hpp) the way a typical user would write it: a Python
 loop over the ground cells, each profile vectorised with NumPy. It supports
 diffraction "none" and "single" (J(v) at the intermediate profile point of

@@ -1,4 +1,4 @@
-"""Scaling tables (issue 7): how each cost grows, measured against its complexity.
+"""Scaling tables: how each cost grows, measured against its complexity.
 
     python bench/scaling.py --build BUILD [--out bench/results/scaling.json]
 
@@ -77,7 +77,7 @@ USERS = (15, 50, 100, 200)
 UAVS = (1, 2, 3, 4)
 UPDATE_CELLS = (8, 16, 24, 32, 48)
 UPDATE_MAX_S = 1.0      # a map size whose update takes longer is left out of the fit
-REPLAY_TARGET = 0.30    # issue 5 / 7: E-TD3 bytes per transition <= 30% of naive
+REPLAY_TARGET = 0.30    # docs/performance.md: E-TD3 bytes per transition <= 30% of naive
 REPLAY_GRIDS_IN_USE = ("16", "32", "64")  # configs/quick.yaml, 32, the default grid
 # Powers of two, so the sum tree is exactly 32 bytes per slot at every capacity.
 CAPACITIES = (1024, 8192, 32768, 131072)
@@ -682,7 +682,7 @@ def render(data: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Scaling tables of issue 7.")
+    ap = argparse.ArgumentParser(description="Scaling tables of docs/performance.md.")
     ap.add_argument("--build", required=True, type=Path,
                     help="CMake build tree with bench/env_bench and bench/etd3_update_bench")
     ap.add_argument("--out", type=Path, default=HERE / "results" / "scaling.json")

@@ -1,4 +1,4 @@
-"""Issue 7's speed targets, judged from one `make bench` run (bench/run.py).
+"""The speed targets of docs/performance.md, judged from one `make bench` run (bench/run.py).
 
 evaluate(parts) reads the parts' results (the dicts bench/run.py collects in
 bench/results.json) and returns one row per target: what, against, target,

@@ -1,6 +1,6 @@
 """The whole E-TD3 training loop: the C++ trainer against a Python loop with PyTorch.
 
-Issue 7's target: the whole training loop (environment step + replay +
+The target: the whole training loop (environment step + replay +
 update) of the quick preset (configs/quick.yaml) at >= 1.5x the environment
 steps per second of a Python loop a typical user would write around
 `uavrelay.UavRelayEnv` with a PyTorch agent, both on one compute thread,
