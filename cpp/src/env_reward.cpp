@@ -1,6 +1,6 @@
 // Environment (env.hpp): the users' and the backhaul's received powers
 // (eqs. 1-4) and the reward terms r1, r2, r3 (eqs. 10-14, as read in
-// shared/DESIGN.md section 3).
+// docs/model.md).
 #include <cmath>
 #include <limits>
 #include <stdexcept>

@@ -9,7 +9,7 @@
 // env.movement (max_horizontal_m, max_vertical_m); positions are clipped to
 // the area and to [min_height_m, max_height_m] above ground. Values outside
 // [-1, 1] are clipped; NaN, infinities and wrong sizes are errors.
-// Reward (eqs. 10-14, as read in shared/DESIGN.md section 3):
+// Reward (eqs. 10-14, as read in docs/model.md and docs/env.md):
 //   r1 = 1 while every UAV stays inside the bounds; 0 on a step where one
 //        tried to leave (the position is clipped either way); "graded":
 //        1 - the largest overshoot as a fraction of the axis's max step;

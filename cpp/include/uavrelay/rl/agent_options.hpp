@@ -6,7 +6,7 @@
 // target networks updated every policy_delay = 2 critic updates, Polyak
 // tau = 0.005, Gaussian exploration noise 0.1, uniform random actions for a
 // warm-up period. The networks are Table 1 of the paper
-// (shared/paper/viana-uav-relay-etd3.tex; shared/DESIGN.md section 3). The
+// (Viana et al.; docs/training.md). The
 // paper's per-algorithm hyper-parameters are its Table 3:
 //
 //                   td3      td3_pca   etd3
