@@ -1,7 +1,7 @@
 // Terrain diffraction loss over a path profile (the KED term of eqs. 1-2).
 //
 // The paper models terrain blockage as knife-edge diffraction and omits the
-// expressions; we implement ITU-R P.526 (shared/DESIGN.md section 3, details
+// expressions; we implement ITU-R P.526 (details
 // in docs/model.md). Methods:
 //   kNone        0 dB.
 //   kSingle      J(v) at the intermediate profile point of largest v.

@@ -1,6 +1,6 @@
 // Error types of uavrelay.
 //
-// Conventions (shared/DESIGN.md section 4): bad arguments raise
+// Conventions (docs/usage.md): bad arguments raise
 // std::invalid_argument (Python ValueError), indices out of range raise
 // std::out_of_range (IndexError), and I/O or data faults raise
 // uavrelay::Error (Python uavrelay.Error). Every message names the argument

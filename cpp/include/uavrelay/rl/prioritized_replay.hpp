@@ -1,6 +1,6 @@
 // Proportional prioritized experience replay (Schaul et al. 2016,
 // "Prioritized Experience Replay", section 3.3 and Algorithm 1), the
-// replay of E-TD3 (paper Algorithm 1; shared/DESIGN.md section 3).
+// replay of E-TD3 (paper Algorithm 1; docs/training.md).
 //
 // The storage, stacking and index rules of ReplayMemory (replay.hpp), plus a
 // SumTree over the ring slots holding each sampleable transition's priority

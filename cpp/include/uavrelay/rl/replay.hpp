@@ -1,4 +1,4 @@
-// Uniform experience replay with frame-deduplicated storage (issue 5: store
+// Uniform experience replay with frame-deduplicated storage (to store
 // each compressed frame once per environment step and rebuild stacks and
 // next states by index).
 //

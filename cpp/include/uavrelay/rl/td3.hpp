@@ -1,7 +1,7 @@
 // The TD3 agent (Fujimoto, van Hoof and Meger, "Addressing Function
 // Approximation Error in Actor-Critic Methods", ICML 2018), and with the
 // options of agent_options.hpp the paper's TD3-PCA and E-TD3 (Algorithm 1 of
-// shared/paper/viana-uav-relay-etd3.tex). No LibTorch in this header: the
+// Viana et al.). No LibTorch in this header: the
 // networks and optimisers live behind a pimpl (cpp/src/rl/td3.cpp,
 // cpp/src/rl/networks.hpp).
 //
