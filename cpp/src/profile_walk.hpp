@@ -6,7 +6,7 @@
 // t = k / segments, the walk samples the ground bilinearly between cell
 // centres (as Terrain::GroundAt, for paths inside the hull of the cell
 // centres), adds the Earth bulge d_k (d - d_k) / (2 k a) (eq. 7's profile,
-// shared/DESIGN.md section 3) and keeps the maxima that single knife-edge
+// docs/model.md) and keeps the maxima that single knife-edge
 // and Bullington diffraction need (diffraction.hpp):
 //   key   = max e_k |e_k| / (d_k (d - d_k))   (orders like the Fresnel v)
 //   s_tim = max (h_k - h_ts) / d_k             (Bullington only)

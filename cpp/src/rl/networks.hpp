@@ -1,5 +1,5 @@
 // Internal (LibTorch): the actor and critic networks of Table 1 of the paper
-// (shared/paper/viana-uav-relay-etd3.tex; shared/DESIGN.md section 3), with
+// (Viana et al.; docs/training.md), with
 // a hand-written forward and backward pass over one flat parameter buffer.
 //
 // Architecture (actor and critic alike; widths from AgentOptions):
