@@ -1,4 +1,4 @@
-// Bad input never crashes (issue 8), the C++ twin of
+// Bad input never crashes, the C++ twin of
 // tests/python/test_bad_input.py: adversarial configuration text and files,
 // rasters, coordinates, PCA / compressor state files and environment actions
 // raise the documented exception (std::invalid_argument, std::out_of_range,

@@ -1,4 +1,4 @@
-// Concurrency stress (issue 8): many environments and coverage maps computed
+// Concurrency stress: many environments and coverage maps computed
 // from several threads at once, every result checked against a serial run.
 // - VectorEnvironment, 8 environments on 4 threads (more threads than
 //   cores), 50 steps with autoreset, bitwise equal to the same vector on one

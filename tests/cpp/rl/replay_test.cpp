@@ -166,7 +166,7 @@ TEST(ReplayMemoryTest, SamplingIsDeterministicPerSeed) {
   EXPECT_EQ(b1.maps.data(), data);
 }
 
-// Issue 5's target: at most 30% of the naive layout for E-TD3 (stack 4).
+// The target of docs/performance.md: at most 30% of the naive layout for E-TD3 (stack 4).
 TEST(ReplayMemoryTest, BytesPerTransitionAgainstNaiveLayout) {
   auto report = [](int rows, int k, int depth, int episode_steps) {
     ReplayOptions o;
