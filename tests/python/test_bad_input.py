@@ -1,4 +1,4 @@
-"""Bad input never crashes (issue 8).
+"""Bad input never crashes.
 
 Malformed and adversarial configuration text, rasters, coordinates, actions,
 state files, checkpoints and command-line arguments raise the documented

@@ -1,4 +1,4 @@
-"""Integers beyond the C++ types are ValueErrors naming the argument (issue 8).
+"""Integers beyond the C++ types are ValueErrors naming the argument.
 
 pybind11's own integer caster turns a Python int that does not fit the C++
 type (``Terrain.synthetic(cells=2**40)``, ``reset(seed=2**70)``) into a

@@ -1,4 +1,4 @@
-"""Interrupted work is never lost (issue 8): `uavrelay train` and `uavrelay
+"""Interrupted work is never lost: `uavrelay train` and `uavrelay
 experiment` killed with SIGKILL at random moments, several times, then resumed.
 
 After every kill: each result file is whole (run.json parses, every row of
