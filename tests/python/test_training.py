@@ -99,6 +99,10 @@ def test_agent_defaults_and_options(repo_root):
         uavrelay.agent_options(overrides={"agent.actr_lr": 1e-3})
     with pytest.raises(ValueError, match="agent.batch_size"):
         uavrelay.agent_options(overrides={"agent.batch_size": 0})
+    assert uavrelay.agent_options(overrides={"agent.warmup_hold_steps": 10}
+                                  )["warmup_hold_steps"] == 10
+    with pytest.raises(ValueError, match=r"agent\.warmup_hold_steps: must be >= 1, got 0"):
+        uavrelay.agent_options(overrides={"agent.warmup_hold_steps": 0})
 
 
 @pytest.mark.parametrize("kwargs, error, message", [

@@ -425,8 +425,11 @@ struct Trainer::Impl {
       if (run.should_stop && run.should_stop()) return false;
       ++step;
       if (total_steps < agent_options.warmup_steps) {
-        const std::vector<float> a = agent->RandomAction(action_rng);
-        std::copy(a.begin(), a.end(), action.begin());
+        // A new draw at steps 1, 1 + k, ... of the episode, held in between.
+        if ((step - 1) % agent_options.warmup_hold_steps == 0) {
+          const std::vector<float> a = agent->RandomAction(action_rng);
+          std::copy(a.begin(), a.end(), action.begin());
+        }
       } else {
         agent->Act(obs->map.data(), obs->vector.data(), true, action_rng, action.data());
       }

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -97,6 +99,40 @@ TEST(TrainerTest, ETd3NoiseDecaysPerEpisode) {
   Trainer plain(TinyConfig(), Quiet("td3", 2));
   plain.Run();
   EXPECT_DOUBLE_EQ(plain.history()[1].exploration_sigma, 0.1);
+}
+
+// Every warm-up transition is written in order, so the i-th smallest slot
+// number is step i % 10 of episode i / 10: with a hold of 4 the actions of
+// steps 1-4, 5-8 and 9-10 of each episode are one draw each.
+TEST(TrainerTest, WarmupHoldsEachRandomActionForItsSteps) {
+  for (const int hold : {1, 4}) {
+    Trainer t(TinyConfig({"agent.warmup_hold_steps=" + std::to_string(hold)}),
+              Quiet("td3", 2));
+    ASSERT_TRUE(t.Run());
+    ReplayMemory replay = t.replay();
+    ASSERT_EQ(replay.size(), 20);
+    std::mt19937_64 rng(5);
+    ReplayBatch batch;
+    std::map<std::int64_t, std::vector<float>> by_slot;
+    for (int draw = 0; draw < 40; ++draw) {
+      replay.Sample(20, rng, batch);
+      for (int b = 0; b < batch.size; ++b) {
+        by_slot[batch.indices[b]].assign(batch.actions.begin() + 3 * b,
+                                         batch.actions.begin() + 3 * b + 3);
+      }
+    }
+    ASSERT_EQ(by_slot.size(), 20u);
+    std::vector<std::vector<float>> action;
+    for (const auto& [slot, a] : by_slot) action.push_back(a);
+    for (int i = 0; i < 20; ++i) ASSERT_EQ(action[i].size(), 3u) << "transition " << i;
+    for (int i = 1; i < 20; ++i) {
+      const bool same_draw = i % 10 != 0 && (i % 10) / hold == (i % 10 - 1) / hold;
+      EXPECT_EQ(action[i] == action[i - 1], same_draw) << "hold " << hold << ", transition " << i;
+    }
+  }
+  const Config bad = TinyConfig({"agent.warmup_hold_steps=0"});
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { Trainer(bad, Quiet("td3", 1)); }),
+            "agent.warmup_hold_steps: must be >= 1, got 0");
 }
 
 TEST(TrainerTest, SameSeedSameNumbersOtherSeedOtherNumbers) {

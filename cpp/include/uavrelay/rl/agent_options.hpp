@@ -103,6 +103,12 @@ struct AgentOptions {
 
   // Trainer schedule (ours where the paper is silent).
   std::int64_t warmup_steps = 1000;       // uniform random actions first
+  // During the warm-up a uniform random action is drawn at steps 1, 1 + k,
+  // 1 + 2k, ... of each episode and held in between (k = warmup_hold_steps,
+  // >= 1; ours). k = 1 is the textbook independent draw per step; a larger
+  // k makes the warm-up's random walk cover the area instead of the
+  // start's neighbourhood (docs/learning.md).
+  int warmup_hold_steps = 1;
   std::int64_t replay_capacity = 100000;  // transitions
   int updates_per_step = 1;
 
