@@ -58,14 +58,14 @@ CELLS = {
     + _rates(3e-4, 3e-4, 256),
     "overshoot_pre_b100": ["env.reward.c2=0", "env.reward.r1=overshoot",
                            "agent.preactivation_penalty=0.1"] + _rates(3e-4, 3e-4, 100),
-    # on configs/quick.yaml (the learnable default)
-    "default": [],
-    "explore_03": ["agent.exploration_noise=0.3"],
-    "explore_02": ["agent.exploration_noise=0.2"],
-    "tau_05": ["agent.tau=0.05"],
-    "g95_tau02": ["agent.gamma=0.95", "agent.tau=0.02"],
+    # On configs/quick.yaml. The first cells measured the default before the
+    # held warm-up, so they pin the textbook warm-up (hold 1).
+    "default_hold1": ["agent.warmup_hold_steps=1"],
+    "explore_03": ["agent.warmup_hold_steps=1", "agent.exploration_noise=0.3"],
+    "tau_05": ["agent.warmup_hold_steps=1", "agent.tau=0.05"],
+    "g95_tau02": ["agent.warmup_hold_steps=1", "agent.gamma=0.95", "agent.tau=0.02"],
     "hold10": ["agent.warmup_hold_steps=10"],
-    "hold10_g95_tau02": ["agent.warmup_hold_steps=10", "agent.gamma=0.95", "agent.tau=0.02"],
+    "hold10_decay995": ["agent.warmup_hold_steps=10", "agent.etd3.noise_decay=0.995"],
     "graded_r1_c3": ["env.reward.c2=0", "env.reward.r1=graded", "env.reward.c3=4"]
     + _rates(3e-4, 3e-4, 256),
 }

@@ -63,6 +63,7 @@ agent:
   gamma: 0.99
   batch_size: 256
   preactivation_penalty: 0.1
+  warmup_hold_steps: 10
 
 train:
   episodes: 300

@@ -102,4 +102,5 @@ agent:
     gamma: 0.95
   batch_size: 100
   preactivation_penalty: 0.0   # Fujimoto's TD3: no saturation penalty
+  warmup_hold_steps: 1         # Fujimoto's TD3: a new random action per step
   tau: 0.005

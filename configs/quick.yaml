@@ -63,8 +63,9 @@ env:
 # The agents (docs/training.md): networks of Table 1's shape at half the
 # convolution channels and half the dense widths (about 3x faster on 2 cores
 # at 16 x 16), and one learning setting for the three algorithms, measured
-# in docs/learning.md: Adam 3e-4 for actor and critics, batch 256 and the
-# actor's saturation penalty. Table 3's per-algorithm rates (E-TD3's actor
+# in docs/learning.md: Adam 3e-4 for actor and critics, batch 256, the
+# actor's saturation penalty, and warm-up random actions held for 10 steps
+# (10 km at full speed), so that the warm-up flies across the area. Table 3's per-algorithm rates (E-TD3's actor
 # at 1e-5) are in configs/paper-printed.yaml.
 agent:
   conv_channels: [16, 32, 32]
@@ -74,6 +75,7 @@ agent:
   gamma: 0.99
   batch_size: 256
   preactivation_penalty: 0.1
+  warmup_hold_steps: 10
 
 train:
   episodes: 100          # the paper trains 500 (Fig. 4)

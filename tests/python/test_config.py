@@ -469,6 +469,8 @@ def test_shipped_configs_load(configs_dir):
     assert paper.get("agent.td3_pca") == {"actor_lr": 1e-3, "critic_lr": 5e-4, "gamma": 0.95}
     assert paper.get("agent.etd3") == {"actor_lr": 1e-5, "critic_lr": 6.4e-4, "gamma": 0.95}
     assert (paper.get("agent.batch_size"), paper.get("agent.tau")) == (100, 0.005)
+    assert paper.get("agent.warmup_hold_steps") == 1  # the textbook warm-up
+    assert quick.get("agent.warmup_hold_steps") == 10
     assert (paper.get("agent.preactivation_penalty"), paper.get("env.reward.c2"),
             paper.get("env.reward.r1"), paper.get("env.reward.r3")) == (0.0, 1.0, "step",
                                                                          "printed")

@@ -25,6 +25,7 @@ TINY_LEARNING = {
     "agent.conv_channels": [4, 8, 8],
     "agent.dense": [64, 64, 64],
     "agent.warmup_steps": 200,
+    "agent.warmup_hold_steps": 4,  # the quick preset's 10 of 50 steps, on 20-step episodes
     "agent.replay_capacity": 5000,
     "train.eval_every": 5,
     "train.checkpoint_every": 100,

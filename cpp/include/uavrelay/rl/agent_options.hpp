@@ -18,7 +18,8 @@
 //
 // With them no variant learns the relay task (docs/learning.md), so the
 // defaults are one setting for all three that does: Fujimoto's rates and
-// batch, gamma 0.99, and the actor's saturation penalty. Table 3 is kept as
+// batch, gamma 0.99, the actor's saturation penalty and a warm-up whose
+// random actions are held for 10 steps. Table 3 is kept as
 // written in configs/paper.yaml and configs/paper-printed.yaml.
 //
 // E-TD3 (the paper's Algorithm 1) adds, each a separate switch so that an
@@ -105,10 +106,11 @@ struct AgentOptions {
   std::int64_t warmup_steps = 1000;       // uniform random actions first
   // During the warm-up a uniform random action is drawn at steps 1, 1 + k,
   // 1 + 2k, ... of each episode and held in between (k = warmup_hold_steps,
-  // >= 1; ours). k = 1 is the textbook independent draw per step; a larger
-  // k makes the warm-up's random walk cover the area instead of the
-  // start's neighbourhood (docs/learning.md).
-  int warmup_hold_steps = 1;
+  // >= 1; ours). k = 1 is the textbook independent draw per step, whose
+  // random walk stays near the start; with k = 10 the warm-up's flights
+  // cover the area, so the critic sees the far positions too
+  // (docs/learning.md).
+  int warmup_hold_steps = 10;
   std::int64_t replay_capacity = 100000;  // transitions
   int updates_per_step = 1;
 
