@@ -12,6 +12,13 @@ import uavrelay
 from uavrelay import cli
 from training_config import TINY, quick_yaml, set_args
 
+
+def default_sigint():
+    """Ctrl-C's default disposition in the child. A shell without job control
+    starts background commands with SIGINT ignored, and Python then installs
+    no KeyboardInterrupt handler; a user at a terminal has the default."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
 pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
 
 
@@ -118,6 +125,7 @@ def test_ctrl_c_stops_with_the_checkpoint_intact_and_resumes(tmp_path, repo_root
     args = train_args(repo_root, out, "--algo", "etd3", "--episodes", "500", "--progress",
                       "lines", overrides={"env.episode.steps": 40})
     proc = subprocess.Popen([sys.executable, "-m", "uavrelay", *args], stdout=subprocess.PIPE,
+                            preexec_fn=default_sigint,
                             stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60
@@ -173,7 +181,8 @@ except KeyboardInterrupt as e:
     print("\\n".join(getattr(e, "__notes__", [])))
     print(uavrelay.checkpoint_info({str(tmp_path)!r})["episodes_done"])
 """
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+                       preexec_fn=default_sigint)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
     assert lines[-1] == "2"
