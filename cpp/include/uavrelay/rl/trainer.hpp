@@ -15,7 +15,9 @@
 // Per training episode:
 //   s = env.Reset(); replay.AddFirst(s)
 //   for each step: a = uniform random for the first agent.warmup_steps steps
-//     of the run, else pi(s) + N(0, sigma) clipped (Td3Agent::Act);
+//     of the run (a new draw every agent.warmup_hold_steps steps of the
+//     episode, held in between), else pi(s) + N(0, sigma) clipped
+//     (Td3Agent::Act);
 //     s' = env.Step(a); replay.Add(a, r, terminated, s')  (a time-limit
 //     truncation is not terminal);
 //     once past the warm-up and replay.size() >= batch_size:
