@@ -66,6 +66,13 @@ CELLS = {
     "g95_tau02": ["agent.warmup_hold_steps=1", "agent.gamma=0.95", "agent.tau=0.02"],
     "hold10": ["agent.warmup_hold_steps=10"],
     "hold10_decay995": ["agent.warmup_hold_steps=10", "agent.etd3.noise_decay=0.995"],
+    # The far study seeds (oracle position 21-25 km from the start).
+    "hold25": ["agent.warmup_hold_steps=25"],
+    "hold50": ["agent.warmup_hold_steps=50"],
+    "warmup3000": ["agent.warmup_steps=3000"],
+    "rstart": ["agent.warmup_start=random"],
+    "rstart_pre001": ["agent.warmup_start=random", "agent.preactivation_penalty=0.01"],
+    "rstart_w3000": ["agent.warmup_start=random", "agent.warmup_steps=3000"],
     "graded_r1_c3": ["env.reward.c2=0", "env.reward.r1=graded", "env.reward.c3=4"]
     + _rates(3e-4, 3e-4, 256),
 }

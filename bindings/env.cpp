@@ -129,16 +129,21 @@ void RegisterEnv(py::module_& m) {
       .def(py::init<const Config&>(), py::arg("config"))
       .def(
           "reset",
-          [](Environment& e, const std::optional<IntArg>& seed_arg) {
+          [](Environment& e, const std::optional<IntArg>& seed_arg, py::handle start) {
             const std::optional<std::uint64_t> seed = OptionalAs<std::uint64_t>(seed_arg, "seed");
-            {
+            if (start.is_none()) {
               py::gil_scoped_release release;
               e.Reset(seed);
+            } else {
+              const std::vector<Point3> points = ToPoints(start, "start", /*allow_many=*/true);
+              py::gil_scoped_release release;
+              e.Reset(seed, points);
             }
             return py::make_tuple(MapArray(e.observation()), VectorArray(e.observation()),
                                   InfoDict(e.info()));
           },
-          py::arg("seed") = py::none())
+          py::arg("seed") = py::none(), py::arg("start") = py::none(),
+          "Starts an episode; start ((3,) or (n, 3)) places the UAVs instead of env.uavs.start.")
       .def(
           "step",
           [](Environment& e, py::handle action) {

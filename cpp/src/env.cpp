@@ -107,6 +107,34 @@ int Environment::vector_size() const {
 }
 
 const Observation& Environment::Reset(std::optional<std::uint64_t> seed) {
+  return StartEpisode(seed, nullptr);
+}
+
+const Observation& Environment::Reset(std::optional<std::uint64_t> seed,
+                                      const std::vector<Point3>& start) {
+  if (static_cast<int>(start.size()) != num_uavs_) {
+    throw std::invalid_argument("start: must have " + std::to_string(num_uavs_) +
+                                " point(s) (one per UAV), got " +
+                                std::to_string(start.size()));
+  }
+  const UavsConfig& uavs = config_.env.uavs;
+  for (std::size_t u = 0; u < start.size(); ++u) {
+    const std::string name = "start[" + std::to_string(u) + "]";
+    const auto require = [&](const char* axis, double v, double lo, double hi) {
+      if (!(v >= lo && v <= hi)) {
+        throw std::invalid_argument(name + "." + axis + ": must be in [" + FormatValue(lo) +
+                                    ", " + FormatValue(hi) + "], got " + FormatValue(v));
+      }
+    };
+    require("x", start[u].x, 0.0, area_m_);
+    require("y", start[u].y, 0.0, area_m_);
+    require("z", start[u].z, uavs.min_height_m, uavs.max_height_m);
+  }
+  return StartEpisode(seed, &start);
+}
+
+const Observation& Environment::StartEpisode(std::optional<std::uint64_t> seed,
+                                             const std::vector<Point3>* start) {
   if (seed) episode_rng_.seed(DeriveSeed(*seed, kEpisodeStream));
   if (config_.env.scenario.redraw == "per_episode") {
     DrawScenario(episode_rng_);
@@ -114,7 +142,8 @@ const Observation& Environment::Reset(std::optional<std::uint64_t> seed) {
     scenario_.bs = run_scenario_.bs;
     scenario_.users = run_scenario_.users;  // undoes the users' random walk
   }
-  PlaceUavs(episode_rng_);
+  PlaceUavs(episode_rng_);  // drawn even under `start`, so the stream advances alike
+  if (start) scenario_.uavs = *start;
   step_ = 0;
   needs_reset_ = false;
   episode_ended_ = false;

@@ -9,6 +9,9 @@ The work happens in C++ (``uavrelay._core.Environment``, cpp/include/uavrelay
 ``{"map": float32 image, "vector": float32 positions in [0, 1]}``; actions
 are float arrays of shape ``(3 * n_uavs,)`` (or ``(n_uavs, 3)``) in
 [-1, 1]. Episodes end by time limit: ``truncated``, never ``terminated``.
+``env.reset(options={"uav_xyz": [[x, y, z]]})`` starts the UAVs at the
+given positions (metres; z above ground, in the configured height band)
+instead of ``env.uavs.start``.
 """
 from __future__ import annotations
 
@@ -88,14 +91,18 @@ class UavRelayEnv(spaces.env_base()):
 
     # -- Gymnasium contract ---------------------------------------------------
     def reset(self, *, seed=None, options=None):
+        start = None
         if options:
-            raise ValueError(f"options: none are supported, got {sorted(options)}")
+            unknown = sorted(set(options) - {"uav_xyz"})
+            if unknown:
+                raise ValueError(f"options: only 'uav_xyz' is supported, got {unknown}")
+            start = options["uav_xyz"]
         if seed is not None:
             if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
                 raise ValueError(f"seed: must be a non-negative integer, got {seed!r}")
         # The core validates first (seed beyond 2**64: ValueError), so a
         # rejected reset leaves the spaces' generators as they were.
-        m, v, info = self._env.reset(None if seed is None else int(seed))
+        m, v, info = self._env.reset(None if seed is None else int(seed), start)
         if seed is not None:
             self.action_space.seed(int(seed))
             self.observation_space.seed(int(seed) + 1)

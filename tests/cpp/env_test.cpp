@@ -167,6 +167,54 @@ TEST(EnvironmentScenario, RandomStartInsideTheBox) {
   }
 }
 
+TEST(EnvironmentScenario, ResetAtAGivenStartPlacesTheUavsThere) {
+  Config c = SmallConfig("raw");
+  c.env.uavs.start = "random";
+  Environment given(c), drawn(c);
+  const std::vector<Point3> start = {{1234.0, 2345.0, 77.0}};
+  const Observation& o = given.Reset(std::nullopt, start);
+  drawn.Reset();
+  EXPECT_TRUE(SamePoints(given.scenario().uavs, start));
+  EXPECT_TRUE(SamePoints(given.info().scenario.uavs, start));
+  EXPECT_FLOAT_EQ(o.vector[3], 1234.0f / c.env.area_m);
+  EXPECT_FLOAT_EQ(o.vector[5], 77.0f / c.env.uavs.max_height_m);
+  // The map and the power terms are those of the given position.
+  CoverageOptions options;
+  options.tx_power_dbm = c.env.uavs.power_dbm;
+  options.rx_height_m = c.env.users.height_m;
+  EXPECT_EQ(given.coverage_map(),
+            CoverageMap(given.terrain(), given.radio(), start, options));
+  EXPECT_DOUBLE_EQ(given.info().power.min_user_power_dbm,
+                   given.EvaluatePower(start).min_user_power_dbm);
+  // The episode stream advanced as a plain Reset's: the next starts agree.
+  given.Reset();
+  drawn.Reset();
+  EXPECT_TRUE(SamePoints(given.scenario().uavs, drawn.scenario().uavs));
+  // The episode then runs as usual.
+  given.Reset(std::nullopt, start);
+  EXPECT_NO_THROW(StepWith(given, Actions(3, 0)));
+}
+
+TEST(EnvironmentScenario, ResetAtRejectsBadStarts) {
+  Config c = SmallConfig();
+  Environment env(c);
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { env.Reset(std::nullopt, {}); }),
+            "start: must have 1 point(s) (one per UAV), got 0");
+  EXPECT_EQ(MessageOf<std::invalid_argument>(
+                [&] { env.Reset(std::nullopt, {{-5.0, 10.0, 50.0}}); }),
+            "start[0].x: must be in [0, " + FormatValue(c.env.area_m) + "], got -5");
+  EXPECT_NE(MessageOf<std::invalid_argument>([&] {
+              env.Reset(std::nullopt, {{10.0, 10.0, c.env.uavs.max_height_m + 1.0}});
+            }).find("start[0].z: must be in ["),
+            std::string::npos);
+  EXPECT_NE(MessageOf<std::invalid_argument>([&] {
+              env.Reset(std::nullopt, {{10.0, std::nan(""), 50.0}});
+            }).find("start[0].y"),
+            std::string::npos);
+  // A rejected start leaves the environment as it was: not started.
+  EXPECT_TRUE(env.needs_reset());
+}
+
 // ---- episode contract ----------------------------------------------------
 
 TEST(EnvironmentEpisode, TruncatesAfterTheConfiguredSteps) {

@@ -131,6 +131,29 @@ def test_step_before_reset_and_bad_reset_arguments():
         env.reset(options={"x": 1})
 
 
+def test_reset_options_place_the_uav():
+    env = make()
+    obs, info = env.reset(seed=3, options={"uav_xyz": [[1000.0, 2000.0, 90.0]]})
+    np.testing.assert_allclose(env.scenario["uavs"], [[1000.0, 2000.0, 90.0]])
+    area = env.config.get("env.area_m")
+    assert obs["vector"][3] == pytest.approx(1000.0 / area)
+    power = env.evaluate_power([1000.0, 2000.0, 90.0])
+    assert info["min_user_power_dbm"] == pytest.approx(power["min_user_power_dbm"])
+    env.step(np.zeros(3, np.float32))
+    # The episode stream advances as a plain reset's: the next start agrees.
+    other = make()
+    other.reset(seed=3)
+    env.reset()
+    other.reset()
+    np.testing.assert_array_equal(env.scenario["uavs"], other.scenario["uavs"])
+    with pytest.raises(ValueError, match=r"start\[0\]\.x: must be in \[0, "):
+        env.reset(options={"uav_xyz": [-1.0, 2000.0, 90.0]})
+    with pytest.raises(ValueError, match=r"start: must have 1 point"):
+        env.reset(options={"uav_xyz": [[1.0, 2.0, 90.0], [3.0, 4.0, 90.0]]})
+    with pytest.raises(ValueError, match=r"only 'uav_xyz' is supported, got \['x'\]"):
+        env.reset(options={"uav_xyz": [1.0, 2.0, 90.0], "x": 1})
+
+
 def test_bad_configs_name_the_key():
     with pytest.raises(ValueError, match="env.users.count: must be >= 1, got 0"):
         uavrelay.UavRelayEnv(overrides={**SMALL, "env.users.count": 0})

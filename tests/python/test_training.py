@@ -104,6 +104,11 @@ def test_agent_defaults_and_options(repo_root):
                                   )["warmup_hold_steps"] == 10
     with pytest.raises(ValueError, match=r"agent\.warmup_hold_steps: must be >= 1, got 0"):
         uavrelay.agent_options(overrides={"agent.warmup_hold_steps": 0})
+    assert uavrelay.agent_options(overrides={"agent.warmup_start": "random"}
+                                  )["warmup_start"] == "random"
+    with pytest.raises(ValueError, match=r"agent\.warmup_start: must be one of env, random, "
+                                         r"got 'corner'"):
+        uavrelay.agent_options(overrides={"agent.warmup_start": "corner"})
 
 
 @pytest.mark.parametrize("kwargs, error, message", [

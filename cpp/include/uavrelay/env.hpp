@@ -114,6 +114,14 @@ class Environment {
   // Starts an episode. A seed re-seeds the episode streams (UAV start,
   // per-episode scenario, user mobility); without one they continue.
   const Observation& Reset(std::optional<std::uint64_t> seed = std::nullopt);
+  // The same, with the UAVs at `start` (num_uavs() points, x and y in
+  // [0, area], z in [env.uavs.min_height_m, max_height_m]) instead of
+  // env.uavs.start's draw; the episode streams advance as Reset's do, so a
+  // later Reset continues as it would have. Exploring starts for a trainer.
+  // Throws std::invalid_argument naming start[i] for a wrong count or an
+  // out-of-bounds point.
+  const Observation& Reset(std::optional<std::uint64_t> seed,
+                           const std::vector<Point3>& start);
 
   struct StepResult {
     const Observation& observation;
@@ -166,6 +174,9 @@ class Environment {
   void MoveUsers();
   void WarmUpCompressor(std::uint64_t warmup_seed);
   // env.cpp
+  // Both Resets; `start` (validated) replaces the drawn UAV positions.
+  const Observation& StartEpisode(std::optional<std::uint64_t> seed,
+                                  const std::vector<Point3>* start);
   void RequireAction(const float* action, int size) const;
   void UpdateCoverage();  // map_dbm_, info_.power, info_.coverage
   void Observe();

@@ -64,6 +64,7 @@ void ForEachAgentField(F&& f, O&... o) {
   f("leaky_slope", o.leaky_slope...);
   f("warmup_steps", o.warmup_steps...);
   f("warmup_hold_steps", o.warmup_hold_steps...);
+  f("warmup_start", o.warmup_start...);
   f("replay_capacity", o.replay_capacity...);
   f("updates_per_step", o.updates_per_step...);
   f("seed", o.seed...);
@@ -233,6 +234,7 @@ void AgentOptions::Validate() const {
   RequireNonNegative("leaky_slope", leaky_slope);
   RequireAtLeast("warmup_steps", warmup_steps, 0);
   RequireAtLeast("warmup_hold_steps", warmup_hold_steps, 1);
+  RequireOneOf("warmup_start", warmup_start, {"env", "random"});
   RequireAtLeast("replay_capacity", replay_capacity, 1);
   if (replay_capacity < batch_size) {
     Fail("agent.replay_capacity", "must be >= batch_size (" + std::to_string(batch_size) +

@@ -16,6 +16,7 @@
 
 #include "config_fields.hpp"
 #include "pca_state_io.hpp"
+#include "replay_random.hpp"
 #include "trainer_progress.hpp"
 #include "uavrelay/env.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
@@ -410,13 +411,31 @@ struct Trainer::Impl {
     return {ret / train_options.eval_episodes, power / train_options.eval_episodes};
   }
 
+  // Uniform UAV positions over the area and the height band, from the
+  // action stream (agent.warmup_start: random).
+  std::vector<Point3> RandomStart() {
+    const UavsConfig& uavs = config.env.uavs;
+    const double area = env->terrain().size_m();
+    std::vector<Point3> start(env->num_uavs());
+    for (Point3& p : start) {
+      p.x = area * internal::Uniform01(action_rng);
+      p.y = area * internal::Uniform01(action_rng);
+      p.z = uavs.min_height_m +
+            (uavs.max_height_m - uavs.min_height_m) * internal::Uniform01(action_rng);
+    }
+    return start;
+  }
+
   // One training episode; false when should_stop ended it.
   bool Episode(const std::chrono::steady_clock::time_point& session_start) {
     const std::int64_t episode = episodes_done + 1;
     EpisodeRecord rec;
     rec.episode = episode;
     rec.exploration_sigma = agent->exploration_sigma();
-    const Observation* obs = &env->Reset();
+    const Observation* obs = total_steps < agent_options.warmup_steps &&
+                                     agent_options.warmup_start == "random"
+                                 ? &env->Reset(std::nullopt, RandomStart())
+                                 : &env->Reset();
     replay->AddFirst(*obs);
     double critic_sum = 0.0, actor_sum = 0.0;
     std::int64_t critic_n = 0, actor_n = 0;

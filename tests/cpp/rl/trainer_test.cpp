@@ -135,6 +135,44 @@ TEST(TrainerTest, WarmupHoldsEachRandomActionForItsSteps) {
             "agent.warmup_hold_steps: must be >= 1, got 0");
 }
 
+// Slot 10 e holds the first transition of episode e; its state is the
+// reset observation, whose vector[3..5] is the UAV's normalised position.
+// With agent.warmup_start=random the two warm-up episodes start at uniform
+// positions, the later ones above the BS as env.uavs.start says.
+TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
+  for (const std::string mode : {"env", "random"}) {
+    Trainer t(TinyConfig({"agent.warmup_start=" + mode}), Quiet("td3", 4));
+    ASSERT_TRUE(t.Run());
+    ReplayMemory replay = t.replay();
+    ASSERT_EQ(replay.size(), 40);
+    const int vec = replay.options().vector_size;
+    std::mt19937_64 rng(5);
+    ReplayBatch batch;
+    std::map<std::int64_t, std::vector<float>> by_slot;
+    for (int draw = 0; draw < 60; ++draw) {
+      replay.Sample(40, rng, batch);
+      for (int b = 0; b < batch.size; ++b) {
+        by_slot[batch.indices[b]].assign(batch.vectors.begin() + vec * b,
+                                         batch.vectors.begin() + vec * (b + 1));
+      }
+    }
+    ASSERT_EQ(by_slot.size(), 40u);
+    std::vector<std::vector<float>> state;
+    for (const auto& [slot, v] : by_slot) state.push_back(v);
+    for (int e = 0; e < 4; ++e) {
+      const std::vector<float>& v = state[10 * e];
+      const bool above_bs = v[3] == v[0] && v[4] == v[1];
+      EXPECT_EQ(above_bs, mode == "env" || e >= 2) << mode << ", episode " << e;
+    }
+    // Each warm-up episode draws its own start.
+    if (mode == "random") EXPECT_NE(state[0], state[10]);
+  }
+  const Config bad = TinyConfig({"agent.warmup_start=corner"});
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { Trainer(bad, Quiet("td3", 1)); })
+                .rfind("agent.warmup_start: must be one of env, random, got ", 0),
+            0u);
+}
+
 TEST(TrainerTest, SameSeedSameNumbersOtherSeedOtherNumbers) {
   Trainer a(TinyConfig(), Quiet("etd3", 3)), b(TinyConfig(), Quiet("etd3", 3));
   a.Run();

@@ -111,6 +111,12 @@ struct AgentOptions {
   // cover the area, so the critic sees the far positions too
   // (docs/learning.md).
   int warmup_hold_steps = 10;
+  // Where the UAVs start in the episodes that begin inside the warm-up:
+  // "env" (env.uavs.start's draw, above the BS by default) or "random"
+  // (uniform over the area and the height band, drawn from the trainer's
+  // action stream: exploring starts; ours). Later episodes and every
+  // evaluation start as env.uavs.start says.
+  std::string warmup_start = "env";
   std::int64_t replay_capacity = 100000;  // transitions
   int updates_per_step = 1;
 
