@@ -73,6 +73,8 @@ CELLS = {
     "rstart": ["agent.warmup_start=random"],
     "rstart_pre001": ["agent.warmup_start=random", "agent.preactivation_penalty=0.01"],
     "rstart_w3000": ["agent.warmup_start=random", "agent.warmup_steps=3000"],
+    "shaped": ["agent.reward_shaping=potential"],
+    "shaped_rstart": ["agent.reward_shaping=potential", "agent.warmup_start=random"],
     "graded_r1_c3": ["env.reward.c2=0", "env.reward.r1=graded", "env.reward.c3=4"]
     + _rates(3e-4, 3e-4, 256),
 }

@@ -48,6 +48,7 @@ py::dict AgentOptionsDict(const rl::AgentOptions& o) {
   d["warmup_steps"] = o.warmup_steps;
   d["warmup_hold_steps"] = o.warmup_hold_steps;
   d["warmup_start"] = o.warmup_start;
+  d["reward_shaping"] = o.reward_shaping;
   d["replay_capacity"] = o.replay_capacity;
   d["updates_per_step"] = o.updates_per_step;
   d["seed"] = o.seed;

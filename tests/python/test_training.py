@@ -109,6 +109,11 @@ def test_agent_defaults_and_options(repo_root):
     with pytest.raises(ValueError, match=r"agent\.warmup_start: must be one of env, random, "
                                          r"got 'corner'"):
         uavrelay.agent_options(overrides={"agent.warmup_start": "corner"})
+    assert uavrelay.agent_options(overrides={"agent.reward_shaping": "potential"}
+                                  )["reward_shaping"] == "potential"
+    with pytest.raises(ValueError, match=r"agent\.reward_shaping: potential needs "
+                                         r"agent\.gamma < 1, got gamma 1"):
+        uavrelay.agent_options(overrides={"agent.reward_shaping": "potential", "agent.gamma": 1.0})
 
 
 @pytest.mark.parametrize("kwargs, error, message", [

@@ -50,6 +50,7 @@ void ForEachAgentField(F&& f, O&... o) {
   f("noise_decay", o.noise_decay...);
   f("noise_min", o.noise_min...);
   f("preactivation_penalty", o.preactivation_penalty...);
+  f("reward_shaping", o.reward_shaping...);
   f("huber", o.huber...);
   f("huber_delta", o.huber_delta...);
   f("per", o.per...);
@@ -215,6 +216,11 @@ void AgentOptions::Validate() const {
   }
   RequireNonNegative("noise_min", noise_min);
   RequireNonNegative("preactivation_penalty", preactivation_penalty);
+  RequireOneOf("reward_shaping", reward_shaping, {"none", "potential"});
+  if (reward_shaping == "potential" && !(gamma < 1.0)) {
+    Fail("agent.reward_shaping", "potential needs agent.gamma < 1, got gamma " +
+                                     FormatValue(gamma));
+  }
   RequireFinitePositive("huber_delta", huber_delta);
   RequireNonNegative("per_alpha", per_alpha);
   RequireRange("per_beta0", per_beta0, 0.0, 1.0, "[0, 1]");

@@ -426,6 +426,11 @@ struct Trainer::Impl {
     return start;
   }
 
+  // Phi(s) of agent.reward_shaping: potential, from r3 at s.
+  double Potential(double r3) const {
+    return config.env.reward.c3 * r3 / (1.0 - agent_options.gamma);
+  }
+
   // One training episode; false when should_stop ended it.
   bool Episode(const std::chrono::steady_clock::time_point& session_start) {
     const std::int64_t episode = episodes_done + 1;
@@ -437,6 +442,8 @@ struct Trainer::Impl {
                                  ? &env->Reset(std::nullopt, RandomStart())
                                  : &env->Reset();
     replay->AddFirst(*obs);
+    const bool shaped = agent_options.reward_shaping == "potential";
+    double potential = shaped ? Potential(env->info().power.r3) : 0.0;
     double critic_sum = 0.0, actor_sum = 0.0;
     std::int64_t critic_n = 0, actor_n = 0;
     int step = 0;
@@ -458,7 +465,13 @@ struct Trainer::Impl {
         if (!std::isfinite(result.reward)) {
           Fault(episode, step, "the reward is " + FormatValue(result.reward));
         }
-        replay->Add(action.data(), static_cast<float>(result.reward), result.terminated,
+        double learned = result.reward;
+        if (shaped) {
+          const double next = result.terminated ? 0.0 : Potential(result.info.power.r3);
+          learned += agent_options.gamma * next - potential;
+          potential = next;
+        }
+        replay->Add(action.data(), static_cast<float>(learned), result.terminated,
                     result.observation);
         obs = &result.observation;
         ended = result.terminated || result.truncated;

@@ -173,6 +173,54 @@ TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
             0u);
 }
 
+// The replay's rewards are the environment's, or with
+// agent.reward_shaping=potential r + gamma Phi(s') - Phi(s), Phi(s) =
+// c3 r3(s) / (1 - gamma): replayed step by step on an environment of the
+// run's resolved configuration, with the replay's actions.
+TEST(TrainerTest, PotentialShapingStoresTheShapedRewards) {
+  for (const std::string mode : {"none", "potential"}) {
+    Trainer t(TinyConfig({"agent.reward_shaping=" + mode, "agent.gamma=0.9",
+                          "env.reward.c3=2"}),
+              Quiet("td3", 3));
+    ASSERT_TRUE(t.Run());
+    ReplayMemory replay = t.replay();
+    ASSERT_EQ(replay.size(), 30);
+    std::mt19937_64 rng(5);
+    ReplayBatch batch;
+    std::map<std::int64_t, std::pair<std::vector<float>, float>> by_slot;
+    for (int draw = 0; draw < 60; ++draw) {
+      replay.Sample(30, rng, batch);
+      for (int b = 0; b < batch.size; ++b) {
+        by_slot[batch.indices[b]] = {
+            std::vector<float>(batch.actions.begin() + 3 * b, batch.actions.begin() + 3 * b + 3),
+            batch.rewards[b]};
+      }
+    }
+    ASSERT_EQ(by_slot.size(), 30u);
+    Environment env(t.config());
+    auto it = by_slot.begin();
+    for (int e = 0; e < 3; ++e) {
+      double episode_return = 0.0;
+      env.Reset();
+      double phi = 2.0 * env.info().power.r3 / (1.0 - 0.9);
+      for (int k = 0; k < 10; ++k, ++it) {
+        const auto& [a, stored] = it->second;
+        const auto r = env.Step(a.data(), 3);
+        const double next = 2.0 * r.info.power.r3 / (1.0 - 0.9);
+        const double expected = mode == "none" ? r.reward : r.reward + 0.9 * next - phi;
+        EXPECT_FLOAT_EQ(stored, static_cast<float>(expected)) << mode << " " << e << " " << k;
+        phi = next;
+        episode_return += r.reward;
+      }
+      // Episode returns stay the environment's.
+      EXPECT_DOUBLE_EQ(t.history()[e].episode_return, episode_return) << mode << " " << e;
+    }
+  }
+  const Config bad = TinyConfig({"agent.reward_shaping=potential", "agent.gamma=1"});
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { Trainer(bad, Quiet("td3", 1)); }),
+            "agent.reward_shaping: potential needs agent.gamma < 1, got gamma 1");
+}
+
 TEST(TrainerTest, SameSeedSameNumbersOtherSeedOtherNumbers) {
   Trainer a(TinyConfig(), Quiet("etd3", 3)), b(TinyConfig(), Quiet("etd3", 3));
   a.Run();

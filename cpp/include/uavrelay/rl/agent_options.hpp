@@ -74,6 +74,15 @@ struct AgentOptions {
   // so that the policy is pulled back from tanh's flat tails, where the
   // critic's gradient no longer reaches it. 0 is Fujimoto's TD3.
   double preactivation_penalty = 0.1;  // >= 0
+  // What the replay stores as a transition's reward (ours): "none", the
+  // environment's reward r; or "potential", r + gamma Phi(s') - Phi(s) with
+  // Phi(s) = c3 r3(s) / (1 - gamma), the discounted value of hovering at s
+  // (Ng, Harada and Russell 1999: the optimal policy is unchanged). The
+  // learner then sees each step's change of the weakest user's power,
+  // scaled by the horizon, instead of a level that a lagging target
+  // network undervalues. Needs gamma < 1. Episode returns, evaluations and
+  // episodes.csv keep the environment's reward.
+  std::string reward_shaping = "none";
 
   // Critic loss per sample x = Q_i - y: x^2 (MSE, Fujimoto's F.mse_loss, no
   // 1/2 factor), or with huber the Huber loss of Algorithm 1: x^2 / 2 for
