@@ -7,6 +7,8 @@ oracle-flight baselines.
     .venv/bin/python bench/learning_study.py run --cells paper,c2_off \
         --algos td3 --seeds 100-104 --episodes 100 --out results/study
     .venv/bin/python bench/learning_study.py table results/study
+    .venv/bin/python bench/learning_study.py seeds --seeds 100-139
+    .venv/bin/python bench/learning_study.py warmup --seeds 121,125 --holds 1,10
 
 ``run`` trains each cell into OUT/<cell>/ (an experiment folder: finished
 runs are skipped, unfinished ones resumed), ``table`` evaluates every run
@@ -75,6 +77,8 @@ CELLS = {
     "rstart_w3000": ["agent.warmup_start=random", "agent.warmup_steps=3000"],
     "shaped": ["agent.reward_shaping=potential"],
     "shaped_rstart": ["agent.reward_shaping=potential", "agent.warmup_start=random"],
+    "shaped_pre001": ["agent.reward_shaping=potential", "agent.preactivation_penalty=0.01"],
+    "pre001": ["agent.preactivation_penalty=0.01"],
     "graded_r1_c3": ["env.reward.c2=0", "env.reward.r1=graded", "env.reward.c3=4"]
     + _rates(3e-4, 3e-4, 256),
 }
@@ -132,6 +136,68 @@ def evaluate_cell(cell_dir):
     return list(done.values())
 
 
+def scan_seeds(config, seeds):
+    """Per seed: the oracle's position, its distance from the start, and the
+    oracle's and the start's weakest-user power (the far study seeds are
+    those whose oracle lies 21 km or more from the start)."""
+    lines = ["| seed | start (km) | oracle (km, km, m) | distance km | oracle dBm | start dBm |",
+             "|---|---|---|---|---|---|"]
+    for seed in seeds:
+        env = uavrelay.UavRelayEnv(config, overrides={"seed": seed})
+        env.reset(seed=seed)
+        oracle = uavrelay.best_position(env)
+        p = np.asarray(oracle["uav_xyz"])[0]
+        start = env.scenario["uavs"][0]
+        d = float(np.hypot(*(p[:2] - start[:2]))) / 1e3
+        hover = env.evaluate_power(start)["min_user_power_dbm"]
+        lines.append(f"| {seed} | ({start[0] / 1e3:.1f}, {start[1] / 1e3:.1f}) | "
+                     f"({p[0] / 1e3:.1f}, {p[1] / 1e3:.1f}, {p[2]:.0f}) | {d:.1f} | "
+                     f"{oracle['objective']:.1f} | {hover:.1f} |")
+    return "\n".join(lines)
+
+
+def warmup_reach(config, seeds, holds, trials=60, radius_m=3000.0):
+    """How often the warm-up's random flights pass near the oracle: per seed
+    and hold k, the share of `trials` simulated warm-ups (agent.warmup_steps
+    uniform actions, a new draw every k steps of each episode, positions
+    clipped to the area as the environment clips them, heights ignored)
+    that come within radius_m of the oracle's position, and the mean number
+    of steps they spend there; "random" rows start each warm-up episode at
+    a uniform position (agent.warmup_start: random)."""
+    cfg = uavrelay.load_config(config)
+    area = cfg.get("env.area_m")
+    step_m = cfg.get("env.movement.max_horizontal_m")
+    steps = cfg.get("env.episode.steps")
+    warmup = uavrelay.agent_defaults("td3")["warmup_steps"]
+    episodes = -(-warmup // steps)
+    rng = np.random.default_rng(0)
+    lines = ["| seed | distance km | start | hold k | P(within 3 km) | steps within 3 km |",
+             "|---|---|---|---|---|---|"]
+    for seed in seeds:
+        env = uavrelay.UavRelayEnv(config, overrides={"seed": seed})
+        env.reset(seed=seed)
+        target = np.asarray(uavrelay.best_position(env)["uav_xyz"])[0][:2]
+        start = env.scenario["uavs"][0][:2]
+        for starts in ("env", "random"):
+            for k in holds:
+                reached, near = 0, 0
+                for _ in range(trials):
+                    best = np.inf
+                    for _ in range(episodes):
+                        p = rng.uniform(0, area, 2) if starts == "random" else start.copy()
+                        for t in range(steps):
+                            if t % k == 0:
+                                a = rng.uniform(-1, 1, 2)
+                            p = np.clip(p + step_m * a, 0, area)
+                            d = np.hypot(*(p - target))
+                            best = min(best, d)
+                            near += d < radius_m
+                    reached += best < radius_m
+                lines.append(f"| {seed} | {np.hypot(*(target - start)) / 1e3:.1f} | {starts} | {k} "
+                             f"| {reached / trials:.2f} | {near / trials:.0f} |")
+    return "\n".join(lines)
+
+
 def table(folders):
     lines = ["| cell | variant | runs | episodes | greedy / oracle flight: mean [95% CI] | min "
              "| below hover | min-power gap dB: mean [95% CI] | train s per run |",
@@ -173,9 +239,23 @@ def main():
     r.add_argument("--out", default="results/study")
     t = sub.add_parser("table")
     t.add_argument("folders", nargs="+")
+    sc = sub.add_parser("seeds", help="oracle distance from the start, per seed")
+    sc.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
+    sc.add_argument("--seeds", default="100-139")
+    w = sub.add_parser("warmup", help="how often the warm-up passes near the oracle")
+    w.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
+    w.add_argument("--seeds", default="121,125,135,137,138")
+    w.add_argument("--holds", default="1,10,25")
     args = p.parse_args()
+    if args.cmd == "warmup":
+        print(warmup_reach(args.config, experiment_layout.parse_seeds(args.seeds),
+                           [int(k) for k in args.holds.split(",")]))
+        return
     if args.cmd == "table":
         print(table(args.folders))
+        return
+    if args.cmd == "seeds":
+        print(scan_seeds(args.config, experiment_layout.parse_seeds(args.seeds)))
         return
     for cell in args.cells.split(","):
         if cell not in CELLS:
