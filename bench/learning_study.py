@@ -43,6 +43,8 @@ def _rates(actor, critic, batch):
     return out
 
 
+ENV_START = "agent.warmup_start=env"
+
 # Each cell changes the previous formulation by one or two keys; the base is
 # configs/paper-printed.yaml (the paper's readings on the quick scale).
 CELLS = {
@@ -60,25 +62,21 @@ CELLS = {
     + _rates(3e-4, 3e-4, 256),
     "overshoot_pre_b100": ["env.reward.c2=0", "env.reward.r1=overshoot",
                            "agent.preactivation_penalty=0.1"] + _rates(3e-4, 3e-4, 100),
-    # On configs/quick.yaml. The first cells measured the default before the
-    # held warm-up, so they pin the textbook warm-up (hold 1).
-    "default_hold1": ["agent.warmup_hold_steps=1"],
-    "explore_03": ["agent.warmup_hold_steps=1", "agent.exploration_noise=0.3"],
-    "tau_05": ["agent.warmup_hold_steps=1", "agent.tau=0.05"],
-    "g95_tau02": ["agent.warmup_hold_steps=1", "agent.gamma=0.95", "agent.tau=0.02"],
-    "hold10": ["agent.warmup_hold_steps=10"],
-    "hold10_decay995": ["agent.warmup_hold_steps=10", "agent.etd3.noise_decay=0.995"],
-    # The far study seeds (oracle position 21-25 km from the start).
-    "hold25": ["agent.warmup_hold_steps=25"],
-    "hold50": ["agent.warmup_hold_steps=50"],
-    "warmup3000": ["agent.warmup_steps=3000"],
+    # On configs/quick.yaml. Rounds 2 and 3 ran before the warm-up's random
+    # starts became the default, so their cells pin the start above the BS
+    # (env); the first four pin the textbook warm-up (hold 1) too.
+    "default_hold1": [ENV_START, "agent.warmup_hold_steps=1"],
+    "explore_03": [ENV_START, "agent.warmup_hold_steps=1", "agent.exploration_noise=0.3"],
+    "tau_05": [ENV_START, "agent.warmup_hold_steps=1", "agent.tau=0.05"],
+    "g95_tau02": [ENV_START, "agent.warmup_hold_steps=1", "agent.gamma=0.95", "agent.tau=0.02"],
+    "hold10": [ENV_START, "agent.warmup_hold_steps=10"],
+    "hold10_decay995": [ENV_START, "agent.warmup_hold_steps=10", "agent.etd3.noise_decay=0.995"],
+    # Round 3, on the far study seeds (oracle position 21-25 km from the start).
     "rstart": ["agent.warmup_start=random"],
-    "rstart_pre001": ["agent.warmup_start=random", "agent.preactivation_penalty=0.01"],
-    "rstart_w3000": ["agent.warmup_start=random", "agent.warmup_steps=3000"],
-    "shaped": ["agent.reward_shaping=potential"],
+    "shaped": [ENV_START, "agent.reward_shaping=potential"],
     "shaped_rstart": ["agent.reward_shaping=potential", "agent.warmup_start=random"],
-    "shaped_pre001": ["agent.reward_shaping=potential", "agent.preactivation_penalty=0.01"],
-    "pre001": ["agent.preactivation_penalty=0.01"],
+    "shaped_pre001": [ENV_START, "agent.reward_shaping=potential",
+                      "agent.preactivation_penalty=0.01"],
     "graded_r1_c3": ["env.reward.c2=0", "env.reward.r1=graded", "env.reward.c3=4"]
     + _rates(3e-4, 3e-4, 256),
 }

@@ -64,6 +64,7 @@ agent:
   batch_size: 256
   preactivation_penalty: 0.1
   warmup_hold_steps: 10
+  warmup_start: random
 
 train:
   episodes: 300

@@ -68,6 +68,7 @@ agent:
   batch_size: 100
   preactivation_penalty: 0.0
   warmup_hold_steps: 1
+  warmup_start: env
   td3: {actor_lr: 1.0e-3, critic_lr: 4.0e-4, gamma: 0.99}
   td3_pca: {actor_lr: 1.0e-3, critic_lr: 5.0e-4, gamma: 0.95}
   etd3: {actor_lr: 1.0e-5, critic_lr: 6.4e-4, gamma: 0.95}

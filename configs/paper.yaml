@@ -103,4 +103,5 @@ agent:
   batch_size: 100
   preactivation_penalty: 0.0   # Fujimoto's TD3: no saturation penalty
   warmup_hold_steps: 1         # Fujimoto's TD3: a new random action per step
+  warmup_start: env            # every episode starts above the BS
   tau: 0.005

@@ -64,9 +64,10 @@ env:
 # convolution channels and half the dense widths (about 3x faster on 2 cores
 # at 16 x 16), and one learning setting for the three algorithms, measured
 # in docs/learning.md: Adam 3e-4 for actor and critics, batch 256, the
-# actor's saturation penalty, and warm-up random actions held for 10 steps
-# (10 km at full speed), so that the warm-up flies across the area. Table 3's per-algorithm rates (E-TD3's actor
-# at 1e-5) are in configs/paper-printed.yaml.
+# actor's saturation penalty, and a warm-up whose random actions are held for
+# 10 steps (10 km at full speed) from starts anywhere in the area, so that
+# the critic sees every region before the policy commits. Table 3's
+# per-algorithm rates (E-TD3's actor at 1e-5) are in configs/paper-printed.yaml.
 agent:
   conv_channels: [16, 32, 32]
   dense: [256, 128, 128]
@@ -76,6 +77,7 @@ agent:
   batch_size: 256
   preactivation_penalty: 0.1
   warmup_hold_steps: 10
+  warmup_start: random   # the warm-up's episodes start anywhere in the area
 
 train:
   episodes: 100          # the paper trains 500 (Fig. 4)

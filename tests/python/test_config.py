@@ -471,6 +471,7 @@ def test_shipped_configs_load(configs_dir):
     assert (paper.get("agent.batch_size"), paper.get("agent.tau")) == (100, 0.005)
     assert paper.get("agent.warmup_hold_steps") == 1  # the textbook warm-up
     assert quick.get("agent.warmup_hold_steps") == 10
+    assert (paper.get("agent.warmup_start"), quick.get("agent.warmup_start")) == ("env", "random")
     assert (paper.get("agent.preactivation_penalty"), paper.get("env.reward.c2"),
             paper.get("env.reward.r1"), paper.get("env.reward.r3")) == (0.0, 1.0, "step",
                                                                          "printed")

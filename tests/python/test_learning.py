@@ -26,6 +26,8 @@ TINY_LEARNING = {
     "agent.dense": [64, 64, 64],
     "agent.warmup_steps": 200,
     "agent.warmup_hold_steps": 4,  # the quick preset's 10 of 50 steps, on 20-step episodes
+    # Ten warm-up episodes from above the BS: the margins of docs/testing.md.
+    "agent.warmup_start": "env",
     "agent.replay_capacity": 5000,
     "train.eval_every": 5,
     "train.checkpoint_every": 100,

@@ -84,6 +84,7 @@ def test_agent_defaults_and_options(repo_root):
     assert d["actor_lr"] == pytest.approx(3e-4) and d["critic_lr"] == pytest.approx(3e-4)
     assert d["batch_size"] == 256 and d["preactivation_penalty"] == pytest.approx(0.1)
     assert d["warmup_hold_steps"] == 10
+    assert (d["warmup_start"], d["reward_shaping"]) == ("random", "none")
     assert d["dense"] == [512, 256, 256]
     t = uavrelay.agent_defaults("td3")
     assert (t["observation"], t["per"], t["gamma"]) == ("raw", False, pytest.approx(0.99))

@@ -39,6 +39,8 @@ TEST(AgentOptionsTest, DefaultsAreTheLearnableSetting) {
     EXPECT_EQ(o->policy_delay, 2);
     EXPECT_EQ(o->exploration_noise, 0.1);
     EXPECT_EQ(o->warmup_hold_steps, 10);
+    EXPECT_EQ(o->warmup_start, "random");
+    EXPECT_EQ(o->reward_shaping, "none");
     EXPECT_EQ(o->conv_channels, (std::vector<int>{32, 64, 64}));
     EXPECT_EQ(o->conv_kernels, (std::vector<int>{4, 2, 1}));
     EXPECT_EQ(o->conv_strides, (std::vector<int>{2, 1, 1}));

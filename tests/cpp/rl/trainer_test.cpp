@@ -180,7 +180,7 @@ TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
 TEST(TrainerTest, PotentialShapingStoresTheShapedRewards) {
   for (const std::string mode : {"none", "potential"}) {
     Trainer t(TinyConfig({"agent.reward_shaping=" + mode, "agent.gamma=0.9",
-                          "env.reward.c3=2"}),
+                          "env.reward.c3=2", "agent.warmup_start=env"}),
               Quiet("td3", 3));
     ASSERT_TRUE(t.Run());
     ReplayMemory replay = t.replay();

@@ -124,8 +124,10 @@ struct AgentOptions {
   // "env" (env.uavs.start's draw, above the BS by default) or "random"
   // (uniform over the area and the height band, drawn from the trainer's
   // action stream: exploring starts; ours). Later episodes and every
-  // evaluation start as env.uavs.start says.
-  std::string warmup_start = "env";
+  // evaluation start as env.uavs.start says. With "env" the warm-up rarely
+  // reaches an oracle position 20 km or more from the start, and the
+  // policy stops on a plateau short of it (docs/learning.md).
+  std::string warmup_start = "random";
   std::int64_t replay_capacity = 100000;  // transitions
   int updates_per_step = 1;
 

@@ -9,17 +9,20 @@
 // pca, etd3 pca_stack), train.episodes := RunOptions::episodes when given.
 // Every random draw comes from streams DeriveSeed(seed, k): the
 // environment's own (env.hpp), the network initialisation and target noise
-// (k = 101, agent.seed added), exploration and warm-up actions (102),
-// replay sampling (103), evaluation episodes (104).
+// (k = 101, agent.seed added), exploration, warm-up actions and warm-up
+// starts (102), replay sampling (103), evaluation episodes (104).
 //
 // Per training episode:
-//   s = env.Reset(); replay.AddFirst(s)
+//   s = env.Reset(), or inside the warm-up with agent.warmup_start: random
+//     env.Reset(uniform positions in the area and height band);
+//   replay.AddFirst(s)
 //   for each step: a = uniform random for the first agent.warmup_steps steps
 //     of the run (a new draw every agent.warmup_hold_steps steps of the
 //     episode, held in between), else pi(s) + N(0, sigma) clipped
 //     (Td3Agent::Act);
 //     s' = env.Step(a); replay.Add(a, r, terminated, s')  (a time-limit
-//     truncation is not terminal);
+//     truncation is not terminal; with agent.reward_shaping: potential the
+//     stored r is r + gamma Phi(s') - Phi(s), Phi = c3 r3 / (1 - gamma));
 //     once past the warm-up and replay.size() >= batch_size:
 //     agent.updates_per_step times { batch = replay.Sample(batch_size);
 //     stats = agent.Update(batch); PER: replay.UpdatePriorities(|delta|) }
