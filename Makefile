@@ -60,8 +60,9 @@ demo: install
 
 # The measurements of docs/reproduction.md, in parts that can be run
 # separately (each sweep skips finished runs and resumes unfinished ones):
-#   make reproduce PART=accept   TD3, TD3-PCA, E-TD3 x 10 seeds, quick preset
+#   make reproduce PART=accept   TD3, TD3-PCA, E-TD3 x 10 seeds x 300 episodes, quick preset
 #   make reproduce PART=compare  20 seeds x 300 episodes each, learnable default
+#                                (the same folder: accept's runs are its seeds 0-9)
 #   make reproduce PART=table3   the same with Table 3 and the paper's readings
 #   make reproduce PART=ablate   E-TD3 ablations, 10 seeds x 300 episodes
 PART ?= accept
@@ -69,8 +70,9 @@ REPRO_OUT ?= results
 reproduce: install
 	@case "$(PART)" in \
 	  accept) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
-	    --algos td3,td3_pca,etd3 --seeds 0-9 --out $(REPRO_OUT)/quick-accept --workers $(JOBS) && \
-	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-accept --oracle-episodes 1 ;; \
+	    --algos td3,td3_pca,etd3 --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-compare \
+	    --workers $(JOBS) && \
+	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
 	  compare) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
 	    --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 --out $(REPRO_OUT)/quick-compare \
 	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
