@@ -73,6 +73,7 @@ CELLS = {
     "hold10_decay995": [ENV_START, "agent.warmup_hold_steps=10", "agent.etd3.noise_decay=0.995"],
     # Round 3, on the far study seeds (oracle position 21-25 km from the start).
     "rstart": ["agent.warmup_start=random"],
+    "mixed_start": ["agent.warmup_start=mixed"],
     "shaped": [ENV_START, "agent.reward_shaping=potential"],
     "shaped_rstart": ["agent.reward_shaping=potential", "agent.warmup_start=random"],
     "shaped_pre001": [ENV_START, "agent.reward_shaping=potential",

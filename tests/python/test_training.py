@@ -107,7 +107,7 @@ def test_agent_defaults_and_options(repo_root):
         uavrelay.agent_options(overrides={"agent.warmup_hold_steps": 0})
     assert uavrelay.agent_options(overrides={"agent.warmup_start": "random"}
                                   )["warmup_start"] == "random"
-    with pytest.raises(ValueError, match=r"agent\.warmup_start: must be one of env, random, "
+    with pytest.raises(ValueError, match=r"agent\.warmup_start: must be one of env, random, mixed, "
                                          r"got 'corner'"):
         uavrelay.agent_options(overrides={"agent.warmup_start": "corner"})
     assert uavrelay.agent_options(overrides={"agent.reward_shaping": "potential"}

@@ -240,7 +240,7 @@ void AgentOptions::Validate() const {
   RequireNonNegative("leaky_slope", leaky_slope);
   RequireAtLeast("warmup_steps", warmup_steps, 0);
   RequireAtLeast("warmup_hold_steps", warmup_hold_steps, 1);
-  RequireOneOf("warmup_start", warmup_start, {"env", "random"});
+  RequireOneOf("warmup_start", warmup_start, {"env", "random", "mixed"});
   RequireAtLeast("replay_capacity", replay_capacity, 1);
   if (replay_capacity < batch_size) {
     Fail("agent.replay_capacity", "must be >= batch_size (" + std::to_string(batch_size) +

@@ -412,7 +412,7 @@ struct Trainer::Impl {
   }
 
   // Uniform UAV positions over the area and the height band, from the
-  // action stream (agent.warmup_start: random).
+  // action stream (agent.warmup_start: random or mixed).
   std::vector<Point3> RandomStart() {
     const UavsConfig& uavs = config.env.uavs;
     const double area = env->terrain().size_m();
@@ -437,10 +437,11 @@ struct Trainer::Impl {
     EpisodeRecord rec;
     rec.episode = episode;
     rec.exploration_sigma = agent->exploration_sigma();
-    const Observation* obs = total_steps < agent_options.warmup_steps &&
-                                     agent_options.warmup_start == "random"
-                                 ? &env->Reset(std::nullopt, RandomStart())
-                                 : &env->Reset();
+    const std::string& start = agent_options.warmup_start;
+    const bool random_start = total_steps < agent_options.warmup_steps &&
+                              (start == "random" || (start == "mixed" && episode % 2 == 0));
+    const Observation* obs =
+        random_start ? &env->Reset(std::nullopt, RandomStart()) : &env->Reset();
     replay->AddFirst(*obs);
     const bool shaped = agent_options.reward_shaping == "potential";
     double potential = shaped ? Potential(env->info().power.r3) : 0.0;

@@ -138,9 +138,10 @@ TEST(TrainerTest, WarmupHoldsEachRandomActionForItsSteps) {
 // Slot 10 e holds the first transition of episode e; its state is the
 // reset observation, whose vector[3..5] is the UAV's normalised position.
 // With agent.warmup_start=random the two warm-up episodes start at uniform
-// positions, the later ones above the BS as env.uavs.start says.
+// positions (with mixed only the second), the later ones above the BS as
+// env.uavs.start says.
 TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
-  for (const std::string mode : {"env", "random"}) {
+  for (const std::string mode : {"env", "random", "mixed"}) {
     Trainer t(TinyConfig({"agent.warmup_start=" + mode}), Quiet("td3", 4));
     ASSERT_TRUE(t.Run());
     ReplayMemory replay = t.replay();
@@ -162,14 +163,15 @@ TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
     for (int e = 0; e < 4; ++e) {
       const std::vector<float>& v = state[10 * e];
       const bool above_bs = v[3] == v[0] && v[4] == v[1];
-      EXPECT_EQ(above_bs, mode == "env" || e >= 2) << mode << ", episode " << e;
+      const bool random = e < 2 && (mode == "random" || (mode == "mixed" && e == 1));
+      EXPECT_EQ(above_bs, !random) << mode << ", episode " << e;
     }
     // Each warm-up episode draws its own start.
-    if (mode == "random") EXPECT_NE(state[0], state[10]);
+    if (mode != "env") EXPECT_NE(state[0], state[10]);
   }
   const Config bad = TinyConfig({"agent.warmup_start=corner"});
   EXPECT_EQ(MessageOf<std::invalid_argument>([&] { Trainer(bad, Quiet("td3", 1)); })
-                .rfind("agent.warmup_start: must be one of env, random, got ", 0),
+                .rfind("agent.warmup_start: must be one of env, random, mixed, got ", 0),
             0u);
 }
 

@@ -121,9 +121,10 @@ struct AgentOptions {
   // (docs/learning.md).
   int warmup_hold_steps = 10;
   // Where the UAVs start in the episodes that begin inside the warm-up:
-  // "env" (env.uavs.start's draw, above the BS by default) or "random"
+  // "env" (env.uavs.start's draw, above the BS by default), "random"
   // (uniform over the area and the height band, drawn from the trainer's
-  // action stream: exploring starts; ours). Later episodes and every
+  // action stream: exploring starts; ours) or "mixed" (episodes 1, 3, ...
+  // as env, 2, 4, ... random). Later episodes and every
   // evaluation start as env.uavs.start says. With "env" the warm-up rarely
   // reaches an oracle position 20 km or more from the start, and the
   // policy stops on a plateau short of it (docs/learning.md).
