@@ -101,6 +101,34 @@ TEST(TrainerTest, ETd3NoiseDecaysPerEpisode) {
   EXPECT_DOUBLE_EQ(plain.history()[1].exploration_sigma, 0.1);
 }
 
+// The replay's transitions in the order they were written (slot order),
+// read back by sampling until every slot was drawn; each row holds the
+// action, the state's vector and the stored reward.
+struct Transition {
+  std::vector<float> action, vector;
+  float reward = 0.0f;
+};
+std::vector<Transition> TransitionsInOrder(ReplayMemory replay) {
+  const int n = static_cast<int>(replay.size());
+  const int actions = 3, vec = replay.options().vector_size;
+  std::mt19937_64 rng(5);
+  ReplayBatch batch;
+  std::map<std::int64_t, Transition> by_slot;
+  for (int draw = 0; draw < 60 && static_cast<int>(by_slot.size()) < n; ++draw) {
+    replay.Sample(n, rng, batch);
+    for (int b = 0; b < batch.size; ++b) {
+      Transition& t = by_slot[batch.indices[b]];
+      t.action.assign(batch.actions.begin() + actions * b,
+                      batch.actions.begin() + actions * (b + 1));
+      t.vector.assign(batch.vectors.begin() + vec * b, batch.vectors.begin() + vec * (b + 1));
+      t.reward = batch.rewards[b];
+    }
+  }
+  std::vector<Transition> out;
+  for (auto& [slot, t] : by_slot) out.push_back(std::move(t));
+  return out;
+}
+
 // Every warm-up transition is written in order, so the i-th smallest slot
 // number is step i % 10 of episode i / 10: with a hold of 4 the actions of
 // steps 1-4, 5-8 and 9-10 of each episode are one draw each.
@@ -109,21 +137,10 @@ TEST(TrainerTest, WarmupHoldsEachRandomActionForItsSteps) {
     Trainer t(TinyConfig({"agent.warmup_hold_steps=" + std::to_string(hold)}),
               Quiet("td3", 2));
     ASSERT_TRUE(t.Run());
-    ReplayMemory replay = t.replay();
-    ASSERT_EQ(replay.size(), 20);
-    std::mt19937_64 rng(5);
-    ReplayBatch batch;
-    std::map<std::int64_t, std::vector<float>> by_slot;
-    for (int draw = 0; draw < 40; ++draw) {
-      replay.Sample(20, rng, batch);
-      for (int b = 0; b < batch.size; ++b) {
-        by_slot[batch.indices[b]].assign(batch.actions.begin() + 3 * b,
-                                         batch.actions.begin() + 3 * b + 3);
-      }
-    }
-    ASSERT_EQ(by_slot.size(), 20u);
+    const std::vector<Transition> tr = TransitionsInOrder(t.replay());
+    ASSERT_EQ(tr.size(), 20u);
     std::vector<std::vector<float>> action;
-    for (const auto& [slot, a] : by_slot) action.push_back(a);
+    for (const Transition& x : tr) action.push_back(x.action);
     for (int i = 0; i < 20; ++i) ASSERT_EQ(action[i].size(), 3u) << "transition " << i;
     for (int i = 1; i < 20; ++i) {
       const bool same_draw = i % 10 != 0 && (i % 10) / hold == (i % 10 - 1) / hold;
@@ -144,22 +161,10 @@ TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
   for (const std::string mode : {"env", "random", "mixed"}) {
     Trainer t(TinyConfig({"agent.warmup_start=" + mode}), Quiet("td3", 4));
     ASSERT_TRUE(t.Run());
-    ReplayMemory replay = t.replay();
-    ASSERT_EQ(replay.size(), 40);
-    const int vec = replay.options().vector_size;
-    std::mt19937_64 rng(5);
-    ReplayBatch batch;
-    std::map<std::int64_t, std::vector<float>> by_slot;
-    for (int draw = 0; draw < 60; ++draw) {
-      replay.Sample(40, rng, batch);
-      for (int b = 0; b < batch.size; ++b) {
-        by_slot[batch.indices[b]].assign(batch.vectors.begin() + vec * b,
-                                         batch.vectors.begin() + vec * (b + 1));
-      }
-    }
-    ASSERT_EQ(by_slot.size(), 40u);
+    const std::vector<Transition> tr = TransitionsInOrder(t.replay());
+    ASSERT_EQ(tr.size(), 40u);
     std::vector<std::vector<float>> state;
-    for (const auto& [slot, v] : by_slot) state.push_back(v);
+    for (const Transition& x : tr) state.push_back(x.vector);
     for (int e = 0; e < 4; ++e) {
       const std::vector<float>& v = state[10 * e];
       const bool above_bs = v[3] == v[0] && v[4] == v[1];
@@ -185,29 +190,17 @@ TEST(TrainerTest, PotentialShapingStoresTheShapedRewards) {
                           "env.reward.c3=2", "agent.warmup_start=env"}),
               Quiet("td3", 3));
     ASSERT_TRUE(t.Run());
-    ReplayMemory replay = t.replay();
-    ASSERT_EQ(replay.size(), 30);
-    std::mt19937_64 rng(5);
-    ReplayBatch batch;
-    std::map<std::int64_t, std::pair<std::vector<float>, float>> by_slot;
-    for (int draw = 0; draw < 60; ++draw) {
-      replay.Sample(30, rng, batch);
-      for (int b = 0; b < batch.size; ++b) {
-        by_slot[batch.indices[b]] = {
-            std::vector<float>(batch.actions.begin() + 3 * b, batch.actions.begin() + 3 * b + 3),
-            batch.rewards[b]};
-      }
-    }
-    ASSERT_EQ(by_slot.size(), 30u);
+    const std::vector<Transition> tr = TransitionsInOrder(t.replay());
+    ASSERT_EQ(tr.size(), 30u);
     Environment env(t.config());
-    auto it = by_slot.begin();
+    auto it = tr.begin();
     for (int e = 0; e < 3; ++e) {
       double episode_return = 0.0;
       env.Reset();
       double phi = 2.0 * env.info().power.r3 / (1.0 - 0.9);
       for (int k = 0; k < 10; ++k, ++it) {
-        const auto& [a, stored] = it->second;
-        const auto r = env.Step(a.data(), 3);
+        const float stored = it->reward;
+        const auto r = env.Step(it->action.data(), 3);
         const double next = 2.0 * r.info.power.r3 / (1.0 - 0.9);
         const double expected = mode == "none" ? r.reward : r.reward + 0.9 * next - phi;
         EXPECT_FLOAT_EQ(stored, static_cast<float>(expected)) << mode << " " << e << " " << k;
