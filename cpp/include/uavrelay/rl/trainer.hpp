@@ -14,7 +14,8 @@
 //
 // Per training episode:
 //   s = env.Reset(), or inside the warm-up with agent.warmup_start: random
-//     env.Reset(uniform positions in the area and height band);
+//     (mixed: its even episodes) env.Reset(uniform positions in the area
+//     and height band);
 //   replay.AddFirst(s)
 //   for each step: a = uniform random for the first agent.warmup_steps steps
 //     of the run (a new draw every agent.warmup_hold_steps steps of the
