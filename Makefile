@@ -3,7 +3,7 @@
 #               quick preset (3 seeds each) and write the report with its
 #               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
-#   make reproduce PART=accept|compare|table3|ablate  the sweeps of
+#   make reproduce PART=accept|compare|table3|ablate|printed  the sweeps of
 #               docs/reproduction.md (long; each part resumable)
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
 #   make test-asan  the library (core and agents) and its C++ tests under
@@ -63,9 +63,16 @@ demo: install
 #   make reproduce PART=accept   TD3, TD3-PCA, E-TD3 x 10 seeds x 300 episodes, quick preset
 #   make reproduce PART=compare  20 seeds x 300 episodes each, learnable default
 #                                (the same folder: accept's runs are its seeds 0-9)
-#   make reproduce PART=table3   the same with Table 3 and the paper's readings
+#   make reproduce PART=table3   the same with Table 3's rates, batch and discounts
 #   make reproduce PART=ablate   E-TD3 ablations, 10 seeds x 300 episodes
+#   make reproduce PART=printed  the paper's printed readings (configs/paper-printed.yaml)
 PART ?= accept
+# Table 3 of the paper (per-algorithm actor and critic rates, discounts,
+# batch 100) on the learnable formulation of configs/quick.yaml.
+TABLE3_SET = --set agent.batch_size=100 \
+  --set agent.td3.actor_lr=1e-3 --set agent.td3.critic_lr=4e-4 --set agent.td3.gamma=0.99 \
+  --set agent.td3_pca.actor_lr=1e-3 --set agent.td3_pca.critic_lr=5e-4 --set agent.td3_pca.gamma=0.95 \
+  --set agent.etd3.actor_lr=1e-5 --set agent.etd3.critic_lr=6.4e-4 --set agent.etd3.gamma=0.95
 REPRO_OUT ?= results
 reproduce: install
 	@case "$(PART)" in \
@@ -76,13 +83,16 @@ reproduce: install
 	  compare) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
 	    --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 --out $(REPRO_OUT)/quick-compare \
 	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
-	  table3) set -x; $(VENV)/bin/uavrelay experiment --config configs/paper-printed.yaml \
+	  table3) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml $(TABLE3_SET) \
 	    --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 --out $(REPRO_OUT)/quick-table3 \
 	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-table3 --oracle-episodes 1 ;; \
+	  printed) set -x; $(VENV)/bin/uavrelay experiment --config configs/paper-printed.yaml \
+	    --algos td3,td3_pca,etd3 --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-printed \
+	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-printed --oracle-episodes 1 ;; \
 	  ablate) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
 	    --algos etd3,ablations --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-ablate \
 	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-ablate --oracle-episodes 1 ;; \
-	  *) echo "PART: must be accept, compare, table3 or ablate, got '$(PART)'"; exit 2 ;; \
+	  *) echo "PART: must be accept, compare, table3, ablate or printed, got '$(PART)'"; exit 2 ;; \
 	esac
 
 test-cpp: build
