@@ -58,6 +58,7 @@ env:
     fraction: 0.22
     warmup_maps: 20
     fit_batch_maps: 20
+    fit_while_acting: true   # Algorithm 1: partial fits while acting
 
 # The agents (docs/training.md): Table 3 as in configs/paper.yaml, with
 # networks of Table 1's shape at half the convolution channels and half the

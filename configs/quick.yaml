@@ -55,7 +55,8 @@ env:
     # 16 components (measured: the E-TD3 stack would be 16 x 60, four times
     # the raw map), so the fraction is used here. A small warm-up and fit
     # batch: 20 maps from random positions fit the first basis in
-    # milliseconds at 16 x 16.
+    # milliseconds at 16 x 16. The basis stays the warm-up's
+    # (env.pca.fit_while_acting defaults to false; docs/learning.md round 4).
     fraction: 0.22
     warmup_maps: 20
     fit_batch_maps: 20

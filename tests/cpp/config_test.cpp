@@ -156,8 +156,8 @@ std::vector<KeyCase> KeyCases() {
       {"env.pca.stack_depth", "2", [](Config& c) { c.env.pca.stack_depth = 2; }},
       {"env.pca.fit_batch_maps", "10", [](Config& c) { c.env.pca.fit_batch_maps = 10; }},
       {"env.pca.warmup_maps", "5", [](Config& c) { c.env.pca.warmup_maps = 5; }},
-      {"env.pca.fit_while_acting", "false",
-       [](Config& c) { c.env.pca.fit_while_acting = false; }},
+      {"env.pca.fit_while_acting", "true",
+       [](Config& c) { c.env.pca.fit_while_acting = true; }},
   };
 }
 

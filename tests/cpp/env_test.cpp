@@ -374,6 +374,7 @@ TEST(EnvironmentObservation, PcaMapIsTheScaledCompressedMap) {
 TEST(EnvironmentObservation, PcaStackShiftsAndKeepsItsShape) {
   Config c = SmallConfig("pca_stack");
   c.env.episode.steps = 30;
+  c.env.pca.fit_while_acting = true;
   Environment env(c);
   const auto [rows, k] = env.compressor()->image_shape();
   EXPECT_EQ(env.map_shape(), std::make_pair(rows, 4 * k));
@@ -396,6 +397,20 @@ TEST(EnvironmentObservation, PcaStackShiftsAndKeepsItsShape) {
   EXPECT_EQ(env.map_shape(), std::make_pair(rows, 4 * k));
   EXPECT_EQ(env.observation().map.cols(), 4 * k);
   EXPECT_TRUE(env.observation().map.allFinite());
+}
+
+TEST(EnvironmentObservation, PcaBasisStaysTheWarmupsByDefault) {
+  Config c = SmallConfig("pca_stack");
+  c.env.episode.steps = 30;
+  ASSERT_FALSE(c.env.pca.fit_while_acting);
+  Environment env(c);
+  const std::int64_t seen = env.compressor()->pca().n_samples_seen();
+  const RowMatrixXd basis = env.compressor()->pca().components();
+  env.Reset();
+  for (int t = 0; t < 25; ++t) StepWith(env, Actions(3, t));
+  EXPECT_EQ(env.compressor()->pca().n_samples_seen(), seen);
+  EXPECT_EQ(env.compressor()->pca().components(), basis);
+  EXPECT_EQ(env.compressor()->pending(), 0);
 }
 
 // ---- mobility and several UAVs ----------------------------------------------

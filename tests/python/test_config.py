@@ -70,7 +70,7 @@ VALUES = {
     "env.pca.stack_depth": 2,
     "env.pca.fit_batch_maps": 10,
     "env.pca.warmup_maps": 5,
-    "env.pca.fit_while_acting": False,
+    "env.pca.fit_while_acting": True,
 }
 COMPANIONS = {"env.terrain.source": {"env.terrain.dem_path": "dem.tif"}}
 
@@ -476,11 +476,17 @@ def test_shipped_configs_load(configs_dir):
             paper.get("env.reward.r1"), paper.get("env.reward.r3")) == (0.0, 1.0, "step",
                                                                          "printed")
     # paper.yaml writes every env key, and agrees with the defaults on them but
-    # the reward readings (the defaults are the formulation that learns).
+    # the reward readings and the PCA partial fits while acting (the defaults
+    # are the formulation that learns).
     readings = {"c2": 0.0, "r1": "overshoot", "r3": "normalised_min"}
     env = paper.to_dict()["env"]
     env["reward"].update(readings)
+    assert env["pca"]["fit_while_acting"] is True
+    env["pca"]["fit_while_acting"] = False
     assert env == uavrelay.default_config().to_dict()["env"]
+    printed = uavrelay.load_config(configs_dir / "paper-printed.yaml")
+    assert printed.get("env.pca.fit_while_acting") is True
+    assert quick.get("env.pca.fit_while_acting") is False
     for c in (quick, paper):
         assert uavrelay.config_from_yaml(c.to_yaml()) == c
         assert uavrelay.config_from_dict(c.to_dict()) == c

@@ -128,7 +128,10 @@ struct PcaConfig {
   int stack_depth = 4;
   int fit_batch_maps = 100;
   int warmup_maps = 100;      // maps from random positions before training
-  bool fit_while_acting = true;  // Algorithm 1: partial fits while acting
+  // Algorithm 1 keeps partial-fitting while acting; off by default, so the
+  // basis is the warm-up's: a drifting basis (sign flips included) leaves
+  // the replay's frames in older bases (docs/learning.md, round 4).
+  bool fit_while_acting = false;
 };
 
 struct EnvConfig {

@@ -65,4 +65,4 @@ env:
     stack_depth: 4
     fit_batch_maps: 100
     warmup_maps: 100
-    fit_while_acting: true
+    fit_while_acting: false
