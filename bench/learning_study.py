@@ -9,6 +9,7 @@ oracle-flight baselines.
     .venv/bin/python bench/learning_study.py table results/study
     .venv/bin/python bench/learning_study.py seeds --seeds 100-139
     .venv/bin/python bench/learning_study.py warmup --seeds 121,125 --holds 1,10
+    .venv/bin/python bench/learning_study.py drift --seeds 100-104
 
 ``run`` trains each cell into OUT/<cell>/ (an experiment folder: finished
 runs are skipped, unfinished ones resumed), ``table`` evaluates every run
@@ -223,6 +224,72 @@ def table(folders):
     return "\n".join(lines)
 
 
+def basis_drift(config, seed, maps=5000, reference=50, report=(1, 2, 5, 10, 25, 50, 100, 250)):
+    """How far partial fits while acting move the PCA image of fixed maps.
+
+    Maps come from the env's own coverage at positions reached by random
+    actions held for 10 steps (as in the warm-up); a MapCompressor with the
+    env's PCA options is fitted on 20 maps from per-step random actions, then
+    observes ``maps`` more, partial-fitting every fit_batch_maps. After the
+    reported fits it prints the relative change of the ``reference`` maps'
+    images (Frobenius norm) against the previous fit and the first, and the
+    cosine of each component with the previous fit's and the first's.
+    """
+    cfg = uavrelay.load_config(config, overrides={"env.observation.mode": "raw", "seed": seed})
+    env = uavrelay.UavRelayEnv(cfg)
+    obs_cfg = cfg.to_dict()["env"]
+    lo, hi = obs_cfg["observation"]["min_dbm"], obs_cfg["observation"]["max_dbm"]
+    pca = obs_cfg["pca"]
+    rng = np.random.default_rng(seed)
+
+    def collect(n, hold):
+        out = []
+        env.reset(seed=int(rng.integers(1 << 30)))
+        a = rng.uniform(-1, 1, 3)
+        for t in range(n):
+            if t % hold == 0:
+                a = rng.uniform(-1, 1, 3)
+            obs, _, terminated, truncated, _ = env.step(a)
+            out.append(lo + obs["map"] * (hi - lo))  # clipped to [lo, hi] as the env's
+            if terminated or truncated:
+                env.reset()
+        return np.array(out)
+
+    warm, ref, run = collect(pca["warmup_maps"], 1), collect(reference, 10), collect(maps, 10)
+    grid = obs_cfg["grid"]["cells"]
+    mc = uavrelay.MapCompressor(grid, mode=pca["mode"], n_components=pca["n_components"],
+                                fraction=pca["fraction"],
+                                variance=None if pca["n_components"] or pca["fraction"]
+                                else pca["variance"],
+                                stack_depth=pca["stack_depth"],
+                                fit_batch_maps=pca["fit_batch_maps"])
+    mc.fit_batch(warm)
+    mc.freeze()
+    images = lambda: np.array([mc.compress(m) for m in ref])  # noqa: E731
+    first_img = prev_img = images()
+    first_c = prev_c = mc.pca.components_.copy()
+    lines = [f"seed {seed}: {mc.n_components} components, image {mc.image_shape}, "
+             f"fit every {pca['fit_batch_maps']} maps",
+             "| fit | maps seen | image change vs previous fit | vs first | "
+             "component cosine vs previous | vs first |", "|---|---|---|---|---|---|"]
+    fits = 0
+    for i, m in enumerate(run):
+        if not mc.observe(m):
+            continue
+        fits += 1
+        img, comp = images(), mc.pca.components_.copy()
+        if fits in report:
+            rel = np.linalg.norm(img - prev_img) / np.linalg.norm(prev_img)
+            rel0 = np.linalg.norm(img - first_img) / np.linalg.norm(first_img)
+            cos = np.sum(comp * prev_c, axis=1)
+            cos0 = np.sum(comp * first_c, axis=1)
+            fmt = lambda v: ", ".join(f"{x:.2f}" for x in v)  # noqa: E731
+            lines.append(f"| {fits} | {len(warm) + i + 1} | {rel:.3f} | {rel0:.3f} | "
+                         f"{fmt(cos)} | {fmt(cos0)} |")
+        prev_img, prev_c = img, comp
+    return "\n".join(lines)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -245,7 +312,15 @@ def main():
     w.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
     w.add_argument("--seeds", default="121,125,135,137,138")
     w.add_argument("--holds", default="1,10,25")
+    d = sub.add_parser("drift", help="how partial fits while acting move the PCA basis")
+    d.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
+    d.add_argument("--seeds", default="100")
+    d.add_argument("--maps", type=int, default=5000)
     args = p.parse_args()
+    if args.cmd == "drift":
+        for seed in experiment_layout.parse_seeds(args.seeds):
+            print(basis_drift(args.config, seed, maps=args.maps))
+        return
     if args.cmd == "warmup":
         print(warmup_reach(args.config, experiment_layout.parse_seeds(args.seeds),
                            [int(k) for k in args.holds.split(",")]))
