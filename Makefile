@@ -3,7 +3,7 @@
 #               quick preset (3 seeds each) and write the report with its
 #               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
-#   make reproduce PART=accept|compare|table3|ablate|printed  the sweeps of
+#   make reproduce PART=accept|compare|table3|ablate|printed|tune|tuned  the sweeps of
 #               docs/reproduction.md (long; each part resumable)
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
 #   make test-asan  the library (core and agents) and its C++ tests under
@@ -66,6 +66,8 @@ demo: install
 #   make reproduce PART=table3   the same with Table 3's rates, batch and discounts
 #   make reproduce PART=ablate   E-TD3 ablations, 10 seeds x 300 episodes
 #   make reproduce PART=printed  the paper's printed readings (configs/paper-printed.yaml)
+#   make reproduce PART=tune     the same learning-rate grid for each algorithm, study seeds
+#   make reproduce PART=tuned    20 seeds x 300 episodes with the rates PART=tune chose
 PART ?= accept
 # Table 3 of the paper (per-algorithm actor and critic rates, discounts,
 # batch 100) on the learnable formulation of configs/quick.yaml.
@@ -92,7 +94,16 @@ reproduce: install
 	  ablate) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
 	    --algos etd3,ablations --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-ablate \
 	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-ablate --oracle-episodes 1 ;; \
-	  *) echo "PART: must be accept, compare, table3, ablate or printed, got '$(PART)'"; exit 2 ;; \
+	  tune) set -x; $(VENV)/bin/python bench/learning_study.py tune --config configs/quick.yaml \
+	    --algos td3,td3_pca,etd3 --seeds 100-104 --episodes 150 --out $(REPRO_OUT)/tune \
+	    --workers $(JOBS) ;; \
+	  tuned) test -s $(REPRO_OUT)/tune/chosen.txt || \
+	    { echo "PART=tuned: $(REPRO_OUT)/tune/chosen.txt is missing; run make reproduce PART=tune first"; exit 2; }; \
+	    set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
+	    $$(cat $(REPRO_OUT)/tune/chosen.txt) --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 \
+	    --out $(REPRO_OUT)/quick-tuned --workers $(JOBS) && \
+	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-tuned --oracle-episodes 1 ;; \
+	  *) echo "PART: must be accept, compare, table3, ablate, printed, tune or tuned, got '$(PART)'"; exit 2 ;; \
 	esac
 
 test-cpp: build

@@ -10,6 +10,8 @@ oracle-flight baselines.
     .venv/bin/python bench/learning_study.py seeds --seeds 100-139
     .venv/bin/python bench/learning_study.py warmup --seeds 121,125 --holds 1,10
     .venv/bin/python bench/learning_study.py drift --seeds 100-104
+    .venv/bin/python bench/learning_study.py tune --seeds 100-104 --episodes 150 \
+        --out results/tune
 
 ``run`` trains each cell into OUT/<cell>/ (an experiment folder: finished
 runs are skipped, unfinished ones resumed), ``table`` evaluates every run
@@ -290,6 +292,60 @@ def basis_drift(config, seed, maps=5000, reference=50, report=(1, 2, 5, 10, 25, 
     return "\n".join(lines)
 
 
+# The tuning budget of docs/reproduction.md: the same grid of (actor, critic)
+# Adam rates for every algorithm, on study seeds, batch 256 (the default).
+TUNE_GRID = {"lr1e-4": (1e-4, 1e-4), "lr3e-4": (3e-4, 3e-4), "lr1e-3": (1e-3, 1e-3),
+             "a1e-3_c3e-4": (1e-3, 3e-4)}
+
+
+def tune(config, algos, seeds, episodes, out, workers, settings):
+    """Trains every algorithm with each grid setting into OUT/<setting>/ and
+    returns (table, chosen): per (algorithm, setting) the runs that converged
+    to 90% of the oracle flight (docs/analysis.md), the mean episodes to it
+    (not-converged runs counted at their length), the final greedy fraction
+    and the min-power gap; chosen maps each algorithm to its setting with the
+    fewest mean episodes (ties: the smaller mean gap)."""
+    from uavrelay import analysis
+
+    rows = []
+    for name in settings:
+        actor, critic = TUNE_GRID[name]
+        folder = Path(out) / name
+        start = time.time()
+        uavrelay.experiments.run(config, algos=algos, seeds=seeds, episodes=episodes,
+                                 out=folder, workers=workers, progress=False,
+                                 overrides=_rates(actor, critic, 256)[1:])
+        print(f"{name}: trained in {time.time() - start:.0f} s", flush=True)
+        df = analysis.load_experiment(folder)
+        conv = analysis.oracle_convergence(df, analysis.run_baselines(folder))
+        gaps = {(r["variant"], r["seed"]): r["min_power_gap_db"] for r in evaluate_cell(folder)}
+        for algo, g in conv.groupby("variant"):
+            ep = g["convergence_episode"].fillna(g["episodes"]).to_numpy()
+            gap = [gaps.get((algo, int(k)), math.nan) for k in g["seed"]]
+            rows.append({"algorithm": algo, "setting": name, "actor_lr": actor,
+                         "critic_lr": critic, "converged": int(g["converged"].sum()),
+                         "runs": len(g), "episodes": t_interval(ep),
+                         "fraction": t_interval(g["final_fraction"]), "gap": t_interval(gap)})
+    lines = ["| algorithm | setting (actor, critic) | converged | episodes to 90% of the "
+             "oracle flight | final greedy / oracle flight | min-power gap dB |",
+             "|---|---|---|---|---|---|"]
+    chosen = {}
+    for r in sorted(rows, key=lambda r: (r["algorithm"], r["setting"])):
+        e, f, g = r["episodes"], r["fraction"], r["gap"]
+        lines.append(f"| {r['algorithm']} | {r['setting']} ({r['actor_lr']:g}, "
+                     f"{r['critic_lr']:g}) | {r['converged']} of {r['runs']} | "
+                     f"{e[0]:.0f} [{e[1]:.0f}, {e[2]:.0f}] | {f[0]:.3f} [{f[1]:.3f}, {f[2]:.3f}] | "
+                     f"{g[0]:.1f} [{g[1]:.1f}, {g[2]:.1f}] |")
+        best = chosen.get(r["algorithm"])
+        if best is None or (r["episodes"][0], r["gap"][0]) < (best["episodes"][0],
+                                                              best["gap"][0]):
+            chosen[r["algorithm"]] = r
+    sets = " ".join(f"--set agent.{a}.actor_lr={r['actor_lr']:g} "
+                    f"--set agent.{a}.critic_lr={r['critic_lr']:g}"
+                    for a, r in sorted(chosen.items()))
+    return "\n".join(lines), {a: r["setting"] for a, r in chosen.items()}, sets
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -316,7 +372,31 @@ def main():
     d.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
     d.add_argument("--seeds", default="100")
     d.add_argument("--maps", type=int, default=5000)
+    tu = sub.add_parser("tune", help="the same learning-rate grid for every algorithm")
+    tu.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
+    tu.add_argument("--algos", default="td3,td3_pca,etd3")
+    tu.add_argument("--seeds", default="100-104")
+    tu.add_argument("--episodes", type=int, default=150)
+    tu.add_argument("--settings", default=",".join(TUNE_GRID),
+                    help=f"comma-separated, of {', '.join(TUNE_GRID)}")
+    tu.add_argument("--workers", type=int, default=2)
+    tu.add_argument("--out", default="results/tune")
     args = p.parse_args()
+    if args.cmd == "tune":
+        settings = args.settings.split(",")
+        unknown = [k for k in settings if k not in TUNE_GRID]
+        if unknown:
+            sys.exit(f"--settings: unknown {unknown[0]!r} (known: {', '.join(TUNE_GRID)})")
+        text, chosen, sets = tune(args.config, args.algos,
+                                  experiment_layout.parse_seeds(args.seeds), args.episodes,
+                                  args.out, args.workers, settings)
+        summary = (text + "\n\nchosen: " + ", ".join(f"{a}: {k}" for a, k in sorted(chosen.items()))
+                   + "\noverrides: " + sets + "\n")
+        print(summary, end="")
+        # The chosen rates as --set options, for `make reproduce PART=tuned`.
+        Path(args.out, "tune.md").write_text(summary)
+        Path(args.out, "chosen.txt").write_text(sets + "\n")
+        return
     if args.cmd == "drift":
         for seed in experiment_layout.parse_seeds(args.seeds):
             print(basis_drift(args.config, seed, maps=args.maps))
