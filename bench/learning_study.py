@@ -314,7 +314,9 @@ def tune(config, algos, seeds, episodes, out, workers, settings):
         start = time.time()
         uavrelay.experiments.run(config, algos=algos, seeds=seeds, episodes=episodes,
                                  out=folder, workers=workers, progress=False,
-                                 overrides=_rates(actor, critic, 256)[1:])
+                                 overrides=[f"agent.{a}.{k}={v}" for a in ("td3", "td3_pca", "etd3")
+                                            for k, v in (("actor_lr", actor),
+                                                         ("critic_lr", critic))])
         print(f"{name}: trained in {time.time() - start:.0f} s", flush=True)
         df = analysis.load_experiment(folder)
         conv = analysis.oracle_convergence(df, analysis.run_baselines(folder))
