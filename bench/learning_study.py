@@ -7,6 +7,9 @@ oracle-flight baselines.
     .venv/bin/python bench/learning_study.py run --cells paper,c2_off \
         --algos td3 --seeds 100-104 --episodes 100 --out results/study
     .venv/bin/python bench/learning_study.py table results/study
+    .venv/bin/python bench/learning_study.py convergence results/quick-compare
+    .venv/bin/python bench/learning_study.py archive results/quick-compare \
+        docs/results/quick-compare
     .venv/bin/python bench/learning_study.py seeds --seeds 100-139
     .venv/bin/python bench/learning_study.py warmup --seeds 121,125 --holds 1,10
     .venv/bin/python bench/learning_study.py drift --seeds 100-104
@@ -26,7 +29,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import hashlib
 import os
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -35,6 +40,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 import uavrelay  # noqa: E402
+from uavrelay import analysis  # noqa: E402
 from uavrelay import experiment_layout  # noqa: E402
 
 def _rates(actor, critic, batch):
@@ -115,27 +121,68 @@ def evaluate_run(run_dir):
             "wall_time_s": float(hist["wall_time_s"].iloc[-1])}
 
 
+def _digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def evaluate_cell(cell_dir):
+    """Greedy evaluation of every finished run of one experiment folder.
+
+    Results are cached in CELL/evaluation.json, keyed by the run's folder and
+    the SHA-256 of its episodes.csv, so an archived folder (no checkpoints,
+    see ``archive``) still tables, and a run trained further is evaluated
+    again."""
     cache = cell_dir / "evaluation.json"
     done = json.loads(cache.read_text()) if cache.exists() else {}
     for run_json in sorted(cell_dir.glob("runs/*/seed-*/run.json")):
         run_dir = run_json.parent
         key = str(run_dir.relative_to(cell_dir))
         csv = run_dir / "episodes.csv"
-        mtime = csv.stat().st_mtime if csv.exists() else 0
-        if key in done and done[key].get("mtime") == mtime:
+        digest = _digest(csv) if csv.exists() else ""
+        if key in done and done[key].get("episodes_sha256") == digest:
             continue
+        done.pop(key, None)  # trained further since: the cached evaluation is stale
         status = run_dir / "status.json"
         if not status.exists() or json.loads(status.read_text()).get("status") != "done":
             continue  # failed, or still training
         if not (run_dir / "checkpoint.bin").exists():
             continue
         r = evaluate_run(run_dir)
+        r["run"] = key
         r["variant"] = run_dir.parent.name
-        r["mtime"] = mtime
+        r["episodes_sha256"] = digest
         done[key] = r
-    cache.write_text(json.dumps(done, indent=1))
-    return list(done.values())
+    cache.write_text(json.dumps(done, indent=1, sort_keys=True) + "\n")
+    return [r for k, r in done.items() if (cell_dir / k / "run.json").exists()]
+
+
+ARCHIVED = ("episodes.csv", "run.json", "status.json")
+
+
+def archive(src, dest):
+    """Copy an experiment folder's evidence without its checkpoints.
+
+    Evaluates every finished run first (that needs the checkpoints), then
+    writes DEST/experiment.json, evaluation.json, baselines.json and, per
+    finished run, episodes.csv, run.json and status.json: a few hundred kB
+    per run instead of ~20 MB. ``table`` and ``uavrelay report``'s curves
+    read the archive; copied back under results/, ``uavrelay experiment``
+    skips its runs and trains only the missing ones."""
+    src, dest = Path(src), Path(dest)
+    if not (src / "experiment.json").exists():
+        sys.exit(f"archive: {src} is not an experiment folder (no experiment.json)")
+    rows = evaluate_cell(src)
+    analysis.run_baselines(src)
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ("experiment.json", "evaluation.json", "baselines.json"):
+        if (src / name).exists():
+            shutil.copy2(src / name, dest / name)
+    done = {r["run"] for r in rows}
+    for key in sorted(done):
+        (dest / key).mkdir(parents=True, exist_ok=True)
+        for name in ARCHIVED:
+            shutil.copy2(src / key / name, dest / key / name)
+    return len(done)
 
 
 def scan_seeds(config, seeds):
@@ -226,6 +273,33 @@ def table(folders):
     return "\n".join(lines)
 
 
+def convergence(folder, pairs=(("td3", "etd3"), ("td3_pca", "etd3"), ("td3", "td3_pca"))):
+    """Episodes to 90% of the oracle flight (docs/analysis.md) per variant of
+    one experiment folder, and the ratios of their means with a paired 95%
+    bootstrap interval over seeds (not-converged runs counted at their
+    length, so a ratio with such runs is a bound)."""
+    df = analysis.load_experiment(folder)
+    base = analysis.run_baselines(folder)
+    conv = analysis.oracle_convergence(df, base)
+    lines = ["| variant | runs | converged | episodes to 90%: mean [95% CI] (not converged "
+             "at their length) | median |", "|---|---|---|---|---|"]
+    for variant, g in conv.groupby("variant"):
+        ep = g["convergence_episode"].fillna(g["episodes"]).to_numpy(dtype=float)
+        m, lo, hi = t_interval(ep)
+        lines.append(f"| {variant} | {len(g)} | {int(g['converged'].sum())} | "
+                     f"{m:.0f} [{lo:.0f}, {hi:.0f}] | {np.median(ep):.0f} |")
+    lines += ["", "| ratio | seeds | ratio of mean episodes [95% bootstrap] | bound |",
+              "|---|---|---|---|"]
+    for num, den in pairs:
+        if not {num, den} <= set(conv["variant"]):
+            continue
+        r = analysis.oracle_convergence_ratio(df, base, num, den)
+        lines.append(f"| {num} / {den} | {r['n_numerator']}"
+                     f"{'' if r['paired'] else ' vs ' + str(r['n_denominator'])} | "
+                     f"{r['ratio']:.2f} [{r['lower']:.2f}, {r['upper']:.2f}] | {r['bound']} |")
+    return "\n".join(lines)
+
+
 def basis_drift(config, seed, maps=5000, reference=50, report=(1, 2, 5, 10, 25, 50, 100, 250)):
     """How far partial fits while acting move the PCA image of fixed maps.
 
@@ -305,7 +379,6 @@ def tune(config, algos, seeds, episodes, out, workers, settings):
     (not-converged runs counted at their length), the final greedy fraction
     and the min-power gap; chosen maps each algorithm to its setting with the
     fewest mean episodes (ties: the smaller mean gap)."""
-    from uavrelay import analysis
 
     rows = []
     for name in settings:
@@ -363,6 +436,11 @@ def main():
     r.add_argument("--out", default="results/study")
     t = sub.add_parser("table")
     t.add_argument("folders", nargs="+")
+    cv = sub.add_parser("convergence", help="episodes to 90%% of the oracle flight, and ratios")
+    cv.add_argument("folder")
+    a = sub.add_parser("archive", help="copy a sweep's evidence without its checkpoints")
+    a.add_argument("src")
+    a.add_argument("dest")
     sc = sub.add_parser("seeds", help="oracle distance from the start, per seed")
     sc.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
     sc.add_argument("--seeds", default="100-139")
@@ -406,6 +484,12 @@ def main():
     if args.cmd == "warmup":
         print(warmup_reach(args.config, experiment_layout.parse_seeds(args.seeds),
                            [int(k) for k in args.holds.split(",")]))
+        return
+    if args.cmd == "convergence":
+        print(convergence(args.folder))
+        return
+    if args.cmd == "archive":
+        print(f"archive: {archive(args.src, args.dest)} finished runs of {args.src} in {args.dest}")
         return
     if args.cmd == "table":
         print(table(args.folders))

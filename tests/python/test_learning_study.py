@@ -1,0 +1,89 @@
+"""bench/learning_study.py's archive, table and convergence on a tiny experiment:
+an archived sweep (no checkpoints) tables exactly like the original, and the
+sweep runner counts its runs as finished, so a sweep copied back from the
+archive trains only what is missing."""
+import importlib.util
+import json
+import os
+import shutil
+
+import pytest
+
+import uavrelay
+from uavrelay import experiment_layout as layout
+
+pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
+
+
+@pytest.fixture(scope="module")
+def study(repo_root):
+    path = os.path.join(repo_root, "bench", "learning_study.py")
+    spec = importlib.util.spec_from_file_location("learning_study", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def experiment(tmp_path_factory, repo_root):
+    from experiment_fixture import build_experiment
+
+    src = tmp_path_factory.mktemp("study") / "tiny"
+    return build_experiment(str(src), repo_root)
+
+
+@pytest.fixture(scope="module")
+def archived(study, experiment, tmp_path_factory):
+    dest = tmp_path_factory.mktemp("archive") / "tiny"
+    n = study.archive(experiment, dest)
+    return n, dest
+
+
+def test_archive_keeps_the_finished_runs_evidence_without_checkpoints(archived):
+    n, dest = archived
+    assert n == 4  # td3 and etd3 x seeds 0, 1; the failed and unfinished runs stay out
+    for name in ("experiment.json", "evaluation.json", "baselines.json"):
+        assert (dest / name).is_file(), name
+    runs = sorted(p.parent.relative_to(dest).as_posix() for p in dest.glob("runs/*/*/run.json"))
+    assert runs == ["runs/etd3/seed-0", "runs/etd3/seed-1", "runs/td3/seed-0", "runs/td3/seed-1"]
+    assert not list(dest.rglob("checkpoint.bin"))
+    for run in runs:
+        assert sorted(p.name for p in (dest / run).iterdir()) == ["episodes.csv", "run.json",
+                                                                   "status.json"]
+
+
+def test_an_archive_tables_and_converges_like_its_source(study, experiment, archived):
+    _, dest = archived
+    src_table = study.table([experiment]).replace(os.path.basename(experiment), "X")
+    assert study.table([dest]).replace(dest.name, "X") == src_table
+    assert "| td3 | 2 |" in src_table and "| etd3 | 2 |" in src_table
+    text = study.convergence(dest)
+    assert text == study.convergence(experiment)
+    assert "| td3 / etd3 | 2 |" in text
+
+
+def test_a_run_trained_further_is_evaluated_again(study, archived, tmp_path):
+    _, dest = archived
+    copy = tmp_path / "copy"
+    shutil.copytree(dest, copy)
+    csv = copy / "runs" / "td3" / "seed-0" / "episodes.csv"
+    csv.write_text(csv.read_text() + "\n")  # changed history, and no checkpoint to evaluate
+    rows = study.evaluate_cell(copy)
+    assert sorted((r["variant"], r["seed"]) for r in rows) == [("etd3", 0), ("etd3", 1),
+                                                               ("td3", 1)]
+
+
+def test_the_sweep_runner_skips_archived_runs(archived, tmp_path):
+    _, dest = archived
+    restored = tmp_path / "restored"
+    shutil.copytree(dest, restored)
+    spec = json.loads((restored / layout.EXPERIMENT_FILE).read_text())
+    for variant in ("td3", "etd3"):
+        for seed in (0, 1):
+            assert layout.is_finished(layout.run_dir(str(restored), variant, seed),
+                                      spec["episodes"])
+
+
+def test_archive_refuses_a_folder_that_is_not_an_experiment(study, tmp_path):
+    with pytest.raises(SystemExit, match="not an experiment folder"):
+        study.archive(tmp_path, tmp_path / "out")
