@@ -64,7 +64,8 @@ demo: install
 #   make reproduce PART=compare  20 seeds x 300 episodes each, learnable default
 #                                (the same folder: accept's runs are its seeds 0-9)
 #   make reproduce PART=table3   the same with Table 3's rates, batch and discounts
-#   make reproduce PART=ablate   E-TD3 ablations, 10 seeds x 300 episodes
+#   make reproduce PART=ablate   E-TD3 without each element, 10 seeds x 300 episodes, in
+#                                the comparison's folder (its E-TD3 seeds 0-9 are the reference)
 #   make reproduce PART=printed  the paper's printed readings (configs/paper-printed.yaml)
 #   make reproduce PART=tune     the same learning-rate grid for each algorithm, study seeds
 #   make reproduce PART=tuned    20 seeds x 300 episodes with the rates PART=tune chose
@@ -92,8 +93,8 @@ reproduce: install
 	    --algos td3,td3_pca,etd3 --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-printed \
 	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-printed --oracle-episodes 1 ;; \
 	  ablate) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
-	    --algos etd3,ablations --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-ablate \
-	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-ablate --oracle-episodes 1 ;; \
+	    --algos ablations --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-compare \
+	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
 	  tune) set -x; $(VENV)/bin/python bench/learning_study.py tune --config configs/quick.yaml \
 	    --algos td3,td3_pca,etd3 --seeds 100-104 --episodes 150 --out $(REPRO_OUT)/tune \
 	    --workers $(JOBS) ;; \

@@ -276,26 +276,34 @@ def table(folders):
 def convergence(folder, pairs=(("td3", "etd3"), ("td3_pca", "etd3"), ("td3", "td3_pca"))):
     """Episodes to 90% of the oracle flight (docs/analysis.md) per variant of
     one experiment folder, and the ratios of their means with a paired 95%
-    bootstrap interval over seeds (not-converged runs counted at their
-    length, so a ratio with such runs is a bound)."""
+    bootstrap interval over the seeds both variants finished (not-converged
+    runs counted at their length, so a ratio with such runs is a bound).
+    Every E-TD3 ablation present (etd3-no_*) is compared with E-TD3 too."""
     df = analysis.load_experiment(folder)
     base = analysis.run_baselines(folder)
     conv = analysis.oracle_convergence(df, base)
     lines = ["| variant | runs | converged | episodes to 90%: mean [95% CI] (not converged "
-             "at their length) | median |", "|---|---|---|---|---|"]
+             "at their length) | median | final greedy / oracle flight |",
+             "|---|---|---|---|---|---|"]
     for variant, g in conv.groupby("variant"):
         ep = g["convergence_episode"].fillna(g["episodes"]).to_numpy(dtype=float)
         m, lo, hi = t_interval(ep)
+        f, flo, fhi = t_interval(g["final_fraction"])
         lines.append(f"| {variant} | {len(g)} | {int(g['converged'].sum())} | "
-                     f"{m:.0f} [{lo:.0f}, {hi:.0f}] | {np.median(ep):.0f} |")
-    lines += ["", "| ratio | seeds | ratio of mean episodes [95% bootstrap] | bound |",
+                     f"{m:.0f} [{lo:.0f}, {hi:.0f}] | {np.median(ep):.0f} | "
+                     f"{f:.3f} [{flo:.3f}, {fhi:.3f}] |")
+    lines += ["", "| ratio | paired seeds | ratio of mean episodes [95% bootstrap] | bound |",
               "|---|---|---|---|"]
+    present = set(conv["variant"])
+    pairs = list(pairs) + [(v, "etd3") for v in sorted(present) if v.startswith("etd3-no_")]
     for num, den in pairs:
-        if not {num, den} <= set(conv["variant"]):
+        if not {num, den} <= present:
             continue
-        r = analysis.oracle_convergence_ratio(df, base, num, den)
-        lines.append(f"| {num} / {den} | {r['n_numerator']}"
-                     f"{'' if r['paired'] else ' vs ' + str(r['n_denominator'])} | "
+        common = (set(conv.loc[conv["variant"] == num, "seed"]) &
+                  set(conv.loc[conv["variant"] == den, "seed"]))
+        sub = df[df["variant"].isin([num, den]) & df["seed"].isin(common)]
+        r = analysis.oracle_convergence_ratio(sub, base[base["seed"].isin(common)], num, den)
+        lines.append(f"| {num} / {den} | {len(common)} | "
                      f"{r['ratio']:.2f} [{r['lower']:.2f}, {r['upper']:.2f}] | {r['bound']} |")
     return "\n".join(lines)
 

@@ -207,12 +207,18 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     r["figures"]["reconstruction_mae"] = "reconstruction_mae.png"
 
     runs = r["runs"]
+    from .training import CHECKPOINT_FILE
+
     r["paths"] = {}
+    r["paths_without_checkpoint"] = []
     for v in variants:
         done = runs[(runs["variant"] == v) & (runs["status"] == "done")].sort_values("seed")
         if done.empty:
             continue
         first = done.iloc[0]
+        if not os.path.exists(os.path.join(first["folder"], CHECKPOINT_FILE)):
+            r["paths_without_checkpoint"].append(v)  # an archive: histories only
+            continue
         ro = rollout(first["folder"])
         name = f"path_{v}.png"
         figs.plot_learned_path(

@@ -222,6 +222,10 @@ def _paths(r):
                   f"{ro['min_user_power_dbm']:.1f} dBm (oracle "
                   f"{f(ev['oracle_min_user_power_dbm'])} dBm).", "",
                   f"![{v} learned path](path_{v}.png)", ""]
+    missing = r.get("paths_without_checkpoint") or []
+    if missing:
+        lines += [f"No path for {', '.join(missing)}: the run folders hold no checkpoint "
+                  f"(an archive of the histories), so there is no agent to fly.", ""]
     return lines
 
 

@@ -87,3 +87,14 @@ def test_the_sweep_runner_skips_archived_runs(archived, tmp_path):
 def test_archive_refuses_a_folder_that_is_not_an_experiment(study, tmp_path):
     with pytest.raises(SystemExit, match="not an experiment folder"):
         study.archive(tmp_path, tmp_path / "out")
+
+
+def test_the_report_of_an_archive_says_why_it_has_no_paths(archived, tmp_path):
+    from uavrelay import report
+
+    _, dest = archived
+    copy = tmp_path / "archive"
+    shutil.copytree(dest, copy)
+    text = report.write_report(copy, oracle_episodes=0, pca_maps=40).read_text()
+    assert "No path for td3, etd3: the run folders hold no checkpoint" in text
+    assert "## Learned paths" in text
