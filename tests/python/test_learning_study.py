@@ -12,7 +12,9 @@ import pytest
 import uavrelay
 from uavrelay import experiment_layout as layout
 
-pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
+# The tiny experiment plans a failed and an unfinished run on purpose.
+pytestmark = [pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents"),
+              pytest.mark.filterwarnings("ignore::uavrelay.analysis.ExperimentWarning")]
 
 
 @pytest.fixture(scope="module")
