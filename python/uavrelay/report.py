@@ -195,7 +195,16 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
                                                       "and 95% t-interval")
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 
-    r["oracle"] = ua.oracle_table(root, episodes=oracle_episodes) if oracle_episodes else None
+    from .training import CHECKPOINT_FILE
+
+    done = r["runs"][r["runs"]["status"] == "done"]
+    agents = [(v, int(k)) for v, k, folder in zip(done["variant"], done["seed"], done["folder"])
+              if os.path.exists(os.path.join(folder, CHECKPOINT_FILE))]
+    r["oracle"] = (ua.oracle_table(root, episodes=oracle_episodes, runs=agents)
+                   if oracle_episodes and agents else None)
+    r["oracle_skipped"] = ("--oracle-episodes 0" if not oracle_episodes else
+                           "the run folders hold no checkpoint, an archive of the histories"
+                           if not agents else None)
 
     r["pca"] = pca_study(config, maps=int(pca_maps), seed=seed)
     figs.plot_pca_variance(r["pca"]["curve"], out / "pca_variance.png")
@@ -207,8 +216,6 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     r["figures"]["reconstruction_mae"] = "reconstruction_mae.png"
 
     runs = r["runs"]
-    from .training import CHECKPOINT_FILE
-
     r["paths"] = {}
     r["paths_without_checkpoint"] = []
     for v in variants:

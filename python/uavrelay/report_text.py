@@ -161,7 +161,7 @@ def _final(r):
 def _oracle(r):
     o = r["oracle"]
     if o is None:
-        return ["## Against the scenario oracle", "", "Skipped (--oracle-episodes 0).", ""]
+        return ["## Against the scenario oracle", "", f"Skipped ({r['oracle_skipped']}).", ""]
     rows = []
     for v, g in o.groupby("variant", sort=False):
         frac = g["oracle_fraction"]
@@ -267,7 +267,7 @@ def _paper(r, paper_episodes):
             f"paper's.", "", table(["quantity", "paper", "ours", "reproduced?"], rows), ""]
 
 
-def _against_baselines(r):
+def _against_baselines(r, paper_episodes):
     """The first lines: each variant's greedy return against the baselines."""
     b = r["baseline_means"]
     conv = r["oracle_conv"]
@@ -288,9 +288,12 @@ def _against_baselines(r):
                      + (f" (mean episode {f(g['convergence_episode'].mean())})" if conv_n else "")
                      + ".")
     for ratio in r.get("oracle_ratios", []):
-        lines.append(f"- episodes to 90% of the oracle flight, {ratio['numerator']} / "
-                     f"{ratio['denominator']}: {ci(ratio['ratio'], ratio['lower'], ratio['upper'], '.2f')}"
-                     f" (95% bootstrap; {ratio['bound']}; paper: {PAPER_RATIO:.2f})")
+        num, den = ratio["numerator"], ratio["denominator"]
+        paper = (f"; paper: {paper_episodes[num] / paper_episodes[den]:.2f}"
+                 if num in paper_episodes and den in paper_episodes else "")
+        lines.append(f"- episodes to 90% of the oracle flight, {num} / {den}: "
+                     f"{ci(ratio['ratio'], ratio['lower'], ratio['upper'], '.2f')}"
+                     f" (95% bootstrap; {ratio['bound']}{paper})")
     return lines + [""]
 
 
@@ -310,7 +313,7 @@ def render_markdown(r, paper_episodes):
     lines = [f"# Experiment report: {r['path'].name}", "",
              f"Generated {now} by uavrelay {_core.__version__} from `{r['path']}`.", "",
              "Figures: " + ", ".join(f"`{v}`" for v in r["figures"].values()) + ".", ""]
-    lines += _against_baselines(r)
+    lines += _against_baselines(r, paper_episodes)
     lines += _paper(r, paper_episodes)
     lines += _commands(r)
     lines += ["## Machine", "", f"{m['cores']} cores ({m['cpu']}), {m['platform']}, Python "

@@ -97,6 +97,7 @@ def test_the_report_of_an_archive_says_why_it_has_no_paths(archived, tmp_path):
     _, dest = archived
     copy = tmp_path / "archive"
     shutil.copytree(dest, copy)
-    text = report.write_report(copy, oracle_episodes=0, pca_maps=40).read_text()
+    text = report.write_report(copy, oracle_episodes=1, pca_maps=40).read_text()
+    assert "Skipped (the run folders hold no checkpoint, an archive of the histories)" in text
     assert "No path for td3, etd3: the run folders hold no checkpoint" in text
     assert "## Learned paths" in text

@@ -90,3 +90,19 @@ def test_bad_input(tmp_path, capsys, experiment):
     assert cli.main(["report", str(empty)]) == 1
     err = capsys.readouterr().err
     assert "no finished runs (1 missing" in err and err.count("\n") == 1
+
+
+def test_each_ratio_is_set_beside_the_papers_own_ratio():
+    import pandas as pd
+
+    from uavrelay import report, report_text
+
+    conv = pd.DataFrame(columns=["variant", "final_fraction", "final_return", "hover",
+                                 "converged", "convergence_episode"])
+    ratio = {"ratio": 1.0, "lower": 0.8, "upper": 1.2, "bound": "exact", "denominator": "etd3"}
+    r = {"baseline_means": {"oracle_flight": 30.0, "hover": 14.0, "random": 10.0},
+         "oracle_conv": conv, "variants": [],
+         "oracle_ratios": [{**ratio, "numerator": "td3"}, {**ratio, "numerator": "td3_pca"}]}
+    text = "\n".join(report_text._against_baselines(r, report.PAPER_EPISODES))
+    assert "td3 / etd3: 1.00 [0.80, 1.20] (95% bootstrap; exact; paper: 3.75)" in text
+    assert "td3_pca / etd3: 1.00 [0.80, 1.20] (95% bootstrap; exact; paper: 2.50)" in text
