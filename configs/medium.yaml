@@ -51,12 +51,18 @@ env:
     fit_batch_maps: 40
 
 # The agents (docs/training.md): networks of Table 1's shape at half the
-# convolution channels and half the dense widths, and one learning setting for the three algorithms, measured
-# in docs/learning.md: Adam 3e-4 for actor and critics, batch 256 and the
-# actor's saturation penalty. Table 3's per-algorithm rates (E-TD3's actor
-# at 1e-5) are in configs/paper-printed.yaml.
+# convolution channels and half the dense widths, with stride 2 in every
+# convolution (Table 1: 2, 1, 1), and one learning setting for the three
+# algorithms, measured in docs/learning.md: Adam 3e-4 for actor and critics,
+# batch 256 and the actor's saturation penalty. The strides are what fits:
+# with Table 1's, the first dense layer reads 32 x 14 x 14 features and an
+# update took 0.19 s here (95 min per 300-episode run); with 2, 2, 2 it
+# reads 32 x 4 x 4 and an update took 0.040 s (20 min; docs/reproduction.md).
+# Table 3's per-algorithm rates (E-TD3's actor at 1e-5) are in
+# configs/paper-printed.yaml.
 agent:
   conv_channels: [16, 32, 32]
+  conv_strides: [2, 2, 2]
   dense: [256, 128, 128]
   actor_lr: 3.0e-4
   critic_lr: 3.0e-4

@@ -461,6 +461,13 @@ def test_shipped_configs_load(configs_dir):
     if uavrelay.HAS_RL:
         assert uavrelay.train_options(quick)["episodes"] == 100
         assert uavrelay.agent_options(quick, "etd3")["dense"] == [256, 128, 128]
+    medium = uavrelay.load_config(configs_dir / "medium.yaml")
+    assert (medium.get("env.grid.cells"), medium.get("env.episode.steps")) == (32, 100)
+    assert medium.get("env.pca.fit_while_acting") is False
+    assert medium.get("agent.conv_strides") == [2, 2, 2]
+    if uavrelay.HAS_RL:
+        assert uavrelay.agent_options(medium, "etd3")["conv_strides"] == [2, 2, 2]
+        assert uavrelay.train_options(medium)["episodes"] == 300
     paper = uavrelay.load_config(configs_dir / "paper.yaml")
     assert paper.get("env.grid.cells") == 64
     assert paper.get("env.users.count") == 15
@@ -487,7 +494,7 @@ def test_shipped_configs_load(configs_dir):
     printed = uavrelay.load_config(configs_dir / "paper-printed.yaml")
     assert printed.get("env.pca.fit_while_acting") is True
     assert quick.get("env.pca.fit_while_acting") is False
-    for c in (quick, paper):
+    for c in (quick, medium, paper):
         assert uavrelay.config_from_yaml(c.to_yaml()) == c
         assert uavrelay.config_from_dict(c.to_dict()) == c
     assert math.isclose(paper.get("env.radio.earth_k"), 4 / 3)
