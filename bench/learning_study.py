@@ -27,9 +27,9 @@ seeds that docs/reproduction.md reports are 0-19, never used to tune.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
-import hashlib
 import os
 import shutil
 import sys
@@ -164,8 +164,8 @@ def archive(src, dest):
 
     Evaluates every finished run first (that needs the checkpoints), then
     writes DEST/experiment.json, evaluation.json, baselines.json and, per
-    finished run, episodes.csv, run.json and status.json: a few hundred kB
-    per run instead of ~20 MB. ``table`` and ``uavrelay report``'s curves
+    finished run, episodes.csv, run.json and status.json: about 90 kB per
+    run at 300 episodes instead of ~20 MB. ``table`` and ``uavrelay report``'s curves
     read the archive; copied back under results/, ``uavrelay experiment``
     skips its runs and trains only the missing ones."""
     src, dest = Path(src), Path(dest)
