@@ -16,7 +16,6 @@ from . import _core
 
 PAPER_VARIANCE = {0.96: 0.07, 0.98: 0.11, 0.995: 0.22}
 PAPER_MAE_DB = 3.0
-PAPER_RATIO = 450 / 120
 RELATIVE_MATCH = 0.20  # "reproduced" without an interval: within 20% of the paper's value
 
 
@@ -245,12 +244,13 @@ def _paper(r, paper_episodes):
         if episodes < paper:
             text += f"; runs of {episodes} episodes cannot show convergence at {paper}"
         rows.append((f"{v}: episodes to converge", paper, ours, text))
+    paper_ratio = paper_episodes["td3"] / paper_episodes["etd3"]
     for q in r["ratios"]:
-        if q["numerator"] == "td3":
-            rows.append(("TD3 / E-TD3 episodes", f"{PAPER_RATIO:.2f}",
+        if (q["numerator"], q["denominator"]) == ("td3", "etd3"):
+            rows.append(("TD3 / E-TD3 episodes", f"{paper_ratio:.2f}",
                          f"{f(q['ratio'], '.2f')} [{f(q['lower'], '.2f')}, "
                          f"{f(q['upper'], '.2f')}]",
-                         verdict(q["ratio"], PAPER_RATIO, q["lower"], q["upper"])
+                         verdict(q["ratio"], paper_ratio, q["lower"], q["upper"])
                          if q["bound"] == "exact" else
                          f"not measured: the ratio is a bound ({q['bound']}), since runs did "
                          f"not converge"))
