@@ -102,7 +102,7 @@ reproduce: install
 	    { echo "PART=tuned: $(REPRO_OUT)/tune/chosen.txt is missing; run make reproduce PART=tune first"; exit 2; }; \
 	    set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
 	    $$(cat $(REPRO_OUT)/tune/chosen.txt) --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 \
-	    --out $(REPRO_OUT)/quick-tuned --workers $(JOBS) && \
+	    --out $(REPRO_OUT)/quick-tuned --reuse $(REPRO_OUT)/quick-compare --workers $(JOBS) && \
 	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-tuned --oracle-episodes 1 ;; \
 	  *) echo "PART: must be accept, compare, table3, ablate, printed, tune or tuned, got '$(PART)'"; exit 2 ;; \
 	esac

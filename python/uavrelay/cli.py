@@ -426,7 +426,7 @@ def cmd_experiment(args) -> int:
     try:
         df = experiments.run(config, algos=args.algos, seeds=args.seeds, episodes=args.episodes,
                              out=args.out, workers=args.workers, scheduler=args.scheduler,
-                             progress=args.progress)
+                             progress=args.progress, reuse=args.reuse)
     except KeyboardInterrupt:
         import shlex
 
@@ -437,7 +437,8 @@ def cmd_experiment(args) -> int:
     counts = df["status"].value_counts()
     print(f"experiment {df.attrs['out']}: {len(df)} runs: {counts.get('done', 0)} done, "
           f"{counts.get('failed', 0)} failed, {counts.get('skipped', 0)} skipped "
-          f"(finished before)")
+          f"(finished before)"
+          + (f", {counts['reused']} reused (copied from --reuse)" if counts.get("reused") else ""))
     for _, row in df[df["status"] == "failed"].iterrows():
         print(f"failed: {row['variant']} seed {row['seed']}: {row['error']}")
     print(f"wrote {df.attrs['out']} (experiment.json, runs/<variant>/seed-<k>/)"
@@ -561,6 +562,10 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--episodes", type=_INT, default=None,
                     help="episodes per run (default: train.episodes)")
     ex.add_argument("--out", required=True, metavar="DIR", help="the experiment folder")
+    ex.add_argument("--reuse", default=None, metavar="DIR,DIR",
+                    help="other experiment folders: a run they hold finished and trained "
+                         "identically (same algorithm, seed, episodes, resolved options and "
+                         "environment) is copied instead of trained")
     where = ex.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_INT, default=None,
                        help="worker processes of a local cluster (default: the cores)")

@@ -22,6 +22,7 @@ import time
 import traceback
 
 from . import experiment_layout as layout
+from . import experiment_reuse
 from .training import PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
 
 SCHEDULER_TIMEOUT_S = 5
@@ -210,7 +211,7 @@ def _summary(rows):
 
 
 def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=None,
-        out=None, workers=None, scheduler=None, overrides=None, progress=True):
+        out=None, workers=None, scheduler=None, overrides=None, progress=True, reuse=None):
     """Train every (variant, seed) of a sweep on Dask and return a summary DataFrame.
 
     config     a uavrelay.Config, a dict, a YAML path or None (the defaults);
@@ -227,9 +228,15 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
                instead of a LocalCluster; not together with workers.
     progress   True (a bar on a terminal, else a line per run), False, or
                "auto", "bar", "lines", "none"; on sys.stderr.
+    reuse      other experiment folders (a list, or one string, comma-separated):
+               a run not finished in ``out`` that one of them holds finished,
+               trained identically (same algorithm, seed, episodes, resolved
+               agent and training options, environment and library version;
+               uavrelay.experiment_reuse), is copied instead of trained.
 
     The summary has one row per (variant, seed) of this call: variant,
-    algorithm, seed, status ("done", "failed" or "skipped": finished before),
+    algorithm, seed, status ("done", "failed", "skipped": finished before, or
+    "reused": copied from a ``reuse`` folder),
     episodes, wall_time_s, error (None or the message), resumed, run_dir;
     ``attrs`` out, failed (the number of failed runs). A failed run does not
     stop the sweep or raise. Errors before any work, with nothing written:
@@ -265,6 +272,7 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     _check_variants(cfg, variants)
     config_yaml = cfg.to_yaml()
     existing = _check_out(out)
+    reuse = experiment_reuse.check_folders(reuse, out)
     if existing is None:
         spec = layout.new_experiment(config_yaml, episodes, variants, seeds,
                                      uavrelay.__version__)
@@ -287,6 +295,12 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
                              "algorithm": algorithm, "seed": seed, "episodes": episodes,
                              "config_yaml": config_yaml,
                              "overrides": layout.variant_spec(name)["overrides"]})
+    sources = {}
+    for task in todo:
+        source = experiment_reuse.find(task, reuse, uavrelay.__version__)
+        if source is not None:
+            sources[(task["variant"], task["seed"])] = source
+    todo = [t for t in todo if (t["variant"], t["seed"]) not in sources]
 
     client = cluster = None
     if todo:
@@ -296,10 +310,18 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
         if existing is None or spec is not existing:
             os.makedirs(out, exist_ok=True)
             layout.write_json_atomic(os.path.join(out, layout.EXPERIMENT_FILE), spec)
+        for (name, seed), source in sources.items():
+            folder = layout.run_dir(out, name, seed)
+            status = experiment_reuse.copy_run(source, {"run_dir": folder, "variant": name})
+            rows[(name, seed)] = [name, layout.VARIANTS[name][0], seed, "reused",
+                                  layout.episodes_written(folder),
+                                  float(status.get("wall_time_s") or 0.0), None, False, folder]
         n = len(variants) * len(seeds)
         report = _Progress(mode, len(todo), (
             f"experiment {out}: {n} run{'s' if n > 1 else ''} ({_count(variants, 'variant')} x "
-            f"{_count(seeds, 'seed')}, {episodes} episodes), {n - len(todo)} finished already"
+            f"{_count(seeds, 'seed')}, {episodes} episodes), "
+            f"{n - len(todo) - len(sources)} finished already"
+            + (f", {len(sources)} reused from {', '.join(reuse)}" if sources else "")
             + (f", {len(todo)} to run on {where}" if todo else "")))
         if todo:
             try:

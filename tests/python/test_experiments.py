@@ -393,3 +393,56 @@ def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
         lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1 and message in lines[0], (extra, lines)
     assert not (tmp_path / "new").exists()
+
+
+def test_reuse_copies_only_identically_trained_runs(tmp_path, repo_root, capsys):
+    first = tmp_path / "first"
+    sweep(repo_root, first, algos=["td3", "etd3"], seeds=[0], workers=1)
+
+    # Another E-TD3 actor rate: TD3's run reads none of it and is copied, E-TD3's trains.
+    second = tmp_path / "second"
+    other = {**TINY, "agent.etd3.actor_lr": 1e-3}
+    args = ["experiment", "--config", quick_yaml(repo_root), *set_args(other), "--algos",
+            "td3,etd3", "--seeds", "0", "--episodes", str(EPISODES), "--out", str(second),
+            "--workers", "1", "--progress", "lines", "--reuse", str(first)]
+    assert cli.main(args) == 0
+    captured = capsys.readouterr()
+    assert "0 finished already, 1 reused from " + str(first) in captured.err
+    assert "2 runs: 1 done, 0 failed, 0 skipped (finished before), 1 reused" in captured.out
+    copied, source = layout.run_dir(second, "td3", 0), layout.run_dir(first, "td3", 0)
+    for name in ("episodes.csv", "run.json"):
+        assert open(os.path.join(copied, name), "rb").read() == \
+            open(os.path.join(source, name), "rb").read()
+    assert not os.path.exists(os.path.join(copied, "checkpoint.bin"))
+    status = layout.read_status(copied)
+    assert status["status"] == "done" and status["reused_from"] == str(source)
+    trained = layout.run_dir(second, "etd3", 0)
+    assert "reused_from" not in layout.read_status(trained)
+    assert json.loads(open(os.path.join(trained, "run.json")).read())["agent"]["actor_lr"] == 1e-3
+    # The copy is what training it here would have given.
+    fresh = uavrelay.train(quick_yaml(repo_root), algo="td3", seed=0, episodes=EPISODES,
+                           progress=False, overrides=other)
+    pd.testing.assert_frame_equal(uavrelay.read_history(copied).drop(columns=["wall_time_s"]),
+                                  fresh.drop(columns=["wall_time_s"]), check_dtype=False)
+    # Run again: both are finished now and skipped.
+    again = experiments.run(quick_yaml(repo_root), algos=["td3", "etd3"], seeds=[0],
+                            episodes=EPISODES, out=second, overrides=other, progress=False,
+                            reuse=[first])
+    assert (again["status"] == "skipped").all()
+
+    # A key every run reads (the batch), another episode count or another seed: nothing fits.
+    for overrides, episodes, seeds in [({**TINY, "agent.batch_size": 8}, EPISODES, [0]),
+                                       (TINY, EPISODES + 1, [0]), (TINY, EPISODES, [1])]:
+        out = tmp_path / f"none-{episodes}-{overrides['agent.batch_size']}-{seeds[0]}"
+        df = experiments.run(quick_yaml(repo_root), algos=["td3"], seeds=seeds,
+                             episodes=episodes, out=out, overrides=overrides, workers=1,
+                             progress=False, reuse=str(first))
+        assert df["status"].tolist() == ["done"], (overrides, episodes, seeds)
+
+    # Folders that are not experiments are refused before any work.
+    for bad, message in [(tmp_path / "missing", "is not an experiment folder"),
+                         (second, "is the experiment folder itself")]:
+        with pytest.raises(ValueError, match=f"reuse: .*{message}"):
+            experiments.run(quick_yaml(repo_root), algos=["td3"], seeds=[5], episodes=EPISODES,
+                            out=second, overrides=other, progress=False, reuse=[bad])
+    assert not os.path.exists(layout.run_dir(second, "td3", 5))
