@@ -3,8 +3,8 @@
 #               quick preset (3 seeds each) and write the report with its
 #               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
-#   make reproduce PART=accept|compare|table3|ablate|printed|tune|tuned  the sweeps of
-#               docs/reproduction.md (long; each part resumable)
+#   make reproduce PART=accept|compare|table3|ablate|printed|tune|tuned|medium|all  the
+#               sweeps of docs/reproduction.md (long; each part resumable)
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
 #   make test-asan  the library (core and agents) and its C++ tests under
 #               AddressSanitizer and UndefinedBehaviorSanitizer (GCC, build-asan/)
@@ -69,7 +69,10 @@ demo: install
 #   make reproduce PART=printed  the paper's printed readings (configs/paper-printed.yaml)
 #   make reproduce PART=tune     the same learning-rate grid for each algorithm, study seeds
 #   make reproduce PART=tuned    20 seeds x 300 episodes with the rates PART=tune chose
+#   make reproduce PART=medium   TD3, TD3-PCA, E-TD3 x 10 seeds x 300 episodes, configs/medium.yaml
+#   make reproduce PART=all      every part above in turn (compare includes accept)
 PART ?= accept
+REPRO_PARTS = compare tune tuned table3 ablate printed medium
 # Table 3 of the paper (per-algorithm actor and critic rates, discounts,
 # batch 100) on the learnable formulation of configs/quick.yaml.
 TABLE3_SET = --set agent.batch_size=100 \
@@ -77,6 +80,10 @@ TABLE3_SET = --set agent.batch_size=100 \
   --set agent.td3_pca.actor_lr=1e-3 --set agent.td3_pca.critic_lr=5e-4 --set agent.td3_pca.gamma=0.95 \
   --set agent.etd3.actor_lr=1e-5 --set agent.etd3.critic_lr=6.4e-4 --set agent.etd3.gamma=0.95
 REPRO_OUT ?= results
+ifeq ($(PART),all)
+reproduce:
+	@for p in $(REPRO_PARTS); do $(MAKE) --no-print-directory reproduce PART=$$p || exit $$?; done
+else
 reproduce: install
 	@case "$(PART)" in \
 	  accept) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
@@ -104,8 +111,12 @@ reproduce: install
 	    $$(cat $(REPRO_OUT)/tune/chosen.txt) --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 \
 	    --out $(REPRO_OUT)/quick-tuned --reuse $(REPRO_OUT)/quick-compare --workers $(JOBS) && \
 	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-tuned --oracle-episodes 1 ;; \
-	  *) echo "PART: must be accept, compare, table3, ablate, printed, tune or tuned, got '$(PART)'"; exit 2 ;; \
+	  medium) set -x; $(VENV)/bin/uavrelay experiment --config configs/medium.yaml \
+	    --algos td3,td3_pca,etd3 --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/medium \
+	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/medium --oracle-episodes 1 ;; \
+	  *) echo "PART: must be accept, compare, table3, ablate, printed, tune, tuned, medium or all, got '$(PART)'"; exit 2 ;; \
 	esac
+endif
 
 test-cpp: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
