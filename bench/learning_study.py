@@ -143,9 +143,14 @@ def evaluate_cell(cell_dir):
             continue
         done.pop(key, None)  # trained further since: the cached evaluation is stale
         status = run_dir / "status.json"
-        if not status.exists() or json.loads(status.read_text()).get("status") != "done":
+        st = json.loads(status.read_text()) if status.exists() else {}
+        if st.get("status") != "done":
             continue  # failed, or still training
         if not (run_dir / "checkpoint.bin").exists():
+            r = _reused_evaluation(st, digest)
+            if r is not None:
+                r = dict(r, run=key, variant=run_dir.parent.name)
+                done[key] = r
             continue
         r = evaluate_run(run_dir)
         r["run"] = key
@@ -154,6 +159,21 @@ def evaluate_cell(cell_dir):
         done[key] = r
     cache.write_text(json.dumps(done, indent=1, sort_keys=True) + "\n")
     return [r for k, r in done.items() if (cell_dir / k / "run.json").exists()]
+
+
+def _reused_evaluation(status, digest):
+    """The cached evaluation of the run a reused run was copied from
+    (``uavrelay experiment --reuse``: no checkpoint, the same episodes.csv),
+    or None."""
+    source = status.get("reused_from")
+    if not source:
+        return None
+    source = Path(source)
+    cache = source.parent.parent.parent / "evaluation.json"
+    if not cache.exists():
+        return None
+    r = json.loads(cache.read_text()).get(f"runs/{source.parent.name}/{source.name}")
+    return r if r is not None and r.get("episodes_sha256") == digest else None
 
 
 ARCHIVED = ("episodes.csv", "run.json", "status.json")

@@ -6,6 +6,7 @@ import importlib.util
 import json
 import os
 import shutil
+from pathlib import Path
 
 import pytest
 
@@ -101,3 +102,23 @@ def test_the_report_of_an_archive_says_why_it_has_no_paths(archived, tmp_path):
     assert "Skipped (the run folders hold no checkpoint, an archive of the histories)" in text
     assert "No path for td3, etd3: the run folders hold no checkpoint" in text
     assert "## Learned paths" in text
+
+
+def test_reused_runs_take_their_sources_evaluation(study, experiment, archived, tmp_path,
+                                                   repo_root):
+    from experiment_fixture import EPISODES, SEEDS, VARIANTS
+    from training_config import TINY, quick_yaml
+
+    from uavrelay import experiments
+
+    copy = tmp_path / "copy"
+    df = experiments.run(quick_yaml(repo_root), algos=list(VARIANTS), seeds=list(SEEDS),
+                         episodes=EPISODES, out=copy, overrides=TINY, workers=1,
+                         progress=False, reuse=[experiment])
+    assert (df["status"] == "reused").all(), df
+    source = {r["run"]: r for r in study.evaluate_cell(Path(experiment))}
+    rows = study.evaluate_cell(copy)  # no checkpoints: the sources' evaluations
+    assert sorted(r["run"] for r in rows) == sorted(k for k in source if "no_per" not in k)
+    for r in rows:
+        assert r == source[r["run"]]
+    assert study.archive(copy, tmp_path / "archive") == len(rows)
