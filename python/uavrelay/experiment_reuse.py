@@ -41,14 +41,18 @@ def fingerprint(config_yaml, algorithm, seed, episodes, overrides=None):
             "env": env}
 
 
-def _run_fingerprint(folder):
-    """The fingerprint and library version of a finished run folder, or None."""
+def _run_fingerprint(folder, library_version):
+    """The fingerprint of a finished run folder trained by ``library_version``,
+    or None (another version, or a run.json this version cannot read)."""
+    import uavrelay
+
     try:
         with open(os.path.join(folder, "run.json")) as f:
             run = json.load(f)
-        return (fingerprint(run["config_yaml"], run["algorithm"], run["seed"],
-                            run["episodes"]), run.get("library_version"))
-    except (OSError, ValueError, KeyError, TypeError):
+        if run.get("library_version") != library_version:
+            return None
+        return fingerprint(run["config_yaml"], run["algorithm"], run["seed"], run["episodes"])
+    except (OSError, ValueError, KeyError, TypeError, uavrelay.Error):
         return None
 
 
@@ -77,13 +81,13 @@ def find(task, folders, library_version):
         candidate = layout.run_dir(root, task["variant"], task["seed"])
         if not layout.is_finished(candidate, task["episodes"]):
             continue
-        found = _run_fingerprint(candidate)
-        if found is None or found[1] != library_version:
+        found = _run_fingerprint(candidate, library_version)
+        if found is None:
             continue
         if wanted is None:
             wanted = fingerprint(task["config_yaml"], task["algorithm"], task["seed"],
                                  task["episodes"], task["overrides"])
-        if found[0] == wanted:
+        if found == wanted:
             return candidate
     return None
 

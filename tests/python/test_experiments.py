@@ -439,6 +439,18 @@ def test_reuse_copies_only_identically_trained_runs(tmp_path, repo_root, capsys)
                              progress=False, reuse=str(first))
         assert df["status"].tolist() == ["done"], (overrides, episodes, seeds)
 
+    # A run another library version trained is not taken over.
+    older = tmp_path / "older"
+    shutil.copytree(first, older)
+    run_json = layout.run_dir(older, "td3", 0) + "/run.json"
+    doc = json.loads(open(run_json).read())
+    doc["library_version"] = "0.0.0"
+    open(run_json, "w").write(json.dumps(doc))
+    df = experiments.run(quick_yaml(repo_root), algos=["td3"], seeds=[0], episodes=EPISODES,
+                         out=tmp_path / "from-older", overrides=TINY, workers=1,
+                         progress=False, reuse=[older])
+    assert df["status"].tolist() == ["done"]
+
     # Folders that are not experiments are refused before any work.
     for bad, message in [(tmp_path / "missing", "is not an experiment folder"),
                          (second, "is the experiment folder itself")]:
