@@ -38,6 +38,7 @@ configure_file(cpp/include/uavrelay/version.hpp.in
 # ---- core library ---------------------------------------------------------
 add_library(uavrelay STATIC
   cpp/src/error.cpp
+  cpp/src/blas.cpp
   cpp/src/terrain.cpp
   cpp/src/terrain_synthetic.cpp
   cpp/src/terrain_file.cpp

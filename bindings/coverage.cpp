@@ -1,5 +1,7 @@
-// uavrelay.coverage_map, uavrelay.coverage_summary and the SIMD switch
-// (uavrelay.simd_kernel, uavrelay.set_simd).
+// uavrelay.coverage_map, uavrelay.coverage_summary, the SIMD switch
+// (uavrelay.simd_kernel, uavrelay.set_simd) and the BLAS kernels
+// (uavrelay.blas_core).
+#include "uavrelay/blas.hpp"
 #include "uavrelay/coverage.hpp"
 #include "uavrelay/simd.hpp"
 
@@ -68,6 +70,10 @@ void RegisterCoverage(py::module_& m) {
 
   m.def("simd_kernel", [] { return std::string(SimdKernel()); },
         "The coverage kernel in use: 'avx512', 'avx2' or 'scalar' (simd.hpp).");
+  m.def("blas_core", &BlasCore,
+        "The OpenBLAS kernel set in use ('Haswell', 'SkylakeX', ...; blas.hpp): picked by "
+        "CPU, or by the OPENBLAS_CORETYPE environment variable; runs repeat bit for bit only "
+        "with the same kernels.");
   m.def("simd_available", &SimdAvailable,
         "Whether this build and CPU can run the vectorised coverage kernels.");
   m.def(

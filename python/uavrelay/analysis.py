@@ -17,6 +17,7 @@ docs/analysis.md; every function applies them identically to every variant.
 """
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from pathlib import Path
@@ -75,6 +76,15 @@ def _read_status(folder):
     return layout.read_status(folder)
 
 
+def _recorded_blas_core(folder):
+    """run.json's blas_core (the kernels of the process that last started or
+    resumed the run), or "" (no run.json, or one written before it was recorded)."""
+    try:
+        return str(json.loads((folder / "run.json").read_text()).get("blas_core", ""))
+    except (OSError, ValueError, AttributeError):
+        return ""
+
+
 def list_runs(path):
     """Every run of an experiment with its status, as a DataFrame.
 
@@ -82,8 +92,9 @@ def list_runs(path):
     "unfinished": a folder without status.json or with fewer episodes than
     the experiment's; "missing": a planned run without a folder), episodes
     (rows of episodes.csv), wall_time_s (status.json's, of the attempt that
-    finished), error, folder. Runs are those of experiment.json's variants
-    and seeds, plus any other seed-<k> folder found.
+    finished), error, blas_core (the OpenBLAS kernels run.json records, ""
+    when it records none), folder. Runs are those of experiment.json's
+    variants and seeds, plus any other seed-<k> folder found.
     """
     import pandas as pd
 
@@ -121,9 +132,10 @@ def list_runs(path):
                          "algorithm": status.get("algorithm", spec.get("algorithm", variant)),
                          "seed": seed, "status": state, "episodes": written,
                          "wall_time_s": float(status.get("wall_time_s", np.nan) or np.nan),
-                         "error": error, "folder": str(folder)})
+                         "error": error, "blas_core": _recorded_blas_core(folder),
+                         "folder": str(folder)})
     columns = ["variant", "algorithm", "seed", "status", "episodes", "wall_time_s", "error",
-               "folder"]
+               "blas_core", "folder"]
     return pd.DataFrame(rows, columns=columns)
 
 

@@ -53,7 +53,8 @@ def run_task(task):
     folder = task["run_dir"]
     status = {"status": "failed", "variant": task["variant"], "algorithm": task["algorithm"],
               "seed": task["seed"], "episodes": 0, "wall_time_s": 0.0, "error": None,
-              "resumed": False, "host": socket.gethostname(), "finished": None}
+              "resumed": False, "host": socket.gethostname(), "blas_core": None,
+              "finished": None}
     spec = os.path.join(task["out"], layout.EXPERIMENT_FILE)
     if not os.path.exists(spec):
         # Written by the client before any task: this worker sees another filesystem.
@@ -67,6 +68,8 @@ def run_task(task):
     try:
         import uavrelay
         from .training import CHECKPOINT_FILE
+
+        status["blas_core"] = uavrelay.blas_core()
 
         os.makedirs(folder, exist_ok=True)
         resume = os.path.exists(os.path.join(folder, CHECKPOINT_FILE))

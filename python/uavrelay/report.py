@@ -30,7 +30,7 @@ VARIANCE_TARGETS = (0.96, 0.98, 0.995)
 
 
 def machine():
-    """cores, CPU model and platform, for the report."""
+    """cores, CPU model, SIMD and BLAS kernels and platform, for the report."""
     model = ""
     try:
         with open("/proc/cpuinfo") as f:
@@ -41,6 +41,7 @@ def machine():
     except OSError:
         pass
     return {"cores": os.cpu_count(), "cpu": model or platform.processor() or "unknown",
+            "simd": _core.simd_kernel(), "blas_core": _core.blas_core(),
             "platform": platform.platform(), "python": platform.python_version()}
 
 

@@ -97,7 +97,8 @@ def _runs(r):
     for _, x in runs.iterrows():
         t = wall.get((x["variant"], x["seed"]), math.nan) if x["status"] == "done" else math.nan
         rows.append((x["variant"], x["algorithm"], x["seed"], x["status"], x["episodes"],
-                     f(t, ".1f"), f(x["wall_time_s"], ".1f"), x["error"] or ""))
+                     f(t, ".1f"), f(x["wall_time_s"], ".1f"), x.get("blas_core", "") or "",
+                     x["error"] or ""))
     done = runs[runs["status"] == "done"]
     total = float(np.nansum([wall.get((v, s), math.nan) for v, s in
                              zip(done["variant"], done["seed"])]))
@@ -105,7 +106,8 @@ def _runs(r):
              f"time summed over finished runs {total:.1f} s (episodes.csv wall_time_s, across "
              f"resumes). Only finished runs enter the statistics.", "",
              table(["variant", "algorithm", "seed", "status", "episodes", "training s",
-                    "last attempt s (status.json)", "error"], rows), ""]
+                    "last attempt s (status.json)", "BLAS kernels (run.json)", "error"],
+                   rows), ""]
     if r["skipped"]:
         lines += ["Skipped:", ""] + [f"- {s}" for s in r["skipped"]] + [""]
     return lines
@@ -317,7 +319,9 @@ def render_markdown(r, paper_episodes):
     lines += _paper(r, paper_episodes)
     lines += _commands(r)
     lines += ["## Machine", "", f"{m['cores']} cores ({m['cpu']}), {m['platform']}, Python "
-              f"{m['python']}.", ""]
+              f"{m['python']}; coverage kernel {m['simd']}, OpenBLAS kernels "
+              f"{m['blas_core'] or 'unknown'} (this report's process; each run's are in the "
+              f"runs table).", ""]
     lines += _config_summary(r)
     lines += _runs(r)
     lines += ["## Learning curves (Fig. 4 analogue)", "",

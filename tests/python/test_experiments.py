@@ -164,6 +164,8 @@ def test_local_cluster_sweep_then_skip(tmp_path, repo_root, capsys):
             assert status["wall_time_s"] > 0
             run = json.loads((folder / "run.json").read_text())
             assert run["algorithm"] == algorithm and run["seed"] == seed
+            # The workers inherit the BLAS kernels of this process's environment.
+            assert status["blas_core"] == run["blas_core"] == uavrelay.blas_core()
             assert run["agent"]["per"] is (variant == "etd3")
             assert len(uavrelay.read_history(folder)) == EPISODES
             # Two worker processes at once give what one run in this process gives.
@@ -175,6 +177,8 @@ def test_local_cluster_sweep_then_skip(tmp_path, repo_root, capsys):
                                               columns=["wall_time_s"]),
                                           serial.drop(columns=["wall_time_s"]),
                                           check_exact=True, check_dtype=False)
+    from uavrelay import analysis
+    assert analysis.list_runs(out)["blas_core"].tolist() == [uavrelay.blas_core()] * 4
 
     # Again: everything is skipped, no cluster is started and nothing is rewritten.
     before = snapshot(out)

@@ -1,5 +1,9 @@
 """uavrelay.train: history, run folder, resume, bad checkpoints, NaN, GIL."""
 import json
+import os
+import platform
+import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -48,12 +52,25 @@ def test_each_algorithm_trains_and_writes_its_run_folder(tmp_path, repo_root, al
     assert run["algorithm"] == algo
     assert run["seed"] == 0
     assert run["library_version"] == uavrelay.__version__
+    assert run["blas_core"] == uavrelay.blas_core() != ""
     assert run["config"]["env"]["grid"]["cells"] == 8
     assert run["config"]["env"]["observation"]["mode"] == {
         "td3": "raw", "td3_pca": "pca", "etd3": "pca_stack"}[algo]
     info = uavrelay.checkpoint_info(out)
     assert (info["algorithm"], info["seed"], info["episodes_done"]) == (algo, 0, 3)
     assert info["total_steps"] == 30
+
+
+def test_blas_core_names_the_kernels_openblas_was_told_to_use(tmp_path):
+    # OPENBLAS_CORETYPE picks the kernels at load time; Nehalem's (SSE4.2)
+    # run on any x86-64 CPU this project builds for.
+    if not uavrelay.blas_core() or platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("no OpenBLAS in this process, or not x86-64")
+    code = "import uavrelay; print(uavrelay.blas_core())"
+    env = {**os.environ, "OPENBLAS_CORETYPE": "Nehalem"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True, cwd=tmp_path)
+    assert out.stdout.strip() == "Nehalem"
 
 
 def test_without_out_nothing_is_written_and_seeds_differ(tmp_path, repo_root, monkeypatch):
