@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include "uavrelay/blas.hpp"
 #include "uavrelay/env.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
@@ -238,6 +239,8 @@ TEST(TrainerTest, RunFolderHoldsRunJsonCsvAndCheckpoint) {
                           "\"train\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   }
+  EXPECT_FALSE(BlasCore().empty());  // LibTorch's BLAS is OpenBLAS (install-deps.sh)
+  EXPECT_NE(json.find("\"blas_core\": \"" + BlasCore() + "\""), std::string::npos) << json;
   const std::string csv = ReadText(dir / kEpisodesFile);
   EXPECT_EQ(csv, EpisodesCsv(t.history()));
   std::istringstream lines(csv);
