@@ -328,6 +328,40 @@ def convergence(folder, pairs=(("td3", "etd3"), ("td3_pca", "etd3"), ("td3", "td
     return "\n".join(lines)
 
 
+def convergence_against(folder, other):
+    """Per algorithm both folders hold: the ratio of ``other``'s mean episodes
+    to 90% of the oracle flight over ``folder``'s, paired over the seeds both
+    finished (for example the default's rates over the tuned ones: above 1,
+    tuning made the algorithm faster). Variants are compared by name; both
+    folders must train the same scenarios (same env configuration and seeds)."""
+    import pandas as pd
+
+    frames, bases = [], []
+    for tag, path in (("here", folder), ("other", other)):
+        df = analysis.load_experiment(path)
+        base = analysis.run_baselines(path)
+        df["variant"] = df["variant"] + "@" + tag
+        base["variant"] = base["variant"] + "@" + tag
+        df.attrs, base.attrs = {}, {}  # per-folder metadata; concat cannot merge it
+        frames.append(df)
+        bases.append(base)
+    df, base = pd.concat(frames, ignore_index=True), pd.concat(bases, ignore_index=True)
+    names = sorted({v[:-len("@here")] for v in df["variant"] if v.endswith("@here")} &
+                   {v[:-len("@other")] for v in df["variant"] if v.endswith("@other")})
+    lines = [f"| variant | paired seeds | {other} / {folder}, ratio of mean episodes "
+             f"[95% bootstrap] | means | bound |", "|---|---|---|---|---|"]
+    for name in names:
+        num, den = name + "@other", name + "@here"
+        common = (set(df.loc[df["variant"] == num, "seed"]) &
+                  set(df.loc[df["variant"] == den, "seed"]))
+        sub = df[df["variant"].isin([num, den]) & df["seed"].isin(common)]
+        r = analysis.oracle_convergence_ratio(sub, base[base["seed"].isin(common)], num, den)
+        lines.append(f"| {name} | {len(common)} | {r['ratio']:.2f} [{r['lower']:.2f}, "
+                     f"{r['upper']:.2f}] | {r['mean_numerator']:.0f} / "
+                     f"{r['mean_denominator']:.0f} | {r['bound']} |")
+    return "\n".join(lines)
+
+
 def basis_drift(config, seed, maps=5000, reference=50, report=(1, 2, 5, 10, 25, 50, 100, 250)):
     """How far partial fits while acting move the PCA image of fixed maps.
 
@@ -466,6 +500,8 @@ def main():
     t.add_argument("folders", nargs="+")
     cv = sub.add_parser("convergence", help="episodes to 90%% of the oracle flight, and ratios")
     cv.add_argument("folder")
+    cv.add_argument("--against", metavar="OTHER",
+                    help="also each algorithm's ratio of OTHER's mean episodes over FOLDER's")
     a = sub.add_parser("archive", help="copy a sweep's evidence without its checkpoints")
     a.add_argument("src")
     a.add_argument("dest")
@@ -515,6 +551,8 @@ def main():
         return
     if args.cmd == "convergence":
         print(convergence(args.folder))
+        if args.against:
+            print("\n" + convergence_against(args.folder, args.against))
         return
     if args.cmd == "archive":
         print(f"archive: {archive(args.src, args.dest)} finished runs of {args.src} in {args.dest}")

@@ -122,3 +122,23 @@ def test_reused_runs_take_their_sources_evaluation(study, experiment, archived, 
     for r in rows:
         assert r == source[r["run"]]
     assert study.archive(copy, tmp_path / "archive") == len(rows)
+
+
+def test_convergence_against_pairs_each_algorithm_across_folders(study, archived, tmp_path):
+    _, dest = archived
+    same = study.convergence_against(dest, dest)
+    assert "| td3 | 2 | 1.00 [1.00, 1.00] |" in same and "| etd3 | 2 | 1.00 [1.00, 1.00] |" in same
+    # A copy whose TD3 runs were evaluated after every episode, each time far
+    # above the oracle flight: they converge as soon as the moving average
+    # exists, before the originals' last episode.
+    fast = tmp_path / "fast"
+    shutil.copytree(dest, fast)
+    import pandas as pd
+    for csv in (fast / "runs" / "td3").glob("seed-*/episodes.csv"):
+        df = pd.read_csv(csv)
+        df["eval_return"] = 1e6
+        df.to_csv(csv, index=False)
+    text = study.convergence_against(dest, fast)
+    td3 = next(line for line in text.splitlines() if line.startswith("| td3 |"))
+    assert float(td3.split("|")[3].split()[0]) < 1.0, text
+    assert "| etd3 | 2 | 1.00 [1.00, 1.00] |" in text
