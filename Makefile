@@ -72,7 +72,7 @@ demo: install
 #   make reproduce PART=medium   TD3, TD3-PCA, E-TD3 x 10 seeds x 300 episodes, configs/medium.yaml
 #   make reproduce PART=all      every part above in turn (compare includes accept)
 PART ?= accept
-REPRO_PARTS = compare tune tuned table3 ablate printed medium
+REPRO_PARTS = compare tune tuned table3 printed ablate medium
 # Table 3 of the paper (per-algorithm actor and critic rates, discounts,
 # batch 100) on the learnable formulation of configs/quick.yaml.
 TABLE3_SET = --set agent.batch_size=100 \
