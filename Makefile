@@ -156,17 +156,18 @@ asan-build: deps $(ASAN_BUILD)/CMakeCache.txt
 test-asan: asan-build
 	cd $(ASAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
 
-# The Python tests with the instrumented _core module: the package's .py
-# files and the module are linked into $(ASAN_BUILD)/pyroot (not installed,
-# so the console-script test is deselected); libasan is
+# The Python tests with the instrumented _core module: the package's tree
+# of .py files and the module are linked into $(ASAN_BUILD)/pyroot (not
+# installed, so the console-script test is deselected); libasan is
 # preloaded into the (uninstrumented) interpreter; no leak checking, since
 # CPython does not free everything at exit by design. libstdc++ is preloaded
 # too: the interpreter does not link it, and without it at start-up ASan's
 # __cxa_throw interceptor finds no real function and aborts at the first C++
 # exception ("CHECK failed: asan_interceptors.cpp ... real___cxa_throw").
 test-asan-python: asan-build
-	rm -rf $(ASAN_BUILD)/pyroot && mkdir -p $(ASAN_BUILD)/pyroot/uavrelay
-	ln -s $(abspath python/uavrelay)/*.py $(ASAN_BUILD)/pyroot/uavrelay/
+	rm -rf $(ASAN_BUILD)/pyroot && mkdir -p $(ASAN_BUILD)/pyroot
+	cp -rs $(abspath python/uavrelay) $(ASAN_BUILD)/pyroot/uavrelay
+	find $(ASAN_BUILD)/pyroot \( -name __pycache__ -o -name '_core*.so' \) -prune -exec rm -rf {} +
 	ln -s $(abspath $(ASAN_BUILD))/python/uavrelay/_core*.so $(ASAN_BUILD)/pyroot/uavrelay/
 	PYTHONPATH=$(abspath $(ASAN_BUILD))/pyroot \
 	  LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so)" \

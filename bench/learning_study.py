@@ -41,7 +41,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 import uavrelay  # noqa: E402
 from uavrelay import analysis  # noqa: E402
-from uavrelay import experiment_layout  # noqa: E402
+from uavrelay.experiments import layout as experiment_layout  # noqa: E402
 
 def _rates(actor, critic, batch):
     """The same learning rates and batch size for every algorithm (the

@@ -70,7 +70,7 @@ from .training import (  # noqa: E402
 )
 from .agent import Agent  # noqa: E402
 # Sweeps of training runs on Dask (Dask itself is imported when a sweep runs).
-from . import experiment_layout, experiments  # noqa: E402,F401
+from . import experiments  # noqa: E402,F401
 from . import _core as _core_module  # noqa: E402
 
 # Whether this build has the agents (CMake option UAVRELAY_BUILD_RL).

@@ -1,10 +1,10 @@
 """A tiny experiment folder in the layout of ``uavrelay experiment``
-(python/uavrelay/experiment_layout.py), built with uavrelay.train directly:
+(python/uavrelay/experiments/layout.py), built with uavrelay.train directly:
 2 variants x 2 seeds of TINY training, plus a failed and an unfinished run."""
 import os
 
 import uavrelay
-from uavrelay import experiment_layout as layout
+from uavrelay.experiments import layout
 
 from training_config import TINY, quick_yaml
 

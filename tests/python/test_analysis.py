@@ -192,7 +192,7 @@ def test_folders_that_are_not_experiments(tmp_path):
 
 
 def test_an_experiment_without_finished_runs(tmp_path):
-    from uavrelay import experiment_layout as layout
+    from uavrelay.experiments import layout
 
     doc = layout.new_experiment("seed: 0\n", 4, ["td3"], [0, 1], uavrelay.__version__)
     layout.write_json_atomic(str(tmp_path / "experiment.json"), doc)

@@ -13,7 +13,7 @@ import pytest
 
 import uavrelay
 from uavrelay import cli, experiments
-from uavrelay import experiment_layout as layout
+from uavrelay.experiments import layout
 from training_config import TINY, quick_yaml, set_args
 
 pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
@@ -325,7 +325,7 @@ def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
     (not_empty / "notes.txt").write_text("keep me")
     a_file = tmp_path / "file"
     a_file.write_text("x")
-    monkeypatch.setattr(experiments, "SCHEDULER_TIMEOUT_S", 1)
+    monkeypatch.setattr(experiments.runner, "SCHEDULER_TIMEOUT_S", 1)
     unreachable = f"tcp://127.0.0.1:{free_port()}"
 
     cases = [

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import uavrelay
-from uavrelay import experiment_layout as layout
+from uavrelay.experiments import layout
 
 # The tiny experiment plans a failed and an unfinished run on purpose.
 pytestmark = [pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents"),

@@ -80,7 +80,7 @@ def test_bad_input(tmp_path, capsys, experiment):
     assert cli.main(["report", str(experiment), "--oracle-episodes", "-1"]) == 2
     assert "--oracle-episodes: must be >= 0, got -1" in capsys.readouterr().err
 
-    from uavrelay import experiment_layout as layout
+    from uavrelay.experiments import layout
 
     empty = tmp_path / "empty"
     empty.mkdir()
@@ -95,7 +95,8 @@ def test_bad_input(tmp_path, capsys, experiment):
 def test_each_ratio_is_set_beside_the_papers_own_ratio():
     import pandas as pd
 
-    from uavrelay import report, report_text
+    from uavrelay import report
+    from uavrelay.report import text as report_text
 
     conv = pd.DataFrame(columns=["variant", "final_fraction", "final_return", "hover",
                                  "converged", "convergence_episode"])

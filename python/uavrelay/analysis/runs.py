@@ -1,20 +1,5 @@
-"""``uavrelay.analysis``: learning curves, convergence and final reward of an experiment.
-
-    import uavrelay.analysis as ua
-    df = ua.load_experiment("results/quick")          # long: one row per (run, episode)
-    curves = ua.learning_curves(df, smooth=10)         # mean and 95% t-band per variant
-    conv = ua.episodes_to_convergence(df)              # one row per run
-    ua.episodes_to_convergence(df, per="variant")      # mean, median, converged count
-    ua.convergence_ratio(df, "td3", "etd3")           # ratio of means, bootstrap CI
-    ua.final_reward(df), ua.ablation_table(df)
-    ua.oracle_fraction("results/quick", "etd3", seed=0, episodes=5)
-
-An experiment folder (``uavrelay experiment``, docs/experiments.md) holds
-``experiment.json`` and one Trainer run folder per (variant, seed) under
-``runs/<variant>/seed-<k>/`` with a ``status.json``. The definitions used
-here (convergence, confidence intervals, the bootstrap) are in
-docs/analysis.md; every function applies them identically to every variant.
-"""
+"""Runs of an experiment folder: reading them, learning curves and convergence
+(part of ``uavrelay.analysis``; definitions in docs/analysis.md)."""
 from __future__ import annotations
 
 import json
@@ -24,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core
-from . import experiment_layout as layout
+from .. import _core
+from ..experiments import layout
 
 EXPERIMENT_FILE = layout.EXPERIMENT_FILE
 STATUS_FILE = layout.STATUS_FILE
@@ -47,7 +32,7 @@ class ExperimentWarning(UserWarning):
 
 # -- loading ------------------------------------------------------------------------------
 def read_experiment(path):
-    """The parsed ``experiment.json`` of an experiment folder (experiment_layout).
+    """The parsed ``experiment.json`` of an experiment folder (experiments.layout).
 
     ``variants`` is normalised to a dict ``{name: {"algorithm", "overrides"}}``
     (experiment.json stores a list). uavrelay.Error naming the path when the
@@ -155,7 +140,7 @@ def load_experiment(path):
     """
     import pandas as pd
 
-    from .training import read_history
+    from ..training import read_history
 
     root = Path(path)
     runs = list_runs(root)
@@ -346,18 +331,3 @@ def episodes_to_convergence(df, column="return", window=10, tolerance=0.05,
     res.attrs.update(runs.attrs)
     return res
 
-
-from .analysis_compare import (  # noqa: E402,F401  (ratio, final reward, ablations, oracle)
-    ablation_table,
-    bootstrap_ratio,
-    convergence_ratio,
-    final_reward,
-    oracle_fraction,
-    oracle_table,
-)
-from .analysis_baselines import (  # noqa: E402,F401  (baselines, convergence to the oracle flight)
-    oracle_convergence,
-    oracle_convergence_episode,
-    oracle_convergence_ratio,
-    run_baselines,
-)

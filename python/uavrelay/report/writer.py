@@ -1,7 +1,4 @@
-"""``uavrelay report``: report.md and PNG figures for an experiment folder.
-
-    from uavrelay import report
-    report.write_report("results/quick", out="results/quick/report", oracle_episodes=5)
+"""``write_report``: report.md and the PNG figures for an experiment folder.
 
 Reads the finished runs (uavrelay.analysis), draws the Fig. 4 analogue
 (learning curves), the Fig. 3 and Fig. 5 analogues (PCA on coverage maps of
@@ -20,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core
-from . import analysis as ua
-from . import report_figures as figs
-from .report_text import render_markdown
+from .. import _core
+from .. import analysis as ua
+from . import figures as figs
+from .text import render_markdown
 
 PAPER_EPISODES = {"etd3": 120, "td3_pca": 300, "td3": 450}
 VARIANCE_TARGETS = (0.96, 0.98, 0.995)
@@ -67,7 +64,7 @@ def pca_study(config, maps=300, seed=0):
     count), chosen (the configured compressor's count) and mae_chosen,
     mae_22 (at 22% of the features, rows mode), grid, mode, maps.
     """
-    from .env import UavRelayEnv
+    from ..env import UavRelayEnv
 
     env = UavRelayEnv(config, overrides={"env.observation.mode": "raw"})
     terrain, radio = env.terrain, env.radio
@@ -116,7 +113,7 @@ def rollout(run_folder):
     Returns path (steps + 1, uavs, 3), the final coverage map, bs, users,
     return, the evaluation row (with the oracle's position) and the agent.
     """
-    from .agent import Agent
+    from ..agent import Agent
 
     agent = Agent.load(run_folder)
     ev = agent.evaluate(episodes=1, oracle=True)
@@ -196,7 +193,7 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
                                                       "and 95% t-interval")
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 
-    from .training import CHECKPOINT_FILE
+    from ..training import CHECKPOINT_FILE
 
     done = r["runs"][r["runs"]["status"] == "done"]
     agents = [(v, int(k)) for v, k, folder in zip(done["variant"], done["seed"], done["folder"])

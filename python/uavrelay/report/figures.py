@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .plotting import _pyplot, plot_coverage
+from ..plotting import _pyplot, plot_coverage
 
 # The paper's Fig. 3 marks: (fraction of features, cumulative explained variance).
 PAPER_VARIANCE_MARKS = ((0.07, 0.96), (0.11, 0.98), (0.22, 0.995))

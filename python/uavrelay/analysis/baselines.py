@@ -20,14 +20,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core
-from .analysis import _check_columns, _check_positive_int, list_runs
+from .. import _core
+from .compare import bootstrap_ratio
+from .runs import _check_columns, _check_positive_int, list_runs
 
 BASELINES_FILE = "baselines.json"
 
 
 def _baselines_of_config(config_yaml, episodes):
-    from .env import UavRelayEnv, baseline_returns
+    from ..env import UavRelayEnv, baseline_returns
 
     config = _core.config_from_yaml(config_yaml).with_overrides(["env.observation.mode=raw"])
     b = baseline_returns(UavRelayEnv(config), episodes=episodes,
@@ -136,7 +137,6 @@ def oracle_convergence_ratio(df, baselines, numerator="td3", denominator="etd3",
     when both have the same seeds. Runs that never converge count at their
     length (``bound`` says which side that makes the ratio a bound of).
     Returns a dict as convergence_ratio's."""
-    from .analysis_compare import bootstrap_ratio
 
     runs = oracle_convergence(df, baselines, fraction=fraction, window=window)
     out = {"numerator": numerator, "denominator": denominator, "fraction": fraction,

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core
-from .analysis import (
+from .. import _core
+from .runs import (
     ABLATIONS,
     REFERENCE,
     RUNS_DIR,
@@ -21,6 +21,7 @@ from .analysis import (
     _check_positive_int,
     _read_status,
     episodes_to_convergence,
+    list_runs,
     t_interval,
 )
 
@@ -223,7 +224,7 @@ def oracle_fraction(path, variant, seed, episodes=10):
     minus the policy's, always defined), min_user_power_dbm,
     oracle_min_user_power_dbm, mean_return, evaluation (the DataFrame).
     """
-    from .agent import Agent
+    from ..agent import Agent
 
     episodes = _check_positive_int("episodes", episodes)
     folder = Path(path) / RUNS_DIR / str(variant) / f"seed-{int(seed)}"
@@ -250,7 +251,6 @@ def oracle_table(path, episodes=5, runs=None):
     in ``runs``); one row per run, without the evaluation frames."""
     import pandas as pd
 
-    from .analysis import list_runs
 
     if runs is None:
         listed = list_runs(path)

@@ -179,7 +179,7 @@ def write_json_atomic(path, doc):
 
 
 def _read_json(path, what):
-    from ._core import Error
+    from .._core import Error
 
     try:
         with open(path) as f:
@@ -193,7 +193,7 @@ def _read_json(path, what):
 
 def read_experiment(out):
     """The experiment.json of OUT as a dict; uavrelay.Error when unreadable or foreign."""
-    from ._core import Error
+    from .._core import Error
 
     path = os.path.join(os.fspath(out), EXPERIMENT_FILE)
     doc = _read_json(path, EXPERIMENT_FILE)
@@ -278,7 +278,7 @@ def read_status(folder):
 
 def episodes_written(folder):
     """Rows of a run folder's episodes.csv (0 without one)."""
-    from .training import EPISODES_FILE
+    from ..training import EPISODES_FILE
 
     path = os.path.join(os.fspath(folder), EPISODES_FILE)
     try:

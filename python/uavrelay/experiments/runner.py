@@ -1,11 +1,8 @@
-"""``uavrelay.experiments.run``: sweeps of (variant, seed) training runs on Dask distributed.
-
-    summary = uavrelay.experiments.run("configs/quick.yaml", algos=("td3", "etd3"),
-                                       seeds=range(5), out="results/quick")
+"""``run``: sweeps of (variant, seed) training runs on Dask distributed.
 
 Each run is one Dask task that calls ``uavrelay.train`` into its own run
 folder (``OUT/runs/<variant>/seed-<k>``, layout in
-``uavrelay.experiment_layout``), on a LocalCluster of worker processes (one
+``uavrelay.experiments.layout``), on a LocalCluster of worker processes (one
 thread each: a run is CPU-bound C++) or on an existing scheduler, so that
 several machines share a sweep. Running the same sweep again skips finished
 runs and resumes unfinished ones from their checkpoints. Every argument,
@@ -21,9 +18,9 @@ import sys
 import time
 import traceback
 
-from . import experiment_layout as layout
-from . import experiment_reuse
-from .training import PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
+from . import layout
+from . import reuse as experiment_reuse
+from ..training import PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
 
 SCHEDULER_TIMEOUT_S = 5
 SUMMARY_COLUMNS = ("variant", "algorithm", "seed", "status", "episodes", "wall_time_s", "error",
@@ -67,7 +64,7 @@ def run_task(task):
         return status
     try:
         import uavrelay
-        from .training import CHECKPOINT_FILE
+        from ..training import CHECKPOINT_FILE
 
         status["blas_core"] = uavrelay.blas_core()
 
@@ -93,7 +90,7 @@ def run_task(task):
 
 
 def _resolve_config(config, overrides):
-    from ._core import Config
+    from .._core import Config
 
     if isinstance(overrides, (list, tuple)):
         for o in overrides:
@@ -104,7 +101,7 @@ def _resolve_config(config, overrides):
 
 def _check_variants(config, variants):
     """Every variant's configuration resolves (unknown keys, bad values: ValueError)."""
-    from .training import agent_options
+    from ..training import agent_options
 
     for name in variants:
         spec = layout.variant_spec(name)
@@ -138,7 +135,7 @@ def _connect(scheduler, workers, n_runs):
             raise ValueError(f"scheduler: '{scheduler}' is not a scheduler address like "
                              f"tcp://HOST:PORT ({e})") from None
         except (OSError, TimeoutError) as e:
-            from ._core import Error
+            from .._core import Error
 
             raise Error(f"scheduler: cannot reach the Dask scheduler at {scheduler} within "
                         f"{SCHEDULER_TIMEOUT_S} s ({e}); start one with `dask-scheduler` and "
@@ -235,7 +232,7 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
                a run not finished in ``out`` that one of them holds finished,
                trained identically (same algorithm, seed, episodes, resolved
                agent and training options, environment and library version;
-               uavrelay.experiment_reuse), is copied instead of trained.
+               uavrelay.experiments.reuse), is copied instead of trained.
 
     The summary has one row per (variant, seed) of this call: variant,
     algorithm, seed, status ("done", "failed", "skipped": finished before, or
@@ -248,7 +245,7 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     uavrelay.Error for an unreachable scheduler or unreadable experiment.json.
     """
     import uavrelay
-    from .training import _check_int, require_rl
+    from ..training import _check_int, require_rl
 
     require_rl()
     variants = layout.parse_variants(algos)

@@ -23,7 +23,7 @@ import shutil
 
 import yaml
 
-from . import experiment_layout as layout
+from . import layout
 
 COPIED_FILES = ("episodes.csv", "run.json")
 

@@ -1,6 +1,6 @@
 """The text of report.md (``uavrelay report``): tables and the comparison with the paper.
 
-``render_markdown(r, paper_episodes)`` turns what report.write_report
+``render_markdown(r, paper_episodes)`` turns what write_report
 computed into markdown. Numbers are printed as measured; a paper value that
 our runs do not reproduce is said so, with the difference.
 """
@@ -12,7 +12,8 @@ import shlex
 
 import numpy as np
 
-from . import _core
+from .. import _core
+from ..analysis import t_interval
 
 PAPER_VARIANCE = {0.96: 0.07, 0.98: 0.11, 0.995: 0.22}
 PAPER_MAE_DB = 3.0
@@ -300,7 +301,6 @@ def _against_baselines(r, paper_episodes):
 
 
 def _t(values):
-    from .analysis import t_interval
 
     values = np.asarray(values, float)
     values = values[np.isfinite(values)]

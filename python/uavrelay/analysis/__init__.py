@@ -1,0 +1,58 @@
+"""``uavrelay.analysis``: learning curves, convergence and final reward of an experiment.
+
+    import uavrelay.analysis as ua
+    df = ua.load_experiment("results/quick")          # long: one row per (run, episode)
+    curves = ua.learning_curves(df, smooth=10)         # mean and 95% t-band per variant
+    conv = ua.episodes_to_convergence(df)              # one row per run
+    ua.episodes_to_convergence(df, per="variant")      # mean, median, converged count
+    ua.convergence_ratio(df, "td3", "etd3")           # ratio of means, bootstrap CI
+    ua.final_reward(df), ua.ablation_table(df)
+    ua.oracle_fraction("results/quick", "etd3", seed=0, episodes=5)
+
+An experiment folder (``uavrelay experiment``, docs/experiments.md) holds
+``experiment.json`` and one Trainer run folder per (variant, seed) under
+``runs/<variant>/seed-<k>/`` with a ``status.json``. The definitions used
+here (convergence, confidence intervals, the bootstrap) are in
+docs/analysis.md; every function applies them identically to every variant.
+"""
+from .runs import (  # noqa: F401  (reading runs, learning curves, convergence)
+    ABLATIONS,
+    EXPERIMENT_FILE,
+    REFERENCE,
+    RUN_KEYS,
+    RUNS_DIR,
+    STATUS_FILE,
+    ExperimentWarning,
+    convergence_episode,
+    episodes_to_convergence,
+    learning_curves,
+    list_runs,
+    load_experiment,
+    moving_average,
+    read_experiment,
+    t_interval,
+)
+from .compare import (  # noqa: F401  (ratio, final reward, ablations, oracle)
+    ablation_table,
+    bootstrap_ratio,
+    convergence_ratio,
+    final_reward,
+    oracle_fraction,
+    oracle_table,
+)
+from .baselines import (  # noqa: F401  (baselines, convergence to the oracle flight)
+    BASELINES_FILE,
+    oracle_convergence,
+    oracle_convergence_episode,
+    oracle_convergence_ratio,
+    run_baselines,
+)
+
+__all__ = [
+    "ABLATIONS", "BASELINES_FILE", "EXPERIMENT_FILE", "REFERENCE", "RUN_KEYS", "RUNS_DIR",
+    "STATUS_FILE", "ExperimentWarning", "ablation_table", "bootstrap_ratio",
+    "convergence_episode", "convergence_ratio", "episodes_to_convergence", "final_reward",
+    "learning_curves", "list_runs", "load_experiment", "moving_average", "oracle_convergence",
+    "oracle_convergence_episode", "oracle_convergence_ratio", "oracle_fraction", "oracle_table",
+    "read_experiment", "run_baselines", "t_interval",
+]

@@ -1,0 +1,19 @@
+"""``uavrelay.experiments``: sweeps of (variant, seed) training runs.
+
+    summary = uavrelay.experiments.run("configs/quick.yaml", algos=("td3", "etd3"),
+                                       seeds=range(5), out="results/quick")
+
+``layout`` is the experiment folder (variants, seeds, experiment.json, run
+folders, status.json) and holds no Dask: the analysis reads it too.
+``reuse`` takes over finished runs of other folders instead of training them
+again. ``runner`` runs the sweep on Dask distributed. docs/experiments.md.
+"""
+from . import layout, reuse  # noqa: F401
+from .runner import (  # noqa: F401
+    PROGRESS_MODES,
+    SUMMARY_COLUMNS,
+    run,
+    run_task,
+)
+
+__all__ = ["PROGRESS_MODES", "SUMMARY_COLUMNS", "layout", "reuse", "run", "run_task"]
