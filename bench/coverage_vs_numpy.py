@@ -25,13 +25,9 @@ timings) and prints the tables.
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
 import json
-import math
 import os
-import platform
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -43,6 +39,8 @@ import uavrelay
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
+import common  # noqa: E402
+from common import fit_exponent, loadavg  # noqa: E402
 from numpy_coverage import coverage_map_numpy  # noqa: E402
 
 # The scenario of bench/coverage_bench.cpp: 28 km square, seed 1, 300 m relief,
@@ -104,51 +102,6 @@ def time_calls(fn, min_repeats, min_total_s=0.0, max_repeats=200, warmup=1):
 def stats(samples):
     return {"best_s": min(samples), "median_s": statistics.median(samples),
             "repeats": len(samples)}
-
-
-def machine_info():
-    cpu = "unknown"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    try:
-        nproc = len(os.sched_getaffinity(0))
-    except AttributeError:
-        nproc = os.cpu_count()
-    return {"nproc": nproc, "cpu_model": cpu, "platform": platform.platform(),
-            "python": platform.python_version(), "numpy": np.__version__,
-            "uavrelay": getattr(uavrelay, "__version__", "?"),
-            "uavrelay_module": str(Path(uavrelay.__file__).parent),
-            "omp_num_threads": os.environ.get("OMP_NUM_THREADS"),
-            "default_threads": default_threads()}
-
-
-def loadavg():
-    """1-minute load average (other jobs on a shared machine skew the 2-thread times)."""
-    try:
-        return float(Path("/proc/loadavg").read_text().split()[0])
-    except (OSError, ValueError, IndexError):
-        return None
-
-
-def git_commit():
-    """Short HEAD commit, '+dirty' when the C++ sources differ from it (read-only)."""
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    try:
-        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp", "bindings",
-                                "CMakeLists.txt"], cwd=ROOT).returncode != 0
-    except OSError:
-        dirty = False
-    return commit + ("+dirty" if dirty else "")
 
 
 def check_agreement():
@@ -311,12 +264,6 @@ def check_simd():
     return out
 
 
-def fit_exponent(cells, seconds):
-    x = np.log(np.asarray(cells, dtype=float))
-    y = np.log(np.asarray(seconds, dtype=float))
-    return float(np.polyfit(x, y, 1)[0])
-
-
 def growth():
     out = {}
     for label, threads in (("threads_1", 1), ("threads_default", 0)):
@@ -355,9 +302,11 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, default=HERE / "results" / "coverage_vs_numpy.json")
     args = parser.parse_args(argv)
     t_start = time.perf_counter()
-    info = {"machine": machine_info(),
-            "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-            "commit": git_commit(),
+    machine = common.machine(numpy=np.__version__,
+                             uavrelay_module=str(Path(uavrelay.__file__).parent),
+                             omp_num_threads=os.environ.get("OMP_NUM_THREADS"),
+                             default_threads=default_threads())
+    info = {"machine": machine, "date": machine["date"], "commit": machine["commit"],
             "command": "python bench/coverage_vs_numpy.py",
             "scenario": {"size_m": SIZE_M, "seed": SEED, "relief_m": RELIEF_M,
                          "forest_fraction": FOREST_FRACTION, "uav_xyz": list(UAV),
@@ -366,7 +315,6 @@ def main(argv=None):
     print(f"machine: {m['nproc']} cores, {m['cpu_model']}; commit {info['commit']}; "
           f"{info['date']}; uavrelay from {m['uavrelay_module']}\n")
     info["loadavg_start"] = loadavg()
-    info["machine"]["simd_kernel"] = uavrelay.simd_kernel()
     info["agreement"] = check_agreement()
     info["speed_single"] = speed()
     info["growth"] = growth()

@@ -96,6 +96,8 @@ import torch  # noqa: E402
 import torch.nn as nn  # noqa: E402
 import torch.nn.functional as F  # noqa: E402
 
+import common  # noqa: E402  (bench/common.py)
+
 VECTOR = 51
 ACTION = 3
 BATCH = 100
@@ -321,33 +323,19 @@ class CpuMeter:
                 "other_cores": None if other is None else other / wall}
 
 
+# The sources of the measured update: a change to them (or to anything
+# native) makes the measurement's commit "+dirty".
+AGENT_SOURCES = ("cpp/src/rl/td3.cpp", "cpp/src/rl/networks.cpp", "cpp/src/rl/networks.hpp",
+                 "bench/etd3_update_bench.cpp")
+
+
 def machine_info():
-    cpu = "unknown"
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    try:
-        load = float(open("/proc/loadavg").read().split()[0])
-    except (OSError, ValueError):
-        load = None
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
-                                capture_output=True, text=True, check=True).stdout.strip()
-        # Read-only: do the agent sources (or anything C++) differ from HEAD?
-        rl = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp/src/rl/td3.cpp",
-                             "cpp/src/rl/networks.cpp", "cpp/src/rl/networks.hpp",
-                             "bench/etd3_update_bench.cpp"], cwd=root).returncode != 0
-        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp", "bindings",
-                                "CMakeLists.txt"], cwd=root).returncode != 0
-    except (OSError, subprocess.CalledProcessError):
-        commit, rl, dirty = "unknown", False, False
-    return {"nproc": len(os.sched_getaffinity(0)), "cpu_model": cpu, "loadavg": load,
-            "python": sys.version.split()[0], "torch": torch.__version__,
-            "commit": commit + ("+dirty" if dirty else ""), "agent_sources_modified": rl,
-            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    """common.machine() with torch's version and whether the agent sources
+    differ from HEAD; the load at the start is ``loadavg``."""
+    info = common.machine(torch=torch.__version__,
+                          agent_sources_modified=common.sources_modified(AGENT_SOURCES))
+    info["loadavg"] = info.pop("loadavg_start")
+    return info
 
 
 # "+malloc" variants: glibc's malloc with fixed thresholds (which also stops

@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import math
 import subprocess
 import sys
 import time
@@ -35,21 +34,15 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+import common  # noqa: E402  (bench/common.py)
+from common import fit_exponent  # noqa: E402
 RESULTS = HERE / "results"
 DOC = ROOT / "docs" / "performance.md"
 BEGIN = "<!-- coverage:begin -->"
 END = "<!-- coverage:end -->"
 METHOD_NAMES = ("none", "single", "bullington", "deygout")
 FIT_CELLS = (64, 128, 256)
-
-
-def fit_exponent(cells, seconds):
-    """Least-squares slope of log(time) against log(cells)."""
-    xs = [math.log(c) for c in cells]
-    ys = [math.log(t) for t in seconds]
-    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-    return (sum((x - mx) * (y - my) for x, y in zip(xs, ys)) /
-            sum((x - mx) ** 2 for x in xs))
 
 
 def run_google_benchmark(build_dir: Path, min_time: float,
@@ -140,8 +133,8 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
         L.append(f"| {r['cells']} | {r['method']} | {r['max_abs_diff_db']:.3g} | {shadow_s} |")
     L.append("")
     nthreads = m.get("default_threads", m["nproc"])
-    L.append(f"**Speed-up over NumPy**, diffraction `single`, one coverage map "
-             f"(best of the repeats; ratio of medians in brackets):")
+    L.append("**Speed-up over NumPy**, diffraction `single`, one coverage map "
+             "(best of the repeats; ratio of medians in brackets):")
     L.append("")
     L.append(f"| cells | NumPy (ms) | uavrelay, 1 thread (ms) | speed-up | "
              f"uavrelay, default = {nthreads} threads (ms) | speed-up |")
@@ -469,10 +462,7 @@ TARGETS_BEGIN, TARGETS_END = "<!-- targets:begin -->", "<!-- targets:end -->"
 
 
 def _machine_header(command: str) -> dict:
-    return {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-            "commit": _git_commit(), "command": command,
-            "nproc": len(os.sched_getaffinity(0)), "cpu_model": _cpu_model(),
-            "loadavg_start": os.getloadavg()[0]}
+    return common.machine(command=command)
 
 
 def _helper_module(name: str):
@@ -609,26 +599,6 @@ def main(argv=None) -> int:
                    "## Targets")
     print(f"bench/run.py: done in {time.perf_counter() - t0:.1f} s")
     return 0
-
-
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            return next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
-    except (OSError, StopIteration):
-        return "unknown"
-
-
-def _git_commit() -> str:
-    """Short HEAD commit, '+dirty' when the C++ sources differ from it (read-only)."""
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD", "--", "cpp", "bindings",
-                                "CMakeLists.txt"], cwd=ROOT).returncode != 0
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return commit + ("+dirty" if dirty else "")
 
 
 if __name__ == "__main__":

@@ -54,7 +54,6 @@ import inspect
 import json
 import math
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -64,8 +63,10 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
+import common  # noqa: E402  (bench/common.py)
+from common import fit_exponent  # noqa: E402
 import run as bench_run  # noqa: E402  (bench/run.py)
-from run import fit_exponent, run_google_benchmark  # noqa: E402
+from run import run_google_benchmark  # noqa: E402
 
 OUT_DIR = HERE / "results" / "scaling"  # only with a run.py without out_name
 MIN_TIME = 0.1          # --benchmark_min_time, seconds (etd3_update_bench)
@@ -443,18 +444,10 @@ def measure_memory(replay: dict, check_parameters: dict | None = None) -> dict:
 
 # ---- driver -------------------------------------------------------------------
 
-def _machine() -> dict:
-    cpu = bench_run._cpu_model()
-    return {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-            "nproc": len(os.sched_getaffinity(0)), "cpu_model": cpu,
-            "commit": bench_run._git_commit(), "python": platform.python_version(),
-            "loadavg_start": os.getloadavg()[0]}
-
-
 def run(build_dir: Path) -> dict:
     """Measures the four parts; returns a JSON-serialisable dict (see render)."""
     t0 = time.perf_counter()
-    data = {"machine": _machine(), "build": str(build_dir), "min_time": MIN_TIME,
+    data = {"machine": common.machine(), "build": str(build_dir), "min_time": MIN_TIME,
             "repetitions": REPETITIONS, "env_min_time": ENV_MIN_TIME,
             "env_repetitions": ENV_REPETITIONS}
     data["env"] = measure_env(build_dir)

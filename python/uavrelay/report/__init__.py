@@ -10,11 +10,9 @@
 from .writer import (  # noqa: F401
     PAPER_EPISODES,
     VARIANCE_TARGETS,
-    machine,
     pca_study,
     rollout,
     write_report,
 )
 
-__all__ = ["PAPER_EPISODES", "VARIANCE_TARGETS", "machine", "pca_study", "rollout",
-           "write_report"]
+__all__ = ["PAPER_EPISODES", "VARIANCE_TARGETS", "pca_study", "rollout", "write_report"]

@@ -318,8 +318,8 @@ def render_markdown(r, paper_episodes):
     lines += _against_baselines(r, paper_episodes)
     lines += _paper(r, paper_episodes)
     lines += _commands(r)
-    lines += ["## Machine", "", f"{m['cores']} cores ({m['cpu']}), {m['platform']}, Python "
-              f"{m['python']}; coverage kernel {m['simd']}, OpenBLAS kernels "
+    lines += ["## Machine", "", f"{m['nproc']} cores ({m['cpu_model']}), {m['platform']}, Python "
+              f"{m['python']}; coverage kernel {m['simd_kernel']}, OpenBLAS kernels "
               f"{m['blas_core'] or 'unknown'} (this report's process; each run's are in the "
               f"runs table).", ""]
     lines += _config_summary(r)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import platform
 import warnings
 from pathlib import Path
 
@@ -19,27 +18,12 @@ import numpy as np
 
 from .. import _core
 from .. import analysis as ua
+from ..machine import describe
 from . import figures as figs
 from .text import render_markdown
 
 PAPER_EPISODES = {"etd3": 120, "td3_pca": 300, "td3": 450}
 VARIANCE_TARGETS = (0.96, 0.98, 0.995)
-
-
-def machine():
-    """cores, CPU model, SIMD and BLAS kernels and platform, for the report."""
-    model = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return {"cores": os.cpu_count(), "cpu": model or platform.processor() or "unknown",
-            "simd": _core.simd_kernel(), "blas_core": _core.blas_core(),
-            "platform": platform.platform(), "python": platform.python_version()}
 
 
 def _compressor_kwargs(config):
@@ -163,7 +147,7 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     config = _core.config_from_yaml(doc["config_yaml"])
     variants = figs.variant_order(df["variant"].unique())
     r = {"path": root, "out": out, "doc": doc, "config": config, "variants": variants,
-         "skipped": skipped, "runs": df.attrs["runs"], "machine": machine(), "command": command,
+         "skipped": skipped, "runs": df.attrs["runs"], "machine": describe(), "command": command,
          "smooth": smooth, "figures": {}}
 
     r["curves"] = ua.learning_curves(df, smooth=smooth)

@@ -1,0 +1,64 @@
+"""What every benchmark records next to its numbers: the machine, the commit,
+the load, and the log-log fits of growth measurements.
+
+The machine is described by the library (``uavrelay.machine.describe``: cores
+of this process, CPU model, coverage and BLAS kernels, platform, versions) so
+that a benchmark's JSON, a report and docs/performance.md name it alike.
+"""
+from __future__ import annotations
+
+import math
+import subprocess
+from pathlib import Path
+
+import uavrelay.machine as um
+
+ROOT = Path(__file__).resolve().parent.parent
+# The sources whose change makes a measurement "+dirty".
+NATIVE_SOURCES = ("cpp", "bindings", "CMakeLists.txt")
+
+cpu_model = um.cpu_model
+nproc = um.nproc
+loadavg = um.loadavg
+utc_now = um.utc_now
+
+
+def sources_modified(paths=NATIVE_SOURCES):
+    """Whether the working tree differs from HEAD in ``paths`` (read-only git)."""
+    try:
+        return subprocess.run(["git", "diff", "--quiet", "HEAD", "--", *paths],
+                              cwd=ROOT).returncode != 0
+    except OSError:
+        return False
+
+
+def git_commit():
+    """Short HEAD commit, '+dirty' when the native sources differ from it;
+    "unknown" outside a git checkout."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return commit + ("+dirty" if sources_modified() else "")
+
+
+def machine(**extra):
+    """``uavrelay.machine.describe()`` with the date, the commit and the load
+    at the start, plus ``extra`` (a benchmark's own fields)."""
+    info = um.describe()
+    info.update({"date": utc_now(), "commit": git_commit(), "loadavg_start": loadavg()})
+    info.update(extra)
+    return info
+
+
+def fit_exponent(cells, seconds):
+    """Least-squares slope of log(seconds) against log(cells): the growth
+    exponent of a time measured at several sizes."""
+    xs = [math.log(c) for c in cells]
+    ys = [math.log(t) for t in seconds]
+    if len(xs) < 2:
+        raise ValueError(f"fit_exponent: needs at least 2 sizes, got {len(xs)}")
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    return (sum((x - mx) * (y - my) for x, y in zip(xs, ys)) /
+            sum((x - mx) ** 2 for x in xs))

@@ -1,0 +1,63 @@
+"""The machine a measurement ran on, as the reports and the benchmarks name it.
+
+    import uavrelay.machine
+    uavrelay.machine.describe()
+    # {'nproc': 2, 'cpu_model': 'Intel(R) Xeon(R) ...', 'simd_kernel': 'avx512',
+    #  'blas_core': 'SkylakeX', 'platform': 'Linux-6.1...', 'python': '3.11.2',
+    #  'uavrelay': '0.1.0'}
+
+``nproc`` is the number of cores this process may run on (its affinity
+mask, what ``nproc`` prints), not the machine's count. ``simd_kernel`` is the
+coverage kernel in use (``uavrelay.simd_kernel()``, after UAVRELAY_SIMD) and
+``blas_core`` the OpenBLAS kernel family in use (``uavrelay.blas_core()``, an
+empty string when the BLAS does not say). Every figure in docs/ names these.
+"""
+from __future__ import annotations
+
+import os
+import platform
+import time
+
+from . import _core
+
+
+def cpu_model():
+    """The CPU's model name from /proc/cpuinfo, else the platform's processor
+    string, else "unknown"."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def nproc():
+    """Cores this process may run on (its affinity mask), else os.cpu_count()."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def loadavg():
+    """The 1-minute load average, or None where the system does not give it."""
+    try:
+        return os.getloadavg()[0]
+    except (OSError, AttributeError):
+        return None
+
+
+def describe():
+    """Cores, CPU model, the coverage and BLAS kernels in use, platform and
+    versions: a dict of plain values (JSON-serialisable)."""
+    return {"nproc": nproc(), "cpu_model": cpu_model(), "simd_kernel": _core.simd_kernel(),
+            "blas_core": _core.blas_core(), "platform": platform.platform(),
+            "python": platform.python_version(), "uavrelay": _core.__version__}
+
+
+def utc_now():
+    """The time as the benchmarks and reports print it: 'YYYY-MM-DD HH:MM UTC'."""
+    return time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
