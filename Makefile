@@ -5,6 +5,7 @@
 #   make test   install what is missing, build, run every C++ and Python test
 #   make reproduce PART=accept|compare|table3|ablate|printed|tune|tuned|medium|all  the
 #               sweeps of docs/reproduction.md (long; each part resumable)
+#   make lint   flake8 over the Python code (.flake8)
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
 #   make test-asan  the library (core and agents) and its C++ tests under
 #               AddressSanitizer and UndefinedBehaviorSanitizer (GCC, build-asan/)
@@ -23,7 +24,7 @@ JOBS ?= 2
 SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
-.PHONY: all deps venv build install demo reproduce test test-cpp test-python test-package bench clean \
+.PHONY: all deps venv build install demo reproduce test test-cpp test-python test-package lint bench clean \
   asan-build test-asan test-asan-python tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
@@ -128,6 +129,12 @@ test-python: install
 	$(PY) -m pytest -q tests/python
 
 test: deps test-cpp test-package test-python
+
+# Style: flake8 (Debian's python3-flake8) over every Python file, with the
+# settings of .flake8 (pycodestyle and pyflakes, 100 columns).
+LINT_PYTHON := python bench tests/python examples scripts
+lint: deps
+	$(SYSTEM_PYTHON) -m flake8 $(LINT_PYTHON)
 
 bench: install
 	cmake --build $(BUILD) -j $(JOBS) --target bench_programs

@@ -57,7 +57,10 @@ def run() -> dict:
     r_ref, m_ref, v_ref = ref
     r_fast, m_fast, v_fast = fast
     steps = np.abs(m_fast.astype(np.float64) - m_ref) / np.spacing(np.abs(m_ref))
-    rel = lambda a, b: float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-30)))
+
+    def rel(a, b):
+        return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-30)))
+
     out = {"kernel": kernel, "steps": int(len(r_ref)), "cells": CELLS,
            "diffraction": "bullington",
            "max_map_float32_steps": float(steps.max()),

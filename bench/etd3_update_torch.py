@@ -216,8 +216,8 @@ class ETD3:
         self.it += 1
         m, v, a, r, d, m2, v2, w = b
         with torch.no_grad():
-            noise = (torch.randn_like(a) * self.policy_noise).clamp(-self.noise_clip,
-                                                                   self.noise_clip)
+            noise = (torch.randn_like(a) * self.policy_noise).clamp(
+                -self.noise_clip, self.noise_clip)
             a2 = (self.actor_target(m2, v2) + noise).clamp(-1, 1)
             t1, t2 = self.critic_target(m2, v2, a2)
             y = r + self.gamma * (1 - d) * torch.min(t1, t2)
@@ -252,7 +252,6 @@ def batch(rows, cols, gen):
     return (u(BATCH, rows, cols), u(BATCH, VECTOR), u(BATCH, ACTION) * 2 - 1,
             u(BATCH, 1), torch.zeros(BATCH, 1), u(BATCH, rows, cols), u(BATCH, VECTOR),
             u(BATCH, 1) * 0.5 + 0.5)
-
 
 
 def time_updates(agent, b, seconds):

@@ -43,6 +43,7 @@ import uavrelay  # noqa: E402
 from uavrelay import analysis  # noqa: E402
 from uavrelay.experiments import layout as experiment_layout  # noqa: E402
 
+
 def _rates(actor, critic, batch):
     """The same learning rates and batch size for every algorithm (the
     per-algorithm keys of configs/paper-printed.yaml win over agent.*)."""

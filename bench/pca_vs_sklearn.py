@@ -97,8 +97,7 @@ def main(argv=None) -> int:
     }
     result = {"sklearn": sk_version, "cells": g, "modes": {}}
     for mode, (first, second) in data.items():
-        ours, t_ours = time_partial_fits(uavrelay.IncrementalPCA, first, second,
-                                               args.repeats)
+        ours, t_ours = time_partial_fits(uavrelay.IncrementalPCA, first, second, args.repeats)
         theirs, t_sk = time_partial_fits(SkIncrementalPCA, first, second, args.repeats)
         ev, comp = check_agreement(ours, theirs)
         passed = ev < 1e-6 and comp < 1e-6
@@ -137,7 +136,8 @@ def main(argv=None) -> int:
 def render(result: dict) -> str:
     """The markdown block of docs/performance.md's PCA section."""
     lines = [f"scikit-learn {result['sklearn']}, {result['cells']} x {result['cells']} maps; "
-             "time of one `partial_fit` of a batch of 100 maps on a fitted basis (best of the repeats):", "",
+             "time of one `partial_fit` of a batch of 100 maps on a fitted basis "
+             "(best of the repeats):", "",
              "| mode | batch (samples x features) | components | uavrelay (ms) | "
              "scikit-learn (ms) | speed-up (best) | speed-up (median) |",
              "|---|---|---:|---:|---:|---:|---:|"]

@@ -40,7 +40,8 @@ def flat(obs):
 class Actor(nn.Module):
     def __init__(self, n_in, n_act, width):
         super().__init__()
-        self.l1, self.l2, self.l3 = nn.Linear(n_in, width), nn.Linear(width, width), nn.Linear(width, n_act)
+        self.l1, self.l2 = nn.Linear(n_in, width), nn.Linear(width, width)
+        self.l3 = nn.Linear(width, n_act)
 
     def forward(self, s):
         return torch.tanh(self.l3(F.relu(self.l2(F.relu(self.l1(s))))))
@@ -145,7 +146,8 @@ def run(config, overrides, seed, episodes, args):
     return {"seed": seed, "curve": curve, "greedy_return": last["return"],
             "oracle_fraction": last["return"] / oracle["return"],
             "min_power_gap_db": oracle["min_power_dbm"] - last["min_power_dbm"],
-            "baselines": {k: v["return"] for k, v in baselines.items() if k in uavrelay.BASELINE_POLICIES},
+            "baselines": {k: v["return"] for k, v in baselines.items()
+                          if k in uavrelay.BASELINE_POLICIES},
             "wall_s": time.time() - start}
 
 

@@ -121,7 +121,8 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
     L.append("")
     a = numpy_json["agreement"]
     L.append(f"**Agreement** (`uavrelay.coverage_map` against the NumPy reference, "
-             f"{len(a['uav_positions'])} UAV positions per size, tolerance {a['tolerance_db']:g} dB, "
+             f"{len(a['uav_positions'])} UAV positions per size, "
+             f"tolerance {a['tolerance_db']:g} dB, "
              f"float32 output): {'passed' if a['passed'] else 'FAILED'}, "
              f"max |difference| {a['max_abs_diff_db']:.3g} dB.")
     L.append("")
@@ -288,8 +289,8 @@ def run_env_benchmark(build_dir: Path, min_time: float) -> tuple[str, dict]:
               "environment steps per second, all environments together", "",
               "| cells | 1 env | 2 envs | 4 envs |", "|---:|---:|---:|---:|"]
     for cells, row in sorted(vec_rows.items()):
-        lines.append(f"| {cells} | " + " | ".join(f"{row.get(n, float('nan')):,.0f}"
-                                                 for n in (1, 2, 4)) + " |")
+        rates = " | ".join(f"{row.get(n, float('nan')):,.0f}" for n in (1, 2, 4))
+        lines.append(f"| {cells} | {rates} |")
     return "\n".join(lines) + "\n", results
 
 

@@ -226,6 +226,7 @@ def measure_env(build_dir: Path) -> dict:
     def model(u, n):
         return a + d * n + u * (b + c * n)
     resid = [abs(y - model(r[2], r[1])) / y for r, y in zip(rows, ys)]
+
     def linear_slope(xs, ts):
         mx, mt = sum(xs) / len(xs), sum(ts) / len(ts)
         return (sum((x - mx) * (t - mt) for x, t in zip(xs, ts)) /
@@ -397,7 +398,7 @@ def measure_memory(replay: dict, check_parameters: dict | None = None) -> dict:
         if proc.returncode != 0:
             sys.stderr.write(stderr)
             sys.exit(f"scaling.py: training child failed (exit {proc.returncode})")
-        line = next(l for l in stdout.splitlines() if l.startswith("SCALING-CHILD "))
+        line = next(s for s in stdout.splitlines() if s.startswith("SCALING-CHILD "))
         r = json.loads(line.split(" ", 1)[1])
         r["capacity"] = cap
         r["ru_maxrss"] = usage.ru_maxrss * 1024  # KiB on Linux
@@ -549,6 +550,7 @@ def render(data: dict) -> str:
     L.append("| increments' exponent in U (expected 1) | " + " | ".join(
         _f(e["uavs_fit"][str(n)]["increment_exponent"]) for n in USERS) + " | | | |")
     cross = e.get("cross", {})
+    link_cells = e["cells"] ** 2 / mod["b_over_c"] if mod.get("b_over_c") else None
     L += ["", f"Expected: O(U (G^2 L + N L) + N + G^2 k + fit) per step (L ~ G the profile "
           f"length in cells, k <= G the PCA components), i.e. at fixed G "
           f"t = a + d N + U (b + c N). Least squares over the 16 points: "
@@ -561,7 +563,7 @@ def render(data: dict) -> str:
           f"profile, two distances); largest relative residual "
           f"{100 * mod['max_rel_residual']:.1f} %. b / c = {_f(mod['b_over_c'], '.0f')}: a "
           f"UAV's coverage map of {e['cells'] ** 2} cells costs as much as that many user "
-          f"links, so one user link costs about {_f(e['cells'] ** 2 / mod['b_over_c'] if mod.get('b_over_c') else None, '.1f')} coverage "
+          f"links, so one user link costs about {_f(link_cells, '.1f')} coverage "
           f"cells (the coverage map's rows go through the vectorised row kernel "
           f"where the CPU has AVX2, the user links through the scalar ChannelGainUnchecked). "
           f"Increments' exponent of the us per user "

@@ -454,8 +454,9 @@ def same_work_check(build_dir: Path, options: dict) -> dict:
     for key, value in hyper.items():
         assert value == options[key], f"same-work check: {key}: Python {value}, " \
                                       f"options {options[key]}"
-    checked.append("update constants " + ", ".join(f"{k} {v:g}" if isinstance(v, float)
-                                                    else f"{k} {v}" for k, v in hyper.items()))
+    constants = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}"
+                          for k, v in hyper.items())
+    checked.append("update constants " + constants)
     assert (agent.actor.dense[0].in_features ==
             int(cpp["describe"].split("features ")[1].split(" ")[0]) + py["vector_size"])
     assert uavrelay.HAS_RL

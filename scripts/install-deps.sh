@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages uavrelay needs (shared/DESIGN.md section 5).
+# Installs the Debian 12 packages uavrelay needs to build, test, lint and benchmark
+# (docs/usage.md, "Dependencies").
 # Idempotent: when every package is already present it only runs dpkg-query and exits.
 set -euo pipefail
 
@@ -8,11 +9,11 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev libomp-14-dev
   libtorch-dev libopenblas0-pthread libopenblas-dev
   libeigen3-dev pybind11-dev libgdal-dev gdal-bin libyaml-cpp-dev
-  libcli11-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev python3-venv python3-pip python3-setuptools python3-wheel
-  python3-numpy python3-matplotlib python3-pytest python3-sklearn
+  python3-numpy python3-matplotlib python3-pytest python3-sklearn python3-scipy
   python3-distributed python3-tqdm python3-torch python3-gdal python3-yaml python3-pandas
-  python3-nbclient python3-nbformat python3-ipykernel
+  python3-nbclient python3-nbformat python3-ipykernel python3-flake8
 )
 
 missing=()

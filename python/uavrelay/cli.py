@@ -185,8 +185,8 @@ def _add_config_args(p):
     p.add_argument("--config", default=None, metavar="YAML",
                    help="configuration file (default: the built-in defaults)")
     p.add_argument("--set", dest="overrides", action="append", default=[],
-                   metavar="KEY=VALUE", help="override a key, e.g. --set env.grid.cells=64 "
-                                              "(repeatable)")
+                   metavar="KEY=VALUE",
+                   help="override a key, e.g. --set env.grid.cells=64 (repeatable)")
 
 
 def config_from_args(args):

@@ -40,8 +40,9 @@ def plot_coverage(ax, terrain, map_dbm, uav_xyz=None, bs_xy=None, users_xy=None,
               extent=extent, interpolation="bilinear")
     forest = np.asarray(terrain.forest)
     if forest.any():
-        ax.contour(np.linspace(0, size_km, forest.shape[1]), np.linspace(0, size_km, forest.shape[0]),
-                   forest.astype(float), levels=[0.5], colors="darkgreen", linewidths=0.6)
+        ax.contour(np.linspace(0, size_km, forest.shape[1]),
+                   np.linspace(0, size_km, forest.shape[0]), forest.astype(float),
+                   levels=[0.5], colors="darkgreen", linewidths=0.6)
     image = ax.imshow(map_dbm, cmap="viridis", alpha=alpha, extent=extent, vmin=vmin, vmax=vmax,
                       interpolation="nearest")
     if uav_xyz is not None:

@@ -220,8 +220,8 @@ def test_run_baselines_and_oracle_convergence(experiment):
         df = ua.load_experiment(experiment)
     b = ua.run_baselines(experiment)
     assert os.path.exists(os.path.join(experiment, "baselines.json"))
-    assert sorted(zip(b["variant"], b["seed"])) == [("etd3", 0), ("etd3", 1), ("td3", 0),
-                                                   ("td3", 1)]
+    assert sorted(zip(b["variant"], b["seed"])) == [("etd3", 0), ("etd3", 1),
+                                                    ("td3", 0), ("td3", 1)]
     # The baselines are those of each run's own scenario and evaluation seeds.
     run = os.path.join(experiment, "runs", "td3", "seed-1")
     agent = uavrelay.Agent.load(run)

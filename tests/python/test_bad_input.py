@@ -957,8 +957,8 @@ def test_cli_program_bad_arguments(tmp_path, name):
     # The program runs the package under test (not a possibly older install).
     package_root = os.path.dirname(os.path.dirname(os.path.abspath(uavrelay.__file__)))
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([package_root] + [p for p in
-                                         env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    env["PYTHONPATH"] = os.pathsep.join(
+        [package_root] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     r = subprocess.run(_cli() + args, capture_output=True, text=True, timeout=60, env=env)
     _check_cli_result(tmp_path, name, r.returncode, r.stderr)
 

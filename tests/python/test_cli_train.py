@@ -19,6 +19,7 @@ def default_sigint():
     no KeyboardInterrupt handler; a user at a terminal has the default."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
+
 pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
 
 

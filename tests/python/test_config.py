@@ -240,7 +240,8 @@ def test_wrong_types(key, value, expected):
     ({"env.observation.mode": "image"},
      "env.observation.mode: must be one of raw, pca, pca_stack; got 'image'"),
     ({"env.reward.r2": "x"}, "env.reward.r2: must be one of signed, printed; got 'x'"),
-    ({"env.users.mobility": "x"}, "env.users.mobility: must be one of static, random_walk; got 'x'"),
+    ({"env.users.mobility": "x"},
+     "env.users.mobility: must be one of static, random_walk; got 'x'"),
     ({"env.uavs.start": "x"}, "env.uavs.start: must be one of above_bs, random; got 'x'"),
     ({"env.scenario.redraw": "x"},
      "env.scenario.redraw: must be one of per_episode, per_run; got 'x'"),
@@ -480,8 +481,8 @@ def test_shipped_configs_load(configs_dir):
     assert quick.get("agent.warmup_hold_steps") == 10
     assert (paper.get("agent.warmup_start"), quick.get("agent.warmup_start")) == ("env", "random")
     assert (paper.get("agent.preactivation_penalty"), paper.get("env.reward.c2"),
-            paper.get("env.reward.r1"), paper.get("env.reward.r3")) == (0.0, 1.0, "step",
-                                                                         "printed")
+            paper.get("env.reward.r1"), paper.get("env.reward.r3")) == (
+        0.0, 1.0, "step", "printed")
     # paper.yaml writes every env key, and agrees with the defaults on them but
     # the reward readings and the PCA partial fits while acting (the defaults
     # are the formulation that learns).

@@ -13,8 +13,8 @@ def test_map_shape_dtype_and_cells_equal_channel_gain(terrain):
     assert np.isfinite(m).all()
     cell = terrain.cell_size_m
     for i, j in [(0, 0), (5, 17), (31, 31), (12, 3)]:
-        expected = 36.98 + uavrelay.channel_gain_db(terrain, r, uav, ((j + .5) * cell,
-                                                                     (i + .5) * cell, 1.5))
+        user = ((j + .5) * cell, (i + .5) * cell, 1.5)
+        expected = 36.98 + uavrelay.channel_gain_db(terrain, r, uav, user)
         assert m[i, j] == pytest.approx(expected, abs=1e-3)
 
 

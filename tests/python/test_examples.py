@@ -84,7 +84,6 @@ def test_train_etd3(repo_root, tmp_path):
     assert uavrelay.Agent.load(tmp_path / "run").algorithm == "etd3"
 
 
-
 @pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
 def test_train_etd3_refuses_a_used_folder_and_bad_keys(repo_root, trained_run, tmp_path, capsys):
     script = load_script(repo_root, "train_etd3.py")

@@ -132,6 +132,7 @@ def test_local_cluster_sweep_then_skip(tmp_path, repo_root, capsys):
     assert "run 4/4 done: " in err and "done: td3 seed 0 (" in err
     # The LocalCluster's worker processes are gone (multiprocessing's resource
     # tracker, started by the first spawned process, stays until this one exits).
+
     def children():
         return [p for p in psutil.Process().children(recursive=True)
                 if "multiprocessing.resource_tracker" not in " ".join(p.cmdline())]

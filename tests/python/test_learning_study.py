@@ -51,8 +51,8 @@ def test_archive_keeps_the_finished_runs_evidence_without_checkpoints(archived):
     assert runs == ["runs/etd3/seed-0", "runs/etd3/seed-1", "runs/td3/seed-0", "runs/td3/seed-1"]
     assert not list(dest.rglob("checkpoint.bin"))
     for run in runs:
-        assert sorted(p.name for p in (dest / run).iterdir()) == ["episodes.csv", "run.json",
-                                                                   "status.json"]
+        names = sorted(p.name for p in (dest / run).iterdir())
+        assert names == ["episodes.csv", "run.json", "status.json"]
 
 
 def test_an_archive_tables_and_converges_like_its_source(study, experiment, archived):

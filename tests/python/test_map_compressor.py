@@ -1,7 +1,6 @@
 """uavrelay.MapCompressor: shapes, round trips, the history stack, the fit
 strategy of Algorithm 1, freezing, state files and bad input, on real
 coverage maps."""
-import pathlib
 
 import numpy as np
 import pytest

@@ -323,5 +323,3 @@ def test_signal_check_once_per_step(repo_root):
         t.run()
         assert t.signal_checks == expected
         assert t.completed and t.episodes_done == 1
-
-

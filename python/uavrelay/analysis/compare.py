@@ -251,7 +251,6 @@ def oracle_table(path, episodes=5, runs=None):
     in ``runs``); one row per run, without the evaluation frames."""
     import pandas as pd
 
-
     if runs is None:
         listed = list_runs(path)
         runs = listed.loc[listed["status"] == "done", ["variant", "seed"]].itertuples(

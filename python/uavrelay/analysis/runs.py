@@ -330,4 +330,3 @@ def episodes_to_convergence(df, column="return", window=10, tolerance=0.05,
                                      "median", "std", "lower", "upper", "mean_censored"])
     res.attrs.update(runs.attrs)
     return res
-

@@ -87,8 +87,8 @@ def _config_summary(r):
                 for n, s in doc["variants"].items()]
     return ["## Configuration", "", f"Episodes per run: {doc.get('episodes')}; seeds: "
             f"{doc.get('seeds')}; experiment written by uavrelay {doc.get('library_version')}.",
-            "", table(["key", "value"], rows), "", table(["variant", "algorithm", "overrides"],
-                                                        variants), ""]
+            "", table(["key", "value"], rows), "",
+            table(["variant", "algorithm", "overrides"], variants), ""]
 
 
 def _runs(r):
@@ -209,8 +209,8 @@ def _pca(r):
             f"Held-out reconstruction MAE: {f(p['mae_chosen'], '.2f')} dB with the experiment's "
             f"compressor ({p['chosen']} components), {f(p['mae_22'], '.2f')} dB at 22% of the "
             f"features; paper about {PAPER_MAE_DB:g} dB.", "",
-            "![Fig. 3 analogue](pca_variance.png)", "", "![Fig. 5 analogue](reconstruction_mae.png)",
-            ""]
+            "![Fig. 3 analogue](pca_variance.png)", "",
+            "![Fig. 5 analogue](reconstruction_mae.png)", ""]
 
 
 def _paths(r):

@@ -112,7 +112,8 @@ def rollout(run_folder):
     n = agent.num_uavs
     oracle = np.array([[ev[f"oracle_uav{i}_{a}"].iloc[0] for a in "xyz"] for i in range(n)])
     return {"path": np.stack(path), "map": np.asarray(env.coverage_map_dbm),
-            "bs": np.asarray(info["scenario"]["bs"]), "users": np.asarray(info["scenario"]["users"]),
+            "bs": np.asarray(info["scenario"]["bs"]),
+            "users": np.asarray(info["scenario"]["users"]),
             "return": total, "evaluation": ev.iloc[0], "oracle": oracle, "terrain": env.terrain,
             "min_user_power_dbm": float(info["min_user_power_dbm"])}
 
@@ -173,8 +174,9 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     if len(r["ablation"]):
         abl = [v for v in variants if v == "etd3" or v.startswith("etd3-no_")]
         figs.plot_learning_curves(r["curves"], out / "ablation_curves.png", mean_conv,
-                                  variants=abl, baselines=lines, title="E-TD3 ablations: mean return per episode "
-                                                      "and 95% t-interval")
+                                  variants=abl, baselines=lines,
+                                  title="E-TD3 ablations: mean return per episode and 95% "
+                                        "t-interval")
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 
     from ..training import CHECKPOINT_FILE
