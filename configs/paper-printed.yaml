@@ -1,6 +1,6 @@
 # The paper's readings at the quick scale: configs/quick.yaml's scenario
 # (16 x 16 maps, 50-step episodes), the reward of eqs. 10-14 as
-# shared/DESIGN.md reads it (r1 a step, r2 signed with weight 1), Table 3's
+# we read it (docs/config.md: r1 a step, r2 signed with weight 1), Table 3's
 # learning rates and batch size. With these no TD3 variant learns the task
 # (docs/learning.md, "printed"): kept so that the measurement can be
 # repeated. configs/quick.yaml is the formulation that learns.

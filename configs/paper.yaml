@@ -66,7 +66,7 @@ env:
     c2: 1.0
     c3: 1.0
     r1: step                 # eqs. 10-11: 0 on a step that tried to leave
-    r2: signed               # the text's reading of eq. 12 (shared/DESIGN.md)
+    r2: signed               # the reading of eq. 12 by section II-C's text
     r3: printed              # eq. 13: min P / mean |P|
     backhaul_min_dbm: null
     backhaul_penalty: 1.0
