@@ -245,27 +245,9 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     uavrelay.Error for an unreachable scheduler or unreadable experiment.json.
     """
     import uavrelay
-    from ..training import _check_int, require_rl
 
-    require_rl()
-    variants = layout.parse_variants(algos)
-    seeds = layout.parse_seeds(seeds)
-    episodes = _check_int("episodes", episodes, 1)
-    mode = _progress_mode(progress)
-    if out is None:
-        raise ValueError("out: the experiment folder is required, e.g. out='results/quick'")
-    out = os.path.abspath(os.fspath(out))
-    if scheduler is not None and workers is not None:
-        raise ValueError(f"workers: give workers (a local cluster) or scheduler (an existing "
-                         f"one), not both; got workers={workers!r}, scheduler={scheduler!r}")
-    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
-        raise ValueError(f"scheduler: expected an address like tcp://HOST:PORT, "
-                         f"got {scheduler!r}")
-    if scheduler is None:
-        workers = _check_int("workers", workers, 1)
-        if workers is None:
-            workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
-                else (os.cpu_count() or 1)
+    variants, seeds, episodes, mode, out, workers = _check_arguments(
+        algos, seeds, episodes, progress, out, workers, scheduler)
     cfg = _resolve_config(config, overrides)
     if episodes is None:
         episodes = int(uavrelay.train_options(cfg)["episodes"])
@@ -279,28 +261,7 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     else:
         spec = layout.merge_experiment(existing, out, config_yaml, episodes, variants, seeds,
                                        uavrelay.__version__)
-
-    rows, todo = {}, []
-    for seed in seeds:  # seed-major: the first results cover every variant
-        for name in variants:
-            folder = layout.run_dir(out, name, seed)
-            algorithm = layout.VARIANTS[name][0]
-            if layout.is_finished(folder, episodes):
-                old = layout.read_status(folder)
-                rows[(name, seed)] = [name, algorithm, seed, "skipped",
-                                      layout.episodes_written(folder),
-                                      float(old.get("wall_time_s") or 0.0), None, False, folder]
-            else:
-                todo.append({"out": out, "run_dir": folder, "variant": name,
-                             "algorithm": algorithm, "seed": seed, "episodes": episodes,
-                             "config_yaml": config_yaml,
-                             "overrides": layout.variant_spec(name)["overrides"]})
-    sources = {}
-    for task in todo:
-        source = experiment_reuse.find(task, reuse, uavrelay.__version__)
-        if source is not None:
-            sources[(task["variant"], task["seed"])] = source
-    todo = [t for t in todo if (t["variant"], t["seed"]) not in sources]
+    rows, todo, sources = _plan(out, variants, seeds, episodes, config_yaml, reuse)
 
     client = cluster = None
     if todo:
@@ -342,6 +303,64 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     df = _summary(ordered)
     df.attrs.update({"out": out, "failed": int((df["status"] == "failed").sum())})
     return df
+
+
+def _check_arguments(algos, seeds, episodes, progress, out, workers, scheduler):
+    """run()'s arguments checked, in the order of its docstring; returns
+    (variants, seeds, episodes or None, progress mode, out as an absolute
+    path, workers or None with a scheduler)."""
+    from ..machine import nproc
+    from ..training import _check_int, require_rl
+
+    require_rl()
+    variants = layout.parse_variants(algos)
+    seeds = layout.parse_seeds(seeds)
+    episodes = _check_int("episodes", episodes, 1)
+    mode = _progress_mode(progress)
+    if out is None:
+        raise ValueError("out: the experiment folder is required, e.g. out='results/quick'")
+    out = os.path.abspath(os.fspath(out))
+    if scheduler is not None and workers is not None:
+        raise ValueError(f"workers: give workers (a local cluster) or scheduler (an existing "
+                         f"one), not both; got workers={workers!r}, scheduler={scheduler!r}")
+    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
+        raise ValueError(f"scheduler: expected an address like tcp://HOST:PORT, "
+                         f"got {scheduler!r}")
+    if scheduler is None:
+        workers = _check_int("workers", workers, 1)
+        if workers is None:
+            workers = nproc()
+    return variants, seeds, episodes, mode, out, workers
+
+
+def _plan(out, variants, seeds, episodes, config_yaml, reuse):
+    """The runs of a sweep: the summary rows of those finished before, the
+    tasks to train, and {(variant, seed): folder} of those a ``reuse`` folder
+    holds finished."""
+    import uavrelay
+
+    rows, todo = {}, []
+    for seed in seeds:  # seed-major: the first results cover every variant
+        for name in variants:
+            folder = layout.run_dir(out, name, seed)
+            algorithm = layout.VARIANTS[name][0]
+            if layout.is_finished(folder, episodes):
+                old = layout.read_status(folder)
+                rows[(name, seed)] = [name, algorithm, seed, "skipped",
+                                      layout.episodes_written(folder),
+                                      float(old.get("wall_time_s") or 0.0), None, False, folder]
+            else:
+                todo.append({"out": out, "run_dir": folder, "variant": name,
+                             "algorithm": algorithm, "seed": seed, "episodes": episodes,
+                             "config_yaml": config_yaml,
+                             "overrides": layout.variant_spec(name)["overrides"]})
+    sources = {}
+    for task in todo:
+        source = experiment_reuse.find(task, reuse, uavrelay.__version__)
+        if source is not None:
+            sources[(task["variant"], task["seed"])] = source
+    todo = [t for t in todo if (t["variant"], t["seed"]) not in sources]
+    return rows, todo, sources
 
 
 def _run_all(client, todo, rows, report):

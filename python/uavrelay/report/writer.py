@@ -151,7 +151,23 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
          "skipped": skipped, "runs": df.attrs["runs"], "machine": describe(), "command": command,
          "smooth": smooth, "figures": {}}
 
-    r["curves"] = ua.learning_curves(df, smooth=smooth)
+    _tables(r, df, n_boot, seed)
+    _learning_figures(r)
+    r["oracle"], r["oracle_skipped"] = _oracle(r, oracle_episodes)
+    _pca_figures(r, int(pca_maps), seed)
+    _path_figures(r)
+
+    report = out / "report.md"
+    tmp = out / ".report.md.tmp"
+    tmp.write_text(render_markdown(r, PAPER_EPISODES))
+    os.replace(tmp, report)
+    return report
+
+
+def _tables(r, df, n_boot, seed):
+    """Convergence, final reward, ratios, ablations and baselines into ``r``."""
+    variants, root = r["variants"], r["path"]
+    r["curves"] = ua.learning_curves(df, smooth=r["smooth"])
     r["conv_runs"] = ua.episodes_to_convergence(df)
     r["conv"] = ua.episodes_to_convergence(df, per="variant")
     r["final"] = ua.final_reward(df, per="variant")
@@ -159,15 +175,20 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     r["ratios"] = [ua.convergence_ratio(df, num, "etd3", n_boot=n_boot, seed=seed)
                    for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
     r["ablation"] = ua.ablation_table(df, seed=seed)
-    mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
-    main = [v for v in variants if not v.startswith("etd3-no_")]
     r["baselines"] = ua.run_baselines(root)
-    lines = {k: float(r["baselines"][k].mean()) for k in ("random", "hover", "oracle_flight")}
-    r["baseline_means"] = lines
+    r["baseline_means"] = {k: float(r["baselines"][k].mean())
+                           for k in ("random", "hover", "oracle_flight")}
     r["oracle_conv"] = ua.oracle_convergence(df, r["baselines"])
     r["oracle_ratios"] = [ua.oracle_convergence_ratio(df, r["baselines"], num, "etd3",
                                                       n_boot=n_boot, seed=seed)
                           for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
+
+
+def _learning_figures(r):
+    """The Fig. 4 analogue, and the same for the ablations when there are any."""
+    out, variants, lines = r["out"], r["variants"], r["baseline_means"]
+    mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
+    main = [v for v in variants if not v.startswith("etd3-no_")]
     figs.plot_learning_curves(r["curves"], out / "learning_curves.png", mean_conv, variants=main,
                               baselines=lines)
     r["figures"]["learning_curves"] = "learning_curves.png"
@@ -179,18 +200,27 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
                                         "t-interval")
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 
+
+def _oracle(r, oracle_episodes):
+    """The oracle table of the finished runs that kept their checkpoint, and
+    why there is none when there is none."""
     from ..training import CHECKPOINT_FILE
 
     done = r["runs"][r["runs"]["status"] == "done"]
     agents = [(v, int(k)) for v, k, folder in zip(done["variant"], done["seed"], done["folder"])
               if os.path.exists(os.path.join(folder, CHECKPOINT_FILE))]
-    r["oracle"] = (ua.oracle_table(root, episodes=oracle_episodes, runs=agents)
-                   if oracle_episodes and agents else None)
-    r["oracle_skipped"] = ("--oracle-episodes 0" if not oracle_episodes else
-                           "the run folders hold no checkpoint, an archive of the histories"
-                           if not agents else None)
+    table = (ua.oracle_table(r["path"], episodes=oracle_episodes, runs=agents)
+             if oracle_episodes and agents else None)
+    skipped = ("--oracle-episodes 0" if not oracle_episodes else
+               "the run folders hold no checkpoint, an archive of the histories"
+               if not agents else None)
+    return table, skipped
 
-    r["pca"] = pca_study(config, maps=int(pca_maps), seed=seed)
+
+def _pca_figures(r, pca_maps, seed):
+    """The Fig. 3 and Fig. 5 analogues on the experiment's own coverage maps."""
+    out = r["out"]
+    r["pca"] = pca_study(r["config"], maps=pca_maps, seed=seed)
     figs.plot_pca_variance(r["pca"]["curve"], out / "pca_variance.png")
     figs.plot_reconstruction_mae(r["pca"]["components"], r["pca"]["mae_mean"],
                                  r["pca"]["mae_std"], out / "reconstruction_mae.png",
@@ -199,10 +229,15 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     r["figures"]["pca_variance"] = "pca_variance.png"
     r["figures"]["reconstruction_mae"] = "reconstruction_mae.png"
 
+
+def _path_figures(r):
+    """The learned path of each variant's first finished seed over its coverage map."""
+    from ..training import CHECKPOINT_FILE
+
     runs = r["runs"]
     r["paths"] = {}
     r["paths_without_checkpoint"] = []
-    for v in variants:
+    for v in r["variants"]:
         done = runs[(runs["variant"] == v) & (runs["status"] == "done")].sort_values("seed")
         if done.empty:
             continue
@@ -213,16 +248,10 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
         ro = rollout(first["folder"])
         name = f"path_{v}.png"
         figs.plot_learned_path(
-            ro["terrain"], ro["map"], ro["path"], ro["bs"], ro["users"], out / name,
+            ro["terrain"], ro["map"], ro["path"], ro["bs"], ro["users"], r["out"] / name,
             oracle_xyz=ro["oracle"],
             title=f"{v}, seed {int(first['seed'])}: learned path\nreturn {ro['return']:.2f}, "
                   f"weakest user {ro['min_user_power_dbm']:.1f} dBm")
         ro["seed"] = int(first["seed"])
         r["paths"][v] = ro
         r["figures"][f"path_{v}"] = name
-
-    report = out / "report.md"
-    tmp = out / ".report.md.tmp"
-    tmp.write_text(render_markdown(r, PAPER_EPISODES))
-    os.replace(tmp, report)
-    return report
