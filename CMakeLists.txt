@@ -39,58 +39,66 @@ configure_file(cpp/include/uavrelay/version.hpp.in
 add_library(uavrelay STATIC
   cpp/src/error.cpp
   cpp/src/blas.cpp
-  cpp/src/terrain.cpp
-  cpp/src/terrain_synthetic.cpp
-  cpp/src/terrain_file.cpp
-  cpp/src/gdal_support.cpp
-  cpp/src/raster_writer.cpp
-  cpp/src/path_loss.cpp
-  cpp/src/diffraction.cpp
-  cpp/src/radio.cpp
-  cpp/src/profile_walk.cpp
-  cpp/src/coverage.cpp
-  cpp/src/pca.cpp
-  cpp/src/pca_state_io.cpp
-  cpp/src/map_compressor.cpp
-  cpp/src/pca_analysis.cpp
-  cpp/src/config.cpp
-  cpp/src/config_yaml.cpp
-  cpp/src/config_emit.cpp
-  cpp/src/config_keys.cpp
-  cpp/src/config_yaml_guard.cpp
-  cpp/src/env.cpp
-  cpp/src/env_scenario.cpp
-  cpp/src/env_reward.cpp
-  cpp/src/vector_env.cpp
-  cpp/src/oracle.cpp
-  cpp/src/baselines.cpp
-  cpp/src/rl/sum_tree.cpp
-  cpp/src/rl/replay.cpp
-  cpp/src/rl/replay_io.cpp
-  cpp/src/rl/prioritized_replay.cpp
-  cpp/src/rl/memory_estimate.cpp
+  cpp/src/io/checksum.cpp
+  cpp/src/io/byte_stream.cpp
+  cpp/src/io/file.cpp
+  cpp/src/terrain/terrain.cpp
+  cpp/src/terrain/terrain_synthetic.cpp
+  cpp/src/terrain/terrain_file.cpp
+  cpp/src/terrain/gdal_support.cpp
+  cpp/src/terrain/raster_writer.cpp
+  cpp/src/radio/path_loss.cpp
+  cpp/src/radio/diffraction.cpp
+  cpp/src/radio/radio.cpp
+  cpp/src/radio/profile_walk.cpp
+  cpp/src/coverage/coverage.cpp
+  cpp/src/pca/pca.cpp
+  cpp/src/pca/pca_state.cpp
+  cpp/src/pca/map_compressor.cpp
+  cpp/src/pca/pca_analysis.cpp
+  cpp/src/config/config.cpp
+  cpp/src/config/config_yaml.cpp
+  cpp/src/config/config_emit.cpp
+  cpp/src/config/config_keys.cpp
+  cpp/src/config/config_yaml_guard.cpp
+  cpp/src/config/yaml_fields.cpp
+  cpp/src/config/agent_options.cpp
+  cpp/src/config/train_options.cpp
+  cpp/src/env/env.cpp
+  cpp/src/env/env_scenario.cpp
+  cpp/src/env/env_reward.cpp
+  cpp/src/env/vector_env.cpp
+  cpp/src/env/oracle.cpp
+  cpp/src/env/baselines.cpp
+  cpp/src/replay/sum_tree.cpp
+  cpp/src/replay/replay.cpp
+  cpp/src/replay/replay_io.cpp
+  cpp/src/replay/prioritized_replay.cpp
+  cpp/src/replay/memory_estimate.cpp
 )
 add_library(uavrelay::uavrelay ALIAS uavrelay)
 target_include_directories(uavrelay PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The internal headers of each module (cpp/src/<module>/*.hpp), by module path.
+target_include_directories(uavrelay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(uavrelay
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE GDAL::GDAL yaml-cpp BLAS::BLAS LAPACK::LAPACK)
 # -fno-math-errno: sqrt/log10 inline (the library never reads errno).
 # -ffp-contract=off: no fused multiply-adds behind our back, so the scalar
-# and AVX2 profile walks (cpp/src/profile_walk.hpp) agree bit for bit.
+# and AVX2 profile walks (cpp/src/radio/profile_walk.hpp) agree bit for bit.
 target_compile_options(uavrelay PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno
                        -ffp-contract=off)
 # The AVX2 profile walk, on x86-64 only; chosen at run time by CPU support.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  target_sources(uavrelay PRIVATE cpp/src/profile_walk_avx2.cpp
-                                  cpp/src/coverage_row_avx2.cpp
-                                  cpp/src/coverage_row_avx512.cpp)
-  set_source_files_properties(cpp/src/profile_walk_avx2.cpp cpp/src/coverage_row_avx2.cpp
+  target_sources(uavrelay PRIVATE cpp/src/radio/profile_walk_avx2.cpp
+                                  cpp/src/coverage/coverage_row_avx2.cpp
+                                  cpp/src/coverage/coverage_row_avx512.cpp)
+  set_source_files_properties(cpp/src/radio/profile_walk_avx2.cpp cpp/src/coverage/coverage_row_avx2.cpp
                               PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-  set_source_files_properties(cpp/src/coverage_row_avx512.cpp
+  set_source_files_properties(cpp/src/coverage/coverage_row_avx512.cpp
                               PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f")
   target_compile_definitions(uavrelay PRIVATE UAVRELAY_HAVE_AVX2_WALK)
 endif()
@@ -106,9 +114,6 @@ target_compile_definitions(uavrelay PUBLIC EIGEN_DONT_PARALLELIZE)
 if(UAVRELAY_BUILD_RL)
   find_package(Torch REQUIRED)
   add_library(uavrelay_rl STATIC
-    cpp/src/rl/yaml_fields.cpp
-    cpp/src/rl/agent_options.cpp
-    cpp/src/rl/train_options.cpp
     cpp/src/rl/networks.cpp
     cpp/src/rl/td3.cpp
     cpp/src/rl/checkpoint.cpp
@@ -157,30 +162,30 @@ if(UAVRELAY_BUILD_PYTHON)
   pybind11_add_module(_core
     bindings/module.cpp
     bindings/error.cpp
-    bindings/terrain.cpp
-    bindings/radio.cpp
-    bindings/coverage.cpp
-    bindings/pca.cpp
-    bindings/map_compressor.cpp
-    bindings/pca_analysis.cpp
-    bindings/config.cpp
-    bindings/env.cpp
+    bindings/terrain/terrain.cpp
+    bindings/radio/radio.cpp
+    bindings/coverage/coverage.cpp
+    bindings/pca/pca.cpp
+    bindings/pca/map_compressor.cpp
+    bindings/pca/pca_analysis.cpp
+    bindings/config/config.cpp
+    bindings/env/env.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
+  target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
   # The agents (training, trained agents) when uavrelay_rl is built; without
   # it `import uavrelay` still works and uavrelay.train raises an error
   # naming UAVRELAY_BUILD_RL. The bindings never include LibTorch headers.
   if(TARGET uavrelay_rl)
     target_sources(_core PRIVATE
-      bindings/rl/agent_options.cpp
-      bindings/rl/train_options.cpp
+      bindings/config/agent_options.cpp
+      bindings/config/train_options.cpp
       bindings/rl/checkpoint.cpp
       bindings/rl/trainer.cpp
       bindings/rl/trained_agent.cpp
     )
     target_link_libraries(_core PRIVATE uavrelay_rl)
     target_compile_definitions(_core PRIVATE UAVRELAY_WITH_RL=1)
-    target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
   endif()
   set_target_properties(_core PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay)

@@ -24,7 +24,7 @@ JOBS ?= 2
 SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
-.PHONY: all deps venv build install demo reproduce test test-cpp test-python test-package lint bench clean \
+.PHONY: all deps venv build install demo reproduce test test-layers test-cpp test-python test-package lint bench clean \
   asan-build test-asan test-asan-python tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
@@ -128,7 +128,11 @@ test-package: build
 test-python: install
 	$(PY) -m pytest -q tests/python
 
-test: deps test-cpp test-package test-python
+# The module layering of the C++ includes (scripts/check_layers.py).
+test-layers:
+	$(SYSTEM_PYTHON) scripts/check_layers.py
+
+test: deps test-layers test-cpp test-package test-python
 
 # Style: flake8 (Debian's python3-flake8) over every Python file, with the
 # settings of .flake8 (pycodestyle and pyflakes, 100 columns).

@@ -2,7 +2,7 @@
 // method (make bench). The growth table of docs/performance.md comes from here.
 #include <benchmark/benchmark.h>
 
-#include "uavrelay/coverage.hpp"
+#include "uavrelay/coverage/coverage.hpp"
 
 namespace {
 

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/config.hpp"
-#include "uavrelay/env.hpp"
-#include "uavrelay/vector_env.hpp"
+#include "uavrelay/config/config.hpp"
+#include "uavrelay/env/env.hpp"
+#include "uavrelay/env/vector_env.hpp"
 
 namespace {
 

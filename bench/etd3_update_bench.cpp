@@ -55,8 +55,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "uavrelay/rl/prioritized_replay.hpp"
-#include "uavrelay/rl/replay.hpp"
+#include "uavrelay/replay/prioritized_replay.hpp"
+#include "uavrelay/replay/replay.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace {

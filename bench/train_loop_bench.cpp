@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/config.hpp"
-#include "uavrelay/env.hpp"
-#include "uavrelay/rl/replay.hpp"
+#include "uavrelay/config/config.hpp"
+#include "uavrelay/env/env.hpp"
+#include "uavrelay/replay/replay.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trainer.hpp"
 

@@ -13,7 +13,7 @@ below, with the PyTorch E-TD3 agent of bench/etd3_update_torch.py (`tuned`:
 Adam(foreach=True), foreach Polyak, Q1 frozen for the actor step; the same
 update code, built here at the quick preset's widths agent.conv_channels
 [16, 32, 32] and agent.dense [256, 128, 128]) and a NumPy proportional
-prioritized replay that follows the C++ one (cpp/src/rl/prioritized_replay.cpp):
+prioritized replay that follows the C++ one (cpp/src/replay/prioritized_replay.cpp):
 a sum tree over the slots, new transitions at the running maximum priority,
 stratified draws (one uniform prefix per 1/batch of the total), importance
 weights (N P(i))^-beta over the batch maximum, beta linear from 0.4 to 1 over
@@ -108,7 +108,7 @@ def _etd3():
 
 class SumTree:
     """Sums of priorities over a power-of-two leaf array (as
-    cpp/src/rl/sum_tree.cpp); batch updates and searches NumPy-vectorised over
+    cpp/src/replay/sum_tree.cpp); batch updates and searches NumPy-vectorised over
     the indices, one tree level per step."""
 
     def __init__(self, capacity):
@@ -161,7 +161,7 @@ class SumTree:
 
 class PrioritizedReplay:
     """Proportional prioritized replay in NumPy, following
-    cpp/src/rl/prioritized_replay.cpp (see the module docstring)."""
+    cpp/src/replay/prioritized_replay.cpp (see the module docstring)."""
 
     def __init__(self, capacity, map_shape, vector_size, action_size, alpha, eps, beta0,
                  beta_steps, seed):

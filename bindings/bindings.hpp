@@ -4,7 +4,7 @@
 
 #include <pybind11/pybind11.h>
 
-#include "uavrelay/pca.hpp"
+#include "uavrelay/pca/pca.hpp"
 
 namespace uavrelay {
 struct CoverageSummary;
@@ -17,7 +17,7 @@ struct TrainOptions;
 namespace uavrelay::bindings {
 
 // {"mean_power_dbm", "total_power_dbm", "covered_fraction", "min_dbm",
-// "max_dbm", "threshold_dbm"} (bindings/coverage.cpp).
+// "max_dbm", "threshold_dbm"} (bindings/coverage/coverage.cpp).
 pybind11::dict CoverageSummaryDict(const CoverageSummary& summary);
 
 void RegisterError(pybind11::module_& m);
@@ -32,7 +32,7 @@ void RegisterEnv(pybind11::module_& m);
 
 #ifdef UAVRELAY_WITH_RL
 // {"algorithm": ..., one key per AgentOptionKeys() field} and {one key per
-// TrainOptionKeys() field} (bindings/rl/agent_options.cpp, train_options.cpp).
+// TrainOptionKeys() field} (bindings/config/agent_options.cpp, train_options.cpp).
 pybind11::dict AgentOptionsDict(const rl::AgentOptions& options);
 pybind11::dict TrainOptionsDict(const rl::TrainOptions& options);
 
@@ -45,7 +45,7 @@ void RegisterTrainedAgent(pybind11::module_& m);
 #endif
 
 // A uavrelay.IncrementalPCA (Python) holding a copy of `pca`, for
-// MapCompressor.pca (defined in bindings/pca.cpp, which owns that class).
+// MapCompressor.pca (defined in bindings/pca/pca.cpp, which owns that class).
 pybind11::object PcaToPython(const IncrementalPCA& pca);
 
 }  // namespace uavrelay::bindings

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/geometry.hpp"
+#include "uavrelay/terrain/geometry.hpp"
 
 namespace uavrelay::bindings {
 

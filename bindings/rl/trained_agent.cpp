@@ -26,7 +26,7 @@
 
 #include "bindings.hpp"
 #include "int_arg.hpp"
-#include "map_arrays.hpp"
+#include "pca/map_arrays.hpp"
 #include "uavrelay/error.hpp"
 
 namespace py = pybind11;

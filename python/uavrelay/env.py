@@ -232,7 +232,7 @@ BASELINE_POLICIES = tuple(_core.baseline_policies)
 
 def baseline_returns(env, episodes=1, seed_offset=0, random_seed=0,
                      policies=BASELINE_POLICIES, grid_xy=9, grid_z=5, refinements=3):
-    """Returns of the reference policies on ``env`` (cpp/include/uavrelay/baselines.hpp).
+    """Returns of the reference policies on ``env`` (cpp/include/uavrelay/env/baselines.hpp).
 
     ``env`` is a ``UavRelayEnv``, a ``_core.Environment``, or a config (path,
     dict or ``Config``) from which one is built. Policies: ``random``

@@ -1,50 +1,53 @@
-# GoogleTest suite, one file per core module (mirrors cpp/include/uavrelay/).
+# GoogleTest suite: one folder per module, mirroring cpp/include/uavrelay/.
 find_package(GTest REQUIRED)
 find_package(GDAL CONFIG REQUIRED)
 include(GoogleTest)
 
 set(UAVRELAY_CORE_TESTS
-  knife_edge_test
-  path_loss_test
-  diffraction_test
-  radio_test
-  terrain_test
-  terrain_file_test
-  terrain_file_forest_test
-  raster_writer_test
-  coverage_test
-  simd_test
-  pca_test
-  map_compressor_test
-  pca_analysis_test
-  config_test
-  env_test
-  env_reward_test
-  vector_env_test
-  concurrency_stress_test
-  oracle_test
-  baselines_test
+  radio/knife_edge_test
+  radio/path_loss_test
+  radio/diffraction_test
+  radio/radio_test
+  terrain/terrain_test
+  terrain/terrain_file_test
+  terrain/terrain_file_forest_test
+  terrain/raster_writer_test
+  coverage/coverage_test
+  coverage/simd_test
+  pca/pca_test
+  pca/map_compressor_test
+  pca/pca_analysis_test
+  config/config_test
+  config/agent_options_test
+  config/train_options_test
+  env/env_test
+  env/env_reward_test
+  env/vector_env_test
+  env/concurrency_stress_test
+  env/oracle_test
+  env/baselines_test
   bad_input_test
-  rl/sum_tree_test
-  rl/replay_test
-  rl/prioritized_replay_test
-  rl/replay_env_test
-  rl/memory_estimate_test
+  replay/sum_tree_test
+  replay/replay_test
+  replay/prioritized_replay_test
+  replay/replay_env_test
+  replay/memory_estimate_test
 )
 foreach(path ${UAVRELAY_CORE_TESTS})
-  get_filename_component(name ${path} NAME)  # rl/replay_test -> replay_test
+  get_filename_component(name ${path} NAME)  # replay/replay_test -> replay_test
   add_executable(${name} ${path}.cpp)
   target_link_libraries(${name} PRIVATE uavrelay GTest::gtest GTest::gtest_main GDAL::GDAL)
   # Tests may use the internal headers (ByteWriter/ByteReader) of cpp/src.
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src
                              ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE UAVRELAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
 # The agents (uavrelay_rl, LibTorch). networks_test is the one test that
 # includes LibTorch (autograd reference); the others use the public API.
 if(TARGET uavrelay_rl)
-  foreach(name agent_options_test train_options_test td3_test networks_test
+  foreach(name td3_test networks_test
                checkpoint_test trainer_test trained_agent_test concurrent_training_test)
     add_executable(${name} rl/${name}.cpp)
     target_link_libraries(${name} PRIVATE uavrelay_rl GTest::gtest GTest::gtest_main)

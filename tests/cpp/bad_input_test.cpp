@@ -17,18 +17,18 @@
 #include <string>
 #include <vector>
 
-#include "gdal_test_rasters.hpp"
+#include "terrain/gdal_test_rasters.hpp"
 #include "test_messages.hpp"
-#include "uavrelay/config.hpp"
-#include "uavrelay/coverage.hpp"
-#include "uavrelay/env.hpp"
+#include "uavrelay/config/config.hpp"
+#include "uavrelay/coverage/coverage.hpp"
+#include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
-#include "uavrelay/map_compressor.hpp"
-#include "uavrelay/oracle.hpp"
-#include "uavrelay/pca.hpp"
-#include "uavrelay/radio.hpp"
-#include "uavrelay/raster_writer.hpp"
-#include "uavrelay/terrain.hpp"
+#include "uavrelay/pca/map_compressor.hpp"
+#include "uavrelay/env/oracle.hpp"
+#include "uavrelay/pca/pca.hpp"
+#include "uavrelay/radio/radio.hpp"
+#include "uavrelay/terrain/raster_writer.hpp"
+#include "uavrelay/terrain/terrain.hpp"
 
 namespace uavrelay {
 namespace {

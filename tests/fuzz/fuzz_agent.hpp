@@ -3,7 +3,7 @@
 // a state is a few kilobytes and every input loads in microseconds.
 #pragma once
 
-#include "uavrelay/rl/agent_options.hpp"
+#include "uavrelay/config/agent_options.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace uavrelay::fuzz {

@@ -1,6 +1,6 @@
 // Shared by the harnesses (tests/fuzz/) and the corpus writer.
 //
-// The binary formats (pca_state_io.hpp, checkpoint.hpp) end in an FNV-1a
+// The binary formats (io/byte_stream.hpp, rl/checkpoint.hpp) end in an FNV-1a
 // checksum of everything before it, which a fuzzer almost never gets right.
 // So the binary harnesses take the file WITHOUT its last 8 bytes and append
 // the correct checksum: the mutations reach the field parsers. (A wrong
@@ -12,7 +12,8 @@
 #include <cstdint>
 #include <string>
 
-#include "pca_state_io.hpp"  // uavrelay::WithChecksum (cpp/src)
+#include "uavrelay/io/byte_stream.hpp"
+#include "uavrelay/io/checksum.hpp"
 
 namespace uavrelay::fuzz {
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "uavrelay/config.hpp"
+#include "uavrelay/config/config.hpp"
 #include "uavrelay/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

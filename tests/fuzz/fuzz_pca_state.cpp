@@ -1,4 +1,4 @@
-// libFuzzer harness: the PCA state files (cpp/src/pca_state_io.cpp) read by
+// libFuzzer harness: the PCA state files (cpp/src/pca/pca_state.cpp) read by
 // IncrementalPCA::Load and MapCompressor::Load, and the compressor state with
 // its pending maps that environment checkpoints embed
 // (MapCompressor::ReadState). Input: one selector byte (% 3 == 0:
@@ -15,10 +15,12 @@
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "pca_state_io.hpp"
+#include "uavrelay/io/byte_stream.hpp"
+#include "uavrelay/io/checksum.hpp"
+#include "uavrelay/io/file.hpp"
 #include "uavrelay/error.hpp"
-#include "uavrelay/map_compressor.hpp"
-#include "uavrelay/pca.hpp"
+#include "uavrelay/pca/map_compressor.hpp"
+#include "uavrelay/pca/pca.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <cpl_vsi.h>
 
 #include "uavrelay/error.hpp"
-#include "uavrelay/terrain.hpp"
+#include "uavrelay/terrain/terrain.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   CPLSetConfigOption("CPL_LOG", "/dev/null");  // quiet GDAL warnings

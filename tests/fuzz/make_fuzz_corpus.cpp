@@ -8,13 +8,14 @@
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "pca_state_io.hpp"
-#include "uavrelay/config.hpp"
-#include "uavrelay/map_compressor.hpp"
-#include "uavrelay/pca.hpp"
-#include "uavrelay/raster_writer.hpp"
+#include "uavrelay/io/byte_stream.hpp"
+#include "uavrelay/io/file.hpp"
+#include "uavrelay/config/config.hpp"
+#include "uavrelay/pca/map_compressor.hpp"
+#include "uavrelay/pca/pca.hpp"
+#include "uavrelay/terrain/raster_writer.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
-#include "uavrelay/terrain.hpp"
+#include "uavrelay/terrain/terrain.hpp"
 
 #ifdef UAVRELAY_FUZZ_RL
 #include "fuzz_agent.hpp"

@@ -1,6 +1,6 @@
 """Tests of uavrelay.Terrain.from_file and uavrelay.write_geotiff.
 
-Mirrors tests/cpp/terrain_file_test.cpp and raster_writer_test.cpp: rasters
+Mirrors tests/cpp/terrain/terrain_file_test.cpp and raster_writer_test.cpp: rasters
 are written with GDAL's Python bindings (python3-gdal) into tmp_path, in a
 projected CRS (EPSG:32629 plane, which bilinear resampling must reproduce), a
 geographic CRS (EPSG:4326, warped to the local UTM zone), with nodata holes,

@@ -7,7 +7,7 @@
 // bit-identical maxima, and a per-row finish (J(v), Bullington, path loss)
 // four cells at a time with its own log10 and exp. A map from the
 // vectorised path equals the scalar one to within one float32 rounding step
-// (tests/cpp/simd_test.cpp), so the choice changes speed only; docs/
+// (tests/cpp/coverage/simd_test.cpp), so the choice changes speed only; docs/
 // performance.md gives the speed-up.
 //
 // The vectorised path runs when the CPU supports AVX2 and FMA (AVX-512F for

@@ -6,7 +6,8 @@
 #include <limits>
 #include <string>
 
-#include "pca_state_io.hpp"
+#include "uavrelay/io/byte_stream.hpp"
+#include "uavrelay/io/file.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {

@@ -1,6 +1,6 @@
 // The Table 1 networks: shapes, initialisation, forward and backward passes,
 // and the fused Adam and Polyak kernels (networks.hpp).
-#include "networks.hpp"
+#include "rl/networks.hpp"
 
 #include <omp.h>
 

@@ -17,9 +17,9 @@
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 
-#include "networks.hpp"
-#include "pca_state_io.hpp"
-#include "uavrelay/env.hpp"
+#include "rl/networks.hpp"
+#include "uavrelay/io/byte_stream.hpp"
+#include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {

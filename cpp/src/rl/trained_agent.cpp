@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "uavrelay/baselines.hpp"
+#include "uavrelay/env/baselines.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
 

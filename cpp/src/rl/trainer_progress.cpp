@@ -1,5 +1,5 @@
 // The training progress display (trainer_progress.hpp).
-#include "trainer_progress.hpp"
+#include "rl/trainer_progress.hpp"
 
 #include <algorithm>
 #include <cmath>

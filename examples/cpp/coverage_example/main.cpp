@@ -2,8 +2,8 @@
 // Prints the summary of eq. 6 and the received power under the UAV.
 #include <cstdio>
 
-#include "uavrelay/coverage.hpp"
-#include "uavrelay/terrain.hpp"
+#include "uavrelay/coverage/coverage.hpp"
+#include "uavrelay/terrain/terrain.hpp"
 #include "uavrelay/version.hpp"
 
 int main() {

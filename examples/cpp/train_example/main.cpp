@@ -5,7 +5,7 @@
 #include <exception>
 #include <string>
 
-#include "uavrelay/config.hpp"
+#include "uavrelay/config/config.hpp"
 #include "uavrelay/rl/trained_agent.hpp"
 #include "uavrelay/rl/trainer.hpp"
 

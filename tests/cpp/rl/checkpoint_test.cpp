@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "pca_state_io.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {

@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "trainer_fixtures.hpp"
+#include "rl/trainer_fixtures.hpp"
 #include "uavrelay/rl/trainer.hpp"
 
 namespace uavrelay::rl {

@@ -15,8 +15,8 @@
 
 #include <gtest/gtest.h>
 
-#include "pca_state_io.hpp"  // WithChecksum
-#include "random_batch.hpp"
+#include "uavrelay/io/checksum.hpp"
+#include "rl/random_batch.hpp"
 #include "test_messages.hpp"
 #include "uavrelay/error.hpp"
 

@@ -15,7 +15,7 @@
 
 #include <gtest/gtest.h>
 
-#include "uavrelay/config.hpp"
+#include "uavrelay/config/config.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
 #include "uavrelay/rl/trainer.hpp"
 

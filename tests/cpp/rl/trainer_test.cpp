@@ -16,14 +16,14 @@
 #include <gtest/gtest.h>
 
 #include "uavrelay/blas.hpp"
-#include "uavrelay/env.hpp"
+#include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
-#include "uavrelay/rl/replay.hpp"
+#include "uavrelay/replay/replay.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trained_agent.hpp"
 #include "test_messages.hpp"
-#include "trainer_fixtures.hpp"
+#include "rl/trainer_fixtures.hpp"
 
 namespace uavrelay::rl {
 namespace {

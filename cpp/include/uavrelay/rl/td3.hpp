@@ -41,7 +41,7 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/rl/agent_options.hpp"
+#include "uavrelay/config/agent_options.hpp"
 
 namespace uavrelay::rl {
 

@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/baselines.hpp"
-#include "uavrelay/config.hpp"
-#include "uavrelay/env.hpp"
-#include "uavrelay/oracle.hpp"
-#include "uavrelay/rl/agent_options.hpp"
+#include "uavrelay/env/baselines.hpp"
+#include "uavrelay/config/config.hpp"
+#include "uavrelay/env/env.hpp"
+#include "uavrelay/env/oracle.hpp"
+#include "uavrelay/config/agent_options.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace uavrelay::rl {

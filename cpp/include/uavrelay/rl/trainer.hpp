@@ -61,10 +61,10 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/config.hpp"
+#include "uavrelay/config/config.hpp"
 #include "uavrelay/error.hpp"
-#include "uavrelay/rl/agent_options.hpp"
-#include "uavrelay/rl/train_options.hpp"
+#include "uavrelay/config/agent_options.hpp"
+#include "uavrelay/config/train_options.hpp"
 
 namespace uavrelay {
 class Environment;

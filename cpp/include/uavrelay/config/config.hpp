@@ -1,0 +1,210 @@
+// Typed configuration of an experiment (Table 2, Table 3 and the paper's
+// text), loaded from YAML with yaml-cpp and validated in one place.
+//
+// Every field has a default; a YAML file or an override only sets what it
+// names. Keys are dotted paths from the root, the same in YAML, in
+// overrides (`--set env.grid.cells=64` on the command line,
+// `overrides={"env.grid.cells": 64}` in Python) and in error messages:
+//   "env.users.count: must be >= 1, got 0",
+//   "env.grid.celss: unknown key (did you mean env.grid.cells?)".
+// Unknown keys, wrong types and impossible values are errors
+// (std::invalid_argument naming the full key path; parse errors add the
+// source, line and column). Nested and dotted spellings are the same key
+// ("env: {grid: {cells: 8}}" == "env.grid.cells: 8"). ConfigToYaml writes
+// the resolved configuration, which every run stores next to its results.
+// The key reference is docs/config.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uavrelay/radio/diffraction.hpp"
+#include "uavrelay/pca/map_compressor.hpp"
+#include "uavrelay/radio/radio.hpp"
+
+namespace uavrelay {
+
+struct TerrainConfig {
+  std::string source = "synthetic";  // "synthetic" or "file"
+  // synthetic
+  double relief_m = 300.0;
+  double forest_fraction = 0.3;
+  std::optional<std::int64_t> seed;  // unset: the run's seed
+  // file
+  std::string dem_path;
+  std::string forest_path;
+  std::vector<int> forest_classes = {1};
+  std::string forest_resampling = "mode";
+  std::optional<std::array<double, 2>> center;
+  bool center_is_lonlat = true;
+};
+
+struct RadioConfig {
+  double carrier_hz = 2.0e9;
+  std::string diffraction = "bullington";
+  double earth_k = 4.0 / 3.0;
+  double forest_loss_db = 5.0;
+  double canopy_height_m = 20.0;
+};
+
+struct UsersConfig {
+  int count = 15;               // Table 2
+  double height_m = 1.5;        // Table 2
+  double max_spread_m = 10000;  // Table 2: max distance between users
+  std::string mobility = "static";  // "static" or "random_walk"
+  double speed_m_per_step = 0.0;    // random walk step length
+};
+
+struct BaseStationConfig {
+  double height_m = 10.0;     // Table 2
+  double power_dbm = 36.98;   // Table 2
+};
+
+struct UavsConfig {
+  int count = 1;                 // Table 2 (the action space allows n)
+  double power_dbm = 36.98;      // Table 2
+  double min_height_m = 10.0;    // Table 2: relay height 10-300 m
+  double max_height_m = 300.0;
+  std::string start = "above_bs";  // "above_bs" or "random"
+  double start_height_m = 100.0;
+};
+
+struct MovementConfig {
+  double max_horizontal_m = 500.0;  // per step and axis, at |action| = 1
+  double max_vertical_m = 30.0;
+};
+
+struct EpisodeConfig {
+  int steps = 100;
+};
+
+struct ScenarioConfig {
+  // "per_episode": users and BS redrawn at every reset; "per_run": drawn
+  // once from the run's seed (the paper's Fig. 4 uses fixed users).
+  std::string redraw = "per_run";
+};
+
+// The defaults are the formulation that learns (docs/learning.md): r2 off,
+// r1 as the overshoot penalty, r3 the weakest user's power;
+// configs/paper.yaml and configs/paper-printed.yaml keep the paper's
+// readings (c2 = 1, r1 step, r3 printed or normalised_min).
+struct RewardConfig {
+  double c1 = 1.0;  // r1, eq. 10-11
+  double c2 = 0.0;  // r2, eq. 12
+  double c3 = 1.0;  // r3, eq. 13
+  // "step": r1 = 0 on a step where a UAV tried to leave (eqs. 10-11);
+  // "graded": r1 = 1 - the largest attempted overshoot past a bound, as a
+  // fraction of that axis's maximum step (0 when pushing into a bound at
+  // full speed from it, 1 inside), so the penalty grows with the push;
+  // "overshoot": minus that fraction (0 inside, -1 for a full push), the
+  // graded reading without its constant 1 per step.
+  std::string r1 = "overshoot";
+  std::string r2 = "signed";  // "signed" or "printed"
+  // "printed": r3 = min P / mean |P| in dBm (eq. 13); "normalised_min":
+  // (min P - observation.min_dbm) / (observation.max_dbm - min_dbm), which
+  // grows with the weakest user's power (docs/env.md explains why).
+  std::string r3 = "normalised_min";
+  std::optional<double> backhaul_min_dbm;  // constraint on the BS-UAV link
+  double backhaul_penalty = 1.0;           // subtracted when it is violated
+};
+
+struct ObservationConfig {
+  std::string mode = "pca_stack";  // "raw", "pca" or "pca_stack"
+  double min_dbm = -150.0;         // map normalisation range
+  double max_dbm = -40.0;
+  // Sensitivity for info's covered fraction of the map.
+  double coverage_threshold_dbm = -100.0;
+};
+
+struct PcaConfig {
+  std::string mode = "rows";  // "rows" or "maps"
+  std::optional<int> n_components;
+  std::optional<double> fraction;
+  std::optional<double> variance = 0.995;  // the paper's 99.5%
+  int stack_depth = 4;
+  int fit_batch_maps = 100;
+  int warmup_maps = 100;      // maps from random positions before training
+  // Algorithm 1 keeps partial-fitting while acting; off by default, so the
+  // basis is the warm-up's: a drifting basis (sign flips included) leaves
+  // the replay's frames in older bases (docs/learning.md, round 4).
+  bool fit_while_acting = false;
+};
+
+struct EnvConfig {
+  double area_m = 28000.0;  // Table 2: 28 km x 28 km
+  int cells = 64;           // env.grid.cells (the paper gives no grid size)
+  TerrainConfig terrain;
+  RadioConfig radio;
+  UsersConfig users;
+  BaseStationConfig bs;
+  UavsConfig uavs;
+  MovementConfig movement;
+  EpisodeConfig episode;
+  ScenarioConfig scenario;
+  RewardConfig reward;
+  ObservationConfig observation;
+  PcaConfig pca;
+};
+
+struct Config {
+  std::int64_t seed = 0;
+  EnvConfig env;
+  // Sections that later layers (agents, experiments) own, kept as YAML
+  // text so one file configures a whole run; validated by their owner.
+  // The text is canonical (docs/config.md: block mappings, aliases
+  // resolved, one spelling per number), so equal content compares equal.
+  std::map<std::string, std::string> extra_sections;
+
+  // Throws std::invalid_argument naming the full key path.
+  void Validate() const;
+};
+
+// Field by field (extra sections by their text).
+bool operator==(const Config& a, const Config& b);
+inline bool operator!=(const Config& a, const Config& b) { return !(a == b); }
+
+// Parses YAML text; `source` names the file in messages. Overrides are
+// "dotted.key=value" strings, applied after the text, values parsed as YAML
+// scalars or flow sequences ("[1, 2]"; a flow mapping for a whole section;
+// empty is null); a key may also point into an extra section
+// ("agent.td3.actor_lr=5e-4"). A string without '=' is an error
+// ("override 'abc': expected KEY=VALUE").
+Config ConfigFromYaml(const std::string& yaml, const std::string& source = "",
+                      const std::vector<std::string>& overrides = {});
+// Reads and parses a file; uavrelay::Error when it cannot be read.
+Config LoadConfig(const std::string& path,
+                  const std::vector<std::string>& overrides = {});
+Config DefaultConfig(const std::vector<std::string>& overrides = {});
+// A copy of `config` with overrides applied (as one layer, see below), then
+// validated.
+Config WithOverrides(const Config& config,
+                     const std::vector<std::string>& overrides);
+
+// PCA selection: n_components, fraction and variance are exclusive. Within
+// one layer (a YAML document, or one call's list of overrides), setting one
+// of them to a value clears those the layer does not name; so
+// `env.pca.n_components=8` replaces the default variance 0.995, while
+// naming two with values in one layer is an error.
+
+// The resolved configuration as YAML: every key with its value (null for
+// unset optionals), then the extra sections; ConfigFromYaml of it gives
+// back an equal Config.
+std::string ConfigToYaml(const Config& config);
+
+// The names of the sections that may appear in extra_sections:
+// "agent", "train", "experiment".
+const std::vector<std::string>& ExtraConfigSections();
+
+// Every key path of the typed configuration ("seed", "env.area_m",
+// "env.grid.cells", ...), in the order of docs/config.md.
+const std::vector<std::string>& ConfigKeyPaths();
+
+// Conversions used by the environment.
+RadioModel ToRadioModel(const RadioConfig& radio);
+MapCompressorOptions ToCompressorOptions(const PcaConfig& pca);
+
+}  // namespace uavrelay

@@ -1,0 +1,224 @@
+// The UAV relay environment: the learning problem of the paper, sections
+// II-III and Table 2, as a Gymnasium-shaped C++ class (no LibTorch).
+//
+// State (section II-C "State Representation"): the coverage map C of eq. 8
+// (raw and normalised, or PCA-compressed, or the E-TD3 stack of the current
+// and previous compressed maps) and the positions of the BS, the UAVs and
+// the users, normalised to [0, 1] (x / area, y / area, z / max UAV height).
+// Action (eq. 9): for each UAV a (dx, dy, dz) in [-1, 1]^3, scaled by
+// env.movement (max_horizontal_m, max_vertical_m); positions are clipped to
+// the area and to [min_height_m, max_height_m] above ground. Values outside
+// [-1, 1] are clipped; NaN, infinities and wrong sizes are errors.
+// Reward (eqs. 10-14, as read in docs/model.md and docs/env.md):
+//   r1 = 1 while every UAV stays inside the bounds; 0 on a step where one
+//        tried to leave (the position is clipped either way); "graded":
+//        1 - the largest overshoot as a fraction of the axis's max step;
+//        "overshoot": minus that fraction (0 inside the bounds);
+//   r2 = ||p_t - p_t-1|| / mean_j ||u_j - p_t||  ("printed"), or the same
+//        with the sign of the decrease of the mean user distance
+//        ("signed", default); averaged over UAVs. Distances are 3-D with
+//        heights above sea level (ground + AGL); both mean distances are
+//        to the users' positions after this step's random walk, so the
+//        sign reflects the UAV's own motion (0 when it did not change);
+//   r3 = min_j P_j / mean_j |P_j| over the users' received powers P_j (dBm,
+//        best server, eqs. 2 and 4);
+//   r  = c1 r1 + c2 r2 + c3 r3 - (backhaul penalty when the BS-UAV power,
+//        eqs. 1 and 3, is below reward.backhaul_min_dbm).
+// Episodes end by time limit only: `truncated` after env.episode.steps,
+// `terminated` is always false. Randomness: every draw comes from streams
+// derived from config.seed (or the seed given to Reset) by DeriveSeed:
+//   scenario  the per-run BS and users (drawn once, at construction);
+//   episode   UAV start, per-episode BS and users, user random walk
+//             (Reset(seed) restarts it from DeriveSeed(seed, episode), and a
+//             new environment's stream equals Reset(config.seed)'s);
+//   warm-up   the random UAV positions of the PCA warm-up maps.
+// Scenario: the BS uniform over the area at bs.height_m; a cluster centre
+// uniform over the area and each user uniform in the disc of diameter
+// users.max_spread_m around it (clipped to the area), at users.height_m.
+// UAV start "above_bs": above the BS at start_height_m (several UAVs on a
+// 100 m circle around it); "random": uniform over the area and heights.
+// Single-threaded (the coverage map runs on one thread); VectorEnvironment
+// runs environments in parallel.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "uavrelay/config/config.hpp"
+#include "uavrelay/coverage/coverage.hpp"
+#include "uavrelay/terrain/geometry.hpp"
+#include "uavrelay/pca/map_compressor.hpp"
+#include "uavrelay/terrain/terrain.hpp"
+
+namespace uavrelay {
+
+// Positions in the grid frame, z above ground.
+struct Scenario {
+  Point3 bs;
+  std::vector<Point3> users;
+  std::vector<Point3> uavs;
+};
+
+struct RewardTerms {
+  double r1 = 0.0, r2 = 0.0, r3 = 0.0;
+  double penalty = 0.0;  // backhaul constraint
+  double total = 0.0;
+};
+
+// What the power terms of the reward see for a set of UAV positions.
+struct PowerEvaluation {
+  std::vector<double> user_power_dbm;      // best server per user
+  std::vector<int> user_server;            // index of that UAV
+  std::vector<double> backhaul_power_dbm;  // per UAV, BS -> UAV
+  double r3 = 0.0;  // min / mean |P|; 0 when every P is 0 dBm
+  double min_user_power_dbm = 0.0;
+  double mean_user_power_dbm = 0.0;  // arithmetic mean of the dBm values
+};
+
+struct StepInfo {
+  int step = 0;  // steps taken in this episode
+  RewardTerms reward;
+  PowerEvaluation power;
+  CoverageSummary coverage;  // of the raw map, observation.coverage_threshold_dbm
+  bool out_of_bounds = false;
+  Scenario scenario;  // positions after the step
+};
+
+struct Observation {
+  // map_shape(): raw: (P - min_dbm) / (max_dbm - min_dbm) clipped to [0, 1];
+  // pca / pca_stack: the compressor's image / stack (dB scores) divided by
+  // (max_dbm - min_dbm), not clipped.
+  RowMatrixXf map;
+  std::vector<float> vector;  // 3 * (1 + n_uavs + n_users), in [0, 1]
+};
+
+class Environment {
+ public:
+  // Builds the terrain, draws the per-run scenario, and for the PCA
+  // observation modes fits the compressor on env.pca.warmup_maps maps from
+  // random UAV positions (chunks of env.pca.fit_batch_maps; every core
+  // unless called inside an OpenMP parallel region) and freezes its
+  // component count. Throws std::invalid_argument for an invalid config.
+  explicit Environment(const Config& config);
+  // The same, with the PCA warm-up drawn from warmup_seed instead of
+  // config.seed: environments built with the same terrain and warm-up seed
+  // get the same compressor basis and observation shape
+  // (VectorEnvironment relies on it).
+  Environment(const Config& config, std::uint64_t warmup_seed);
+  ~Environment();
+  Environment(Environment&&) noexcept;
+
+  // Starts an episode. A seed re-seeds the episode streams (UAV start,
+  // per-episode scenario, user mobility); without one they continue.
+  const Observation& Reset(std::optional<std::uint64_t> seed = std::nullopt);
+  // The same, with the UAVs at `start` (num_uavs() points, x and y in
+  // [0, area], z in [env.uavs.min_height_m, max_height_m]) instead of
+  // env.uavs.start's draw; the episode streams advance as Reset's do, so a
+  // later Reset continues as it would have. Exploring starts for a trainer.
+  // Throws std::invalid_argument naming start[i] for a wrong count or an
+  // out-of-bounds point.
+  const Observation& Reset(std::optional<std::uint64_t> seed,
+                           const std::vector<Point3>& start);
+
+  struct StepResult {
+    const Observation& observation;
+    double reward;
+    bool terminated;
+    bool truncated;
+    const StepInfo& info;
+  };
+  // action: action_size() values (UAV-major: dx0, dy0, dz0, dx1, ...).
+  // Throws std::logic_error before Reset or after the episode ended,
+  // std::invalid_argument for a wrong size or non-finite values.
+  StepResult Step(const float* action, int size);
+
+  int action_size() const { return 3 * num_uavs_; }
+  std::pair<int, int> map_shape() const;
+  int vector_size() const;
+  int num_uavs() const { return num_uavs_; }
+  bool needs_reset() const { return needs_reset_; }
+
+  const Config& config() const { return config_; }
+  const Terrain& terrain() const { return *terrain_; }
+  const RadioModel& radio() const { return radio_; }
+  const Scenario& scenario() const { return scenario_; }
+  const Observation& observation() const { return obs_; }
+  const StepInfo& info() const { return info_; }
+  // The last raw coverage map (dBm, best server over UAVs), row-major.
+  const std::vector<float>& coverage_map() const { return map_dbm_; }
+  // nullptr in the raw observation mode.
+  const MapCompressor* compressor() const { return compressor_.get(); }
+
+  // Checkpoint state, written at an episode boundary (needs_reset()): the
+  // episode random stream and the compressor (basis and maps not fitted
+  // yet). Terrain, per-run scenario and warm-up follow from the config, so
+  // a new Environment of the same config plus LoadState continues exactly
+  // where the saved one stood. LoadState throws uavrelay::Error naming
+  // `source` for a corrupt state or one written for another config;
+  // SaveState throws std::logic_error in the middle of an episode.
+  std::string SaveState() const;
+  void LoadState(const std::string& bytes, const std::string& source);
+
+  // The power terms for UAVs at the given positions over the current
+  // scenario (no state change); the scenario oracle calls this.
+  PowerEvaluation EvaluatePower(const std::vector<Point3>& uavs) const;
+
+ private:
+  // env_scenario.cpp
+  void BuildTerrain();
+  void DrawScenario(std::mt19937_64& rng);
+  void PlaceUavs(std::mt19937_64& rng);
+  void MoveUsers();
+  void WarmUpCompressor(std::uint64_t warmup_seed);
+  // env.cpp
+  // Both Resets; `start` (validated) replaces the drawn UAV positions.
+  const Observation& StartEpisode(std::optional<std::uint64_t> seed,
+                                  const std::vector<Point3>* start);
+  void RequireAction(const float* action, int size) const;
+  void UpdateCoverage();  // map_dbm_, info_.power, info_.coverage
+  void Observe();
+  // env_reward.cpp: EvaluatePower without validation or allocation once
+  // `out` has its sizes; `scratch` is reused across calls.
+  void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
+                         PowerEvaluation* out) const;
+  // Mean 3-D distance (heights above sea level) from a UAV to the users.
+  double MeanUserDistance(const Point3& uav) const;
+  // overshoot: the largest attempted move past a bound over UAVs and axes,
+  // as a fraction of that axis's maximum step (0 inside the bounds).
+  RewardTerms ScoreStep(bool out_of_bounds, double overshoot) const;
+
+  Config config_;
+  int num_uavs_ = 1;
+  double area_m_ = 0.0;  // terrain side; bounds and normalisation
+  std::unique_ptr<Terrain> terrain_;
+  RadioModel radio_;
+  double log10_carrier_ = 0.0, wavelength_m_ = 0.0;
+  CoverageOptions coverage_options_;
+  std::unique_ptr<MapCompressor> compressor_;
+  Scenario scenario_;
+  Scenario run_scenario_;  // the per-run draw (BS, users), restored by Reset
+  std::mt19937_64 scenario_rng_, episode_rng_;
+  std::vector<float> map_dbm_;
+  Observation obs_;
+  StepInfo info_;
+  // Step work space: UAV positions and mean user distances before the move.
+  std::vector<Point3> previous_uavs_;
+  std::vector<double> distance_before_;
+  PathProfile scratch_;
+  int step_ = 0;
+  bool needs_reset_ = true;
+  bool episode_ended_ = false;
+};
+
+// r1 on a step that stays inside the bounds: 1 (step, graded) or 0
+// (overshoot); what hovering earns from r1.
+double InBoundsR1(const RewardConfig& reward);
+
+// A 64-bit seed for stream `stream` of run seed `seed` (SplitMix64), so that
+// streams are independent and stable across versions.
+std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream);
+
+}  // namespace uavrelay

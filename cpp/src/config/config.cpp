@@ -1,0 +1,286 @@
+// Validation of the typed configuration (the one place its rules live),
+// comparison, file loading and the conversions the environment uses. YAML
+// parsing is in config_yaml.cpp, emission in config_emit.cpp; the rules are
+// listed in docs/config.md.
+#include "uavrelay/config/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <stdexcept>
+
+#include "config/config_fields.hpp"
+#include "uavrelay/error.hpp"
+
+namespace uavrelay {
+namespace {
+
+using config_internal::ForEachField;
+using config_internal::NullableString;
+
+// Bounds of ours (the paper gives none): they keep every derived quantity
+// finite and catch unit mistakes.
+constexpr double kMaxAreaM = 1.0e6;         // 1000 km
+constexpr int kMaxCells = 4096;             // MapCompressor's limit
+constexpr double kMaxHeightM = 1.0e4;       // antenna heights AGL
+constexpr double kMaxReliefM = 1.0e4;
+constexpr double kMaxDistanceM = 1.0e7;
+constexpr double kMaxAbsDb = 1000.0;        // powers and losses, dB(m)
+constexpr double kMaxCarrierHz = 1.0e12;
+constexpr double kMaxEarthK = 1.0e6;
+constexpr double kMaxAbsWeight = 1.0e6;     // reward weights and penalty
+constexpr int kMaxUsers = 10000;
+constexpr int kMaxUavs = 100;
+constexpr int kMaxSteps = 10000000;
+constexpr int kMaxStackDepth = 64;
+constexpr int kMaxMaps = 10000000;          // fit batches and warm-up maps
+constexpr std::size_t kMaxFileBytes = 16u << 20;
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) {
+  throw std::invalid_argument(path + ": " + what);
+}
+
+void IntIn(const std::string& path, std::int64_t v, std::int64_t lo,
+           std::int64_t hi) {
+  if (v < lo) Fail(path, "must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
+  if (v > hi) Fail(path, "must be <= " + std::to_string(hi) + ", got " + std::to_string(v));
+}
+
+// Finite and in [lo, hi] ((lo, hi] when lo_open).
+void RealIn(const std::string& path, double v, double lo, double hi,
+            bool lo_open = false) {
+  if (!std::isfinite(v)) Fail(path, "must be finite, got " + FormatValue(v));
+  if (lo_open && !(v > lo)) Fail(path, "must be > " + FormatValue(lo) + ", got " + FormatValue(v));
+  if (v < lo) Fail(path, "must be >= " + FormatValue(lo) + ", got " + FormatValue(v));
+  if (v > hi) Fail(path, "must be <= " + FormatValue(hi) + ", got " + FormatValue(v));
+}
+
+void OneOf(const std::string& path, const std::string& v,
+           std::initializer_list<const char*> allowed) {
+  std::string list;
+  for (const char* a : allowed) {
+    if (v == a) return;
+    list += (list.empty() ? "" : ", ") + std::string(a);
+  }
+  Fail(path, "must be one of " + list + "; got '" + config_internal::Printable(v, 60) + "'");
+}
+
+// Runs a parser of the core (ParseDiffraction, ParseCompressionMode) and
+// puts the section in front of the field it names.
+template <typename F>
+void ParsedBy(const std::string& section, F&& parse) {
+  try {
+    parse();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(section + "." + e.what());
+  }
+}
+
+void ValidateTerrain(const EnvConfig& env) {
+  const TerrainConfig& t = env.terrain;
+  OneOf("env.terrain.source", t.source, {"synthetic", "file"});
+  RealIn("env.terrain.relief_m", t.relief_m, 0.0, kMaxReliefM);
+  RealIn("env.terrain.forest_fraction", t.forest_fraction, 0.0, 1.0);
+  if (t.seed) IntIn("env.terrain.seed", *t.seed, 0, INT64_MAX);
+  if (!config_internal::IsUtf8(t.dem_path)) Fail("env.terrain.dem_path", "must be UTF-8 text");
+  if (!config_internal::IsUtf8(t.forest_path)) {
+    Fail("env.terrain.forest_path", "must be UTF-8 text");
+  }
+  if (t.source == "file" && t.dem_path.empty()) {
+    Fail("env.terrain.dem_path", "required when env.terrain.source is 'file'");
+  }
+  OneOf("env.terrain.forest_resampling", t.forest_resampling, {"mode", "nearest"});
+  if (t.center) {
+    const double x = (*t.center)[0], y = (*t.center)[1];
+    if (!std::isfinite(x) || !std::isfinite(y)) {
+      Fail("env.terrain.center", "must be finite, got [" + FormatValue(x) + ", " +
+                                     FormatValue(y) + "]");
+    }
+    if (t.center_is_lonlat && !(std::abs(x) <= 180.0 && std::abs(y) <= 90.0)) {
+      Fail("env.terrain.center", "must be [longitude in [-180, 180], latitude in "
+                                 "[-90, 90]] with center_is_lonlat, got [" +
+                                     FormatValue(x) + ", " + FormatValue(y) + "]");
+    }
+  }
+}
+
+void ValidateRadioAndAgents(const EnvConfig& env) {
+  const RadioConfig& r = env.radio;
+  RealIn("env.radio.carrier_hz", r.carrier_hz, 0.0, kMaxCarrierHz, /*lo_open=*/true);
+  ParsedBy("env.radio", [&] { ParseDiffraction(r.diffraction); });
+  RealIn("env.radio.earth_k", r.earth_k, 0.0, kMaxEarthK, /*lo_open=*/true);
+  RealIn("env.radio.forest_loss_db", r.forest_loss_db, 0.0, kMaxAbsDb);
+  RealIn("env.radio.canopy_height_m", r.canopy_height_m, 0.0, kMaxHeightM);
+
+  const UsersConfig& u = env.users;
+  IntIn("env.users.count", u.count, 1, kMaxUsers);
+  RealIn("env.users.height_m", u.height_m, 0.0, kMaxHeightM);
+  RealIn("env.users.max_spread_m", u.max_spread_m, 0.0, kMaxDistanceM, /*lo_open=*/true);
+  OneOf("env.users.mobility", u.mobility, {"static", "random_walk"});
+  RealIn("env.users.speed_m_per_step", u.speed_m_per_step, 0.0, kMaxDistanceM);
+
+  RealIn("env.bs.height_m", env.bs.height_m, 0.0, kMaxHeightM);
+  RealIn("env.bs.power_dbm", env.bs.power_dbm, -kMaxAbsDb, kMaxAbsDb);
+
+  const UavsConfig& a = env.uavs;
+  IntIn("env.uavs.count", a.count, 1, kMaxUavs);
+  RealIn("env.uavs.power_dbm", a.power_dbm, -kMaxAbsDb, kMaxAbsDb);
+  RealIn("env.uavs.min_height_m", a.min_height_m, 0.0, kMaxHeightM);
+  RealIn("env.uavs.max_height_m", a.max_height_m, 0.0, kMaxHeightM);
+  if (a.min_height_m > a.max_height_m) {
+    Fail("env.uavs.min_height_m", "must be <= env.uavs.max_height_m (" +
+                                      FormatValue(a.max_height_m) + "), got " +
+                                      FormatValue(a.min_height_m));
+  }
+  OneOf("env.uavs.start", a.start, {"above_bs", "random"});
+  RealIn("env.uavs.start_height_m", a.start_height_m, 0.0, kMaxHeightM);
+  if (a.start_height_m < a.min_height_m || a.start_height_m > a.max_height_m) {
+    Fail("env.uavs.start_height_m",
+         "must be in [env.uavs.min_height_m, env.uavs.max_height_m] = [" +
+             FormatValue(a.min_height_m) + ", " + FormatValue(a.max_height_m) + "], got " +
+             FormatValue(a.start_height_m));
+  }
+  RealIn("env.movement.max_horizontal_m", env.movement.max_horizontal_m, 0.0, kMaxDistanceM);
+  RealIn("env.movement.max_vertical_m", env.movement.max_vertical_m, 0.0, kMaxDistanceM);
+}
+
+void ValidateLearningProblem(const EnvConfig& env) {
+  IntIn("env.episode.steps", env.episode.steps, 1, kMaxSteps);
+  OneOf("env.scenario.redraw", env.scenario.redraw, {"per_episode", "per_run"});
+
+  const RewardConfig& w = env.reward;
+  RealIn("env.reward.c1", w.c1, -kMaxAbsWeight, kMaxAbsWeight);
+  RealIn("env.reward.c2", w.c2, -kMaxAbsWeight, kMaxAbsWeight);
+  RealIn("env.reward.c3", w.c3, -kMaxAbsWeight, kMaxAbsWeight);
+  OneOf("env.reward.r1", w.r1, {"step", "graded", "overshoot"});
+  OneOf("env.reward.r2", w.r2, {"signed", "printed"});
+  OneOf("env.reward.r3", w.r3, {"printed", "normalised_min"});
+  if (w.backhaul_min_dbm) {
+    RealIn("env.reward.backhaul_min_dbm", *w.backhaul_min_dbm, -kMaxAbsDb, kMaxAbsDb);
+  }
+  RealIn("env.reward.backhaul_penalty", w.backhaul_penalty, 0.0, kMaxAbsWeight);
+
+  const ObservationConfig& o = env.observation;
+  OneOf("env.observation.mode", o.mode, {"raw", "pca", "pca_stack"});
+  RealIn("env.observation.min_dbm", o.min_dbm, -kMaxAbsDb, kMaxAbsDb);
+  RealIn("env.observation.max_dbm", o.max_dbm, -kMaxAbsDb, kMaxAbsDb);
+  RealIn("env.observation.coverage_threshold_dbm", o.coverage_threshold_dbm,
+         -kMaxAbsDb, kMaxAbsDb);
+  if (!(o.min_dbm < o.max_dbm)) {
+    Fail("env.observation.min_dbm", "must be < env.observation.max_dbm (" +
+                                        FormatValue(o.max_dbm) + "), got " +
+                                        FormatValue(o.min_dbm));
+  }
+
+  const PcaConfig& p = env.pca;
+  ParsedBy("env.pca", [&] { ParseCompressionMode(p.mode); });
+  std::string named;
+  if (p.n_components) named += "n_components=" + std::to_string(*p.n_components);
+  if (p.fraction) named += (named.empty() ? "" : ", ") + ("fraction=" + FormatValue(*p.fraction));
+  if (p.variance) named += (named.empty() ? "" : ", ") + ("variance=" + FormatValue(*p.variance));
+  if (p.n_components.has_value() + p.fraction.has_value() + p.variance.has_value() > 1) {
+    Fail("env.pca", "set at most one of n_components, fraction, variance; got " + named);
+  }
+  if (p.n_components) {
+    const bool rows = p.mode == "rows";
+    const std::int64_t features =
+        rows ? env.cells : static_cast<std::int64_t>(env.cells) * env.cells;
+    if (*p.n_components < 1 || *p.n_components > features) {
+      Fail("env.pca.n_components",
+           "must be in [1, " + std::to_string(features) + "] (the features of a map in " +
+               p.mode + " mode at env.grid.cells " + std::to_string(env.cells) + "), got " +
+               std::to_string(*p.n_components));
+    }
+  }
+  if (p.fraction) RealIn("env.pca.fraction", *p.fraction, 0.0, 1.0, /*lo_open=*/true);
+  if (p.variance) RealIn("env.pca.variance", *p.variance, 0.0, 1.0, /*lo_open=*/true);
+  IntIn("env.pca.stack_depth", p.stack_depth, 1, kMaxStackDepth);
+  IntIn("env.pca.fit_batch_maps", p.fit_batch_maps, 1, kMaxMaps);
+  const bool compressed = o.mode == "pca" || o.mode == "pca_stack";
+  if (compressed && p.warmup_maps < 1) {
+    Fail("env.pca.warmup_maps", "must be >= 1 when env.observation.mode is '" + o.mode +
+                                    "', got " + std::to_string(p.warmup_maps));
+  }
+  IntIn("env.pca.warmup_maps", p.warmup_maps, 0, kMaxMaps);
+}
+
+bool Same(const NullableString<const std::string>& a,
+          const NullableString<const std::string>& b) {
+  return a.value == b.value;
+}
+template <typename T>
+bool Same(const T& a, const T& b) {
+  return a == b;
+}
+
+}  // namespace
+
+void Config::Validate() const {
+  IntIn("seed", seed, 0, INT64_MAX);
+  RealIn("env.area_m", env.area_m, 0.0, kMaxAreaM, /*lo_open=*/true);
+  IntIn("env.grid.cells", env.cells, 2, kMaxCells);
+  ValidateTerrain(env);
+  ValidateRadioAndAgents(env);
+  ValidateLearningProblem(env);
+  const std::vector<std::string>& known = ExtraConfigSections();
+  for (const auto& [name, text] : extra_sections) {
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      Fail(name, "not a configuration section (extra sections are agent, train, experiment)");
+    }
+    config_internal::ParseSectionText(name, text);
+  }
+}
+
+bool operator==(const Config& a, const Config& b) {
+  bool equal = true;
+  ForEachField([&](const char*, const auto& x, const auto& y) { equal = equal && Same(x, y); },
+               a, b);
+  return equal && a.extra_sections == b.extra_sections;
+}
+
+Config DefaultConfig(const std::vector<std::string>& overrides) {
+  return WithOverrides(Config{}, overrides);
+}
+
+Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": cannot read (a directory)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot read");
+  std::string text;
+  char buffer[65536];
+  while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxFileBytes) {
+      throw Error(path + ": cannot read: larger than 16 MiB, not a configuration file");
+    }
+  }
+  if (in.bad()) throw Error(path + ": cannot read");
+  return ConfigFromYaml(text, path, overrides);
+}
+
+RadioModel ToRadioModel(const RadioConfig& radio) {
+  RadioModel model;
+  model.carrier_hz = radio.carrier_hz;
+  ParsedBy("env.radio", [&] { model.diffraction = ParseDiffraction(radio.diffraction); });
+  model.earth_k = radio.earth_k;
+  model.forest_loss_db = radio.forest_loss_db;
+  model.canopy_height_m = radio.canopy_height_m;
+  return model;
+}
+
+MapCompressorOptions ToCompressorOptions(const PcaConfig& pca) {
+  MapCompressorOptions options;
+  ParsedBy("env.pca", [&] { options.mode = ParseCompressionMode(pca.mode); });
+  options.pca = PcaOptions{};
+  options.pca.n_components = pca.n_components;
+  options.pca.fraction = pca.fraction;
+  options.pca.variance = pca.variance;
+  options.stack_depth = pca.stack_depth;
+  options.fit_batch_maps = pca.fit_batch_maps;
+  return options;
+}
+
+}  // namespace uavrelay

@@ -1,0 +1,151 @@
+// Environment (env.hpp): the users' and the backhaul's received powers
+// (eqs. 1-4) and the reward terms r1, r2, r3 (eqs. 10-14, as read in
+// docs/model.md).
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "uavrelay/env/env.hpp"
+#include "uavrelay/error.hpp"
+
+namespace uavrelay {
+
+PowerEvaluation Environment::EvaluatePower(
+    const std::vector<Point3>& uavs) const {
+  if (uavs.empty()) {
+    throw std::invalid_argument("uavs: needs at least one UAV, got none");
+  }
+  for (std::size_t u = 0; u < uavs.size(); ++u) {
+    ValidateTerminal(*terrain_, "uavs[" + std::to_string(u) + "]", uavs[u]);
+  }
+  PathProfile scratch;
+  PowerEvaluation out;
+  EvaluatePowerInto(uavs, &scratch, &out);
+  return out;
+}
+
+void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
+                                    PathProfile* scratch,
+                                    PowerEvaluation* out) const {
+  const EnvConfig& env = config_.env;
+  const Terrain& terrain = *terrain_;
+  const std::size_t n_users = scenario_.users.size();
+  const std::size_t n_uavs = uavs.size();
+  out->user_power_dbm.resize(n_users);
+  out->user_server.resize(n_users);
+  out->backhaul_power_dbm.resize(n_uavs);
+
+  // UAV -> user (eq. 2, path loss eq. 4), best server per user.
+  double min_p = std::numeric_limits<double>::infinity();
+  double sum_p = 0.0, sum_abs = 0.0;
+  for (std::size_t j = 0; j < n_users; ++j) {
+    const Point3& user = scenario_.users[j];
+    double best = -std::numeric_limits<double>::infinity();
+    int server = 0;
+    for (std::size_t u = 0; u < n_uavs; ++u) {
+      const double tx_abs = terrain.GroundAt(uavs[u].x, uavs[u].y) + uavs[u].z;
+      const double p =
+          env.uavs.power_dbm +
+          ChannelGainUnchecked(terrain, radio_, uavs[u], tx_abs, user,
+                               Link::kUav, log10_carrier_, wavelength_m_,
+                               scratch)
+              .total_db();
+      if (p > best) {
+        best = p;
+        server = static_cast<int>(u);
+      }
+    }
+    out->user_power_dbm[j] = best;
+    out->user_server[j] = server;
+    min_p = std::fmin(min_p, best);
+    sum_p += best;
+    sum_abs += std::fabs(best);
+  }
+  const double n = static_cast<double>(n_users);
+  out->min_user_power_dbm = n_users > 0 ? min_p : 0.0;
+  out->mean_user_power_dbm = n_users > 0 ? sum_p / n : 0.0;
+  // r3 = min P / mean |P| (eq. 13); 0 when every power is exactly 0 dBm.
+  // "normalised_min": the weakest user's power on the observation scale.
+  const double mean_abs = n_users > 0 ? sum_abs / n : 0.0;
+  const ObservationConfig& scale = config_.env.observation;
+  out->r3 = config_.env.reward.r3 == "normalised_min"
+                ? (out->min_user_power_dbm - scale.min_dbm) /
+                      (scale.max_dbm - scale.min_dbm)
+                : (mean_abs > 0.0 ? out->min_user_power_dbm / mean_abs : 0.0);
+
+  // BS -> UAV backhaul (eq. 1, path loss eq. 3).
+  const Point3& bs = scenario_.bs;
+  const double bs_abs = terrain.GroundAt(bs.x, bs.y) + bs.z;
+  for (std::size_t u = 0; u < n_uavs; ++u) {
+    out->backhaul_power_dbm[u] =
+        env.bs.power_dbm +
+        ChannelGainUnchecked(terrain, radio_, bs, bs_abs, uavs[u], Link::kBs,
+                             log10_carrier_, wavelength_m_, scratch)
+            .total_db();
+  }
+}
+
+double Environment::MeanUserDistance(const Point3& uav) const {
+  const Terrain& terrain = *terrain_;
+  const double uav_abs = terrain.GroundAt(uav.x, uav.y) + uav.z;
+  double sum = 0.0;
+  for (const Point3& user : scenario_.users) {
+    const double dx = user.x - uav.x, dy = user.y - uav.y;
+    const double dz = terrain.GroundAt(user.x, user.y) + user.z - uav_abs;
+    sum += std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+  return scenario_.users.empty() ? 0.0 : sum / scenario_.users.size();
+}
+
+double InBoundsR1(const RewardConfig& reward) {
+  return reward.r1 == "overshoot" ? 0.0 : 1.0;
+}
+
+RewardTerms Environment::ScoreStep(bool out_of_bounds, double overshoot) const {
+  const RewardConfig& reward = config_.env.reward;
+  const Terrain& terrain = *terrain_;
+  RewardTerms terms;
+  if (reward.r1 == "graded") {
+    terms.r1 = 1.0 - std::fmin(1.0, overshoot);
+  } else if (reward.r1 == "overshoot") {
+    terms.r1 = -std::fmin(1.0, overshoot);
+  } else {
+    terms.r1 = out_of_bounds ? 0.0 : 1.0;  // eqs. 10-11
+  }
+
+  // Eq. 12 per UAV, averaged; heights above sea level throughout.
+  const bool is_signed = reward.r2 == "signed";
+  double r2 = 0.0;
+  for (int u = 0; u < num_uavs_; ++u) {
+    const Point3& before = previous_uavs_[u];
+    const Point3& after = scenario_.uavs[u];
+    const double dx = after.x - before.x, dy = after.y - before.y;
+    const double dz = (terrain.GroundAt(after.x, after.y) + after.z) -
+                      (terrain.GroundAt(before.x, before.y) + before.z);
+    const double displacement = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double mean_after = MeanUserDistance(after);
+    double ratio = displacement / std::fmax(mean_after, kMinLinkDistanceM);
+    if (is_signed) {
+      const double decrease = distance_before_[u] - mean_after;
+      ratio *= decrease > 0.0 ? 1.0 : (decrease < 0.0 ? -1.0 : 0.0);
+    }
+    r2 += ratio;
+  }
+  terms.r2 = r2 / num_uavs_;
+  terms.r3 = info_.power.r3;  // eq. 13
+
+  if (reward.backhaul_min_dbm) {
+    for (double p : info_.power.backhaul_power_dbm) {
+      if (p < *reward.backhaul_min_dbm) {
+        terms.penalty = reward.backhaul_penalty;
+        break;
+      }
+    }
+  }
+  terms.total = reward.c1 * terms.r1 + reward.c2 * terms.r2 +
+                reward.c3 * terms.r3 - terms.penalty;  // eq. 14
+  return terms;
+}
+
+}  // namespace uavrelay
