@@ -12,21 +12,25 @@ set(UAVRELAY_CORE_TESTS
   terrain/terrain_file_test
   terrain/terrain_file_forest_test
   terrain/raster_writer_test
+  terrain/terrain_bad_input_test
   coverage/coverage_test
   coverage/simd_test
+  coverage/coverage_bad_input_test
   pca/pca_test
   pca/map_compressor_test
   pca/pca_analysis_test
+  pca/pca_bad_input_test
   config/config_test
   config/agent_options_test
   config/train_options_test
+  config/config_bad_input_test
   env/env_test
   env/env_reward_test
   env/vector_env_test
   env/concurrency_stress_test
   env/oracle_test
   env/baselines_test
-  bad_input_test
+  env/env_bad_input_test
   replay/sum_tree_test
   replay/replay_test
   replay/prioritized_replay_test
