@@ -5,6 +5,7 @@
 #   make test   install what is missing, build, run every C++ and Python test
 #   make reproduce PART=accept|compare|table3|ablate|printed|tune|tuned|medium|all  the
 #               sweeps of docs/reproduction.md (long; each part resumable)
+#   make lint   flake8 over the Python code (.flake8)
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
 #   make test-asan  the library (core and agents) and its C++ tests under
 #               AddressSanitizer and UndefinedBehaviorSanitizer (GCC, build-asan/)
@@ -23,7 +24,7 @@ JOBS ?= 2
 SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
-.PHONY: all deps venv build install demo reproduce test test-cpp test-python test-package bench clean \
+.PHONY: all deps venv build install demo reproduce test test-cpp test-python test-package lint bench clean \
   asan-build test-asan test-asan-python tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
@@ -129,6 +130,12 @@ test-python: install
 
 test: deps test-cpp test-package test-python
 
+# Style: flake8 (Debian's python3-flake8) over every Python file, with the
+# settings of .flake8 (pycodestyle and pyflakes, 100 columns).
+LINT_PYTHON := python bench tests/python examples scripts
+lint: deps
+	$(SYSTEM_PYTHON) -m flake8 $(LINT_PYTHON)
+
 bench: install
 	cmake --build $(BUILD) -j $(JOBS) --target bench_programs
 	$(PY) bench/run.py --build $(BUILD)
@@ -156,17 +163,18 @@ asan-build: deps $(ASAN_BUILD)/CMakeCache.txt
 test-asan: asan-build
 	cd $(ASAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
 
-# The Python tests with the instrumented _core module: the package's .py
-# files and the module are linked into $(ASAN_BUILD)/pyroot (not installed,
-# so the console-script test is deselected); libasan is
+# The Python tests with the instrumented _core module: the package's tree
+# of .py files and the module are linked into $(ASAN_BUILD)/pyroot (not
+# installed, so the console-script test is deselected); libasan is
 # preloaded into the (uninstrumented) interpreter; no leak checking, since
 # CPython does not free everything at exit by design. libstdc++ is preloaded
 # too: the interpreter does not link it, and without it at start-up ASan's
 # __cxa_throw interceptor finds no real function and aborts at the first C++
 # exception ("CHECK failed: asan_interceptors.cpp ... real___cxa_throw").
 test-asan-python: asan-build
-	rm -rf $(ASAN_BUILD)/pyroot && mkdir -p $(ASAN_BUILD)/pyroot/uavrelay
-	ln -s $(abspath python/uavrelay)/*.py $(ASAN_BUILD)/pyroot/uavrelay/
+	rm -rf $(ASAN_BUILD)/pyroot && mkdir -p $(ASAN_BUILD)/pyroot
+	cp -rs $(abspath python/uavrelay) $(ASAN_BUILD)/pyroot/uavrelay
+	find $(ASAN_BUILD)/pyroot \( -name __pycache__ -o -name '_core*.so' \) -prune -exec rm -rf {} +
 	ln -s $(abspath $(ASAN_BUILD))/python/uavrelay/_core*.so $(ASAN_BUILD)/pyroot/uavrelay/
 	PYTHONPATH=$(abspath $(ASAN_BUILD))/pyroot \
 	  LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so)" \

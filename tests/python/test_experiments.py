@@ -13,7 +13,7 @@ import pytest
 
 import uavrelay
 from uavrelay import cli, experiments
-from uavrelay import experiment_layout as layout
+from uavrelay.experiments import layout
 from training_config import TINY, quick_yaml, set_args
 
 pytestmark = pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents")
@@ -132,6 +132,7 @@ def test_local_cluster_sweep_then_skip(tmp_path, repo_root, capsys):
     assert "run 4/4 done: " in err and "done: td3 seed 0 (" in err
     # The LocalCluster's worker processes are gone (multiprocessing's resource
     # tracker, started by the first spawned process, stays until this one exits).
+
     def children():
         return [p for p in psutil.Process().children(recursive=True)
                 if "multiprocessing.resource_tracker" not in " ".join(p.cmdline())]
@@ -325,7 +326,7 @@ def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
     (not_empty / "notes.txt").write_text("keep me")
     a_file = tmp_path / "file"
     a_file.write_text("x")
-    monkeypatch.setattr(experiments, "SCHEDULER_TIMEOUT_S", 1)
+    monkeypatch.setattr(experiments.runner, "SCHEDULER_TIMEOUT_S", 1)
     unreachable = f"tcp://127.0.0.1:{free_port()}"
 
     cases = [

@@ -1,6 +1,6 @@
 """The text of report.md (``uavrelay report``): tables and the comparison with the paper.
 
-``render_markdown(r, paper_episodes)`` turns what report.write_report
+``render_markdown(r, paper_episodes)`` turns what write_report
 computed into markdown. Numbers are printed as measured; a paper value that
 our runs do not reproduce is said so, with the difference.
 """
@@ -12,7 +12,8 @@ import shlex
 
 import numpy as np
 
-from . import _core
+from .. import _core
+from ..analysis import t_interval
 
 PAPER_VARIANCE = {0.96: 0.07, 0.98: 0.11, 0.995: 0.22}
 PAPER_MAE_DB = 3.0
@@ -86,8 +87,8 @@ def _config_summary(r):
                 for n, s in doc["variants"].items()]
     return ["## Configuration", "", f"Episodes per run: {doc.get('episodes')}; seeds: "
             f"{doc.get('seeds')}; experiment written by uavrelay {doc.get('library_version')}.",
-            "", table(["key", "value"], rows), "", table(["variant", "algorithm", "overrides"],
-                                                        variants), ""]
+            "", table(["key", "value"], rows), "",
+            table(["variant", "algorithm", "overrides"], variants), ""]
 
 
 def _runs(r):
@@ -208,8 +209,8 @@ def _pca(r):
             f"Held-out reconstruction MAE: {f(p['mae_chosen'], '.2f')} dB with the experiment's "
             f"compressor ({p['chosen']} components), {f(p['mae_22'], '.2f')} dB at 22% of the "
             f"features; paper about {PAPER_MAE_DB:g} dB.", "",
-            "![Fig. 3 analogue](pca_variance.png)", "", "![Fig. 5 analogue](reconstruction_mae.png)",
-            ""]
+            "![Fig. 3 analogue](pca_variance.png)", "",
+            "![Fig. 5 analogue](reconstruction_mae.png)", ""]
 
 
 def _paths(r):
@@ -300,7 +301,6 @@ def _against_baselines(r, paper_episodes):
 
 
 def _t(values):
-    from .analysis import t_interval
 
     values = np.asarray(values, float)
     values = values[np.isfinite(values)]
@@ -318,8 +318,8 @@ def render_markdown(r, paper_episodes):
     lines += _against_baselines(r, paper_episodes)
     lines += _paper(r, paper_episodes)
     lines += _commands(r)
-    lines += ["## Machine", "", f"{m['cores']} cores ({m['cpu']}), {m['platform']}, Python "
-              f"{m['python']}; coverage kernel {m['simd']}, OpenBLAS kernels "
+    lines += ["## Machine", "", f"{m['nproc']} cores ({m['cpu_model']}), {m['platform']}, Python "
+              f"{m['python']}; coverage kernel {m['simd_kernel']}, OpenBLAS kernels "
               f"{m['blas_core'] or 'unknown'} (this report's process; each run's are in the "
               f"runs table).", ""]
     lines += _config_summary(r)

@@ -1,7 +1,4 @@
-"""``uavrelay report``: report.md and PNG figures for an experiment folder.
-
-    from uavrelay import report
-    report.write_report("results/quick", out="results/quick/report", oracle_episodes=5)
+"""``write_report``: report.md and the PNG figures for an experiment folder.
 
 Reads the finished runs (uavrelay.analysis), draws the Fig. 4 analogue
 (learning curves), the Fig. 3 and Fig. 5 analogues (PCA on coverage maps of
@@ -14,35 +11,19 @@ from __future__ import annotations
 
 import math
 import os
-import platform
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from . import _core
-from . import analysis as ua
-from . import report_figures as figs
-from .report_text import render_markdown
+from .. import _core
+from .. import analysis as ua
+from ..machine import describe
+from . import figures as figs
+from .text import render_markdown
 
 PAPER_EPISODES = {"etd3": 120, "td3_pca": 300, "td3": 450}
 VARIANCE_TARGETS = (0.96, 0.98, 0.995)
-
-
-def machine():
-    """cores, CPU model, SIMD and BLAS kernels and platform, for the report."""
-    model = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return {"cores": os.cpu_count(), "cpu": model or platform.processor() or "unknown",
-            "simd": _core.simd_kernel(), "blas_core": _core.blas_core(),
-            "platform": platform.platform(), "python": platform.python_version()}
 
 
 def _compressor_kwargs(config):
@@ -67,7 +48,7 @@ def pca_study(config, maps=300, seed=0):
     count), chosen (the configured compressor's count) and mae_chosen,
     mae_22 (at 22% of the features, rows mode), grid, mode, maps.
     """
-    from .env import UavRelayEnv
+    from ..env import UavRelayEnv
 
     env = UavRelayEnv(config, overrides={"env.observation.mode": "raw"})
     terrain, radio = env.terrain, env.radio
@@ -116,7 +97,7 @@ def rollout(run_folder):
     Returns path (steps + 1, uavs, 3), the final coverage map, bs, users,
     return, the evaluation row (with the oracle's position) and the agent.
     """
-    from .agent import Agent
+    from ..agent import Agent
 
     agent = Agent.load(run_folder)
     ev = agent.evaluate(episodes=1, oracle=True)
@@ -131,7 +112,8 @@ def rollout(run_folder):
     n = agent.num_uavs
     oracle = np.array([[ev[f"oracle_uav{i}_{a}"].iloc[0] for a in "xyz"] for i in range(n)])
     return {"path": np.stack(path), "map": np.asarray(env.coverage_map_dbm),
-            "bs": np.asarray(info["scenario"]["bs"]), "users": np.asarray(info["scenario"]["users"]),
+            "bs": np.asarray(info["scenario"]["bs"]),
+            "users": np.asarray(info["scenario"]["users"]),
             "return": total, "evaluation": ev.iloc[0], "oracle": oracle, "terrain": env.terrain,
             "min_user_power_dbm": float(info["min_user_power_dbm"])}
 
@@ -166,10 +148,26 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     config = _core.config_from_yaml(doc["config_yaml"])
     variants = figs.variant_order(df["variant"].unique())
     r = {"path": root, "out": out, "doc": doc, "config": config, "variants": variants,
-         "skipped": skipped, "runs": df.attrs["runs"], "machine": machine(), "command": command,
+         "skipped": skipped, "runs": df.attrs["runs"], "machine": describe(), "command": command,
          "smooth": smooth, "figures": {}}
 
-    r["curves"] = ua.learning_curves(df, smooth=smooth)
+    _tables(r, df, n_boot, seed)
+    _learning_figures(r)
+    r["oracle"], r["oracle_skipped"] = _oracle(r, oracle_episodes)
+    _pca_figures(r, int(pca_maps), seed)
+    _path_figures(r)
+
+    report = out / "report.md"
+    tmp = out / ".report.md.tmp"
+    tmp.write_text(render_markdown(r, PAPER_EPISODES))
+    os.replace(tmp, report)
+    return report
+
+
+def _tables(r, df, n_boot, seed):
+    """Convergence, final reward, ratios, ablations and baselines into ``r``."""
+    variants, root = r["variants"], r["path"]
+    r["curves"] = ua.learning_curves(df, smooth=r["smooth"])
     r["conv_runs"] = ua.episodes_to_convergence(df)
     r["conv"] = ua.episodes_to_convergence(df, per="variant")
     r["final"] = ua.final_reward(df, per="variant")
@@ -177,37 +175,52 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     r["ratios"] = [ua.convergence_ratio(df, num, "etd3", n_boot=n_boot, seed=seed)
                    for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
     r["ablation"] = ua.ablation_table(df, seed=seed)
-    mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
-    main = [v for v in variants if not v.startswith("etd3-no_")]
     r["baselines"] = ua.run_baselines(root)
-    lines = {k: float(r["baselines"][k].mean()) for k in ("random", "hover", "oracle_flight")}
-    r["baseline_means"] = lines
+    r["baseline_means"] = {k: float(r["baselines"][k].mean())
+                           for k in ("random", "hover", "oracle_flight")}
     r["oracle_conv"] = ua.oracle_convergence(df, r["baselines"])
     r["oracle_ratios"] = [ua.oracle_convergence_ratio(df, r["baselines"], num, "etd3",
                                                       n_boot=n_boot, seed=seed)
                           for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
+
+
+def _learning_figures(r):
+    """The Fig. 4 analogue, and the same for the ablations when there are any."""
+    out, variants, lines = r["out"], r["variants"], r["baseline_means"]
+    mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
+    main = [v for v in variants if not v.startswith("etd3-no_")]
     figs.plot_learning_curves(r["curves"], out / "learning_curves.png", mean_conv, variants=main,
                               baselines=lines)
     r["figures"]["learning_curves"] = "learning_curves.png"
     if len(r["ablation"]):
         abl = [v for v in variants if v == "etd3" or v.startswith("etd3-no_")]
         figs.plot_learning_curves(r["curves"], out / "ablation_curves.png", mean_conv,
-                                  variants=abl, baselines=lines, title="E-TD3 ablations: mean return per episode "
-                                                      "and 95% t-interval")
+                                  variants=abl, baselines=lines,
+                                  title="E-TD3 ablations: mean return per episode and 95% "
+                                        "t-interval")
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 
-    from .training import CHECKPOINT_FILE
+
+def _oracle(r, oracle_episodes):
+    """The oracle table of the finished runs that kept their checkpoint, and
+    why there is none when there is none."""
+    from ..training import CHECKPOINT_FILE
 
     done = r["runs"][r["runs"]["status"] == "done"]
     agents = [(v, int(k)) for v, k, folder in zip(done["variant"], done["seed"], done["folder"])
               if os.path.exists(os.path.join(folder, CHECKPOINT_FILE))]
-    r["oracle"] = (ua.oracle_table(root, episodes=oracle_episodes, runs=agents)
-                   if oracle_episodes and agents else None)
-    r["oracle_skipped"] = ("--oracle-episodes 0" if not oracle_episodes else
-                           "the run folders hold no checkpoint, an archive of the histories"
-                           if not agents else None)
+    table = (ua.oracle_table(r["path"], episodes=oracle_episodes, runs=agents)
+             if oracle_episodes and agents else None)
+    skipped = ("--oracle-episodes 0" if not oracle_episodes else
+               "the run folders hold no checkpoint, an archive of the histories"
+               if not agents else None)
+    return table, skipped
 
-    r["pca"] = pca_study(config, maps=int(pca_maps), seed=seed)
+
+def _pca_figures(r, pca_maps, seed):
+    """The Fig. 3 and Fig. 5 analogues on the experiment's own coverage maps."""
+    out = r["out"]
+    r["pca"] = pca_study(r["config"], maps=pca_maps, seed=seed)
     figs.plot_pca_variance(r["pca"]["curve"], out / "pca_variance.png")
     figs.plot_reconstruction_mae(r["pca"]["components"], r["pca"]["mae_mean"],
                                  r["pca"]["mae_std"], out / "reconstruction_mae.png",
@@ -216,10 +229,15 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     r["figures"]["pca_variance"] = "pca_variance.png"
     r["figures"]["reconstruction_mae"] = "reconstruction_mae.png"
 
+
+def _path_figures(r):
+    """The learned path of each variant's first finished seed over its coverage map."""
+    from ..training import CHECKPOINT_FILE
+
     runs = r["runs"]
     r["paths"] = {}
     r["paths_without_checkpoint"] = []
-    for v in variants:
+    for v in r["variants"]:
         done = runs[(runs["variant"] == v) & (runs["status"] == "done")].sort_values("seed")
         if done.empty:
             continue
@@ -230,16 +248,10 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
         ro = rollout(first["folder"])
         name = f"path_{v}.png"
         figs.plot_learned_path(
-            ro["terrain"], ro["map"], ro["path"], ro["bs"], ro["users"], out / name,
+            ro["terrain"], ro["map"], ro["path"], ro["bs"], ro["users"], r["out"] / name,
             oracle_xyz=ro["oracle"],
             title=f"{v}, seed {int(first['seed'])}: learned path\nreturn {ro['return']:.2f}, "
                   f"weakest user {ro['min_user_power_dbm']:.1f} dBm")
         ro["seed"] = int(first["seed"])
         r["paths"][v] = ro
         r["figures"][f"path_{v}"] = name
-
-    report = out / "report.md"
-    tmp = out / ".report.md.tmp"
-    tmp.write_text(render_markdown(r, PAPER_EPISODES))
-    os.replace(tmp, report)
-    return report

@@ -1,11 +1,8 @@
-"""``uavrelay.experiments.run``: sweeps of (variant, seed) training runs on Dask distributed.
-
-    summary = uavrelay.experiments.run("configs/quick.yaml", algos=("td3", "etd3"),
-                                       seeds=range(5), out="results/quick")
+"""``run``: sweeps of (variant, seed) training runs on Dask distributed.
 
 Each run is one Dask task that calls ``uavrelay.train`` into its own run
 folder (``OUT/runs/<variant>/seed-<k>``, layout in
-``uavrelay.experiment_layout``), on a LocalCluster of worker processes (one
+``uavrelay.experiments.layout``), on a LocalCluster of worker processes (one
 thread each: a run is CPU-bound C++) or on an existing scheduler, so that
 several machines share a sweep. Running the same sweep again skips finished
 runs and resumes unfinished ones from their checkpoints. Every argument,
@@ -21,9 +18,9 @@ import sys
 import time
 import traceback
 
-from . import experiment_layout as layout
-from . import experiment_reuse
-from .training import PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
+from . import layout
+from . import reuse as experiment_reuse
+from ..training import PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
 
 SCHEDULER_TIMEOUT_S = 5
 SUMMARY_COLUMNS = ("variant", "algorithm", "seed", "status", "episodes", "wall_time_s", "error",
@@ -67,7 +64,7 @@ def run_task(task):
         return status
     try:
         import uavrelay
-        from .training import CHECKPOINT_FILE
+        from ..training import CHECKPOINT_FILE
 
         status["blas_core"] = uavrelay.blas_core()
 
@@ -93,7 +90,7 @@ def run_task(task):
 
 
 def _resolve_config(config, overrides):
-    from ._core import Config
+    from .._core import Config
 
     if isinstance(overrides, (list, tuple)):
         for o in overrides:
@@ -104,7 +101,7 @@ def _resolve_config(config, overrides):
 
 def _check_variants(config, variants):
     """Every variant's configuration resolves (unknown keys, bad values: ValueError)."""
-    from .training import agent_options
+    from ..training import agent_options
 
     for name in variants:
         spec = layout.variant_spec(name)
@@ -138,7 +135,7 @@ def _connect(scheduler, workers, n_runs):
             raise ValueError(f"scheduler: '{scheduler}' is not a scheduler address like "
                              f"tcp://HOST:PORT ({e})") from None
         except (OSError, TimeoutError) as e:
-            from ._core import Error
+            from .._core import Error
 
             raise Error(f"scheduler: cannot reach the Dask scheduler at {scheduler} within "
                         f"{SCHEDULER_TIMEOUT_S} s ({e}); start one with `dask-scheduler` and "
@@ -235,7 +232,7 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
                a run not finished in ``out`` that one of them holds finished,
                trained identically (same algorithm, seed, episodes, resolved
                agent and training options, environment and library version;
-               uavrelay.experiment_reuse), is copied instead of trained.
+               uavrelay.experiments.reuse), is copied instead of trained.
 
     The summary has one row per (variant, seed) of this call: variant,
     algorithm, seed, status ("done", "failed", "skipped": finished before, or
@@ -248,27 +245,9 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     uavrelay.Error for an unreachable scheduler or unreadable experiment.json.
     """
     import uavrelay
-    from .training import _check_int, require_rl
 
-    require_rl()
-    variants = layout.parse_variants(algos)
-    seeds = layout.parse_seeds(seeds)
-    episodes = _check_int("episodes", episodes, 1)
-    mode = _progress_mode(progress)
-    if out is None:
-        raise ValueError("out: the experiment folder is required, e.g. out='results/quick'")
-    out = os.path.abspath(os.fspath(out))
-    if scheduler is not None and workers is not None:
-        raise ValueError(f"workers: give workers (a local cluster) or scheduler (an existing "
-                         f"one), not both; got workers={workers!r}, scheduler={scheduler!r}")
-    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
-        raise ValueError(f"scheduler: expected an address like tcp://HOST:PORT, "
-                         f"got {scheduler!r}")
-    if scheduler is None:
-        workers = _check_int("workers", workers, 1)
-        if workers is None:
-            workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
-                else (os.cpu_count() or 1)
+    variants, seeds, episodes, mode, out, workers = _check_arguments(
+        algos, seeds, episodes, progress, out, workers, scheduler)
     cfg = _resolve_config(config, overrides)
     if episodes is None:
         episodes = int(uavrelay.train_options(cfg)["episodes"])
@@ -282,28 +261,7 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     else:
         spec = layout.merge_experiment(existing, out, config_yaml, episodes, variants, seeds,
                                        uavrelay.__version__)
-
-    rows, todo = {}, []
-    for seed in seeds:  # seed-major: the first results cover every variant
-        for name in variants:
-            folder = layout.run_dir(out, name, seed)
-            algorithm = layout.VARIANTS[name][0]
-            if layout.is_finished(folder, episodes):
-                old = layout.read_status(folder)
-                rows[(name, seed)] = [name, algorithm, seed, "skipped",
-                                      layout.episodes_written(folder),
-                                      float(old.get("wall_time_s") or 0.0), None, False, folder]
-            else:
-                todo.append({"out": out, "run_dir": folder, "variant": name,
-                             "algorithm": algorithm, "seed": seed, "episodes": episodes,
-                             "config_yaml": config_yaml,
-                             "overrides": layout.variant_spec(name)["overrides"]})
-    sources = {}
-    for task in todo:
-        source = experiment_reuse.find(task, reuse, uavrelay.__version__)
-        if source is not None:
-            sources[(task["variant"], task["seed"])] = source
-    todo = [t for t in todo if (t["variant"], t["seed"]) not in sources]
+    rows, todo, sources = _plan(out, variants, seeds, episodes, config_yaml, reuse)
 
     client = cluster = None
     if todo:
@@ -345,6 +303,64 @@ def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=
     df = _summary(ordered)
     df.attrs.update({"out": out, "failed": int((df["status"] == "failed").sum())})
     return df
+
+
+def _check_arguments(algos, seeds, episodes, progress, out, workers, scheduler):
+    """run()'s arguments checked, in the order of its docstring; returns
+    (variants, seeds, episodes or None, progress mode, out as an absolute
+    path, workers or None with a scheduler)."""
+    from ..machine import nproc
+    from ..training import _check_int, require_rl
+
+    require_rl()
+    variants = layout.parse_variants(algos)
+    seeds = layout.parse_seeds(seeds)
+    episodes = _check_int("episodes", episodes, 1)
+    mode = _progress_mode(progress)
+    if out is None:
+        raise ValueError("out: the experiment folder is required, e.g. out='results/quick'")
+    out = os.path.abspath(os.fspath(out))
+    if scheduler is not None and workers is not None:
+        raise ValueError(f"workers: give workers (a local cluster) or scheduler (an existing "
+                         f"one), not both; got workers={workers!r}, scheduler={scheduler!r}")
+    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
+        raise ValueError(f"scheduler: expected an address like tcp://HOST:PORT, "
+                         f"got {scheduler!r}")
+    if scheduler is None:
+        workers = _check_int("workers", workers, 1)
+        if workers is None:
+            workers = nproc()
+    return variants, seeds, episodes, mode, out, workers
+
+
+def _plan(out, variants, seeds, episodes, config_yaml, reuse):
+    """The runs of a sweep: the summary rows of those finished before, the
+    tasks to train, and {(variant, seed): folder} of those a ``reuse`` folder
+    holds finished."""
+    import uavrelay
+
+    rows, todo = {}, []
+    for seed in seeds:  # seed-major: the first results cover every variant
+        for name in variants:
+            folder = layout.run_dir(out, name, seed)
+            algorithm = layout.VARIANTS[name][0]
+            if layout.is_finished(folder, episodes):
+                old = layout.read_status(folder)
+                rows[(name, seed)] = [name, algorithm, seed, "skipped",
+                                      layout.episodes_written(folder),
+                                      float(old.get("wall_time_s") or 0.0), None, False, folder]
+            else:
+                todo.append({"out": out, "run_dir": folder, "variant": name,
+                             "algorithm": algorithm, "seed": seed, "episodes": episodes,
+                             "config_yaml": config_yaml,
+                             "overrides": layout.variant_spec(name)["overrides"]})
+    sources = {}
+    for task in todo:
+        source = experiment_reuse.find(task, reuse, uavrelay.__version__)
+        if source is not None:
+            sources[(task["variant"], task["seed"])] = source
+    todo = [t for t in todo if (t["variant"], t["seed"]) not in sources]
+    return rows, todo, sources
 
 
 def _run_all(client, todo, rows, report):
