@@ -1,5 +1,5 @@
 // Bad input never crashes, the C++ twin of
-// tests/python/test_bad_input.py: adversarial configuration text and files,
+// tests/python/bad_input/: adversarial configuration text and files,
 // rasters, coordinates, PCA / compressor state files and environment actions
 // raise the documented exception (std::invalid_argument, std::out_of_range,
 // uavrelay::Error) with a message naming the problem, and the objects stay
