@@ -8,6 +8,7 @@
 //   fields (prioritized_replay.cpp).
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "uavrelay/io/byte_stream.hpp"

@@ -16,6 +16,7 @@
 #include "bad_input.hpp"
 #include "test_messages.hpp"
 #include "uavrelay/coverage/coverage.hpp"
+#include "uavrelay/error.hpp"
 #include "uavrelay/radio/radio.hpp"
 #include "uavrelay/terrain/terrain.hpp"
 
