@@ -61,7 +61,7 @@ add_library(uavrelay STATIC
   cpp/src/config/config_emit.cpp
   cpp/src/config/config_keys.cpp
   cpp/src/config/config_yaml_guard.cpp
-  cpp/src/config/yaml_fields.cpp
+  cpp/src/config/yaml_field.cpp
   cpp/src/config/agent_options.cpp
   cpp/src/config/train_options.cpp
   cpp/src/env/env.cpp
@@ -169,6 +169,8 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/pca/map_compressor.cpp
     bindings/pca/pca_analysis.cpp
     bindings/config/config.cpp
+    bindings/config/agent_options.cpp
+    bindings/config/train_options.cpp
     bindings/env/env.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
@@ -178,8 +180,6 @@ if(UAVRELAY_BUILD_PYTHON)
   # naming UAVRELAY_BUILD_RL. The bindings never include LibTorch headers.
   if(TARGET uavrelay_rl)
     target_sources(_core PRIVATE
-      bindings/config/agent_options.cpp
-      bindings/config/train_options.cpp
       bindings/rl/checkpoint.cpp
       bindings/rl/trainer.cpp
       bindings/rl/trained_agent.cpp

@@ -30,15 +30,16 @@ void RegisterPcaAnalysis(pybind11::module_& m);
 void RegisterConfig(pybind11::module_& m);
 void RegisterEnv(pybind11::module_& m);
 
-#ifdef UAVRELAY_WITH_RL
+// The agents' and the training loop's options (torch-free, in the core):
 // {"algorithm": ..., one key per AgentOptionKeys() field} and {one key per
 // TrainOptionKeys() field} (bindings/config/agent_options.cpp, train_options.cpp).
 pybind11::dict AgentOptionsDict(const rl::AgentOptions& options);
 pybind11::dict TrainOptionsDict(const rl::TrainOptions& options);
-
-// The agents (uavrelay_rl), bindings/rl/ mirroring cpp/include/uavrelay/rl/.
 void RegisterAgentOptions(pybind11::module_& m);
 void RegisterTrainOptions(pybind11::module_& m);
+
+#ifdef UAVRELAY_WITH_RL
+// The agents (uavrelay_rl), bindings/rl/ mirroring cpp/include/uavrelay/rl/.
 void RegisterCheckpoint(pybind11::module_& m);
 void RegisterTrainer(pybind11::module_& m);  // after RegisterError (TrainingError)
 void RegisterTrainedAgent(pybind11::module_& m);

@@ -18,11 +18,11 @@ PYBIND11_MODULE(_core, m) {
   uavrelay::bindings::RegisterMapCompressor(m);
   uavrelay::bindings::RegisterPcaAnalysis(m);
   uavrelay::bindings::RegisterConfig(m);
+  uavrelay::bindings::RegisterAgentOptions(m);
+  uavrelay::bindings::RegisterTrainOptions(m);
   uavrelay::bindings::RegisterEnv(m);
 #ifdef UAVRELAY_WITH_RL
   m.attr("has_rl") = true;
-  uavrelay::bindings::RegisterAgentOptions(m);
-  uavrelay::bindings::RegisterTrainOptions(m);
   uavrelay::bindings::RegisterCheckpoint(m);
   uavrelay::bindings::RegisterTrainer(m);
   uavrelay::bindings::RegisterTrainedAgent(m);

@@ -276,6 +276,9 @@ YAML for their owners. Invalid values raise ValueError naming the key path.)doc"
   m.def("config_from_dict", &FromDict, py::arg("d"), py::arg("overrides") = py::none(),
         "A Config from a nested dict (keys may also be dotted paths), validated as YAML.");
   m.def(
+      "observation_modes", [] { return ObservationModes(); },
+      "What the agents observe: ['raw', 'pca', 'pca_stack'] (docs/config.md).");
+  m.def(
       "config_keys", [] { return ConfigKeyPaths(); },
       "Every key path of the typed configuration, in the order of docs/config.md.");
 }

@@ -51,10 +51,24 @@ void RegisterCoverage(py::module_& m) {
         return out;
       },
       py::arg("terrain"), py::arg("radio"), py::arg("uav_xyz"),
-      py::arg("tx_power_dbm") = 36.98, py::arg("rx_height_m") = 1.5,
-      py::arg("link") = "uav", py::arg("num_threads") = 0,
+      py::arg("tx_power_dbm") = CoverageOptions{}.tx_power_dbm,
+      py::arg("rx_height_m") = CoverageOptions{}.rx_height_m,
+      py::arg("link") = LinkName(CoverageOptions{}.link), py::arg("num_threads") = 0,
       "Received power (dBm, float32 (rows, cols)) at every cell centre from a UAV at\n"
       "uav_xyz (m, grid frame, z above ground); an (n, 3) array gives the best server.");
+
+  m.def(
+      "coverage_defaults",
+      [] {
+        const CoverageOptions o;
+        py::dict d;
+        d["tx_power_dbm"] = o.tx_power_dbm;
+        d["rx_height_m"] = o.rx_height_m;
+        d["link"] = LinkName(o.link);
+        return d;
+      },
+      "coverage_map's defaults: {'tx_power_dbm': 36.98 (Table 2), 'rx_height_m': 1.5, "
+      "'link': 'uav'}.");
 
   m.def(
       "coverage_summary",

@@ -34,9 +34,11 @@ forest_loss_db: extra loss for a receiver in forest below canopy_height_m.)doc")
              r.Validate();
              return r;
            }),
-           py::arg("carrier_hz") = 2.0e9, py::arg("diffraction") = "bullington",
-           py::arg("earth_k") = 4.0 / 3.0, py::arg("forest_loss_db") = 5.0,
-           py::arg("canopy_height_m") = 20.0)
+           py::arg("carrier_hz") = RadioModel{}.carrier_hz,
+           py::arg("diffraction") = DiffractionName(RadioModel{}.diffraction),
+           py::arg("earth_k") = RadioModel{}.earth_k,
+           py::arg("forest_loss_db") = RadioModel{}.forest_loss_db,
+           py::arg("canopy_height_m") = RadioModel{}.canopy_height_m)
       .def_property_readonly("carrier_hz", [](const RadioModel& r) { return r.carrier_hz; })
       .def_property_readonly("diffraction",
                              [](const RadioModel& r) { return DiffractionName(r.diffraction); })
@@ -53,13 +55,18 @@ forest_loss_db: extra loss for a receiver in forest below canopy_height_m.)doc")
       });
 
   m.def(
+      "diffraction_methods", [] { return DiffractionNames(); },
+      "The diffraction methods: ['none', 'single', 'bullington', 'deygout'].");
+
+  m.def(
       "path_loss_db",
       [](py::object distance_m, py::object carrier_hz, const std::string& link) {
         const Link l = ParseLink(link);
         auto f = py::vectorize([l](double d, double fc) { return PathLossDb(d, fc, l); });
         return f(ToRealArray(distance_m, "distance_m"), ToRealArray(carrier_hz, "carrier_hz"));
       },
-      py::arg("distance_m"), py::arg("carrier_hz") = 2.0e9, py::arg("link") = "uav",
+      py::arg("distance_m"), py::arg("carrier_hz") = RadioModel{}.carrier_hz,
+      py::arg("link") = LinkName(Link::kUav),
       "Path loss of eqs. 3 (link='bs') and 4 (link='uav') as a gain in dB (negative).");
 
   m.def(

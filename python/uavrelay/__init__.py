@@ -30,6 +30,7 @@ from ._core import (  # noqa: F401
     __version__,
     blas_core,
     channel_gain_db,
+    coverage_defaults,
     coverage_map,
     config_from_dict,
     config_from_yaml,
@@ -75,9 +76,10 @@ from . import _core as _core_module  # noqa: E402
 
 # Whether this build has the agents (CMake option UAVRELAY_BUILD_RL).
 HAS_RL = bool(getattr(_core_module, "has_rl", False))
-del _core_module
 
-DIFFRACTION_METHODS = ("none", "single", "bullington", "deygout")
+DIFFRACTION_METHODS = tuple(_core_module.diffraction_methods())
+OBSERVATION_MODES = tuple(_core_module.observation_modes())
+del _core_module
 
 __all__ = [
     "ALGORITHMS",
@@ -88,6 +90,7 @@ __all__ = [
     "HAS_RL",
     "IncrementalPCA",
     "MapCompressor",
+    "OBSERVATION_MODES",
     "NotFittedError",
     "RadioModel",
     "Terrain",
@@ -103,6 +106,7 @@ __all__ = [
     "agent_options",
     "channel_gain_db",
     "checkpoint_info",
+    "coverage_defaults",
     "coverage_map",
     "config_from_dict",
     "config_from_yaml",

@@ -96,16 +96,31 @@ def _add_terrain_args(p):
                    help="synthetic forest fraction in [0, 1] (default 0.3)")
 
 
+# Options the command line does not give stay None, so the library's
+# default applies; the help texts show those defaults, read from the library.
+def _given(args, names):
+    return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
+
+
+RADIO_ARGS = ("carrier_hz", "diffraction", "earth_k", "forest_loss_db", "canopy_height_m")
+
+
 def _add_radio_args(p):
+    import uavrelay
+
+    d = uavrelay.RadioModel()
     g = p.add_argument_group("radio model")
-    g.add_argument("--carrier-hz", type=float, default=2.0e9, help="carrier (default 2e9 Hz)")
-    g.add_argument("--diffraction", default="bullington",
-                   choices=("none", "single", "bullington", "deygout"))
-    g.add_argument("--earth-k", type=float, default=4.0 / 3.0,
-                   help="effective Earth radius factor (default 4/3)")
-    g.add_argument("--forest-loss-db", type=float, default=5.0, help="default 5 dB")
-    g.add_argument("--canopy-height-m", type=float, default=20.0,
-                   help="receivers below this height in forest see the forest loss")
+    g.add_argument("--carrier-hz", type=float, default=None,
+                   help=f"carrier frequency (default {d.carrier_hz:g} Hz)")
+    g.add_argument("--diffraction", default=None, choices=uavrelay.DIFFRACTION_METHODS,
+                   help=f"terrain diffraction (default {d.diffraction})")
+    g.add_argument("--earth-k", type=float, default=None,
+                   help=f"effective Earth radius factor (default {d.earth_k:.4g})")
+    g.add_argument("--forest-loss-db", type=float, default=None,
+                   help=f"forest loss (default {d.forest_loss_db:g} dB)")
+    g.add_argument("--canopy-height-m", type=float, default=None,
+                   help="receivers below this height in forest see the forest loss "
+                        f"(default {d.canopy_height_m:g} m)")
 
 
 def load_terrain(args):
@@ -129,9 +144,7 @@ def load_terrain(args):
 def radio_from_args(args):
     import uavrelay
 
-    return uavrelay.RadioModel(carrier_hz=args.carrier_hz, diffraction=args.diffraction,
-                               earth_k=args.earth_k, forest_loss_db=args.forest_loss_db,
-                               canopy_height_m=args.canopy_height_m)
+    return uavrelay.RadioModel(**_given(args, RADIO_ARGS))
 
 
 def _atomic_path(out: Path):
@@ -156,8 +169,8 @@ def cmd_coverage(args) -> int:
     terrain = load_terrain(args)
     radio = radio_from_args(args)
     cmap = uavrelay.coverage_map(terrain, radio, uavs if len(uavs) > 1 else uavs[0],
-                                 tx_power_dbm=args.tx_power_dbm, rx_height_m=args.rx_height_m,
-                                 num_threads=args.threads)
+                                 num_threads=args.threads,
+                                 **_given(args, ("tx_power_dbm", "rx_height_m")))
     summary = uavrelay.coverage_summary(cmap, threshold_dbm=args.threshold_dbm)
     tmp = _atomic_path(out)
     try:
@@ -479,8 +492,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="UAV position in metres (grid frame; Z above ground); repeat for "
                         "several UAVs (best server). Default 14000,14000,120")
     g.add_argument("--bs", default=None, metavar="X,Y", help="base station, drawn as a marker")
-    g.add_argument("--tx-power-dbm", type=float, default=36.98)
-    g.add_argument("--rx-height-m", type=float, default=1.5)
+    coverage = uavrelay.coverage_defaults()
+    g.add_argument("--tx-power-dbm", type=float, default=None,
+                   help=f"UAV transmit power (default {coverage['tx_power_dbm']:g} dBm)")
+    g.add_argument("--rx-height-m", type=float, default=None,
+                   help=f"receiver height above ground (default {coverage['rx_height_m']:g} m)")
     g.add_argument("--threshold-dbm", type=float, default=-90.0,
                    help="sensitivity for the covered fraction (default -90 dBm)")
     g.add_argument("--threads", type=_INT, default=0, help="0 = all cores")
@@ -522,7 +538,7 @@ def build_parser() -> argparse.ArgumentParser:
                                     "step boundary with the last checkpoint intact (exit 130); "
                                     "--resume continues.")
     _add_config_args(tr)
-    tr.add_argument("--algo", default="etd3", choices=("td3", "td3_pca", "etd3"),
+    tr.add_argument("--algo", default="etd3", choices=uavrelay.ALGORITHMS,
                     help="td3 (raw map), td3_pca (PCA map) or etd3 (default)")
     tr.add_argument("--seed", type=_SEED, default=0, help="run seed (default 0)")
     tr.add_argument("--episodes", type=_INT, default=None,
@@ -546,6 +562,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--json", action="store_true", help="print JSON instead of text")
     ev.set_defaults(func=cmd_evaluate)
 
+    from .experiments import layout
+
     ex = sub.add_parser("experiment", help="a sweep of training runs (variants x seeds) on Dask",
                         description="Train every (variant, seed) as a Dask task on a local "
                                     "cluster or an existing scheduler, into OUT/runs/<variant>/"
@@ -553,10 +571,9 @@ def build_parser() -> argparse.ArgumentParser:
                                     "resumes the others from their checkpoints. Exit status 1 "
                                     "if a run failed (docs/experiments.md).")
     _add_config_args(ex)
-    ex.add_argument("--algos", default="td3,td3_pca,etd3", metavar="A,B",
-                    help="td3, td3_pca, etd3, etd3-no_stack, etd3-no_per, etd3-no_huber, "
-                         "etd3-no_decay, or 'ablations' for the four etd3-no_* "
-                         "(default td3,td3_pca,etd3)")
+    ex.add_argument("--algos", default=",".join(uavrelay.ALGORITHMS), metavar="A,B",
+                    help=f"of {', '.join(layout.VARIANTS)} or 'ablations' (the four "
+                         f"etd3-no_*; default {','.join(uavrelay.ALGORITHMS)})")
     ex.add_argument("--seeds", default="0-4", metavar="SEEDS",
                     help="'0-99', '0,3,7' or '0-4,9' (default 0-4)")
     ex.add_argument("--episodes", type=_INT, default=None,

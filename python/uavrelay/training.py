@@ -19,7 +19,7 @@ import numpy as np
 
 from . import _core
 
-ALGORITHMS = ("td3", "td3_pca", "etd3")
+ALGORITHMS = tuple(_core.agent_algorithms())
 PROGRESS_MODES = ("auto", "bar", "lines", "none")
 # Columns of the history that hold counts (int64 in the DataFrame, as
 # pandas.read_csv reads them from episodes.csv).
@@ -113,7 +113,6 @@ def read_history(run_folder):
 
 def agent_defaults(algo="etd3"):
     """The defaults of an algorithm (Table 3 and its switches) as a dict."""
-    require_rl()
     return _core.agent_defaults(algo)
 
 
@@ -123,14 +122,12 @@ def agent_options(config=None, algo="etd3", overrides=None):
     ``config`` and ``overrides`` as in train(); ValueError naming the key for
     an unknown key or a bad value (``agent.etd3.actor_lr: must be > 0``).
     """
-    require_rl()
     _check_algo(algo)
     return _core.agent_options(_config(config, overrides), algo)
 
 
 def train_options(config=None, overrides=None):
     """The training schedule (the train section) of a configuration as a dict."""
-    require_rl()
     return _core.train_options(_config(config, overrides))
 
 

@@ -315,18 +315,26 @@ def test_overrides_forms_and_errors():
 
 
 def test_extra_sections():
-    c = uavrelay.config_from_dict({"agent": {"td3": {"actor_lr": 1e-3}, "name": "123"},
+    c = uavrelay.config_from_dict({"agent": {"td3": {"actor_lr": 1e-3}, "observation": "raw"},
                                    "train": {"episodes": 500}})
     assert c.get("agent.td3.actor_lr") == 1e-3
-    assert c.get("agent.name") == "123"  # a string stays a string
+    assert c.get("agent.observation") == "raw"
     assert c.get("train") == {"episodes": 500}
     assert set(c.extra_sections) == {"agent", "train"}
-    c2 = c.with_overrides({"agent.td3.actor_lr": 5e-4, "experiment.runs": 3})
-    assert c2.get("agent.td3.actor_lr") == 5e-4 and c2.get("experiment.runs") == 3
+    c2 = c.with_overrides({"agent.td3.actor_lr": 5e-4, "train.eval_every": 3})
+    assert c2.get("agent.td3.actor_lr") == 5e-4 and c2.get("train.eval_every") == 3
     assert c.get("agent.td3.actor_lr") == 1e-3
-    assert uavrelay.default_config(["agent.lr=5e-4"]).get("agent.lr") == 5e-4  # a float
-    with pytest.raises(ValueError, match=r"^agent\.name: is the string '123', cannot set"):
-        c.with_overrides({"agent.name.x": 1})
+    assert uavrelay.default_config(["agent.gamma=5e-1"]).get("agent.gamma") == 0.5  # a float
+    # The sections' keys and types are checked as env's are.
+    with pytest.raises(ValueError, match=r"^agent\.observation\.x: unknown key"):
+        c.with_overrides({"agent.observation.x": 1})
+    with pytest.raises(ValueError, match=r"^agent\.lr: unknown key \(did you mean agent\.per\?\)"):
+        uavrelay.default_config(["agent.lr=5e-4"])
+    with pytest.raises(ValueError, match=r"^train\.episodes: expected an integer, got 'x' "
+                                         r"\(a\.yaml, line 2, column 3\)"):
+        uavrelay.config_from_yaml("train:\n  episodes: x\n", "a.yaml")
+    with pytest.raises(ValueError, match=r"^experiment: unknown key"):
+        uavrelay.config_from_dict({"experiment": {"runs": 3}})
 
 
 def test_adversarial_yaml(tmp_path):
@@ -345,7 +353,7 @@ def test_adversarial_yaml(tmp_path):
     with pytest.raises(ValueError):
         uavrelay.load_config(path)
     path.write_bytes(b"env:\n  terrain:\n    dem_path: \xff\xfe\n")
-    with pytest.raises(ValueError, match=r"dem_path: must be valid UTF-8, got '\\xff\\xfe'"):
+    with pytest.raises(ValueError, match=r"dem_path: expected valid UTF-8, got '\\xff\\xfe'"):
         uavrelay.load_config(path)
     # Deep nesting, 1000 levels: block, flow, in an extra section, as a dict.
     block = "".join(" " * (2 * i) + "a:\n" for i in range(1000))
@@ -383,7 +391,7 @@ def test_round_trip():
     c = uavrelay.default_config({
         "seed": 123456789012, "env.area_m": 12345.678901234567, "env.terrain.center": [-97.1, 33],
         "env.terrain.dem_path": "123", "env.reward.backhaul_min_dbm": -95.5,
-        "env.pca.fraction": 0.22, "agent": {"td3": {"actor_lr": 0.001}, "name": "x y"}})
+        "env.pca.fraction": 0.22, "agent": {"td3": {"actor_lr": 0.001}, "warmup_start": "env"}})
     text = c.to_yaml()
     assert uavrelay.config_from_yaml(text) == c
     assert uavrelay.config_from_dict(c.to_dict()) == c
@@ -395,8 +403,12 @@ def test_round_trip():
     assert isinstance(d["env"]["area_m"], float) and isinstance(d["env"]["grid"]["cells"], int)
     assert set(d) == {"seed", "env"}
     # Strings that look like numbers, bools or null stay strings both ways.
-    odd = {"agent": {"a": "1e5", "b": ".5", "c": "y", "d": "yes", "e": "", "f": "null",
-                     "g": 1e5, "h": 1e-5, "i": [True, None, 2], "j": {"k": "x: y"}}}
+    for text in ("1e5", ".5", "y", "yes", "null", "~", "x: y", "-1", "true"):
+        c = uavrelay.config_from_dict({"env": {"terrain": {"dem_path": text}}})
+        assert c.get("env.terrain.dem_path") == text
+        assert uavrelay.config_from_dict(c.to_dict()) == c
+        assert uavrelay.config_from_yaml(c.to_yaml()) == c
+    odd = {"agent": {"actor_lr": 1e5, "critic_lr": 1e-5, "dense": [2, 3], "etd3": {"per": True}}}
     c = uavrelay.config_from_dict(odd)
     assert c.get("agent") == odd["agent"]
     assert uavrelay.config_from_dict(c.to_dict()) == c

@@ -1,10 +1,9 @@
 // AgentOptions: Table 3 defaults, validation and the YAML `agent:` section
 // (agent_options.hpp). No LibTorch.
 //
-// The YAML readers follow the core configuration's rules (config_yaml.cpp,
-// docs/config.md): numbers are plain scalars ('5' quoted is a string, 1.0
-// is not an integer), booleans are true / false, text is parsed behind the
-// same guard against malformed input (config_yaml_guard.cpp).
+// The section is read by the configuration's value reader (yaml_field.hpp):
+// the same rules and messages as env.*, behind the same guard against
+// malformed input (config_yaml_guard.cpp).
 #include "uavrelay/config/agent_options.hpp"
 
 #include <algorithm>
@@ -19,7 +18,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config/config_fields.hpp"
-#include "config/yaml_fields.hpp"
+#include "config/yaml_field.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {
@@ -27,12 +26,13 @@ namespace uavrelay::rl {
 namespace {
 
 using config_internal::Printable;
-using yaml_fields::EditDistance;
-using yaml_fields::EmitValue;
-using yaml_fields::Fail;
-using yaml_fields::Quote;
-using yaml_fields::Read;
-using yaml_fields::Value;
+using config_internal::EmitValue;
+using config_internal::Value;
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) {
+  throw std::invalid_argument(Printable(path, 200) + ": " + what);
+}
+std::string Quote(const std::string& s) { return "'" + Printable(s, 60) + "'"; }
 
 // Every YAML field, in the order of agent_options.hpp.
 template <typename F, typename... O>
@@ -121,46 +121,32 @@ bool IsFieldName(const std::string& name) {
   return std::find(k.begin(), k.end(), name) != k.end();
 }
 
-// " (did you mean agent.etd3.actor_lr?)" for a near miss, else "".
-std::string Suggestion(const std::vector<std::string>& components) {
-  std::vector<std::string> candidates;
-  for (const auto& k : AgentOptionKeys()) candidates.push_back("agent." + k);
-  for (const auto& a : AgentAlgorithms()) {
-    candidates.push_back("agent." + a);
-    for (const auto& k : AgentOptionKeys()) candidates.push_back("agent." + a + "." + k);
-  }
-  std::string path = "agent";
-  for (const auto& c : components) path += "." + c;
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto& c : candidates) {
-    const std::size_t d = EditDistance(path, c);
-    if (d < best_d) {
-      best_d = d;
-      best = c;
+// Every key path of the section, for "did you mean".
+const std::vector<std::string>& KnownPaths() {
+  static const std::vector<std::string> paths = [] {
+    std::vector<std::string> p;
+    for (const auto& k : AgentOptionKeys()) p.push_back("agent." + k);
+    for (const auto& a : AgentAlgorithms()) {
+      p.push_back("agent." + a);
+      for (const auto& k : AgentOptionKeys()) p.push_back("agent." + a + "." + k);
     }
-  }
-  return best.empty() ? "" : " (did you mean " + best + "?)";
+    return p;
+  }();
+  return paths;
 }
 
-std::string JoinPath(const std::vector<std::string>& components) {
-  std::string path = "agent";
-  for (const auto& c : components) path += "." + c;
-  return path;
-}
-
-std::vector<std::string> SplitDots(const std::string& key, const std::string& where) {
-  std::vector<std::string> parts;
+// The dot-separated components of `key`, appended to `components`.
+void AppendComponents(const std::string& key, const Value& v,
+                      std::vector<std::string>* components) {
   std::size_t start = 0;
   while (true) {
     const std::size_t dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
-    if (part.empty()) Fail(where + "." + key, "empty key component");
-    parts.push_back(part);
+    if (part.empty()) v.Fail("empty key component");
+    components->push_back(part);
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
-  return parts;
 }
 
 // A leaf: the algorithm ("" for every algorithm), the field and the value.
@@ -170,36 +156,40 @@ struct Leaf {
   Value value;
 };
 
-void Collect(const YAML::Node& map, const std::vector<std::string>& prefix,
+// The leaves of the value v found at agent.<components...>.
+void Collect(const Value& v, const std::vector<std::string>& components,
              std::vector<Leaf>* leaves) {
-  for (const auto& kv : map) {
-    const YAML::Node& key = kv.first;
-    if (!key.IsScalar()) Fail(JoinPath(prefix), "keys must be strings");
-    std::vector<std::string> comps = prefix;
-    for (auto& c : SplitDots(key.Scalar(), JoinPath(prefix))) comps.push_back(std::move(c));
-    const YAML::Node& value = kv.second;
-    const std::string path = JoinPath(comps);
-    if (comps.size() == 1 && IsFieldName(comps[0])) {
-      leaves->push_back(Leaf{"", comps[0], Value{path, value}});
-    } else if (comps.size() == 2 && IsAlgorithm(comps[0]) && IsFieldName(comps[1])) {
-      leaves->push_back(Leaf{comps[0], comps[1], Value{path, value}});
-    } else if (comps.size() == 1 && IsAlgorithm(comps[0])) {
-      if (value.IsMap()) {
-        Collect(value, comps, leaves);
-      } else if (!value.IsNull()) {
-        Fail(path, "must be a mapping of agent keys, got " + Value{path, value}.Describe());
-      }
-    } else {
-      Fail(path, "unknown key" + Suggestion(comps));
+  const std::size_t n = components.size();
+  if (n == 1 && IsFieldName(components[0])) {
+    leaves->push_back(Leaf{"", components[0], v});
+  } else if (n == 2 && IsAlgorithm(components[0]) && IsFieldName(components[1])) {
+    leaves->push_back(Leaf{components[0], components[1], v});
+  } else if (n == 0 || (n == 1 && IsAlgorithm(components[0]))) {
+    if (v.node.IsNull()) return;
+    if (!v.node.IsMap()) v.Fail("expected a mapping, got " + v.Describe());
+    for (const auto& entry : config_internal::Entries(v)) {
+      std::vector<std::string> child = components;
+      AppendComponents(entry.name, entry.value, &child);
+      Collect(entry.value, child, leaves);
     }
+  } else {
+    v.Fail("unknown key" + config_internal::Suggestion(v.path, KnownPaths()));
   }
+}
+
+void ReadLeaf(const Leaf& leaf, AgentOptions* target) {
+  ForEachAgentField(
+      [&](const char* name, auto& field) {
+        if (leaf.field == name) config_internal::Read(leaf.value, field);
+      },
+      *target);
 }
 
 }  // namespace
 
 void AgentOptions::Validate() const {
   RequireOneOf("algorithm", algorithm, AgentAlgorithms());
-  RequireOneOf("observation", observation, {"raw", "pca", "pca_stack"});
+  RequireOneOf("observation", observation, ObservationModes());
   RequireFinitePositive("actor_lr", actor_lr);
   RequireFinitePositive("critic_lr", critic_lr);
   RequireRange("gamma", gamma, 0.0, 1.0, "[0, 1]");
@@ -302,26 +292,19 @@ AgentOptions AgentOptionsFromYaml(const std::string& yaml_text_of_agent_section,
   } catch (const YAML::Exception& e) {
     Fail("agent", "not valid YAML text: " + Printable(e.msg, 200));
   }
+  const config_internal::Origin origin;
+  const Value section{"agent", root, &origin, root.Mark()};
   if (root.IsDefined() && !root.IsNull()) {
-    if (!root.IsMap()) Fail("agent", "must be a mapping, got " + Value{"agent", root}.Describe());
     config_internal::CheckSectionSize(root, "agent");
     std::vector<Leaf> leaves;
-    Collect(root, {}, &leaves);
+    Collect(section, {}, &leaves);
     // Every value is read (type-checked), the requested algorithm's last.
-    auto apply = [&](const Leaf& leaf, AgentOptions* target) {
-      ForEachAgentField(
-          [&](const char* name, auto& field) {
-            if (leaf.field == name) Read(leaf.value, field);
-          },
-          *target);
-    };
     for (const auto& leaf : leaves) {
-      if (leaf.algorithm.empty()) apply(leaf, &options);
+      if (leaf.algorithm.empty()) ReadLeaf(leaf, &options);
     }
     AgentOptions scratch;
     for (const auto& leaf : leaves) {
-      if (leaf.algorithm.empty()) continue;
-      apply(leaf, leaf.algorithm == algorithm ? &options : &scratch);
+      if (!leaf.algorithm.empty()) ReadLeaf(leaf, leaf.algorithm == algorithm ? &options : &scratch);
     }
   }
   options.Validate();
@@ -337,3 +320,16 @@ std::string AgentOptionsToYaml(const AgentOptions& options) {
 }
 
 }  // namespace uavrelay::rl
+
+namespace uavrelay::config_internal {
+
+void CheckAgentValue(const Value& v) {
+  std::vector<std::string> components;
+  if (v.path.size() > 6) rl::AppendComponents(v.path.substr(6), v, &components);  // "agent."
+  std::vector<rl::Leaf> leaves;
+  rl::Collect(v, components, &leaves);
+  rl::AgentOptions scratch;
+  for (const auto& leaf : leaves) rl::ReadLeaf(leaf, &scratch);
+}
+
+}  // namespace uavrelay::config_internal

@@ -8,10 +8,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <initializer_list>
 #include <stdexcept>
 
 #include "config/config_fields.hpp"
+#include "uavrelay/config/agent_options.hpp"
+#include "uavrelay/config/train_options.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay {
@@ -58,11 +59,11 @@ void RealIn(const std::string& path, double v, double lo, double hi,
 }
 
 void OneOf(const std::string& path, const std::string& v,
-           std::initializer_list<const char*> allowed) {
+           const std::vector<std::string>& allowed) {
   std::string list;
-  for (const char* a : allowed) {
+  for (const std::string& a : allowed) {
     if (v == a) return;
-    list += (list.empty() ? "" : ", ") + std::string(a);
+    list += (list.empty() ? "" : ", ") + a;
   }
   Fail(path, "must be one of " + list + "; got '" + config_internal::Printable(v, 60) + "'");
 }
@@ -163,7 +164,7 @@ void ValidateLearningProblem(const EnvConfig& env) {
   RealIn("env.reward.backhaul_penalty", w.backhaul_penalty, 0.0, kMaxAbsWeight);
 
   const ObservationConfig& o = env.observation;
-  OneOf("env.observation.mode", o.mode, {"raw", "pca", "pca_stack"});
+  OneOf("env.observation.mode", o.mode, ObservationModes());
   RealIn("env.observation.min_dbm", o.min_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.observation.max_dbm", o.max_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.observation.coverage_threshold_dbm", o.coverage_threshold_dbm,
@@ -227,9 +228,15 @@ void Config::Validate() const {
   const std::vector<std::string>& known = ExtraConfigSections();
   for (const auto& [name, text] : extra_sections) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {
-      Fail(name, "not a configuration section (extra sections are agent, train, experiment)");
+      Fail(name, "not a configuration section (extra sections are agent, train)");
     }
     config_internal::ParseSectionText(name, text);
+    if (name == "train") rl::TrainOptionsFromYaml(text);
+    if (name == "agent") {
+      for (const std::string& algorithm : rl::AgentAlgorithms()) {
+        rl::AgentOptionsFromYaml(text, algorithm);
+      }
+    }
   }
 }
 

@@ -8,13 +8,19 @@
 #include <string_view>
 
 #include "config/config_fields.hpp"
+#include "config/yaml_field.hpp"
 #include "uavrelay/config/config.hpp"
 
 namespace uavrelay {
 
 const std::vector<std::string>& ExtraConfigSections() {
-  static const std::vector<std::string> sections = {"agent", "train", "experiment"};
+  static const std::vector<std::string> sections = {"agent", "train"};
   return sections;
+}
+
+const std::vector<std::string>& ObservationModes() {
+  static const std::vector<std::string> modes = {"raw", "pca", "pca_stack"};
+  return modes;
 }
 
 const std::vector<std::string>& ConfigKeyPaths() {
@@ -47,51 +53,22 @@ const std::set<std::string>& SectionSet() {
   return sections;
 }
 
-std::size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
 }  // namespace
 
 bool IsField(const std::string& path) { return FieldSet().count(path) > 0; }
 bool IsSection(const std::string& path) { return SectionSet().count(path) > 0; }
 
-// " (did you mean env.grid.cells?)" for a key within edit distance 2 of a
-// known one, else the known keys with the same last component, else "".
+// The keys, sections and extra sections, nearest first (yaml_field.hpp).
 std::string Suggestion(const std::string& path) {
-  std::vector<std::string> known(ConfigKeyPaths());
-  for (const std::string& s : SectionSet()) {
-    if (!s.empty()) known.push_back(s);
-  }
-  for (const std::string& s : ExtraConfigSections()) known.push_back(s);
-  std::string best;
-  std::size_t best_distance = 3;
-  for (const std::string& k : known) {
-    if (k.size() > path.size() + 2 || path.size() > k.size() + 2) continue;
-    const std::size_t d = EditDistance(path, k);
-    if (d < best_distance) best_distance = d, best = k;
-  }
-  if (!best.empty()) return " (did you mean " + best + "?)";
-  const std::string leaf = path.substr(path.rfind('.') + 1);
-  std::vector<std::string> same_leaf;
-  for (const std::string& k : ConfigKeyPaths()) {
-    if (k.substr(k.rfind('.') + 1) == leaf) same_leaf.push_back(k);
-  }
-  if (same_leaf.empty() || same_leaf.size() > 3) return "";
-  std::string list = same_leaf[0];
-  for (std::size_t i = 1; i < same_leaf.size(); ++i) list += " or " + same_leaf[i];
-  return " (did you mean " + list + "?)";
+  static const std::vector<std::string> known = [] {
+    std::vector<std::string> k(ConfigKeyPaths());
+    for (const std::string& s : SectionSet()) {
+      if (!s.empty()) k.push_back(s);
+    }
+    for (const std::string& s : ExtraConfigSections()) k.push_back(s);
+    return k;
+  }();
+  return Suggestion(path, known);
 }
 
 // [-+]?[0-9]+

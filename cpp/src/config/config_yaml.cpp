@@ -6,16 +6,13 @@
 // 8"). Merge keys ("<<: *base") apply first, explicit keys after them.
 // Numbers must be plain YAML scalars: '5' (quoted) is a string, 1.0 is not
 // an integer, .nan and .inf are numbers (rejected later by Validate).
-#include <algorithm>
-#include <charconv>
-#include <limits>
 #include <set>
 #include <stdexcept>
-#include <string_view>
 
 #include <yaml-cpp/depthguard.h>
 
 #include "config/config_fields.hpp"
+#include "config/yaml_field.hpp"
 #include "uavrelay/config/config.hpp"
 #include "uavrelay/error.hpp"
 
@@ -23,147 +20,11 @@ namespace uavrelay {
 
 namespace {
 
+using config_internal::Entries;
 using config_internal::ForEachField;
-using config_internal::NullableString;
+using config_internal::Origin;
 using config_internal::Printable;
-
-const std::string kIntTag = "tag:yaml.org,2002:int";
-const std::string kFloatTag = "tag:yaml.org,2002:float";
-
-// Where a value came from, for messages: " (source, line 3, column 7)" or
-// " (in override 'k=v')".
-struct Origin {
-  std::string source;    // file name or empty
-  std::string override;  // the override text, when it is one
-  std::string Where(const YAML::Mark& mark) const {
-    if (!override.empty()) return " (in override '" + Printable(override, 200) + "')";
-    const std::string name = Printable(source, 200);
-    if (mark.is_null() || mark.line < 0) return name.empty() ? "" : " (" + name + ")";
-    return " (" + (name.empty() ? "" : name + ", ") + "line " +
-           std::to_string(mark.line + 1) + ", column " + std::to_string(mark.column + 1) + ")";
-  }
-};
-
-// One value being read: its key path, node and origin.
-struct Value {
-  std::string path;
-  YAML::Node node;
-  const Origin& origin;
-  YAML::Mark mark;  // of the key (null values carry no useful mark)
-
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw std::invalid_argument(Printable(path, 200) + ": " + what + origin.Where(mark));
-  }
-  std::string Describe() const {
-    if (!node.IsDefined() || node.IsNull()) return "null";
-    if (node.IsSequence()) return "a sequence";
-    if (node.IsMap()) return "a mapping";
-    const std::string text = "'" + Printable(node.Scalar(), 60) + "'";
-    return node.Tag() == "?" ? text : "the string " + text;
-  }
-  // A plain (unquoted, untagged or int/float-tagged) scalar.
-  bool Numeric() const {
-    return node.IsScalar() && (node.Tag() == "?" || node.Tag() == kIntTag || node.Tag() == kFloatTag);
-  }
-  Value At(const YAML::Node& element, const std::string& element_path) const {
-    const YAML::Mark m = element.Mark().is_null() ? mark : element.Mark();
-    return Value{element_path, element, origin, m};
-  }
-};
-
-std::int64_t ReadInteger(const Value& v, std::int64_t lo, std::int64_t hi) {
-  if (!v.Numeric()) v.Fail("expected an integer, got " + v.Describe());
-  const std::string& s = v.node.Scalar();
-  if (!config_internal::IsYamlInteger(s)) v.Fail("expected an integer, got " + v.Describe());
-  const char* first = s.data() + (s[0] == '+' ? 1 : 0);
-  std::int64_t x = 0;
-  const auto r = std::from_chars(first, s.data() + s.size(), x);
-  if (r.ec != std::errc() || x < lo || x > hi) {
-    v.Fail("integer out of range, got " + Printable(s, 60));
-  }
-  return x;
-}
-
-double ReadNumber(const Value& v) {
-  if (!v.Numeric()) v.Fail("expected a number, got " + v.Describe());
-  const std::string& s = v.node.Scalar();
-  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
-  const std::size_t sign = !s.empty() && (s[0] == '-' || s[0] == '+');
-  const std::string_view rest = std::string_view(s).substr(sign);
-  if (rest == ".inf" || rest == ".Inf" || rest == ".INF") {
-    return s[0] == '-' ? -std::numeric_limits<double>::infinity()
-                       : std::numeric_limits<double>::infinity();
-  }
-  if (!config_internal::IsYamlReal(s)) v.Fail("expected a number, got " + v.Describe());
-  const char* first = s.data() + (s[0] == '+' ? 1 : 0);
-  double x = 0.0;
-  const auto r = std::from_chars(first, s.data() + s.size(), x);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-    v.Fail("number out of range, got " + Printable(s, 60));
-  }
-  return x;
-}
-
-void Read(const Value& v, std::int64_t& out) { out = ReadInteger(v, INT64_MIN, INT64_MAX); }
-void Read(const Value& v, int& out) {
-  out = static_cast<int>(ReadInteger(v, std::numeric_limits<int>::min(),
-                                     std::numeric_limits<int>::max()));
-}
-void Read(const Value& v, double& out) { out = ReadNumber(v); }
-void Read(const Value& v, bool& out) {
-  const std::string s = v.node.IsScalar() ? v.node.Scalar() : "";
-  if (v.Numeric() && (s == "true" || s == "True" || s == "TRUE")) {
-    out = true;
-  } else if (v.Numeric() && (s == "false" || s == "False" || s == "FALSE")) {
-    out = false;
-  } else {
-    v.Fail("expected true or false, got " + v.Describe());
-  }
-}
-void Read(const Value& v, std::string& out) {
-  if (!v.node.IsScalar()) v.Fail("expected a string, got " + v.Describe());
-  if (!config_internal::IsUtf8(v.node.Scalar())) {
-    v.Fail("must be valid UTF-8, got " + v.Describe());
-  }
-  out = v.node.Scalar();
-}
-void Read(const Value& v, NullableString<std::string> out) {
-  if (v.node.IsNull()) {
-    out.value.clear();
-  } else {
-    Read(v, out.value);
-  }
-}
-void Read(const Value& v, std::vector<int>& out) {
-  if (!v.node.IsSequence()) v.Fail("expected a sequence of integers, got " + v.Describe());
-  std::vector<int> values;
-  for (std::size_t i = 0; i < v.node.size(); ++i) {
-    const std::string p = v.path + "[" + std::to_string(i) + "]";
-    int x = 0;
-    Read(v.At(v.node[i], p), x);
-    values.push_back(x);
-  }
-  out = std::move(values);
-}
-void Read(const Value& v, std::array<double, 2>& out) {
-  if (!v.node.IsSequence() || v.node.size() != 2) {
-    v.Fail("expected null or a sequence of 2 numbers, got " + v.Describe() +
-           (v.node.IsSequence() ? " of " + std::to_string(v.node.size()) : ""));
-  }
-  for (std::size_t i = 0; i < 2; ++i) {
-    out[i] = ReadNumber(v.At(v.node[i], v.path + "[" + std::to_string(i) + "]"));
-  }
-}
-template <typename T>
-void Read(const Value& v, std::optional<T>& out) {
-  if (v.node.IsNull()) {
-    out.reset();
-    return;
-  }
-  T x{};
-  Read(v, x);
-  out = x;
-}
+using config_internal::Value;
 
 // Applies documents and overrides to a configuration, one layer at a time
 // (config.hpp: the PCA selection rule works per layer).
@@ -175,7 +36,7 @@ class Loader {
     layer_.clear();
     const Origin origin{source, ""};
     if (!root.IsNull() && !root.IsMap()) {
-      const Value v{"", root, origin, root.Mark()};
+      const Value v{"", root, &origin, root.Mark()};
       throw std::invalid_argument((source.empty() ? "config" : Printable(source, 200)) +
                                   ": expected a mapping at the top level, got " + v.Describe());
     }
@@ -216,12 +77,12 @@ class Loader {
 
   void Apply(const std::string& path, const YAML::Node& node, const Origin& origin,
              const YAML::Mark& mark, int depth) {
-    const Value v{path, node, origin, mark};
+    const Value v{path, node, &origin, mark};
     if (depth > 32) v.Fail("nesting too deep (a merge key that includes itself?)");
     if (config_internal::IsField(path)) {
       ForEachField(
           [&](const char* field_path, auto&& field) {
-            if (path == field_path) Read(v, field);
+            if (path == field_path) config_internal::Read(v, field);
           },
           config_);
       layer_.insert(path);
@@ -239,43 +100,33 @@ class Loader {
     const std::string prefix = path.empty() ? "" : path + ".";
     // Merge keys first, so explicit keys win; in a list of merged mappings
     // the first wins, so apply them last to first.
-    for (const auto& entry : node) {
-      if (!entry.first.IsScalar() || entry.first.Scalar() != "<<" || entry.first.Tag() != "?") {
-        continue;
-      }
-      const Value merge{prefix + "<<", entry.second, origin, entry.first.Mark()};
-      if (entry.second.IsMap()) {
-        Apply(path, entry.second, origin, entry.first.Mark(), depth + 1);
-      } else if (entry.second.IsSequence()) {
-        for (std::size_t i = entry.second.size(); i-- > 0;) {
-          if (!entry.second[i].IsMap()) merge.Fail("expected mappings to merge");
-          Apply(path, entry.second[i], origin, entry.first.Mark(), depth + 1);
+    const std::vector<config_internal::Entry> entries = Entries(v);
+    for (const auto& [name, plain, child] : entries) {
+      if (name != "<<" || !plain) continue;
+      const Value merge{prefix + "<<", child.node, &origin, child.mark};
+      if (child.node.IsMap()) {
+        Apply(path, child.node, origin, child.mark, depth + 1);
+      } else if (child.node.IsSequence()) {
+        for (std::size_t i = child.node.size(); i-- > 0;) {
+          if (!child.node[i].IsMap()) merge.Fail("expected mappings to merge");
+          Apply(path, child.node[i], origin, child.mark, depth + 1);
         }
       } else {
         merge.Fail("expected a mapping or a sequence of mappings to merge, got " +
                    merge.Describe());
       }
     }
-    std::set<std::string> seen;
-    for (const auto& entry : node) {
-      const YAML::Mark key_mark = entry.first.Mark();
-      if (!entry.first.IsScalar() || entry.first.Scalar().empty()) {
-        const Value key{path.empty() ? "config" : path, entry.first, origin, key_mark};
-        key.Fail("keys must be non-empty strings, got " + key.Describe());
-      }
-      const std::string& name = entry.first.Scalar();
-      if (name == "<<" && entry.first.Tag() == "?") continue;
-      const std::string child = prefix + name;
-      if (!seen.insert(name).second) {
-        Value{child, entry.second, origin, key_mark}.Fail("duplicate key");
-      }
-      Apply(child, entry.second, origin, key_mark, depth + 1);
+    for (const auto& [name, plain, child] : entries) {
+      if (name == "<<" && plain) continue;
+      Apply(child.path, child.node, origin, child.mark, depth + 1);
     }
   }
 
   // path is the section itself (replace it) or a dotted path inside it.
   void SetExtra(const std::string& section, const std::string& path, const Value& v) {
     config_internal::CheckSectionSize(v.node, path);
+    if (section == "agent") config_internal::CheckAgentValue(v);
+    if (section == "train") config_internal::CheckTrainValue(v);
     if (path == section) {
       config_.extra_sections[section] = config_internal::SectionText(v.node, path);
       return;
@@ -293,7 +144,7 @@ class Loader {
     while (true) {
       if (!cur.IsMap()) {
         throw std::invalid_argument(at + ": is " + Value{at, cur, v.origin, v.mark}.Describe() +
-                                    ", cannot set " + path + v.origin.Where(v.mark));
+                                    ", cannot set " + path + v.origin->Where(v.mark));
       }
       const std::size_t dot = path.find('.', begin);
       const std::string name = path.substr(begin, dot == std::string::npos ? dot : dot - begin);

@@ -2,22 +2,24 @@
 // (train_options.hpp). No LibTorch.
 #include "uavrelay/config/train_options.hpp"
 
+#include <stdexcept>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
 
 #include "config/config_fields.hpp"
-#include "config/yaml_fields.hpp"
+#include "config/yaml_field.hpp"
 
 namespace uavrelay::rl {
 
 namespace {
 
-using yaml_fields::EditDistance;
-using yaml_fields::EmitValue;
-using yaml_fields::Fail;
-using yaml_fields::Read;
-using yaml_fields::Value;
+using config_internal::EmitValue;
+using config_internal::Value;
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) {
+  throw std::invalid_argument(config_internal::Printable(path, 200) + ": " + what);
+}
 
 template <typename F, typename... O>
 void ForEachTrainField(F&& f, O&... o) {
@@ -34,34 +36,33 @@ void RequireAtLeast(const char* field, std::int64_t v, std::int64_t lo) {
   }
 }
 
-std::string Suggestion(const std::string& path) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto& k : TrainOptionKeys()) {
-    const std::size_t d = EditDistance(path, "train." + k);
-    if (d < best_d) {
-      best_d = d;
-      best = "train." + k;
-    }
-  }
-  return best.empty() ? "" : " (did you mean " + best + "?)";
+const std::vector<std::string>& KnownPaths() {
+  static const std::vector<std::string> paths = [] {
+    std::vector<std::string> p;
+    for (const auto& k : TrainOptionKeys()) p.push_back("train." + k);
+    return p;
+  }();
+  return paths;
 }
 
-void Apply(const YAML::Node& map, const std::string& prefix, TrainOptions* options) {
-  for (const auto& kv : map) {
-    if (!kv.first.IsScalar()) Fail(prefix, "keys must be strings");
-    const std::string path = prefix + "." + kv.first.Scalar();
-    bool known = false;
-    ForEachTrainField(
-        [&](const char* name, auto& field) {
-          if (path == std::string("train.") + name) {
-            Read(Value{path, kv.second}, field);
-            known = true;
-          }
-        },
-        *options);
-    if (!known) Fail(path, "unknown key" + Suggestion(path));
+// Reads the value v found at v.path ("train" or "train.<field>").
+void Apply(const Value& v, TrainOptions* options) {
+  if (v.path == "train") {
+    if (v.node.IsNull()) return;
+    if (!v.node.IsMap()) v.Fail("expected a mapping, got " + v.Describe());
+    for (const auto& entry : config_internal::Entries(v)) Apply(entry.value, options);
+    return;
   }
+  bool known = false;
+  ForEachTrainField(
+      [&](const char* name, auto& field) {
+        if (v.path == std::string("train.") + name) {
+          config_internal::Read(v, field);
+          known = true;
+        }
+      },
+      *options);
+  if (!known) v.Fail("unknown key" + config_internal::Suggestion(v.path, KnownPaths()));
 }
 
 }  // namespace
@@ -99,9 +100,9 @@ TrainOptions TrainOptionsFromYaml(const std::string& yaml_text_of_train_section)
     Fail("train", "not valid YAML text: " + config_internal::Printable(e.msg, 200));
   }
   if (root.IsDefined() && !root.IsNull()) {
-    if (!root.IsMap()) Fail("train", "must be a mapping, got " + Value{"train", root}.Describe());
     config_internal::CheckSectionSize(root, "train");
-    Apply(root, "train", &options);
+    const config_internal::Origin origin;
+    Apply(Value{"train", root, &origin, root.Mark()}, &options);
   }
   options.Validate();
   return options;
@@ -116,3 +117,12 @@ std::string TrainOptionsToYaml(const TrainOptions& options) {
 }
 
 }  // namespace uavrelay::rl
+
+namespace uavrelay::config_internal {
+
+void CheckTrainValue(const Value& v) {
+  rl::TrainOptions scratch;
+  rl::Apply(v, &scratch);
+}
+
+}  // namespace uavrelay::config_internal

@@ -9,13 +9,20 @@
 namespace uavrelay {
 
 Diffraction ParseDiffraction(const std::string& name) {
-  if (name == "none") return Diffraction::kNone;
-  if (name == "single") return Diffraction::kSingle;
-  if (name == "bullington") return Diffraction::kBullington;
-  if (name == "deygout") return Diffraction::kDeygout;
+  for (Diffraction d : {Diffraction::kNone, Diffraction::kSingle, Diffraction::kBullington,
+                        Diffraction::kDeygout}) {
+    if (name == DiffractionName(d)) return d;
+  }
   throw std::invalid_argument(
       "diffraction: must be one of none, single, bullington, deygout; got \"" +
       name + "\"");
+}
+
+const std::vector<std::string>& DiffractionNames() {
+  static const std::vector<std::string> names = {
+      DiffractionName(Diffraction::kNone), DiffractionName(Diffraction::kSingle),
+      DiffractionName(Diffraction::kBullington), DiffractionName(Diffraction::kDeygout)};
+  return names;
 }
 
 const char* DiffractionName(Diffraction method) {

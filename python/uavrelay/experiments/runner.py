@@ -20,7 +20,7 @@ import traceback
 
 from . import layout
 from . import reuse as experiment_reuse
-from ..training import PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
+from ..training import ALGORITHMS, PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
 
 SCHEDULER_TIMEOUT_S = 5
 SUMMARY_COLUMNS = ("variant", "algorithm", "seed", "status", "episodes", "wall_time_s", "error",
@@ -210,13 +210,14 @@ def _summary(rows):
     return df
 
 
-def run(config=None, algos=("td3", "td3_pca", "etd3"), seeds=range(5), episodes=None,
+def run(config=None, algos=ALGORITHMS, seeds=range(5), episodes=None,
         out=None, workers=None, scheduler=None, overrides=None, progress=True, reuse=None):
     """Train every (variant, seed) of a sweep on Dask and return a summary DataFrame.
 
     config     a uavrelay.Config, a dict, a YAML path or None (the defaults);
                ``overrides`` (dotted keys, a dict or ["KEY=VALUE", ...]) apply on top.
-    algos      variant names: td3, td3_pca, etd3, the E-TD3 ablations
+    algos      variant names (default the three algorithms, uavrelay.ALGORITHMS):
+               td3, td3_pca, etd3, the E-TD3 ablations
                etd3-no_stack, etd3-no_per, etd3-no_huber, etd3-no_decay, or
                "ablations" for the four; a list or a comma-separated string.
     seeds      run seeds: an iterable of ints, an int, or "0-99", "0,3,7", "0-4,9".

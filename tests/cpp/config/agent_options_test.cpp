@@ -116,23 +116,24 @@ TEST(AgentOptionsTest, GeneralThenPerAlgorithmKeys) {
   EXPECT_EQ(AgentOptionsFromYaml("etd3:\n", "etd3"), DefaultsFor("etd3"));
 }
 
+// Messages as the configuration's reader words them (yaml_field_test.cpp
+// has the table across sections); here the section text's own lines.
 TEST(AgentOptionsTest, UnknownKeysAndBadValuesNameThePath) {
   EXPECT_EQ(ErrorOf("etd3:\n  actr_lr: 1.0\n"),
-            "agent.etd3.actr_lr: unknown key (did you mean agent.etd3.actor_lr?)");
-  EXPECT_EQ(ErrorOf("bogus: 1\n"), "agent.bogus: unknown key");
-  EXPECT_EQ(ErrorOf("ddpg:\n  actor_lr: 1.0\n"), "agent.ddpg: unknown key");
-  EXPECT_EQ(ErrorOf("batch_size: 1.5\n"), "agent.batch_size: must be an integer, got '1.5'");
-  EXPECT_EQ(ErrorOf("td3:\n  critic_lr: fast\n"),
-            "agent.td3.critic_lr: must be a number, got 'fast'");
-  EXPECT_EQ(ErrorOf("huber: 1\n"), "agent.huber: must be true or false, got '1'");
-  EXPECT_EQ(ErrorOf("tau: {a: 1}\n"), "agent.tau: must be a number, got a mapping");
-  EXPECT_EQ(ErrorOf("dense: [64, x]\n"), "agent.dense[1]: must be an integer, got 'x'");
-  EXPECT_EQ(ErrorOf("etd3: 3\n"), "agent.etd3: must be a mapping of agent keys, got '3'");
+            "agent.etd3.actr_lr: unknown key (did you mean agent.etd3.actor_lr?) "
+            "(line 2, column 3)");
+  EXPECT_EQ(ErrorOf("bogus: 1\n"), "agent.bogus: unknown key (line 1, column 1)");
+  EXPECT_EQ(ErrorOf("ddpg:\n  actor_lr: 1.0\n"), "agent.ddpg: unknown key (line 1, column 1)");
+  EXPECT_EQ(ErrorOf("batch_size: 1.5\n"),
+            "agent.batch_size: expected an integer, got '1.5' (line 1, column 1)");
+  EXPECT_EQ(ErrorOf("dense: [64, x]\n"),
+            "agent.dense[1]: expected an integer, got 'x' (line 1, column 13)");
+  EXPECT_EQ(ErrorOf("etd3: 3\n"), "agent.etd3: expected a mapping, got '3' (line 1, column 1)");
   EXPECT_EQ(ErrorOf("actor_lr: -1\n"), "agent.actor_lr: must be > 0, got -1");
-  EXPECT_EQ(ErrorOf("[1, 2]\n"), "agent: must be a mapping, got a sequence");
+  EXPECT_EQ(ErrorOf("[1, 2]\n"), "agent: expected a mapping, got a sequence (line 1, column 1)");
   // Keys of other algorithms are type-checked too.
   EXPECT_EQ(ErrorOf("td3: {gamma: high}\n", "etd3"),
-            "agent.td3.gamma: must be a number, got 'high'");
+            "agent.td3.gamma: expected a number, got 'high' (line 1, column 7)");
   EXPECT_NE(ErrorOf("a: [\n"), "");
   EXPECT_THROW(AgentOptionsFromYaml("", "sac"), std::invalid_argument);
 }

@@ -44,7 +44,7 @@ std::string Nested(const std::string& path, const std::string& value) {
   return out + indent + path.substr(begin) + ": " + value + "\n";
 }
 
-fs::path ConfigsDir() { return fs::path(__FILE__).parent_path() / ".." / ".." / "configs"; }
+fs::path ConfigsDir() { return fs::path(UAVRELAY_SOURCE_DIR) / "configs"; }
 
 TEST(ConfigTest, DefaultsAreTable2) {
   const Config c = DefaultConfig();
@@ -443,44 +443,53 @@ TEST(ConfigTest, OverrideSyntax) {
 
 TEST(ConfigTest, ExtraSectionsAreKeptAsYaml) {
   Config c = ConfigFromYaml(
-      "agent:\n  td3: {actor_lr: 1.0e-3, name: '123'}\n  batch_size: 100\n"
+      "agent:\n  td3: {actor_lr: 1.0e-3, observation: 'raw'}\n  batch_size: 100\n"
       "train: {episodes: 500}\n");
   ASSERT_EQ(c.extra_sections.size(), 2u);
   EXPECT_NE(c.extra_sections["agent"].find("batch_size: 100"), std::string::npos);
-  EXPECT_NE(c.extra_sections["agent"].find("\"123\""), std::string::npos);  // still a string
+  EXPECT_NE(c.extra_sections["agent"].find("observation: raw"), std::string::npos);
   EXPECT_NE(c.extra_sections["train"].find("episodes: 500"), std::string::npos);
   EXPECT_EQ(ConfigFromYaml(ConfigToYaml(c)), c);
   // Overrides reach into them, creating sections and mappings as needed.
   c = WithOverrides(c, {"agent.td3.actor_lr=5e-4", "agent.etd3.gamma=0.9",
-                        "experiment.runs=3", "train={episodes: 10}"});
+                        "train={episodes: 10}"});
   EXPECT_NE(c.extra_sections["agent"].find("actor_lr: 5.0e-04"), std::string::npos);
   EXPECT_NE(c.extra_sections["agent"].find("etd3:"), std::string::npos);
-  EXPECT_EQ(c.extra_sections["experiment"], "runs: 3");
   EXPECT_EQ(c.extra_sections["train"], "episodes: 10");
   EXPECT_EQ(ConfigFromYaml(ConfigToYaml(c)), c);
   EXPECT_EQ(MessageOf([&] { WithOverrides(c, {"agent.batch_size.x=1"}); }),
-            "agent.batch_size: is '100', cannot set agent.batch_size.x (in override "
+            "agent.batch_size.x: unknown key (did you mean agent.batch_size?) (in override "
             "'agent.batch_size.x=1')");
   // The text is canonical: block mappings, flow lists of scalars, numbers
-  // as YAML 1.1 readers (PyYAML) also read them, strings quoted unless
-  // plainly strings.
-  EXPECT_EQ(DefaultConfig({"train={a: 1e5, b: -2E-3, c: .5e1, d: +150, e: 2e, f: '1e5', "
-                           "g: x1e5, h: [1, 2.50, yes, ~], i: {}, j: Off}"})
-                .extra_sections.at("train"),
-            "a: 1.0e+05\nb: -0.002\nc: 5.0\nd: 150\ne: \"2e\"\nf: \"1e5\"\ng: x1e5\n"
-            "h: [1, 2.5, true, null]\ni: {}\nj: false");
-  EXPECT_EQ(DefaultConfig({"agent={b: 'x', a: [{c: 1}]}"}).extra_sections.at("agent"),
-            "b: x\na:\n  - c: 1");
+  // as YAML 1.1 readers (PyYAML) also read them, strings plain when no
+  // reader could take them for something else.
+  EXPECT_EQ(DefaultConfig({"agent={actor_lr: 1e-4, critic_lr: 2E-3, gamma: .5e0, "
+                           "batch_size: +150, dense: [16, 0032], huber: True, "
+                           "observation: 'pca', etd3: {}}"})
+                .extra_sections.at("agent"),
+            "actor_lr: 1.0e-04\ncritic_lr: 0.002\ngamma: 0.5\nbatch_size: 150\n"
+            "dense: [16, 32]\nhuber: true\nobservation: pca\netd3: {}");
   // Dotted keys at the root reach into them too.
   EXPECT_EQ(ConfigFromYaml("agent.gamma: 0.5\n").extra_sections.at("agent"), "gamma: 0.5");
+  // Their keys are checked where they are written, with line and column.
+  EXPECT_EQ(MessageOf([] { ConfigFromYaml("seed: 1\nagent:\n  etd3: {tua: 0.1}\n", "a.yaml"); }),
+            "agent.etd3.tua: unknown key (did you mean agent.etd3.tau?) (a.yaml, line 3, "
+            "column 10)");
+  EXPECT_EQ(MessageOf([] { ConfigFromYaml("train:\n  episodes: many\n", "a.yaml"); }),
+            "train.episodes: expected an integer, got 'many' (a.yaml, line 2, column 3)");
+  EXPECT_EQ(MessageOf([] { ConfigFromYaml("experiment: {runs: 3}\n", "a.yaml"); }),
+            "experiment: unknown key (a.yaml, line 1, column 1)");
+  // And their values are validated for every algorithm.
+  EXPECT_EQ(MessageOf([] { ConfigFromYaml("agent: {td3_pca: {tau: 2}}\n"); }),
+            "agent.tau: must be in (0, 1], got 2");
   // Other names are not extra sections.
   Config bad;
   bad.extra_sections["model"] = "a: 1";
   EXPECT_EQ(MessageOf([&] { bad.Validate(); }),
-            "model: not a configuration section (extra sections are agent, train, experiment)");
+            "model: not a configuration section (extra sections are agent, train)");
   bad.extra_sections = {{"agent", "a: [1"}};
   EXPECT_EQ(MessageOf([&] { bad.Validate(); }).rfind("agent: not valid YAML text", 0), 0u);
-  EXPECT_EQ(ExtraConfigSections(), (std::vector<std::string>{"agent", "train", "experiment"}));
+  EXPECT_EQ(ExtraConfigSections(), (std::vector<std::string>{"agent", "train"}));
 }
 
 TEST(ConfigTest, AdversarialYamlIsAnErrorNotACrash) {
@@ -524,7 +533,7 @@ TEST(ConfigTest, AnchorsAliasesAndMergeKeys) {
   EXPECT_EQ(c.env.users.count, 3);
   EXPECT_EQ(c.env.movement.max_vertical_m, 700.0);
   c = ConfigFromYaml(
-      "agent:\n  base: &b {lr: 1.0e-3, gamma: 0.9}\n  td3: *b\n"
+      "agent:\n  td3: &b {actor_lr: 1.0e-3, gamma: 0.9}\n  etd3: *b\n"
       "env:\n  users:\n    <<: {count: 4, height_m: 3}\n    height_m: 5\n");
   EXPECT_EQ(c.env.users.count, 4);
   EXPECT_EQ(c.env.users.height_m, 5.0);  // explicit keys win over merged ones
@@ -561,7 +570,7 @@ TEST(ConfigTest, RandomBytesNeverCrash) {
   }
   // Bytes that are not UTF-8 do not reach strings or messages.
   const std::string junk = "env: {terrain: {dem_path: \"a\"}}\nenv.terrain.forest_path: b\xff\xfe\n";
-  EXPECT_EQ(YamlError(junk).rfind("env.terrain.forest_path: must be valid UTF-8, got 'b\\xff\\xfe'",
+  EXPECT_EQ(YamlError(junk).rfind("env.terrain.forest_path: expected valid UTF-8, got 'b\\xff\\xfe'",
                                   0), 0u);
 }
 
@@ -572,7 +581,7 @@ TEST(ConfigTest, RoundTrip) {
                             "env.terrain.dem_path='123'", "env.terrain.forest_path='a: b.tif'",
                             "env.terrain.forest_classes=[]", "env.reward.c2=1e-300",
                             "env.reward.backhaul_min_dbm=-95.5", "env.pca.fraction=0.22",
-                            "env.terrain.seed=0", "agent={td3: {actor_lr: 0.001}, name: 'x y'}"});
+                            "env.terrain.seed=0", "agent={td3: {actor_lr: 0.001}, warmup_start: 'env'}"});
   const std::string yaml = ConfigToYaml(c);
   EXPECT_EQ(ConfigFromYaml(yaml), c) << yaml;
   EXPECT_EQ(ConfigToYaml(ConfigFromYaml(yaml)), yaml);

@@ -43,11 +43,11 @@ TEST(TrainOptionsTest, BadKeysAndValuesNameThePath) {
   EXPECT_EQ(MessageOf([] { TrainOptionsFromYaml("checkpoint_every: -2"); }),
             "train.checkpoint_every: must be >= 0, got -2");
   EXPECT_EQ(MessageOf([] { TrainOptionsFromYaml("episodes: 1.5"); }),
-            "train.episodes: must be an integer, got '1.5'");
+            "train.episodes: expected an integer, got '1.5' (line 1, column 1)");
   EXPECT_EQ(MessageOf([] { TrainOptionsFromYaml("eval_evry: 3"); }),
-            "train.eval_evry: unknown key (did you mean train.eval_every?)");
+            "train.eval_evry: unknown key (did you mean train.eval_every?) (line 1, column 1)");
   EXPECT_EQ(MessageOf([] { TrainOptionsFromYaml("[1, 2]"); }),
-            "train: must be a mapping, got a sequence");
+            "train: expected a mapping, got a sequence (line 1, column 1)");
 }
 
 }  // namespace

@@ -148,8 +148,8 @@ TEST(TrainerTest, WarmupHoldsEachRandomActionForItsSteps) {
       EXPECT_EQ(action[i] == action[i - 1], same_draw) << "hold " << hold << ", transition " << i;
     }
   }
-  const Config bad = TinyConfig({"agent.warmup_hold_steps=0"});
-  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { Trainer(bad, Quiet("td3", 1)); }),
+  // The configuration itself rejects it, before a trainer is built.
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { TinyConfig({"agent.warmup_hold_steps=0"}); }),
             "agent.warmup_hold_steps: must be >= 1, got 0");
 }
 
@@ -175,8 +175,7 @@ TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
     // Each warm-up episode draws its own start.
     if (mode != "env") EXPECT_NE(state[0], state[10]);
   }
-  const Config bad = TinyConfig({"agent.warmup_start=corner"});
-  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { Trainer(bad, Quiet("td3", 1)); })
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { TinyConfig({"agent.warmup_start=corner"}); })
                 .rfind("agent.warmup_start: must be one of env, random, mixed, got ", 0),
             0u);
 }
@@ -212,8 +211,8 @@ TEST(TrainerTest, PotentialShapingStoresTheShapedRewards) {
       EXPECT_DOUBLE_EQ(t.history()[e].episode_return, episode_return) << mode << " " << e;
     }
   }
-  const Config bad = TinyConfig({"agent.reward_shaping=potential", "agent.gamma=1"});
-  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { Trainer(bad, Quiet("td3", 1)); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>(
+                [&] { TinyConfig({"agent.reward_shaping=potential", "agent.gamma=1"}); }),
             "agent.reward_shaping: potential needs agent.gamma < 1, got gamma 1");
 }
 

@@ -21,8 +21,8 @@ def _nested_maps(n):
 
 
 def _billion_laughs_extra():
-    """The bomb inside a free-form section (experiment), which is copied as text."""
-    lines = ["experiment:", '  a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
+    """The bomb inside an extra section (agent), which is kept as text."""
+    lines = ["agent:", '  a0: &a0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
     for i in range(1, 10):
         refs = ", ".join([f"*a{i - 1}"] * 10)
         lines.append(f"  a{i}: &a{i} [{refs}]")
@@ -52,7 +52,7 @@ BAD_YAML = {
     "deep_maps": (_nested_maps(10_000), ["deep"]),
     "deep_lists_top": ("[" * 10_000 + "]" * 10_000 + "\n", ["deep"]),
     "billion_laughs": (billion_laughs(), ["a0"]),
-    "billion_laughs_extra": (_billion_laughs_extra(), ["experiment"]),
+    "billion_laughs_extra": (_billion_laughs_extra(), ["agent"]),
     "self_merge": ("env: &e\n  <<: *e\n", ["env"]),
     "undefined_alias": ("env: *nope\n", ["line 1"]),
     "top_level_list": ("- 1\n- 2\n", ["top level"]),
@@ -180,5 +180,5 @@ def test_deeply_nested_dict():
         inner["a"] = {}
         inner = inner["a"]
     with pytest.raises((ValueError, RecursionError)):
-        uavrelay.config_from_dict({"experiment": d})
+        uavrelay.config_from_dict({"agent": d})
     assert_usable_config()

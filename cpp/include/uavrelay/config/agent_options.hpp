@@ -160,7 +160,7 @@ AgentOptions DefaultsFor(const std::string& algorithm);
 // agent.<algorithm>.<field>, then Validate. Every key is type-checked, those
 // of the other algorithms too. Throws std::invalid_argument naming the full
 // path ("agent.etd3.actr_lr: unknown key (did you mean
-// agent.etd3.actor_lr?)", "agent.batch_size: must be an integer, got 1.5").
+// agent.etd3.actor_lr?)", "agent.batch_size: expected an integer, got '1.5' (line 1, column 1)").
 AgentOptions AgentOptionsFromYaml(const std::string& yaml_text_of_agent_section,
                                   const std::string& algorithm);
 

@@ -43,12 +43,13 @@ struct TerrainConfig {
   bool center_is_lonlat = true;
 };
 
+// RadioModel's fields (radio.hpp), with its defaults.
 struct RadioConfig {
-  double carrier_hz = 2.0e9;
-  std::string diffraction = "bullington";
-  double earth_k = 4.0 / 3.0;
-  double forest_loss_db = 5.0;
-  double canopy_height_m = 20.0;
+  double carrier_hz = RadioModel{}.carrier_hz;
+  std::string diffraction = DiffractionName(RadioModel{}.diffraction);
+  double earth_k = RadioModel{}.earth_k;
+  double forest_loss_db = RadioModel{}.forest_loss_db;
+  double canopy_height_m = RadioModel{}.canopy_height_m;
 };
 
 struct UsersConfig {
@@ -113,7 +114,7 @@ struct RewardConfig {
 };
 
 struct ObservationConfig {
-  std::string mode = "pca_stack";  // "raw", "pca" or "pca_stack"
+  std::string mode = "pca_stack";  // one of ObservationModes()
   double min_dbm = -150.0;         // map normalisation range
   double max_dbm = -40.0;
   // Sensitivity for info's covered fraction of the map.
@@ -153,8 +154,10 @@ struct EnvConfig {
 struct Config {
   std::int64_t seed = 0;
   EnvConfig env;
-  // Sections that later layers (agents, experiments) own, kept as YAML
-  // text so one file configures a whole run; validated by their owner.
+  // The agents' and the training loop's sections (agent_options.hpp,
+  // train_options.hpp), kept as YAML text so one file configures a whole
+  // run; read by the same rules as env.* and validated by Validate for
+  // every algorithm.
   // The text is canonical (docs/config.md: block mappings, aliases
   // resolved, one spelling per number), so equal content compares equal.
   std::map<std::string, std::string> extra_sections;
@@ -196,8 +199,13 @@ Config WithOverrides(const Config& config,
 std::string ConfigToYaml(const Config& config);
 
 // The names of the sections that may appear in extra_sections:
-// "agent", "train", "experiment".
+// "agent" (agent_options.hpp) and "train" (train_options.hpp).
 const std::vector<std::string>& ExtraConfigSections();
+
+// What the agents observe (env.observation.mode, agent.observation): "raw"
+// (the coverage map), "pca" (its PCA coefficients), "pca_stack" (those of
+// the last env.pca.stack_depth maps).
+const std::vector<std::string>& ObservationModes();
 
 // Every key path of the typed configuration ("seed", "env.area_m",
 // "env.grid.cells", ...), in the order of docs/config.md.

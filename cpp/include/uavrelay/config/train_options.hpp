@@ -3,9 +3,9 @@
 // the evaluation and checkpoint schedule is ours.
 //
 // YAML: the mapping under `train:` (Config::extra_sections["train"]), keys
-// as below, nested or dotted; unknown keys and bad values are
-// std::invalid_argument naming the full path ("train.eval_every: must be
-// >= 0, got -1").
+// as below, nested or dotted; read by the configuration's rules
+// (docs/config.md); unknown keys and bad values are std::invalid_argument
+// naming the full path ("train.eval_every: must be >= 0, got -1").
 #pragma once
 
 #include <cstdint>

@@ -28,6 +28,8 @@ enum class Diffraction { kNone, kSingle, kBullington, kDeygout };
 // naming `diffraction` and the value otherwise.
 Diffraction ParseDiffraction(const std::string& name);
 const char* DiffractionName(Diffraction method);
+// The names ParseDiffraction takes, in the order above.
+const std::vector<std::string>& DiffractionNames();
 
 inline constexpr double kEarthRadiusM = 6371.0e3;
 
