@@ -12,9 +12,16 @@ if(TARGET uavrelay_rl)
   # same-work check of bench/train_loop_torch.py.
   add_executable(train_loop_bench train_loop_bench.cpp)
   target_link_libraries(train_loop_bench PRIVATE uavrelay_rl)
+  # The same update with LibTorch autograd and torch::optim::Adam (A / B of
+  # the hand-written backward passes); the one bench program with torch,
+  # built by make bench only.
+  add_executable(update_ab_bench EXCLUDE_FROM_ALL update_ab_bench.cpp)
+  target_link_libraries(update_ab_bench PRIVATE uavrelay_rl ${TORCH_LIBRARIES})
+  separate_arguments(UAVRELAY_TORCH_BENCH_FLAGS UNIX_COMMAND "${TORCH_CXX_FLAGS}")
+  target_compile_options(update_ab_bench PRIVATE ${UAVRELAY_TORCH_BENCH_FLAGS})
 endif()
 # Everything `make bench` runs.
 add_custom_target(bench_programs DEPENDS coverage_bench env_bench)
 if(TARGET uavrelay_rl)
-  add_dependencies(bench_programs etd3_update_bench train_loop_bench)
+  add_dependencies(bench_programs etd3_update_bench train_loop_bench update_ab_bench)
 endif()

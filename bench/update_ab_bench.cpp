@@ -1,0 +1,298 @@
+// A / B of one E-TD3 update: the agent's hand-written backward passes, fused
+// Adam and Polyak (Td3Agent::Update, cpp/src/rl/networks.hpp) against the
+// same update written with LibTorch's own tools: torch::nn::Conv2d / Linear,
+// autograd, torch::optim::Adam, Polyak by in-place tensor ops, and Q1 frozen
+// (requires_grad false) for the actor step so that autograd skips the
+// critic's weight gradients. Both run in this process, under glibc malloc
+// thresholds fixed as bench/etd3_update_torch.py's "+malloc" does
+// (M_MMAP_THRESHOLD 32 MiB, M_TRIM_THRESHOLD 1 GiB: freed blocks are kept
+// instead of being returned to the kernel and faulted in again), unless
+// --default-malloc.
+//
+// The update (AgentOptions defaults of etd3, Table 1 networks): target
+// policy smoothing (0.2 clipped at 0.5), clipped double-Q, PER-weighted
+// Huber critic loss (delta 1), the actor's saturation penalty 0.1 mean(u^2)
+// and the actor and target updates every policy_delay = 2 critic updates.
+// Batch 100, vector 51, action 3; maps 16 x 16 and 32 x 32 (the raw map of
+// TD3 and the E-TD3 stack of 4 compressed maps, 4 ceil(0.22 G) = G, share
+// these shapes).
+//
+// Timing: 4 warm-up updates, then whole cycles of 2 updates for at least
+// --seconds; the sides alternate --repeats times per shape and the best
+// rate of each is kept. Output: one line per shape and a JSON object with
+// --json FILE (bench/run.py reads it).
+//
+//   build/bench/update_ab_bench [--seconds 3] [--repeats 3] [--threads 1]
+//       [--default-malloc] [--json FILE]
+#include <malloc.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "uavrelay/rl/td3.hpp"
+
+namespace {
+
+using uavrelay::rl::AgentOptions;
+using uavrelay::rl::BatchView;
+using uavrelay::rl::DefaultsFor;
+using uavrelay::rl::ObservationShape;
+using uavrelay::rl::Td3Agent;
+
+constexpr int kBatch = 100, kVector = 51, kAction = 3;
+
+// The Table 1 network with torch::nn modules. A map dimension smaller than
+// a kernel is zero-padded by ceil((k - n) / 2) on each side, as networks.hpp.
+struct NetImpl : torch::nn::Module {
+  NetImpl(const AgentOptions& o, int rows, int cols, int extra, int out, bool tanh_output)
+      : tanh_output(tanh_output), slope(o.leaky_slope) {
+    int h = rows, w = cols, c = 1;
+    for (std::size_t i = 0; i < o.conv_channels.size(); ++i) {
+      const int k = o.conv_kernels[i], s = o.conv_strides[i];
+      const int ph = h < k ? (k - h + 1) / 2 : 0, pw = w < k ? (k - w + 1) / 2 : 0;
+      convs.push_back(register_module(
+          "conv" + std::to_string(i),
+          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
+                                .stride(s)
+                                .padding(torch::ExpandingArray<2>({ph, pw})))));
+      h = (h + 2 * ph - k) / s + 1;
+      w = (w + 2 * pw - k) / s + 1;
+      c = o.conv_channels[i];
+    }
+    int in = h * w * c + kVector + extra;
+    for (std::size_t j = 0; j < o.dense.size(); ++j) {
+      dense.push_back(
+          register_module("dense" + std::to_string(j), torch::nn::Linear(in, o.dense[j])));
+      in = o.dense[j];
+    }
+    head = register_module("out", torch::nn::Linear(in, out));
+  }
+
+  torch::Tensor forward(const torch::Tensor& maps, const torch::Tensor& vectors,
+                        const torch::Tensor& actions = {}) {
+    torch::Tensor x = maps.unsqueeze(1);
+    for (auto& conv : convs) x = torch::leaky_relu(conv->forward(x), slope);
+    std::vector<torch::Tensor> parts = {x.flatten(1), vectors};
+    if (actions.defined()) parts.push_back(actions);
+    x = torch::cat(parts, 1);
+    for (auto& d : dense) x = torch::leaky_relu(d->forward(x), slope);
+    x = head->forward(x);
+    if (!tanh_output) return x;
+    pre_tanh = x;
+    return torch::tanh(x);
+  }
+
+  std::vector<torch::nn::Conv2d> convs;
+  std::vector<torch::nn::Linear> dense;
+  torch::nn::Linear head{nullptr};
+  bool tanh_output;
+  double slope;
+  torch::Tensor pre_tanh;
+};
+TORCH_MODULE(Net);
+
+void CopyParameters(const torch::nn::Module& from, torch::nn::Module& to) {
+  torch::NoGradGuard no_grad;
+  const auto src = from.parameters();
+  auto dst = to.parameters();
+  for (std::size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+}
+
+void Polyak(const torch::nn::Module& online, torch::nn::Module& target, double tau) {
+  torch::NoGradGuard no_grad;
+  const auto src = online.parameters();
+  auto dst = target.parameters();
+  for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - tau).add_(src[i], tau);
+}
+
+std::vector<torch::Tensor> Concat(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// The E-TD3 update with autograd and torch::optim::Adam.
+class AutogradEtd3 {
+ public:
+  AutogradEtd3(const AgentOptions& o, int rows, int cols)
+      : o_(o),
+        actor_(o, rows, cols, 0, kAction, true),
+        actor_target_(o, rows, cols, 0, kAction, true),
+        q1_(o, rows, cols, kAction, 1, false),
+        q2_(o, rows, cols, kAction, 1, false),
+        q1_target_(o, rows, cols, kAction, 1, false),
+        q2_target_(o, rows, cols, kAction, 1, false),
+        actor_opt_(actor_->parameters(), torch::optim::AdamOptions(o.actor_lr)),
+        critic_opt_(Concat(q1_->parameters(), q2_->parameters()),
+                    torch::optim::AdamOptions(o.critic_lr)) {
+    CopyParameters(*actor_, *actor_target_);
+    CopyParameters(*q1_, *q1_target_);
+    CopyParameters(*q2_, *q2_target_);
+  }
+
+  // m, v, a, r, d, m2, v2, w as BatchView holds them.
+  double Update(const std::vector<torch::Tensor>& b) {
+    ++iteration_;
+    const torch::Tensor &m = b[0], &v = b[1], &a = b[2], &r = b[3], &d = b[4], &m2 = b[5],
+                        &v2 = b[6], &w = b[7];
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor noise =
+          (torch::randn_like(a) * o_.policy_noise).clamp(-o_.noise_clip, o_.noise_clip);
+      const torch::Tensor a2 = (actor_target_->forward(m2, v2) + noise).clamp(-1.0, 1.0);
+      const torch::Tensor t = torch::min(q1_target_->forward(m2, v2, a2),
+                                         q2_target_->forward(m2, v2, a2));
+      y = r + o_.gamma * (1 - d) * t;
+    }
+    const torch::Tensor q1 = q1_->forward(m, v, a), q2 = q2_->forward(m, v, a);
+    namespace F = torch::nn::functional;
+    const auto huber = F::HuberLossFuncOptions().reduction(torch::kNone).delta(o_.huber_delta);
+    const torch::Tensor loss =
+        (w * F::huber_loss(q1, y, huber)).mean() + (w * F::huber_loss(q2, y, huber)).mean();
+    critic_opt_.zero_grad();
+    loss.backward();
+    critic_opt_.step();
+    const torch::Tensor td = (q1 - y).detach().abs();  // the PER priorities
+    if (iteration_ % o_.policy_delay == 0) {
+      for (auto& p : q1_->parameters()) p.requires_grad_(false);
+      torch::Tensor actor_loss = -q1_->forward(m, v, actor_->forward(m, v)).mean();
+      actor_loss = actor_loss + o_.preactivation_penalty * actor_->pre_tanh.pow(2).mean();
+      actor_opt_.zero_grad();
+      actor_loss.backward();
+      actor_opt_.step();
+      for (auto& p : q1_->parameters()) p.requires_grad_(true);
+      Polyak(*q1_, *q1_target_, o_.tau);
+      Polyak(*q2_, *q2_target_, o_.tau);
+      Polyak(*actor_, *actor_target_, o_.tau);
+    }
+    return td.sum().item<double>() + loss.item<double>();
+  }
+
+ private:
+  AgentOptions o_;
+  Net actor_, actor_target_, q1_, q2_, q1_target_, q2_target_;
+  torch::optim::Adam actor_opt_, critic_opt_;
+  std::int64_t iteration_ = 0;
+};
+
+struct Data {
+  std::vector<float> maps, vectors, actions, rewards, dones, next_maps, next_vectors, weights;
+};
+
+Data MakeData(int rows, int cols) {
+  std::mt19937_64 rng(0);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto fill = [&](std::size_t n, float lo, float hi) {
+    std::vector<float> x(n);
+    for (float& e : x) e = lo + (hi - lo) * u(rng);
+    return x;
+  };
+  const std::size_t map = std::size_t(rows) * cols;
+  return {fill(kBatch * map, 0, 1),       fill(kBatch * kVector, 0, 1),
+          fill(kBatch * kAction, -1, 1),  fill(kBatch, 0, 1),
+          std::vector<float>(kBatch, 0.f), fill(kBatch * map, 0, 1),
+          fill(kBatch * kVector, 0, 1),   fill(kBatch, 0.5, 1)};
+}
+
+// Updates per second over whole cycles of `cycle` updates, after 4 warm-up
+// updates, for at least `seconds`.
+template <typename F>
+double Rate(F&& update, int cycle, double seconds) {
+  for (int i = 0; i < 4; ++i) update();
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  long n = 0;
+  double elapsed = 0;
+  do {
+    for (int i = 0; i < cycle; ++i) update();
+    n += cycle;
+    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  } while (elapsed < seconds);
+  return double(n) / elapsed;
+}
+
+double Arg(int argc, char** argv, const std::string& name, double fallback) {
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (argv[i] == name) return std::atof(argv[i + 1]);
+  }
+  return fallback;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool default_malloc = false;
+  std::string json_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--default-malloc") default_malloc = true;
+    if (a == "--json" && i + 1 < argc) json_path = argv[i + 1];
+  }
+  const double seconds = Arg(argc, argv, "--seconds", 3.0);
+  const int repeats = static_cast<int>(Arg(argc, argv, "--repeats", 3));
+  const int threads = static_cast<int>(Arg(argc, argv, "--threads", 1));
+  if (!default_malloc) {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  }
+  uavrelay::rl::SetComputeThreads(threads);
+  torch::manual_seed(0);
+  const AgentOptions o = DefaultsFor("etd3");
+  std::string json = "{\"malloc\": \"" + std::string(default_malloc ? "default" : "tuned") +
+                     "\", \"threads\": " + std::to_string(threads) +
+                     ", \"seconds\": " + std::to_string(seconds) +
+                     ", \"repeats\": " + std::to_string(repeats) + ", \"shapes\": {";
+  std::printf("E-TD3 update, batch %d, %s malloc, %d thread(s): updates/s, best of %d x %.1f s\n",
+              kBatch, default_malloc ? "default" : "tuned", threads, repeats, seconds);
+  std::printf("%-8s %12s %12s %8s\n", "map", "hand", "autograd", "ratio");
+  bool first = true;
+  for (int g : {16, 32}) {
+    Data data = MakeData(g, g);
+    const BatchView view{kBatch,      data.maps.data(),  data.vectors.data(),
+                         data.actions.data(), data.rewards.data(),
+                         data.dones.data(),   data.next_maps.data(),
+                         data.next_vectors.data(), data.weights.data()};
+    auto tensor = [](std::vector<float>& x, std::vector<std::int64_t> shape) {
+      return torch::from_blob(x.data(), shape, torch::kFloat32);
+    };
+    const std::vector<torch::Tensor> batch = {
+        tensor(data.maps, {kBatch, g, g}),      tensor(data.vectors, {kBatch, kVector}),
+        tensor(data.actions, {kBatch, kAction}), tensor(data.rewards, {kBatch, 1}),
+        tensor(data.dones, {kBatch, 1}),         tensor(data.next_maps, {kBatch, g, g}),
+        tensor(data.next_vectors, {kBatch, kVector}), tensor(data.weights, {kBatch, 1})};
+    double hand = 0, autograd = 0;
+    for (int r = 0; r < repeats; ++r) {
+      Td3Agent agent(o, ObservationShape{g, g, kVector, kAction});
+      hand = std::max(hand, Rate([&] { agent.Update(view); }, o.policy_delay, seconds));
+      AutogradEtd3 reference(o, g, g);
+      autograd = std::max(autograd,
+                          Rate([&] { reference.Update(batch); }, o.policy_delay, seconds));
+    }
+    std::printf("%-8s %12.1f %12.1f %7.2fx\n", (std::to_string(g) + "x" + std::to_string(g)).c_str(),
+                hand, autograd, hand / autograd);
+    std::fflush(stdout);
+    json += std::string(first ? "" : ", ") + "\"" + std::to_string(g) + "x" + std::to_string(g) +
+            "\": {\"hand_updates_per_s\": " + std::to_string(hand) +
+            ", \"autograd_updates_per_s\": " + std::to_string(autograd) +
+            ", \"ratio\": " + std::to_string(hand / autograd) + "}";
+    first = false;
+  }
+  json += "}}\n";
+  if (!json_path.empty()) {
+    std::FILE* f = std::fopen(json_path.c_str(), "w");
+    if (f == nullptr || std::fputs(json.c_str(), f) < 0) {
+      std::fprintf(stderr, "update_ab_bench: cannot write %s\n", json_path.c_str());
+      return 1;
+    }
+    std::fclose(f);
+  }
+  return 0;
+}
