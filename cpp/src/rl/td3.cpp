@@ -1,5 +1,6 @@
 // Td3Agent (td3.hpp): the TD3 / TD3-PCA / E-TD3 update over the networks of
-// networks.hpp, checkpoints, and the process's compute threads.
+// networks.hpp (autograd, torch::optim::Adam), checkpoints, and the
+// process's compute threads.
 #include "uavrelay/rl/td3.hpp"
 
 #include <dlfcn.h>
@@ -16,6 +17,8 @@
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
+#include <torch/csrc/autograd/autograd.h>
+#include <torch/optim/adam.h>
 
 #include "rl/networks.hpp"
 #include "uavrelay/io/byte_stream.hpp"
@@ -28,10 +31,11 @@ namespace {
 
 using internal::ConvMlp;
 using internal::NetworkSpec;
-using internal::Workspace;
 
 constexpr char kMagic[8] = "UAVRTD3";
-constexpr std::uint32_t kFormatVersion = 1;
+// 2: LibTorch's parameter layout (networks.hpp); 1 had channels-last
+// convolution weights and features.
+constexpr std::uint32_t kFormatVersion = 2;
 // DeriveSeed streams of options.seed.
 constexpr std::uint64_t kInitStream = 1;
 constexpr std::uint64_t kNoiseStream = 2;
@@ -52,6 +56,74 @@ double StandardNormal(std::mt19937_64& rng) {
 at::Tensor Zeros(std::int64_t n) { return at::zeros({n}, at::TensorOptions().dtype(at::kFloat)); }
 at::Tensor Empty(std::initializer_list<std::int64_t> shape) {
   return at::empty(shape, at::TensorOptions().dtype(at::kFloat));
+}
+
+// A caller's float array as a tensor (not copied; nothing writes to it);
+// data may be null for an empty shape (no vector).
+at::Tensor Input(const float* data, std::initializer_list<std::int64_t> shape) {
+  const auto options = at::TensorOptions().dtype(at::kFloat);
+  for (std::int64_t d : shape) {
+    if (d == 0) return at::empty(shape, options);
+  }
+  return at::from_blob(const_cast<float*>(data), shape, options);
+}
+
+// The parameter blocks of the network stored in `flat`, as autograd leaves
+// sharing its memory; with `grad` defined they require grad and accumulate
+// their gradients into the matching blocks of `grad` (1-D, as flat).
+std::vector<at::Tensor> Leaves(const ConvMlp& arch, const at::Tensor& flat,
+                               const at::Tensor& grad) {
+  std::vector<at::Tensor> leaves;
+  const std::vector<at::Tensor> grads = grad.defined() ? arch.Views(grad) : std::vector<at::Tensor>{};
+  for (std::size_t i = 0; i < arch.blocks().size(); ++i) {
+    const internal::ParameterBlock& b = arch.blocks()[i];
+    at::Tensor leaf = at::from_blob(flat.data_ptr<float>() + b.offset, b.shape,
+                                    at::TensorOptions().dtype(at::kFloat));
+    if (grad.defined()) {
+      leaf.requires_grad_(true);
+      leaf.mutable_grad() = grads[i];
+    }
+    leaves.push_back(std::move(leaf));
+  }
+  return leaves;
+}
+
+// torch::optim::Adam over one flat buffer whose gradient is `grad`, with its
+// moments held in m and v (the checkpoint's tensors) after `steps` steps.
+std::unique_ptr<torch::optim::Adam> MakeAdam(at::Tensor params, const at::Tensor& grad,
+                                             const at::Tensor& m, const at::Tensor& v,
+                                             double lr) {
+  params.mutable_grad() = grad;
+  auto adam = std::make_unique<torch::optim::Adam>(
+      std::vector<at::Tensor>{params},
+      torch::optim::AdamOptions(lr).betas({kBeta1, kBeta2}).eps(kAdamEps));
+  auto state = std::make_unique<torch::optim::AdamParamState>();
+  state->step(0);
+  state->exp_avg(m);
+  state->exp_avg_sq(v);
+  adam->state()[c10::guts::to_string(params.unsafeGetTensorImpl())] = std::move(state);
+  return adam;
+}
+
+// adam.step(); a step LibTorch refuses (a learning rate whose step
+// overflows float) is an Error naming the network and the update, as a
+// non-finite loss is.
+void AdamStep(torch::optim::Adam& adam, const char* network, std::int64_t update) {
+  try {
+    adam.step();
+  } catch (const c10::Error& e) {
+    throw Error(std::string(network) + " Adam step at update " + std::to_string(update) +
+                " failed: " + e.what_without_backtrace() + " (lower the learning rate)");
+  } catch (const std::runtime_error& e) {  // c10's float overflow check
+    throw Error(std::string(network) + " Adam step at update " + std::to_string(update) +
+                " failed: " + e.what() + " (lower the learning rate)");
+  }
+}
+
+void SetAdamSteps(torch::optim::Adam& adam, std::int64_t steps) {
+  for (auto& entry : adam.state()) {
+    static_cast<torch::optim::AdamParamState&>(*entry.second).step(steps);
+  }
 }
 
 NetworkSpec MakeSpec(const AgentOptions& o, const ObservationShape& s, bool critic) {
@@ -168,7 +240,6 @@ struct Td3Agent::Impl {
         actor_arch(MakeSpec(o, s, /*critic=*/false)),
         critic_arch(MakeSpec(o, s, /*critic=*/true)) {}
 
-  int threads() const { return std::max(1, g_threads.load()); }
   std::int64_t actor_size() const { return actor_arch.num_parameters(); }
   std::int64_t critic_size() const { return critic_arch.num_parameters(); }
 
@@ -190,6 +261,15 @@ struct Td3Agent::Impl {
     q2_target = critic_targets.narrow(0, nc, nc);
     q1_grad = critic_grad.narrow(0, 0, nc);
     q2_grad = critic_grad.narrow(0, nc, nc);
+    actor_params = Leaves(actor_arch, actor, actor_grad);
+    q1_params = Leaves(critic_arch, q1, q1_grad);
+    q2_params = Leaves(critic_arch, q2, q2_grad);
+    q1_frozen = Leaves(critic_arch, q1, at::Tensor());
+    actor_target_params = Leaves(actor_arch, actor_target, at::Tensor());
+    q1_target_params = Leaves(critic_arch, q1_target, at::Tensor());
+    q2_target_params = Leaves(critic_arch, q2_target, at::Tensor());
+    actor_adam = MakeAdam(actor, actor_grad, actor_m, actor_v, options.actor_lr);
+    critic_adam = MakeAdam(critics, critic_grad, critic_m, critic_v, options.critic_lr);
   }
 
   void Initialise() {
@@ -204,16 +284,9 @@ struct Td3Agent::Impl {
 
   void ResizeBatch(int b) {
     if (batch == b) return;
-    actor_arch.Resize(&ws_actor, b);
-    actor_arch.Resize(&ws_actor_target, b);
-    critic_arch.Resize(&ws_q1, b);
-    critic_arch.Resize(&ws_q2, b);
-    critic_arch.Resize(&ws_q1_target, b);
-    critic_arch.Resize(&ws_q2_target, b);
     target_action = Empty({b, shape.action_size});
     grad_q1 = Empty({b, 1});
     grad_q2 = Empty({b, 1});
-    grad_action = Empty({b, shape.action_size});
     y.assign(b, 0.0f);
     batch = b;
   }
@@ -257,13 +330,16 @@ struct Td3Agent::Impl {
   at::Tensor actor, actor_target, actor_grad, actor_m, actor_v;
   at::Tensor critics, critic_targets, critic_grad, critic_m, critic_v;
   at::Tensor q1, q2, q1_target, q2_target, q1_grad, q2_grad;  // views
-  // Update work space (sized for `batch`).
+  // Their parameter blocks (Leaves): the online networks' accumulate into
+  // the gradient buffers; Q1 frozen for the actor step, and the targets,
+  // do not require grad.
+  std::vector<at::Tensor> actor_params, q1_params, q2_params, q1_frozen;
+  std::vector<at::Tensor> actor_target_params, q1_target_params, q2_target_params;
+  std::unique_ptr<torch::optim::Adam> actor_adam, critic_adam;
+  // Update scratch (sized for `batch`).
   int batch = 0;
-  Workspace ws_actor, ws_actor_target, ws_q1, ws_q2, ws_q1_target, ws_q2_target;
-  at::Tensor target_action, grad_q1, grad_q2, grad_action;
+  at::Tensor target_action, grad_q1, grad_q2;
   std::vector<float> y;
-  // Act and introspection.
-  Workspace ws_act, ws_eval_actor, ws_eval_critic;
   std::mt19937_64 noise_rng;  // target policy smoothing
   std::int64_t updates = 0, actor_updates = 0, episodes = 0;
 };
@@ -295,8 +371,9 @@ void Td3Agent::Act(const float* map, const float* vector, bool explore, std::mt1
     throw std::invalid_argument("Act: map, vector and action must not be null");
   }
   at::NoGradGuard no_grad;
-  m.actor_arch.Resize(&m.ws_act, 1);
-  const at::Tensor& pi = m.actor_arch.Forward(m.actor, map, vector, nullptr, &m.ws_act, 1);
+  const at::Tensor pi = m.actor_arch.Forward(
+      m.actor_params, Input(map, {1, m.shape.map_rows, m.shape.map_cols}),
+      Input(vector, {1, m.shape.vector_size}), at::Tensor());
   const float* p = pi.data_ptr<float>();
   const double sigma = explore ? m.sigma() : 0.0;
   for (int i = 0; i < m.shape.action_size; ++i) {
@@ -324,17 +401,22 @@ std::vector<float> Td3Agent::RandomAction(std::mt19937_64& rng) const {
 UpdateStats Td3Agent::Update(const BatchView& b) {
   Impl& m = *impl_;
   m.CheckBatch(b);
-  at::NoGradGuard no_grad;
-  const int threads = m.threads();
   const int n = b.size;
   const int na = m.shape.action_size;
   m.ResizeBatch(n);
   const AgentOptions& o = m.options;
+  const std::int64_t rows = m.shape.map_rows, cols = m.shape.map_cols;
+  const at::Tensor maps = Input(b.maps, {n, rows, cols});
+  const at::Tensor vectors = Input(b.vectors, {n, m.shape.vector_size});
+  const at::Tensor actions = Input(b.actions, {n, na});
 
   // Target: a' = clip(pi'(s') + clip(noise), -1, 1); y = r + gamma (1 - d) min(Q1', Q2').
-  const at::Tensor& next_pi = m.actor_arch.Forward(m.actor_target, b.next_maps, b.next_vectors,
-                                                   nullptr, &m.ws_actor_target, threads);
   {
+    at::NoGradGuard no_grad;
+    const at::Tensor next_maps = Input(b.next_maps, {n, rows, cols});
+    const at::Tensor next_vectors = Input(b.next_vectors, {n, m.shape.vector_size});
+    const at::Tensor next_pi =
+        m.actor_arch.Forward(m.actor_target_params, next_maps, next_vectors, at::Tensor());
     const float* p = next_pi.data_ptr<float>();
     float* ta = m.target_action.data_ptr<float>();
     for (std::int64_t i = 0; i < std::int64_t{n} * na; ++i) {
@@ -342,22 +424,24 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
                                       -o.noise_clip, o.noise_clip);
       ta[i] = static_cast<float>(std::clamp(p[i] + noise, -1.0, 1.0));
     }
-  }
-  const float* ta = m.target_action.data_ptr<float>();
-  const float* q1n = m.critic_arch.Forward(m.q1_target, b.next_maps, b.next_vectors, ta,
-                                           &m.ws_q1_target, threads).data_ptr<float>();
-  const float* q2n = m.critic_arch.Forward(m.q2_target, b.next_maps, b.next_vectors, ta,
-                                           &m.ws_q2_target, threads).data_ptr<float>();
-  const float gamma = static_cast<float>(o.gamma);
-  for (int i = 0; i < n; ++i) {
-    m.y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1n[i], q2n[i]);
+    const at::Tensor q1n = m.critic_arch.Forward(m.q1_target_params, next_maps, next_vectors,
+                                                 m.target_action);
+    const at::Tensor q2n = m.critic_arch.Forward(m.q2_target_params, next_maps, next_vectors,
+                                                 m.target_action);
+    const float* q1p = q1n.data_ptr<float>();
+    const float* q2p = q2n.data_ptr<float>();
+    const float gamma = static_cast<float>(o.gamma);
+    for (int i = 0; i < n; ++i) {
+      m.y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1p[i], q2p[i]);
+    }
   }
 
-  // Critic loss and its gradient with respect to Q1 and Q2.
-  const float* q1 = m.critic_arch.Forward(m.q1, b.maps, b.vectors, b.actions, &m.ws_q1,
-                                          threads).data_ptr<float>();
-  const float* q2 = m.critic_arch.Forward(m.q2, b.maps, b.vectors, b.actions, &m.ws_q2,
-                                          threads).data_ptr<float>();
+  // Critic loss and its gradient with respect to Q1 and Q2; autograd takes
+  // them back through both critics.
+  const at::Tensor q1t = m.critic_arch.Forward(m.q1_params, maps, vectors, actions);
+  const at::Tensor q2t = m.critic_arch.Forward(m.q2_params, maps, vectors, actions);
+  const float* q1 = q1t.data_ptr<float>();
+  const float* q2 = q2t.data_ptr<float>();
   UpdateStats stats;
   stats.td_errors.resize(n);
   float* g1 = m.grad_q1.data_ptr<float>();
@@ -398,30 +482,28 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
     throw Error("critic loss is " + FormatValue(stats.critic_loss) + " at update " +
                 std::to_string(m.updates + 1) + ": " + FindNonFinite(b, m.shape));
   }
-  m.critic_arch.Backward(m.q1, m.grad_q1, &m.ws_q1, m.q1_grad, at::Tensor(), threads);
-  m.critic_arch.Backward(m.q2, m.grad_q2, &m.ws_q2, m.q2_grad, at::Tensor(), threads);
-  internal::AdamStep(m.critics.data_ptr<float>(), m.critic_grad.data_ptr<float>(),
-                     m.critic_m.data_ptr<float>(), m.critic_v.data_ptr<float>(),
-                     m.critics.numel(), o.critic_lr, kBeta1, kBeta2, kAdamEps, m.updates + 1,
-                     threads);
+  m.critic_grad.zero_();
+  torch::autograd::backward({q1t, q2t}, {m.grad_q1, m.grad_q2});
+  AdamStep(*m.critic_adam, "critic", m.updates + 1);
   ++m.updates;
 
   stats.actor_updated = m.updates % o.policy_delay == 0;
   stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
   if (!stats.actor_updated) return stats;
 
-  // Actor: L_a = -mean Q1(s, pi(s)) with the updated Q1; the critic pass
-  // stops at dL/da (no critic weight gradients).
-  const at::Tensor& pi = m.actor_arch.Forward(m.actor, b.maps, b.vectors, nullptr, &m.ws_actor,
-                                              threads);
-  const float* q = m.critic_arch.Forward(m.q1, b.maps, b.vectors, pi.data_ptr<float>(),
-                                         &m.ws_q1, threads).data_ptr<float>();
+  // Actor: L_a = -mean Q1(s, pi(s)) with the updated Q1, frozen (no critic
+  // weight gradients), plus the saturation penalty p mean(u^2).
+  at::Tensor pre_tanh;
+  const at::Tensor pi = m.actor_arch.Forward(m.actor_params, maps, vectors, at::Tensor(),
+                                             &pre_tanh);
+  const at::Tensor qt = m.critic_arch.Forward(m.q1_frozen, maps, vectors, pi);
+  const float* q = qt.data_ptr<float>();
   double sum = 0.0;
   for (int i = 0; i < n; ++i) sum += q[i];
   stats.actor_loss = -sum / n;
+  const std::int64_t count = std::int64_t{n} * na;
   if (o.preactivation_penalty > 0.0) {
-    const float* u = m.ws_actor.pre_tanh.data_ptr<float>();
-    const std::int64_t count = std::int64_t{n} * na;
+    const float* u = pre_tanh.data_ptr<float>();
     double sq = 0.0;
     for (std::int64_t i = 0; i < count; ++i) sq += static_cast<double>(u[i]) * u[i];
     stats.actor_loss += o.preactivation_penalty * sq / static_cast<double>(count);
@@ -431,18 +513,19 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
                 std::to_string(m.updates) + ": " + FindNonFinite(b, m.shape));
   }
   m.grad_q1.fill_(static_cast<float>(-1.0 / n));
-  m.critic_arch.Backward(m.q1, m.grad_q1, &m.ws_q1, at::Tensor(), m.grad_action, threads);
-  m.actor_arch.Backward(m.actor, m.grad_action, &m.ws_actor, m.actor_grad, at::Tensor(),
-                        threads, static_cast<float>(o.preactivation_penalty));
-  internal::AdamStep(m.actor.data_ptr<float>(), m.actor_grad.data_ptr<float>(),
-                     m.actor_m.data_ptr<float>(), m.actor_v.data_ptr<float>(), m.actor.numel(),
-                     o.actor_lr, kBeta1, kBeta2, kAdamEps, m.actor_updates + 1, threads);
+  m.actor_grad.zero_();
+  if (o.preactivation_penalty > 0.0) {
+    const at::Tensor grad_u =
+        pre_tanh.detach() * static_cast<float>(2.0 * o.preactivation_penalty / count);
+    torch::autograd::backward({qt, pre_tanh}, {m.grad_q1, grad_u});
+  } else {
+    torch::autograd::backward({qt}, {m.grad_q1});
+  }
+  AdamStep(*m.actor_adam, "actor", m.updates);
   ++m.actor_updates;
-  const float tau = static_cast<float>(o.tau);
-  internal::PolyakUpdate(m.actor_target.data_ptr<float>(), m.actor.data_ptr<float>(),
-                         m.actor.numel(), tau, threads);
-  internal::PolyakUpdate(m.critic_targets.data_ptr<float>(), m.critics.data_ptr<float>(),
-                         m.critics.numel(), tau, threads);
+  at::NoGradGuard no_grad;
+  m.actor_target.lerp_(m.actor, o.tau);
+  m.critic_targets.lerp_(m.critics, o.tau);
   return stats;
 }
 
@@ -535,6 +618,8 @@ void Td3Agent::Load(const std::string& bytes) {
   m.actor_updates = actor_updates;
   m.episodes = episodes;
   m.noise_rng = rng;
+  SetAdamSteps(*m.actor_adam, actor_updates);
+  SetAdamSteps(*m.critic_adam, updates);
 }
 
 std::vector<float> Td3Agent::Parameters(NetworkRole role) const {
@@ -567,9 +652,10 @@ std::vector<float> Td3Agent::ActorOutput(const float* maps, const float* vectors
   Impl& m = *impl_;
   if (batch < 1) throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(batch));
   at::NoGradGuard no_grad;
-  m.actor_arch.Resize(&m.ws_eval_actor, batch);
-  const at::Tensor& out = m.actor_arch.Forward(target ? m.actor_target : m.actor, maps, vectors,
-                                               nullptr, &m.ws_eval_actor, m.threads());
+  const at::Tensor out = m.actor_arch.Forward(
+      target ? m.actor_target_params : m.actor_params,
+      Input(maps, {batch, m.shape.map_rows, m.shape.map_cols}),
+      Input(vectors, {batch, m.shape.vector_size}), at::Tensor());
   const float* p = out.data_ptr<float>();
   return std::vector<float>(p, p + out.numel());
 }
@@ -583,11 +669,13 @@ std::vector<float> Td3Agent::QValues(const float* maps, const float* vectors,
     throw std::invalid_argument("critic: must be 0 or 1, got " + std::to_string(critic));
   }
   at::NoGradGuard no_grad;
-  m.critic_arch.Resize(&m.ws_eval_critic, batch);
-  const at::Tensor& params =
-      critic == 0 ? (target ? m.q1_target : m.q1) : (target ? m.q2_target : m.q2);
-  const at::Tensor& out = m.critic_arch.Forward(params, maps, vectors, actions,
-                                                &m.ws_eval_critic, m.threads());
+  const std::vector<at::Tensor>& params = critic == 0
+                                              ? (target ? m.q1_target_params : m.q1_params)
+                                              : (target ? m.q2_target_params : m.q2_params);
+  const at::Tensor out = m.critic_arch.Forward(
+      params, Input(maps, {batch, m.shape.map_rows, m.shape.map_cols}),
+      Input(vectors, {batch, m.shape.vector_size}),
+      Input(actions, {batch, m.shape.action_size}));
   const float* p = out.data_ptr<float>();
   return std::vector<float>(p, p + out.numel());
 }

@@ -1,206 +1,271 @@
-// The hand-written networks of cpp/src/rl/networks.hpp against LibTorch's
-// own conv2d / linear with autograd (the only test that includes torch):
-// forward outputs, every parameter gradient, the action gradient, the
-// small-map padding, and the fused Adam and Polyak kernels against
-// torch::optim::Adam and the Polyak formula.
+// The agent's networks and update against the same written with
+// torch::nn modules, autograd and torch::optim::Adam as a LibTorch user
+// would (the only test that includes torch): the parameter layout
+// (networks.hpp: LibTorch's conv (out, in, kh, kw), features in (channel,
+// h, w) order), the small-map padding, the forward outputs, and whole
+// updates (critic step; actor step with the saturation penalty; Adam; the
+// Polyak targets).
+#include <cmath>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "rl/networks.hpp"
+#include "uavrelay/rl/td3.hpp"
 
-namespace uavrelay::rl::internal {
+namespace uavrelay::rl {
 namespace {
 
-NetworkSpec Spec(int rows, int cols, bool critic) {
-  NetworkSpec s;
-  s.rows = rows;
-  s.cols = cols;
-  s.vector_size = 5;
-  s.action_size = critic ? 3 : 0;
-  s.output_size = critic ? 1 : 3;
-  s.tanh_output = !critic;
-  s.conv_channels = {4, 6, 5};
-  s.conv_kernels = {4, 2, 1};
-  s.conv_strides = {2, 1, 1};
-  s.dense = {8, 7};
-  s.leaky_slope = 0.01f;
-  return s;
+constexpr int kVector = 5, kAction = 3, kBatch = 6;
+
+AgentOptions Options() {
+  AgentOptions o = DefaultsFor("etd3");
+  o.conv_channels = {4, 6, 5};
+  o.conv_kernels = {4, 2, 1};
+  o.conv_strides = {2, 1, 1};
+  o.dense = {8, 7};
+  o.batch_size = kBatch;
+  o.replay_capacity = 100;
+  o.policy_noise = 0.0;  // the reference cannot replay the agent's noise draws
+  o.actor_lr = 1e-2;     // steps large enough to see
+  o.critic_lr = 2e-2;
+  o.seed = 3;
+  return o;
 }
 
-torch::Tensor Random(std::vector<std::int64_t> shape, std::mt19937_64& rng) {
-  torch::Tensor t = torch::empty(shape);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  float* p = t.data_ptr<float>();
-  for (std::int64_t i = 0; i < t.numel(); ++i) p[i] = u(rng);
-  return t;
-}
-
-// The same network with torch ops: NCHW convolutions with the weights
-// permuted from (out, kh, kw, in) to (out, in, kh, kw), the features
-// flattened in (h, w, c) order. Returns the output; params_out receives the
-// torch leaves (in our layout's order), all requiring grad.
-torch::Tensor Reference(const ConvMlp& net, const torch::Tensor& flat, const torch::Tensor& maps,
-                        const torch::Tensor& vectors, const torch::Tensor& actions,
-                        std::vector<torch::Tensor>* leaves) {
-  const auto& blocks = net.blocks();
-  leaves->clear();
-  for (const auto& b : blocks) {
-    leaves->push_back(flat.narrow(0, b.offset, b.size).clone().view(b.shape).requires_grad_());
-  }
-  const auto& s = net.spec();
-  torch::Tensor x = maps.view({maps.size(0), 1, s.rows, s.cols});
-  for (std::size_t i = 0; i < net.convs().size(); ++i) {
-    const ConvGeometry& g = net.convs()[i];
-    torch::Tensor w = (*leaves)[2 * i]
-                          .view({g.out_channels, g.kernel, g.kernel, g.in_channels})
-                          .permute({0, 3, 1, 2});
-    x = torch::conv2d(x, w, (*leaves)[2 * i + 1], {g.stride, g.stride}, {g.pad_h, g.pad_w});
-    x = torch::leaky_relu(x, s.leaky_slope);
-  }
-  x = x.permute({0, 2, 3, 1}).flatten(1);
-  std::vector<torch::Tensor> parts = {x, vectors};
-  if (actions.defined()) parts.push_back(actions);
-  x = torch::cat(parts, 1);
-  const std::size_t nc = net.convs().size();
-  for (std::size_t j = 0; j < s.dense.size(); ++j) {
-    x = torch::leaky_relu(torch::linear(x, (*leaves)[2 * (nc + j)], (*leaves)[2 * (nc + j) + 1]),
-                          s.leaky_slope);
-  }
-  const std::size_t last = nc + s.dense.size();
-  x = torch::linear(x, (*leaves)[2 * last], (*leaves)[2 * last + 1]);
-  return s.tanh_output ? torch::tanh(x) : x;
-}
-
-void CheckAgainstAutograd(int rows, int cols, bool critic, int batch) {
-  SCOPED_TRACE(std::to_string(rows) + " x " + std::to_string(cols) +
-               (critic ? " critic" : " actor"));
-  const ConvMlp net(Spec(rows, cols, critic));
-  std::mt19937_64 rng(rows * 100 + cols);
-  torch::Tensor flat = torch::empty({net.num_parameters()});
-  net.Initialise(flat.data_ptr<float>(), rng);
-  torch::Tensor maps = Random({batch, rows, cols}, rng);
-  torch::Tensor vectors = Random({batch, 5}, rng);
-  torch::Tensor actions = critic ? Random({batch, 3}, rng) : torch::Tensor();
-  torch::Tensor grad_out = Random({batch, net.spec().output_size}, rng);
-
-  Workspace ws;
-  net.Resize(&ws, batch);
-  torch::Tensor out = net.Forward(flat, maps.data_ptr<float>(), vectors.data_ptr<float>(),
-                                  critic ? actions.data_ptr<float>() : nullptr, &ws, 2)
-                          .clone();
-  torch::Tensor grads = torch::full({net.num_parameters()}, 123.0f);  // overwritten
-  torch::Tensor grad_action = critic ? torch::empty({batch, 3}) : torch::Tensor();
-  net.Backward(flat, grad_out, &ws, grads, grad_action, 2);
-
-  std::vector<torch::Tensor> leaves;
-  torch::Tensor action_leaf = critic ? actions.clone().requires_grad_() : torch::Tensor();
-  torch::Tensor ref = Reference(net, flat, maps, vectors, action_leaf, &leaves);
-  (ref * grad_out).sum().backward();
-  EXPECT_TRUE(torch::allclose(out, ref.detach(), 1e-4, 1e-5))
-      << (out - ref).abs().max().item<float>();
-  for (std::size_t k = 0; k < leaves.size(); ++k) {
-    const auto& b = net.blocks()[k];
-    torch::Tensor mine = grads.narrow(0, b.offset, b.size).view(b.shape);
-    torch::Tensor theirs = leaves[k].grad();
-    const float scale = std::max(1.0f, theirs.abs().max().item<float>());
-    EXPECT_LT((mine - theirs).abs().max().item<float>(), 1e-4f * scale) << b.name;
-  }
-  if (critic) {
-    EXPECT_TRUE(torch::allclose(grad_action, action_leaf.grad(), 1e-4, 1e-5));
-    // The actor step's critic pass: no parameter gradients, same dQ/da.
-    torch::Tensor grad_action2 = torch::empty({batch, 3});
-    torch::Tensor untouched = grads.clone();
-    net.Forward(flat, maps.data_ptr<float>(), vectors.data_ptr<float>(), actions.data_ptr<float>(),
-                &ws, 1);
-    net.Backward(flat, grad_out, &ws, torch::Tensor(), grad_action2, 1);
-    EXPECT_TRUE(torch::equal(grad_action2, grad_action));
-    EXPECT_TRUE(torch::equal(untouched, grads));
-  }
-}
-
-TEST(NetworksTest, ForwardAndGradientsEqualAutograd) {
-  CheckAgainstAutograd(9, 7, /*critic=*/true, 6);
-  CheckAgainstAutograd(9, 7, /*critic=*/false, 6);
-  CheckAgainstAutograd(16, 16, /*critic=*/true, 3);
-}
-
-TEST(NetworksTest, SmallMapsArePaddedAndStillExact) {
-  // 16 x 4 (a compressed map), 3 x 2 and 1 x 1 are smaller than a kernel
-  // in at least one dimension.
-  CheckAgainstAutograd(16, 4, /*critic=*/true, 4);
-  CheckAgainstAutograd(16, 4, /*critic=*/false, 4);
-  CheckAgainstAutograd(3, 2, /*critic=*/true, 2);
-  CheckAgainstAutograd(1, 1, /*critic=*/false, 2);
-  const ConvMlp net(Spec(16, 4, true));
-  ASSERT_EQ(net.convs().size(), 3u);
-  EXPECT_EQ(net.convs()[0].pad_w, 0);
-  EXPECT_EQ(net.convs()[0].out_h, 7);
-  EXPECT_EQ(net.convs()[0].out_w, 1);
-  EXPECT_EQ(net.convs()[1].pad_w, 1);
-  EXPECT_EQ(net.convs()[1].out_w, 2);
-  EXPECT_EQ(net.feature_size(), 6 * 2 * 5);
-}
-
-TEST(NetworksTest, Table1ParameterCount) {
-  NetworkSpec s = Spec(16, 16, true);
-  s.conv_channels = {32, 64, 64};
-  s.dense = {512, 256, 256};
-  s.vector_size = 51;
-  const ConvMlp net(s);
-  // conv: 16*32+32, 128*64+64, 64*64+64; dense: (2304+54)*512+512,
-  // 512*256+256, 256*256+256; out 256+1.
-  const std::int64_t expected = (16 * 32 + 32) + (128 * 64 + 64) + (64 * 64 + 64) +
-                                (2358 * 512 + 512) + (512 * 256 + 256) + (256 * 256 + 256) +
-                                (256 + 1);
-  EXPECT_EQ(net.feature_size(), 6 * 6 * 64);
-  EXPECT_EQ(net.num_parameters(), expected);
-}
-
-TEST(NetworksTest, InitialisationIsPyTorchsDefaultRange) {
-  const ConvMlp net(Spec(9, 7, true));
-  std::mt19937_64 rng(1);
-  std::vector<float> p(net.num_parameters());
-  net.Initialise(p.data(), rng);
-  for (const auto& b : net.blocks()) {
-    const float bound = 1.0f / std::sqrt(static_cast<float>(b.fan_in));
-    float lo = 1e9f, hi = -1e9f;
-    for (std::int64_t i = 0; i < b.size; ++i) {
-      lo = std::min(lo, p[b.offset + i]);
-      hi = std::max(hi, p[b.offset + i]);
+// The Table 1 network as torch::nn modules, padding a map dimension n
+// smaller than a kernel k by ceil((k - n) / 2) on both sides.
+struct NetImpl : torch::nn::Module {
+  NetImpl(const AgentOptions& o, int rows, int cols, int extra, int out, bool tanh)
+      : tanh(tanh), slope(o.leaky_slope) {
+    int h = rows, w = cols, c = 1;
+    for (std::size_t i = 0; i < o.conv_channels.size(); ++i) {
+      const int k = o.conv_kernels[i], s = o.conv_strides[i];
+      const int ph = h < k ? (k - h + 1) / 2 : 0, pw = w < k ? (k - w + 1) / 2 : 0;
+      convs.push_back(register_module(
+          "conv" + std::to_string(i),
+          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
+                                .stride(s)
+                                .padding(torch::ExpandingArray<2>({ph, pw})))));
+      h = (h + 2 * ph - k) / s + 1;
+      w = (w + 2 * pw - k) / s + 1;
+      c = o.conv_channels[i];
     }
-    EXPECT_GE(lo, -bound) << b.name;
-    EXPECT_LE(hi, bound) << b.name;
+    int in = h * w * c + kVector + extra;
+    for (std::size_t j = 0; j < o.dense.size(); ++j) {
+      dense.push_back(
+          register_module("dense" + std::to_string(j), torch::nn::Linear(in, o.dense[j])));
+      in = o.dense[j];
+    }
+    head = register_module("out", torch::nn::Linear(in, out));
+  }
+  torch::Tensor forward(const torch::Tensor& m, const torch::Tensor& v,
+                        const torch::Tensor& a = {}) {
+    torch::Tensor x = m.unsqueeze(1);
+    for (auto& conv : convs) x = torch::leaky_relu(conv->forward(x), slope);
+    std::vector<torch::Tensor> parts = {x.flatten(1), v};
+    if (a.defined()) parts.push_back(a);
+    x = torch::cat(parts, 1);
+    for (auto& d : dense) x = torch::leaky_relu(d->forward(x), slope);
+    x = head->forward(x);
+    if (!tanh) return x;
+    pre_tanh = x;
+    return torch::tanh(x);
+  }
+  std::vector<torch::nn::Conv2d> convs;
+  std::vector<torch::nn::Linear> dense;
+  torch::nn::Linear head{nullptr};
+  bool tanh;
+  double slope;
+  torch::Tensor pre_tanh;
+};
+TORCH_MODULE(Net);
+
+// Loads flat[offset, ...) into the module's parameters in registration
+// order (weight, bias per layer), which must be the agent's layout.
+void Load(Net& net, const std::vector<float>& flat, std::int64_t offset,
+          const std::vector<ParameterInfo>& layout, std::size_t first) {
+  torch::NoGradGuard no_grad;
+  std::size_t i = first;
+  for (auto& p : net->parameters()) {
+    ASSERT_LT(i, layout.size());
+    EXPECT_EQ(p.sizes().vec(), layout[i].shape) << layout[i].name;
+    const torch::Tensor src =
+        torch::from_blob(const_cast<float*>(flat.data()) + layout[i].offset - offset, p.sizes());
+    p.copy_(src);
+    ++i;
   }
 }
 
-TEST(NetworksTest, AdamEqualsTorchOptimAdam) {
-  std::mt19937_64 rng(7);
-  const std::int64_t n = 50000;  // above the parallel threshold
-  torch::Tensor p0 = Random({n}, rng);
-  torch::Tensor mine = p0.clone(), m = torch::zeros({n}), v = torch::zeros({n});
-  torch::Tensor theirs = p0.clone().requires_grad_();
-  torch::optim::Adam adam({theirs}, torch::optim::AdamOptions(6.4e-4));
-  for (int step = 1; step <= 5; ++step) {
-    torch::Tensor g = Random({n}, rng);
-    AdamStep(mine.data_ptr<float>(), g.data_ptr<float>(), m.data_ptr<float>(),
-             v.data_ptr<float>(), n, 6.4e-4, 0.9, 0.999, 1e-8, step, 2);
-    theirs.mutable_grad() = g.clone();
-    adam.step();
+std::vector<float> Flat(const std::vector<Net*>& nets) {
+  std::vector<float> out;
+  for (Net* n : nets) {
+    for (const auto& p : (*n)->parameters()) {
+      const torch::Tensor c = p.detach().contiguous();
+      out.insert(out.end(), c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+    }
   }
-  EXPECT_LT((mine - theirs.detach()).abs().max().item<float>(), 1e-6f);
+  return out;
 }
 
-TEST(NetworksTest, PolyakIsTheFormula) {
-  std::mt19937_64 rng(3);
-  const std::int64_t n = 40000;
-  torch::Tensor online = Random({n}, rng), target = Random({n}, rng);
-  torch::Tensor expected = 0.005f * online + (1.0f - 0.005f) * target;
-  PolyakUpdate(target.data_ptr<float>(), online.data_ptr<float>(), n, 0.005f, 2);
-  EXPECT_LT((target - expected).abs().max().item<float>(), 1e-7f);
+void ExpectClose(const std::vector<float>& a, const std::vector<float>& b, double tol,
+                 const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  double worst = 0;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double d = std::abs(double(a[i]) - b[i]) / (1e-3 + std::abs(double(b[i])));
+    if (d > worst) worst = d, at = i;
+  }
+  EXPECT_LT(worst, tol) << what << ": index " << at << ", " << a[at] << " vs " << b[at];
+}
+
+struct Batch {
+  std::vector<float> maps, vectors, actions, rewards, dones, next_maps, next_vectors, weights;
+  BatchView view() const {
+    return {kBatch,         maps.data(),  vectors.data(),   actions.data(),
+            rewards.data(), dones.data(), next_maps.data(), next_vectors.data(),
+            weights.data()};
+  }
+  torch::Tensor T(const std::vector<float>& x, std::vector<std::int64_t> shape) const {
+    return torch::from_blob(const_cast<float*>(x.data()), shape).clone();
+  }
+};
+
+Batch MakeBatch(int rows, int cols, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto fill = [&](std::size_t n, float lo, float hi) {
+    std::vector<float> x(n);
+    for (float& e : x) e = lo + (hi - lo) * u(rng);
+    return x;
+  };
+  const std::size_t map = std::size_t(rows) * cols;
+  Batch b{fill(kBatch * map, 0, 1),      fill(kBatch * kVector, 0, 1),
+          fill(kBatch * kAction, -1, 1), fill(kBatch, -2, 2),
+          std::vector<float>(kBatch, 0.f), fill(kBatch * map, 0, 1),
+          fill(kBatch * kVector, 0, 1),  fill(kBatch, 0.5, 1)};
+  b.dones[1] = 1.0f;
+  return b;
+}
+
+// The agent's actor and critics with torch::nn, loaded with its parameters.
+struct Reference {
+  Reference(const AgentOptions& o, int rows, int cols, const Td3Agent& agent)
+      : actor(o, rows, cols, 0, kAction, true), actor_target(o, rows, cols, 0, kAction, true),
+        q1(o, rows, cols, kAction, 1, false), q2(o, rows, cols, kAction, 1, false),
+        q1_target(o, rows, cols, kAction, 1, false), q2_target(o, rows, cols, kAction, 1, false) {
+    const auto actor_layout = agent.ParameterLayout(NetworkRole::kActor);
+    const auto critic_layout = agent.ParameterLayout(NetworkRole::kCritics);
+    const std::size_t half = critic_layout.size() / 2;
+    Load(actor, agent.Parameters(NetworkRole::kActor), 0, actor_layout, 0);
+    Load(actor_target, agent.Parameters(NetworkRole::kActorTarget), 0, actor_layout, 0);
+    const auto critics = agent.Parameters(NetworkRole::kCritics);
+    const auto targets = agent.Parameters(NetworkRole::kCriticTargets);
+    Load(q1, critics, 0, critic_layout, 0);
+    Load(q2, critics, 0, critic_layout, half);
+    Load(q1_target, targets, 0, critic_layout, 0);
+    Load(q2_target, targets, 0, critic_layout, half);
+  }
+  Net actor, actor_target, q1, q2, q1_target, q2_target;
+};
+
+TEST(NetworksTest, ForwardEqualsTorchNnOnTheSameParameters) {
+  const AgentOptions o = Options();
+  // 16 x 4 pads the k2 layer's width; 1 x 1 pads every layer; 9 x 7 none.
+  for (auto [rows, cols] : {std::pair{9, 7}, std::pair{16, 4}, std::pair{1, 1}}) {
+    SCOPED_TRACE(std::to_string(rows) + " x " + std::to_string(cols));
+    Td3Agent agent(o, ObservationShape{rows, cols, kVector, kAction});
+    Reference ref(o, rows, cols, agent);
+    const Batch b = MakeBatch(rows, cols, 1);
+    const torch::Tensor m = b.T(b.maps, {kBatch, rows, cols});
+    const torch::Tensor v = b.T(b.vectors, {kBatch, kVector});
+    const torch::Tensor a = b.T(b.actions, {kBatch, kAction});
+    const auto pi = agent.ActorOutput(b.maps.data(), b.vectors.data(), kBatch, false);
+    const torch::Tensor expected_pi = ref.actor->forward(m, v).detach().contiguous();
+    ExpectClose(pi, std::vector<float>(expected_pi.data_ptr<float>(),
+                                       expected_pi.data_ptr<float>() + expected_pi.numel()),
+                1e-5, "actor");
+    for (int c = 0; c < 2; ++c) {
+      const auto q = agent.QValues(b.maps.data(), b.vectors.data(), b.actions.data(), kBatch, c,
+                                   false);
+      const torch::Tensor e = (c == 0 ? ref.q1 : ref.q2)->forward(m, v, a).detach().contiguous();
+      ExpectClose(q, std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel()),
+                  1e-5, c == 0 ? "q1" : "q2");
+    }
+  }
+}
+
+// Two updates (the first critic-only, the second with the actor step and
+// the Polyak targets), against TD3 written with torch::nn, autograd and
+// torch::optim::Adam: PER-weighted Huber critic loss, the actor's loss
+// -mean Q1(s, pi(s)) + p mean(u^2) with Q1's weights frozen.
+TEST(NetworksTest, UpdatesEqualTd3WrittenWithTorchNnAutogradAndAdam) {
+  const AgentOptions o = Options();
+  const int rows = 9, cols = 7;
+  Td3Agent agent(o, ObservationShape{rows, cols, kVector, kAction});
+  Reference ref(o, rows, cols, agent);
+  std::vector<torch::Tensor> critic_params = ref.q1->parameters();
+  for (const auto& p : ref.q2->parameters()) critic_params.push_back(p);
+  torch::optim::Adam actor_adam(ref.actor->parameters(), torch::optim::AdamOptions(o.actor_lr));
+  torch::optim::Adam critic_adam(critic_params, torch::optim::AdamOptions(o.critic_lr));
+  namespace F = torch::nn::functional;
+  const auto huber = F::HuberLossFuncOptions().reduction(torch::kNone).delta(o.huber_delta);
+  for (int step = 1; step <= 4; ++step) {
+    SCOPED_TRACE("update " + std::to_string(step));
+    const Batch b = MakeBatch(rows, cols, 10 + step);
+    const UpdateStats stats = agent.Update(b.view());
+    const torch::Tensor m = b.T(b.maps, {kBatch, rows, cols});
+    const torch::Tensor v = b.T(b.vectors, {kBatch, kVector});
+    const torch::Tensor a = b.T(b.actions, {kBatch, kAction});
+    const torch::Tensor r = b.T(b.rewards, {kBatch, 1}), d = b.T(b.dones, {kBatch, 1});
+    const torch::Tensor m2 = b.T(b.next_maps, {kBatch, rows, cols});
+    const torch::Tensor v2 = b.T(b.next_vectors, {kBatch, kVector});
+    const torch::Tensor w = b.T(b.weights, {kBatch, 1});
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor a2 = ref.actor_target->forward(m2, v2).clamp(-1.0, 1.0);
+      y = r + o.gamma * (1 - d) *
+                  torch::min(ref.q1_target->forward(m2, v2, a2), ref.q2_target->forward(m2, v2, a2));
+    }
+    const torch::Tensor q1 = ref.q1->forward(m, v, a), q2 = ref.q2->forward(m, v, a);
+    const torch::Tensor loss =
+        (w * F::huber_loss(q1, y, huber)).mean() + (w * F::huber_loss(q2, y, huber)).mean();
+    EXPECT_NEAR(stats.critic_loss, loss.item<double>(), 1e-5 * (1 + std::abs(stats.critic_loss)));
+    critic_adam.zero_grad();
+    loss.backward();
+    critic_adam.step();
+    EXPECT_EQ(stats.actor_updated, step % 2 == 0);
+    if (stats.actor_updated) {
+      for (auto& p : ref.q1->parameters()) p.requires_grad_(false);
+      torch::Tensor actor_loss = -ref.q1->forward(m, v, ref.actor->forward(m, v)).mean();
+      actor_loss = actor_loss + o.preactivation_penalty * ref.actor->pre_tanh.pow(2).mean();
+      EXPECT_NEAR(stats.actor_loss, actor_loss.item<double>(),
+                  1e-5 * (1 + std::abs(stats.actor_loss)));
+      actor_adam.zero_grad();
+      actor_loss.backward();
+      actor_adam.step();
+      for (auto& p : ref.q1->parameters()) p.requires_grad_(true);
+      torch::NoGradGuard no_grad;
+      for (auto [online, target] : {std::pair{&ref.actor, &ref.actor_target},
+                                    std::pair{&ref.q1, &ref.q1_target},
+                                    std::pair{&ref.q2, &ref.q2_target}}) {
+        auto src = (*online)->parameters();
+        auto dst = (*target)->parameters();
+        for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - o.tau).add_(src[i], o.tau);
+      }
+    }
+    ExpectClose(agent.Parameters(NetworkRole::kActor), Flat({&ref.actor}), 1e-4, "actor");
+    ExpectClose(agent.Parameters(NetworkRole::kCritics), Flat({&ref.q1, &ref.q2}), 1e-4,
+                "critics");
+    ExpectClose(agent.Parameters(NetworkRole::kActorTarget), Flat({&ref.actor_target}), 1e-4,
+                "actor target");
+    ExpectClose(agent.Parameters(NetworkRole::kCriticTargets),
+                Flat({&ref.q1_target, &ref.q2_target}), 1e-4, "critic targets");
+  }
 }
 
 }  // namespace
-}  // namespace uavrelay::rl::internal
+}  // namespace uavrelay::rl

@@ -3,7 +3,7 @@
 // values worked out by hand; target smoothing, clipped double-Q, policy
 // delay, Polyak, Huber / MSE, importance weights, checkpoints, small maps,
 // NaN detection, exploration noise and a small learning problem. No
-// LibTorch here (tests/cpp/rl/networks_test.cpp compares with autograd).
+// LibTorch here (tests/cpp/rl/networks_test.cpp compares with torch::nn).
 #include "uavrelay/rl/td3.hpp"
 
 #include <algorithm>
@@ -33,7 +33,7 @@ std::vector<double> RefForward(const std::vector<float>& params, std::int64_t ba
                                const float* map, const float* vec, const float* act) {
   std::int64_t off = base;
   int h = s.map_rows, w = s.map_cols, c = 1;
-  std::vector<double> x(map, map + h * w);  // (h, w, c)
+  std::vector<double> x(map, map + h * w);  // (c, h, w), LibTorch's layout
   for (std::size_t i = 0; i < o.conv_channels.size(); ++i) {
     const int k = o.conv_kernels[i], st = o.conv_strides[i], co = o.conv_channels[i];
     const int ph = h < k ? (k - h + 1) / 2 : 0, pw = w < k ? (k - w + 1) / 2 : 0;
@@ -51,12 +51,12 @@ std::vector<double> RefForward(const std::vector<float>& params, std::int64_t ba
               const int ih = yh * st - ph + kh, iw = yw * st - pw + kw;
               if (ih < 0 || ih >= h || iw < 0 || iw >= w) continue;
               for (int ci = 0; ci < c; ++ci) {
-                sum += double(wt[(std::int64_t{o2} * k * k + kh * k + kw) * c + ci]) *
-                       x[(std::size_t(ih) * w + iw) * c + ci];
+                sum += double(wt[((std::int64_t{o2} * c + ci) * k + kh) * k + kw]) *
+                       x[(std::size_t(ci) * h + ih) * w + iw];
               }
             }
           }
-          y[(std::size_t(yh) * ow + yw) * co + o2] = Leaky(sum, o.leaky_slope);
+          y[(std::size_t(o2) * oh + yh) * ow + yw] = Leaky(sum, o.leaky_slope);
         }
       }
     }

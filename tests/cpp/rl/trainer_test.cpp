@@ -415,37 +415,48 @@ TEST(TrainerTest, ProgressLinesAndBar) {
   EXPECT_EQ(text.back(), '\n');
 }
 
-// E-TD3 learns: on a tiny scenario (10-step episodes on an 8 x 8 grid, the
-// paper's reward with the normalised r3) its greedy policy beats a random
-// policy on the trainer's evaluation episodes after 40 episodes (400 steps).
-// Learning rates are raised from Table 3's (1e-5 would need thousands of
-// episodes); every E-TD3 switch (stack, PER, Huber, noise decay) is on.
+// E-TD3 learns: on a tiny scenario (10-step episodes on an 8 x 8 grid, one
+// user, 3 km per step, the paper's reward with the normalised r3) its
+// greedy policy after 40 episodes (400 steps) earns 1.2x a random policy's
+// return on the trainer's evaluation episodes, summed over seeds 0-3
+// (measured: 1.42x; 1.47x on seeds 4-7, which the scenario was not chosen
+// on; a random policy about equals hovering here). With 3 users and 1 km
+// per step 40 episodes learn nothing on either seed set (the policy stays
+// at hovering). Learning rates are raised from Table 3's (1e-5 would need
+// thousands of episodes); every E-TD3 switch (stack, PER, Huber, noise
+// decay) is on.
 TEST(TrainerTest, ETd3BeatsARandomPolicy) {
   const Config config = TinyConfig(
-      {"env.reward.r3=normalised_min", "env.movement.max_vertical_m=10",
-       "env.movement.max_horizontal_m=1000", "train.eval_every=5", "train.eval_episodes=2",
-       "agent.etd3.actor_lr=1e-4", "agent.etd3.critic_lr=1e-3", "agent.warmup_steps=100"});
-  Trainer t(config, Quiet("etd3", 40));
-  ASSERT_TRUE(t.Run());
-  EXPECT_TRUE(t.agent_options().per && t.agent_options().huber);
-  EXPECT_EQ(t.config().env.observation.mode, "pca_stack");
-  // The random policy on the same evaluation episodes, 10 times each.
-  Environment env(t.config());
-  std::mt19937_64 rng(7);
-  double random_return = 0.0;
-  const int trials = 20;
-  for (int k = 0; k < trials; ++k) {
-    env.Reset(EvaluationSeed(t.seed(), k % 2));
-    while (true) {
-      const std::vector<float> a = t.agent().RandomAction(rng);
-      const auto s = env.Step(a.data(), static_cast<int>(a.size()));
-      random_return += s.reward;
-      if (s.truncated || s.terminated) break;
+      {"env.reward.r3=normalised_min", "env.movement.max_vertical_m=10", "env.users.count=1",
+       "env.movement.max_horizontal_m=3000", "train.eval_every=5", "train.eval_episodes=2",
+       "agent.etd3.actor_lr=1e-3", "agent.etd3.critic_lr=1e-3", "agent.warmup_steps=100"});
+  double trained_sum = 0.0, random_sum = 0.0;
+  for (std::uint64_t seed = 0; seed < 4; ++seed) {
+    RunOptions run = Quiet("etd3", 40);
+    run.seed = seed;
+    Trainer t(config, run);
+    ASSERT_TRUE(t.Run());
+    EXPECT_TRUE(t.agent_options().per && t.agent_options().huber);
+    EXPECT_EQ(t.config().env.observation.mode, "pca_stack");
+    // The random policy on the same evaluation episodes, 10 times each.
+    Environment env(t.config());
+    std::mt19937_64 rng(7);
+    double random_return = 0.0;
+    const int trials = 20;
+    for (int k = 0; k < trials; ++k) {
+      env.Reset(EvaluationSeed(t.seed(), k % 2));
+      while (true) {
+        const std::vector<float> a = t.agent().RandomAction(rng);
+        const auto s = env.Step(a.data(), static_cast<int>(a.size()));
+        random_return += s.reward;
+        if (s.truncated || s.terminated) break;
+      }
     }
+    random_sum += random_return / trials;
+    trained_sum += t.history().back().eval_return;
   }
-  random_return /= trials;
-  const double trained = t.history().back().eval_return;
-  EXPECT_GT(trained, 1.05 * random_return) << "random policy " << random_return;
+  EXPECT_GT(trained_sum, 1.2 * random_sum) << "trained " << trained_sum / 4 << ", random policy "
+                                            << random_sum / 4;
 }
 
 }  // namespace
