@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(uavrelay VERSION 0.1.0 LANGUAGES CXX)
+project(uavrelay VERSION 0.2.0 LANGUAGES CXX)
 
 # uavrelay: relay-UAV planning with reinforcement learning over real terrain.
 # Targets: uavrelay (core: terrain, radio, coverage; no LibTorch),

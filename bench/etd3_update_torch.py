@@ -37,10 +37,10 @@ Python variants (--variants):
          thresholds the multi-MB blocks go back to the kernel and are faulted
          in again at the next step, which costs PyTorch about half of its
          update time here. The same code; a process-level setting, so listed
-         separately. The C++ agent allocates its buffers once and is not
-         affected (measured: same rate with and without).
-The C++ agent's backward passes are hand-written (cpp/src/rl/networks.hpp)
-and stop at dL/da in the actor step.
+         separately (the C++ agent's autograd allocates per step too; in
+         C++ its rate moves little with the setting, docs/performance.md).
+The C++ agent runs the same ATen ops and autograd over views of flat
+parameter buffers, with torch::optim::Adam (cpp/src/rl/networks.hpp).
 
 Each Python measurement runs in a fresh process (the allocator state a
 shape leaves would change the next shape's rate by up to 2.5x).

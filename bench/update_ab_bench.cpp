@@ -1,10 +1,14 @@
-// A / B of one E-TD3 update: the agent's hand-written backward passes, fused
-// Adam and Polyak (Td3Agent::Update, cpp/src/rl/networks.hpp) against the
-// same update written with LibTorch's own tools: torch::nn::Conv2d / Linear,
-// autograd, torch::optim::Adam, Polyak by in-place tensor ops, and Q1 frozen
-// (requires_grad false) for the actor step so that autograd skips the
-// critic's weight gradients. Both run in this process, under glibc malloc
-// thresholds fixed as bench/etd3_update_torch.py's "+malloc" does
+// A / B of one E-TD3 update: the agent's (Td3Agent::Update, cpp/src/rl/
+// networks.hpp) against the same update written as a LibTorch user would:
+// torch::nn::Conv2d / Linear modules, autograd, torch::optim::Adam, Polyak
+// by in-place tensor ops, and Q1 frozen (requires_grad false) for the actor
+// step so that autograd skips the critic's weight gradients. The agent
+// runs the same ops over views of flat parameter buffers; this benchmark
+// decided against its former hand-written backward passes (1.02-1.12x this
+// reference on one thread, docs/performance.md) and now checks that the
+// agent's bookkeeping costs nothing against it. Both run in this process,
+// under glibc malloc thresholds fixed as bench/etd3_update_torch.py's
+// "+malloc" does
 // (M_MMAP_THRESHOLD 32 MiB, M_TRIM_THRESHOLD 1 GiB: freed blocks are kept
 // instead of being returned to the kernel and faulted in again), unless
 // --default-malloc.
@@ -252,7 +256,7 @@ int main(int argc, char** argv) {
                      ", \"repeats\": " + std::to_string(repeats) + ", \"shapes\": {";
   std::printf("E-TD3 update, batch %d, %s malloc, %d thread(s): updates/s, best of %d x %.1f s\n",
               kBatch, default_malloc ? "default" : "tuned", threads, repeats, seconds);
-  std::printf("%-8s %12s %12s %8s\n", "map", "hand", "autograd", "ratio");
+  std::printf("%-8s %12s %12s %8s\n", "map", "agent", "torch::nn", "ratio");
   bool first = true;
   for (int g : {16, 32}) {
     Data data = MakeData(g, g);
@@ -268,21 +272,21 @@ int main(int argc, char** argv) {
         tensor(data.actions, {kBatch, kAction}), tensor(data.rewards, {kBatch, 1}),
         tensor(data.dones, {kBatch, 1}),         tensor(data.next_maps, {kBatch, g, g}),
         tensor(data.next_vectors, {kBatch, kVector}), tensor(data.weights, {kBatch, 1})};
-    double hand = 0, autograd = 0;
+    double agent_rate = 0, reference_rate = 0;
     for (int r = 0; r < repeats; ++r) {
       Td3Agent agent(o, ObservationShape{g, g, kVector, kAction});
-      hand = std::max(hand, Rate([&] { agent.Update(view); }, o.policy_delay, seconds));
+      agent_rate = std::max(agent_rate, Rate([&] { agent.Update(view); }, o.policy_delay, seconds));
       AutogradEtd3 reference(o, g, g);
-      autograd = std::max(autograd,
-                          Rate([&] { reference.Update(batch); }, o.policy_delay, seconds));
+      reference_rate = std::max(
+          reference_rate, Rate([&] { reference.Update(batch); }, o.policy_delay, seconds));
     }
     std::printf("%-8s %12.1f %12.1f %7.2fx\n", (std::to_string(g) + "x" + std::to_string(g)).c_str(),
-                hand, autograd, hand / autograd);
+                agent_rate, reference_rate, agent_rate / reference_rate);
     std::fflush(stdout);
     json += std::string(first ? "" : ", ") + "\"" + std::to_string(g) + "x" + std::to_string(g) +
-            "\": {\"hand_updates_per_s\": " + std::to_string(hand) +
-            ", \"autograd_updates_per_s\": " + std::to_string(autograd) +
-            ", \"ratio\": " + std::to_string(hand / autograd) + "}";
+            "\": {\"agent_updates_per_s\": " + std::to_string(agent_rate) +
+            ", \"torch_nn_updates_per_s\": " + std::to_string(reference_rate) +
+            ", \"ratio\": " + std::to_string(agent_rate / reference_rate) + "}";
     first = false;
   }
   json += "}}\n";

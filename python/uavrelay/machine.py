@@ -4,7 +4,7 @@
     uavrelay.machine.describe()
     # {'nproc': 2, 'cpu_model': 'Intel(R) Xeon(R) ...', 'simd_kernel': 'avx512',
     #  'blas_core': 'SkylakeX', 'platform': 'Linux-6.1...', 'python': '3.11.2',
-    #  'uavrelay': '0.1.0'}
+    #  'uavrelay': '0.2.0'}
 
 ``nproc`` is the number of cores this process may run on (its affinity
 mask, what ``nproc`` prints), not the machine's count. ``simd_kernel`` is the

@@ -233,6 +233,11 @@ void SetComputeThreads(int threads) {
 
 int ComputeThreads() { return g_threads.load(); }
 
+// A batch's observations and actions as tensors (not copied).
+struct BatchTensors {
+  at::Tensor maps, vectors, actions;
+};
+
 struct Td3Agent::Impl {
   Impl(const AgentOptions& o, const ObservationShape& s)
       : options(Checked(o, s)),
@@ -300,6 +305,10 @@ struct Td3Agent::Impl {
     }
     throw std::invalid_argument("role: unknown network role");
   }
+
+  void Targets(const BatchView& b);
+  void CriticStep(const BatchView& b, const BatchTensors& t, UpdateStats* out);
+  void ActorStep(const BatchView& b, const BatchTensors& t, UpdateStats* out);
 
   void CheckBatch(const BatchView& b) const {
     auto require = [](bool ok, const char* field) {
@@ -398,51 +407,47 @@ std::vector<float> Td3Agent::RandomAction(std::mt19937_64& rng) const {
   return action;
 }
 
-UpdateStats Td3Agent::Update(const BatchView& b) {
-  Impl& m = *impl_;
-  m.CheckBatch(b);
-  const int n = b.size;
-  const int na = m.shape.action_size;
-  m.ResizeBatch(n);
-  const AgentOptions& o = m.options;
-  const std::int64_t rows = m.shape.map_rows, cols = m.shape.map_cols;
-  const at::Tensor maps = Input(b.maps, {n, rows, cols});
-  const at::Tensor vectors = Input(b.vectors, {n, m.shape.vector_size});
-  const at::Tensor actions = Input(b.actions, {n, na});
-
-  // Target: a' = clip(pi'(s') + clip(noise), -1, 1); y = r + gamma (1 - d) min(Q1', Q2').
-  {
-    at::NoGradGuard no_grad;
-    const at::Tensor next_maps = Input(b.next_maps, {n, rows, cols});
-    const at::Tensor next_vectors = Input(b.next_vectors, {n, m.shape.vector_size});
-    const at::Tensor next_pi =
-        m.actor_arch.Forward(m.actor_target_params, next_maps, next_vectors, at::Tensor());
-    const float* p = next_pi.data_ptr<float>();
-    float* ta = m.target_action.data_ptr<float>();
-    for (std::int64_t i = 0; i < std::int64_t{n} * na; ++i) {
-      const double noise = std::clamp(o.policy_noise * StandardNormal(m.noise_rng),
-                                      -o.noise_clip, o.noise_clip);
-      ta[i] = static_cast<float>(std::clamp(p[i] + noise, -1.0, 1.0));
-    }
-    const at::Tensor q1n = m.critic_arch.Forward(m.q1_target_params, next_maps, next_vectors,
-                                                 m.target_action);
-    const at::Tensor q2n = m.critic_arch.Forward(m.q2_target_params, next_maps, next_vectors,
-                                                 m.target_action);
-    const float* q1p = q1n.data_ptr<float>();
-    const float* q2p = q2n.data_ptr<float>();
-    const float gamma = static_cast<float>(o.gamma);
-    for (int i = 0; i < n; ++i) {
-      m.y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1p[i], q2p[i]);
-    }
+// y = r + gamma (1 - d) min(Q1'(s', a'), Q2'(s', a')), a' = clip(pi'(s') +
+// clip(noise), -1, 1), into m.y.
+void Td3Agent::Impl::Targets(const BatchView& b) {
+  at::NoGradGuard no_grad;
+  const int n = b.size, na = shape.action_size;
+  const at::Tensor next_maps = Input(b.next_maps, {n, shape.map_rows, shape.map_cols});
+  const at::Tensor next_vectors = Input(b.next_vectors, {n, shape.vector_size});
+  const at::Tensor next_pi =
+      actor_arch.Forward(actor_target_params, next_maps, next_vectors, at::Tensor());
+  const float* p = next_pi.data_ptr<float>();
+  float* ta = target_action.data_ptr<float>();
+  for (std::int64_t i = 0; i < std::int64_t{n} * na; ++i) {
+    const double noise = std::clamp(options.policy_noise * StandardNormal(noise_rng),
+                                    -options.noise_clip, options.noise_clip);
+    ta[i] = static_cast<float>(std::clamp(p[i] + noise, -1.0, 1.0));
   }
+  const at::Tensor q1n = critic_arch.Forward(q1_target_params, next_maps, next_vectors,
+                                             target_action);
+  const at::Tensor q2n = critic_arch.Forward(q2_target_params, next_maps, next_vectors,
+                                             target_action);
+  const float* q1p = q1n.data_ptr<float>();
+  const float* q2p = q2n.data_ptr<float>();
+  const float gamma = static_cast<float>(options.gamma);
+  for (int i = 0; i < n; ++i) {
+    y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1p[i], q2p[i]);
+  }
+}
 
-  // Critic loss and its gradient with respect to Q1 and Q2; autograd takes
-  // them back through both critics.
+// One critic step: the Huber / MSE loss (importance-weighted) and its
+// gradient with respect to Q1 and Q2, which autograd takes back through both
+// critics; Adam. Fills the critic's statistics.
+void Td3Agent::Impl::CriticStep(const BatchView& b, const BatchTensors& t, UpdateStats* out) {
+  Impl& m = *this;
+  const AgentOptions& o = options;
+  const int n = b.size;
+  const at::Tensor &maps = t.maps, &vectors = t.vectors, &actions = t.actions;
   const at::Tensor q1t = m.critic_arch.Forward(m.q1_params, maps, vectors, actions);
   const at::Tensor q2t = m.critic_arch.Forward(m.q2_params, maps, vectors, actions);
   const float* q1 = q1t.data_ptr<float>();
   const float* q2 = q2t.data_ptr<float>();
-  UpdateStats stats;
+  UpdateStats& stats = *out;
   stats.td_errors.resize(n);
   float* g1 = m.grad_q1.data_ptr<float>();
   float* g2 = m.grad_q2.data_ptr<float>();
@@ -486,13 +491,17 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
   torch::autograd::backward({q1t, q2t}, {m.grad_q1, m.grad_q2});
   AdamStep(*m.critic_adam, "critic", m.updates + 1);
   ++m.updates;
+}
 
-  stats.actor_updated = m.updates % o.policy_delay == 0;
-  stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
-  if (!stats.actor_updated) return stats;
-
-  // Actor: L_a = -mean Q1(s, pi(s)) with the updated Q1, frozen (no critic
-  // weight gradients), plus the saturation penalty p mean(u^2).
+// The actor step every policy_delay-th update: L_a = -mean Q1(s, pi(s))
+// with the updated Q1, frozen (no critic weight gradients), plus the
+// saturation penalty p mean(u^2); Adam; then the Polyak targets.
+void Td3Agent::Impl::ActorStep(const BatchView& b, const BatchTensors& t, UpdateStats* out) {
+  Impl& m = *this;
+  const AgentOptions& o = options;
+  const int n = b.size, na = shape.action_size;
+  UpdateStats& stats = *out;
+  const at::Tensor &maps = t.maps, &vectors = t.vectors;
   at::Tensor pre_tanh;
   const at::Tensor pi = m.actor_arch.Forward(m.actor_params, maps, vectors, at::Tensor(),
                                              &pre_tanh);
@@ -526,6 +535,22 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
   at::NoGradGuard no_grad;
   m.actor_target.lerp_(m.actor, o.tau);
   m.critic_targets.lerp_(m.critics, o.tau);
+}
+
+UpdateStats Td3Agent::Update(const BatchView& b) {
+  Impl& m = *impl_;
+  m.CheckBatch(b);
+  const int n = b.size;
+  m.ResizeBatch(n);
+  const BatchTensors t{Input(b.maps, {n, m.shape.map_rows, m.shape.map_cols}),
+                       Input(b.vectors, {n, m.shape.vector_size}),
+                       Input(b.actions, {n, m.shape.action_size})};
+  m.Targets(b);
+  UpdateStats stats;
+  m.CriticStep(b, t, &stats);
+  stats.actor_updated = m.updates % m.options.policy_delay == 0;
+  stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
+  if (stats.actor_updated) m.ActorStep(b, t, &stats);
   return stats;
 }
 
