@@ -5,7 +5,8 @@
 #   make test   install what is missing, build, run every C++ and Python test
 #   make reproduce PART=accept|compare|table3|ablate|printed|tune|tuned|medium|all  the
 #               sweeps of docs/reproduction.md (long; each part resumable)
-#   make lint   flake8 over the Python code (.flake8)
+#   make lint   flake8 over the Python code (.flake8), clang-format over the C++
+#               (.clang-format); make format applies clang-format
 #   make bench  Release build and the benchmarks (bench/; a few minutes)
 #   make test-asan  the library (core and agents) and its C++ tests under
 #               AddressSanitizer and UndefinedBehaviorSanitizer (GCC, build-asan/)
@@ -24,7 +25,7 @@ JOBS ?= 2
 SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
-.PHONY: all deps venv build install demo reproduce test test-layers test-cpp test-python test-package lint bench clean \
+.PHONY: all deps venv build install demo reproduce test test-layers test-cpp test-python test-package lint format bench clean \
   asan-build test-asan test-asan-python tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
@@ -135,10 +136,17 @@ test-layers:
 test: deps test-layers test-cpp test-package test-python
 
 # Style: flake8 (Debian's python3-flake8) over every Python file, with the
-# settings of .flake8 (pycodestyle and pyflakes, 100 columns).
+# settings of .flake8 (pycodestyle and pyflakes, 100 columns), and
+# clang-format-14 over every C++ file (.clang-format: Google style, 100
+# columns); `make format` rewrites the C++ files in place.
 LINT_PYTHON := python bench tests/python examples scripts
+LINT_CPP = $(shell find cpp bindings tests bench examples -name '*.cpp' -o -name '*.hpp' | sort)
 lint: deps
 	$(SYSTEM_PYTHON) -m flake8 $(LINT_PYTHON)
+	clang-format-14 --dry-run --Werror $(LINT_CPP)
+
+format: deps
+	clang-format-14 -i $(LINT_CPP)
 
 bench: install
 	cmake --build $(BUILD) -j $(JOBS) --target bench_programs

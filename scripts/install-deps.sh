@@ -6,7 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config ninja-build
-  clang-14 libclang-rt-14-dev libomp-14-dev
+  clang-14 libclang-rt-14-dev libomp-14-dev clang-format-14
   libtorch-dev libopenblas0-pthread libopenblas-dev
   libeigen3-dev pybind11-dev libgdal-dev gdal-bin libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
