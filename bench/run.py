@@ -13,6 +13,9 @@ rewrites its block of docs/performance.md between <!-- PART:begin --> and
   pca       bench/pca_vs_sklearn.py;
   etd3      bench/etd3_update_torch.py --cpp BUILD/bench/etd3_update_bench
             at 1 thread, 2 threads and 2 threads with OMP_WAIT_POLICY=passive;
+  ab        BUILD/bench/update_ab_bench: the agent's update against the same
+            written with torch::nn, autograd and torch::optim::Adam, at 1
+            thread and 2 threads (OMP_WAIT_POLICY=passive), tuned malloc;
   train     bench/train_loop_torch.py (C++ trainer against a Python loop);
   scaling   bench/scaling.py (users, UAVs, map size, replay capacity).
 Then bench/results.json (every part's last result and the target verdicts
@@ -457,7 +460,40 @@ def update_doc(block: str, begin: str = BEGIN, end: str = END,
     print(f"  updated {DOC}")
 
 
-PARTS = ("coverage", "pca", "env", "etd3", "train", "scaling")
+PARTS = ("coverage", "pca", "env", "etd3", "ab", "train", "scaling")
+AB_SETTINGS = (("1 thread", 1, {"OMP_NUM_THREADS": "1"}),
+               ("2 threads, OMP_WAIT_POLICY=passive", 2, {"OMP_WAIT_POLICY": "passive"}))
+
+
+def run_ab_benchmark(build_dir: Path, seconds: float, repeats: int) -> dict:
+    """bench/update_ab_bench at each AB_SETTINGS; {setting: its JSON}."""
+    exe = build_dir / "bench" / "update_ab_bench"
+    if not exe.exists():
+        sys.exit(f"run.py: {exe} not found; build it with "
+                 f"cmake --build {build_dir} --target update_ab_bench")
+    runs = {}
+    for label, threads, extra in AB_SETTINGS:
+        out = RESULTS / f"update_ab_{threads}.json"
+        cmd = [str(exe), "--seconds", str(seconds), "--repeats", str(repeats),
+               "--threads", str(threads), "--json", str(out)]
+        print("$ " + " ".join(f"{k}={v}" for k, v in extra.items()) + " " + " ".join(cmd),
+              flush=True)
+        if subprocess.run(cmd, env={**os.environ, **extra}).returncode != 0:
+            sys.exit("run.py: update_ab_bench failed (see above)")
+        runs[label] = json.loads(out.read_text())
+    return runs
+
+
+def render_ab(runs: dict, header: str) -> str:
+    L = [header, "| setting | map | agent (updates/s) | torch::nn reference | agent / reference |",
+         "|---|---|---|---|---|"]
+    for label, run in runs.items():
+        for shape, r in run["shapes"].items():
+            L.append(f"| {label} | {shape.replace('x', ' x ')} | {r['agent_updates_per_s']:.1f} | "
+                     f"{r['torch_nn_updates_per_s']:.1f} | {r['ratio']:.2f}x |")
+    return "\n".join(L) + "\n"
+
+
 RESULTS_JSON = HERE / "results.json"
 TARGETS_BEGIN, TARGETS_END = "<!-- targets:begin -->", "<!-- targets:end -->"
 
@@ -569,6 +605,16 @@ def main(argv=None) -> int:
             update_doc(render_etd3(runs, command, time.perf_counter() - t_part),
                        "<!-- etd3:begin -->", "<!-- etd3:end -->",
                        "## E-TD3 update: LibTorch against PyTorch")
+
+    # The agent's update against the torch::nn reference (A/B).
+    if "ab" in parts and not args.no_cpp:
+        t_part = time.perf_counter()
+        runs = run_ab_benchmark(args.build, args.etd3_seconds, max(2, args.etd3_repeats))
+        finish("ab", runs, t_part)
+        if not args.no_doc:
+            update_doc(render_ab(runs, header.replace("RAW", "`bench/results/update_ab_*.json`")),
+                       "<!-- ab:begin -->", "<!-- ab:end -->",
+                       "## E-TD3 update: hand-written backward passes against autograd (A/B)")
 
     # The whole training loop, and how the costs grow (their own modules).
     for part, module, title in (("train", "train_loop_torch",
