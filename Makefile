@@ -143,7 +143,8 @@ LINT_PYTHON := python bench tests/python examples scripts
 LINT_CPP = $(shell find cpp bindings tests bench examples -name '*.cpp' -o -name '*.hpp' | sort)
 lint: deps
 	$(SYSTEM_PYTHON) -m flake8 $(LINT_PYTHON)
-	clang-format-14 --dry-run --Werror $(LINT_CPP)
+	@echo "clang-format-14 --dry-run --Werror over $(words $(LINT_CPP)) C++ files"
+	@clang-format-14 --dry-run --Werror $(LINT_CPP)
 
 format: deps
 	clang-format-14 -i $(LINT_CPP)
