@@ -22,8 +22,8 @@ void BM_CoverageMap(benchmark::State& state) {
     benchmark::DoNotOptimize(uavrelay::CoverageMap(terrain, radio, uav, options));
   }
   state.SetLabel(uavrelay::DiffractionName(method));
-  state.counters["cells_per_s"] = benchmark::Counter(
-      static_cast<double>(cells) * cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cells_per_s"] = benchmark::Counter(static_cast<double>(cells) * cells,
+                                                     benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void Args(benchmark::internal::Benchmark* b) {

@@ -26,8 +26,7 @@ namespace {
 const char* kModes[] = {"raw", "pca", "pca_stack"};
 const char* kMethods[] = {"none", "single", "bullington", "deygout"};
 
-uavrelay::Config MakeConfig(int cells, int mode, int method, int users = 15,
-                            int uavs = 1) {
+uavrelay::Config MakeConfig(int cells, int mode, int method, int users = 15, int uavs = 1) {
   return uavrelay::DefaultConfig({
       "env.grid.cells=" + std::to_string(cells),
       std::string("env.observation.mode=") + kModes[mode],

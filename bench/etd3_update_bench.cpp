@@ -39,6 +39,7 @@
 //       constructor (/proc/self/statm), uniform and prioritized (the sum
 //       tree's share; in a forked child, see SlotResidentBytes). The timed
 //       loop is one Sample of batch 100.
+#include <benchmark/benchmark.h>
 #include <cblas.h>
 #include <malloc.h>
 #include <sys/wait.h>
@@ -48,12 +49,10 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <utility>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "uavrelay/replay/prioritized_replay.hpp"
 #include "uavrelay/replay/replay.hpp"
@@ -139,9 +138,8 @@ double UpdateFlops(const AgentOptions& o, int rows, int cols) {
 struct Data {
   std::vector<float> maps, vectors, actions, rewards, dones, next_maps, next_vectors, weights;
   BatchView view() const {
-    return {kBatch,         maps.data(),      vectors.data(),      actions.data(),
-            rewards.data(), dones.data(),     next_maps.data(),    next_vectors.data(),
-            weights.data()};
+    return {kBatch,       maps.data(),      vectors.data(),      actions.data(), rewards.data(),
+            dones.data(), next_maps.data(), next_vectors.data(), weights.data()};
   }
 };
 
@@ -173,15 +171,14 @@ void BM_Etd3Update(benchmark::State& state, Shape shape, int threads) {
   const Data data = MakeData(shape.rows, shape.cols);
   const BatchView batch = data.view();
   for (int i = 0; i < 4; ++i) agent.Update(batch);  // allocation, first calls
-  const int cycle = o.policy_delay;  // updates per actor step
+  const int cycle = o.policy_delay;                 // updates per actor step
   while (state.KeepRunningBatch(cycle)) {
     for (int i = 0; i < cycle; ++i) benchmark::DoNotOptimize(agent.Update(batch));
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["updates_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
-  state.counters["GFLOP_per_s"] =
-      benchmark::Counter(n * UpdateFlops(o, shape.rows, shape.cols) * 1e-9,
-                         benchmark::Counter::kIsRate);
+  state.counters["GFLOP_per_s"] = benchmark::Counter(
+      n * UpdateFlops(o, shape.rows, shape.cols) * 1e-9, benchmark::Counter::kIsRate);
   state.counters["parameters"] = static_cast<double>(agent.parameter_count());
   state.SetLabel(std::to_string(shape.rows) + "x" + std::to_string(shape.cols));
 }
@@ -200,9 +197,7 @@ void BM_SgemmPeak(benchmark::State& state, int m, int k, int n, int threads) {
 }
 
 // The update at map size G (the E-TD3 stack's shape, as stack16 and stack32).
-Shape StackShape(int g) {
-  return {nullptr, g, 4 * static_cast<int>(std::ceil(0.22 * g))};
-}
+Shape StackShape(int g) { return {nullptr, g, 4 * static_cast<int>(std::ceil(0.22 * g))}; }
 
 void BM_Etd3UpdateScaling(benchmark::State& state, int g, int threads) {
   const Shape shape = StackShape(g);
@@ -358,13 +353,13 @@ const bool kRegistered = [] {
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }
-    for (const auto& g : std::vector<std::array<int, 3>>{
-             {512, 512, 512}, {100, 2358, 512}, {100, 12598, 512}}) {
-      benchmark::RegisterBenchmark(("BM_SgemmPeak/" + std::to_string(g[0]) + "x" +
-                                    std::to_string(g[1]) + "x" + std::to_string(g[2]) +
-                                    "/threads:" + std::to_string(threads))
-                                       .c_str(),
-                                   BM_SgemmPeak, g[0], g[1], g[2], threads)
+    for (const auto& g :
+         std::vector<std::array<int, 3>>{{512, 512, 512}, {100, 2358, 512}, {100, 12598, 512}}) {
+      benchmark::RegisterBenchmark(
+          ("BM_SgemmPeak/" + std::to_string(g[0]) + "x" + std::to_string(g[1]) + "x" +
+           std::to_string(g[2]) + "/threads:" + std::to_string(threads))
+              .c_str(),
+          BM_SgemmPeak, g[0], g[1], g[2], threads)
           ->Unit(benchmark::kMicrosecond)
           ->UseRealTime();
     }

@@ -58,9 +58,9 @@ int main(int argc, char** argv) {
         "\"prioritized\": %s, \"observation\": %s, \"threads\": %d}\n",
         shape.map_rows, shape.map_cols, shape.vector_size, shape.action_size,
         static_cast<long long>(agent.parameter_count()), Json(agent.Describe()).c_str(),
-        o.batch_size, o.updates_per_step, o.policy_delay,
-        static_cast<long long>(o.warmup_steps), trainer.replay().prioritized() ? "true" : "false",
-        Json(o.observation).c_str(), uavrelay::rl::ComputeThreads());
+        o.batch_size, o.updates_per_step, o.policy_delay, static_cast<long long>(o.warmup_steps),
+        trainer.replay().prioritized() ? "true" : "false", Json(o.observation).c_str(),
+        uavrelay::rl::ComputeThreads());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "train_loop_bench: %s\n", e.what());
     return 1;

@@ -29,6 +29,7 @@
 //   build/bench/update_ab_bench [--seconds 3] [--repeats 3] [--threads 1]
 //       [--default-malloc] [--json FILE]
 #include <malloc.h>
+#include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
@@ -38,8 +39,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <torch/torch.h>
 
 #include "uavrelay/rl/td3.hpp"
 
@@ -62,11 +61,11 @@ struct NetImpl : torch::nn::Module {
     for (std::size_t i = 0; i < o.conv_channels.size(); ++i) {
       const int k = o.conv_kernels[i], s = o.conv_strides[i];
       const int ph = h < k ? (k - h + 1) / 2 : 0, pw = w < k ? (k - w + 1) / 2 : 0;
-      convs.push_back(register_module(
-          "conv" + std::to_string(i),
-          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
-                                .stride(s)
-                                .padding(torch::ExpandingArray<2>({ph, pw})))));
+      convs.push_back(
+          register_module("conv" + std::to_string(i),
+                          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
+                                                .stride(s)
+                                                .padding(torch::ExpandingArray<2>({ph, pw})))));
       h = (h + 2 * ph - k) / s + 1;
       w = (w + 2 * pw - k) / s + 1;
       c = o.conv_channels[i];
@@ -117,7 +116,8 @@ void Polyak(const torch::nn::Module& online, torch::nn::Module& target, double t
   for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - tau).add_(src[i], tau);
 }
 
-std::vector<torch::Tensor> Concat(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
+std::vector<torch::Tensor> Concat(std::vector<torch::Tensor> a,
+                                  const std::vector<torch::Tensor>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
 }
@@ -152,8 +152,8 @@ class AutogradEtd3 {
       const torch::Tensor noise =
           (torch::randn_like(a) * o_.policy_noise).clamp(-o_.noise_clip, o_.noise_clip);
       const torch::Tensor a2 = (actor_target_->forward(m2, v2) + noise).clamp(-1.0, 1.0);
-      const torch::Tensor t = torch::min(q1_target_->forward(m2, v2, a2),
-                                         q2_target_->forward(m2, v2, a2));
+      const torch::Tensor t =
+          torch::min(q1_target_->forward(m2, v2, a2), q2_target_->forward(m2, v2, a2));
       y = r + o_.gamma * (1 - d) * t;
     }
     const torch::Tensor q1 = q1_->forward(m, v, a), q2 = q2_->forward(m, v, a);
@@ -200,10 +200,10 @@ Data MakeData(int rows, int cols) {
     return x;
   };
   const std::size_t map = std::size_t(rows) * cols;
-  return {fill(kBatch * map, 0, 1),       fill(kBatch * kVector, 0, 1),
-          fill(kBatch * kAction, -1, 1),  fill(kBatch, 0, 1),
+  return {fill(kBatch * map, 0, 1),        fill(kBatch * kVector, 0, 1),
+          fill(kBatch * kAction, -1, 1),   fill(kBatch, 0, 1),
           std::vector<float>(kBatch, 0.f), fill(kBatch * map, 0, 1),
-          fill(kBatch * kVector, 0, 1),   fill(kBatch, 0.5, 1)};
+          fill(kBatch * kVector, 0, 1),    fill(kBatch, 0.5, 1)};
 }
 
 // Updates per second over whole cycles of `cycle` updates, after 4 warm-up
@@ -260,28 +260,37 @@ int main(int argc, char** argv) {
   bool first = true;
   for (int g : {16, 32}) {
     Data data = MakeData(g, g);
-    const BatchView view{kBatch,      data.maps.data(),  data.vectors.data(),
-                         data.actions.data(), data.rewards.data(),
-                         data.dones.data(),   data.next_maps.data(),
-                         data.next_vectors.data(), data.weights.data()};
+    const BatchView view{kBatch,
+                         data.maps.data(),
+                         data.vectors.data(),
+                         data.actions.data(),
+                         data.rewards.data(),
+                         data.dones.data(),
+                         data.next_maps.data(),
+                         data.next_vectors.data(),
+                         data.weights.data()};
     auto tensor = [](std::vector<float>& x, std::vector<std::int64_t> shape) {
       return torch::from_blob(x.data(), shape, torch::kFloat32);
     };
-    const std::vector<torch::Tensor> batch = {
-        tensor(data.maps, {kBatch, g, g}),      tensor(data.vectors, {kBatch, kVector}),
-        tensor(data.actions, {kBatch, kAction}), tensor(data.rewards, {kBatch, 1}),
-        tensor(data.dones, {kBatch, 1}),         tensor(data.next_maps, {kBatch, g, g}),
-        tensor(data.next_vectors, {kBatch, kVector}), tensor(data.weights, {kBatch, 1})};
+    const std::vector<torch::Tensor> batch = {tensor(data.maps, {kBatch, g, g}),
+                                              tensor(data.vectors, {kBatch, kVector}),
+                                              tensor(data.actions, {kBatch, kAction}),
+                                              tensor(data.rewards, {kBatch, 1}),
+                                              tensor(data.dones, {kBatch, 1}),
+                                              tensor(data.next_maps, {kBatch, g, g}),
+                                              tensor(data.next_vectors, {kBatch, kVector}),
+                                              tensor(data.weights, {kBatch, 1})};
     double agent_rate = 0, reference_rate = 0;
     for (int r = 0; r < repeats; ++r) {
       Td3Agent agent(o, ObservationShape{g, g, kVector, kAction});
       agent_rate = std::max(agent_rate, Rate([&] { agent.Update(view); }, o.policy_delay, seconds));
       AutogradEtd3 reference(o, g, g);
-      reference_rate = std::max(
-          reference_rate, Rate([&] { reference.Update(batch); }, o.policy_delay, seconds));
+      reference_rate =
+          std::max(reference_rate, Rate([&] { reference.Update(batch); }, o.policy_delay, seconds));
     }
-    std::printf("%-8s %12.1f %12.1f %7.2fx\n", (std::to_string(g) + "x" + std::to_string(g)).c_str(),
-                agent_rate, reference_rate, agent_rate / reference_rate);
+    std::printf("%-8s %12.1f %12.1f %7.2fx\n",
+                (std::to_string(g) + "x" + std::to_string(g)).c_str(), agent_rate, reference_rate,
+                agent_rate / reference_rate);
     std::fflush(stdout);
     json += std::string(first ? "" : ", ") + "\"" + std::to_string(g) + "x" + std::to_string(g) +
             "\": {\"agent_updates_per_s\": " + std::to_string(agent_rate) +

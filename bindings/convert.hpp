@@ -62,8 +62,8 @@ inline std::vector<Point3> ToPoints(pybind11::handle obj, const std::string& nam
 // dtypes. Strings, objects and complex numbers (numpy's forced cast would
 // parse the strings and drop the imaginary parts) throw
 // std::invalid_argument naming `name`.
-inline pybind11::array_t<double, pybind11::array::forcecast> ToRealArray(
-    pybind11::handle obj, const std::string& name) {
+inline pybind11::array_t<double, pybind11::array::forcecast> ToRealArray(pybind11::handle obj,
+                                                                         const std::string& name) {
   namespace py = pybind11;
   py::array raw;
   try {
@@ -94,8 +94,8 @@ namespace uavrelay::bindings {
 
 // A C-contiguous float64 copy-or-view of a 2-D numpy array, validated: the
 // message names `name`. The returned array owns (or references) the data.
-inline pybind11::array_t<double, pybind11::array::c_style> To2dDouble(
-    pybind11::handle obj, const std::string& name) {
+inline pybind11::array_t<double, pybind11::array::c_style> To2dDouble(pybind11::handle obj,
+                                                                      const std::string& name) {
   namespace py = pybind11;
   py::array raw = py::array::ensure(obj);
   if (!raw) {
@@ -103,8 +103,8 @@ inline pybind11::array_t<double, pybind11::array::c_style> To2dDouble(
                                 std::string(py::str(py::type::of(obj).attr("__name__"))));
   }
   if (raw.ndim() != 2) {
-    throw std::invalid_argument(name + ": must be a 2-D array, got " +
-                                std::to_string(raw.ndim()) + " dimension(s)");
+    throw std::invalid_argument(name + ": must be a 2-D array, got " + std::to_string(raw.ndim()) +
+                                " dimension(s)");
   }
   const char kind = raw.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') {
@@ -115,8 +115,8 @@ inline pybind11::array_t<double, pybind11::array::c_style> To2dDouble(
 }
 
 template <typename Scalar>
-using RowMap = Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic,
-                                              Eigen::RowMajor>>;
+using RowMap =
+    Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
 inline RowMap<double> AsRowMap(const pybind11::array_t<double, pybind11::array::c_style>& a) {
   return RowMap<double>(a.data(), a.shape(0), a.shape(1));
@@ -126,8 +126,8 @@ inline RowMap<double> AsRowMap(const pybind11::array_t<double, pybind11::array::
 template <typename Derived>
 pybind11::array ToNumpy(const Eigen::MatrixBase<Derived>& m) {
   using Scalar = typename Derived::Scalar;
-  pybind11::array_t<Scalar> out({static_cast<pybind11::ssize_t>(m.rows()),
-                                 static_cast<pybind11::ssize_t>(m.cols())});
+  pybind11::array_t<Scalar> out(
+      {static_cast<pybind11::ssize_t>(m.rows()), static_cast<pybind11::ssize_t>(m.cols())});
   Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
       out.mutable_data(), m.rows(), m.cols()) = m;
   return std::move(out);

@@ -52,7 +52,8 @@ def _str(dumper, s):
                                    style="'" if _OTHER.match(s) else None)
 
 Dumper.add_representer(str, _str)
-)", scope);
+)",
+             scope);
     return new py::object(scope["Dumper"]);
   }();
   return *dumper;
@@ -60,10 +61,10 @@ Dumper.add_representer(str, _str)
 
 // yaml.dump with Dumper, on one line (flow) or in block style.
 std::string Dump(py::handle data, bool flow, const std::string& path = "config") {
-  return py::str(Yaml().attr("dump")(
-      Plain(data, 0, path), py::arg("Dumper") = Dumper(), py::arg("default_flow_style") = flow,
-      py::arg("sort_keys") = false, py::arg("allow_unicode") = true,
-      py::arg("width") = std::numeric_limits<double>::infinity()));
+  return py::str(Yaml().attr("dump")(Plain(data, 0, path), py::arg("Dumper") = Dumper(),
+                                     py::arg("default_flow_style") = flow,
+                                     py::arg("sort_keys") = false, py::arg("allow_unicode") = true,
+                                     py::arg("width") = std::numeric_limits<double>::infinity()));
 }
 
 // Plain Python data for yaml.dump: tuples become lists, numpy arrays
@@ -138,9 +139,10 @@ std::vector<std::string> ToOverrides(py::handle overrides) {
     }
     return out;
   }
-  throw py::type_error("overrides: expected None, a dict {key: value} or a list of "
-                       "'key=value' strings, got " +
-                       std::string(py::str(py::type::of(overrides).attr("__name__"))));
+  throw py::type_error(
+      "overrides: expected None, a dict {key: value} or a list of "
+      "'key=value' strings, got " +
+      std::string(py::str(py::type::of(overrides).attr("__name__"))));
 }
 
 std::string ToPath(py::handle path) {
@@ -158,13 +160,16 @@ Config FromDict(py::handle d, py::handle overrides) {
 
 Config FromAny(py::handle x, py::handle overrides) {
   if (x.is_none()) return DefaultConfig(ToOverrides(overrides));
-  if (py::isinstance<Config>(x)) return WithOverrides(x.cast<const Config&>(), ToOverrides(overrides));
+  if (py::isinstance<Config>(x))
+    return WithOverrides(x.cast<const Config&>(), ToOverrides(overrides));
   if (py::isinstance<py::dict>(x)) return FromDict(x, overrides);
   if (py::isinstance<py::str>(x) || py::isinstance(x, py::module_::import("os").attr("PathLike"))) {
     return LoadConfig(ToPath(x), ToOverrides(overrides));
   }
-  throw py::type_error("config: expected None, a uavrelay.Config, a dict or the path of a YAML "
-                       "file, got " + std::string(py::str(py::type::of(x).attr("__name__"))));
+  throw py::type_error(
+      "config: expected None, a uavrelay.Config, a dict or the path of a YAML "
+      "file, got " +
+      std::string(py::str(py::type::of(x).attr("__name__"))));
 }
 
 py::object Get(const Config& c, const std::string& key_path) {
@@ -212,8 +217,9 @@ of "key=value" strings. Sections agent, train and experiment are kept as
 YAML for their owners. Invalid values raise ValueError naming the key path.)doc")
       .def(py::init([](py::handle overrides) { return DefaultConfig(ToOverrides(overrides)); }),
            py::arg("overrides") = py::none())
-      .def("to_yaml", &ConfigToYaml, "Every key with its resolved value (null when unset), "
-                                     "plus the extra sections, as YAML text.")
+      .def("to_yaml", &ConfigToYaml,
+           "Every key with its resolved value (null when unset), "
+           "plus the extra sections, as YAML text.")
       .def(
           "to_dict", [](const Config& c) { return Yaml().attr("safe_load")(ConfigToYaml(c)); },
           "A nested dict of to_yaml() (yaml.safe_load).")
@@ -241,10 +247,12 @@ YAML for their owners. Invalid values raise ValueError naming the key path.)doc"
           "A new Config with overrides (a dict {key: value} or a list of 'key=value').")
       .def("copy", [](const Config& c) { return c; })
       .def("__copy__", [](const Config& c) { return c; })
-      .def("__deepcopy__", [](const Config& c, py::handle) { return c; }, py::arg("memo"))
+      .def(
+          "__deepcopy__", [](const Config& c, py::handle) { return c; }, py::arg("memo"))
       .def("__eq__",
            [](const Config& a, py::handle b) -> py::object {
-             if (!py::isinstance<Config>(b)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+             if (!py::isinstance<Config>(b))
+               return py::reinterpret_borrow<py::object>(Py_NotImplemented);
              return py::bool_(a == b.cast<const Config&>());
            })
       .def("__repr__", &Repr)
@@ -263,8 +271,7 @@ YAML for their owners. Invalid values raise ValueError naming the key path.)doc"
       "Read a YAML configuration file; uavrelay.Error when it cannot be read, ValueError "
       "for invalid content.");
   m.def(
-      "default_config",
-      [](py::handle overrides) { return DefaultConfig(ToOverrides(overrides)); },
+      "default_config", [](py::handle overrides) { return DefaultConfig(ToOverrides(overrides)); },
       py::arg("overrides") = py::none(), "The default configuration (Table 2), with overrides.");
   m.def(
       "config_from_yaml",

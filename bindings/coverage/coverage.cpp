@@ -1,9 +1,7 @@
 // uavrelay.coverage_map, uavrelay.coverage_summary, the SIMD switch
 // (uavrelay.simd_kernel, uavrelay.set_simd) and the BLAS kernels
 // (uavrelay.blas_core).
-#include "uavrelay/blas.hpp"
 #include "uavrelay/coverage/coverage.hpp"
-#include "uavrelay/simd.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -13,6 +11,8 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "int_arg.hpp"
+#include "uavrelay/blas.hpp"
+#include "uavrelay/simd.hpp"
 
 namespace py = pybind11;
 
@@ -32,9 +32,8 @@ py::dict CoverageSummaryDict(const CoverageSummary& s) {
 void RegisterCoverage(py::module_& m) {
   m.def(
       "coverage_map",
-      [](const Terrain& terrain, const RadioModel& radio, py::object uav_xyz,
-         double tx_power_dbm, double rx_height_m, const std::string& link,
-         const IntArg& num_threads) {
+      [](const Terrain& terrain, const RadioModel& radio, py::object uav_xyz, double tx_power_dbm,
+         double rx_height_m, const std::string& link, const IntArg& num_threads) {
         CoverageOptions o;
         o.tx_power_dbm = tx_power_dbm;
         o.rx_height_m = rx_height_m;
@@ -82,8 +81,9 @@ void RegisterCoverage(py::module_& m) {
       py::arg("map_dbm"), py::arg("threshold_dbm") = -90.0,
       "Eq. 6 aggregated in linear power, and the covered fraction above threshold_dbm.");
 
-  m.def("simd_kernel", [] { return std::string(SimdKernel()); },
-        "The coverage kernel in use: 'avx512', 'avx2' or 'scalar' (simd.hpp).");
+  m.def(
+      "simd_kernel", [] { return std::string(SimdKernel()); },
+      "The coverage kernel in use: 'avx512', 'avx2' or 'scalar' (simd.hpp).");
   m.def("blas_core", &BlasCore,
         "The OpenBLAS kernel set in use ('Haswell', 'SkylakeX', ...; blas.hpp): picked by "
         "CPU, or by the OPENBLAS_CORETYPE environment variable; runs repeat bit for bit only "

@@ -157,8 +157,8 @@ void RegisterEnv(py::module_& m) {
               terminated = r.terminated;
               truncated = r.truncated;
             }
-            return py::make_tuple(MapArray(e.observation()), VectorArray(e.observation()),
-                                  reward, terminated, truncated, InfoDict(e.info()));
+            return py::make_tuple(MapArray(e.observation()), VectorArray(e.observation()), reward,
+                                  terminated, truncated, InfoDict(e.info()));
           },
           py::arg("action"))
       .def_property_readonly("action_size", &Environment::action_size)
@@ -170,8 +170,10 @@ void RegisterEnv(py::module_& m) {
       .def_property_readonly("vector_size", &Environment::vector_size)
       .def_property_readonly("num_uavs", &Environment::num_uavs)
       .def_property_readonly("needs_reset", &Environment::needs_reset)
-      .def_property_readonly("terrain", &Environment::terrain, py::return_value_policy::reference_internal)
-      .def_property_readonly("radio", &Environment::radio, py::return_value_policy::reference_internal)
+      .def_property_readonly("terrain", &Environment::terrain,
+                             py::return_value_policy::reference_internal)
+      .def_property_readonly("radio", &Environment::radio,
+                             py::return_value_policy::reference_internal)
       .def_property_readonly("config", &Environment::config, py::return_value_policy::copy)
       .def_property_readonly("scenario",
                              [](const Environment& e) { return ScenarioDict(e.scenario()); })
@@ -264,8 +266,8 @@ void RegisterEnv(py::module_& m) {
   m.def(
       "baseline_returns",
       [](Environment& env, const IntArg& episodes, const IntArg& seed_offset,
-         const IntArg& random_seed, const std::vector<std::string>& policies,
-         const IntArg& grid_xy, const IntArg& grid_z, const IntArg& refinements) {
+         const IntArg& random_seed, const std::vector<std::string>& policies, const IntArg& grid_xy,
+         const IntArg& grid_z, const IntArg& refinements) {
         BaselineOptions o;
         o.episodes = episodes.As<int>("episodes");
         o.seed_offset = seed_offset.As<std::uint64_t>("seed_offset");

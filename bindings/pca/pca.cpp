@@ -42,8 +42,7 @@ void Fit(PyIncrementalPCA& self, py::handle x_in, const std::optional<IntArg>& b
   auto x = To2dDouble(x_in, "X");
   const int size = batch_size.value_or(self.batch_size.value_or(0));
   if (batch_size && *batch_size < 1) {
-    throw std::invalid_argument("batch_size: must be >= 1, got " +
-                                std::to_string(*batch_size));
+    throw std::invalid_argument("batch_size: must be >= 1, got " + std::to_string(*batch_size));
   }
   // fit() starts afresh, as in scikit-learn.
   IncrementalPCA fresh(self.pca.options());
@@ -79,22 +78,22 @@ variance (the fewest components whose explained-variance ratio of the total
 variance reaches the target, the paper's 99.5%; re-selected after each
 partial fit until freeze()). batch_size is fit()'s default batch
 (5 * n_features when None).)doc")
-      .def(py::init([](const std::optional<IntArg>& n_components,
-                       std::optional<double> variance, std::optional<double> fraction,
-                       const std::optional<IntArg>& batch_size_arg) {
-             const std::optional<int> batch_size = OptionalAs<int>(batch_size_arg, "batch_size");
-             PcaOptions o;
-             o.n_components = OptionalAs<int>(n_components, "n_components");
-             o.variance = variance;
-             o.fraction = fraction;
-             if (batch_size && *batch_size < 1) {
-               throw std::invalid_argument("batch_size: must be >= 1, got " +
-                                           std::to_string(*batch_size));
-             }
-             return PyIncrementalPCA{IncrementalPCA(o), batch_size};
-           }),
-           py::arg("n_components") = py::none(), py::arg("variance") = py::none(),
-           py::arg("fraction") = py::none(), py::arg("batch_size") = py::none())
+      .def(
+          py::init([](const std::optional<IntArg>& n_components, std::optional<double> variance,
+                      std::optional<double> fraction, const std::optional<IntArg>& batch_size_arg) {
+            const std::optional<int> batch_size = OptionalAs<int>(batch_size_arg, "batch_size");
+            PcaOptions o;
+            o.n_components = OptionalAs<int>(n_components, "n_components");
+            o.variance = variance;
+            o.fraction = fraction;
+            if (batch_size && *batch_size < 1) {
+              throw std::invalid_argument("batch_size: must be >= 1, got " +
+                                          std::to_string(*batch_size));
+            }
+            return PyIncrementalPCA{IncrementalPCA(o), batch_size};
+          }),
+          py::arg("n_components") = py::none(), py::arg("variance") = py::none(),
+          py::arg("fraction") = py::none(), py::arg("batch_size") = py::none())
       .def(
           "partial_fit",
           [](py::object self, py::handle x) {
@@ -124,13 +123,15 @@ partial fit until freeze()). batch_size is fit()'s default batch
             auto z = To2dDouble(z_in, "X");
             if (!self.pca.fitted()) {
               throw NotFittedError(
-                  "IncrementalPCA.inverse_transform: not fitted yet; call partial_fit or fit first");
+                  "IncrementalPCA.inverse_transform: not fitted yet; call partial_fit or fit "
+                  "first");
             }
             return ToNumpy(self.pca.InverseTransform(AsRowMap(z)));
           },
           py::arg("X"), "Reconstruction X @ components_ + mean_.")
-      .def("freeze", [](PyIncrementalPCA& self) { self.pca.Freeze(); },
-           "Fix n_components_ at its current value (the basis keeps updating).")
+      .def(
+          "freeze", [](PyIncrementalPCA& self) { self.pca.Freeze(); },
+          "Fix n_components_ at its current value (the basis keeps updating).")
       .def_property_readonly("frozen", [](const PyIncrementalPCA& s) { return s.pca.frozen(); })
       .def_property_readonly("n_components",
                              [](const PyIncrementalPCA& s) { return s.pca.options().n_components; })
@@ -139,50 +140,41 @@ partial fit until freeze()). batch_size is fit()'s default batch
       .def_property_readonly("fraction",
                              [](const PyIncrementalPCA& s) { return s.pca.options().fraction; })
       .def_property_readonly("batch_size", [](const PyIncrementalPCA& s) { return s.batch_size; })
-      .def_property_readonly("components_",
-                             [](const PyIncrementalPCA& s) {
-                               return ToNumpy(Fitted(s, "components_").components());
-                             })
-      .def_property_readonly("mean_",
-                             [](const PyIncrementalPCA& s) {
-                               return VectorToNumpy(Fitted(s, "mean_").mean());
-                             })
-      .def_property_readonly("var_",
-                             [](const PyIncrementalPCA& s) {
-                               return VectorToNumpy(Fitted(s, "var_").var());
-                             })
-      .def_property_readonly("explained_variance_",
-                             [](const PyIncrementalPCA& s) {
-                               return VectorToNumpy(
-                                   Fitted(s, "explained_variance_").explained_variance());
-                             })
+      .def_property_readonly(
+          "components_",
+          [](const PyIncrementalPCA& s) { return ToNumpy(Fitted(s, "components_").components()); })
+      .def_property_readonly(
+          "mean_",
+          [](const PyIncrementalPCA& s) { return VectorToNumpy(Fitted(s, "mean_").mean()); })
+      .def_property_readonly(
+          "var_", [](const PyIncrementalPCA& s) { return VectorToNumpy(Fitted(s, "var_").var()); })
+      .def_property_readonly(
+          "explained_variance_",
+          [](const PyIncrementalPCA& s) {
+            return VectorToNumpy(Fitted(s, "explained_variance_").explained_variance());
+          })
       .def_property_readonly(
           "explained_variance_ratio_",
           [](const PyIncrementalPCA& s) {
-            return VectorToNumpy(
-                Fitted(s, "explained_variance_ratio_").explained_variance_ratio());
+            return VectorToNumpy(Fitted(s, "explained_variance_ratio_").explained_variance_ratio());
           })
-      .def_property_readonly("singular_values_",
-                             [](const PyIncrementalPCA& s) {
-                               return VectorToNumpy(
-                                   Fitted(s, "singular_values_").singular_values());
-                             })
-      .def_property_readonly("noise_variance_",
-                             [](const PyIncrementalPCA& s) {
-                               return Fitted(s, "noise_variance_").noise_variance();
-                             })
-      .def_property_readonly("n_components_",
-                             [](const PyIncrementalPCA& s) {
-                               return Fitted(s, "n_components_").n_components();
-                             })
-      .def_property_readonly("n_features_in_",
-                             [](const PyIncrementalPCA& s) {
-                               return Fitted(s, "n_features_in_").n_features();
-                             })
-      .def_property_readonly("n_samples_seen_",
-                             [](const PyIncrementalPCA& s) {
-                               return Fitted(s, "n_samples_seen_").n_samples_seen();
-                             })
+      .def_property_readonly(
+          "singular_values_",
+          [](const PyIncrementalPCA& s) {
+            return VectorToNumpy(Fitted(s, "singular_values_").singular_values());
+          })
+      .def_property_readonly(
+          "noise_variance_",
+          [](const PyIncrementalPCA& s) { return Fitted(s, "noise_variance_").noise_variance(); })
+      .def_property_readonly(
+          "n_components_",
+          [](const PyIncrementalPCA& s) { return Fitted(s, "n_components_").n_components(); })
+      .def_property_readonly(
+          "n_features_in_",
+          [](const PyIncrementalPCA& s) { return Fitted(s, "n_features_in_").n_features(); })
+      .def_property_readonly(
+          "n_samples_seen_",
+          [](const PyIncrementalPCA& s) { return Fitted(s, "n_samples_seen_").n_samples_seen(); })
       .def_property_readonly(
           "all_explained_variance_ratio_",
           [](const PyIncrementalPCA& s) {
@@ -195,7 +187,9 @@ partial fit until freeze()). batch_size is fit()'s default batch
           py::arg("path"), "Write the fitted state to a small versioned file (atomically).")
       .def_static(
           "load",
-          [](const std::string& path) { return PyIncrementalPCA{IncrementalPCA::Load(path), {}}; },
+          [](const std::string& path) {
+            return PyIncrementalPCA{IncrementalPCA::Load(path), {}};
+          },
           py::arg("path"), "Read a state written by save(); uavrelay.Error for bad files.")
       .def("__repr__", [](const PyIncrementalPCA& s) {
         const PcaOptions& o = s.pca.options();

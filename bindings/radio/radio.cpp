@@ -84,8 +84,8 @@ forest_loss_db: extra loss for a receiver in forest below canopy_height_m.)doc")
 
   m.def(
       "channel_gain_db",
-      [](const Terrain& terrain, const RadioModel& radio, py::object tx_xyz,
-         py::object rx_xyz, const std::string& link, bool details) -> py::object {
+      [](const Terrain& terrain, const RadioModel& radio, py::object tx_xyz, py::object rx_xyz,
+         const std::string& link, bool details) -> py::object {
         const Point3 tx = ToPoint(tx_xyz, "tx_xyz");
         const Point3 rx = ToPoint(rx_xyz, "rx_xyz");
         const ChannelGain g = ChannelGainDb(terrain, radio, tx, rx, ParseLink(link));
@@ -105,10 +105,9 @@ forest_loss_db: extra loss for a receiver in forest below canopy_height_m.)doc")
 
   m.def(
       "terrain_profile",
-      [](const Terrain& terrain, const RadioModel& radio, py::object tx_xyz,
-         py::object rx_xyz) {
-        const PathProfile p = SampleProfile(terrain, radio, ToPoint(tx_xyz, "tx_xyz"),
-                                            ToPoint(rx_xyz, "rx_xyz"));
+      [](const Terrain& terrain, const RadioModel& radio, py::object tx_xyz, py::object rx_xyz) {
+        const PathProfile p =
+            SampleProfile(terrain, radio, ToPoint(tx_xyz, "tx_xyz"), ToPoint(rx_xyz, "rx_xyz"));
         py::dict d;
         d["distance_m"] = p.distance_m;
         d["tx_height_m"] = p.tx_height_m;

@@ -137,9 +137,9 @@ void Guarded(CallbackState* state, F&& f) {
 std::unique_ptr<PyTrainer> MakeTrainer(const Config& config_in, const std::string& algorithm,
                                        const std::optional<IntArg>& seed,
                                        const std::optional<IntArg>& episodes,
-                                       const std::string& out,
-                                       bool resume, const std::string& progress,
-                                       py::object on_episode, bool check_signals) {
+                                       const std::string& out, bool resume,
+                                       const std::string& progress, py::object on_episode,
+                                       bool check_signals) {
   if (!on_episode.is_none() && !PyCallable_Check(on_episode.ptr())) {
     throw py::type_error("on_episode: must be a callable or None, got " +
                          std::string(py::str(py::type::of(on_episode).attr("__name__"))));

@@ -43,8 +43,7 @@ void Require2d(const py::array& a, const char* name) {
   }
 }
 
-Terrain FromArray(py::array elevation_in, double cell_size_m,
-                  std::optional<py::array> forest_in) {
+Terrain FromArray(py::array elevation_in, double cell_size_m, std::optional<py::array> forest_in) {
   Require2d(elevation_in, "elevation");
   const char kind = elevation_in.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') {
@@ -60,17 +59,18 @@ Terrain FromArray(py::array elevation_in, double cell_size_m,
   if (forest_in && !forest_in->is_none()) {
     Require2d(*forest_in, "forest");
     if (forest_in->shape(0) != rows || forest_in->shape(1) != cols) {
-      throw std::invalid_argument(
-          "forest: shape (" + std::to_string(forest_in->shape(0)) + ", " +
-          std::to_string(forest_in->shape(1)) + ") differs from elevation's (" +
-          std::to_string(rows) + ", " + std::to_string(cols) + ")");
+      throw std::invalid_argument("forest: shape (" + std::to_string(forest_in->shape(0)) + ", " +
+                                  std::to_string(forest_in->shape(1)) +
+                                  ") differs from elevation's (" + std::to_string(rows) + ", " +
+                                  std::to_string(cols) + ")");
     }
     const char forest_kind = forest_in->dtype().kind();
     if (forest_kind != 'f' && forest_kind != 'i' && forest_kind != 'u' && forest_kind != 'b') {
       throw std::invalid_argument("forest: must be boolean or numeric, got dtype " +
                                   std::string(py::str(forest_in->dtype())));
     }
-    auto forest = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(*forest_in);
+    auto forest =
+        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(*forest_in);
     if (!forest) throw std::invalid_argument("forest: must be boolean or numeric");
     f.resize(forest.size());
     for (py::ssize_t k = 0; k < forest.size(); ++k) f[k] = forest.data()[k] != 0.0;
@@ -94,17 +94,16 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
             return Terrain::Synthetic(size_m, cells.As<int>("cells"),
                                       seed.As<std::uint64_t>("seed"), relief_m, forest_fraction);
           },
-          py::arg("size_m") = 28000.0,
-                  py::arg("cells") = 128, py::arg("seed") = 0, py::arg("relief_m") = 300.0,
-                  py::arg("forest_fraction") = 0.3,
-                  "Seeded fractal terrain spanning [0, relief_m] with forest patches.")
+          py::arg("size_m") = 28000.0, py::arg("cells") = 128, py::arg("seed") = 0,
+          py::arg("relief_m") = 300.0, py::arg("forest_fraction") = 0.3,
+          "Seeded fractal terrain spanning [0, relief_m] with forest patches.")
       .def_static("from_array", &FromArray, py::arg("elevation"), py::arg("cell_size_m"),
                   py::arg("forest") = py::none(),
                   "Terrain from a square 2-D elevation array (m) and optional forest mask.")
       .def_static(
           "from_file",
-          [](const std::string& dem_path, std::optional<std::string> forest_path,
-             double size_m, const IntArg& cells, std::optional<std::array<double, 2>> center,
+          [](const std::string& dem_path, std::optional<std::string> forest_path, double size_m,
+             const IntArg& cells, std::optional<std::array<double, 2>> center,
              bool center_is_lonlat, const std::vector<IntArg>& forest_classes,
              const std::string& forest_resampling, const IntArg& band) {
             TerrainFileOptions o;
@@ -122,43 +121,39 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
             py::gil_scoped_release release;
             return Terrain::FromFile(dem_path, o);
           },
-          py::arg("dem_path"), py::arg("forest_path") = py::none(),
-          py::arg("size_m") = 28000.0, py::arg("cells") = 128,
-          py::arg("center") = py::none(), py::arg("center_is_lonlat") = true,
-          py::arg("forest_classes") = std::vector<int>{1},
+          py::arg("dem_path"), py::arg("forest_path") = py::none(), py::arg("size_m") = 28000.0,
+          py::arg("cells") = 128, py::arg("center") = py::none(),
+          py::arg("center_is_lonlat") = true, py::arg("forest_classes") = std::vector<int>{1},
           py::arg("forest_resampling") = "mode", py::arg("band") = 1,
           "Load a DEM (and optional forest raster) through GDAL onto a cells x cells grid.")
-      .def_property_readonly("elevation",
-                             [](py::object self) {
-                               return ElevationView(self.cast<const Terrain&>(), self);
-                             })
+      .def_property_readonly(
+          "elevation",
+          [](py::object self) { return ElevationView(self.cast<const Terrain&>(), self); })
       .def_property_readonly("forest", &ForestView)
       .def_property_readonly("cell_size_m", &Terrain::cell_size_m)
       .def_property_readonly("size_m", &Terrain::size_m)
       .def_property_readonly("cells", &Terrain::cells)
       .def_property_readonly("shape",
                              [](const Terrain& t) { return py::make_tuple(t.rows(), t.cols()); })
-      .def_property_readonly("crs_wkt",
-                             [](const Terrain& t) { return t.georeference().crs_wkt; })
+      .def_property_readonly("crs_wkt", [](const Terrain& t) { return t.georeference().crs_wkt; })
       .def_property_readonly("origin",
                              [](const Terrain& t) -> py::object {
                                if (!t.georeference().known) return py::none();
                                return py::make_tuple(t.georeference().origin_x,
                                                      t.georeference().origin_y);
                              })
-      .def("ground_at",
-           [](const Terrain& t, double x, double y) {
-             // GroundAt is the unchecked hot path; NaN would index out of bounds.
-             RequireFinite("x", x);
-             RequireFinite("y", y);
-             return t.GroundAt(x, y);
-           },
-           py::arg("x"), py::arg("y"),
-           "Bilinear ground elevation (m) at grid-frame coordinates.")
+      .def(
+          "ground_at",
+          [](const Terrain& t, double x, double y) {
+            // GroundAt is the unchecked hot path; NaN would index out of bounds.
+            RequireFinite("x", x);
+            RequireFinite("y", y);
+            return t.GroundAt(x, y);
+          },
+          py::arg("x"), py::arg("y"), "Bilinear ground elevation (m) at grid-frame coordinates.")
       .def("__repr__", [](const Terrain& t) {
-        return "<uavrelay.Terrain " + std::to_string(t.cells()) + "x" +
-               std::to_string(t.cells()) + " cells of " +
-               std::to_string(t.cell_size_m()) + " m>";
+        return "<uavrelay.Terrain " + std::to_string(t.cells()) + "x" + std::to_string(t.cells()) +
+               " cells of " + std::to_string(t.cell_size_m()) + " m>";
       });
 
   m.def(
@@ -178,8 +173,7 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
         py::gil_scoped_release release;
         WriteGeoTiff(path, v, terrain, description);
       },
-      py::arg("path"), py::arg("values"), py::arg("terrain"),
-      py::arg("description") = "",
+      py::arg("path"), py::arg("values"), py::arg("terrain"), py::arg("description") = "",
       "Write a (rows, cols) grid on the terrain's frame as a georeferenced GeoTIFF.");
 }
 

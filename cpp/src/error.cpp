@@ -16,15 +16,13 @@ std::string FormatValue(double value) {
 
 void RequireFinite(const std::string& name, double value) {
   if (!std::isfinite(value)) {
-    throw std::invalid_argument(name + ": must be finite, got " +
-                                FormatValue(value));
+    throw std::invalid_argument(name + ": must be finite, got " + FormatValue(value));
   }
 }
 
 void RequirePositive(const std::string& name, double value) {
   if (!std::isfinite(value) || !(value > 0.0)) {
-    throw std::invalid_argument(name + ": must be a finite number > 0, got " +
-                                FormatValue(value));
+    throw std::invalid_argument(name + ": must be a finite number > 0, got " + FormatValue(value));
   }
 }
 

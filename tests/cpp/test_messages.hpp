@@ -3,10 +3,10 @@
 // of another type is a test failure (and returns "").
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <exception>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace uavrelay::test {
 

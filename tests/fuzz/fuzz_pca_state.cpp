@@ -15,18 +15,17 @@
 #include <string>
 
 #include "fuzz_common.hpp"
+#include "uavrelay/error.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/checksum.hpp"
 #include "uavrelay/io/file.hpp"
-#include "uavrelay/error.hpp"
 #include "uavrelay/pca/map_compressor.hpp"
 #include "uavrelay/pca/pca.hpp"
 
 namespace {
 
 std::string TempPath() {
-  static const std::string path =
-      "/tmp/uavrelay_fuzz_pca_" + std::to_string(getpid()) + ".bin";
+  static const std::string path = "/tmp/uavrelay_fuzz_pca_" + std::to_string(getpid()) + ".bin";
   return path;
 }
 
@@ -49,11 +48,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (selector != 2) uavrelay::WriteFileAtomically(path, bytes);
   try {
     if (selector != 0) {
-      uavrelay::MapCompressor c =
-          selector == 1 ? uavrelay::MapCompressor::Load(path) : [&] {
-            uavrelay::ByteReader in(bytes, uavrelay::fuzz::kCompressorStateMagic, 1, "state");
-            return uavrelay::MapCompressor::ReadState(in);
-          }();
+      uavrelay::MapCompressor c = selector == 1 ? uavrelay::MapCompressor::Load(path) : [&] {
+        uavrelay::ByteReader in(bytes, uavrelay::fuzz::kCompressorStateMagic, 1, "state");
+        return uavrelay::MapCompressor::ReadState(in);
+      }();
       if (c.fitted() && c.grid() <= 128) {
         const uavrelay::RowMatrixXf map = uavrelay::RowMatrixXf::Zero(c.grid(), c.grid());
         const uavrelay::RowMatrixXf image = c.Compress(map);

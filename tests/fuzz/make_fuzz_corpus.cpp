@@ -8,13 +8,13 @@
 #include <string>
 
 #include "fuzz_common.hpp"
+#include "uavrelay/config/config.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/file.hpp"
-#include "uavrelay/config/config.hpp"
 #include "uavrelay/pca/map_compressor.hpp"
 #include "uavrelay/pca/pca.hpp"
-#include "uavrelay/terrain/raster_writer.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/terrain/raster_writer.hpp"
 #include "uavrelay/terrain/terrain.hpp"
 
 #ifdef UAVRELAY_FUZZ_RL
@@ -179,8 +179,8 @@ int main(int argc, char** argv) {
     // Int16 with a nodata value and a few nodata cells.
     GDALAllRegister();
     const std::string tif = tmp + ".tif";
-    GDALDatasetH ds = GDALCreate(GDALGetDriverByName("GTiff"), tif.c_str(), 10, 10, 1,
-                                 GDT_Int16, nullptr);
+    GDALDatasetH ds =
+        GDALCreate(GDALGetDriverByName("GTiff"), tif.c_str(), 10, 10, 1, GDT_Int16, nullptr);
     double gt[6] = {400000.0, 200.0, 0.0, 5100000.0, 0.0, -200.0};
     GDALSetGeoTransform(ds, gt);
     GDALSetProjection(ds, wkt);

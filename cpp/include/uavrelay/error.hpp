@@ -23,8 +23,7 @@ class Error : public std::runtime_error {
 // uavrelay.NotFittedError, a ValueError, like scikit-learn's.
 class NotFittedError : public std::logic_error {
  public:
-  explicit NotFittedError(const std::string& message)
-      : std::logic_error(message) {}
+  explicit NotFittedError(const std::string& message) : std::logic_error(message) {}
 };
 
 // Formats a double the way messages quote values ("nan", "inf", "12.5").

@@ -17,8 +17,8 @@ inline void RequireThreadCount(const std::string& name, int n) {
     throw std::invalid_argument(name + ": must be >= 0, got " + std::to_string(n));
   }
   if (n > kMaxThreads) {
-    throw std::invalid_argument(name + ": must be <= " + std::to_string(kMaxThreads) +
-                                ", got " + std::to_string(n));
+    throw std::invalid_argument(name + ": must be <= " + std::to_string(kMaxThreads) + ", got " +
+                                std::to_string(n));
   }
 }
 

@@ -6,6 +6,8 @@
 // malformed input (config_yaml_guard.cpp).
 #include "uavrelay/config/agent_options.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -15,8 +17,6 @@
 #include <stdexcept>
 #include <utility>
 
-#include <yaml-cpp/yaml.h>
-
 #include "config/config_fields.hpp"
 #include "config/yaml_field.hpp"
 #include "uavrelay/error.hpp"
@@ -25,8 +25,8 @@ namespace uavrelay::rl {
 
 namespace {
 
-using config_internal::Printable;
 using config_internal::EmitValue;
+using config_internal::Printable;
 using config_internal::Value;
 
 [[noreturn]] void Fail(const std::string& path, const std::string& what) {
@@ -81,8 +81,8 @@ void RequireFinitePositive(const char* field, double v) {
 }
 void RequireRange(const char* field, double v, double lo, double hi, const char* text) {
   if (!(v >= lo && v <= hi)) {
-    Fail(std::string("agent.") + field, std::string("must be in ") + text + ", got " +
-                                            FormatValue(v));
+    Fail(std::string("agent.") + field,
+         std::string("must be in ") + text + ", got " + FormatValue(v));
   }
 }
 void RequireNonNegative(const char* field, double v) {
@@ -208,8 +208,8 @@ void AgentOptions::Validate() const {
   RequireNonNegative("preactivation_penalty", preactivation_penalty);
   RequireOneOf("reward_shaping", reward_shaping, {"none", "potential"});
   if (reward_shaping == "potential" && !(gamma < 1.0)) {
-    Fail("agent.reward_shaping", "potential needs agent.gamma < 1, got gamma " +
-                                     FormatValue(gamma));
+    Fail("agent.reward_shaping",
+         "potential needs agent.gamma < 1, got gamma " + FormatValue(gamma));
   }
   RequireFinitePositive("huber_delta", huber_delta);
   RequireNonNegative("per_alpha", per_alpha);
@@ -219,12 +219,12 @@ void AgentOptions::Validate() const {
   RequireLayerList("conv_channels", conv_channels);
   RequireLayerList("conv_kernels", conv_kernels);
   RequireLayerList("conv_strides", conv_strides);
-  if (conv_kernels.size() != conv_channels.size() ||
-      conv_strides.size() != conv_channels.size()) {
-    Fail("agent.conv_kernels", "conv_channels, conv_kernels and conv_strides must have the "
-                               "same length, got " + std::to_string(conv_channels.size()) +
-                               ", " + std::to_string(conv_kernels.size()) + ", " +
-                               std::to_string(conv_strides.size()));
+  if (conv_kernels.size() != conv_channels.size() || conv_strides.size() != conv_channels.size()) {
+    Fail("agent.conv_kernels",
+         "conv_channels, conv_kernels and conv_strides must have the "
+         "same length, got " +
+             std::to_string(conv_channels.size()) + ", " + std::to_string(conv_kernels.size()) +
+             ", " + std::to_string(conv_strides.size()));
   }
   RequireLayerList("dense", dense);
   RequireNonNegative("leaky_slope", leaky_slope);
@@ -242,8 +242,8 @@ void AgentOptions::Validate() const {
 
 bool operator==(const AgentOptions& a, const AgentOptions& b) {
   bool equal = a.algorithm == b.algorithm;
-  ForEachAgentField([&](const char*, const auto& x, const auto& y) { equal = equal && x == y; },
-                    a, b);
+  ForEachAgentField([&](const char*, const auto& x, const auto& y) { equal = equal && x == y; }, a,
+                    b);
   return equal;
 }
 
@@ -304,7 +304,8 @@ AgentOptions AgentOptionsFromYaml(const std::string& yaml_text_of_agent_section,
     }
     AgentOptions scratch;
     for (const auto& leaf : leaves) {
-      if (!leaf.algorithm.empty()) ReadLeaf(leaf, leaf.algorithm == algorithm ? &options : &scratch);
+      if (!leaf.algorithm.empty())
+        ReadLeaf(leaf, leaf.algorithm == algorithm ? &options : &scratch);
     }
   }
   options.Validate();
@@ -313,9 +314,9 @@ AgentOptions AgentOptionsFromYaml(const std::string& yaml_text_of_agent_section,
 
 std::string AgentOptionsToYaml(const AgentOptions& options) {
   std::string out;
-  ForEachAgentField(
-      [&](const char* name, const auto& v) { out += std::string(name) + ": " + EmitValue(v) + "\n"; },
-      options);
+  ForEachAgentField([&](const char* name,
+                        const auto& v) { out += std::string(name) + ": " + EmitValue(v) + "\n"; },
+                    options);
   return out;
 }
 

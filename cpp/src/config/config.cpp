@@ -23,43 +23,40 @@ using config_internal::NullableString;
 
 // Bounds of ours (the paper gives none): they keep every derived quantity
 // finite and catch unit mistakes.
-constexpr double kMaxAreaM = 1.0e6;         // 1000 km
-constexpr int kMaxCells = 4096;             // MapCompressor's limit
-constexpr double kMaxHeightM = 1.0e4;       // antenna heights AGL
+constexpr double kMaxAreaM = 1.0e6;    // 1000 km
+constexpr int kMaxCells = 4096;        // MapCompressor's limit
+constexpr double kMaxHeightM = 1.0e4;  // antenna heights AGL
 constexpr double kMaxReliefM = 1.0e4;
 constexpr double kMaxDistanceM = 1.0e7;
-constexpr double kMaxAbsDb = 1000.0;        // powers and losses, dB(m)
+constexpr double kMaxAbsDb = 1000.0;  // powers and losses, dB(m)
 constexpr double kMaxCarrierHz = 1.0e12;
 constexpr double kMaxEarthK = 1.0e6;
-constexpr double kMaxAbsWeight = 1.0e6;     // reward weights and penalty
+constexpr double kMaxAbsWeight = 1.0e6;  // reward weights and penalty
 constexpr int kMaxUsers = 10000;
 constexpr int kMaxUavs = 100;
 constexpr int kMaxSteps = 10000000;
 constexpr int kMaxStackDepth = 64;
-constexpr int kMaxMaps = 10000000;          // fit batches and warm-up maps
+constexpr int kMaxMaps = 10000000;  // fit batches and warm-up maps
 constexpr std::size_t kMaxFileBytes = 16u << 20;
 
 [[noreturn]] void Fail(const std::string& path, const std::string& what) {
   throw std::invalid_argument(path + ": " + what);
 }
 
-void IntIn(const std::string& path, std::int64_t v, std::int64_t lo,
-           std::int64_t hi) {
+void IntIn(const std::string& path, std::int64_t v, std::int64_t lo, std::int64_t hi) {
   if (v < lo) Fail(path, "must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
   if (v > hi) Fail(path, "must be <= " + std::to_string(hi) + ", got " + std::to_string(v));
 }
 
 // Finite and in [lo, hi] ((lo, hi] when lo_open).
-void RealIn(const std::string& path, double v, double lo, double hi,
-            bool lo_open = false) {
+void RealIn(const std::string& path, double v, double lo, double hi, bool lo_open = false) {
   if (!std::isfinite(v)) Fail(path, "must be finite, got " + FormatValue(v));
   if (lo_open && !(v > lo)) Fail(path, "must be > " + FormatValue(lo) + ", got " + FormatValue(v));
   if (v < lo) Fail(path, "must be >= " + FormatValue(lo) + ", got " + FormatValue(v));
   if (v > hi) Fail(path, "must be <= " + FormatValue(hi) + ", got " + FormatValue(v));
 }
 
-void OneOf(const std::string& path, const std::string& v,
-           const std::vector<std::string>& allowed) {
+void OneOf(const std::string& path, const std::string& v, const std::vector<std::string>& allowed) {
   std::string list;
   for (const std::string& a : allowed) {
     if (v == a) return;
@@ -96,13 +93,14 @@ void ValidateTerrain(const EnvConfig& env) {
   if (t.center) {
     const double x = (*t.center)[0], y = (*t.center)[1];
     if (!std::isfinite(x) || !std::isfinite(y)) {
-      Fail("env.terrain.center", "must be finite, got [" + FormatValue(x) + ", " +
-                                     FormatValue(y) + "]");
+      Fail("env.terrain.center",
+           "must be finite, got [" + FormatValue(x) + ", " + FormatValue(y) + "]");
     }
     if (t.center_is_lonlat && !(std::abs(x) <= 180.0 && std::abs(y) <= 90.0)) {
-      Fail("env.terrain.center", "must be [longitude in [-180, 180], latitude in "
-                                 "[-90, 90]] with center_is_lonlat, got [" +
-                                     FormatValue(x) + ", " + FormatValue(y) + "]");
+      Fail("env.terrain.center",
+           "must be [longitude in [-180, 180], latitude in "
+           "[-90, 90]] with center_is_lonlat, got [" +
+               FormatValue(x) + ", " + FormatValue(y) + "]");
     }
   }
 }
@@ -167,12 +165,10 @@ void ValidateLearningProblem(const EnvConfig& env) {
   OneOf("env.observation.mode", o.mode, ObservationModes());
   RealIn("env.observation.min_dbm", o.min_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.observation.max_dbm", o.max_dbm, -kMaxAbsDb, kMaxAbsDb);
-  RealIn("env.observation.coverage_threshold_dbm", o.coverage_threshold_dbm,
-         -kMaxAbsDb, kMaxAbsDb);
+  RealIn("env.observation.coverage_threshold_dbm", o.coverage_threshold_dbm, -kMaxAbsDb, kMaxAbsDb);
   if (!(o.min_dbm < o.max_dbm)) {
-    Fail("env.observation.min_dbm", "must be < env.observation.max_dbm (" +
-                                        FormatValue(o.max_dbm) + "), got " +
-                                        FormatValue(o.min_dbm));
+    Fail("env.observation.min_dbm", "must be < env.observation.max_dbm (" + FormatValue(o.max_dbm) +
+                                        "), got " + FormatValue(o.min_dbm));
   }
 
   const PcaConfig& p = env.pca;
@@ -189,10 +185,10 @@ void ValidateLearningProblem(const EnvConfig& env) {
     const std::int64_t features =
         rows ? env.cells : static_cast<std::int64_t>(env.cells) * env.cells;
     if (*p.n_components < 1 || *p.n_components > features) {
-      Fail("env.pca.n_components",
-           "must be in [1, " + std::to_string(features) + "] (the features of a map in " +
-               p.mode + " mode at env.grid.cells " + std::to_string(env.cells) + "), got " +
-               std::to_string(*p.n_components));
+      Fail("env.pca.n_components", "must be in [1, " + std::to_string(features) +
+                                       "] (the features of a map in " + p.mode +
+                                       " mode at env.grid.cells " + std::to_string(env.cells) +
+                                       "), got " + std::to_string(*p.n_components));
     }
   }
   if (p.fraction) RealIn("env.pca.fraction", *p.fraction, 0.0, 1.0, /*lo_open=*/true);
@@ -201,14 +197,13 @@ void ValidateLearningProblem(const EnvConfig& env) {
   IntIn("env.pca.fit_batch_maps", p.fit_batch_maps, 1, kMaxMaps);
   const bool compressed = o.mode == "pca" || o.mode == "pca_stack";
   if (compressed && p.warmup_maps < 1) {
-    Fail("env.pca.warmup_maps", "must be >= 1 when env.observation.mode is '" + o.mode +
-                                    "', got " + std::to_string(p.warmup_maps));
+    Fail("env.pca.warmup_maps", "must be >= 1 when env.observation.mode is '" + o.mode + "', got " +
+                                    std::to_string(p.warmup_maps));
   }
   IntIn("env.pca.warmup_maps", p.warmup_maps, 0, kMaxMaps);
 }
 
-bool Same(const NullableString<const std::string>& a,
-          const NullableString<const std::string>& b) {
+bool Same(const NullableString<const std::string>& a, const NullableString<const std::string>& b) {
   return a.value == b.value;
 }
 template <typename T>
@@ -242,8 +237,8 @@ void Config::Validate() const {
 
 bool operator==(const Config& a, const Config& b) {
   bool equal = true;
-  ForEachField([&](const char*, const auto& x, const auto& y) { equal = equal && Same(x, y); },
-               a, b);
+  ForEachField([&](const char*, const auto& x, const auto& y) { equal = equal && Same(x, y); }, a,
+               b);
   return equal && a.extra_sections == b.extra_sections;
 }
 

@@ -55,8 +55,7 @@ namespace {
 // FormatYamlDouble writes them; nullopt for a string.
 std::optional<std::string> CanonicalPlain(const std::string& s) {
   static const char* kTrue[] = {"true", "True", "TRUE", "yes", "Yes", "YES", "on", "On", "ON"};
-  static const char* kFalse[] = {"false", "False", "FALSE", "no", "No", "NO",
-                                 "off", "Off", "OFF"};
+  static const char* kFalse[] = {"false", "False", "FALSE", "no", "No", "NO", "off", "Off", "OFF"};
   for (const char* t : kTrue) {
     if (s == t) return std::string("true");
   }
@@ -146,8 +145,8 @@ std::string SectionText(const YAML::Node& node, const std::string& path) {
   out.SetNullFormat(YAML::LowerNull);
   EmitNode(out, node);
   if (!out.good()) {
-    throw std::invalid_argument(Printable(path, 200) + ": cannot write as YAML: " +
-                                out.GetLastError());
+    throw std::invalid_argument(Printable(path, 200) +
+                                ": cannot write as YAML: " + out.GetLastError());
   }
   std::string text = out.c_str();
   if (!IsUtf8(text)) throw std::invalid_argument(Printable(path, 200) + ": must be UTF-8 text");
@@ -159,8 +158,8 @@ YAML::Node ParseSectionText(const std::string& name, const std::string& text) {
   try {
     node = LoadYamlValue(text);
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(Printable(name, 200) + ": not valid YAML text: " +
-                                Printable(e.msg, 200));
+    throw std::invalid_argument(Printable(name, 200) +
+                                ": not valid YAML text: " + Printable(e.msg, 200));
   }
   CheckSectionSize(node, name);
   return node;
@@ -248,7 +247,8 @@ std::string ConfigToYaml(const Config& config) {
     config_internal::EmitNode(out, config_internal::ParseSectionText(name, it->second));
   }
   out << YAML::EndMap;
-  if (!out.good()) throw std::invalid_argument("config: cannot write as YAML: " + out.GetLastError());
+  if (!out.good())
+    throw std::invalid_argument("config: cannot write as YAML: " + out.GetLastError());
   return std::string(out.c_str()) + "\n";
 }
 

@@ -9,11 +9,11 @@
 // "unset" (the raster paths) are passed wrapped in NullableString.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "uavrelay/config/config.hpp"
 

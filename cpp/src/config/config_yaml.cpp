@@ -6,10 +6,10 @@
 // 8"). Merge keys ("<<: *base") apply first, explicit keys after them.
 // Numbers must be plain YAML scalars: '5' (quoted) is a string, 1.0 is not
 // an integer, .nan and .inf are numbers (rejected later by Validate).
+#include <yaml-cpp/depthguard.h>
+
 #include <set>
 #include <stdexcept>
-
-#include <yaml-cpp/depthguard.h>
 
 #include "config/config_fields.hpp"
 #include "config/yaml_field.hpp"
@@ -63,8 +63,8 @@ class Loader {
     } catch (const YAML::DeepRecursion&) {
       throw std::invalid_argument(quoted + ": the value nests too deep");
     } catch (const YAML::Exception& e) {
-      throw std::invalid_argument(quoted + ": cannot parse the value as YAML: " +
-                                  Printable(e.msg, 200));
+      throw std::invalid_argument(quoted +
+                                  ": cannot parse the value as YAML: " + Printable(e.msg, 200));
     }
     Apply(key, value, Origin{"", text}, YAML::Mark::null_mark(), 0);
   }
@@ -94,7 +94,8 @@ class Loader {
         return;
       }
     }
-    if (!config_internal::IsSection(path)) v.Fail("unknown key" + config_internal::Suggestion(path));
+    if (!config_internal::IsSection(path))
+      v.Fail("unknown key" + config_internal::Suggestion(path));
     if (node.IsNull()) return;  // an empty section
     if (!node.IsMap()) v.Fail("expected a mapping, got " + v.Describe());
     const std::string prefix = path.empty() ? "" : path + ".";
@@ -173,8 +174,8 @@ class Loader {
     const bool named_n = layer_.count("env.pca.n_components") > 0;
     const bool named_f = layer_.count("env.pca.fraction") > 0;
     const bool named_v = layer_.count("env.pca.variance") > 0;
-    const bool chose = (named_n && p.n_components) || (named_f && p.fraction) ||
-                       (named_v && p.variance);
+    const bool chose =
+        (named_n && p.n_components) || (named_f && p.fraction) || (named_v && p.variance);
     if (!chose) return;
     if (!named_n) p.n_components.reset();
     if (!named_f) p.fraction.reset();
@@ -203,8 +204,7 @@ Config ConfigFromYaml(const std::string& yaml, const std::string& source,
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(SourceName(source) + ": YAML syntax error at line " +
                                 std::to_string(e.mark.line + 1) + ", column " +
-                                std::to_string(e.mark.column + 1) + ": " +
-                                Printable(e.msg, 200));
+                                std::to_string(e.mark.column + 1) + ": " + Printable(e.msg, 200));
   }
   if (documents.size() > 1) {
     throw std::invalid_argument(SourceName(source) + ": expected one YAML document, got " +

@@ -6,9 +6,9 @@
 // event counter that gives up after a number of events no well-formed
 // document of that length can produce, then into nodes. Deep nesting is
 // bounded by yaml-cpp itself (YAML::DeepRecursion).
-#include <sstream>
-
 #include <yaml-cpp/eventhandler.h>
+
+#include <sstream>
 
 #include "config/config_fields.hpp"
 
@@ -43,8 +43,9 @@ class EventBudget : public YAML::EventHandler {
   void Tick(const YAML::Mark& mark) {
     mark_ = mark;
     if (++events_ > limit_) {
-      throw YAML::ParserException(mark, "malformed document (the parser made no progress; "
-                                        "a stray ',' outside [] or {}?)");
+      throw YAML::ParserException(mark,
+                                  "malformed document (the parser made no progress; "
+                                  "a stray ',' outside [] or {}?)");
     }
   }
 

@@ -2,10 +2,10 @@
 // (train_options.hpp). No LibTorch.
 #include "uavrelay/config/train_options.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <stdexcept>
 #include <string>
-
-#include <yaml-cpp/yaml.h>
 
 #include "config/config_fields.hpp"
 #include "config/yaml_field.hpp"
@@ -76,8 +76,8 @@ void TrainOptions::Validate() const {
 
 bool operator==(const TrainOptions& a, const TrainOptions& b) {
   bool equal = true;
-  ForEachTrainField([&](const char*, const auto& x, const auto& y) { equal = equal && x == y; },
-                    a, b);
+  ForEachTrainField([&](const char*, const auto& x, const auto& y) { equal = equal && x == y; }, a,
+                    b);
   return equal;
 }
 
@@ -110,9 +110,9 @@ TrainOptions TrainOptionsFromYaml(const std::string& yaml_text_of_train_section)
 
 std::string TrainOptionsToYaml(const TrainOptions& options) {
   std::string out;
-  ForEachTrainField(
-      [&](const char* name, const auto& v) { out += std::string(name) + ": " + EmitValue(v) + "\n"; },
-      options);
+  ForEachTrainField([&](const char* name,
+                        const auto& v) { out += std::string(name) + ": " + EmitValue(v) + "\n"; },
+                    options);
   return out;
 }
 

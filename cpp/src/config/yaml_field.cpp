@@ -69,8 +69,7 @@ std::string Value::Describe() const {
 }
 
 bool Value::Numeric() const {
-  return node.IsScalar() &&
-         (node.Tag() == "?" || node.Tag() == kIntTag || node.Tag() == kFloatTag);
+  return node.IsScalar() && (node.Tag() == "?" || node.Tag() == kIntTag || node.Tag() == kFloatTag);
 }
 
 Value Value::At(const YAML::Node& child, const std::string& child_path,
@@ -178,8 +177,7 @@ std::vector<Entry> Entries(const Value& v) {
     const YAML::Mark key_mark = kv.first.Mark();
     if (!kv.first.IsScalar() || kv.first.Scalar().empty()) {
       v.At(kv.first, v.path.empty() ? "config" : v.path, key_mark)
-          .Fail("keys must be non-empty strings, got " +
-                v.At(kv.first, "", key_mark).Describe());
+          .Fail("keys must be non-empty strings, got " + v.At(kv.first, "", key_mark).Describe());
     }
     const std::string& name = kv.first.Scalar();
     const bool plain = kv.first.Tag() == "?";

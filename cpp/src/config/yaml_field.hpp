@@ -10,6 +10,8 @@
 //     <value> (<file>, line L, column C)", or "(in override 'k=v')".
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -17,8 +19,6 @@
 #include <string>
 #include <type_traits>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "config/config_fields.hpp"
 

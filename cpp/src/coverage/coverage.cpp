@@ -12,11 +12,10 @@
 #include "coverage/coverage_row.hpp"
 #include "radio/profile_walk.hpp"
 #include "uavrelay/error.hpp"
-#include "uavrelay/thread_limits.hpp"
 #include "uavrelay/simd.hpp"
+#include "uavrelay/thread_limits.hpp"
 
 namespace uavrelay {
-
 
 namespace internal {
 
@@ -43,17 +42,15 @@ namespace {
 #ifdef UAVRELAY_HAVE_AVX2_WALK
 // The vectorised path (coverage_row.hpp): row by row, each UAV's gains,
 // then the forest loss and the best server, as the scalar loop below.
-void CoverageRows(const Terrain& terrain, const RadioModel& radio,
-                  const std::vector<Point3>& uavs, const std::vector<double>& tx_abs,
-                  const CoverageOptions& options, double log10_carrier,
-                  double wavelength, int threads, std::vector<float>* map) {
+void CoverageRows(const Terrain& terrain, const RadioModel& radio, const std::vector<Point3>& uavs,
+                  const std::vector<double>& tx_abs, const CoverageOptions& options,
+                  double log10_carrier, double wavelength, int threads, std::vector<float>* map) {
   const int g = terrain.cells();
   const bool under_canopy = options.rx_height_m < radio.canopy_height_m;
   const bool wide = internal::Avx512WalkAvailable();
   // The 8-lane walk loads each point's four corners at once from these
   // (measured 1.3x faster than its two gathers; docs/performance.md).
-  const std::vector<float> quads =
-      wide ? internal::CornerQuads(terrain) : std::vector<float>();
+  const std::vector<float> quads = wide ? internal::CornerQuads(terrain) : std::vector<float>();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const int padded = internal::RowScratchSize(g);
@@ -78,8 +75,7 @@ void CoverageRows(const Terrain& terrain, const RadioModel& radio,
     }
 #pragma omp for schedule(dynamic, 2)
     for (int i = 0; i < g; ++i) {
-      const std::uint8_t* forest_row =
-          terrain.forest().data() + static_cast<std::size_t>(i) * g;
+      const std::uint8_t* forest_row = terrain.forest().data() + static_cast<std::size_t>(i) * g;
       std::fill(best.begin(), best.end(), -std::numeric_limits<double>::infinity());
       for (std::size_t u = 0; u < uavs.size(); ++u) {
         if (wide) {
@@ -89,8 +85,7 @@ void CoverageRows(const Terrain& terrain, const RadioModel& radio,
         }
         for (int j = 0; j < g; ++j) {
           // The cell centre's own cell, as ForestAtPoint finds it.
-          const double forest_db =
-              under_canopy && forest_row[j] ? -radio.forest_loss_db : 0.0;
+          const double forest_db = under_canopy && forest_row[j] ? -radio.forest_loss_db : 0.0;
           best[j] = std::max(best[j], gain[j] + forest_db);
         }
       }
@@ -106,16 +101,13 @@ void CoverageRows(const Terrain& terrain, const RadioModel& radio,
 }  // namespace
 
 std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
-                               const std::vector<Point3>& uavs,
-                               const CoverageOptions& options) {
+                               const std::vector<Point3>& uavs, const CoverageOptions& options) {
   radio.Validate();
   if (uavs.empty()) {
     throw std::invalid_argument("uav_xyz: needs at least one UAV, got none");
   }
   for (std::size_t u = 0; u < uavs.size(); ++u) {
-    ValidateTerminal(terrain,
-                     uavs.size() == 1 ? "uav_xyz"
-                                      : "uav_xyz[" + std::to_string(u) + "]",
+    ValidateTerminal(terrain, uavs.size() == 1 ? "uav_xyz" : "uav_xyz[" + std::to_string(u) + "]",
                      uavs[u]);
   }
   RequireFinite("tx_power_dbm", options.tx_power_dbm);
@@ -135,17 +127,15 @@ std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
     tx_abs[u] = terrain.GroundAt(uavs[u].x, uavs[u].y) + uavs[u].z;
   }
   std::vector<float> map(static_cast<std::size_t>(g) * g);
-  const int threads =
-      options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+  const int threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
 
 #ifdef UAVRELAY_HAVE_AVX2_WALK
-  const bool rows_kernel = (radio.diffraction == Diffraction::kNone ||
-                            radio.diffraction == Diffraction::kSingle ||
-                      radio.diffraction == Diffraction::kBullington) &&
-                     SimdEnabled() && internal::Avx2WalkAvailable();
+  const bool rows_kernel =
+      (radio.diffraction == Diffraction::kNone || radio.diffraction == Diffraction::kSingle ||
+       radio.diffraction == Diffraction::kBullington) &&
+      SimdEnabled() && internal::Avx2WalkAvailable();
   if (rows_kernel) {
-    CoverageRows(terrain, radio, uavs, tx_abs, options, log10_carrier, wavelength,
-                 threads, &map);
+    CoverageRows(terrain, radio, uavs, tx_abs, options, log10_carrier, wavelength, threads, &map);
     return map;
   }
 #endif
@@ -161,13 +151,11 @@ std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
         double best = -std::numeric_limits<double>::infinity();
         for (std::size_t u = 0; u < uavs.size(); ++u) {
           const ChannelGain gain =
-              ChannelGainUnchecked(terrain, radio, uavs[u], tx_abs[u], rx,
-                                   options.link, log10_carrier, wavelength,
-                                   &scratch);
+              ChannelGainUnchecked(terrain, radio, uavs[u], tx_abs[u], rx, options.link,
+                                   log10_carrier, wavelength, &scratch);
           best = std::max(best, gain.total_db());
         }
-        map[static_cast<std::size_t>(i) * g + j] =
-            static_cast<float>(options.tx_power_dbm + best);
+        map[static_cast<std::size_t>(i) * g + j] = static_cast<float>(options.tx_power_dbm + best);
       }
     }
   }
@@ -178,8 +166,7 @@ namespace {
 constexpr double kLn10Over10 = 0.23025850929940456840;  // ln(10) / 10
 }  // namespace
 
-CoverageSummary SummarizeCoverage(const std::vector<float>& map_dbm,
-                                  double threshold_dbm) {
+CoverageSummary SummarizeCoverage(const std::vector<float>& map_dbm, double threshold_dbm) {
   if (map_dbm.empty()) {
     throw std::invalid_argument("map_dbm: must not be empty");
   }
@@ -190,8 +177,7 @@ CoverageSummary SummarizeCoverage(const std::vector<float>& map_dbm,
   for (std::size_t k = 0; k < map_dbm.size(); ++k) {
     const double p = map_dbm[k];
     if (!std::isfinite(p)) {
-      throw std::invalid_argument("map_dbm: must be finite, got " +
-                                  FormatValue(p) + " at index " +
+      throw std::invalid_argument("map_dbm: must be finite, got " + FormatValue(p) + " at index " +
                                   std::to_string(k));
     }
     max_dbm = std::max(max_dbm, p);

@@ -10,8 +10,8 @@
 // time the Fresnel parameter, J(v) (knife_edge.hpp), Bullington's
 // construction (diffraction.hpp) and the path loss, with the vector log10
 // and exp of simd_math_avx2.hpp (`none`: sqrt(dx^2 + dy^2) where the scalar
-// path calls hypot). Those agree with libm to a few units in the last place, so a map differs from the scalar path's by at most a
-// float32 rounding step (tests/cpp/coverage_row_test.cpp).
+// path calls hypot). Those agree with libm to a few units in the last place, so a map differs from
+// the scalar path's by at most a float32 rounding step (tests/cpp/coverage_row_test.cpp).
 #pragma once
 
 #include <vector>
@@ -24,9 +24,9 @@ namespace uavrelay::internal {
 
 struct CoverageRowInputs {
   const Terrain* terrain = nullptr;
-  double tx_x = 0.0, tx_y = 0.0;  // UAV, inside the area
-  double tx_abs = 0.0;            // UAV antenna above sea level, m
-  double rx_height_m = 0.0;       // receivers above ground, m
+  double tx_x = 0.0, tx_y = 0.0;              // UAV, inside the area
+  double tx_abs = 0.0;                        // UAV antenna above sea level, m
+  double rx_height_m = 0.0;                   // receivers above ground, m
   Diffraction method = Diffraction::kSingle;  // not kDeygout
   double inv_2ka = 0.0;
   double wavelength_m = 0.0;
@@ -48,11 +48,9 @@ inline constexpr int kRowScratchArrays = 12;
 inline int RowScratchSize(int cells) { return (cells + 3) / 4 * 4; }
 
 // gain_db[j] for j = 0 .. cells - 1 of grid row `row`.
-void CoverageRowAvx2(const CoverageRowInputs& in, int row, double* scratch,
-                     double* gain_db);
+void CoverageRowAvx2(const CoverageRowInputs& in, int row, double* scratch, double* gain_db);
 
 // The same with the eight-lane walk; only when Avx512WalkAvailable().
-void CoverageRowAvx512(const CoverageRowInputs& in, int row, double* scratch,
-                       double* gain_db);
+void CoverageRowAvx512(const CoverageRowInputs& in, int row, double* scratch, double* gain_db);
 
 }  // namespace uavrelay::internal

@@ -14,11 +14,10 @@
 
 namespace uavrelay::internal {
 
-void CoverageRowAvx512(const CoverageRowInputs& in, int row, double* scratch,
-                       double* gain_db) {
+void CoverageRowAvx512(const CoverageRowInputs& in, int row, double* scratch, double* gain_db) {
   const Terrain& terrain = *in.terrain;
-  const Avx512Terrain avx(terrain.elevation().data(), terrain.cells(),
-                          1.0 / terrain.cell_size_m(), in.corner_quads);
+  const Avx512Terrain avx(terrain.elevation().data(), terrain.cells(), 1.0 / terrain.cell_size_m(),
+                          in.corner_quads);
   CoverageRowKernel(in, row, scratch, gain_db,
                     [&avx](const ProfileWalk& w) { return WalkAvx512(avx, w); });
 }

@@ -10,9 +10,9 @@
 #include <cmath>
 
 #include "coverage/coverage_row.hpp"
+#include "coverage/simd_math_avx2.hpp"
 #include "radio/profile_walk.hpp"
 #include "radio/profile_walk_avx2.hpp"
-#include "coverage/simd_math_avx2.hpp"
 #include "uavrelay/radio/knife_edge.hpp"
 #include "uavrelay/radio/radio.hpp"
 
@@ -24,14 +24,13 @@ inline __m256d KnifeEdgeAvx2(__m256d v) {
   const __m256d t = _mm256_sub_pd(v, _mm256_set1_pd(0.1));
   const __m256d root = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(t, t), _mm256_set1_pd(1.0)));
   const __m256d j = _mm256_add_pd(
-      _mm256_set1_pd(6.9),
-      _mm256_mul_pd(_mm256_set1_pd(20.0), Log10Avx2(_mm256_add_pd(root, t))));
+      _mm256_set1_pd(6.9), _mm256_mul_pd(_mm256_set1_pd(20.0), Log10Avx2(_mm256_add_pd(root, t))));
   return _mm256_and_pd(above, j);
 }
 
 template <typename Walk>
-void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
-                       double* gain_db, const Walk& walk) {
+void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch, double* gain_db,
+                       const Walk& walk) {
   const Terrain& terrain = *in.terrain;
   const int g = terrain.cells();
   const int padded = RowScratchSize(g);
@@ -77,31 +76,28 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
     const auto* row0 = reinterpret_cast<const long long*>(terrain.elevation().data());
     const auto* row1 = reinterpret_cast<const long long*>(terrain.elevation().data() + g);
     const double v_scalar = y * (1.0 / cell) - 0.5;
-    const double v_clamped =
-        v_scalar < 0.0 ? 0.0 : (v_scalar > g - 1.0 ? g - 1.0 : v_scalar);
+    const double v_clamped = v_scalar < 0.0 ? 0.0 : (v_scalar > g - 1.0 ? g - 1.0 : v_scalar);
     const int i_row = std::min(static_cast<int>(v_clamped), g - 2);
     const __m256d fv = _mm256_set1_pd(v_clamped - i_row);
     const __m256d tx_x = _mm256_set1_pd(in.tx_x), dy = _mm256_set1_pd(y - in.tx_y);
     const __m256d hts = _mm256_set1_pd(in.tx_abs), rx_h = _mm256_set1_pd(in.rx_height_m);
     for (int j = 0; j < padded; j += 4) {
-      const __m256d jv = _mm256_cvtepi32_pd(_mm_add_epi32(_mm_set1_epi32(j),
-                                                          _mm_setr_epi32(0, 1, 2, 3)));
+      const __m256d jv =
+          _mm256_cvtepi32_pd(_mm_add_epi32(_mm_set1_epi32(j), _mm_setr_epi32(0, 1, 2, 3)));
       const __m256d x = _mm256_mul_pd(_mm256_add_pd(jv, half), v_cell);
       const __m256d u = _mm256_min_pd(
           _mm256_max_pd(_mm256_sub_pd(_mm256_mul_pd(x, v_inv_cell), half), zero), max_index);
       const __m128i jj = _mm_min_epi32(_mm256_cvttpd_epi32(u), clamp);
       const __m256d fu = _mm256_sub_pd(u, _mm256_cvtepi32_pd(jj));
       const __m128i index = _mm_add_epi32(_mm_set1_epi32(i_row * g), jj);
-      const __m256d rx_abs =
-          _mm256_add_pd(BilinearAvx2(row0, row1, index, fu, fv), rx_h);
+      const __m256d rx_abs = _mm256_add_pd(BilinearAvx2(row0, row1, index, fu, fv), rx_h);
       const __m256d dx = _mm256_sub_pd(x, tx_x);
-      const __m256d d =
-          _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));
-      const __m128i seg = _mm_max_epi32(
-          _mm256_cvttpd_epi32(_mm256_round_pd(
-              _mm256_sub_pd(_mm256_div_pd(d, v_cell), _mm256_set1_pd(1e-9)),
-              _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)),
-          _mm_set1_epi32(1));
+      const __m256d d = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));
+      const __m128i seg =
+          _mm_max_epi32(_mm256_cvttpd_epi32(_mm256_round_pd(
+                            _mm256_sub_pd(_mm256_div_pd(d, v_cell), _mm256_set1_pd(1e-9)),
+                            _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)),
+                        _mm_set1_epi32(1));
       const __m256d seg_d = _mm256_cvtepi32_pd(seg);
       const __m256d step = _mm256_div_pd(_mm256_set1_pd(1.0), seg_d);
       _mm256_storeu_pd(d_arr + j, d);
@@ -155,8 +151,8 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
     const __m256d v2 = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(key, _mm256_set1_pd(2.0)), d),
                                      _mm256_set1_pd(in.wavelength_m));
     const __m256d sign = _mm256_and_pd(v2, _mm256_set1_pd(-0.0));
-    const __m256d v_max = _mm256_or_pd(
-        _mm256_sqrt_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), v2)), sign);
+    const __m256d v_max =
+        _mm256_or_pd(_mm256_sqrt_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), v2)), sign);
     __m256d loss;
     if (in.method == Diffraction::kNone) {
       loss = _mm256_setzero_pd();
@@ -169,10 +165,10 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
       const __m256d s_tr = _mm256_div_pd(rise, d);
       const __m256d los = _mm256_cmp_pd(s_tim, s_tr, _CMP_LT_OQ);
       const __m256d denom = _mm256_add_pd(s_tim, s_rim);
-      __m256d db = _mm256_blendv_pd(
-          _mm256_mul_pd(_mm256_set1_pd(0.5), d),
-          _mm256_div_pd(_mm256_add_pd(rise, _mm256_mul_pd(s_rim, d)), denom),
-          _mm256_cmp_pd(denom, _mm256_setzero_pd(), _CMP_GT_OQ));
+      __m256d db =
+          _mm256_blendv_pd(_mm256_mul_pd(_mm256_set1_pd(0.5), d),
+                           _mm256_div_pd(_mm256_add_pd(rise, _mm256_mul_pd(s_rim, d)), denom),
+                           _mm256_cmp_pd(denom, _mm256_setzero_pd(), _CMP_GT_OQ));
       db = _mm256_min_pd(_mm256_max_pd(db, _mm256_mul_pd(_mm256_set1_pd(1.0e-6), d)),
                          _mm256_mul_pd(d, _mm256_set1_pd(1.0 - 1.0e-6)));
       const __m256d rest = _mm256_sub_pd(d, db);
@@ -180,9 +176,9 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
           _mm256_add_pd(hts, _mm256_mul_pd(s_tim, db)),
           _mm256_div_pd(_mm256_add_pd(_mm256_mul_pd(hts, rest), _mm256_mul_pd(hrs, db)), d));
       const __m256d v_b = _mm256_mul_pd(
-          h, _mm256_sqrt_pd(_mm256_mul_pd(
-                 two_over_lambda,
-                 _mm256_add_pd(_mm256_div_pd(one, db), _mm256_div_pd(one, rest)))));
+          h,
+          _mm256_sqrt_pd(_mm256_mul_pd(
+              two_over_lambda, _mm256_add_pd(_mm256_div_pd(one, db), _mm256_div_pd(one, rest)))));
       const __m256d luc = KnifeEdgeAvx2(_mm256_blendv_pd(v_b, v_max, los));
       const __m256d decay = ExpAvx2(_mm256_div_pd(luc, _mm256_set1_pd(-6.0)));
       loss = _mm256_add_pd(
@@ -197,8 +193,7 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch,
         _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(d, d), _mm256_mul_pd(dz, dz))), min_d);
     const __m256d path_loss = _mm256_sub_pd(
         _mm256_setzero_pd(),
-        _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(pl_slope, Log10Avx2(d3)), pl_carrier),
-                      pl_const));
+        _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(pl_slope, Log10Avx2(d3)), pl_carrier), pl_const));
     _mm256_store_pd(out, _mm256_sub_pd(path_loss, loss));
     for (int l = 0; l < 4 && j + l < g; ++l) gain_db[j + l] = out[l];
   }

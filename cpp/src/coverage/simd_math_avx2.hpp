@@ -20,14 +20,13 @@ inline __m256d Log10Avx2(__m256d x) {
   const __m256i bits = _mm256_castpd_si256(x);
   const __m256i mantissa_mask = _mm256_set1_epi64x(0x000FFFFFFFFFFFFFLL);
   const __m256i one_bits = _mm256_set1_epi64x(0x3FF0000000000000LL);
-  __m256d m = _mm256_castsi256_pd(
-      _mm256_or_si256(_mm256_and_si256(bits, mantissa_mask), one_bits));
+  __m256d m = _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, mantissa_mask), one_bits));
   // The biased exponent as a double: (bits >> 52) | 2^52, minus 2^52.
   const __m256i exponent_bits = _mm256_srli_epi64(bits, 52);
   const __m256d two52 = _mm256_set1_pd(4503599627370496.0);
-  __m256d e = _mm256_sub_pd(
-      _mm256_castsi256_pd(_mm256_or_si256(exponent_bits, _mm256_castpd_si256(two52))),
-      _mm256_set1_pd(4503599627370496.0 + 1023.0));
+  __m256d e =
+      _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(exponent_bits, _mm256_castpd_si256(two52))),
+                    _mm256_set1_pd(4503599627370496.0 + 1023.0));
   const __m256d big = _mm256_cmp_pd(m, _mm256_set1_pd(1.4142135623730951), _CMP_GT_OQ);
   m = _mm256_blendv_pd(m, _mm256_mul_pd(m, _mm256_set1_pd(0.5)), big);
   e = _mm256_add_pd(e, _mm256_and_pd(big, _mm256_set1_pd(1.0)));
@@ -79,8 +78,7 @@ inline __m256d ExpAvx2(__m256d x) {
   p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0));
   // 2^n: (n + 1023) << 52.
   const __m256i ni = _mm256_cvtepi32_epi64(_mm256_cvtpd_epi32(n));
-  const __m256i scale_bits =
-      _mm256_slli_epi64(_mm256_add_epi64(ni, _mm256_set1_epi64x(1023)), 52);
+  const __m256i scale_bits = _mm256_slli_epi64(_mm256_add_epi64(ni, _mm256_set1_epi64x(1023)), 52);
   return _mm256_mul_pd(p, _mm256_castsi256_pd(scale_bits));
 }
 

@@ -10,9 +10,7 @@ namespace {
 
 constexpr std::uint64_t kEvaluationStream = 104;  // trainer.hpp
 
-double Uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
+double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 }  // namespace
 
@@ -25,8 +23,7 @@ std::uint64_t EvaluationResetSeed(std::uint64_t run_seed, std::int64_t episode_i
   return DeriveSeed(run_seed, kEvaluationStream) + static_cast<std::uint64_t>(episode_index);
 }
 
-std::vector<float> OracleFlightAction(const Environment& env,
-                                      const std::vector<Point3>& targets) {
+std::vector<float> OracleFlightAction(const Environment& env, const std::vector<Point3>& targets) {
   const std::vector<Point3>& uavs = env.scenario().uavs;
   if (targets.size() != uavs.size()) {
     throw std::invalid_argument("targets: must have one position per UAV (" +
@@ -50,12 +47,11 @@ BaselineResult RunBaseline(Environment& env, const std::string& policy,
                            const BaselineOptions& options) {
   const auto& names = BaselinePolicies();
   if (std::find(names.begin(), names.end(), policy) == names.end()) {
-    throw std::invalid_argument("policy: must be random, hover or oracle_flight, got \"" +
-                                policy + "\"");
+    throw std::invalid_argument("policy: must be random, hover or oracle_flight, got \"" + policy +
+                                "\"");
   }
   if (options.episodes < 1) {
-    throw std::invalid_argument("episodes: must be >= 1, got " +
-                                std::to_string(options.episodes));
+    throw std::invalid_argument("episodes: must be >= 1, got " + std::to_string(options.episodes));
   }
   const auto run_seed = static_cast<std::uint64_t>(env.config().seed);
   std::mt19937_64 rng(DeriveSeed(options.random_seed, kEvaluationStream + 1));

@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay {
 namespace {
@@ -19,36 +19,30 @@ namespace {
 constexpr std::uint64_t kScenarioStream = 1;
 constexpr std::uint64_t kEpisodeStream = 2;
 
-double Clamp(double v, double lo, double hi) {
-  return v < lo ? lo : (v > hi ? hi : v);
-}
+double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 }  // namespace
 
 Environment::Environment(const Config& config)
     : Environment(config, static_cast<std::uint64_t>(config.seed)) {}
 
-Environment::Environment(const Config& config, std::uint64_t warmup_seed)
-    : config_(config) {
+Environment::Environment(const Config& config, std::uint64_t warmup_seed) : config_(config) {
   config_.Validate();
   const EnvConfig& env = config_.env;
   const std::string& mode = env.observation.mode;
   if (mode != "raw" && mode != "pca" && mode != "pca_stack") {
-    throw std::invalid_argument(
-        "env.observation.mode: must be raw, pca or pca_stack, got \"" + mode +
-        "\"");
+    throw std::invalid_argument("env.observation.mode: must be raw, pca or pca_stack, got \"" +
+                                mode + "\"");
   }
   if (mode != "raw" && env.pca.warmup_maps < 1) {
-    throw std::invalid_argument(
-        "env.pca.warmup_maps: must be >= 1 for observation mode " + mode +
-        " (the compressor's shape comes from the warm-up), got " +
-        std::to_string(env.pca.warmup_maps));
+    throw std::invalid_argument("env.pca.warmup_maps: must be >= 1 for observation mode " + mode +
+                                " (the compressor's shape comes from the warm-up), got " +
+                                std::to_string(env.pca.warmup_maps));
   }
   if (!(env.observation.max_dbm > env.observation.min_dbm)) {
-    throw std::invalid_argument(
-        "env.observation.max_dbm: must be > env.observation.min_dbm (" +
-        FormatValue(env.observation.min_dbm) + "), got " +
-        FormatValue(env.observation.max_dbm));
+    throw std::invalid_argument("env.observation.max_dbm: must be > env.observation.min_dbm (" +
+                                FormatValue(env.observation.min_dbm) + "), got " +
+                                FormatValue(env.observation.max_dbm));
   }
   num_uavs_ = env.uavs.count;
   BuildTerrain();
@@ -82,8 +76,7 @@ Environment::Environment(const Config& config, std::uint64_t warmup_seed)
   info_.power.backhaul_power_dbm.resize(num_uavs_);
 
   if (mode != "raw") {
-    compressor_ = std::make_unique<MapCompressor>(
-        g, ToCompressorOptions(env.pca));
+    compressor_ = std::make_unique<MapCompressor>(g, ToCompressorOptions(env.pca));
     WarmUpCompressor(warmup_seed);
   }
   const auto [rows, cols] = map_shape();
@@ -102,9 +95,7 @@ std::pair<int, int> Environment::map_shape() const {
   return {terrain_->cells(), terrain_->cells()};
 }
 
-int Environment::vector_size() const {
-  return 3 * (1 + num_uavs_ + config_.env.users.count);
-}
+int Environment::vector_size() const { return 3 * (1 + num_uavs_ + config_.env.users.count); }
 
 const Observation& Environment::Reset(std::optional<std::uint64_t> seed) {
   return StartEpisode(seed, nullptr);
@@ -114,16 +105,15 @@ const Observation& Environment::Reset(std::optional<std::uint64_t> seed,
                                       const std::vector<Point3>& start) {
   if (static_cast<int>(start.size()) != num_uavs_) {
     throw std::invalid_argument("start: must have " + std::to_string(num_uavs_) +
-                                " point(s) (one per UAV), got " +
-                                std::to_string(start.size()));
+                                " point(s) (one per UAV), got " + std::to_string(start.size()));
   }
   const UavsConfig& uavs = config_.env.uavs;
   for (std::size_t u = 0; u < start.size(); ++u) {
     const std::string name = "start[" + std::to_string(u) + "]";
     const auto require = [&](const char* axis, double v, double lo, double hi) {
       if (!(v >= lo && v <= hi)) {
-        throw std::invalid_argument(name + "." + axis + ": must be in [" + FormatValue(lo) +
-                                    ", " + FormatValue(hi) + "], got " + FormatValue(v));
+        throw std::invalid_argument(name + "." + axis + ": must be in [" + FormatValue(lo) + ", " +
+                                    FormatValue(hi) + "], got " + FormatValue(v));
       }
     };
     require("x", start[u].x, 0.0, area_m_);
@@ -160,25 +150,21 @@ const Observation& Environment::StartEpisode(std::optional<std::uint64_t> seed,
 void Environment::RequireAction(const float* action, int size) const {
   if (needs_reset_) {
     if (episode_ended_) {
-      throw std::logic_error(
-          "Environment.step: the episode has ended (truncated after " +
-          std::to_string(step_) + " steps); call reset()");
+      throw std::logic_error("Environment.step: the episode has ended (truncated after " +
+                             std::to_string(step_) + " steps); call reset()");
     }
     throw std::logic_error("Environment.step: call reset() first");
   }
   if (size != action_size()) {
-    throw std::invalid_argument(
-        "action: must have " + std::to_string(action_size()) +
-        " values (3 per UAV), got " + std::to_string(size));
+    throw std::invalid_argument("action: must have " + std::to_string(action_size()) +
+                                " values (3 per UAV), got " + std::to_string(size));
   }
   if (action == nullptr) {
-    throw std::invalid_argument("action: null pointer with " +
-                                std::to_string(size) + " values");
+    throw std::invalid_argument("action: null pointer with " + std::to_string(size) + " values");
   }
   for (int k = 0; k < size; ++k) {
     if (!std::isfinite(action[k])) {
-      throw std::invalid_argument("action[" + std::to_string(k) +
-                                  "]: must be finite, got " +
+      throw std::invalid_argument("action[" + std::to_string(k) + "]: must be finite, got " +
                                   FormatValue(action[k]));
     }
   }
@@ -201,8 +187,7 @@ Environment::StepResult Environment::Step(const float* action, int size) {
     const double x = p.x + ax * env.movement.max_horizontal_m;
     const double y = p.y + ay * env.movement.max_horizontal_m;
     const double z = p.z + az * env.movement.max_vertical_m;
-    if (x < 0.0 || x > area_m_ || y < 0.0 || y > area_m_ || z < zmin ||
-        z > zmax) {
+    if (x < 0.0 || x > area_m_ || y < 0.0 || y > area_m_ || z < zmin || z > zmax) {
       out_of_bounds = true;
       const double h = env.movement.max_horizontal_m;
       const double v = env.movement.max_vertical_m;
@@ -232,8 +217,7 @@ Environment::StepResult Environment::Step(const float* action, int size) {
     // Before Push, so that a partial fit here (which recompresses the
     // history) also compresses the current map with the new basis.
     compressor_->Observe(
-        Eigen::Map<const RowMatrixXf>(map_dbm_.data(), terrain_->cells(),
-                                      terrain_->cells()));
+        Eigen::Map<const RowMatrixXf>(map_dbm_.data(), terrain_->cells(), terrain_->cells()));
   }
   Observe();
   const bool truncated = step_ >= env.episode.steps;
@@ -241,15 +225,13 @@ Environment::StepResult Environment::Step(const float* action, int size) {
     needs_reset_ = true;
     episode_ended_ = true;
   }
-  return StepResult{obs_, info_.reward.total, /*terminated=*/false, truncated,
-                    info_};
+  return StepResult{obs_, info_.reward.total, /*terminated=*/false, truncated, info_};
 }
 
 void Environment::UpdateCoverage() {
   map_dbm_ = CoverageMap(*terrain_, radio_, scenario_.uavs, coverage_options_);
   EvaluatePowerInto(scenario_.uavs, &scratch_, &info_.power);
-  info_.coverage =
-      SummarizeCoverage(map_dbm_, config_.env.observation.coverage_threshold_dbm);
+  info_.coverage = SummarizeCoverage(map_dbm_, config_.env.observation.coverage_threshold_dbm);
 }
 
 void Environment::Observe() {

@@ -11,8 +11,7 @@
 
 namespace uavrelay {
 
-PowerEvaluation Environment::EvaluatePower(
-    const std::vector<Point3>& uavs) const {
+PowerEvaluation Environment::EvaluatePower(const std::vector<Point3>& uavs) const {
   if (uavs.empty()) {
     throw std::invalid_argument("uavs: needs at least one UAV, got none");
   }
@@ -25,8 +24,7 @@ PowerEvaluation Environment::EvaluatePower(
   return out;
 }
 
-void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
-                                    PathProfile* scratch,
+void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
                                     PowerEvaluation* out) const {
   const EnvConfig& env = config_.env;
   const Terrain& terrain = *terrain_;
@@ -45,12 +43,10 @@ void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
     int server = 0;
     for (std::size_t u = 0; u < n_uavs; ++u) {
       const double tx_abs = terrain.GroundAt(uavs[u].x, uavs[u].y) + uavs[u].z;
-      const double p =
-          env.uavs.power_dbm +
-          ChannelGainUnchecked(terrain, radio_, uavs[u], tx_abs, user,
-                               Link::kUav, log10_carrier_, wavelength_m_,
-                               scratch)
-              .total_db();
+      const double p = env.uavs.power_dbm + ChannelGainUnchecked(terrain, radio_, uavs[u], tx_abs,
+                                                                 user, Link::kUav, log10_carrier_,
+                                                                 wavelength_m_, scratch)
+                                                .total_db();
       if (p > best) {
         best = p;
         server = static_cast<int>(u);
@@ -70,8 +66,7 @@ void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
   const double mean_abs = n_users > 0 ? sum_abs / n : 0.0;
   const ObservationConfig& scale = config_.env.observation;
   out->r3 = config_.env.reward.r3 == "normalised_min"
-                ? (out->min_user_power_dbm - scale.min_dbm) /
-                      (scale.max_dbm - scale.min_dbm)
+                ? (out->min_user_power_dbm - scale.min_dbm) / (scale.max_dbm - scale.min_dbm)
                 : (mean_abs > 0.0 ? out->min_user_power_dbm / mean_abs : 0.0);
 
   // BS -> UAV backhaul (eq. 1, path loss eq. 3).
@@ -79,10 +74,9 @@ void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
   const double bs_abs = terrain.GroundAt(bs.x, bs.y) + bs.z;
   for (std::size_t u = 0; u < n_uavs; ++u) {
     out->backhaul_power_dbm[u] =
-        env.bs.power_dbm +
-        ChannelGainUnchecked(terrain, radio_, bs, bs_abs, uavs[u], Link::kBs,
-                             log10_carrier_, wavelength_m_, scratch)
-            .total_db();
+        env.bs.power_dbm + ChannelGainUnchecked(terrain, radio_, bs, bs_abs, uavs[u], Link::kBs,
+                                                log10_carrier_, wavelength_m_, scratch)
+                               .total_db();
   }
 }
 
@@ -98,9 +92,7 @@ double Environment::MeanUserDistance(const Point3& uav) const {
   return scenario_.users.empty() ? 0.0 : sum / scenario_.users.size();
 }
 
-double InBoundsR1(const RewardConfig& reward) {
-  return reward.r1 == "overshoot" ? 0.0 : 1.0;
-}
+double InBoundsR1(const RewardConfig& reward) { return reward.r1 == "overshoot" ? 0.0 : 1.0; }
 
 RewardTerms Environment::ScoreStep(bool out_of_bounds, double overshoot) const {
   const RewardConfig& reward = config_.env.reward;
@@ -143,8 +135,8 @@ RewardTerms Environment::ScoreStep(bool out_of_bounds, double overshoot) const {
       }
     }
   }
-  terms.total = reward.c1 * terms.r1 + reward.c2 * terms.r2 +
-                reward.c3 * terms.r3 - terms.penalty;  // eq. 14
+  terms.total =
+      reward.c1 * terms.r1 + reward.c2 * terms.r2 + reward.c3 * terms.r3 - terms.penalty;  // eq. 14
   return terms;
 }
 

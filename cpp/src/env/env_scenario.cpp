@@ -31,17 +31,13 @@ std::uint64_t SplitMix64(std::uint64_t z) {
 }
 
 // Uniform in [0, 1).
-double Uniform01(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
+double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 double Uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * Uniform01(rng);
 }
 
-double Clamp(double v, double lo, double hi) {
-  return v < lo ? lo : (v > hi ? hi : v);
-}
+double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 }  // namespace
 
@@ -55,8 +51,7 @@ void Environment::BuildTerrain() {
   if (t.source == "synthetic") {
     const std::int64_t seed = t.seed ? *t.seed : config_.seed;
     terrain_ = std::make_unique<Terrain>(Terrain::Synthetic(
-        env.area_m, env.cells, static_cast<std::uint64_t>(seed), t.relief_m,
-        t.forest_fraction));
+        env.area_m, env.cells, static_cast<std::uint64_t>(seed), t.relief_m, t.forest_fraction));
   } else if (t.source == "file") {
     TerrainFileOptions options;
     options.forest_path = t.forest_path;
@@ -68,9 +63,8 @@ void Environment::BuildTerrain() {
     options.center_is_lonlat = t.center_is_lonlat;
     terrain_ = std::make_unique<Terrain>(Terrain::FromFile(t.dem_path, options));
   } else {
-    throw std::invalid_argument(
-        "env.terrain.source: must be synthetic or file, got \"" + t.source +
-        "\"");
+    throw std::invalid_argument("env.terrain.source: must be synthetic or file, got \"" + t.source +
+                                "\"");
   }
 }
 
@@ -86,8 +80,8 @@ void Environment::DrawScenario(std::mt19937_64& rng) {
   for (Point3& user : scenario_.users) {
     const double r = radius * std::sqrt(Uniform01(rng));
     const double theta = kTwoPi * Uniform01(rng);
-    user = {Clamp(cx + r * std::cos(theta), 0.0, a),
-            Clamp(cy + r * std::sin(theta), 0.0, a), env.users.height_m};
+    user = {Clamp(cx + r * std::cos(theta), 0.0, a), Clamp(cy + r * std::sin(theta), 0.0, a),
+            env.users.height_m};
   }
 }
 
@@ -96,8 +90,7 @@ void Environment::PlaceUavs(std::mt19937_64& rng) {
   const double a = area_m_;
   scenario_.uavs.resize(num_uavs_);
   if (uavs.start == "above_bs") {
-    const double z = Clamp(uavs.start_height_m, uavs.min_height_m,
-                           uavs.max_height_m);
+    const double z = Clamp(uavs.start_height_m, uavs.min_height_m, uavs.max_height_m);
     for (int u = 0; u < num_uavs_; ++u) {
       double x = scenario_.bs.x, y = scenario_.bs.y;
       if (num_uavs_ > 1) {
@@ -114,9 +107,8 @@ void Environment::PlaceUavs(std::mt19937_64& rng) {
       p.z = Uniform(rng, uavs.min_height_m, uavs.max_height_m);
     }
   } else {
-    throw std::invalid_argument(
-        "env.uavs.start: must be above_bs or random, got \"" + uavs.start +
-        "\"");
+    throw std::invalid_argument("env.uavs.start: must be above_bs or random, got \"" + uavs.start +
+                                "\"");
   }
 }
 
@@ -157,8 +149,7 @@ void Environment::WarmUpCompressor(std::uint64_t warmup_seed) {
         p.y = Uniform(rng, 0.0, area_m_);
         p.z = Uniform(rng, uavs.min_height_m, uavs.max_height_m);
       }
-      const std::vector<float> map =
-          CoverageMap(*terrain_, radio_, positions, options);
+      const std::vector<float> map = CoverageMap(*terrain_, radio_, positions, options);
       maps[m] = Eigen::Map<const RowMatrixXf>(map.data(), g, g);
     }
     compressor_->FitBatch(maps);

@@ -29,15 +29,14 @@ Objective ParseObjective(const std::string& name) {
   if (name == "r3") return Objective::kR3;
   if (name == "min_power") return Objective::kMinPower;
   if (name == "mean_power") return Objective::kMeanPower;
-  throw std::invalid_argument(
-      "objective: must be r3, min_power or mean_power, got \"" + name + "\"");
+  throw std::invalid_argument("objective: must be r3, min_power or mean_power, got \"" + name +
+                              "\"");
 }
 
 void RequireAtLeast(const char* name, int value, int minimum) {
   if (value < minimum) {
-    throw std::invalid_argument(std::string(name) + ": must be >= " +
-                                std::to_string(minimum) + ", got " +
-                                std::to_string(value));
+    throw std::invalid_argument(std::string(name) + ": must be >= " + std::to_string(minimum) +
+                                ", got " + std::to_string(value));
   }
 }
 
@@ -66,9 +65,15 @@ Score ScoreOf(const PowerEvaluation& p, Objective objective,
               const std::optional<double>& backhaul_min_dbm) {
   Score s;
   switch (objective) {
-    case Objective::kR3: s.objective = p.r3; break;
-    case Objective::kMinPower: s.objective = p.min_user_power_dbm; break;
-    case Objective::kMeanPower: s.objective = p.mean_user_power_dbm; break;
+    case Objective::kR3:
+      s.objective = p.r3;
+      break;
+    case Objective::kMinPower:
+      s.objective = p.min_user_power_dbm;
+      break;
+    case Objective::kMeanPower:
+      s.objective = p.mean_user_power_dbm;
+      break;
   }
   if (backhaul_min_dbm) {
     double worst = std::numeric_limits<double>::infinity();
@@ -81,8 +86,7 @@ Score ScoreOf(const PowerEvaluation& p, Objective objective,
 
 // n points spanning [lo, hi] (n >= 2), the window first shifted to lie
 // inside [min, max] when it is narrower.
-std::vector<double> AxisPoints(double lo, double hi, int n, double min,
-                               double max) {
+std::vector<double> AxisPoints(double lo, double hi, int n, double min, double max) {
   if (hi - lo < max - min) {
     if (lo < min) {
       hi += min - lo;
@@ -117,15 +121,15 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
   RequireAtMost("sweeps", options.sweeps, 1000);
   const std::int64_t points = std::int64_t{options.grid_xy} * options.grid_xy * options.grid_z;
   if (points > 10000000) {
-    throw std::invalid_argument("grid_xy, grid_z: grid_xy^2 * grid_z must be <= 10000000 "
-                                "candidate points, got " + std::to_string(options.grid_xy) +
-                                "^2 * " + std::to_string(options.grid_z) + " = " +
-                                std::to_string(points));
+    throw std::invalid_argument(
+        "grid_xy, grid_z: grid_xy^2 * grid_z must be <= 10000000 "
+        "candidate points, got " +
+        std::to_string(options.grid_xy) + "^2 * " + std::to_string(options.grid_z) + " = " +
+        std::to_string(points));
   }
   RequireThreadCount("num_threads", options.num_threads);
   const Objective objective = ParseObjective(options.objective);
-  const int threads =
-      options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+  const int threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
 
   const EnvConfig& cfg = env.config().env;
   const std::optional<double>& backhaul_min = cfg.reward.backhaul_min_dbm;
@@ -149,16 +153,15 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
       double half_x = 0.5 * area, half_z = 0.5 * (zmax - zmin);
       Point3 centre{0.5 * area, 0.5 * area, 0.5 * (zmin + zmax)};
       for (int level = 0; level <= options.refinements; ++level) {
-        const std::vector<double> xs = AxisPoints(
-            centre.x - half_x, centre.x + half_x, options.grid_xy, 0.0, area);
-        const std::vector<double> ys = AxisPoints(
-            centre.y - half_x, centre.y + half_x, options.grid_xy, 0.0, area);
+        const std::vector<double> xs =
+            AxisPoints(centre.x - half_x, centre.x + half_x, options.grid_xy, 0.0, area);
+        const std::vector<double> ys =
+            AxisPoints(centre.y - half_x, centre.y + half_x, options.grid_xy, 0.0, area);
         std::vector<double> zs;
         if (options.grid_z == 1) {
           zs = {result.uavs[u].z};  // the height is not searched
         } else {
-          zs = AxisPoints(centre.z - half_z, centre.z + half_z, options.grid_z,
-                          zmin, zmax);
+          zs = AxisPoints(centre.z - half_z, centre.z + half_z, options.grid_z, zmin, zmax);
         }
         candidates.clear();
         for (double z : zs) {

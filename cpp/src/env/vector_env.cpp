@@ -35,8 +35,7 @@ namespace {
 // OpenBLAS on one thread for the lifetime of the guard when `active`.
 class SingleThreadedBlas {
  public:
-  explicit SingleThreadedBlas(bool active)
-      : saved_(active ? openblas_get_num_threads() : 0) {
+  explicit SingleThreadedBlas(bool active) : saved_(active ? openblas_get_num_threads() : 0) {
     if (saved_ > 1) openblas_set_num_threads(1);
   }
   ~SingleThreadedBlas() {
@@ -57,12 +56,10 @@ void RethrowFirst(const std::vector<std::exception_ptr>& errors) {
 
 }  // namespace
 
-VectorEnvironment::VectorEnvironment(const Config& config, int num_envs,
-                                     int num_threads)
+VectorEnvironment::VectorEnvironment(const Config& config, int num_envs, int num_threads)
     : num_threads_(num_threads) {
   if (num_envs < 1) {
-    throw std::invalid_argument("num_envs: must be >= 1, got " +
-                                std::to_string(num_envs));
+    throw std::invalid_argument("num_envs: must be >= 1, got " + std::to_string(num_envs));
   }
   RequireThreadCount("num_threads", num_threads);
   if (num_threads_ == 0) num_threads_ = omp_get_max_threads();
@@ -101,8 +98,7 @@ void VectorEnvironment::Reset(std::optional<std::uint64_t> seed) {
 #pragma omp parallel for num_threads(num_threads_) schedule(dynamic, 1)
   for (int i = 0; i < n; ++i) {
     try {
-      envs_[i].Reset(seed ? std::optional<std::uint64_t>(*seed + i)
-                          : std::nullopt);
+      envs_[i].Reset(seed ? std::optional<std::uint64_t>(*seed + i) : std::nullopt);
       infos_[i] = envs_[i].info();
     } catch (...) {
       errors[i] = std::current_exception();
@@ -125,20 +121,18 @@ void VectorEnvironment::Step(const float* actions, std::size_t size) {
     }
   }
   if (size != expected) {
-    throw std::invalid_argument(
-        "actions: must have " + std::to_string(expected) + " values (" +
-        std::to_string(n) + " environments x " + std::to_string(as) +
-        "), got " + std::to_string(size));
+    throw std::invalid_argument("actions: must have " + std::to_string(expected) + " values (" +
+                                std::to_string(n) + " environments x " + std::to_string(as) +
+                                "), got " + std::to_string(size));
   }
   if (actions == nullptr) {
     throw std::invalid_argument("actions: null pointer");
   }
   for (std::size_t k = 0; k < size; ++k) {
     if (!std::isfinite(actions[k])) {
-      throw std::invalid_argument(
-          "actions[" + std::to_string(k / as) + "][" +
-          std::to_string(k % as) + "]: must be finite, got " +
-          FormatValue(actions[k]));
+      throw std::invalid_argument("actions[" + std::to_string(k / as) + "][" +
+                                  std::to_string(k % as) + "]: must be finite, got " +
+                                  FormatValue(actions[k]));
     }
   }
   std::vector<std::exception_ptr> errors(n);
@@ -147,8 +141,7 @@ void VectorEnvironment::Step(const float* actions, std::size_t size) {
   for (int i = 0; i < n; ++i) {
     try {
       Environment& env = envs_[i];
-      const Environment::StepResult r =
-          env.Step(actions + static_cast<std::size_t>(i) * as, as);
+      const Environment::StepResult r = env.Step(actions + static_cast<std::size_t>(i) * as, as);
       rewards_[i] = r.reward;
       terminated_[i] = r.terminated;
       truncated_[i] = r.truncated;

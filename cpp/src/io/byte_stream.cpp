@@ -49,8 +49,8 @@ std::string ByteWriter::Finish() const {
   return out;
 }
 
-ByteReader::ByteReader(std::string bytes, const char magic[8],
-                       std::uint32_t expected_version, std::string path)
+ByteReader::ByteReader(std::string bytes, const char magic[8], std::uint32_t expected_version,
+                       std::string path)
     : bytes_(std::move(bytes)), path_(std::move(path)) {
   if (bytes_.size() < kHeader + sizeof(std::uint64_t)) {
     Fail("truncated file (" + std::to_string(bytes_.size()) + " bytes)");
@@ -73,9 +73,7 @@ ByteReader::ByteReader(std::string bytes, const char magic[8],
   pos_ = kHeader;
 }
 
-void ByteReader::Fail(const std::string& problem) const {
-  throw Error(path_ + ": " + problem);
-}
+void ByteReader::Fail(const std::string& problem) const { throw Error(path_ + ": " + problem); }
 
 void ByteReader::Need(std::size_t n, const char* field) {
   if (n > end_ - pos_) Fail(std::string("truncated at field ") + field);
@@ -112,8 +110,8 @@ std::string ByteReader::Str(const char* field) {
 void ByteReader::F64Array(double* data, std::size_t n, const char* field) {
   const std::int64_t stored = I64(field);
   if (stored != static_cast<std::int64_t>(n)) {
-    Fail(std::string("field ") + field + " holds " + std::to_string(stored) +
-         " values, expected " + std::to_string(n));
+    Fail(std::string("field ") + field + " holds " + std::to_string(stored) + " values, expected " +
+         std::to_string(n));
   }
   Need(n * sizeof(double), field);
   if (n > 0) std::memcpy(data, bytes_.data() + pos_, n * sizeof(double));
@@ -122,8 +120,8 @@ void ByteReader::F64Array(double* data, std::size_t n, const char* field) {
 void ByteReader::F32Array(float* data, std::size_t n, const char* field) {
   const std::int64_t stored = I64(field);
   if (stored != static_cast<std::int64_t>(n)) {
-    Fail(std::string("field ") + field + " holds " + std::to_string(stored) +
-         " values, expected " + std::to_string(n));
+    Fail(std::string("field ") + field + " holds " + std::to_string(stored) + " values, expected " +
+         std::to_string(n));
   }
   Need(n * sizeof(float), field);
   if (n > 0) std::memcpy(data, bytes_.data() + pos_, n * sizeof(float));
@@ -132,8 +130,8 @@ void ByteReader::F32Array(float* data, std::size_t n, const char* field) {
 void ByteReader::U8Array(std::uint8_t* data, std::size_t n, const char* field) {
   const std::int64_t stored = I64(field);
   if (stored != static_cast<std::int64_t>(n)) {
-    Fail(std::string("field ") + field + " holds " + std::to_string(stored) +
-         " values, expected " + std::to_string(n));
+    Fail(std::string("field ") + field + " holds " + std::to_string(stored) + " values, expected " +
+         std::to_string(n));
   }
   Need(n, field);
   if (n > 0) std::memcpy(data, bytes_.data() + pos_, n);

@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "pca/pca_state.hpp"
-#include "uavrelay/io/file.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/file.hpp"
 
 namespace uavrelay {
 namespace {
@@ -23,16 +23,14 @@ std::string Shape(Eigen::Index rows, Eigen::Index cols) {
 }
 
 // Throws std::invalid_argument("<name>: must be finite, got nan at (r, c)").
-void RequireFiniteImage(const Eigen::Ref<const RowMatrixXf>& m,
-                        const char* name) {
+void RequireFiniteImage(const Eigen::Ref<const RowMatrixXf>& m, const char* name) {
   if (m.allFinite()) return;
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
     for (Eigen::Index c = 0; c < m.cols(); ++c) {
       if (!std::isfinite(m(r, c))) {
-        throw std::invalid_argument(
-            std::string(name) + ": must be finite, got " +
-            FormatValue(m(r, c)) + " at (" + std::to_string(r) + ", " +
-            std::to_string(c) + ")");
+        throw std::invalid_argument(std::string(name) + ": must be finite, got " +
+                                    FormatValue(m(r, c)) + " at (" + std::to_string(r) + ", " +
+                                    std::to_string(c) + ")");
       }
     }
   }
@@ -43,8 +41,7 @@ void RequireFiniteImage(const Eigen::Ref<const RowMatrixXf>& m,
 CompressionMode ParseCompressionMode(const std::string& name) {
   if (name == "rows") return CompressionMode::kRows;
   if (name == "maps") return CompressionMode::kMaps;
-  throw std::invalid_argument("mode: must be \"rows\" or \"maps\", got \"" +
-                              name + "\"");
+  throw std::invalid_argument("mode: must be \"rows\" or \"maps\", got \"" + name + "\"");
 }
 
 const char* CompressionModeName(CompressionMode mode) {
@@ -53,19 +50,16 @@ const char* CompressionModeName(CompressionMode mode) {
 
 void MapCompressorOptions::Validate() const {
   if (mode != CompressionMode::kRows && mode != CompressionMode::kMaps) {
-    throw std::invalid_argument("mode: unknown value " +
-                                std::to_string(static_cast<int>(mode)));
+    throw std::invalid_argument("mode: unknown value " + std::to_string(static_cast<int>(mode)));
   }
   pca.Validate();
   // Upper bounds as for env.pca in config.cpp: a stack of 10^9 maps is a
   // typo, not a plan (it was std::bad_alloc).
   if (stack_depth < 1) {
-    throw std::invalid_argument("stack_depth: must be >= 1, got " +
-                                std::to_string(stack_depth));
+    throw std::invalid_argument("stack_depth: must be >= 1, got " + std::to_string(stack_depth));
   }
   if (stack_depth > 64) {
-    throw std::invalid_argument("stack_depth: must be <= 64, got " +
-                                std::to_string(stack_depth));
+    throw std::invalid_argument("stack_depth: must be <= 64, got " + std::to_string(stack_depth));
   }
   if (fit_batch_maps < 1) {
     throw std::invalid_argument("fit_batch_maps: must be >= 1, got " +
@@ -80,17 +74,15 @@ void MapCompressorOptions::Validate() const {
 MapCompressor::MapCompressor(int grid, MapCompressorOptions options)
     : grid_(grid), options_(std::move(options)), pca_(options_.pca) {
   if (grid < 2 || grid > kMaxGrid) {
-    throw std::invalid_argument("grid: must be in [2, " +
-                                std::to_string(kMaxGrid) + "], got " +
+    throw std::invalid_argument("grid: must be in [2, " + std::to_string(kMaxGrid) + "], got " +
                                 std::to_string(grid));
   }
   options_.Validate();
   if (options_.pca.n_components && *options_.pca.n_components > features()) {
-    throw std::invalid_argument(
-        "n_components: " + std::to_string(*options_.pca.n_components) +
-        " exceeds the " + std::to_string(features()) + " features of a " +
-        Shape(grid, grid) + " map in " + CompressionModeName(options_.mode) +
-        " mode");
+    throw std::invalid_argument("n_components: " + std::to_string(*options_.pca.n_components) +
+                                " exceeds the " + std::to_string(features()) + " features of a " +
+                                Shape(grid, grid) + " map in " +
+                                CompressionModeName(options_.mode) + " mode");
   }
   if (options_.mode == CompressionMode::kMaps) {
     // Every partial fit of Observe sees fit_batch_maps samples; a fixed
@@ -99,24 +91,21 @@ MapCompressor::MapCompressor(int grid, MapCompressorOptions options)
     std::string why = "a first fit needs 2 samples";
     if (options_.pca.n_components && *options_.pca.n_components > needed) {
       needed = *options_.pca.n_components;
-      why = "n_components " + std::to_string(needed) + " needs " +
-            std::to_string(needed) + " samples per fit";
+      why = "n_components " + std::to_string(needed) + " needs " + std::to_string(needed) +
+            " samples per fit";
     } else if (options_.pca.fraction) {
-      const int k = static_cast<int>(
-          std::ceil(*options_.pca.fraction * features() - 1e-9));
+      const int k = static_cast<int>(std::ceil(*options_.pca.fraction * features() - 1e-9));
       if (k > needed) {
         needed = k;
-        why = "fraction " + FormatValue(*options_.pca.fraction) + " keeps " +
-              std::to_string(k) +
+        why = "fraction " + FormatValue(*options_.pca.fraction) + " keeps " + std::to_string(k) +
               " components, which need as many samples "
               "per fit";
       }
     }
     if (options_.fit_batch_maps < needed) {
-      throw std::invalid_argument(
-          "fit_batch_maps: must be >= " + std::to_string(needed) +
-          " in maps mode (one sample per map; " + why + "), got " +
-          std::to_string(options_.fit_batch_maps));
+      throw std::invalid_argument("fit_batch_maps: must be >= " + std::to_string(needed) +
+                                  " in maps mode (one sample per map; " + why + "), got " +
+                                  std::to_string(options_.fit_batch_maps));
     }
   }
   history_raw_.assign(options_.stack_depth, RowMatrixXf(grid_, grid_));
@@ -138,11 +127,9 @@ void MapCompressor::RequireFitted(const char* what) const {
   }
 }
 
-void MapCompressor::RequireMap(const Eigen::Ref<const RowMatrixXf>& map,
-                               const char* name) const {
+void MapCompressor::RequireMap(const Eigen::Ref<const RowMatrixXf>& map, const char* name) const {
   if (map.rows() != grid_ || map.cols() != grid_) {
-    throw std::invalid_argument(std::string(name) + ": expected " +
-                                Shape(grid_, grid_) + ", got " +
+    throw std::invalid_argument(std::string(name) + ": expected " + Shape(grid_, grid_) + ", got " +
                                 Shape(map.rows(), map.cols()));
   }
   RequireFiniteImage(map, name);
@@ -160,8 +147,8 @@ std::pair<int, int> MapCompressor::stack_shape() const {
 
 // ---- fitting ----------------------------------------------------------------
 
-void MapCompressor::MapToSamples(const Eigen::Ref<const RowMatrixXf>& map,
-                                 RowMatrixXd& samples, int first) const {
+void MapCompressor::MapToSamples(const Eigen::Ref<const RowMatrixXf>& map, RowMatrixXd& samples,
+                                 int first) const {
   if (options_.mode == CompressionMode::kRows) {
     samples.middleRows(first, grid_) = map.cast<double>();
   } else {
@@ -175,8 +162,7 @@ void MapCompressor::MapToSamples(const Eigen::Ref<const RowMatrixXf>& map,
 void MapCompressor::PartialFit(const Eigen::Ref<const RowMatrixXd>& samples) {
   pca_.PartialFit(samples);
   const int k = pca_.n_components();
-  image_cols_ =
-      options_.mode == CompressionMode::kRows ? k : (k + grid_ - 1) / grid_;
+  image_cols_ = options_.mode == CompressionMode::kRows ? k : (k + grid_ - 1) / grid_;
   scores_.resize(k);
   RebuildStack();
 }
@@ -193,8 +179,7 @@ bool MapCompressor::Observe(const Eigen::Ref<const RowMatrixXf>& map) {
     // allocates as maps arrive instead of fit_batch_maps * G^2 doubles up
     // front (std::bad_alloc on the first map).
     const Eigen::Index full = static_cast<Eigen::Index>(options_.fit_batch_maps) * spm;
-    pending_.conservativeResize(std::min(full, std::max(needed, 2 * pending_.rows())),
-                                features());
+    pending_.conservativeResize(std::min(full, std::max(needed, 2 * pending_.rows())), features());
   }
   MapToSamples(map, pending_, pending_count_ * spm);
   ++pending_count_;
@@ -205,8 +190,7 @@ bool MapCompressor::Observe(const Eigen::Ref<const RowMatrixXf>& map) {
 bool MapCompressor::FlushPending() {
   if (pending_count_ == 0) return false;
   // The pending maps stay pending when the fit throws.
-  PartialFit(pending_.topRows(static_cast<Eigen::Index>(pending_count_) *
-                              samples_per_map()));
+  PartialFit(pending_.topRows(static_cast<Eigen::Index>(pending_count_) * samples_per_map()));
   pending_count_ = 0;
   return true;
 }
@@ -232,9 +216,8 @@ void MapCompressor::FitBatch(const std::vector<RowMatrixXf>& maps) {
 // calling thread with its AVX kernels, where Eigen's OpenMP-parallel GEMM
 // (enabled by the library's OpenMP flag) spent 10-20x longer on thread
 // hand-offs than on arithmetic for a 64 x 64 map.
-void MapCompressor::CompressInto(const Eigen::Ref<const RowMatrixXf>& map,
-                                 RowMatrixXf& scratch, Eigen::VectorXf& scores,
-                                 Eigen::Ref<RowMatrixXf> out) const {
+void MapCompressor::CompressInto(const Eigen::Ref<const RowMatrixXf>& map, RowMatrixXf& scratch,
+                                 Eigen::VectorXf& scores, Eigen::Ref<RowMatrixXf> out) const {
   const RowMatrixXf& components = pca_.components_f();  // k x features
   const Eigen::VectorXf& mean = pca_.mean_f();
   const int g = grid_;
@@ -242,22 +225,20 @@ void MapCompressor::CompressInto(const Eigen::Ref<const RowMatrixXf>& map,
   if (options_.mode == CompressionMode::kRows) {
     // Rows are samples: (map - 1 mean^T) V_k^T, G x k.
     scratch.noalias() = map.rowwise() - mean.transpose();
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, g, k, g, 1.0f,
-                scratch.data(), g, components.data(), g, 0.0f, out.data(),
-                static_cast<int>(out.outerStride()));
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, g, k, g, 1.0f, scratch.data(), g,
+                components.data(), g, 0.0f, out.data(), static_cast<int>(out.outerStride()));
     return;
   }
   // One sample of G^2 features: scores V_k (x - mean), laid out column by
   // column (score s at row s % G, column s / G), zero-padded.
   scratch.noalias() = map - Eigen::Map<const RowMatrixXf>(mean.data(), g, g);
-  cblas_sgemv(CblasRowMajor, CblasNoTrans, k, g * g, 1.0f, components.data(),
-              g * g, scratch.data(), 1, 0.0f, scores.data(), 1);
+  cblas_sgemv(CblasRowMajor, CblasNoTrans, k, g * g, 1.0f, components.data(), g * g, scratch.data(),
+              1, 0.0f, scores.data(), 1);
   out.setZero();
   for (int s = 0; s < k; ++s) out(s % g, s / g) = scores(s);
 }
 
-RowMatrixXf MapCompressor::Compress(
-    const Eigen::Ref<const RowMatrixXf>& map) const {
+RowMatrixXf MapCompressor::Compress(const Eigen::Ref<const RowMatrixXf>& map) const {
   RequireFitted("compress");
   RequireMap(map, "map");
   RowMatrixXf out(grid_, image_cols_);
@@ -267,12 +248,11 @@ RowMatrixXf MapCompressor::Compress(
   return out;
 }
 
-RowMatrixXf MapCompressor::Decompress(
-    const Eigen::Ref<const RowMatrixXf>& image) const {
+RowMatrixXf MapCompressor::Decompress(const Eigen::Ref<const RowMatrixXf>& image) const {
   RequireFitted("decompress");
   if (image.rows() != grid_ || image.cols() != image_cols_) {
-    throw std::invalid_argument("image: expected " + Shape(grid_, image_cols_) +
-                                ", got " + Shape(image.rows(), image.cols()));
+    throw std::invalid_argument("image: expected " + Shape(grid_, image_cols_) + ", got " +
+                                Shape(image.rows(), image.cols()));
   }
   RequireFiniteImage(image, "image");
   const RowMatrixXf& components = pca_.components_f();
@@ -283,16 +263,15 @@ RowMatrixXf MapCompressor::Decompress(
   if (options_.mode == CompressionMode::kRows) {
     // image V_k + 1 mean^T.
     out.rowwise() = mean.transpose();
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, g, g, k, 1.0f,
-                image.data(), static_cast<int>(image.outerStride()),
-                components.data(), g, 1.0f, out.data(), g);
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, g, g, k, 1.0f, image.data(),
+                static_cast<int>(image.outerStride()), components.data(), g, 1.0f, out.data(), g);
     return out;
   }
   Eigen::VectorXf scores(k);
   for (int s = 0; s < k; ++s) scores(s) = image(s % g, s / g);
   Eigen::Map<Eigen::VectorXf>(out.data(), out.size()) = mean;
-  cblas_sgemv(CblasRowMajor, CblasTrans, k, g * g, 1.0f, components.data(),
-              g * g, scores.data(), 1, 1.0f, out.data(), 1);
+  cblas_sgemv(CblasRowMajor, CblasTrans, k, g * g, 1.0f, components.data(), g * g, scores.data(), 1,
+              1.0f, out.data(), 1);
   return out;
 }
 
@@ -304,8 +283,7 @@ void MapCompressor::ResetHistory() {
   stack_.resize(0, 0);
 }
 
-const RowMatrixXf& MapCompressor::Push(
-    const Eigen::Ref<const RowMatrixXf>& map) {
+const RowMatrixXf& MapCompressor::Push(const Eigen::Ref<const RowMatrixXf>& map) {
   RequireFitted("push");
   RequireMap(map, "map");
   const int depth = options_.stack_depth;
@@ -318,8 +296,7 @@ const RowMatrixXf& MapCompressor::Push(
     stack_.resize(grid_, static_cast<Eigen::Index>(depth) * w);
     CompressInto(map, scratch_, scores_, stack_.rightCols(w));
     for (int i = 0; i + 1 < depth; ++i) {
-      stack_.middleCols(static_cast<Eigen::Index>(i) * w, w) =
-          stack_.rightCols(w);
+      stack_.middleCols(static_cast<Eigen::Index>(i) * w, w) = stack_.rightCols(w);
     }
     return stack_;
   }
@@ -359,8 +336,7 @@ void MapCompressor::WriteFields(ByteWriter& out, bool with_pending) const {
   out.U32(static_cast<std::uint32_t>(options_.stack_depth));
   out.U32(static_cast<std::uint32_t>(options_.fit_batch_maps));
   if (with_pending) {
-    const std::size_t n =
-        static_cast<std::size_t>(pending_count_) * samples_per_map() * features();
+    const std::size_t n = static_cast<std::size_t>(pending_count_) * samples_per_map() * features();
     out.U32(static_cast<std::uint32_t>(pending_count_));
     out.F64Array(pending_.data(), n);
   }
@@ -373,13 +349,10 @@ void MapCompressor::Save(const std::string& path) const {
   WriteFileAtomically(path, out.Finish());
 }
 
-void MapCompressor::WriteState(ByteWriter& out) const {
-  WriteFields(out, /*with_pending=*/true);
-}
+void MapCompressor::WriteState(ByteWriter& out) const { WriteFields(out, /*with_pending=*/true); }
 
 MapCompressor MapCompressor::Load(const std::string& path) {
-  ByteReader in(ReadFileBytes(path), kCompressorMagic, kCompressorVersion,
-                path);
+  ByteReader in(ReadFileBytes(path), kCompressorMagic, kCompressorVersion, path);
   return ReadFields(in, /*with_pending=*/false);
 }
 
@@ -410,8 +383,8 @@ MapCompressor MapCompressor::ReadFields(ByteReader& in, bool with_pending) {
     const std::size_t per_map = static_cast<std::size_t>(grid) * grid;
     // Check the length before allocating (pending_maps * G^2 doubles).
     if (pending_maps * per_map > in.remaining() / sizeof(double)) {
-      in.Fail("truncated at field pending maps (" + std::to_string(pending_maps) +
-              " maps of " + Shape(grid, grid) + ")");
+      in.Fail("truncated at field pending maps (" + std::to_string(pending_maps) + " maps of " +
+              Shape(grid, grid) + ")");
     }
     pending.resize(pending_maps * per_map);
     in.F64Array(pending.data(), pending.size(), "pending maps");
@@ -429,9 +402,8 @@ MapCompressor MapCompressor::ReadFields(ByteReader& in, bool with_pending) {
     in.Fail(std::string("bad options: ") + e.what());
   }
   if (pca.fitted() && pca.n_features() != out->features()) {
-    in.Fail("the PCA has " + std::to_string(pca.n_features()) +
-            " features, a " + Shape(grid, grid) + " map has " +
-            std::to_string(out->features()) + " in " +
+    in.Fail("the PCA has " + std::to_string(pca.n_features()) + " features, a " +
+            Shape(grid, grid) + " map has " + std::to_string(out->features()) + " in " +
             CompressionModeName(options.mode) + " mode");
   }
   out->pca_ = std::move(pca);
@@ -443,9 +415,8 @@ MapCompressor MapCompressor::ReadFields(ByteReader& in, bool with_pending) {
   }
   if (out->fitted()) {
     const int k = out->pca_.n_components();
-    out->image_cols_ = out->options_.mode == CompressionMode::kRows
-                           ? k
-                           : (k + out->grid_ - 1) / out->grid_;
+    out->image_cols_ =
+        out->options_.mode == CompressionMode::kRows ? k : (k + out->grid_ - 1) / out->grid_;
     out->scores_.resize(k);
   }
   return std::move(*out);

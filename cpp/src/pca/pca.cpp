@@ -15,52 +15,42 @@
 
 extern "C" {
 // LAPACK symmetric eigensolver (divide and conquer), Fortran ABI.
-void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a,
-             const int* lda, double* w, double* work, const int* lwork,
-             int* iwork, const int* liwork, int* info, std::size_t jobz_len,
-             std::size_t uplo_len);
+void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a, const int* lda, double* w,
+             double* work, const int* lwork, int* iwork, const int* liwork, int* info,
+             std::size_t jobz_len, std::size_t uplo_len);
 }
 
 namespace uavrelay {
 
 void PcaOptions::Validate() const {
-  const int set = n_components.has_value() + fraction.has_value() +
-                  variance.has_value();
+  const int set = n_components.has_value() + fraction.has_value() + variance.has_value();
   if (set > 1) {
-    throw std::invalid_argument(
-        "pca: set at most one of n_components, fraction, variance; got " +
-        std::to_string(set));
+    throw std::invalid_argument("pca: set at most one of n_components, fraction, variance; got " +
+                                std::to_string(set));
   }
   if (n_components && *n_components < 1) {
-    throw std::invalid_argument("n_components: must be >= 1, got " +
-                                std::to_string(*n_components));
+    throw std::invalid_argument("n_components: must be >= 1, got " + std::to_string(*n_components));
   }
   if (fraction && !(*fraction > 0.0 && *fraction <= 1.0)) {
-    throw std::invalid_argument("fraction: must be in (0, 1], got " +
-                                FormatValue(*fraction));
+    throw std::invalid_argument("fraction: must be in (0, 1], got " + FormatValue(*fraction));
   }
   if (variance && !(*variance > 0.0 && *variance <= 1.0)) {
-    throw std::invalid_argument("variance: must be in (0, 1], got " +
-                                FormatValue(*variance));
+    throw std::invalid_argument("variance: must be in (0, 1], got " + FormatValue(*variance));
   }
 }
 
-IncrementalPCA::IncrementalPCA(PcaOptions options) : options_(options) {
-  options_.Validate();
-}
+IncrementalPCA::IncrementalPCA(PcaOptions options) : options_(options) { options_.Validate(); }
 
 namespace {
 
-void RequireFiniteMatrix(const Eigen::Ref<const RowMatrixXd>& x,
-                         const char* name) {
+void RequireFiniteMatrix(const Eigen::Ref<const RowMatrixXd>& x, const char* name) {
   if (x.allFinite()) return;
   for (Eigen::Index i = 0; i < x.rows(); ++i) {
     for (Eigen::Index j = 0; j < x.cols(); ++j) {
       if (!std::isfinite(x(i, j))) {
-        throw std::invalid_argument(
-            std::string(name) + ": must be finite, got " +
-            FormatValue(x(i, j)) + " at row " + std::to_string(i) +
-            ", column " + std::to_string(j));
+        throw std::invalid_argument(std::string(name) + ": must be finite, got " +
+                                    FormatValue(x(i, j)) + " at row " + std::to_string(i) +
+                                    ", column " + std::to_string(j));
       }
     }
   }
@@ -75,17 +65,17 @@ Eigen::VectorXd SymmetricEigen(RowMatrixXd* a) {
   int info = 0, lwork = -1, liwork = -1, iwork_query = 0;
   double work_query = 0.0;
   // Row-major upper == column-major lower.
-  dsyevd_("V", "L", &n, a->data(), &n, w.data(), &work_query, &lwork,
-          &iwork_query, &liwork, &info, 1, 1);
+  dsyevd_("V", "L", &n, a->data(), &n, w.data(), &work_query, &lwork, &iwork_query, &liwork, &info,
+          1, 1);
   lwork = static_cast<int>(work_query);
   liwork = iwork_query;
   std::vector<double> work(std::max(1, lwork));
   std::vector<int> iwork(std::max(1, liwork));
-  dsyevd_("V", "L", &n, a->data(), &n, w.data(), work.data(), &lwork,
-          iwork.data(), &liwork, &info, 1, 1);
+  dsyevd_("V", "L", &n, a->data(), &n, w.data(), work.data(), &lwork, iwork.data(), &liwork, &info,
+          1, 1);
   if (info != 0) {
-    throw Error("IncrementalPCA: LAPACK dsyevd failed to converge (info " +
-                std::to_string(info) + ")");
+    throw Error("IncrementalPCA: LAPACK dsyevd failed to converge (info " + std::to_string(info) +
+                ")");
   }
   // Column-major eigenvectors are the rows of the row-major buffer;
   // reverse to descending order.
@@ -103,8 +93,8 @@ void GramSvd(const RowMatrixXd& a, int keep, RowMatrixXd* gram, RowMatrixXd* vt,
   const int f = static_cast<int>(a.cols());
   if (m >= f) {
     gram->resize(f, f);
-    cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, f, m, 1.0, a.data(), f,
-                0.0, gram->data(), f);
+    cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, f, m, 1.0, a.data(), f, 0.0, gram->data(),
+                f);
     const Eigen::VectorXd w = SymmetricEigen(gram);
     *s = w.cwiseMax(0.0).cwiseSqrt();
     vt->resize(keep, f);
@@ -112,14 +102,14 @@ void GramSvd(const RowMatrixXd& a, int keep, RowMatrixXd* gram, RowMatrixXd* vt,
     return;
   }
   gram->resize(m, m);
-  cblas_dsyrk(CblasRowMajor, CblasUpper, CblasNoTrans, m, f, 1.0, a.data(), f,
-              0.0, gram->data(), m);
+  cblas_dsyrk(CblasRowMajor, CblasUpper, CblasNoTrans, m, f, 1.0, a.data(), f, 0.0, gram->data(),
+              m);
   const Eigen::VectorXd w = SymmetricEigen(gram);  // rows: u_i^T
   *s = w.cwiseMax(0.0).cwiseSqrt();
   vt->resize(keep, f);
   // V^T = diag(1/s) U^T A, for the leading rows only.
-  cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, keep, f, m, 1.0,
-              gram->data(), m, a.data(), f, 0.0, vt->data(), f);
+  cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, keep, f, m, 1.0, gram->data(), m, a.data(),
+              f, 0.0, vt->data(), f);
   const double s_max = s->size() ? (*s)(0) : 0.0;
   const double null_tol = s_max * 1e-10;
   const double refine_tol = s_max * 1e-3;
@@ -173,7 +163,7 @@ void FlipSigns(RowMatrixXd* vt) {
 void IncrementalPCA::RequireFitted(const char* what) const {
   if (!fitted()) {
     throw NotFittedError(std::string("IncrementalPCA.") + what +
-                           ": not fitted yet; call partial_fit or fit first");
+                         ": not fitted yet; call partial_fit or fit first");
   }
 }
 
@@ -181,9 +171,10 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
   const int n = static_cast<int>(x.rows());
   const int f = static_cast<int>(x.cols());
   if (n < 1 || f < 1) {
-    throw std::invalid_argument("X: must have at least one sample and one "
-                                "feature, got " + std::to_string(n) + " x " +
-                                std::to_string(f));
+    throw std::invalid_argument(
+        "X: must have at least one sample and one "
+        "feature, got " +
+        std::to_string(n) + " x " + std::to_string(f));
   }
   if (fitted() && f != n_features_) {
     throw std::invalid_argument("X: has " + std::to_string(f) +
@@ -193,9 +184,8 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
   RequireFiniteMatrix(x, "X");
   const bool first = !fitted();
   if (first && n < 2) {
-    throw std::invalid_argument(
-        "X: the first batch needs at least 2 samples, got " +
-        std::to_string(n));
+    throw std::invalid_argument("X: the first batch needs at least 2 samples, got " +
+                                std::to_string(n));
   }
 
   // Number of components the basis keeps (scikit-learn's n_components_).
@@ -212,16 +202,14 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
   if (options_.n_components || options_.fraction) {
     const char* field = options_.n_components ? "n_components" : "fraction";
     if (keep > f) {
-      throw std::invalid_argument(std::string(field) + ": " +
-                                  std::to_string(keep) +
-                                  " components exceed the " +
-                                  std::to_string(f) + " features");
+      throw std::invalid_argument(std::string(field) + ": " + std::to_string(keep) +
+                                  " components exceed the " + std::to_string(f) + " features");
     }
     if (keep > n) {
-      throw std::invalid_argument(
-          std::string(field) + ": " + std::to_string(keep) +
-          " components need batches of at least as many samples, got a "
-          "batch of " + std::to_string(n));
+      throw std::invalid_argument(std::string(field) + ": " + std::to_string(keep) +
+                                  " components need batches of at least as many samples, got a "
+                                  "batch of " +
+                                  std::to_string(n));
     }
   }
 
@@ -246,8 +234,7 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
     correction += row.array().transpose();
     squares += row.array().square().transpose();
   }
-  const Eigen::RowVectorXd new_unnorm =
-      (squares - correction.square() / n).matrix().transpose();
+  const Eigen::RowVectorXd new_unnorm = (squares - correction.square() / n).matrix().transpose();
   Eigen::RowVectorXd updated_mean, updated_unnorm;
   if (first) {
     updated_mean = batch_mean;
@@ -258,10 +245,8 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
     const double last_over_new = last_n / n;
     updated_unnorm =
         (var_.transpose() * last_n + new_unnorm).array() +
-        last_over_new / total_n *
-            (last_sum / last_over_new - new_sum).array().square();
-    stacked_.bottomRows(1) =
-        std::sqrt(last_n / total_n * n) * (mean_.transpose() - batch_mean);
+        last_over_new / total_n * (last_sum / last_over_new - new_sum).array().square();
+    stacked_.bottomRows(1) = std::sqrt(last_n / total_n * n) * (mean_.transpose() - batch_mean);
   }
   const Eigen::RowVectorXd updated_var = updated_unnorm / total_n;
 
@@ -271,9 +256,8 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
 
   const double total_variance = (updated_var.array() * total_n).sum();
   all_variance_ = s.array().square() / (total_n - 1.0);
-  all_ratio_ = total_variance > 0.0
-                   ? Eigen::VectorXd(s.array().square() / total_variance)
-                   : Eigen::VectorXd::Zero(s.size());
+  all_ratio_ = total_variance > 0.0 ? Eigen::VectorXd(s.array().square() / total_variance)
+                                    : Eigen::VectorXd::Zero(s.size());
   n_features_ = f;
   n_internal_ = keep;
   n_samples_seen_ += n;
@@ -312,12 +296,10 @@ void IncrementalPCA::SelectComponents(int batch_samples) {
   mean_f_ = mean_.cast<float>();
 }
 
-void IncrementalPCA::Fit(const Eigen::Ref<const RowMatrixXd>& x,
-                         int batch_size) {
+void IncrementalPCA::Fit(const Eigen::Ref<const RowMatrixXd>& x, int batch_size) {
   const int n = static_cast<int>(x.rows());
   if (batch_size < 0) {
-    throw std::invalid_argument("batch_size: must be >= 0, got " +
-                                std::to_string(batch_size));
+    throw std::invalid_argument("batch_size: must be >= 0, got " + std::to_string(batch_size));
   }
   const int size = batch_size > 0 ? batch_size : 5 * static_cast<int>(x.cols());
   const int min_batch = options_.n_components.value_or(0);
@@ -332,8 +314,7 @@ void IncrementalPCA::Fit(const Eigen::Ref<const RowMatrixXd>& x,
   if (start < n) PartialFit(x.middleRows(start, n - start));
 }
 
-RowMatrixXd IncrementalPCA::Transform(
-    const Eigen::Ref<const RowMatrixXd>& x) const {
+RowMatrixXd IncrementalPCA::Transform(const Eigen::Ref<const RowMatrixXd>& x) const {
   RequireFitted("transform");
   if (x.cols() != n_features_) {
     throw std::invalid_argument("X: has " + std::to_string(x.cols()) +
@@ -341,17 +322,15 @@ RowMatrixXd IncrementalPCA::Transform(
                                 std::to_string(n_features_));
   }
   RequireFiniteMatrix(x, "X");
-  return (x.rowwise() - mean_.transpose()) *
-         basis_.topRows(n_components_).transpose();
+  return (x.rowwise() - mean_.transpose()) * basis_.topRows(n_components_).transpose();
 }
 
-RowMatrixXd IncrementalPCA::InverseTransform(
-    const Eigen::Ref<const RowMatrixXd>& z) const {
+RowMatrixXd IncrementalPCA::InverseTransform(const Eigen::Ref<const RowMatrixXd>& z) const {
   RequireFitted("inverse_transform");
   if (z.cols() != n_components_) {
     throw std::invalid_argument("X: has " + std::to_string(z.cols()) +
-                                " columns, but the PCA keeps " +
-                                std::to_string(n_components_) + " components");
+                                " columns, but the PCA keeps " + std::to_string(n_components_) +
+                                " components");
   }
   RequireFiniteMatrix(z, "X");
   RowMatrixXd out = z * basis_.topRows(n_components_);
@@ -364,17 +343,13 @@ void IncrementalPCA::Freeze() {
   frozen_ = true;
 }
 
-RowMatrixXd IncrementalPCA::components() const {
-  return basis_.topRows(n_components_);
-}
+RowMatrixXd IncrementalPCA::components() const { return basis_.topRows(n_components_); }
 Eigen::VectorXd IncrementalPCA::explained_variance() const {
   return all_variance_.head(n_components_);
 }
 Eigen::VectorXd IncrementalPCA::explained_variance_ratio() const {
   return all_ratio_.head(n_components_);
 }
-Eigen::VectorXd IncrementalPCA::singular_values() const {
-  return singular_.head(n_components_);
-}
+Eigen::VectorXd IncrementalPCA::singular_values() const { return singular_.head(n_components_); }
 
 }  // namespace uavrelay

@@ -20,8 +20,7 @@ void RequireMaps(const std::vector<RowMatrixXf>& maps, int grid) {
   for (std::size_t i = 0; i < maps.size(); ++i) {
     const std::string name = "maps[" + std::to_string(i) + "]";
     if (maps[i].rows() != grid || maps[i].cols() != grid) {
-      throw std::invalid_argument(name + ": expected " + Shape(grid, grid) +
-                                  ", got " +
+      throw std::invalid_argument(name + ": expected " + Shape(grid, grid) + ", got " +
                                   Shape(maps[i].rows(), maps[i].cols()));
     }
     if (!maps[i].allFinite()) {
@@ -32,11 +31,9 @@ void RequireMaps(const std::vector<RowMatrixXf>& maps, int grid) {
 
 }  // namespace
 
-VarianceCurve PcaVarianceCurve(const std::vector<RowMatrixXf>& maps,
-                               CompressionMode mode) {
+VarianceCurve PcaVarianceCurve(const std::vector<RowMatrixXf>& maps, CompressionMode mode) {
   if (maps.size() < 2) {
-    throw std::invalid_argument("maps: need at least 2 maps, got " +
-                                std::to_string(maps.size()));
+    throw std::invalid_argument("maps: need at least 2 maps, got " + std::to_string(maps.size()));
   }
   const int grid = static_cast<int>(maps[0].rows());
   if (grid < 2 || maps[0].cols() != grid) {
@@ -52,8 +49,7 @@ VarianceCurve PcaVarianceCurve(const std::vector<RowMatrixXf>& maps,
   const std::size_t n_maps = maps.size();
   std::size_t batch_maps = kCurveBatchMaps;
   if (!rows) {
-    const std::size_t map_bytes =
-        static_cast<std::size_t>(features) * sizeof(double);
+    const std::size_t map_bytes = static_cast<std::size_t>(features) * sizeof(double);
     batch_maps = std::max<std::size_t>(2, kCurveMaxBatchBytes / map_bytes);
   }
 
@@ -65,12 +61,10 @@ VarianceCurve PcaVarianceCurve(const std::vector<RowMatrixXf>& maps,
     for (std::size_t i = 0; i < count; ++i) {
       const RowMatrixXf& m = maps[start + i];
       if (rows) {
-        samples.middleRows(static_cast<Eigen::Index>(i) * grid, grid) =
-            m.cast<double>();
+        samples.middleRows(static_cast<Eigen::Index>(i) * grid, grid) = m.cast<double>();
       } else {
         samples.row(static_cast<Eigen::Index>(i)) =
-            Eigen::Map<const Eigen::RowVectorXf>(m.data(), m.size())
-                .cast<double>();
+            Eigen::Map<const Eigen::RowVectorXf>(m.data(), m.size()).cast<double>();
       }
     }
     pca.PartialFit(samples);
@@ -94,8 +88,7 @@ VarianceCurve PcaVarianceCurve(const std::vector<RowMatrixXf>& maps,
 
 double FeatureFractionForVariance(const VarianceCurve& curve, double target) {
   if (!(target > 0.0 && target <= 1.0)) {
-    throw std::invalid_argument("target: must be in (0, 1], got " +
-                                FormatValue(target));
+    throw std::invalid_argument("target: must be in (0, 1], got " + FormatValue(target));
   }
   if (curve.cumulative_variance.empty() ||
       curve.cumulative_variance.size() != curve.fraction.size()) {
@@ -104,9 +97,8 @@ double FeatureFractionForVariance(const VarianceCurve& curve, double target) {
   for (std::size_t k = 0; k < curve.cumulative_variance.size(); ++k) {
     if (curve.cumulative_variance[k] >= target - 1e-9) return curve.fraction[k];
   }
-  throw std::invalid_argument(
-      "target: " + FormatValue(target) + " exceeds the curve's maximum " +
-      FormatValue(curve.cumulative_variance.back()) + " (basis not full)");
+  throw std::invalid_argument("target: " + FormatValue(target) + " exceeds the curve's maximum " +
+                              FormatValue(curve.cumulative_variance.back()) + " (basis not full)");
 }
 
 std::vector<double> ReconstructionMaeDb(const MapCompressor& compressor,
@@ -119,8 +111,7 @@ std::vector<double> ReconstructionMaeDb(const MapCompressor& compressor,
   RequireMaps(maps, compressor.grid());
   std::vector<double> mae(maps.size());
   for (std::size_t i = 0; i < maps.size(); ++i) {
-    const RowMatrixXf back =
-        compressor.Decompress(compressor.Compress(maps[i]));
+    const RowMatrixXf back = compressor.Decompress(compressor.Compress(maps[i]));
     mae[i] = (back - maps[i]).cast<double>().cwiseAbs().mean();
   }
   return mae;

@@ -21,8 +21,7 @@ constexpr std::int64_t kMaxElements = std::int64_t{1} << 31;
 void PcaStateIo::Write(const IncrementalPCA& p, ByteWriter& out) {
   const PcaOptions& o = p.options_;
   out.U32(o.n_components ? 1 : o.fraction ? 2 : o.variance ? 3 : 0);
-  out.F64(o.n_components ? *o.n_components : o.fraction ? *o.fraction
-                                                         : o.variance.value_or(0.0));
+  out.F64(o.n_components ? *o.n_components : o.fraction ? *o.fraction : o.variance.value_or(0.0));
   out.U32(p.frozen_ ? 1 : 0);
   out.I64(p.n_features_);
   out.I64(p.n_internal_);
@@ -44,14 +43,20 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
   const double value = in.F64("selection value");
   try {
     switch (kind) {
-      case 0: break;
+      case 0:
+        break;
       case 1:
         if (!(value >= 1 && value <= kMaxFeatures)) in.Fail("bad n_components");
         o.n_components = static_cast<int>(value);
         break;
-      case 2: o.fraction = value; break;
-      case 3: o.variance = value; break;
-      default: in.Fail("unknown selection kind " + std::to_string(kind));
+      case 2:
+        o.fraction = value;
+        break;
+      case 3:
+        o.variance = value;
+        break;
+      default:
+        in.Fail("unknown selection kind " + std::to_string(kind));
     }
     o.Validate();
   } catch (const std::invalid_argument& e) {
@@ -63,20 +68,19 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
   const std::int64_t internal = in.I64("n_internal");
   const std::int64_t k = in.I64("n_components");
   const std::int64_t seen = in.I64("n_samples_seen");
-  if (f < 0 || f > kMaxFeatures || internal < 0 || internal > f || k < 0 ||
-      k > internal || seen < 0 || internal * f > kMaxElements ||
-      (seen > 0) != (f > 0 && internal > 0 && k > 0)) {
-    in.Fail("inconsistent sizes (features " + std::to_string(f) +
-            ", basis " + std::to_string(internal) + ", components " +
-            std::to_string(k) + ", samples " + std::to_string(seen) + ")");
+  if (f < 0 || f > kMaxFeatures || internal < 0 || internal > f || k < 0 || k > internal ||
+      seen < 0 || internal * f > kMaxElements || (seen > 0) != (f > 0 && internal > 0 && k > 0)) {
+    in.Fail("inconsistent sizes (features " + std::to_string(f) + ", basis " +
+            std::to_string(internal) + ", components " + std::to_string(k) + ", samples " +
+            std::to_string(seen) + ")");
   }
   // The arrays must be in the file before anything is allocated for them
   // (mean, var, basis, singular values; 8-byte count + values each).
   const std::int64_t array_bytes = (2 * f + internal * f + internal) * 8 + 4 * 8;
   if (static_cast<std::uint64_t>(array_bytes) > in.remaining()) {
     in.Fail("truncated: sizes (features " + std::to_string(f) + ", basis " +
-            std::to_string(internal) + ") need " + std::to_string(array_bytes) +
-            " bytes, " + std::to_string(in.remaining()) + " left");
+            std::to_string(internal) + ") need " + std::to_string(array_bytes) + " bytes, " +
+            std::to_string(in.remaining()) + " left");
   }
   p.n_features_ = static_cast<int>(f);
   p.n_internal_ = static_cast<int>(internal);
@@ -101,10 +105,9 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
   p.all_ratio_.resize(all_n);
   in.F64Array(p.all_ratio_.data(), all_n, "explained_variance_ratio");
   in.ExpectEnd();
-  const bool finite = p.mean_.allFinite() && p.var_.allFinite() &&
-                      p.basis_.allFinite() && p.singular_.allFinite() &&
-                      p.all_variance_.allFinite() && p.all_ratio_.allFinite() &&
-                      std::isfinite(p.noise_variance_);
+  const bool finite = p.mean_.allFinite() && p.var_.allFinite() && p.basis_.allFinite() &&
+                      p.singular_.allFinite() && p.all_variance_.allFinite() &&
+                      p.all_ratio_.allFinite() && std::isfinite(p.noise_variance_);
   if (!finite) in.Fail("non-finite values in the state");
   if (seen > 0) {
     p.components_f_ = p.basis_.topRows(k).cast<float>();

@@ -14,8 +14,7 @@ Diffraction ParseDiffraction(const std::string& name) {
     if (name == DiffractionName(d)) return d;
   }
   throw std::invalid_argument(
-      "diffraction: must be one of none, single, bullington, deygout; got \"" +
-      name + "\"");
+      "diffraction: must be one of none, single, bullington, deygout; got \"" + name + "\"");
 }
 
 const std::vector<std::string>& DiffractionNames() {
@@ -27,10 +26,14 @@ const std::vector<std::string>& DiffractionNames() {
 
 const char* DiffractionName(Diffraction method) {
   switch (method) {
-    case Diffraction::kNone: return "none";
-    case Diffraction::kSingle: return "single";
-    case Diffraction::kBullington: return "bullington";
-    case Diffraction::kDeygout: return "deygout";
+    case Diffraction::kNone:
+      return "none";
+    case Diffraction::kSingle:
+      return "single";
+    case Diffraction::kBullington:
+      return "bullington";
+    case Diffraction::kDeygout:
+      return "deygout";
   }
   return "unknown";
 }
@@ -46,8 +49,8 @@ struct Edge {
 // sub-path from terminal A (distance da, height ha) to terminal B (db, hb).
 // Compares v |v| scaled by 1/(d1 d2), which orders like v, so only the
 // winner pays a square root.
-Edge LargestEdge(const PathProfile& p, int first, int last, double da,
-                 double ha, double db, double hb, double wavelength_m) {
+Edge LargestEdge(const PathProfile& p, int first, int last, double da, double ha, double db,
+                 double hb, double wavelength_m) {
   const double length = db - da;
   const double slope = (hb - ha) / length;
   double best = -1.0e300;
@@ -71,8 +74,8 @@ Edge LargestEdge(const PathProfile& p, int first, int last, double da,
 
 double SingleEdge(const PathProfile& p, double wavelength_m) {
   const int n = static_cast<int>(p.distances_m.size());
-  const Edge e = LargestEdge(p, 0, n, 0.0, p.tx_height_m, p.distance_m,
-                             p.rx_height_m, wavelength_m);
+  const Edge e =
+      LargestEdge(p, 0, n, 0.0, p.tx_height_m, p.distance_m, p.rx_height_m, wavelength_m);
   return e.index < 0 ? 0.0 : KnifeEdgeLossDb(e.v);
 }
 
@@ -92,17 +95,14 @@ double Bullington(const PathProfile& p, double wavelength_m) {
 double Deygout(const PathProfile& p, double wavelength_m) {
   const int n = static_cast<int>(p.distances_m.size());
   const double d = p.distance_m;
-  const Edge principal =
-      LargestEdge(p, 0, n, 0.0, p.tx_height_m, d, p.rx_height_m, wavelength_m);
+  const Edge principal = LargestEdge(p, 0, n, 0.0, p.tx_height_m, d, p.rx_height_m, wavelength_m);
   if (principal.index < 0 || !(principal.v > kKnifeEdgeThresholdV)) return 0.0;
   const double jp = KnifeEdgeLossDb(principal.v);
   const double dp = p.distances_m[principal.index];
   const double hp = p.heights_m[principal.index];
-  const Edge tx_side =
-      LargestEdge(p, 0, principal.index, 0.0, p.tx_height_m, dp, hp,
-                  wavelength_m);
-  const Edge rx_side = LargestEdge(p, principal.index + 1, n, dp, hp, d,
-                                   p.rx_height_m, wavelength_m);
+  const Edge tx_side = LargestEdge(p, 0, principal.index, 0.0, p.tx_height_m, dp, hp, wavelength_m);
+  const Edge rx_side =
+      LargestEdge(p, principal.index + 1, n, dp, hp, d, p.rx_height_m, wavelength_m);
   const double jt = tx_side.index < 0 ? 0.0 : KnifeEdgeLossDb(tx_side.v);
   const double jr = rx_side.index < 0 ? 0.0 : KnifeEdgeLossDb(rx_side.v);
   const double t = 1.0 - std::exp(-jp / 6.0);
@@ -112,8 +112,8 @@ double Deygout(const PathProfile& p, double wavelength_m) {
 
 }  // namespace
 
-double BullingtonFromMaxima(double d, double hts, double hrs, double s_tim,
-                            double s_rim, double v_los, double wavelength_m) {
+double BullingtonFromMaxima(double d, double hts, double hrs, double s_tim, double s_rim,
+                            double v_los, double wavelength_m) {
   const double s_tr = (hrs - hts) / d;
   double luc;
   if (s_tim < s_tr) {
@@ -129,14 +129,17 @@ double BullingtonFromMaxima(double d, double hts, double hrs, double s_tim,
   return luc + (1.0 - std::exp(-luc / 6.0)) * (10.0 + 0.02 * d * 1.0e-3);
 }
 
-double DiffractionLossDb(Diffraction method, const PathProfile& profile,
-                         double wavelength_m) {
+double DiffractionLossDb(Diffraction method, const PathProfile& profile, double wavelength_m) {
   if (profile.distances_m.empty() || method == Diffraction::kNone) return 0.0;
   switch (method) {
-    case Diffraction::kSingle: return SingleEdge(profile, wavelength_m);
-    case Diffraction::kBullington: return Bullington(profile, wavelength_m);
-    case Diffraction::kDeygout: return Deygout(profile, wavelength_m);
-    case Diffraction::kNone: break;
+    case Diffraction::kSingle:
+      return SingleEdge(profile, wavelength_m);
+    case Diffraction::kBullington:
+      return Bullington(profile, wavelength_m);
+    case Diffraction::kDeygout:
+      return Deygout(profile, wavelength_m);
+    case Diffraction::kNone:
+      break;
   }
   return 0.0;
 }

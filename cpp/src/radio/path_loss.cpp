@@ -10,8 +10,7 @@ namespace uavrelay {
 Link ParseLink(const std::string& name) {
   if (name == "uav") return Link::kUav;
   if (name == "bs") return Link::kBs;
-  throw std::invalid_argument("link: must be \"uav\" or \"bs\", got \"" +
-                              name + "\"");
+  throw std::invalid_argument("link: must be \"uav\" or \"bs\", got \"" + name + "\"");
 }
 
 const char* LinkName(Link link) { return link == Link::kBs ? "bs" : "uav"; }
@@ -19,8 +18,7 @@ const char* LinkName(Link link) { return link == Link::kBs ? "bs" : "uav"; }
 double PathLossDb(double distance_m, double carrier_hz, Link link) {
   RequirePositive("distance_m", distance_m);
   RequirePositive("carrier_hz", carrier_hz);
-  return PathLossDbUnchecked(std::log10(distance_m), std::log10(carrier_hz),
-                             link);
+  return PathLossDbUnchecked(std::log10(distance_m), std::log10(carrier_hz), link);
 }
 
 }  // namespace uavrelay

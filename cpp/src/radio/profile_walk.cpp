@@ -17,8 +17,7 @@ namespace {
 
 bool SimdWantedByEnvironment() {
   const char* value = std::getenv("UAVRELAY_SIMD");
-  return value == nullptr || (std::strcmp(value, "off") != 0 &&
-                              std::strcmp(value, "0") != 0);
+  return value == nullptr || (std::strcmp(value, "off") != 0 && std::strcmp(value, "0") != 0);
 }
 
 // UAVRELAY_SIMD=avx2 keeps the four-lane kernels on an AVX-512 CPU.
@@ -59,23 +58,18 @@ ProfileMaxima WalkClampedProfile(const ProfileWalk& w) {
 #ifndef UAVRELAY_HAVE_AVX2_WALK
 bool Avx2WalkAvailable() { return false; }
 bool Avx512WalkAvailable() { return false; }
-ProfileMaxima WalkInteriorProfileAvx2(const ProfileWalk& w) {
-  return WalkInteriorProfileScalar(w);
-}
+ProfileMaxima WalkInteriorProfileAvx2(const ProfileWalk& w) { return WalkInteriorProfileScalar(w); }
 #else
 bool Avx2WalkAvailable() {
-  static const bool available =
-      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   return available;
 }
 bool Avx512WalkAvailable() {
   static const bool available =
-      Avx2WalkAvailable() && __builtin_cpu_supports("avx512f") &&
-      Avx512WantedByEnvironment();
+      Avx2WalkAvailable() && __builtin_cpu_supports("avx512f") && Avx512WantedByEnvironment();
   return available;
 }
 #endif
-
 
 ProfileMaxima WalkInteriorProfile(const ProfileWalk& w) {
   if (Avx2WalkAvailable() && SimdSwitch().load(std::memory_order_relaxed)) {

@@ -27,11 +27,11 @@ namespace uavrelay::internal {
 struct ProfileWalk {
   const float* elevation = nullptr;  // cells x cells, row-major
   int cells = 0;
-  double inv_cell = 0.0;      // 1 / cell size, 1/m
-  double x0 = 0.0, y0 = 0.0;  // transmitter, m
-  double dx = 0.0, dy = 0.0;  // receiver - transmitter, m
-  double d = 0.0;             // horizontal distance, m
-  int segments = 0;           // >= 2
+  double inv_cell = 0.0;        // 1 / cell size, 1/m
+  double x0 = 0.0, y0 = 0.0;    // transmitter, m
+  double dx = 0.0, dy = 0.0;    // receiver - transmitter, m
+  double d = 0.0;               // horizontal distance, m
+  int segments = 0;             // >= 2
   double hts = 0.0, hrs = 0.0;  // antenna heights above sea level, m
   double inv_2ka = 0.0;         // 1 / (2 k a), 1/m
   const double* inv = nullptr;  // inv[k] = 1 / k for k = 1 .. segments
@@ -39,9 +39,9 @@ struct ProfileWalk {
   // Derived by PrepareWalk (or the row kernel, with the same operations).
   // Point k lies at grid coordinates (u0 + k du, v0 + k dv), in cells from
   // the first cell centre, and at d_k = k dstep from the transmitter.
-  double m_over_d = 0.0;  // segments / d
-  double slope = 0.0;     // (hrs - hts) / d
-  double dstep = 0.0;     // d / segments, as (1 / segments) d
+  double m_over_d = 0.0;      // segments / d
+  double slope = 0.0;         // (hrs - hts) / d
+  double dstep = 0.0;         // d / segments, as (1 / segments) d
   double u0 = 0.0, v0 = 0.0;  // x0 / cell - 1/2, y0 / cell - 1/2
   double du = 0.0, dv = 0.0;  // (dx / segments) / cell, (dy / segments) / cell
 };

@@ -39,27 +39,27 @@ inline __m256d GatherPd(const double* base, __m128i index) {
 }
 
 inline __m256i GatherPairs(const long long* base, __m128i index) {
-  return _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), base, index,
-                                     _mm256_set1_epi64x(-1), 4);
+  return _mm256_mask_i32gather_epi64(_mm256_setzero_si256(), base, index, _mm256_set1_epi64x(-1),
+                                     4);
 }
 
 // Terrain::GroundAt's bilinear step, four lanes: e0 + fu (e1 - e0) along
 // both rows (the differences in float), then along fv, from the gathered
 // pairs of cell `index` (row0, row1 as in Avx2Terrain).
-inline __m256d BilinearAvx2(const long long* row0, const long long* row1, __m128i index,
-                            __m256d fu, __m256d fv) {
+inline __m256d BilinearAvx2(const long long* row0, const long long* row1, __m128i index, __m256d fu,
+                            __m256d fv) {
   // (e[idx], e[idx + 1]) pairs -> (e[idx] x 4, e[idx + 1] x 4).
   const __m256i deinterleave = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
-  const __m256 p0 = _mm256_permutevar8x32_ps(
-      _mm256_castsi256_ps(GatherPairs(row0, index)), deinterleave);
-  const __m256 p1 = _mm256_permutevar8x32_ps(
-      _mm256_castsi256_ps(GatherPairs(row1, index)), deinterleave);
+  const __m256 p0 =
+      _mm256_permutevar8x32_ps(_mm256_castsi256_ps(GatherPairs(row0, index)), deinterleave);
+  const __m256 p1 =
+      _mm256_permutevar8x32_ps(_mm256_castsi256_ps(GatherPairs(row1, index)), deinterleave);
   const __m128 a0 = _mm256_castps256_ps128(p0), b0 = _mm256_extractf128_ps(p0, 1);
   const __m128 a1 = _mm256_castps256_ps128(p1), b1 = _mm256_extractf128_ps(p1, 1);
-  const __m256d top = _mm256_add_pd(
-      _mm256_cvtps_pd(a0), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b0, a0))));
-  const __m256d bottom = _mm256_add_pd(
-      _mm256_cvtps_pd(a1), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b1, a1))));
+  const __m256d top =
+      _mm256_add_pd(_mm256_cvtps_pd(a0), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b0, a0))));
+  const __m256d bottom =
+      _mm256_add_pd(_mm256_cvtps_pd(a1), _mm256_mul_pd(fu, _mm256_cvtps_pd(_mm_sub_ps(b1, a1))));
   return _mm256_add_pd(top, _mm256_mul_pd(fv, _mm256_sub_pd(bottom, top)));
 }
 
@@ -96,12 +96,10 @@ inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) 
       kv = _mm256_setr_pd(k, k + 1, k + 2, k + 3);
       inv_k = _mm256_loadu_pd(w.inv + k);
       // inv[segments - k - 3 .. segments - k], reversed to lanes k .. k + 3.
-      inv_rest = _mm256_permute4x64_pd(_mm256_loadu_pd(w.inv + (w.segments - k - 3)),
-                                       0x1B);
+      inv_rest = _mm256_permute4x64_pd(_mm256_loadu_pd(w.inv + (w.segments - k - 3)), 0x1B);
     } else {
       const __m128i lanes = _mm_min_epi32(
-          _mm_add_epi32(_mm_set1_epi32(k), _mm_setr_epi32(0, 1, 2, 3)),
-          _mm_set1_epi32(last));
+          _mm_add_epi32(_mm_set1_epi32(k), _mm_setr_epi32(0, 1, 2, 3)), _mm_set1_epi32(last));
       kv = _mm256_cvtepi32_pd(lanes);
       inv_k = GatherPd(w.inv, lanes);
       inv_rest = GatherPd(w.inv, _mm_sub_epi32(_mm_set1_epi32(w.segments), lanes));
@@ -117,14 +115,13 @@ inline ProfileMaxima WalkAvx2(const Avx2Terrain& terrain, const ProfileWalk& w) 
     const __m256d fv = _mm256_sub_pd(v, _mm256_cvtepi32_pd(i));
     const __m128i index = _mm_add_epi32(_mm_mullo_epi32(i, terrain.cells), j);
     const __m256d ground = BilinearAvx2(terrain.row0, terrain.row1, index, fu, fv);
-    const __m256d h = _mm256_add_pd(
-        ground, _mm256_mul_pd(_mm256_mul_pd(dk, _mm256_sub_pd(v_d, dk)), v_inv_2ka));
+    const __m256d h =
+        _mm256_add_pd(ground, _mm256_mul_pd(_mm256_mul_pd(dk, _mm256_sub_pd(v_d, dk)), v_inv_2ka));
     const __m256d q1 = _mm256_mul_pd(v_m_over_d, inv_k);
     const __m256d q2 = _mm256_mul_pd(v_m_over_d, inv_rest);
-    const __m256d e =
-        _mm256_sub_pd(h, _mm256_add_pd(v_hts, _mm256_mul_pd(v_slope, dk)));
-    const __m256d kk = _mm256_mul_pd(
-        _mm256_mul_pd(_mm256_mul_pd(e, _mm256_and_pd(e, v_abs)), q1), q2);
+    const __m256d e = _mm256_sub_pd(h, _mm256_add_pd(v_hts, _mm256_mul_pd(v_slope, dk)));
+    const __m256d kk =
+        _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(e, _mm256_and_pd(e, v_abs)), q1), q2);
     // max_pd(a, b) = a > b ? a : b, the scalar walk's comparison.
     key = _mm256_max_pd(kk, key);
     if (w.bullington) {

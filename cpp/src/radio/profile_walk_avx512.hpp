@@ -27,8 +27,8 @@ struct Avx512Terrain {
         clamp(_mm256_set1_epi32(cells - 2)),
         cells(_mm256_set1_epi32(cells)) {}
   const float* quads;  // CornerQuads(terrain), or nullptr: gather from the rows
-  const float* row0;  // gathered 8 bytes = (e[idx], e[idx + 1])
-  const float* row1;  // the same one row down
+  const float* row0;   // gathered 8 bytes = (e[idx], e[idx + 1])
+  const float* row1;   // the same one row down
   __m512d inv_cell;
   __m512d max_index;
   __m256i clamp;
@@ -111,24 +111,21 @@ inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk&
     const __m256 b0 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p0), 1));
     const __m256 a1 = _mm512_castps512_ps256(p1);
     const __m256 b1 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p1), 1));
-    const __m512d top = _mm512_add_pd(
-        _mm512_cvtps_pd(a0), _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b0, a0))));
-    const __m512d bottom = _mm512_add_pd(
-        _mm512_cvtps_pd(a1), _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b1, a1))));
+    const __m512d top = _mm512_add_pd(_mm512_cvtps_pd(a0),
+                                      _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b0, a0))));
+    const __m512d bottom = _mm512_add_pd(_mm512_cvtps_pd(a1),
+                                         _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b1, a1))));
     const __m512d ground = _mm512_add_pd(top, _mm512_mul_pd(fv, _mm512_sub_pd(bottom, top)));
-    const __m512d h = _mm512_add_pd(
-        ground, _mm512_mul_pd(_mm512_mul_pd(dk, _mm512_sub_pd(v_d, dk)), v_inv_2ka));
+    const __m512d h =
+        _mm512_add_pd(ground, _mm512_mul_pd(_mm512_mul_pd(dk, _mm512_sub_pd(v_d, dk)), v_inv_2ka));
     const __m512d q1 = _mm512_mul_pd(v_m_over_d, inv_k);
     const __m512d q2 = _mm512_mul_pd(v_m_over_d, inv_rest);
     const __m512d e = _mm512_sub_pd(h, _mm512_add_pd(v_hts, _mm512_mul_pd(v_slope, dk)));
-    const __m512d kk =
-        _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(e, _mm512_abs_pd(e)), q1), q2);
+    const __m512d kk = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(e, _mm512_abs_pd(e)), q1), q2);
     key = _mm512_mask_max_pd(key, live, kk, key);
     if (w.bullington) {
-      s_tim = _mm512_mask_max_pd(s_tim, live, _mm512_mul_pd(_mm512_sub_pd(h, v_hts), q1),
-                                 s_tim);
-      s_rim = _mm512_mask_max_pd(s_rim, live, _mm512_mul_pd(_mm512_sub_pd(h, v_hrs), q2),
-                                 s_rim);
+      s_tim = _mm512_mask_max_pd(s_tim, live, _mm512_mul_pd(_mm512_sub_pd(h, v_hts), q1), s_tim);
+      s_rim = _mm512_mask_max_pd(s_rim, live, _mm512_mul_pd(_mm512_sub_pd(h, v_hrs), q2), s_rim);
     }
   }
   ProfileMaxima m;

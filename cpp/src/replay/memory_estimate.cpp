@@ -19,7 +19,7 @@ std::uint64_t NextPowerOfTwo(std::uint64_t n) {
   return p;
 }
 
-constexpr std::uint64_t kCopiesPerParameter = 5;    // params, grads, m, v, target
+constexpr std::uint64_t kCopiesPerParameter = 5;  // params, grads, m, v, target
 
 }  // namespace
 

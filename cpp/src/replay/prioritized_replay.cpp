@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
-#include "uavrelay/io/byte_stream.hpp"
 #include "replay/replay_random.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -21,8 +21,7 @@ constexpr double kMaxAlpha = 10.0;
 
 void RequireUnit(const char* field, double v) {
   if (!(v >= 0.0 && v <= 1.0)) {
-    throw std::invalid_argument(std::string(field) + ": must be in [0, 1], got " +
-                                FormatValue(v));
+    throw std::invalid_argument(std::string(field) + ": must be in [0, 1], got " + FormatValue(v));
   }
 }
 
@@ -33,23 +32,20 @@ void RequireUnit(const char* field, double v) {
 double BetaSchedule::Value(std::int64_t t) const {
   if (steps <= 0 || t >= steps) return beta_final;
   if (t <= 0) return beta0;
-  return beta0 + (beta_final - beta0) * (static_cast<double>(t) /
-                                         static_cast<double>(steps));
+  return beta0 + (beta_final - beta0) * (static_cast<double>(t) / static_cast<double>(steps));
 }
 
 void BetaSchedule::Validate() const {
   RequireUnit("beta.beta0", beta0);
   RequireUnit("beta.beta_final", beta_final);
   if (steps < 0) {
-    throw std::invalid_argument("beta.steps: must be >= 0, got " +
-                                std::to_string(steps));
+    throw std::invalid_argument("beta.steps: must be >= 0, got " + std::to_string(steps));
   }
 }
 
 void PrioritizedReplayOptions::Validate() const {
   if (!(alpha >= 0.0 && alpha <= kMaxAlpha)) {
-    throw std::invalid_argument("alpha: must be in [0, 10], got " +
-                                FormatValue(alpha));
+    throw std::invalid_argument("alpha: must be in [0, 10], got " + FormatValue(alpha));
   }
   RequirePositive("epsilon", epsilon);
   beta.Validate();
@@ -57,25 +53,20 @@ void PrioritizedReplayOptions::Validate() const {
 
 // ---- memory -------------------------------------------------------------------
 
-PrioritizedReplayMemory::PrioritizedReplayMemory(
-    const ReplayOptions& options, const PrioritizedReplayOptions& prioritized)
-    : ReplayMemory(options),
-      prioritized_(prioritized),
-      tree_(options.capacity) {
+PrioritizedReplayMemory::PrioritizedReplayMemory(const ReplayOptions& options,
+                                                 const PrioritizedReplayOptions& prioritized)
+    : ReplayMemory(options), prioritized_(prioritized), tree_(options.capacity) {
   prioritized_.Validate();
 }
 
-PrioritizedReplayMemory::PrioritizedReplayMemory(
-    ReplayMemory&& storage, const PrioritizedReplayOptions& prioritized)
-    : ReplayMemory(std::move(storage)),
-      prioritized_(prioritized),
-      tree_(options().capacity) {
+PrioritizedReplayMemory::PrioritizedReplayMemory(ReplayMemory&& storage,
+                                                 const PrioritizedReplayOptions& prioritized)
+    : ReplayMemory(std::move(storage)), prioritized_(prioritized), tree_(options().capacity) {
   prioritized_.Validate();
 }
 
 double PrioritizedReplayMemory::PriorityOf(double td_error) const {
-  const double p =
-      std::pow(std::abs(td_error) + prioritized_.epsilon, prioritized_.alpha);
+  const double p = std::pow(std::abs(td_error) + prioritized_.epsilon, prioritized_.alpha);
   return std::clamp(p, kMinPriority, kMaxPriority);
 }
 
@@ -94,8 +85,7 @@ void PrioritizedReplayMemory::AfterWrite(std::int64_t a) {
   }
 }
 
-void PrioritizedReplayMemory::Sample(int batch, std::mt19937_64& rng,
-                                     ReplayBatch& out) {
+void PrioritizedReplayMemory::Sample(int batch, std::mt19937_64& rng, ReplayBatch& out) {
   const std::int64_t n = CheckBatch(batch);
   out.Resize(batch, options());
   const double total = tree_.Total();
@@ -109,8 +99,7 @@ void PrioritizedReplayMemory::Sample(int batch, std::mt19937_64& rng,
     const std::int64_t slot = tree_.Find(u);
     const std::int64_t a = AbsoluteOf(slot);
     if (!IsSampleable(a)) {
-      throw std::logic_error("PrioritizedReplayMemory: slot " +
-                             std::to_string(slot) +
+      throw std::logic_error("PrioritizedReplayMemory: slot " + std::to_string(slot) +
                              " has a priority but no sampleable transition");
     }
     Gather(a, b, out);
@@ -124,8 +113,7 @@ void PrioritizedReplayMemory::Sample(int batch, std::mt19937_64& rng,
   ++sample_calls_;
 }
 
-void PrioritizedReplayMemory::UpdatePriorities(const std::int64_t* indices,
-                                               const float* td_errors,
+void PrioritizedReplayMemory::UpdatePriorities(const std::int64_t* indices, const float* td_errors,
                                                std::size_t n) {
   // Validate everything first (ReplayMemory's checks), then keep the live
   // indices with their largest |delta|.
@@ -134,8 +122,7 @@ void PrioritizedReplayMemory::UpdatePriorities(const std::int64_t* indices,
   for (std::size_t i = 0; i < n; ++i) {
     const bool alive = CheckIndex(indices[i]);
     if (!std::isfinite(td_errors[i])) {
-      throw std::invalid_argument("td_errors[" + std::to_string(i) +
-                                  "]: must be finite, got " +
+      throw std::invalid_argument("td_errors[" + std::to_string(i) + "]: must be finite, got " +
                                   FormatValue(td_errors[i]));
     }
     if (alive) live.emplace_back(indices[i], std::abs(td_errors[i]));
@@ -184,9 +171,8 @@ PrioritizedReplayMemory PrioritizedReplayMemory::LoadBody(ByteReader& in) {
   m.sample_calls_ = in.I64("per sample_calls");
   if (!(m.max_priority_ >= kMinPriority && m.max_priority_ <= kMaxPriority) ||
       m.sample_calls_ < 0) {
-    in.Fail("bad prioritized replay counters (max priority " +
-            FormatValue(m.max_priority_) + ", sample calls " +
-            std::to_string(m.sample_calls_) + ")");
+    in.Fail("bad prioritized replay counters (max priority " + FormatValue(m.max_priority_) +
+            ", sample calls " + std::to_string(m.sample_calls_) + ")");
   }
   const std::int64_t held = std::min(m.steps_written(), m.options().capacity);
   std::vector<double> leaves(static_cast<std::size_t>(held));
@@ -194,11 +180,9 @@ PrioritizedReplayMemory PrioritizedReplayMemory::LoadBody(ByteReader& in) {
   for (std::int64_t s = 0; s < held; ++s) {
     const double p = leaves[s];
     const bool sampleable = m.IsSampleable(m.AbsoluteOf(s));
-    const bool ok = sampleable ? (p >= kMinPriority && p <= m.max_priority_)
-                               : p == 0.0;
+    const bool ok = sampleable ? (p >= kMinPriority && p <= m.max_priority_) : p == 0.0;
     if (!ok) {
-      in.Fail("bad priority " + FormatValue(p) + " at replay slot " +
-              std::to_string(s));
+      in.Fail("bad priority " + FormatValue(p) + " at replay slot " + std::to_string(s));
     }
     m.tree_.Set(s, p);
   }

@@ -18,19 +18,16 @@ constexpr int kMaxDim = 1 << 16;
 constexpr std::int64_t kMaxFloatsPerSlot = std::int64_t{1} << 24;
 constexpr std::int64_t kMaxTotalBytes = std::int64_t{1} << 40;
 
-void RequireRange(const char* field, std::int64_t value, std::int64_t lo,
-                  std::int64_t hi) {
+void RequireRange(const char* field, std::int64_t value, std::int64_t lo, std::int64_t hi) {
   if (value < lo || value > hi) {
-    throw std::invalid_argument(std::string(field) + ": must be in [" +
-                                std::to_string(lo) + ", " + std::to_string(hi) +
-                                "], got " + std::to_string(value));
+    throw std::invalid_argument(std::string(field) + ": must be in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got " + std::to_string(value));
   }
 }
 
 // Throws std::invalid_argument naming `what` and the first non-finite
 // element of data[0..n) (read with the given row layout).
-void RequireFiniteArray(const char* what, const float* data, int rows,
-                        int cols, int stride) {
+void RequireFiniteArray(const char* what, const float* data, int rows, int cols, int stride) {
   if (data == nullptr && rows * cols > 0) {
     throw std::invalid_argument(std::string(what) + ": null pointer");
   }
@@ -38,9 +35,9 @@ void RequireFiniteArray(const char* what, const float* data, int rows,
     const float* row = data + static_cast<std::ptrdiff_t>(r) * stride;
     for (int c = 0; c < cols; ++c) {
       if (!std::isfinite(row[c])) {
-        throw std::invalid_argument(
-            std::string(what) + ": element " + std::to_string(r * cols + c) +
-            " must be finite, got " + FormatValue(row[c]));
+        throw std::invalid_argument(std::string(what) + ": element " +
+                                    std::to_string(r * cols + c) + " must be finite, got " +
+                                    FormatValue(row[c]));
       }
     }
   }
@@ -60,23 +57,21 @@ void ReplayOptions::Validate() const {
   const std::int64_t floats = std::int64_t{map_rows} * frame_cols;
   if (floats > kMaxFloatsPerSlot) {
     throw std::invalid_argument(
-        "map_rows * frame_cols: must be <= " + std::to_string(kMaxFloatsPerSlot) +
-        ", got " + std::to_string(floats));
+        "map_rows * frame_cols: must be <= " + std::to_string(kMaxFloatsPerSlot) + ", got " +
+        std::to_string(floats));
   }
-  const std::int64_t slot_bytes =
-      4 * (floats + vector_size + action_size + 1) + 2;
+  const std::int64_t slot_bytes = 4 * (floats + vector_size + action_size + 1) + 2;
   if (capacity > kMaxTotalBytes / slot_bytes) {
-    throw std::invalid_argument(
-        "capacity: " + std::to_string(capacity) + " slots of " +
-        std::to_string(slot_bytes) + " bytes exceed " +
-        std::to_string(kMaxTotalBytes) + " bytes");
+    throw std::invalid_argument("capacity: " + std::to_string(capacity) + " slots of " +
+                                std::to_string(slot_bytes) + " bytes exceed " +
+                                std::to_string(kMaxTotalBytes) + " bytes");
   }
 }
 
 bool ReplayOptions::operator==(const ReplayOptions& o) const {
-  return capacity == o.capacity && map_rows == o.map_rows &&
-         frame_cols == o.frame_cols && stack_depth == o.stack_depth &&
-         vector_size == o.vector_size && action_size == o.action_size;
+  return capacity == o.capacity && map_rows == o.map_rows && frame_cols == o.frame_cols &&
+         stack_depth == o.stack_depth && vector_size == o.vector_size &&
+         action_size == o.action_size;
 }
 
 void ReplayBatch::Resize(int batch, const ReplayOptions& o) {
@@ -117,59 +112,51 @@ void ReplayMemory::AddFirstObservation(const float* map, const float* vector) {
   const ReplayOptions& o = options_;
   if (map == nullptr) throw std::invalid_argument("map: null pointer");
   const float* newest = map + (o.stack_depth - 1) * o.frame_cols;
-  RequireFiniteArray("map (newest frame)", newest, o.map_rows, o.frame_cols,
-                     o.map_cols());
+  RequireFiniteArray("map (newest frame)", newest, o.map_rows, o.frame_cols, o.map_cols());
   RequireFiniteArray("vector", vector, 1, o.vector_size, o.vector_size);
   Write(newest, vector, nullptr, 0.0f, false, true, o.map_cols());
 }
 
-void ReplayMemory::Add(const float* action, float reward, bool terminal,
-                       const float* next_frame, const float* next_vector) {
+void ReplayMemory::Add(const float* action, float reward, bool terminal, const float* next_frame,
+                       const float* next_vector) {
   const ReplayOptions& o = options_;
   RequireOpenEpisode();
   RequireFiniteArray("action", action, 1, o.action_size, o.action_size);
   if (!std::isfinite(reward)) {
-    throw std::invalid_argument("reward: must be finite, got " +
-                                FormatValue(reward));
+    throw std::invalid_argument("reward: must be finite, got " + FormatValue(reward));
   }
-  RequireFiniteArray("next_frame", next_frame, o.map_rows, o.frame_cols,
-                     o.frame_cols);
-  RequireFiniteArray("next_vector", next_vector, 1, o.vector_size,
-                     o.vector_size);
+  RequireFiniteArray("next_frame", next_frame, o.map_rows, o.frame_cols, o.frame_cols);
+  RequireFiniteArray("next_vector", next_vector, 1, o.vector_size, o.vector_size);
   Write(next_frame, next_vector, action, reward, terminal, false, o.frame_cols);
 }
 
-void ReplayMemory::AddObservation(const float* action, float reward,
-                                  bool terminal, const float* next_map,
-                                  const float* next_vector) {
+void ReplayMemory::AddObservation(const float* action, float reward, bool terminal,
+                                  const float* next_map, const float* next_vector) {
   const ReplayOptions& o = options_;
   RequireOpenEpisode();
   if (next_map == nullptr) throw std::invalid_argument("next_map: null pointer");
   const float* newest = next_map + (o.stack_depth - 1) * o.frame_cols;
   RequireFiniteArray("action", action, 1, o.action_size, o.action_size);
   if (!std::isfinite(reward)) {
-    throw std::invalid_argument("reward: must be finite, got " +
-                                FormatValue(reward));
+    throw std::invalid_argument("reward: must be finite, got " + FormatValue(reward));
   }
-  RequireFiniteArray("next_map (newest frame)", newest, o.map_rows,
-                     o.frame_cols, o.map_cols());
-  RequireFiniteArray("next_vector", next_vector, 1, o.vector_size,
-                     o.vector_size);
+  RequireFiniteArray("next_map (newest frame)", newest, o.map_rows, o.frame_cols, o.map_cols());
+  RequireFiniteArray("next_vector", next_vector, 1, o.vector_size, o.vector_size);
   Write(newest, next_vector, action, reward, terminal, false, o.map_cols());
 }
 
 void ReplayMemory::RequireShape(const Observation& obs, const char* name) const {
   const ReplayOptions& o = options_;
   if (obs.map.rows() != o.map_rows || obs.map.cols() != o.map_cols()) {
-    throw std::invalid_argument(
-        std::string(name) + ".map: shape " + std::to_string(obs.map.rows()) +
-        " x " + std::to_string(obs.map.cols()) + ", expected " +
-        std::to_string(o.map_rows) + " x " + std::to_string(o.map_cols()));
+    throw std::invalid_argument(std::string(name) + ".map: shape " +
+                                std::to_string(obs.map.rows()) + " x " +
+                                std::to_string(obs.map.cols()) + ", expected " +
+                                std::to_string(o.map_rows) + " x " + std::to_string(o.map_cols()));
   }
   if (obs.vector.size() != static_cast<std::size_t>(o.vector_size)) {
     throw std::invalid_argument(std::string(name) + ".vector: size " +
-                                std::to_string(obs.vector.size()) +
-                                ", expected " + std::to_string(o.vector_size));
+                                std::to_string(obs.vector.size()) + ", expected " +
+                                std::to_string(o.vector_size));
   }
 }
 
@@ -178,8 +165,7 @@ void ReplayMemory::AddFirst(const Observation& first) {
   AddFirstObservation(first.map.data(), first.vector.data());
 }
 
-void ReplayMemory::Add(const float* action, float reward, bool terminal,
-                       const Observation& next) {
+void ReplayMemory::Add(const float* action, float reward, bool terminal, const Observation& next) {
   RequireOpenEpisode();
   RequireShape(next, "next observation");
   AddObservation(action, reward, terminal, next.map.data(), next.vector.data());
@@ -187,18 +173,16 @@ void ReplayMemory::Add(const float* action, float reward, bool terminal,
 
 void ReplayMemory::RequireOpenEpisode() const {
   if (!can_add_) {
-    throw std::logic_error(
-        written_ == 0
-            ? "ReplayMemory::Add: no episode is open; call AddFirst with the "
-              "reset observation first"
-            : "ReplayMemory::Add: the last step was terminal; call AddFirst "
-              "to start the next episode");
+    throw std::logic_error(written_ == 0
+                               ? "ReplayMemory::Add: no episode is open; call AddFirst with the "
+                                 "reset observation first"
+                               : "ReplayMemory::Add: the last step was terminal; call AddFirst "
+                                 "to start the next episode");
   }
 }
 
-void ReplayMemory::Write(const float* frame, const float* vector,
-                         const float* action, float reward, bool terminal,
-                         bool start, int frame_stride) {
+void ReplayMemory::Write(const float* frame, const float* vector, const float* action, float reward,
+                         bool terminal, bool start, int frame_stride) {
   const ReplayOptions& o = options_;
   const std::int64_t slot = SlotOf(written_);
   if (held_ == o.capacity) {
@@ -208,13 +192,11 @@ void ReplayMemory::Write(const float* frame, const float* vector,
   }
   float* dst = frames_.data() + slot * o.frame_size();
   for (int r = 0; r < o.map_rows; ++r) {
-    std::memcpy(dst + r * o.frame_cols,
-                frame + static_cast<std::ptrdiff_t>(r) * frame_stride,
+    std::memcpy(dst + r * o.frame_cols, frame + static_cast<std::ptrdiff_t>(r) * frame_stride,
                 sizeof(float) * o.frame_cols);
   }
   if (o.vector_size > 0) {
-    std::memcpy(vectors_.data() + slot * o.vector_size, vector,
-                sizeof(float) * o.vector_size);
+    std::memcpy(vectors_.data() + slot * o.vector_size, vector, sizeof(float) * o.vector_size);
   }
   float* act = actions_.data() + slot * o.action_size;
   if (action != nullptr) {
@@ -294,20 +276,16 @@ void ReplayMemory::Gather(std::int64_t a, int b, ReplayBatch& out) const {
   StackSources(a - 1, src);
   CopyStack(src, out.maps.data() + static_cast<std::size_t>(b) * o.map_size());
   StackSources(a, src);
-  CopyStack(src,
-            out.next_maps.data() + static_cast<std::size_t>(b) * o.map_size());
+  CopyStack(src, out.next_maps.data() + static_cast<std::size_t>(b) * o.map_size());
   const std::int64_t s = SlotOf(a - 1), n = SlotOf(a);
   if (o.vector_size > 0) {
     std::memcpy(out.vectors.data() + static_cast<std::size_t>(b) * o.vector_size,
-                vectors_.data() + s * o.vector_size,
-                sizeof(float) * o.vector_size);
-    std::memcpy(
-        out.next_vectors.data() + static_cast<std::size_t>(b) * o.vector_size,
-        vectors_.data() + n * o.vector_size, sizeof(float) * o.vector_size);
+                vectors_.data() + s * o.vector_size, sizeof(float) * o.vector_size);
+    std::memcpy(out.next_vectors.data() + static_cast<std::size_t>(b) * o.vector_size,
+                vectors_.data() + n * o.vector_size, sizeof(float) * o.vector_size);
   }
   std::memcpy(out.actions.data() + static_cast<std::size_t>(b) * o.action_size,
-              actions_.data() + n * o.action_size,
-              sizeof(float) * o.action_size);
+              actions_.data() + n * o.action_size, sizeof(float) * o.action_size);
   out.rewards[b] = rewards_[n];
   out.dones[b] = terminal_[n] ? 1.0f : 0.0f;
   out.indices[b] = a;
@@ -318,12 +296,10 @@ void ReplayMemory::Gather(std::int64_t a, int b, ReplayBatch& out) const {
 std::int64_t ReplayMemory::CheckBatch(int batch) const {
   const std::int64_t n = size();
   if (n == 0) {
-    throw std::logic_error(
-        "ReplayMemory::Sample: the memory holds no transition to sample");
+    throw std::logic_error("ReplayMemory::Sample: the memory holds no transition to sample");
   }
   if (batch < 1 || batch > n) {
-    throw std::invalid_argument("batch: must be in [1, size() = " +
-                                std::to_string(n) + "], got " +
+    throw std::invalid_argument("batch: must be in [1, size() = " + std::to_string(n) + "], got " +
                                 std::to_string(batch));
   }
   return n;
@@ -336,8 +312,8 @@ void ReplayMemory::Sample(int batch, std::mt19937_64& rng, ReplayBatch& out) {
   for (int b = 0; b < batch; ++b) {
     std::int64_t a;
     do {  // rejection keeps the draw uniform over sampleable transitions
-      a = lo + static_cast<std::int64_t>(internal::UniformIndex(
-                   rng, static_cast<std::uint64_t>(held_)));
+      a = lo +
+          static_cast<std::int64_t>(internal::UniformIndex(rng, static_cast<std::uint64_t>(held_)));
     } while (!IsSampleable(a));
     Gather(a, b, out);
     out.weights[b] = 1.0f;
@@ -346,9 +322,8 @@ void ReplayMemory::Sample(int batch, std::mt19937_64& rng, ReplayBatch& out) {
 
 bool ReplayMemory::CheckIndex(std::int64_t a) const {
   if (a < 0 || a >= written_) {
-    throw std::out_of_range("index: must be in [0, steps_written() = " +
-                            std::to_string(written_) + "), got " +
-                            std::to_string(a));
+    throw std::out_of_range("index: must be in [0, steps_written() = " + std::to_string(written_) +
+                            "), got " + std::to_string(a));
   }
   if (a < oldest()) return false;  // overwritten since it was sampled
   if (start_[SlotOf(a)]) {
@@ -358,13 +333,12 @@ bool ReplayMemory::CheckIndex(std::int64_t a) const {
   return IsSampleable(a);  // false: its history was overwritten
 }
 
-void ReplayMemory::UpdatePriorities(const std::int64_t* indices,
-                                    const float* td_errors, std::size_t n) {
+void ReplayMemory::UpdatePriorities(const std::int64_t* indices, const float* td_errors,
+                                    std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     CheckIndex(indices[i]);
     if (!std::isfinite(td_errors[i])) {
-      throw std::invalid_argument("td_errors[" + std::to_string(i) +
-                                  "]: must be finite, got " +
+      throw std::invalid_argument("td_errors[" + std::to_string(i) + "]: must be finite, got " +
                                   FormatValue(td_errors[i]));
     }
   }
@@ -373,9 +347,8 @@ void ReplayMemory::UpdatePriorities(const std::int64_t* indices,
 void ReplayMemory::UpdatePriorities(const std::vector<std::int64_t>& indices,
                                     const std::vector<float>& td_errors) {
   if (indices.size() != td_errors.size()) {
-    throw std::invalid_argument(
-        "td_errors: size " + std::to_string(td_errors.size()) +
-        " differs from indices size " + std::to_string(indices.size()));
+    throw std::invalid_argument("td_errors: size " + std::to_string(td_errors.size()) +
+                                " differs from indices size " + std::to_string(indices.size()));
   }
   UpdatePriorities(indices.data(), td_errors.data(), indices.size());
 }
@@ -386,8 +359,8 @@ std::size_t ReplayMemory::BytesPerTransition() const { return options_.bytes_per
 
 std::size_t ReplayMemory::NaiveBytesPerTransition() const {
   const ReplayOptions& o = options_;
-  return 2 * sizeof(float) * (o.map_size() + o.vector_size) +
-         sizeof(float) * (o.action_size + 1) + sizeof(std::uint8_t);
+  return 2 * sizeof(float) * (o.map_size() + o.vector_size) + sizeof(float) * (o.action_size + 1) +
+         sizeof(std::uint8_t);
 }
 
 }  // namespace uavrelay::rl

@@ -54,8 +54,8 @@ std::uint32_t ReplayMemory::ReadKind(ByteReader& in) {
   }
   const std::uint32_t version = in.U32("replay format version");
   if (version != kFormatVersion) {
-    in.Fail("replay memory format version " + std::to_string(version) +
-            ", this library reads " + std::to_string(kFormatVersion));
+    in.Fail("replay memory format version " + std::to_string(version) + ", this library reads " +
+            std::to_string(kFormatVersion));
   }
   const std::uint32_t kind = in.U32("replay kind");
   if (kind != kUniformKind && kind != kPrioritizedKind) {
@@ -99,8 +99,7 @@ ReplayMemory ReplayMemory::LoadStorage(ByteReader& in) {
   // Consistency: flags 0/1, starts never terminal, finite values, and a
   // terminal step always followed by an episode start.
   for (std::size_t i = 0; i < n; ++i) {
-    if (m.terminal_[i] > 1 || m.start_[i] > 1 ||
-        (m.start_[i] && m.terminal_[i])) {
+    if (m.terminal_[i] > 1 || m.start_[i] > 1 || (m.start_[i] && m.terminal_[i])) {
       in.Fail("bad replay flags at slot " + std::to_string(i));
     }
     if (!std::isfinite(m.rewards_[i])) {
@@ -109,17 +108,14 @@ ReplayMemory ReplayMemory::LoadStorage(ByteReader& in) {
     if (!m.start_[i]) ++m.non_start_;
   }
   auto all_finite = [](const std::vector<float>& v) {
-    return std::all_of(v.begin(), v.end(),
-                       [](float x) { return std::isfinite(x); });
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
   };
-  if (!all_finite(m.frames_) || !all_finite(m.vectors_) ||
-      !all_finite(m.actions_)) {
+  if (!all_finite(m.frames_) || !all_finite(m.vectors_) || !all_finite(m.actions_)) {
     in.Fail("non-finite values in the replay memory");
   }
   for (std::int64_t a = m.oldest(); a + 1 < written; ++a) {
     if (m.terminal_[m.SlotOf(a)] && !m.start_[m.SlotOf(a + 1)]) {
-      in.Fail("replay step " + std::to_string(a + 1) +
-              " continues a terminated episode");
+      in.Fail("replay step " + std::to_string(a + 1) + " continues a terminated episode");
     }
   }
   if (written > 0) {
@@ -131,8 +127,9 @@ ReplayMemory ReplayMemory::LoadStorage(ByteReader& in) {
 
 ReplayMemory ReplayMemory::Load(ByteReader& in) {
   if (ReadKind(in) != kUniformKind) {
-    in.Fail("the replay memory is prioritized; load it as "
-            "PrioritizedReplayMemory");
+    in.Fail(
+        "the replay memory is prioritized; load it as "
+        "PrioritizedReplayMemory");
   }
   return LoadStorage(in);
 }

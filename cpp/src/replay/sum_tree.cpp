@@ -17,9 +17,8 @@ constexpr std::int64_t kMaxCapacity = std::int64_t{1} << 34;
 
 SumTree::SumTree(std::int64_t capacity) : capacity_(capacity) {
   if (capacity < 1 || capacity > kMaxCapacity) {
-    throw std::invalid_argument("capacity: must be in [1, " +
-                                std::to_string(kMaxCapacity) + "], got " +
-                                std::to_string(capacity));
+    throw std::invalid_argument("capacity: must be in [1, " + std::to_string(kMaxCapacity) +
+                                "], got " + std::to_string(capacity));
   }
   leaves_ = 1;
   while (leaves_ < capacity) leaves_ *= 2;
@@ -29,14 +28,12 @@ SumTree::SumTree(std::int64_t capacity) : capacity_(capacity) {
 
 void SumTree::Set(std::int64_t index, double priority) {
   if (index < 0 || index >= capacity_) {
-    throw std::out_of_range("index: must be in [0, " +
-                            std::to_string(capacity_) + "), got " +
+    throw std::out_of_range("index: must be in [0, " + std::to_string(capacity_) + "), got " +
                             std::to_string(index));
   }
   if (!std::isfinite(priority) || priority < 0.0) {
     throw std::invalid_argument("priority of index " + std::to_string(index) +
-                                ": must be finite and >= 0, got " +
-                                FormatValue(priority));
+                                ": must be finite and >= 0, got " + FormatValue(priority));
   }
   std::int64_t j = leaves_ + index;
   sum_[j] = priority;
@@ -49,8 +46,7 @@ void SumTree::Set(std::int64_t index, double priority) {
 
 double SumTree::Get(std::int64_t index) const {
   if (index < 0 || index >= capacity_) {
-    throw std::out_of_range("index: must be in [0, " +
-                            std::to_string(capacity_) + "), got " +
+    throw std::out_of_range("index: must be in [0, " + std::to_string(capacity_) + "), got " +
                             std::to_string(index));
   }
   return sum_[leaves_ + index];
@@ -62,12 +58,10 @@ std::int64_t SumTree::Find(double prefix) const {
     throw std::logic_error("SumTree::Find: every priority is 0");
   }
   if (std::isnan(prefix) || prefix < 0.0) {
-    throw std::invalid_argument("prefix: must be >= 0, got " +
-                                FormatValue(prefix));
+    throw std::invalid_argument("prefix: must be >= 0, got " + FormatValue(prefix));
   }
   if (prefix > total) {
-    throw std::out_of_range("prefix: must be <= Total() = " +
-                            FormatValue(total) + ", got " +
+    throw std::out_of_range("prefix: must be <= Total() = " + FormatValue(total) + ", got " +
                             FormatValue(prefix));
   }
   // Invariant: sum_[j] > 0. Going left requires prefix < sum_[2j] (hence a

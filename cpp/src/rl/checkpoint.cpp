@@ -6,9 +6,9 @@
 #include <limits>
 #include <string>
 
+#include "uavrelay/error.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/file.hpp"
-#include "uavrelay/error.hpp"
 
 namespace uavrelay::rl {
 

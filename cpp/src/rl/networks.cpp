@@ -28,8 +28,9 @@ ConvMlp::ConvMlp(NetworkSpec spec) : spec_(std::move(spec)) {
   Require(s.output_size >= 1, "output_size", "must be >= 1, got " + std::to_string(s.output_size));
   Require(!s.conv_channels.empty() && s.conv_channels.size() == s.conv_kernels.size() &&
               s.conv_channels.size() == s.conv_strides.size(),
-          "agent.conv_channels", "conv_channels, conv_kernels and conv_strides must be "
-                                 "non-empty and of equal length");
+          "agent.conv_channels",
+          "conv_channels, conv_kernels and conv_strides must be "
+          "non-empty and of equal length");
   int h = s.rows, w = s.cols, c = 1;
   for (std::size_t i = 0; i < s.conv_channels.size(); ++i) {
     ConvGeometry g;

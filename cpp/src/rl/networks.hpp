@@ -32,20 +32,20 @@
 // +-1 / sqrt(fan_in).
 #pragma once
 
+#include <ATen/ATen.h>
+
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
 
-#include <ATen/ATen.h>
-
 namespace uavrelay::rl::internal {
 
 struct NetworkSpec {
-  int rows = 0, cols = 0;   // map image
-  int vector_size = 0;      // concatenated after the convolutions
-  int action_size = 0;      // a critic's action input; 0 for the actor
-  int output_size = 1;      // actor: action size; critic: 1
+  int rows = 0, cols = 0;  // map image
+  int vector_size = 0;     // concatenated after the convolutions
+  int action_size = 0;     // a critic's action input; 0 for the actor
+  int output_size = 1;     // actor: action size; critic: 1
   bool tanh_output = false;
   std::vector<int> conv_channels, conv_kernels, conv_strides, dense;
   float leaky_slope = 0.01f;
@@ -76,7 +76,7 @@ class ConvMlp {
   const NetworkSpec& spec() const { return spec_; }
   const std::vector<ConvGeometry>& convs() const { return convs_; }
   std::int64_t feature_size() const { return features_; }  // flattened convolutions
-  std::int64_t input_size() const {                         // dense-1 input
+  std::int64_t input_size() const {                        // dense-1 input
     return features_ + spec_.vector_size + spec_.action_size;
   }
   std::int64_t num_parameters() const { return num_parameters_; }

@@ -3,7 +3,11 @@
 // process's compute threads.
 #include "uavrelay/rl/td3.hpp"
 
+#include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 #include <dlfcn.h>
+#include <torch/csrc/autograd/autograd.h>
+#include <torch/optim/adam.h>
 
 #include <algorithm>
 #include <atomic>
@@ -15,15 +19,10 @@
 #include <stdexcept>
 #include <utility>
 
-#include <ATen/ATen.h>
-#include <ATen/Parallel.h>
-#include <torch/csrc/autograd/autograd.h>
-#include <torch/optim/adam.h>
-
 #include "rl/networks.hpp"
-#include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay::rl {
 
@@ -74,7 +73,8 @@ at::Tensor Input(const float* data, std::initializer_list<std::int64_t> shape) {
 std::vector<at::Tensor> Leaves(const ConvMlp& arch, const at::Tensor& flat,
                                const at::Tensor& grad) {
   std::vector<at::Tensor> leaves;
-  const std::vector<at::Tensor> grads = grad.defined() ? arch.Views(grad) : std::vector<at::Tensor>{};
+  const std::vector<at::Tensor> grads =
+      grad.defined() ? arch.Views(grad) : std::vector<at::Tensor>{};
   for (std::size_t i = 0; i < arch.blocks().size(); ++i) {
     const internal::ParameterBlock& b = arch.blocks()[i];
     at::Tensor leaf = at::from_blob(flat.data_ptr<float>() + b.offset, b.shape,
@@ -91,8 +91,7 @@ std::vector<at::Tensor> Leaves(const ConvMlp& arch, const at::Tensor& flat,
 // torch::optim::Adam over one flat buffer whose gradient is `grad`, with its
 // moments held in m and v (the checkpoint's tensors) after `steps` steps.
 std::unique_ptr<torch::optim::Adam> MakeAdam(at::Tensor params, const at::Tensor& grad,
-                                             const at::Tensor& m, const at::Tensor& v,
-                                             double lr) {
+                                             const at::Tensor& m, const at::Tensor& v, double lr) {
   params.mutable_grad() = grad;
   auto adam = std::make_unique<torch::optim::Adam>(
       std::vector<at::Tensor>{params},
@@ -146,8 +145,8 @@ const AgentOptions& Checked(const AgentOptions& options, const ObservationShape&
   options.Validate();
   auto require = [](bool ok, const char* field, int v, const char* what) {
     if (!ok) {
-      throw std::invalid_argument(std::string("shape.") + field + ": must be " + what +
-                                  ", got " + std::to_string(v));
+      throw std::invalid_argument(std::string("shape.") + field + ": must be " + what + ", got " +
+                                  std::to_string(v));
     }
   };
   require(s.map_rows >= 1, "map_rows", s.map_rows, ">= 1");
@@ -193,8 +192,7 @@ void WriteTensor(ByteWriter& out, const at::Tensor& t) {
 // would make one) nor a negative Adam second moment (sqrt(v) would be NaN);
 // a file that does was edited or damaged, and acting with it would give NaN
 // actions, so Load rejects it naming the tensor and the index.
-void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field,
-                bool non_negative) {
+void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field, bool non_negative) {
   float* p = t.data_ptr<float>();
   const std::int64_t n = t.numel();
   in.F32Array(p, static_cast<std::size_t>(n), field);
@@ -225,7 +223,8 @@ void SetComputeThreads(int threads) {
   at::set_num_threads(n);
   // OpenBLAS keeps its own thread pool, which at::set_num_threads does not reach.
   using SetBlasThreads = void (*)(int);
-  if (auto* set = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
+  if (auto* set =
+          reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
     set(n);
   }
   g_threads.store(n);
@@ -298,10 +297,14 @@ struct Td3Agent::Impl {
 
   at::Tensor& Group(NetworkRole role) {
     switch (role) {
-      case NetworkRole::kActor: return actor;
-      case NetworkRole::kCritics: return critics;
-      case NetworkRole::kActorTarget: return actor_target;
-      case NetworkRole::kCriticTargets: return critic_targets;
+      case NetworkRole::kActor:
+        return actor;
+      case NetworkRole::kCritics:
+        return critics;
+      case NetworkRole::kActorTarget:
+        return actor_target;
+      case NetworkRole::kCriticTargets:
+        return critic_targets;
     }
     throw std::invalid_argument("role: unknown network role");
   }
@@ -380,9 +383,9 @@ void Td3Agent::Act(const float* map, const float* vector, bool explore, std::mt1
     throw std::invalid_argument("Act: map, vector and action must not be null");
   }
   at::NoGradGuard no_grad;
-  const at::Tensor pi = m.actor_arch.Forward(
-      m.actor_params, Input(map, {1, m.shape.map_rows, m.shape.map_cols}),
-      Input(vector, {1, m.shape.vector_size}), at::Tensor());
+  const at::Tensor pi =
+      m.actor_arch.Forward(m.actor_params, Input(map, {1, m.shape.map_rows, m.shape.map_cols}),
+                           Input(vector, {1, m.shape.vector_size}), at::Tensor());
   const float* p = pi.data_ptr<float>();
   const double sigma = explore ? m.sigma() : 0.0;
   for (int i = 0; i < m.shape.action_size; ++i) {
@@ -423,10 +426,10 @@ void Td3Agent::Impl::Targets(const BatchView& b) {
                                     -options.noise_clip, options.noise_clip);
     ta[i] = static_cast<float>(std::clamp(p[i] + noise, -1.0, 1.0));
   }
-  const at::Tensor q1n = critic_arch.Forward(q1_target_params, next_maps, next_vectors,
-                                             target_action);
-  const at::Tensor q2n = critic_arch.Forward(q2_target_params, next_maps, next_vectors,
-                                             target_action);
+  const at::Tensor q1n =
+      critic_arch.Forward(q1_target_params, next_maps, next_vectors, target_action);
+  const at::Tensor q2n =
+      critic_arch.Forward(q2_target_params, next_maps, next_vectors, target_action);
   const float* q1p = q1n.data_ptr<float>();
   const float* q2p = q2n.data_ptr<float>();
   const float gamma = static_cast<float>(options.gamma);
@@ -503,8 +506,8 @@ void Td3Agent::Impl::ActorStep(const BatchView& b, const BatchTensors& t, Update
   UpdateStats& stats = *out;
   const at::Tensor &maps = t.maps, &vectors = t.vectors;
   at::Tensor pre_tanh;
-  const at::Tensor pi = m.actor_arch.Forward(m.actor_params, maps, vectors, at::Tensor(),
-                                             &pre_tanh);
+  const at::Tensor pi =
+      m.actor_arch.Forward(m.actor_params, maps, vectors, at::Tensor(), &pre_tanh);
   const at::Tensor qt = m.critic_arch.Forward(m.q1_frozen, maps, vectors, pi);
   const float* q = qt.data_ptr<float>();
   double sum = 0.0;
@@ -566,10 +569,9 @@ const AgentOptions& Td3Agent::options() const { return impl_->options; }
 const ObservationShape& Td3Agent::shape() const { return impl_->shape; }
 
 std::string Td3Agent::Describe() const {
-  return "actor: " + impl_->actor_arch.Describe() + " (" +
-         std::to_string(impl_->actor_size()) + " parameters); each critic: " +
-         impl_->critic_arch.Describe() + " (" + std::to_string(impl_->critic_size()) +
-         " parameters)";
+  return "actor: " + impl_->actor_arch.Describe() + " (" + std::to_string(impl_->actor_size()) +
+         " parameters); each critic: " + impl_->critic_arch.Describe() + " (" +
+         std::to_string(impl_->critic_size()) + " parameters)";
 }
 
 void Td3Agent::Save(std::string* bytes) const {
@@ -623,8 +625,8 @@ void Td3Agent::Load(const std::string& bytes) {
                                Zeros(nc), Zeros(nc), Zeros(nc), Zeros(nc)};
   // {name, whether it is an Adam second moment (>= 0)}, in Save's order.
   const std::pair<const char*, bool> fields[] = {
-      {"actor", false},   {"actor_target", false},   {"actor_adam_m", false},
-      {"actor_adam_v", true}, {"critics", false},    {"critic_targets", false},
+      {"actor", false},         {"actor_target", false}, {"actor_adam_m", false},
+      {"actor_adam_v", true},   {"critics", false},      {"critic_targets", false},
       {"critic_adam_m", false}, {"critic_adam_v", true}};
   for (std::size_t i = 0; i < t.size(); ++i) {
     ReadTensor(in, t[i], fields[i].first, /*non_negative=*/fields[i].second);
@@ -677,30 +679,27 @@ std::vector<float> Td3Agent::ActorOutput(const float* maps, const float* vectors
   Impl& m = *impl_;
   if (batch < 1) throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(batch));
   at::NoGradGuard no_grad;
-  const at::Tensor out = m.actor_arch.Forward(
-      target ? m.actor_target_params : m.actor_params,
-      Input(maps, {batch, m.shape.map_rows, m.shape.map_cols}),
-      Input(vectors, {batch, m.shape.vector_size}), at::Tensor());
+  const at::Tensor out =
+      m.actor_arch.Forward(target ? m.actor_target_params : m.actor_params,
+                           Input(maps, {batch, m.shape.map_rows, m.shape.map_cols}),
+                           Input(vectors, {batch, m.shape.vector_size}), at::Tensor());
   const float* p = out.data_ptr<float>();
   return std::vector<float>(p, p + out.numel());
 }
 
-std::vector<float> Td3Agent::QValues(const float* maps, const float* vectors,
-                                     const float* actions, int batch, int critic,
-                                     bool target) const {
+std::vector<float> Td3Agent::QValues(const float* maps, const float* vectors, const float* actions,
+                                     int batch, int critic, bool target) const {
   Impl& m = *impl_;
   if (batch < 1) throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(batch));
   if (critic != 0 && critic != 1) {
     throw std::invalid_argument("critic: must be 0 or 1, got " + std::to_string(critic));
   }
   at::NoGradGuard no_grad;
-  const std::vector<at::Tensor>& params = critic == 0
-                                              ? (target ? m.q1_target_params : m.q1_params)
-                                              : (target ? m.q2_target_params : m.q2_params);
+  const std::vector<at::Tensor>& params = critic == 0 ? (target ? m.q1_target_params : m.q1_params)
+                                                      : (target ? m.q2_target_params : m.q2_params);
   const at::Tensor out = m.critic_arch.Forward(
       params, Input(maps, {batch, m.shape.map_rows, m.shape.map_cols}),
-      Input(vectors, {batch, m.shape.vector_size}),
-      Input(actions, {batch, m.shape.action_size}));
+      Input(vectors, {batch, m.shape.vector_size}), Input(actions, {batch, m.shape.action_size}));
   const float* p = out.data_ptr<float>();
   return std::vector<float>(p, p + out.numel());
 }

@@ -55,8 +55,8 @@ TrainedAgent TrainedAgent::Load(const std::string& run_folder_or_checkpoint) {
   m.env_state = std::move(c.env_state);
   const auto it = m.config.extra_sections.find("agent");
   try {
-    m.options = AgentOptionsFromYaml(it == m.config.extra_sections.end() ? "" : it->second,
-                                     c.algorithm);
+    m.options =
+        AgentOptionsFromYaml(it == m.config.extra_sections.end() ? "" : it->second, c.algorithm);
   } catch (const std::invalid_argument& e) {
     throw Error(path + ": the stored agent options are not valid here: " + e.what());
   }
@@ -79,15 +79,13 @@ std::vector<float> TrainedAgent::Act(const float* map, int map_rows, int map_col
                                      std::mt19937_64& rng) {
   const ObservationShape& s = impl_->shape;
   if (map_rows != s.map_rows || map_cols != s.map_cols) {
-    throw std::invalid_argument("observation map: must have shape (" +
-                                std::to_string(s.map_rows) + ", " + std::to_string(s.map_cols) +
-                                ") as in training, got (" + std::to_string(map_rows) + ", " +
-                                std::to_string(map_cols) + ")");
+    throw std::invalid_argument("observation map: must have shape (" + std::to_string(s.map_rows) +
+                                ", " + std::to_string(s.map_cols) + ") as in training, got (" +
+                                std::to_string(map_rows) + ", " + std::to_string(map_cols) + ")");
   }
   if (vector_size != s.vector_size) {
-    throw std::invalid_argument("observation vector: must have " +
-                                std::to_string(s.vector_size) + " values as in training, got " +
-                                std::to_string(vector_size));
+    throw std::invalid_argument("observation vector: must have " + std::to_string(s.vector_size) +
+                                " values as in training, got " + std::to_string(vector_size));
   }
   for (int i = 0; i < map_rows * map_cols; ++i) {
     if (!std::isfinite(map[i])) {
@@ -117,8 +115,7 @@ std::unique_ptr<Environment> TrainedAgent::MakeEnvironment() const {
 
 EvaluationResult Evaluate(TrainedAgent& agent, const EvaluationOptions& options) {
   if (options.episodes < 1) {
-    throw std::invalid_argument("episodes: must be >= 1, got " +
-                                std::to_string(options.episodes));
+    throw std::invalid_argument("episodes: must be >= 1, got " + std::to_string(options.episodes));
   }
   std::unique_ptr<Environment> env = agent.MakeEnvironment();
   const RewardConfig& reward = env->config().env.reward;

@@ -3,6 +3,7 @@
 #include "uavrelay/rl/trainer.hpp"
 
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <cmath>
@@ -15,21 +16,19 @@
 #include <utility>
 
 #include "config/config_fields.hpp"
-#include "uavrelay/io/byte_stream.hpp"
-#include "uavrelay/io/file.hpp"
 #include "replay/replay_random.hpp"
 #include "rl/trainer_progress.hpp"
 #include "uavrelay/blas.hpp"
 #include "uavrelay/env/env.hpp"
-#include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/io/byte_stream.hpp"
+#include "uavrelay/io/file.hpp"
 #include "uavrelay/replay/memory_estimate.hpp"
 #include "uavrelay/replay/prioritized_replay.hpp"
 #include "uavrelay/replay/replay.hpp"
+#include "uavrelay/rl/checkpoint.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trained_agent.hpp"
 #include "uavrelay/version.hpp"
-
-#include <yaml-cpp/yaml.h>
 
 namespace uavrelay::rl {
 
@@ -64,11 +63,21 @@ std::string JsonString(const std::string& s) {
   std::string out = "\"";
   for (const unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -161,28 +170,54 @@ bool IsTerminal(int fd) { return ::isatty(fd) == 1; }
 // ---- episode records ----------------------------------------------------------
 
 const std::vector<std::string>& EpisodeCsvColumns() {
-  static const std::vector<std::string> columns = {
-      "episode",     "steps",   "return",      "mean_reward",  "r1",
-      "r2",          "r3",      "penalty",     "min_user_power_dbm",
-      "mean_user_power_dbm",    "coverage",    "critic_loss",  "actor_loss",
-      "updates",     "total_steps",            "sigma",        "wall_time_s",
-      "eval_return", "eval_min_user_power_dbm"};
+  static const std::vector<std::string> columns = {"episode",
+                                                   "steps",
+                                                   "return",
+                                                   "mean_reward",
+                                                   "r1",
+                                                   "r2",
+                                                   "r3",
+                                                   "penalty",
+                                                   "min_user_power_dbm",
+                                                   "mean_user_power_dbm",
+                                                   "coverage",
+                                                   "critic_loss",
+                                                   "actor_loss",
+                                                   "updates",
+                                                   "total_steps",
+                                                   "sigma",
+                                                   "wall_time_s",
+                                                   "eval_return",
+                                                   "eval_min_user_power_dbm"};
   return columns;
 }
 
 std::vector<double> EpisodeValues(const EpisodeRecord& r) {
-  return {static_cast<double>(r.episode), static_cast<double>(r.steps), r.episode_return,
-          r.mean_reward, r.r1, r.r2, r.r3, r.penalty, r.min_user_power_dbm,
-          r.mean_user_power_dbm, r.coverage, r.critic_loss, r.actor_loss,
-          static_cast<double>(r.updates), static_cast<double>(r.total_steps),
-          r.exploration_sigma, r.wall_time_s, r.eval_return, r.eval_min_user_power_dbm};
+  return {static_cast<double>(r.episode),
+          static_cast<double>(r.steps),
+          r.episode_return,
+          r.mean_reward,
+          r.r1,
+          r.r2,
+          r.r3,
+          r.penalty,
+          r.min_user_power_dbm,
+          r.mean_user_power_dbm,
+          r.coverage,
+          r.critic_loss,
+          r.actor_loss,
+          static_cast<double>(r.updates),
+          static_cast<double>(r.total_steps),
+          r.exploration_sigma,
+          r.wall_time_s,
+          r.eval_return,
+          r.eval_min_user_power_dbm};
 }
 
 namespace {
 // Columns holding counts, written as integers.
 bool IsCountColumn(const std::string& column) {
-  return column == "episode" || column == "steps" || column == "updates" ||
-         column == "total_steps";
+  return column == "episode" || column == "steps" || column == "updates" || column == "total_steps";
 }
 }  // namespace
 
@@ -249,15 +284,13 @@ struct Trainer::Impl {
     train_options = TrainOptionsFromYaml(section("train"));
     if (run.episodes) {
       if (*run.episodes < 1) {
-        throw std::invalid_argument("episodes: must be >= 1, got " +
-                                    std::to_string(*run.episodes));
+        throw std::invalid_argument("episodes: must be >= 1, got " + std::to_string(*run.episodes));
       }
       train_options.episodes = *run.episodes;
     }
-    config = WithOverrides(requested,
-                           {"seed=" + std::to_string(seed),
-                            "env.observation.mode=" + agent_options.observation,
-                            "train.episodes=" + std::to_string(train_options.episodes)});
+    config = WithOverrides(requested, {"seed=" + std::to_string(seed),
+                                       "env.observation.mode=" + agent_options.observation,
+                                       "train.episodes=" + std::to_string(train_options.episodes)});
     AgentOptions seeded = agent_options;
     seeded.seed = DeriveSeed(seed, kAgentStream) + agent_options.seed;
     agent_options = seeded;
@@ -277,9 +310,8 @@ struct Trainer::Impl {
     // The networks first (small), then refuse a replay the machine cannot hold
     // before allocating it.
     agent = std::make_unique<Td3Agent>(agent_options, shape);
-    RequireMemoryFits(
-        EstimateTrainingMemory(ro, agent_options.per, agent->parameter_count()),
-        agent_options.replay_capacity, AvailableMemoryBytes());
+    RequireMemoryFits(EstimateTrainingMemory(ro, agent_options.per, agent->parameter_count()),
+                      agent_options.replay_capacity, AvailableMemoryBytes());
     if (agent_options.per) {
       PrioritizedReplayOptions po;
       po.alpha = agent_options.per_alpha;
@@ -320,8 +352,8 @@ struct Trainer::Impl {
   void Restore(const std::string& path) {
     Checkpoint c = LoadCheckpointFile(path);
     if (c.algorithm != run.algorithm) {
-      throw Error(path + ": written by a " + c.algorithm + " run, this run is " +
-                  run.algorithm + " (choose another --out, or the same --algo)");
+      throw Error(path + ": written by a " + c.algorithm + " run, this run is " + run.algorithm +
+                  " (choose another --out, or the same --algo)");
     }
     if (c.seed != seed) {
       throw Error(path + ": written by a run with seed " + std::to_string(c.seed) +
@@ -491,8 +523,7 @@ struct Trainer::Impl {
         Fault(episode, step, e.what());  // a non-finite observation
       }
       ++total_steps;
-      if (total_steps > agent_options.warmup_steps &&
-          replay->size() >= agent_options.batch_size) {
+      if (total_steps > agent_options.warmup_steps && replay->size() >= agent_options.batch_size) {
         for (int u = 0; u < agent_options.updates_per_step; ++u) {
           replay->Sample(agent_options.batch_size, replay_rng, batch);
           BatchView view;

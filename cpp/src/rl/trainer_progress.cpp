@@ -27,9 +27,8 @@ ProgressReporter::ProgressReporter(ProgressMode mode, bool is_terminal,
                                    std::function<void(const std::string&)> writer,
                                    std::string label, std::int64_t first_episode,
                                    std::int64_t total_episodes)
-    : mode_(mode == ProgressMode::kAuto
-                ? (is_terminal ? ProgressMode::kBar : ProgressMode::kLines)
-                : mode),
+    : mode_(mode == ProgressMode::kAuto ? (is_terminal ? ProgressMode::kBar : ProgressMode::kLines)
+                                        : mode),
       writer_(std::move(writer)),
       label_(std::move(label)),
       first_episode_(first_episode),
@@ -42,13 +41,14 @@ std::string ProgressReporter::Line(const EpisodeRecord& r) const {
   const double done = static_cast<double>(r.episode - first_episode_);
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
   const double eta = rate > 0 ? (total_episodes_ - r.episode) / rate : NAN;
-  const double recent =
-      std::accumulate(recent_.begin(), recent_.end(), 0.0) / std::max<std::size_t>(1, recent_.size());
+  const double recent = std::accumulate(recent_.begin(), recent_.end(), 0.0) /
+                        std::max<std::size_t>(1, recent_.size());
   char buf[256];
   std::string bar;
   if (mode_ == ProgressMode::kBar) {
     constexpr int kWidth = 20;
-    const int filled = static_cast<int>(kWidth * r.episode / std::max<std::int64_t>(1, total_episodes_));
+    const int filled =
+        static_cast<int>(kWidth * r.episode / std::max<std::int64_t>(1, total_episodes_));
     bar = "[" + std::string(filled, '#') + std::string(kWidth - filled, '.') + "] ";
   }
   std::snprintf(buf, sizeof buf,

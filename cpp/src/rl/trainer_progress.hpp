@@ -1,6 +1,7 @@
 // Internal: the training progress display of the Trainer (trainer.hpp).
 //   bar    one line redrawn with '\r' after every episode:
-//          "etd3 seed 0 [#########.....]  120/500 ep | reward 0.512 (last 10: 0.498) | 2.1 ep/s | ETA 3m01s"
+//          "etd3 seed 0 [#########.....]  120/500 ep | reward 0.512 (last 10: 0.498) | 2.1 ep/s |
+//          ETA 3m01s"
 //   lines  the same text, one plain line every max(1, episodes / 20)
 //          episodes and after the last one (logs, CI, notebooks)
 // Finish() ends the bar's line.

@@ -66,41 +66,36 @@ std::string FormatExtent(const Extent& extent);
 
 // Opens path read-only as a raster with at least one band; throws
 // uavrelay::Error "<field>: cannot open '<path>' as a raster: <GDAL message>".
-GDALDatasetUniquePtr OpenRaster(const std::string& field,
-                                const std::string& path);
+GDALDatasetUniquePtr OpenRaster(const std::string& field, const std::string& path);
 
 // The raster's CRS, or its GCPs' CRS; throws uavrelay::Error when it has
 // neither.
-OGRSpatialReference RasterCrs(GDALDataset& ds, const std::string& field,
-                              const std::string& path);
+OGRSpatialReference RasterCrs(GDALDataset& ds, const std::string& field, const std::string& path);
 
 // The CRS as single-line WKT2; throws uavrelay::Error.
 std::string ExportWkt(const OGRSpatialReference& crs);
 
 // Bounds, in the CRS target_wkt, of a 21 x 21 lattice of pixel positions
 // spanning the raster (geotransform or GCPs, reprojected by GDAL).
-Extent RasterExtent(GDALDataset& ds, const std::string& target_wkt,
-                    const std::string& field, const std::string& path);
+Extent RasterExtent(GDALDataset& ds, const std::string& target_wkt, const std::string& field,
+                    const std::string& path);
 
 // Transforms (x, y) in place from `from` to `to`; throws uavrelay::Error
 // naming `what`.
-void TransformPoint(const OGRSpatialReference& from,
-                    const OGRSpatialReference& to, double& x, double& y,
-                    const std::string& what);
+void TransformPoint(const OGRSpatialReference& from, const OGRSpatialReference& to, double& x,
+                    double& y, const std::string& what);
 
 // A one-band VRT view of `band` (1-based) when the dataset has several
 // bands; null when it has only one (use the dataset itself).
-GDALDatasetUniquePtr SelectBand(GDALDataset& ds, int band,
-                                const std::string& field,
+GDALDatasetUniquePtr SelectBand(GDALDataset& ds, int band, const std::string& field,
                                 const std::string& path);
 
 // Warps band 1 of src onto grid (GDALWarp -of MEM -t_srs -te -ts, the given
 // -r resampling and -ot type, -dstnodata dst_nodata, -srcnodata when the band
 // declares one). Returns cells * cells values, row-major, row 0 north.
 // Throws uavrelay::Error when the source cannot be read.
-std::vector<double> WarpToGrid(GDALDataset& src, const Grid& grid,
-                               const char* resampling, const char* type,
-                               double dst_nodata, const std::string& field,
+std::vector<double> WarpToGrid(GDALDataset& src, const Grid& grid, const char* resampling,
+                               const char* type, double dst_nodata, const std::string& field,
                                const std::string& path);
 
 }  // namespace gdal_support

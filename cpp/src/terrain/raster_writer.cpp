@@ -42,16 +42,15 @@ class TempFileGuard {
 
 }  // namespace
 
-void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
-                  const Terrain& terrain, const std::string& band_description) {
+void WriteGeoTiff(const std::string& path, const std::vector<float>& values, const Terrain& terrain,
+                  const std::string& band_description) {
   const int rows = terrain.rows();
   const int cols = terrain.cols();
   const std::size_t expected = static_cast<std::size_t>(rows) * cols;
   if (values.size() != expected) {
-    throw std::invalid_argument("values: expected " + std::to_string(expected) +
-                                " values (a " + std::to_string(rows) + " x " +
-                                std::to_string(cols) + " grid), got " +
-                                std::to_string(values.size()));
+    throw std::invalid_argument("values: expected " + std::to_string(expected) + " values (a " +
+                                std::to_string(rows) + " x " + std::to_string(cols) +
+                                " grid), got " + std::to_string(values.size()));
   }
   if (path.empty()) throw std::invalid_argument("path: must not be empty");
 
@@ -64,8 +63,7 @@ void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
   if (georef.known) {
     geotransform[0] = georef.origin_x;
     geotransform[3] = georef.origin_y;
-    if (!georef.crs_wkt.empty() &&
-        crs.importFromWkt(georef.crs_wkt.c_str()) != OGRERR_NONE) {
+    if (!georef.crs_wkt.empty() && crs.importFromWkt(georef.crs_wkt.c_str()) != OGRERR_NONE) {
       throw Error("georeference.crs_wkt: cannot parse the CRS for '" + path +
                   "': " + gdal_support::LastMessage());
     }
@@ -73,8 +71,7 @@ void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
 
   GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
   if (driver == nullptr) {
-    throw Error("path: cannot write '" + path +
-                "': the GDAL GTiff driver is not available");
+    throw Error("path: cannot write '" + path + "': the GDAL GTiff driver is not available");
   }
   const std::string temp_path = path + ".tmp";
   TempFileGuard guard(temp_path);
@@ -85,8 +82,7 @@ void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
   {
     char** create_options = CSLSetNameValue(nullptr, "COMPRESS", "DEFLATE");
     GDALDatasetUniquePtr ds(driver->Create(temp_path.c_str(), cols, rows,
-                                           /*nBands=*/1, GDT_Float32,
-                                           create_options));
+                                           /*nBands=*/1, GDT_Float32, create_options));
     CSLDestroy(create_options);
     if (!ds) fail("create");
     if (ds->SetGeoTransform(geotransform) != CE_None) fail("georeference");
@@ -95,8 +91,7 @@ void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
     }
     GDALRasterBand* band = ds->GetRasterBand(1);
     band->SetDescription(band_description.c_str());
-    if (band->RasterIO(GF_Write, 0, 0, cols, rows,
-                       const_cast<float*>(values.data()), cols, rows,
+    if (band->RasterIO(GF_Write, 0, 0, cols, rows, const_cast<float*>(values.data()), cols, rows,
                        GDT_Float32, 0, 0) != CE_None) {
       fail("write");
     }

@@ -48,18 +48,15 @@ void ValidateOptions(const std::string& dem_path, const TerrainFileOptions& o) {
     throw std::invalid_argument("dem_path: must not be empty");
   }
   if (o.cells < 2) {
-    throw std::invalid_argument("cells: must be >= 2, got " +
-                                std::to_string(o.cells));
+    throw std::invalid_argument("cells: must be >= 2, got " + std::to_string(o.cells));
   }
   RequirePositive("size_m", o.size_m);
   if (o.forest_resampling != "mode" && o.forest_resampling != "nearest") {
-    throw std::invalid_argument(
-        "forest_resampling: must be \"mode\" or \"nearest\", got \"" +
-        o.forest_resampling + "\"");
+    throw std::invalid_argument("forest_resampling: must be \"mode\" or \"nearest\", got \"" +
+                                o.forest_resampling + "\"");
   }
   if (o.band < 1) {
-    throw std::invalid_argument("band: must be >= 1, got " +
-                                std::to_string(o.band));
+    throw std::invalid_argument("band: must be >= 1, got " + std::to_string(o.band));
   }
   if (o.center) {
     RequireFinite("center[0]", (*o.center)[0]);
@@ -67,14 +64,12 @@ void ValidateOptions(const std::string& dem_path, const TerrainFileOptions& o) {
     if (o.center_is_lonlat) {
       const double lon = (*o.center)[0], lat = (*o.center)[1];
       if (lon < -180.0 || lon > 180.0) {
-        throw std::invalid_argument(
-            "center[0]: longitude must be in [-180, 180] degrees, got " +
-            FormatValue(lon));
+        throw std::invalid_argument("center[0]: longitude must be in [-180, 180] degrees, got " +
+                                    FormatValue(lon));
       }
       if (lat < -90.0 || lat > 90.0) {
-        throw std::invalid_argument(
-            "center[1]: latitude must be in [-90, 90] degrees, got " +
-            FormatValue(lat));
+        throw std::invalid_argument("center[1]: latitude must be in [-90, 90] degrees, got " +
+                                    FormatValue(lat));
       }
     }
   }
@@ -95,8 +90,7 @@ OGRSpatialReference UtmFor(double lon, double lat) {
   const int zone = std::min(60, static_cast<int>(wrapped / 6.0) + 1);
   OGRSpatialReference utm;
   if (utm.importFromEPSG((lat >= 0.0 ? 32600 : 32700) + zone) != OGRERR_NONE) {
-    throw Error("crs: cannot create UTM zone " + std::to_string(zone) + ": " +
-                LastMessage());
+    throw Error("crs: cannot create UTM zone " + std::to_string(zone) + ": " + LastMessage());
   }
   utm.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   return utm;
@@ -169,24 +163,22 @@ bool IsFloatType(GDALDataType type) {
 
 }  // namespace
 
-Terrain Terrain::FromFile(const std::string& dem_path,
-                          const TerrainFileOptions& options) {
+Terrain Terrain::FromFile(const std::string& dem_path, const TerrainFileOptions& options) {
   ValidateOptions(dem_path, options);
   gdal_support::EnsureRegistered();
   gdal_support::QuietErrors quiet;
 
   GDALDatasetUniquePtr dem = OpenRaster("dem_path", dem_path);
   if (options.band > dem->GetRasterCount()) {
-    throw std::invalid_argument(
-        "band: must be between 1 and " + std::to_string(dem->GetRasterCount()) +
-        " for " + Quote(dem_path) + ", got " + std::to_string(options.band));
+    throw std::invalid_argument("band: must be between 1 and " +
+                                std::to_string(dem->GetRasterCount()) + " for " + Quote(dem_path) +
+                                ", got " + std::to_string(options.band));
   }
   const OGRSpatialReference source_crs = RasterCrs(*dem, "dem_path", dem_path);
   const OGRSpatialReference wgs84 = Wgs84();
 
   // Centre of the raster in its own CRS; the target CRS; the window centre.
-  const Extent source_extent =
-      RasterExtent(*dem, ExportWkt(source_crs), "dem_path", dem_path);
+  const Extent source_extent = RasterExtent(*dem, ExportWkt(source_crs), "dem_path", dem_path);
   double raster_cx = 0.5 * (source_extent.min_x + source_extent.max_x);
   double raster_cy = 0.5 * (source_extent.min_y + source_extent.max_y);
   OGRSpatialReference target;
@@ -232,30 +224,27 @@ Terrain Terrain::FromFile(const std::string& dem_path,
     const Extent e = RasterExtent(ds, grid.wkt, field, path);
     if (grid.window.min_x >= e.max_x || grid.window.max_x <= e.min_x ||
         grid.window.min_y >= e.max_y || grid.window.max_y <= e.min_y) {
-      throw Error(field + ": window " + FormatExtent(grid.window) +
-                  " (center (" + FormatValue(cx) + ", " + FormatValue(cy) +
-                  "), size_m " + FormatValue(options.size_m) +
-                  ") lies outside the raster " + Quote(path) + " (extent " +
-                  FormatExtent(e) + " in the target CRS)");
+      throw Error(field + ": window " + FormatExtent(grid.window) + " (center (" + FormatValue(cx) +
+                  ", " + FormatValue(cy) + "), size_m " + FormatValue(options.size_m) +
+                  ") lies outside the raster " + Quote(path) + " (extent " + FormatExtent(e) +
+                  " in the target CRS)");
     }
   };
 
   // Elevation: bilinear, float32, NaN nodata, filled from neighbours.
   require_overlap(*dem, "dem_path", dem_path);
-  GDALDatasetUniquePtr dem_band =
-      SelectBand(*dem, options.band, "dem_path", dem_path);
-  const std::vector<double> warped = WarpToGrid(
-      dem_band ? *dem_band : *dem, grid, "bilinear", "Float32",
-      std::numeric_limits<double>::quiet_NaN(), "dem_path", dem_path);
+  GDALDatasetUniquePtr dem_band = SelectBand(*dem, options.band, "dem_path", dem_path);
+  const std::vector<double> warped =
+      WarpToGrid(dem_band ? *dem_band : *dem, grid, "bilinear", "Float32",
+                 std::numeric_limits<double>::quiet_NaN(), "dem_path", dem_path);
   std::vector<float> elevation(warped.size());
   for (std::size_t k = 0; k < warped.size(); ++k) {
-    elevation[k] = std::isfinite(warped[k])
-                       ? static_cast<float>(warped[k])
-                       : std::numeric_limits<float>::quiet_NaN();
+    elevation[k] = std::isfinite(warped[k]) ? static_cast<float>(warped[k])
+                                            : std::numeric_limits<float>::quiet_NaN();
   }
   if (!FillNodata(elevation, grid.cells)) {
-    throw Error("dem_path: no valid elevation data in the window " +
-                FormatExtent(grid.window) + " of " + Quote(dem_path));
+    throw Error("dem_path: no valid elevation data in the window " + FormatExtent(grid.window) +
+                " of " + Quote(dem_path));
   }
 
   // Forest: same grid, majority or nearest class; nodata is not forest.
@@ -267,13 +256,11 @@ Terrain Terrain::FromFile(const std::string& dem_path,
     require_overlap(*map, "forest_path", path);
     GDALDatasetUniquePtr map_band = SelectBand(*map, 1, "forest_path", path);
     GDALDataset& source = map_band ? *map_band : *map;
-    const bool is_float =
-        IsFloatType(source.GetRasterBand(1)->GetRasterDataType());
-    const double nodata =
-        is_float ? std::numeric_limits<double>::quiet_NaN() : kInt32Nodata;
-    const std::vector<double> classes = WarpToGrid(
-        source, grid, options.forest_resampling == "mode" ? "mode" : "near",
-        is_float ? "Float32" : "Int32", nodata, "forest_path", path);
+    const bool is_float = IsFloatType(source.GetRasterBand(1)->GetRasterDataType());
+    const double nodata = is_float ? std::numeric_limits<double>::quiet_NaN() : kInt32Nodata;
+    const std::vector<double> classes =
+        WarpToGrid(source, grid, options.forest_resampling == "mode" ? "mode" : "near",
+                   is_float ? "Float32" : "Int32", nodata, "forest_path", path);
     forest.resize(classes.size(), 0);
     for (std::size_t k = 0; k < classes.size(); ++k) {
       const double v = classes[k];
@@ -281,9 +268,8 @@ Terrain Terrain::FromFile(const std::string& dem_path,
       if (options.forest_classes.empty()) {
         forest[k] = v != 0.0;
       } else {
-        forest[k] = std::any_of(
-            options.forest_classes.begin(), options.forest_classes.end(),
-            [v](int c) { return v == static_cast<double>(c); });
+        forest[k] = std::any_of(options.forest_classes.begin(), options.forest_classes.end(),
+                                [v](int c) { return v == static_cast<double>(c); });
       }
     }
   }

@@ -10,13 +10,12 @@ int main() {
   const uavrelay::Terrain terrain =
       uavrelay::Terrain::Synthetic(/*size_m=*/28000.0, /*cells=*/64, /*seed=*/0);
   uavrelay::RadioModel radio;  // 2 GHz, Bullington diffraction, 5 dB forest
-  const std::vector<float> map =
-      uavrelay::CoverageMap(terrain, radio, {{14000.0, 14000.0, 120.0}});
-  const uavrelay::CoverageSummary s =
-      uavrelay::SummarizeCoverage(map, /*threshold_dbm=*/-90.0);
-  std::printf("uavrelay %s: mean %.2f dBm, %.1f%% of cells >= -90 dBm, "
-              "max %.2f dBm at cell (32, 32): %.2f dBm\n",
-              uavrelay::kVersion, s.mean_power_dbm, 100.0 * s.covered_fraction,
-              s.max_dbm, map[32 * 64 + 32]);
+  const std::vector<float> map = uavrelay::CoverageMap(terrain, radio, {{14000.0, 14000.0, 120.0}});
+  const uavrelay::CoverageSummary s = uavrelay::SummarizeCoverage(map, /*threshold_dbm=*/-90.0);
+  std::printf(
+      "uavrelay %s: mean %.2f dBm, %.1f%% of cells >= -90 dBm, "
+      "max %.2f dBm at cell (32, 32): %.2f dBm\n",
+      uavrelay::kVersion, s.mean_power_dbm, 100.0 * s.covered_fraction, s.max_dbm,
+      map[32 * 64 + 32]);
   return s.max_dbm > s.min_dbm ? 0 : 1;
 }

@@ -2,10 +2,10 @@
 // section with per-algorithm keys, and configs/paper.yaml.
 #include "uavrelay/config/agent_options.hpp"
 
+#include <gtest/gtest.h>
+
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "uavrelay/config/config.hpp"
 
@@ -101,11 +101,11 @@ TEST(AgentOptionsTest, GeneralThenPerAlgorithmKeys) {
       "dense: [64, 32]\n";
   const AgentOptions etd3 = AgentOptionsFromYaml(yaml, "etd3");
   EXPECT_EQ(etd3.actor_lr, 2e-5);  // the algorithm's key wins, whatever the order
-  EXPECT_FALSE(etd3.per);           // a one-line ablation
+  EXPECT_FALSE(etd3.per);          // a one-line ablation
   EXPECT_TRUE(etd3.huber);
   EXPECT_EQ(etd3.batch_size, 64);
   EXPECT_EQ(etd3.dense, (std::vector<int>{64, 32}));
-  EXPECT_EQ(etd3.gamma, 0.99);       // the default: not named in the text
+  EXPECT_EQ(etd3.gamma, 0.99);  // the default: not named in the text
   const AgentOptions td3 = AgentOptionsFromYaml(yaml, "td3");
   EXPECT_EQ(td3.actor_lr, 0.5);
   EXPECT_EQ(td3.batch_size, 64);

@@ -25,8 +25,8 @@ namespace {
 
 using test::Contains;
 using test::MessageOf;
-using testing_gdal::TempDir;
 using test::WriteFile;
+using testing_gdal::TempDir;
 
 void ExpectGoodConfigLoads() {
   EXPECT_EQ(ConfigFromYaml("env:\n  grid:\n    cells: 8\n").env.cells, 8);
@@ -71,7 +71,8 @@ std::vector<YamlCase> BadYaml() {
       {"deep_lists",
        "env:\n  grid:\n    cells: " + Repeat("[", 10000) + Repeat("]", 10000) + "\n",
        {"deep"}},
-      {"deep_maps", "env:\n  grid:\n    cells: " + Repeat("{a: ", 10000) + "1" + Repeat("}", 10000),
+      {"deep_maps",
+       "env:\n  grid:\n    cells: " + Repeat("{a: ", 10000) + "1" + Repeat("}", 10000),
        {"deep"}},
       {"billion_laughs", BillionLaughs(), {"a0"}},
       {"self_merge", "env: &e\n  <<: *e\n", {"env"}},
@@ -89,8 +90,7 @@ std::vector<YamlCase> BadYaml() {
 TEST(ConfigBadInputTest, MalformedYamlText) {
   for (const YamlCase& c : BadYaml()) {
     SCOPED_TRACE(c.name);
-    const std::string message =
-        MessageOf<std::invalid_argument>([&] { ConfigFromYaml(c.text); });
+    const std::string message = MessageOf<std::invalid_argument>([&] { ConfigFromYaml(c.text); });
     for (const std::string& word : c.words) EXPECT_TRUE(Contains(message, word)) << message;
     EXPECT_LT(message.size(), 2000u);
     ExpectGoodConfigLoads();

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/error.hpp"
 #include "test_messages.hpp"
+#include "uavrelay/error.hpp"
 
 namespace uavrelay {
 namespace {
@@ -94,24 +94,25 @@ std::vector<KeyCase> KeyCases() {
       {"env.terrain.forest_path", "'forest 1.tif'",
        [](Config& c) { c.env.terrain.forest_path = "forest 1.tif"; }},
       {"env.terrain.forest_classes", "[1, 2, 5]",
-       [](Config& c) { c.env.terrain.forest_classes = {1, 2, 5}; }},
+       [](Config& c) {
+         c.env.terrain.forest_classes = {1, 2, 5};
+       }},
       {"env.terrain.forest_resampling", "nearest",
        [](Config& c) { c.env.terrain.forest_resampling = "nearest"; }},
       {"env.terrain.center", "[-97.5, 33.25]",
-       [](Config& c) { c.env.terrain.center = std::array<double, 2>{-97.5, 33.25}; }},
+       [](Config& c) {
+         c.env.terrain.center = std::array<double, 2>{-97.5, 33.25};
+       }},
       {"env.terrain.center_is_lonlat", "false",
        [](Config& c) { c.env.terrain.center_is_lonlat = false; }},
       {"env.radio.carrier_hz", "3.5e9", [](Config& c) { c.env.radio.carrier_hz = 3.5e9; }},
-      {"env.radio.diffraction", "deygout",
-       [](Config& c) { c.env.radio.diffraction = "deygout"; }},
+      {"env.radio.diffraction", "deygout", [](Config& c) { c.env.radio.diffraction = "deygout"; }},
       {"env.radio.earth_k", "1.0", [](Config& c) { c.env.radio.earth_k = 1.0; }},
       {"env.radio.forest_loss_db", "3", [](Config& c) { c.env.radio.forest_loss_db = 3; }},
-      {"env.radio.canopy_height_m", "15",
-       [](Config& c) { c.env.radio.canopy_height_m = 15; }},
+      {"env.radio.canopy_height_m", "15", [](Config& c) { c.env.radio.canopy_height_m = 15; }},
       {"env.users.count", "3", [](Config& c) { c.env.users.count = 3; }},
       {"env.users.height_m", "2", [](Config& c) { c.env.users.height_m = 2; }},
-      {"env.users.max_spread_m", "5000",
-       [](Config& c) { c.env.users.max_spread_m = 5000; }},
+      {"env.users.max_spread_m", "5000", [](Config& c) { c.env.users.max_spread_m = 5000; }},
       {"env.users.mobility", "random_walk",
        [](Config& c) { c.env.users.mobility = "random_walk"; }},
       {"env.users.speed_m_per_step", "12.5",
@@ -126,8 +127,7 @@ std::vector<KeyCase> KeyCases() {
       {"env.uavs.start_height_m", "50", [](Config& c) { c.env.uavs.start_height_m = 50; }},
       {"env.movement.max_horizontal_m", "800",
        [](Config& c) { c.env.movement.max_horizontal_m = 800; }},
-      {"env.movement.max_vertical_m", "10",
-       [](Config& c) { c.env.movement.max_vertical_m = 10; }},
+      {"env.movement.max_vertical_m", "10", [](Config& c) { c.env.movement.max_vertical_m = 10; }},
       {"env.episode.steps", "50", [](Config& c) { c.env.episode.steps = 50; }},
       {"env.scenario.redraw", "per_episode",
        [](Config& c) { c.env.scenario.redraw = "per_episode"; }},
@@ -139,11 +139,9 @@ std::vector<KeyCase> KeyCases() {
       {"env.reward.r3", "printed", [](Config& c) { c.env.reward.r3 = "printed"; }},
       {"env.reward.backhaul_min_dbm", "-80",
        [](Config& c) { c.env.reward.backhaul_min_dbm = -80; }},
-      {"env.reward.backhaul_penalty", "4",
-       [](Config& c) { c.env.reward.backhaul_penalty = 4; }},
+      {"env.reward.backhaul_penalty", "4", [](Config& c) { c.env.reward.backhaul_penalty = 4; }},
       {"env.observation.mode", "raw", [](Config& c) { c.env.observation.mode = "raw"; }},
-      {"env.observation.min_dbm", "-120",
-       [](Config& c) { c.env.observation.min_dbm = -120; }},
+      {"env.observation.min_dbm", "-120", [](Config& c) { c.env.observation.min_dbm = -120; }},
       {"env.observation.max_dbm", "-30", [](Config& c) { c.env.observation.max_dbm = -30; }},
       {"env.observation.coverage_threshold_dbm", "-95",
        [](Config& c) { c.env.observation.coverage_threshold_dbm = -95; }},
@@ -156,8 +154,7 @@ std::vector<KeyCase> KeyCases() {
       {"env.pca.stack_depth", "2", [](Config& c) { c.env.pca.stack_depth = 2; }},
       {"env.pca.fit_batch_maps", "10", [](Config& c) { c.env.pca.fit_batch_maps = 10; }},
       {"env.pca.warmup_maps", "5", [](Config& c) { c.env.pca.warmup_maps = 5; }},
-      {"env.pca.fit_while_acting", "true",
-       [](Config& c) { c.env.pca.fit_while_acting = true; }},
+      {"env.pca.fit_while_acting", "true", [](Config& c) { c.env.pca.fit_while_acting = true; }},
   };
 }
 
@@ -210,62 +207,85 @@ TEST(ConfigTest, MessagesNameTheFullKeyPath) {
 TEST(ConfigTest, UnknownKeysAreErrorsWithSuggestions) {
   EXPECT_EQ(YamlError("env:\n  grid:\n    celss: 8\n"),
             "env.grid.celss: unknown key (did you mean env.grid.cells?) (line 3, column 5)");
-  EXPECT_EQ(MessageOf([] { ConfigFromYaml("env:\n  grid:\n    celss: 8\n", "x.yaml"); }),
-            "env.grid.celss: unknown key (did you mean env.grid.cells?) (x.yaml, line 3, column 5)");
+  EXPECT_EQ(
+      MessageOf([] { ConfigFromYaml("env:\n  grid:\n    celss: 8\n", "x.yaml"); }),
+      "env.grid.celss: unknown key (did you mean env.grid.cells?) (x.yaml, line 3, column 5)");
   EXPECT_EQ(OverrideError("env.grid.celss=8"),
             "env.grid.celss: unknown key (did you mean env.grid.cells?) "
             "(in override 'env.grid.celss=8')");
-  EXPECT_EQ(YamlError("env: {cells: 8}\n").rfind(
-                "env.cells: unknown key (did you mean env.grid.cells?)", 0), 0u);
+  EXPECT_EQ(YamlError("env: {cells: 8}\n")
+                .rfind("env.cells: unknown key (did you mean env.grid.cells?)", 0),
+            0u);
   EXPECT_EQ(YamlError("evn: {}\n").rfind("evn: unknown key (did you mean env?)", 0), 0u);
   EXPECT_EQ(YamlError("agnet: {}\n").rfind("agnet: unknown key (did you mean agent?)", 0), 0u);
   EXPECT_EQ(YamlError("env: {users: {height: 2}}\n")
-                .rfind("env.users.height: unknown key (did you mean env.users.height_m?)", 0), 0u);
-  EXPECT_EQ(YamlError("completely_unrelated: 1\n").rfind("completely_unrelated: unknown key", 0), 0u);
+                .rfind("env.users.height: unknown key (did you mean env.users.height_m?)", 0),
+            0u);
+  EXPECT_EQ(YamlError("completely_unrelated: 1\n").rfind("completely_unrelated: unknown key", 0),
+            0u);
   EXPECT_EQ(YamlError("completely_unrelated: 1\n").find("did you mean"), std::string::npos);
-  EXPECT_EQ(YamlError("env: {pca: {n_components: 4, extra: 1}}\n").rfind(
-                "env.pca.extra: unknown key", 0), 0u);
+  EXPECT_EQ(
+      YamlError("env: {pca: {n_components: 4, extra: 1}}\n").rfind("env.pca.extra: unknown key", 0),
+      0u);
   EXPECT_EQ(YamlError("env:\n  users: {count: 3}\n  users: {count: 4}\n")
-                .rfind("env.users: duplicate key", 0), 0u);
+                .rfind("env.users: duplicate key", 0),
+            0u);
 }
 
 TEST(ConfigTest, WrongTypesAreErrors) {
-  EXPECT_EQ(YamlError("env: {users: {count: abc}}").rfind(
-                "env.users.count: expected an integer, got 'abc'", 0), 0u);
+  EXPECT_EQ(YamlError("env: {users: {count: abc}}")
+                .rfind("env.users.count: expected an integer, got 'abc'", 0),
+            0u);
   EXPECT_EQ(OverrideError("env.users.count=abc"),
             "env.users.count: expected an integer, got 'abc' (in override 'env.users.count=abc')");
-  EXPECT_EQ(YamlError("env: {users: {count: 1.5}}").rfind(
-                "env.users.count: expected an integer, got '1.5'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: 15.0}}").rfind(
-                "env.users.count: expected an integer, got '15.0'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: [1]}}").rfind(
-                "env.users.count: expected an integer, got a sequence", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: {a: 1}}}").rfind(
-                "env.users.count: expected an integer, got a mapping", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: '5'}}").rfind(
-                "env.users.count: expected an integer, got the string '5'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: null}}").rfind(
-                "env.users.count: expected an integer, got null", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: true}}").rfind(
-                "env.users.count: expected an integer, got 'true'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {area_m: 'big'}").rfind(
-                "env.area_m: expected a number, got the string 'big'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {area_m: 1e3x}").rfind(
-                "env.area_m: expected a number, got '1e3x'", 0), 0u);
+  EXPECT_EQ(YamlError("env: {users: {count: 1.5}}")
+                .rfind("env.users.count: expected an integer, got '1.5'", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {users: {count: 15.0}}")
+                .rfind("env.users.count: expected an integer, got '15.0'", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {users: {count: [1]}}")
+                .rfind("env.users.count: expected an integer, got a sequence", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {users: {count: {a: 1}}}")
+                .rfind("env.users.count: expected an integer, got a mapping", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {users: {count: '5'}}")
+                .rfind("env.users.count: expected an integer, got the string '5'", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {users: {count: null}}")
+                .rfind("env.users.count: expected an integer, got null", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {users: {count: true}}")
+                .rfind("env.users.count: expected an integer, got 'true'", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {area_m: 'big'}")
+                .rfind("env.area_m: expected a number, got the string 'big'", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {area_m: 1e3x}").rfind("env.area_m: expected a number, got '1e3x'", 0),
+            0u);
   EXPECT_EQ(YamlError("env: {area_m: nan}").rfind("env.area_m: expected a number", 0), 0u);
-  EXPECT_EQ(YamlError("env: {radio: {diffraction: [a]}}").rfind(
-                "env.radio.diffraction: expected a string, got a sequence", 0), 0u);
-  EXPECT_EQ(YamlError("env: {pca: {fit_while_acting: 1}}").rfind(
-                "env.pca.fit_while_acting: expected true or false, got '1'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {terrain: {center: [1]}}").rfind(
-                "env.terrain.center: expected null or a sequence of 2 numbers, got a sequence of 1",
-                0), 0u);
-  EXPECT_EQ(YamlError("env: {terrain: {center: [1, x]}}").rfind(
-                "env.terrain.center[1]: expected a number, got 'x'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {terrain: {forest_classes: 3}}").rfind(
-                "env.terrain.forest_classes: expected a sequence of integers, got '3'", 0), 0u);
-  EXPECT_EQ(YamlError("env: {terrain: {forest_classes: [1, 2.5]}}").rfind(
-                "env.terrain.forest_classes[1]: expected an integer, got '2.5'", 0), 0u);
+  EXPECT_EQ(YamlError("env: {radio: {diffraction: [a]}}")
+                .rfind("env.radio.diffraction: expected a string, got a sequence", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {pca: {fit_while_acting: 1}}")
+                .rfind("env.pca.fit_while_acting: expected true or false, got '1'", 0),
+            0u);
+  EXPECT_EQ(
+      YamlError("env: {terrain: {center: [1]}}")
+          .rfind(
+              "env.terrain.center: expected null or a sequence of 2 numbers, got a sequence of 1",
+              0),
+      0u);
+  EXPECT_EQ(YamlError("env: {terrain: {center: [1, x]}}")
+                .rfind("env.terrain.center[1]: expected a number, got 'x'", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {terrain: {forest_classes: 3}}")
+                .rfind("env.terrain.forest_classes: expected a sequence of integers, got '3'", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {terrain: {forest_classes: [1, 2.5]}}")
+                .rfind("env.terrain.forest_classes[1]: expected an integer, got '2.5'", 0),
+            0u);
   EXPECT_EQ(YamlError("env: 3").rfind("env: expected a mapping, got '3'", 0), 0u);
   EXPECT_EQ(YamlError("env: {users: 3}").rfind("env.users: expected a mapping, got '3'", 0), 0u);
 }
@@ -276,17 +296,21 @@ TEST(ConfigTest, NumbersAcceptYamlFormsAndRejectOverflow) {
   EXPECT_EQ(ConfigFromYaml("env: {area_m: 300}").env.area_m, 300.0);
   EXPECT_EQ(ConfigFromYaml("env: {users: {count: +7}}").env.users.count, 7);
   EXPECT_EQ(ConfigFromYaml("env: {users: {count: !!int 7}}").env.users.count, 7);
-  EXPECT_EQ(YamlError("env: {users: {count: 99999999999999999999}}").rfind(
-                "env.users.count: integer out of range, got 99999999999999999999", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: 3000000000}}").rfind(
-                "env.users.count: integer out of range, got 3000000000", 0), 0u);
+  EXPECT_EQ(YamlError("env: {users: {count: 99999999999999999999}}")
+                .rfind("env.users.count: integer out of range, got 99999999999999999999", 0),
+            0u);
+  EXPECT_EQ(YamlError("env: {users: {count: 3000000000}}")
+                .rfind("env.users.count: integer out of range, got 3000000000", 0),
+            0u);
   EXPECT_EQ(YamlError("seed: 99999999999999999999").rfind("seed: integer out of range", 0), 0u);
-  EXPECT_EQ(YamlError("env: {area_m: 1e400}").rfind(
-                "env.area_m: number out of range, got 1e400", 0), 0u);
-  EXPECT_EQ(YamlError("env: {users: {count: 1e400}}").rfind(
-                "env.users.count: expected an integer, got '1e400'", 0), 0u);
+  EXPECT_EQ(
+      YamlError("env: {area_m: 1e400}").rfind("env.area_m: number out of range, got 1e400", 0), 0u);
+  EXPECT_EQ(YamlError("env: {users: {count: 1e400}}")
+                .rfind("env.users.count: expected an integer, got '1e400'", 0),
+            0u);
   EXPECT_EQ(YamlError(std::string("env: {area_m: ") + std::string(100000, '9') + "}")
-                .rfind("env.area_m: number out of range", 0), 0u);
+                .rfind("env.area_m: number out of range", 0),
+            0u);
   EXPECT_EQ(YamlError("env: {area_m: 1e300}"), "env.area_m: must be <= 1000000, got 1e+300");
   EXPECT_EQ(YamlError("env: {area_m: .inf}"), "env.area_m: must be finite, got inf");
   EXPECT_EQ(YamlError("seed: -1"), "seed: must be >= 0, got -1");
@@ -298,8 +322,11 @@ TEST(ConfigTest, NonFiniteWeightsAreErrors) {
   EXPECT_EQ(OverrideError("env.reward.c3=-.inf"), "env.reward.c3: must be finite, got -inf");
   EXPECT_EQ(OverrideError("env.reward.backhaul_min_dbm=.nan"),
             "env.reward.backhaul_min_dbm: must be finite, got nan");
-  EXPECT_EQ(OverrideError("env.terrain.center=[.nan, 1]").rfind("env.terrain.center: must be "
-                                                                "finite", 0), 0u);
+  EXPECT_EQ(OverrideError("env.terrain.center=[.nan, 1]")
+                .rfind("env.terrain.center: must be "
+                       "finite",
+                       0),
+            0u);
 }
 
 TEST(ConfigTest, ImpossibleValuesAreErrors) {
@@ -334,17 +361,21 @@ TEST(ConfigTest, ImpossibleValuesAreErrors) {
             "env.users.max_spread_m: must be > 0, got 0");
   EXPECT_EQ(OverrideError("env.movement.max_vertical_m=-1"),
             "env.movement.max_vertical_m: must be >= 0, got -1");
-  EXPECT_EQ(OverrideError("env.bs.power_dbm=1e9"), "env.bs.power_dbm: must be <= 1000, got 1000000000");
+  EXPECT_EQ(OverrideError("env.bs.power_dbm=1e9"),
+            "env.bs.power_dbm: must be <= 1000, got 1000000000");
   EXPECT_EQ(OverrideError("env.terrain.source=file"),
             "env.terrain.dem_path: required when env.terrain.source is 'file'");
   EXPECT_EQ(OverrideError("env.terrain.seed=-2"), "env.terrain.seed: must be >= 0, got -2");
   EXPECT_EQ(OverrideError("env.pca.stack_depth=0"), "env.pca.stack_depth: must be >= 1, got 0");
   EXPECT_EQ(OverrideError("env.pca.fit_batch_maps=0"),
             "env.pca.fit_batch_maps: must be >= 1, got 0");
-  EXPECT_EQ(OverrideError("env.terrain.center=[200, 0]").rfind("env.terrain.center: must be "
-                                                               "[longitude", 0), 0u);
-  EXPECT_NO_THROW(DefaultConfig({"env.terrain.center=[200000, 3000000]",
-                                 "env.terrain.center_is_lonlat=false"}));
+  EXPECT_EQ(OverrideError("env.terrain.center=[200, 0]")
+                .rfind("env.terrain.center: must be "
+                       "[longitude",
+                       0),
+            0u);
+  EXPECT_NO_THROW(DefaultConfig(
+      {"env.terrain.center=[200000, 3000000]", "env.terrain.center_is_lonlat=false"}));
 }
 
 TEST(ConfigTest, EnumsAreChecked) {
@@ -362,8 +393,11 @@ TEST(ConfigTest, EnumsAreChecked) {
             "env.terrain.source: must be one of synthetic, file; got 'dem'");
   EXPECT_EQ(OverrideError("env.terrain.forest_resampling=cubic"),
             "env.terrain.forest_resampling: must be one of mode, nearest; got 'cubic'");
-  EXPECT_EQ(OverrideError("env.radio.diffraction=fresnel").rfind("env.radio.diffraction: must be "
-                                                                "one of none, single", 0), 0u);
+  EXPECT_EQ(OverrideError("env.radio.diffraction=fresnel")
+                .rfind("env.radio.diffraction: must be "
+                       "one of none, single",
+                       0),
+            0u);
   EXPECT_EQ(OverrideError("env.pca.mode=cols").rfind("env.pca.mode: must be", 0), 0u);
 }
 
@@ -403,9 +437,10 @@ TEST(ConfigTest, PcaSelectionRule) {
 }
 
 TEST(ConfigTest, PcaBounds) {
-  EXPECT_EQ(OverrideError("env.pca.n_components=65").rfind(
-                "env.pca.n_components: must be in [1, 64] (the features of a map in rows mode", 0),
-            0u);
+  EXPECT_EQ(
+      OverrideError("env.pca.n_components=65")
+          .rfind("env.pca.n_components: must be in [1, 64] (the features of a map in rows mode", 0),
+      0u);
   EXPECT_NO_THROW(DefaultConfig({"env.pca.mode=maps", "env.pca.n_components=65"}));
   EXPECT_EQ(OverrideError("env.pca.n_components=0").rfind("env.pca.n_components: must be in", 0),
             0u);
@@ -428,10 +463,12 @@ TEST(ConfigTest, OverrideSyntax) {
   EXPECT_EQ(DefaultConfig({"env.terrain.forest_classes=[]"}).env.terrain.forest_classes,
             std::vector<int>{});
   EXPECT_EQ(DefaultConfig({"env.terrain.dem_path=a=b.tif"}).env.terrain.dem_path, "a=b.tif");
-  EXPECT_EQ(DefaultConfig({"env.terrain.dem_path=/x.tif", "env.terrain.dem_path="})
-                .env.terrain.dem_path, "");
-  EXPECT_FALSE(DefaultConfig({"env.reward.backhaul_min_dbm=-80", "env.reward.backhaul_min_dbm=null"})
-                   .env.reward.backhaul_min_dbm);
+  EXPECT_EQ(
+      DefaultConfig({"env.terrain.dem_path=/x.tif", "env.terrain.dem_path="}).env.terrain.dem_path,
+      "");
+  EXPECT_FALSE(
+      DefaultConfig({"env.reward.backhaul_min_dbm=-80", "env.reward.backhaul_min_dbm=null"})
+          .env.reward.backhaul_min_dbm);
   // A section takes a mapping.
   const Config c = DefaultConfig({"env.users={count: 3, height_m: 2}"});
   EXPECT_EQ(c.env.users.count, 3);
@@ -451,8 +488,7 @@ TEST(ConfigTest, ExtraSectionsAreKeptAsYaml) {
   EXPECT_NE(c.extra_sections["train"].find("episodes: 500"), std::string::npos);
   EXPECT_EQ(ConfigFromYaml(ConfigToYaml(c)), c);
   // Overrides reach into them, creating sections and mappings as needed.
-  c = WithOverrides(c, {"agent.td3.actor_lr=5e-4", "agent.etd3.gamma=0.9",
-                        "train={episodes: 10}"});
+  c = WithOverrides(c, {"agent.td3.actor_lr=5e-4", "agent.etd3.gamma=0.9", "train={episodes: 10}"});
   EXPECT_NE(c.extra_sections["agent"].find("actor_lr: 5.0e-04"), std::string::npos);
   EXPECT_NE(c.extra_sections["agent"].find("etd3:"), std::string::npos);
   EXPECT_EQ(c.extra_sections["train"], "episodes: 10");
@@ -496,14 +532,19 @@ TEST(ConfigTest, AdversarialYamlIsAnErrorNotACrash) {
   EXPECT_EQ(YamlError("- 1\n- 2\n"), "config: expected a mapping at the top level, got a sequence");
   EXPECT_EQ(MessageOf([] { ConfigFromYaml("just text", "f.yaml"); }),
             "f.yaml: expected a mapping at the top level, got 'just text'");
-  EXPECT_EQ(MessageOf([] { ConfigFromYaml("env: {grid: [1, 2}\n", "bad.yaml"); }).rfind(
-                "bad.yaml: YAML syntax error at line 1", 0), 0u);
+  EXPECT_EQ(MessageOf([] {
+              ConfigFromYaml("env: {grid: [1, 2}\n", "bad.yaml");
+            }).rfind("bad.yaml: YAML syntax error at line 1", 0),
+            0u);
   EXPECT_EQ(YamlError("a: 1\n---\nb: 2\n"), "config: expected one YAML document, got 2");
   // yaml-cpp 0.7 alone never returns on these (a ',' at the top level).
-  EXPECT_EQ(YamlError(",").rfind("config: YAML syntax error at line 1, column 1: malformed", 0), 0u);
+  EXPECT_EQ(YamlError(",").rfind("config: YAML syntax error at line 1, column 1: malformed", 0),
+            0u);
   EXPECT_FALSE(YamlError("--- ,a").empty());
-  EXPECT_EQ(OverrideError("env.users.count=,").rfind(
-                "override 'env.users.count=,': cannot parse the value as YAML: malformed", 0), 0u);
+  EXPECT_EQ(
+      OverrideError("env.users.count=,")
+          .rfind("override 'env.users.count=,': cannot parse the value as YAML: malformed", 0),
+      0u);
   Config comma;
   comma.extra_sections["agent"] = ",";
   EXPECT_EQ(MessageOf([&] { comma.Validate(); }).rfind("agent: not valid YAML text", 0), 0u);
@@ -516,8 +557,9 @@ TEST(ConfigTest, AdversarialYamlIsAnErrorNotACrash) {
   EXPECT_FALSE(YamlError(flow_open + flow_close).empty());
   EXPECT_FALSE(YamlError(std::string(200000, '[')).empty());
   EXPECT_FALSE(YamlError("env: " + flow_open + flow_close).empty());
-  EXPECT_EQ(YamlError("agent: " + flow_open + flow_close).rfind(
-                "config: YAML nesting too deep at line 1", 0), 0u);
+  EXPECT_EQ(YamlError("agent: " + flow_open + flow_close)
+                .rfind("config: YAML nesting too deep at line 1", 0),
+            0u);
   std::string deep_agent = "agent: ";
   for (int i = 0; i < 100; ++i) deep_agent += "{a: ";
   deep_agent += "1" + std::string(100, '}');
@@ -569,19 +611,21 @@ TEST(ConfigTest, RandomBytesNeverCrash) {
     }
   }
   // Bytes that are not UTF-8 do not reach strings or messages.
-  const std::string junk = "env: {terrain: {dem_path: \"a\"}}\nenv.terrain.forest_path: b\xff\xfe\n";
-  EXPECT_EQ(YamlError(junk).rfind("env.terrain.forest_path: expected valid UTF-8, got 'b\\xff\\xfe'",
-                                  0), 0u);
+  const std::string junk =
+      "env: {terrain: {dem_path: \"a\"}}\nenv.terrain.forest_path: b\xff\xfe\n";
+  EXPECT_EQ(
+      YamlError(junk).rfind("env.terrain.forest_path: expected valid UTF-8, got 'b\\xff\\xfe'", 0),
+      0u);
 }
 
 TEST(ConfigTest, RoundTrip) {
   EXPECT_EQ(ConfigFromYaml(ConfigToYaml(Config{})), Config{});
-  Config c = DefaultConfig({"seed=123456789012", "env.area_m=12345.678901234567",
-                            "env.radio.carrier_hz=2.4e9", "env.terrain.center=[-97.1, 33.0]",
-                            "env.terrain.dem_path='123'", "env.terrain.forest_path='a: b.tif'",
-                            "env.terrain.forest_classes=[]", "env.reward.c2=1e-300",
-                            "env.reward.backhaul_min_dbm=-95.5", "env.pca.fraction=0.22",
-                            "env.terrain.seed=0", "agent={td3: {actor_lr: 0.001}, warmup_start: 'env'}"});
+  Config c = DefaultConfig(
+      {"seed=123456789012", "env.area_m=12345.678901234567", "env.radio.carrier_hz=2.4e9",
+       "env.terrain.center=[-97.1, 33.0]", "env.terrain.dem_path='123'",
+       "env.terrain.forest_path='a: b.tif'", "env.terrain.forest_classes=[]",
+       "env.reward.c2=1e-300", "env.reward.backhaul_min_dbm=-95.5", "env.pca.fraction=0.22",
+       "env.terrain.seed=0", "agent={td3: {actor_lr: 0.001}, warmup_start: 'env'}"});
   const std::string yaml = ConfigToYaml(c);
   EXPECT_EQ(ConfigFromYaml(yaml), c) << yaml;
   EXPECT_EQ(ConfigToYaml(ConfigFromYaml(yaml)), yaml);
@@ -608,15 +652,11 @@ TEST(ConfigTest, Files) {
   EXPECT_EQ(MessageOf<Error>([&] { LoadConfig(dir.string()); }),
             dir.string() + ": cannot read (a directory)");
   const fs::path file = dir / "c.yaml";
-  {
-    std::ofstream(file) << "env:\n  grid:\n    cells: 20\n  users: {count: x}\n";
-  }
-  EXPECT_EQ(MessageOf([&] { LoadConfig(file.string()); }),
-            "env.users.count: expected an integer, got 'x' (" + file.string() +
-                ", line 4, column 11)");
-  {
-    std::ofstream(file) << "env:\n  grid:\n    cells: 20\n";
-  }
+  { std::ofstream(file) << "env:\n  grid:\n    cells: 20\n  users: {count: x}\n"; }
+  EXPECT_EQ(
+      MessageOf([&] { LoadConfig(file.string()); }),
+      "env.users.count: expected an integer, got 'x' (" + file.string() + ", line 4, column 11)");
+  { std::ofstream(file) << "env:\n  grid:\n    cells: 20\n"; }
   EXPECT_EQ(LoadConfig(file.string()).env.cells, 20);
   EXPECT_EQ(LoadConfig(file.string(), {"env.grid.cells=22"}).env.cells, 22);
   fs::remove_all(dir);

@@ -1,12 +1,12 @@
 // TrainOptions: defaults, validation and the YAML `train:` section.
 #include "uavrelay/config/train_options.hpp"
 
-#include <string>
-
 #include <gtest/gtest.h>
 
-#include "uavrelay/config/config.hpp"
+#include <string>
+
 #include "test_messages.hpp"
+#include "uavrelay/config/config.hpp"
 
 namespace uavrelay::rl {
 namespace {

@@ -2,10 +2,10 @@
 // the same wrong value gives the same message in env.*, agent.* and
 // train.*, with line and column in a file and the override's text in an
 // override.
+#include <gtest/gtest.h>
+
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "test_messages.hpp"
 #include "uavrelay/config/agent_options.hpp"
@@ -113,10 +113,10 @@ TEST(YamlFieldTest, NestedKeysNameTheirOwnLineAndColumn) {
 // Values are read by the same rules: a value accepted in one section is
 // accepted in another of the same type.
 TEST(YamlFieldTest, TheSameSpellingsAreAcceptedEverywhere) {
-  const Config c = DefaultConfig({"env.area_m=+1.5e4", "agent.actor_lr=+1.5e-4",
-                                  "env.pca.fit_while_acting=True", "agent.per=TRUE",
-                                  "env.grid.cells=+16", "train.episodes=+16", "agent.seed=+7",
-                                  "agent.gamma=.5"});
+  const Config c =
+      DefaultConfig({"env.area_m=+1.5e4", "agent.actor_lr=+1.5e-4", "env.pca.fit_while_acting=True",
+                     "agent.per=TRUE", "env.grid.cells=+16", "train.episodes=+16", "agent.seed=+7",
+                     "agent.gamma=.5"});
   EXPECT_EQ(c.env.area_m, 1.5e4);
   EXPECT_EQ(c.env.cells, 16);
   EXPECT_TRUE(c.env.pca.fit_while_acting);

@@ -24,21 +24,20 @@ namespace uavrelay {
 namespace {
 
 using test::Contains;
-using test::MessageOf;
-using test::kNaN;
 using test::kInf;
+using test::kNaN;
+using test::MessageOf;
 
 TEST(CoverageBadInputTest, NonFiniteAndOutsideCoordinates) {
   const Terrain terrain = Terrain::Synthetic(4000.0, 16, 1);
   const RadioModel radio;
-  const std::vector<Point3> bad = {{kNaN, 100, 50},  {kInf, 100, 50}, {100, -kInf, 50},
+  const std::vector<Point3> bad = {{kNaN, 100, 50},  {kInf, 100, 50},  {100, -kInf, 50},
                                    {100, 100, kNaN}, {100, 100, kInf}, {1e30, 100, 50},
                                    {100, 100, -5}};
   for (const Point3& p : bad) {
     SCOPED_TRACE(FormatValue(p.x) + "," + FormatValue(p.y) + "," + FormatValue(p.z));
-    EXPECT_FALSE(MessageOf<std::invalid_argument>([&] {
-                   CoverageMap(terrain, radio, {p});
-                 }).empty());
+    EXPECT_FALSE(
+        MessageOf<std::invalid_argument>([&] { CoverageMap(terrain, radio, {p}); }).empty());
     EXPECT_FALSE(MessageOf<std::invalid_argument>([&] {
                    CoverageMap(terrain, radio, {{1000, 1000, 50}, p});
                  }).empty());

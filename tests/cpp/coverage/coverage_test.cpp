@@ -12,8 +12,8 @@ namespace {
 
 TEST(CoverageTest, EveryCellEqualsItsChannelGain) {
   const Terrain t = Terrain::Synthetic(6000.0, 24, 5, 250.0, 0.4);
-  for (Diffraction m : {Diffraction::kNone, Diffraction::kSingle,
-                        Diffraction::kBullington, Diffraction::kDeygout}) {
+  for (Diffraction m : {Diffraction::kNone, Diffraction::kSingle, Diffraction::kBullington,
+                        Diffraction::kDeygout}) {
     RadioModel r;
     r.diffraction = m;
     const Point3 uav{2100.0, 3900.0, 60.0};

@@ -7,6 +7,8 @@
 // - CoverageMap with SIMD on and off differs by at most one float32 step,
 //   for every grid size, UAV position, link and several UAVs.
 // Skipped on CPUs without AVX2 (the scalar path is then the only one).
+#include "uavrelay/simd.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,7 +20,6 @@
 #include "radio/profile_walk.hpp"
 #include "uavrelay/coverage/coverage.hpp"
 #include "uavrelay/radio/radio.hpp"
-#include "uavrelay/simd.hpp"
 #include "uavrelay/terrain/terrain.hpp"
 
 namespace uavrelay {
@@ -26,8 +27,8 @@ namespace {
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-internal::ProfileWalk MakeWalk(const Terrain& t, double x0, double y0, double x1,
-                               double y1, bool bullington) {
+internal::ProfileWalk MakeWalk(const Terrain& t, double x0, double y0, double x1, double y1,
+                               bool bullington) {
   internal::ProfileWalk w;
   w.elevation = t.elevation().data();
   w.cells = t.cells();
@@ -84,8 +85,7 @@ TEST_F(SimdTest, Avx2WalkIsBitIdenticalToTheScalarWalks) {
   }
   // Short walks (1 to 17 points) exercise the repeated or masked lanes.
   for (int segments = 2; segments <= 18; ++segments) {
-    internal::ProfileWalk w = MakeWalk(t, 5000.0, 6000.0, 5000.0 + 200.0 * segments,
-                                       6100.0, true);
+    internal::ProfileWalk w = MakeWalk(t, 5000.0, 6000.0, 5000.0 + 200.0 * segments, 6100.0, true);
     w.segments = segments;
     w.inv = internal::Reciprocals(segments);
     internal::PrepareWalk(&w);
@@ -105,8 +105,8 @@ TEST_F(SimdTest, Avx2WalkIsBitIdenticalToTheScalarWalks) {
 }
 
 // wide: the AVX-512 kernel, with its corner quads when `quads`, else gathers.
-void ExpectRowsMatchChannelGain(const Terrain& t, Diffraction method, const Point3& uav,
-                                Link link, bool wide, bool quads = false) {
+void ExpectRowsMatchChannelGain(const Terrain& t, Diffraction method, const Point3& uav, Link link,
+                                bool wide, bool quads = false) {
   RadioModel radio;
   radio.diffraction = method;
   const int g = t.cells();
@@ -124,8 +124,7 @@ void ExpectRowsMatchChannelGain(const Terrain& t, Diffraction method, const Poin
   in.inv = internal::Reciprocals(2 * g + 2);
   const std::vector<float> corner_quads = internal::CornerQuads(t);
   if (quads) in.corner_quads = corner_quads.data();
-  std::vector<double> scratch(internal::kRowScratchArrays * internal::RowScratchSize(g)),
-      gain(g);
+  std::vector<double> scratch(internal::kRowScratchArrays * internal::RowScratchSize(g)), gain(g);
   for (int i = 0; i < g; ++i) {
     if (wide) {
       internal::CoverageRowAvx512(in, i, scratch.data(), gain.data());
@@ -136,8 +135,8 @@ void ExpectRowsMatchChannelGain(const Terrain& t, Diffraction method, const Poin
       const Point3 rx{(j + 0.5) * t.cell_size_m(), (i + 0.5) * t.cell_size_m(), 1.5};
       const ChannelGain ref = ChannelGainDb(t, radio, uav, rx, link);
       ASSERT_NEAR(gain[j], ref.path_loss_db + ref.diffraction_db, 1e-9)
-          << DiffractionName(method) << " cell " << i << "," << j << " uav (" << uav.x
-          << ", " << uav.y << ")" << (wide ? " avx512" : " avx2");
+          << DiffractionName(method) << " cell " << i << "," << j << " uav (" << uav.x << ", "
+          << uav.y << ")" << (wide ? " avx512" : " avx2");
     }
   }
 }

@@ -37,7 +37,9 @@ TEST(Baselines, OracleFlightActionIsFullSpeedThenExact) {
   EXPECT_FLOAT_EQ(far[2], 0.1f);
   const std::vector<float> here = OracleFlightAction(env, {p});
   for (float a : here) EXPECT_EQ(a, 0.0f);
-  EXPECT_EQ(MessageOf([&] { OracleFlightAction(env, {p, p}); }),
+  EXPECT_EQ(MessageOf([&] {
+              OracleFlightAction(env, {p, p});
+            }),
             "targets: must have one position per UAV (1), got 2");
 }
 
@@ -104,8 +106,7 @@ TEST(Baselines, BadArgumentsNameTheField) {
             "policy: must be random, hover or oracle_flight, got \"greedy\"");
   BaselineOptions o;
   o.episodes = 0;
-  EXPECT_EQ(MessageOf([&] { RunBaseline(env, "hover", o); }),
-            "episodes: must be >= 1, got 0");
+  EXPECT_EQ(MessageOf([&] { RunBaseline(env, "hover", o); }), "episodes: must be >= 1, got 0");
 }
 
 }  // namespace

@@ -43,16 +43,16 @@ TEST(EnvBadInputTest, BadActions) {
       {0, -std::numeric_limits<float>::infinity(), 0},
   };
   for (const auto& a : bad) {
-    EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] { env.Step(a.data(), n); }),
-                         "action"));
+    EXPECT_TRUE(
+        Contains(MessageOf<std::invalid_argument>([&] { env.Step(a.data(), n); }), "action"));
     const std::vector<float> zero(n, 0.0f);
     EXPECT_TRUE(std::isfinite(env.Step(zero.data(), n).reward));
   }
   const std::vector<float> six(6, 0.0f);
   for (int size : {0, 2, 4, 6, -1, std::numeric_limits<int>::min()}) {
     SCOPED_TRACE(size);
-    EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] { env.Step(six.data(), size); }),
-                         "action"));
+    EXPECT_TRUE(
+        Contains(MessageOf<std::invalid_argument>([&] { env.Step(six.data(), size); }), "action"));
   }
   EXPECT_THROW(env.Step(nullptr, n), std::invalid_argument);
   const std::vector<float> big = {1e30f, -1e30f, 3e38f};
@@ -61,7 +61,10 @@ TEST(EnvBadInputTest, BadActions) {
   // refinements never ended.
   for (auto set : std::vector<void (*)(OracleOptions&)>{
            [](OracleOptions& o) { o.grid_xy = std::numeric_limits<int>::max(); },
-           [](OracleOptions& o) { o.grid_xy = 1000; o.grid_z = 1000; },
+           [](OracleOptions& o) {
+             o.grid_xy = 1000;
+             o.grid_z = 1000;
+           },
            [](OracleOptions& o) { o.refinements = std::numeric_limits<int>::max(); },
            [](OracleOptions& o) { o.sweeps = std::numeric_limits<int>::max(); },
            [](OracleOptions& o) { o.num_threads = std::numeric_limits<int>::max(); }}) {

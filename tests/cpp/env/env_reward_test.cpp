@@ -156,8 +156,7 @@ TEST(EnvironmentReward, PrintedR2IsNonNegativeAndMatchesTheSignedMagnitude) {
     env.Reset();
     env_signed.Reset();
     const double printed = StepWith(env, {s * tx, s * ty, 0.5f}).info.reward.r2;
-    const double with_sign =
-        StepWith(env_signed, {s * tx, s * ty, 0.5f}).info.reward.r2;
+    const double with_sign = StepWith(env_signed, {s * tx, s * ty, 0.5f}).info.reward.r2;
     EXPECT_GT(printed, 0.0);
     EXPECT_DOUBLE_EQ(printed, std::fabs(with_sign));
   }
@@ -182,13 +181,10 @@ TEST(EnvironmentReward, R2IsDisplacementOverMeanUserDistance) {
     return sum / env.scenario().users.size();
   };
   const double displacement =
-      std::sqrt(std::pow(after.x - before.x, 2) +
-                std::pow(after.y - before.y, 2) +
+      std::sqrt(std::pow(after.x - before.x, 2) + std::pow(after.y - before.y, 2) +
                 std::pow(abs_z(after) - abs_z(before), 2));
-  const double sign =
-      mean_distance(before) > mean_distance(after) ? 1.0 : -1.0;
-  EXPECT_NEAR(r.info.reward.r2, sign * displacement / mean_distance(after),
-              1e-12);
+  const double sign = mean_distance(before) > mean_distance(after) ? 1.0 : -1.0;
+  EXPECT_NEAR(r.info.reward.r2, sign * displacement / mean_distance(after), 1e-12);
 }
 
 TEST(EnvironmentReward, R3AndTotalFromTheInfoPowers) {
@@ -202,8 +198,7 @@ TEST(EnvironmentReward, R3AndTotalFromTheInfoPowers) {
     const auto r = StepWith(env, Actions(3, t));
     const PowerEvaluation& p = r.info.power;
     ASSERT_EQ(p.user_power_dbm.size(), 4u);
-    const double min = *std::min_element(p.user_power_dbm.begin(),
-                                         p.user_power_dbm.end());
+    const double min = *std::min_element(p.user_power_dbm.begin(), p.user_power_dbm.end());
     double mean_abs = 0.0, mean = 0.0;
     for (double v : p.user_power_dbm) {
       mean_abs += std::fabs(v) / 4.0;
@@ -230,16 +225,13 @@ TEST(EnvironmentReward, PowersMatchTheCheckedChannelModel) {
   for (std::size_t j = 0; j < s.users.size(); ++j) {
     const double expected =
         c.env.uavs.power_dbm +
-        ChannelGainDb(env.terrain(), env.radio(), s.uavs[0], s.users[j],
-                      Link::kUav)
-            .total_db();
+        ChannelGainDb(env.terrain(), env.radio(), s.uavs[0], s.users[j], Link::kUav).total_db();
     EXPECT_NEAR(p.user_power_dbm[j], expected, 1e-9);
     EXPECT_EQ(p.user_server[j], 0);
   }
   const double backhaul =
       c.env.bs.power_dbm +
-      ChannelGainDb(env.terrain(), env.radio(), s.bs, s.uavs[0], Link::kBs)
-          .total_db();
+      ChannelGainDb(env.terrain(), env.radio(), s.bs, s.uavs[0], Link::kBs).total_db();
   EXPECT_NEAR(p.backhaul_power_dbm[0], backhaul, 1e-9);
   // EvaluatePower is the same function on the same positions.
   const PowerEvaluation q = env.EvaluatePower(s.uavs);
@@ -266,8 +258,7 @@ TEST(EnvironmentReward, CoverageSummaryOfTheMap) {
   env.Reset();
   const StepInfo& info = StepWith(env, {0.2f, 0.0f, 0.0f}).info;
   EXPECT_EQ(info.coverage.threshold_dbm, env.config().env.observation.coverage_threshold_dbm);
-  const auto [lo, hi] = std::minmax_element(env.coverage_map().begin(),
-                                            env.coverage_map().end());
+  const auto [lo, hi] = std::minmax_element(env.coverage_map().begin(), env.coverage_map().end());
   EXPECT_EQ(info.coverage.min_dbm, *lo);
   EXPECT_EQ(info.coverage.max_dbm, *hi);
   EXPECT_GE(info.coverage.covered_fraction, 0.0);

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "env/env_test_config.hpp"
-#include "uavrelay/error.hpp"
 #include "uavrelay/coverage/coverage.hpp"
+#include "uavrelay/error.hpp"
 #include "uavrelay/radio/radio.hpp"
 
 namespace uavrelay {
@@ -98,8 +98,7 @@ TEST(EnvironmentSeeds, TerrainSeedOverridesTheRunSeed) {
   Config c1 = SmallConfig("raw", 1), c2 = SmallConfig("raw", 2);
   c1.env.terrain.seed = 5;
   c2.env.terrain.seed = 5;
-  EXPECT_EQ(Environment(c1).terrain().elevation(),
-            Environment(c2).terrain().elevation());
+  EXPECT_EQ(Environment(c1).terrain().elevation(), Environment(c2).terrain().elevation());
 }
 
 // ---- scenario ---------------------------------------------------------------
@@ -162,8 +161,7 @@ TEST(EnvironmentScenario, RandomStartInsideTheBox) {
     const Point3& p = env.scenario().uavs[0];
     EXPECT_TRUE(p.x >= 0.0 && p.x <= c.env.area_m);
     EXPECT_TRUE(p.y >= 0.0 && p.y <= c.env.area_m);
-    EXPECT_TRUE(p.z >= c.env.uavs.min_height_m &&
-                p.z <= c.env.uavs.max_height_m);
+    EXPECT_TRUE(p.z >= c.env.uavs.min_height_m && p.z <= c.env.uavs.max_height_m);
   }
 }
 
@@ -182,8 +180,7 @@ TEST(EnvironmentScenario, ResetAtAGivenStartPlacesTheUavsThere) {
   CoverageOptions options;
   options.tx_power_dbm = c.env.uavs.power_dbm;
   options.rx_height_m = c.env.users.height_m;
-  EXPECT_EQ(given.coverage_map(),
-            CoverageMap(given.terrain(), given.radio(), start, options));
+  EXPECT_EQ(given.coverage_map(), CoverageMap(given.terrain(), given.radio(), start, options));
   EXPECT_DOUBLE_EQ(given.info().power.min_user_power_dbm,
                    given.EvaluatePower(start).min_user_power_dbm);
   // The episode stream advanced as a plain Reset's: the next starts agree.
@@ -200,8 +197,9 @@ TEST(EnvironmentScenario, ResetAtRejectsBadStarts) {
   Environment env(c);
   EXPECT_EQ(MessageOf<std::invalid_argument>([&] { env.Reset(std::nullopt, {}); }),
             "start: must have 1 point(s) (one per UAV), got 0");
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { env.Reset(std::nullopt, {{-5.0, 10.0, 50.0}}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              env.Reset(std::nullopt, {{-5.0, 10.0, 50.0}});
+            }),
             "start[0].x: must be in [0, " + FormatValue(c.env.area_m) + "], got -5");
   EXPECT_NE(MessageOf<std::invalid_argument>([&] {
               env.Reset(std::nullopt, {{10.0, 10.0, c.env.uavs.max_height_m + 1.0}});
@@ -222,7 +220,9 @@ TEST(EnvironmentEpisode, TruncatesAfterTheConfiguredSteps) {
   c.env.episode.steps = 3;
   Environment env(c);
   EXPECT_TRUE(env.needs_reset());
-  EXPECT_EQ(MessageOf<std::logic_error>([&] { StepWith(env, {0, 0, 0}); }),
+  EXPECT_EQ(MessageOf<std::logic_error>([&] {
+              StepWith(env, {0, 0, 0});
+            }),
             "Environment.step: call reset() first");
   env.Reset();
   for (int t = 1; t <= 3; ++t) {
@@ -232,7 +232,9 @@ TEST(EnvironmentEpisode, TruncatesAfterTheConfiguredSteps) {
     EXPECT_EQ(r.info.step, t);
   }
   EXPECT_TRUE(env.needs_reset());
-  EXPECT_EQ(MessageOf<std::logic_error>([&] { StepWith(env, {0, 0, 0}); }),
+  EXPECT_EQ(MessageOf<std::logic_error>([&] {
+              StepWith(env, {0, 0, 0});
+            }),
             "Environment.step: the episode has ended (truncated after 3 "
             "steps); call reset()");
   env.Reset();
@@ -248,19 +250,25 @@ TEST(EnvironmentEpisode, BadActionsThrowAndLeaveTheEnvUsable) {
   const Scenario before = env.scenario();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
-  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { StepWith(env, {0, 0}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              StepWith(env, {0, 0});
+            }),
             "action: must have 3 values (3 per UAV), got 2");
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { StepWith(env, {0, 0, 0, 0}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              StepWith(env, {0, 0, 0, 0});
+            }),
             "action: must have 3 values (3 per UAV), got 4");
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { StepWith(env, {0, nan, 0}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              StepWith(env, {0, nan, 0});
+            }),
             "action[1]: must be finite, got nan");
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { StepWith(env, {0, 0, inf}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              StepWith(env, {0, 0, inf});
+            }),
             "action[2]: must be finite, got inf");
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { StepWith(env, {-inf, 0, 0}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              StepWith(env, {-inf, 0, 0});
+            }),
             "action[0]: must be finite, got -inf");
   EXPECT_EQ(env.info().step, 1);
   EXPECT_TRUE(SamePoints(before.uavs, env.scenario().uavs));
@@ -277,24 +285,22 @@ TEST(EnvironmentEpisode, MovedEnvironmentKeepsWorking) {
 TEST(EnvironmentEpisode, InvalidConfigNamesTheKey) {
   Config c = SmallConfig();
   c.env.observation.mode = "bogus";
-  EXPECT_NE(MessageOf<std::invalid_argument>([&] { Environment env(c); })
-                .find("env.observation.mode"),
-            std::string::npos);
+  EXPECT_NE(
+      MessageOf<std::invalid_argument>([&] { Environment env(c); }).find("env.observation.mode"),
+      std::string::npos);
   c = SmallConfig("pca");
   c.env.pca.warmup_maps = 0;
-  EXPECT_NE(MessageOf<std::invalid_argument>([&] { Environment env(c); })
-                .find("warmup_maps"),
+  EXPECT_NE(MessageOf<std::invalid_argument>([&] { Environment env(c); }).find("warmup_maps"),
             std::string::npos);
 }
 
 TEST(EnvironmentEpisode, EvaluatePowerRejectsBadPositions) {
   Environment env(SmallConfig());
-  EXPECT_NE(MessageOf<std::invalid_argument>([&] { env.EvaluatePower({}); })
-                .find("uavs"),
+  EXPECT_NE(MessageOf<std::invalid_argument>([&] { env.EvaluatePower({}); }).find("uavs"),
             std::string::npos);
-  EXPECT_NE(MessageOf<std::invalid_argument>(
-                [&] { env.EvaluatePower({{-5.0, 10.0, 50.0}}); })
-                .find("uavs[0]"),
+  EXPECT_NE(MessageOf<std::invalid_argument>([&] {
+              env.EvaluatePower({{-5.0, 10.0, 50.0}});
+            }).find("uavs[0]"),
             std::string::npos);
 }
 
@@ -313,9 +319,8 @@ TEST(EnvironmentObservation, RawMapIsTheNormalisedCoverageMap) {
     EXPECT_LE(o.map.maxCoeff(), 1.0f);
     const ObservationConfig& oc = env.config().env.observation;
     for (int k = 0; k < 256; ++k) {
-      const double v = std::clamp(
-          (env.coverage_map()[k] - oc.min_dbm) / (oc.max_dbm - oc.min_dbm),
-          0.0, 1.0);
+      const double v =
+          std::clamp((env.coverage_map()[k] - oc.min_dbm) / (oc.max_dbm - oc.min_dbm), 0.0, 1.0);
       ASSERT_NEAR(o.map(k / 16, k % 16), v, 1e-6);
     }
   }
@@ -323,8 +328,8 @@ TEST(EnvironmentObservation, RawMapIsTheNormalisedCoverageMap) {
   CoverageOptions options;
   options.tx_power_dbm = env.config().env.uavs.power_dbm;
   options.rx_height_m = env.config().env.users.height_m;
-  EXPECT_EQ(env.coverage_map(), CoverageMap(env.terrain(), env.radio(),
-                                            env.scenario().uavs, options));
+  EXPECT_EQ(env.coverage_map(),
+            CoverageMap(env.terrain(), env.radio(), env.scenario().uavs, options));
 }
 
 TEST(EnvironmentObservation, VectorIsNormalisedPositions) {
@@ -365,8 +370,7 @@ TEST(EnvironmentObservation, PcaMapIsTheScaledCompressedMap) {
   ASSERT_EQ(o.map.rows(), shape.first);
   ASSERT_EQ(o.map.cols(), shape.second);
   const RowMatrixXf expected =
-      env.compressor()->Compress(Eigen::Map<const RowMatrixXf>(
-          env.coverage_map().data(), 16, 16)) /
+      env.compressor()->Compress(Eigen::Map<const RowMatrixXf>(env.coverage_map().data(), 16, 16)) /
       static_cast<float>(c.env.observation.max_dbm - c.env.observation.min_dbm);
   EXPECT_LT((o.map - expected).cwiseAbs().maxCoeff(), 1e-5f);
 }
@@ -457,7 +461,9 @@ TEST(EnvironmentUavs, SeveralUavsServeTheirBestUsers) {
       EXPECT_NEAR(Distance2d(p, env.scenario().bs), 100.0, 1e-6);
     }
   }
-  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { StepWith(env, {0, 0, 0}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              StepWith(env, {0, 0, 0});
+            }),
             "action: must have 6 values (3 per UAV), got 3");
   StepWith(env, {1.0f, 0.0f, 0.5f, -1.0f, 0.0f, 0.0f});
   const Scenario& s = env.scenario();
@@ -466,10 +472,8 @@ TEST(EnvironmentUavs, SeveralUavsServeTheirBestUsers) {
   const PowerEvaluation two = env.EvaluatePower({s.uavs[1]});
   ASSERT_EQ(both.backhaul_power_dbm.size(), 2u);
   for (std::size_t j = 0; j < s.users.size(); ++j) {
-    EXPECT_EQ(both.user_power_dbm[j],
-              std::max(one.user_power_dbm[j], two.user_power_dbm[j]));
-    EXPECT_EQ(both.user_server[j],
-              two.user_power_dbm[j] > one.user_power_dbm[j] ? 1 : 0);
+    EXPECT_EQ(both.user_power_dbm[j], std::max(one.user_power_dbm[j], two.user_power_dbm[j]));
+    EXPECT_EQ(both.user_server[j], two.user_power_dbm[j] > one.user_power_dbm[j] ? 1 : 0);
   }
   EXPECT_EQ(both.backhaul_power_dbm[0], one.backhaul_power_dbm[0]);
   EXPECT_EQ(both.backhaul_power_dbm[1], two.backhaul_power_dbm[0]);
@@ -477,10 +481,8 @@ TEST(EnvironmentUavs, SeveralUavsServeTheirBestUsers) {
   CoverageOptions options;
   options.tx_power_dbm = c.env.uavs.power_dbm;
   options.rx_height_m = c.env.users.height_m;
-  const std::vector<float> m0 =
-      CoverageMap(env.terrain(), env.radio(), {s.uavs[0]}, options);
-  const std::vector<float> m1 =
-      CoverageMap(env.terrain(), env.radio(), {s.uavs[1]}, options);
+  const std::vector<float> m0 = CoverageMap(env.terrain(), env.radio(), {s.uavs[0]}, options);
+  const std::vector<float> m1 = CoverageMap(env.terrain(), env.radio(), {s.uavs[1]}, options);
   for (std::size_t k = 0; k < m0.size(); ++k) {
     ASSERT_EQ(env.coverage_map()[k], std::max(m0[k], m1[k]));
   }

@@ -10,14 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "test_messages.hpp"
 #include "uavrelay/config/config.hpp"
 #include "uavrelay/env/env.hpp"
-#include "test_messages.hpp"
 
 namespace uavrelay::testing_env {
 
-inline Config SmallConfig(const std::string& mode = "raw",
-                          std::int64_t seed = 7) {
+inline Config SmallConfig(const std::string& mode = "raw", std::int64_t seed = 7) {
   Config c;
   c.seed = seed;
   c.env.area_m = 8000.0;
@@ -68,8 +67,8 @@ inline bool SamePoints(const std::vector<Point3>& a, const std::vector<Point3>& 
 }
 
 inline bool SameObservation(const Observation& a, const Observation& b) {
-  return a.map.rows() == b.map.rows() && a.map.cols() == b.map.cols() &&
-         a.map == b.map && a.vector == b.vector;
+  return a.map.rows() == b.map.rows() && a.map.cols() == b.map.cols() && a.map == b.map &&
+         a.vector == b.vector;
 }
 
 }  // namespace uavrelay::testing_env

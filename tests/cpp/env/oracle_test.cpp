@@ -25,8 +25,7 @@ double Objective(const PowerEvaluation& p, const std::string& objective) {
   return p.r3;
 }
 
-std::vector<Point3> RandomPositions(const Environment& env, int count,
-                                    unsigned seed) {
+std::vector<Point3> RandomPositions(const Environment& env, int count, unsigned seed) {
   const UavsConfig& u = env.config().env.uavs;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> xy(0.0, env.terrain().size_m());
@@ -47,13 +46,10 @@ TEST(Oracle, AtLeastAsGoodAsRandomPositionsAndTheStart) {
     EXPECT_TRUE(best.feasible);
     EXPECT_DOUBLE_EQ(best.objective, Objective(best.power, objective));
     // The reported power is that of the reported position.
-    EXPECT_EQ(env.EvaluatePower(best.uavs).user_power_dbm,
-              best.power.user_power_dbm);
-    EXPECT_GE(best.objective,
-              Objective(env.EvaluatePower(env.scenario().uavs), objective));
+    EXPECT_EQ(env.EvaluatePower(best.uavs).user_power_dbm, best.power.user_power_dbm);
+    EXPECT_GE(best.objective, Objective(env.EvaluatePower(env.scenario().uavs), objective));
     for (const Point3& p : RandomPositions(env, 50, 3)) {
-      EXPECT_GE(best.objective, Objective(env.EvaluatePower({p}), objective))
-          << objective;
+      EXPECT_GE(best.objective, Objective(env.EvaluatePower({p}), objective)) << objective;
     }
     EXPECT_EQ(best.evaluations, 1 + (1 + options.refinements) * 9 * 9 * 5);
     EXPECT_DOUBLE_EQ(best.hover_reward, 1.0 + best.power.r3);
@@ -146,8 +142,7 @@ TEST(Oracle, SeveralUavsByCoordinateAscent) {
   // way from the same start, since the second UAV can only help.
   const std::vector<Point3> random = RandomPositions(env, 20, 8);
   for (std::size_t k = 0; k + 1 < random.size(); k += 2) {
-    EXPECT_GE(best.objective,
-              env.EvaluatePower({random[k], random[k + 1]}).r3);
+    EXPECT_GE(best.objective, env.EvaluatePower({random[k], random[k + 1]}).r3);
   }
 }
 
@@ -172,14 +167,11 @@ TEST(Oracle, BadOptionsNameTheField) {
     change(o);
     return MessageOf<std::invalid_argument>([&] { BestPosition(env, o); });
   };
-  EXPECT_EQ(message([](OracleOptions& o) { o.grid_xy = 1; }),
-            "grid_xy: must be >= 2, got 1");
-  EXPECT_EQ(message([](OracleOptions& o) { o.grid_z = 0; }),
-            "grid_z: must be >= 1, got 0");
+  EXPECT_EQ(message([](OracleOptions& o) { o.grid_xy = 1; }), "grid_xy: must be >= 2, got 1");
+  EXPECT_EQ(message([](OracleOptions& o) { o.grid_z = 0; }), "grid_z: must be >= 1, got 0");
   EXPECT_EQ(message([](OracleOptions& o) { o.refinements = -1; }),
             "refinements: must be >= 0, got -1");
-  EXPECT_EQ(message([](OracleOptions& o) { o.sweeps = 0; }),
-            "sweeps: must be >= 1, got 0");
+  EXPECT_EQ(message([](OracleOptions& o) { o.sweeps = 0; }), "sweeps: must be >= 1, got 0");
   EXPECT_EQ(message([](OracleOptions& o) { o.num_threads = -2; }),
             "num_threads: must be >= 0, got -2");
   EXPECT_EQ(message([](OracleOptions& o) { o.objective = "max"; }),

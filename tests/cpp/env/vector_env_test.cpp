@@ -120,24 +120,19 @@ TEST(VectorEnvironment, SharesTerrainAndCompressorShape) {
 
 TEST(VectorEnvironment, BadInputStepsNoEnvironment) {
   const Config c = VectorConfig("raw");
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { VectorEnvironment v(c, 0); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { VectorEnvironment v(c, 0); }),
             "num_envs: must be >= 1, got 0");
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { VectorEnvironment v(c, 2, -1); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { VectorEnvironment v(c, 2, -1); }),
             "num_threads: must be >= 0, got -1");
   VectorEnvironment vec(c, 2);
   std::vector<float> block(6, 0.1f);
-  EXPECT_EQ(MessageOf<std::logic_error>(
-                [&] { vec.Step(block.data(), block.size()); }),
+  EXPECT_EQ(MessageOf<std::logic_error>([&] { vec.Step(block.data(), block.size()); }),
             "VectorEnvironment.step: call reset() first");
   vec.Reset();
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { vec.Step(block.data(), 5); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { vec.Step(block.data(), 5); }),
             "actions: must have 6 values (2 environments x 3), got 5");
   block[4] = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { vec.Step(block.data(), block.size()); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { vec.Step(block.data(), block.size()); }),
             "actions[1][1]: must be finite, got nan");
   EXPECT_EQ(vec.env(0).info().step, 0);
   EXPECT_EQ(vec.env(1).info().step, 0);

@@ -12,9 +12,9 @@
 #include <string>
 
 #include "pca/coverage_maps_for_tests.hpp"
-#include "uavrelay/io/byte_stream.hpp"
-#include "uavrelay/error.hpp"
 #include "test_messages.hpp"
+#include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay {
 namespace {
@@ -395,10 +395,10 @@ TEST(MapCompressorTest, RejectsBadOptions) {
 // without ASan std::bad_alloc, not the documented uavrelay::Error).
 TEST(MapCompressorTest, ReadStateChecksPendingMapsBeforeAllocating) {
   ByteWriter w("FUZZMCST", 1);
-  w.U32(4096);           // grid
-  w.U32(0);              // rows mode
-  w.U32(4);              // stack depth
-  w.U32(1u << 24);       // fit_batch_maps
+  w.U32(4096);            // grid
+  w.U32(0);               // rows mode
+  w.U32(4);               // stack depth
+  w.U32(1u << 24);        // fit_batch_maps
   w.U32((1u << 24) - 1);  // pending maps, with no data after them
   ByteReader in(w.Finish(), "FUZZMCST", 1, "state.bin");
   try {

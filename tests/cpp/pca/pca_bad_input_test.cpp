@@ -26,13 +26,16 @@ namespace {
 
 using test::Contains;
 using test::MessageOf;
-using testing_gdal::TempDir;
-using test::WriteFile;
 using test::ReadFile;
+using test::WriteFile;
+using testing_gdal::TempDir;
 
 std::vector<std::string> Corruptions(const std::string& good) {
-  std::vector<std::string> out = {"", good.substr(0, 6), good.substr(0, good.size() / 2),
-                                  good.substr(0, good.size() - 1), good + "junk",
+  std::vector<std::string> out = {"",
+                                  good.substr(0, 6),
+                                  good.substr(0, good.size() / 2),
+                                  good.substr(0, good.size() - 1),
+                                  good + "junk",
                                   "hello, not a state file"};
   std::string s = good;
   s[0] ^= 0x7F;
@@ -119,12 +122,12 @@ TEST(PcaBadInputTest, AbsurdCompressorOptions) {
   // Both were std::bad_alloc.
   MapCompressorOptions o;
   o.stack_depth = 1000000000;
-  EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] { MapCompressor(8, o); }),
-                       "stack_depth"));
+  EXPECT_TRUE(
+      Contains(MessageOf<std::invalid_argument>([&] { MapCompressor(8, o); }), "stack_depth"));
   o = MapCompressorOptions();
   o.fit_batch_maps = std::numeric_limits<int>::max();
-  EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] { MapCompressor(8, o); }),
-                       "fit_batch_maps"));
+  EXPECT_TRUE(
+      Contains(MessageOf<std::invalid_argument>([&] { MapCompressor(8, o); }), "fit_batch_maps"));
   // A large batch allocates as maps arrive, not 10^7 * 64^2 doubles up front.
   o = MapCompressorOptions();
   o.pca = PcaOptions();

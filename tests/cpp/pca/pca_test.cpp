@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "uavrelay/error.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/checksum.hpp"
 #include "uavrelay/io/file.hpp"
-#include "uavrelay/error.hpp"
 
 namespace uavrelay {
 namespace {
@@ -236,14 +236,14 @@ TEST(PcaTest, LoadChecksSizesAgainstTheFileBeforeAllocating) {
       (std::filesystem::temp_directory_path() / "uavrelay_pca_sizes.pca").string();
   const std::int64_t f = 1 << 16;
   ByteWriter w("UAVRPCA1", 1);
-  w.U32(1);    // n_components selection
+  w.U32(1);  // n_components selection
   w.F64(1.0);
-  w.U32(0);    // not frozen
-  w.I64(f);    // n_features
+  w.U32(0);        // not frozen
+  w.I64(f);        // n_features
   w.I64(1 << 15);  // n_internal
-  w.I64(1);    // n_components
-  w.I64(1);    // n_samples_seen
-  w.F64(0.0);  // noise variance
+  w.I64(1);        // n_components
+  w.I64(1);        // n_samples_seen
+  w.F64(0.0);      // noise variance
   const std::vector<double> zeros(static_cast<std::size_t>(f), 0.0);
   w.F64Array(zeros.data(), zeros.size());  // mean
   w.F64Array(zeros.data(), zeros.size());  // var; no basis follows

@@ -14,8 +14,7 @@ namespace {
 constexpr double kLambda = 0.15;  // 2 GHz
 
 // A flat profile of n intermediate points with an optional ridge at index r.
-PathProfile Flat(double d, int n, double tx, double rx, int r = -1,
-                 double ridge = 0.0) {
+PathProfile Flat(double d, int n, double tx, double rx, int r = -1, double ridge = 0.0) {
   PathProfile p;
   p.distance_m = d;
   p.tx_height_m = tx;
@@ -39,12 +38,11 @@ PathProfile Reversed(const PathProfile& p) {
   return q;
 }
 
-const Diffraction kAll[] = {Diffraction::kSingle, Diffraction::kBullington,
-                            Diffraction::kDeygout};
+const Diffraction kAll[] = {Diffraction::kSingle, Diffraction::kBullington, Diffraction::kDeygout};
 
 TEST(DiffractionTest, NamesRoundTrip) {
-  for (Diffraction m : {Diffraction::kNone, Diffraction::kSingle,
-                        Diffraction::kBullington, Diffraction::kDeygout}) {
+  for (Diffraction m : {Diffraction::kNone, Diffraction::kSingle, Diffraction::kBullington,
+                        Diffraction::kDeygout}) {
     EXPECT_EQ(ParseDiffraction(DiffractionName(m)), m);
   }
   EXPECT_THROW(ParseDiffraction("egli"), std::invalid_argument);
@@ -68,16 +66,14 @@ TEST(DiffractionTest, SingleIsJOfTheLargestV) {
     best_v = std::max(best_v, FresnelParameter(p.heights_m[k] - line, d1, d2, kLambda));
   }
   EXPECT_GT(best_v, 0.0);
-  EXPECT_NEAR(DiffractionLossDb(Diffraction::kSingle, p, kLambda),
-              KnifeEdgeLossDb(best_v), 1e-9);
+  EXPECT_NEAR(DiffractionLossDb(Diffraction::kSingle, p, kLambda), KnifeEdgeLossDb(best_v), 1e-9);
 }
 
 TEST(DiffractionTest, BlockingRidgeLossGrowsWithHeight) {
   for (Diffraction m : kAll) {
     double previous = -1.0;
     for (double ridge : {40.0, 60.0, 90.0, 140.0}) {
-      const double loss =
-          DiffractionLossDb(m, Flat(4000.0, 39, 30.0, 1.5, 19, ridge), kLambda);
+      const double loss = DiffractionLossDb(m, Flat(4000.0, 39, 30.0, 1.5, 19, ridge), kLambda);
       EXPECT_GT(loss, previous) << DiffractionName(m) << " ridge " << ridge;
       EXPECT_GT(loss, 6.0) << DiffractionName(m);
       previous = loss;
@@ -90,8 +86,7 @@ TEST(DiffractionTest, LossIsReciprocal) {
   p.heights_m[60] = 90.0;
   p.heights_m[10] = 60.0;
   for (Diffraction m : kAll) {
-    EXPECT_NEAR(DiffractionLossDb(m, p, kLambda),
-                DiffractionLossDb(m, Reversed(p), kLambda), 1e-9)
+    EXPECT_NEAR(DiffractionLossDb(m, p, kLambda), DiffractionLossDb(m, Reversed(p), kLambda), 1e-9)
         << DiffractionName(m);
   }
 }

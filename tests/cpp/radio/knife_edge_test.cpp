@@ -29,9 +29,7 @@ TEST(KnifeEdgeTest, IncreasesWithV) {
   }
 }
 
-TEST(KnifeEdgeTest, NanPropagates) {
-  EXPECT_TRUE(std::isnan(KnifeEdgeLossDb(std::nan(""))));
-}
+TEST(KnifeEdgeTest, NanPropagates) { EXPECT_TRUE(std::isnan(KnifeEdgeLossDb(std::nan("")))); }
 
 TEST(KnifeEdgeTest, FresnelParameterMatchesDefinition) {
   const double lambda = 0.15, h = 10.0, d1 = 1000.0, d2 = 3000.0;

@@ -27,8 +27,7 @@ TEST(PathLossTest, UavLinkAsPrinted) {
   const double d = 1234.0, f = 2.0e9;
   EXPECT_DOUBLE_EQ(PathLossDb(d, f, Link::kUav),
                    -(21.3 * std::log10(d) + 21.3 * std::log10(f) - 157.2));
-  EXPECT_NEAR(PathLossDb(d, f, Link::kUav),
-              1.065 * PathLossDb(d, f, Link::kBs), 0.2);
+  EXPECT_NEAR(PathLossDb(d, f, Link::kUav), 1.065 * PathLossDb(d, f, Link::kBs), 0.2);
 }
 
 TEST(PathLossTest, IsAGainThatFallsWithDistance) {

@@ -15,8 +15,8 @@ namespace {
 
 Terrain FlatTerrain(int cells, double cell, float height = 0.0f,
                     std::vector<std::uint8_t> forest = {}) {
-  return Terrain::FromArray(std::vector<float>(cells * cells, height), cells,
-                            cells, cell, std::move(forest));
+  return Terrain::FromArray(std::vector<float>(cells * cells, height), cells, cells, cell,
+                            std::move(forest));
 }
 
 // A north-south ridge of the given height at column `col`.
@@ -35,8 +35,7 @@ RadioModel Model(Diffraction m, double k = 4.0 / 3.0) {
 
 TEST(RadioTest, FlatGroundLineOfSightIsPathLossOnly) {
   const Terrain t = FlatTerrain(100, 50.0, 120.0f);
-  for (Diffraction m : {Diffraction::kSingle, Diffraction::kBullington,
-                        Diffraction::kDeygout}) {
+  for (Diffraction m : {Diffraction::kSingle, Diffraction::kBullington, Diffraction::kDeygout}) {
     const ChannelGain g =
         ChannelGainDb(t, Model(m), {1000, 1000, 150}, {4000, 3000, 1.5}, Link::kUav);
     EXPECT_EQ(g.diffraction_db, 0.0) << DiffractionName(m);
@@ -56,8 +55,8 @@ TEST(RadioTest, BlockingRidgeGivesLossGrowingWithHeight) {
     // The ridge point has v > 0.
     double best_e = -1e9;
     for (std::size_t k = 0; k < p.heights_m.size(); ++k) {
-      const double line = p.tx_height_m + (p.rx_height_m - p.tx_height_m) *
-                                              p.distances_m[k] / p.distance_m;
+      const double line =
+          p.tx_height_m + (p.rx_height_m - p.tx_height_m) * p.distances_m[k] / p.distance_m;
       best_e = std::max(best_e, p.heights_m[k] - line);
     }
     EXPECT_GT(best_e, 0.0);
@@ -77,8 +76,7 @@ TEST(RadioTest, DiffractionIsReciprocal) {
       e[i * 64 + j] = static_cast<float>(80.0 * std::sin(i * 0.3) * std::cos(j * 0.2) + 80.0);
   const Terrain t = Terrain::FromArray(e, 64, 64, 40.0);
   const Point3 a{300, 200, 30}, b{2300, 2100, 30};
-  for (Diffraction m : {Diffraction::kSingle, Diffraction::kBullington,
-                        Diffraction::kDeygout}) {
+  for (Diffraction m : {Diffraction::kSingle, Diffraction::kBullington, Diffraction::kDeygout}) {
     const double ab = ChannelGainDb(t, Model(m), a, b, Link::kUav).diffraction_db;
     const double ba = ChannelGainDb(t, Model(m), b, a, Link::kUav).diffraction_db;
     EXPECT_NEAR(ab, ba, 1e-9) << DiffractionName(m);
@@ -168,8 +166,7 @@ TEST(RadioTest, FusedPathEqualsStoredProfile) {
       if (trial % 10 == 0) a.x = 0.0;
       if (trial % 10 == 1) b.y = 9000.0;
       const double fused = -ChannelGainDb(t, r, a, b, Link::kUav).diffraction_db;
-      const double stored =
-          DiffractionLossDb(m, SampleProfile(t, r, a, b), r.wavelength_m());
+      const double stored = DiffractionLossDb(m, SampleProfile(t, r, a, b), r.wavelength_m());
       ASSERT_NEAR(fused, stored, 1e-9) << DiffractionName(m) << " trial " << trial;
     }
   }

@@ -14,10 +14,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "uavrelay/io/byte_stream.hpp"
 #include "replay/replay_reference.hpp"
-#include "uavrelay/error.hpp"
 #include "test_messages.hpp"
+#include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -38,8 +38,7 @@ std::string Saved(const ReplayMemory& m) { return testing_replay::SavedBytes(m, 
 // One episode of n steps (absolute transition indices 1..n).
 void OneEpisode(PrioritizedReplayMemory& m, int n) {
   const ReplayOptions& o = m.options();
-  std::vector<float> f(o.frame_size(), 0.0f), v(o.vector_size, 0.0f),
-      a(o.action_size, 0.0f);
+  std::vector<float> f(o.frame_size(), 0.0f), v(o.vector_size, 0.0f), a(o.action_size, 0.0f);
   m.AddFirst(f.data(), v.data());
   for (int i = 1; i <= n; ++i) {
     f[0] = static_cast<float>(i);
@@ -158,8 +157,7 @@ TEST(PrioritizedReplayTest, BetaAnnealsLinearlyPerSampleCall) {
     EXPECT_EQ(m.sample_calls(), call + 1);
     double w[3], max_w = 0;
     for (int i = 0; i < 3; ++i) {
-      w[i] = std::pow(3 * m.priority(batch.indices[i]) / m.total_priority(),
-                      -beta);
+      w[i] = std::pow(3 * m.priority(batch.indices[i]) / m.total_priority(), -beta);
       max_w = std::max(max_w, w[i]);
     }
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(batch.weights[i], w[i] / max_w, 1e-6);
@@ -175,8 +173,7 @@ TEST(PrioritizedReplayTest, DuplicateIndicesTakeTheLargestError) {
   m.UpdatePriorities({2, 2}, {-0.2f, 0.01f});  // order does not matter
   EXPECT_DOUBLE_EQ(m.priority(2), m.PriorityOf(0.2f));
   // A failed call changes nothing.
-  EXPECT_THROW(m.UpdatePriorities({1, 3}, {4.0f, std::nanf("")}),
-               std::invalid_argument);
+  EXPECT_THROW(m.UpdatePriorities({1, 3}, {4.0f, std::nanf("")}), std::invalid_argument);
   EXPECT_DOUBLE_EQ(m.priority(1), m.PriorityOf(0.1f));
 }
 
@@ -213,11 +210,9 @@ TEST(PrioritizedReplayTest, RingWrapKeepsPrioritiesConsistent) {
     ReplayBatch batch;
     for (std::int64_t slots = 3; slots < 300; slots += 5) {
       driver.Run(slots, 5);
-      ASSERT_EQ(m.size(), static_cast<std::int64_t>(
-                              driver.SampleableIndices().size()));
+      ASSERT_EQ(m.size(), static_cast<std::int64_t>(driver.SampleableIndices().size()));
       double total = 0.0;
-      const std::int64_t lo = m.steps_written() - std::min<std::int64_t>(
-                                                      m.steps_written(), 9);
+      const std::int64_t lo = m.steps_written() - std::min<std::int64_t>(m.steps_written(), 9);
       for (std::int64_t a = lo; a < m.steps_written(); ++a) {
         EXPECT_EQ(m.priority(a) > 0.0, driver.Sampleable(a)) << a;
         total += m.priority(a);
@@ -294,8 +289,9 @@ TEST(PrioritizedReplayTest, SaveLoadRoundTripsExactly) {
     EXPECT_TRUE(p->prioritized());
     EXPECT_TRUE(Saved(*p) == bytes);
     ByteReader wrong(bytes, kMagic, 1, "per.bin");
-    EXPECT_NE(MessageOf<Error>([&] { ReplayMemory::Load(wrong); })
-                  .find("per.bin: the replay memory is prioritized"),
+    EXPECT_NE(MessageOf<Error>([&] {
+                ReplayMemory::Load(wrong);
+              }).find("per.bin: the replay memory is prioritized"),
               std::string::npos);
   }
   ReplayMemory uniform(Small(5, 1));
@@ -313,28 +309,22 @@ TEST(PrioritizedReplayTest, BadInputThrows) {
     return o;
   };
   EXPECT_NE(MessageOf<std::invalid_argument>([&] {
-              PrioritizedReplayMemory(
-                  Small(8, 1),
-                  options([](PrioritizedReplayOptions& o) { o.alpha = -1; }));
+              PrioritizedReplayMemory(Small(8, 1),
+                                      options([](PrioritizedReplayOptions& o) { o.alpha = -1; }));
             }).find("alpha: must be in [0, 10], got -1"),
             std::string::npos);
   EXPECT_NE(MessageOf<std::invalid_argument>([&] {
-              PrioritizedReplayMemory(
-                  Small(8, 1),
-                  options([](PrioritizedReplayOptions& o) { o.epsilon = 0; }));
+              PrioritizedReplayMemory(Small(8, 1),
+                                      options([](PrioritizedReplayOptions& o) { o.epsilon = 0; }));
             }).find("epsilon"),
             std::string::npos);
   EXPECT_NE(MessageOf<std::invalid_argument>([&] {
-              PrioritizedReplayMemory(Small(8, 1),
-                                      options([](PrioritizedReplayOptions& o) {
-                                        o.beta.beta0 = 1.5;
-                                      }));
+              PrioritizedReplayMemory(
+                  Small(8, 1), options([](PrioritizedReplayOptions& o) { o.beta.beta0 = 1.5; }));
             }).find("beta.beta0: must be in [0, 1], got 1.5"),
             std::string::npos);
-  EXPECT_THROW(PrioritizedReplayMemory(Small(8, 1),
-                                       options([](PrioritizedReplayOptions& o) {
-                                         o.beta.steps = -1;
-                                       })),
+  EXPECT_THROW(PrioritizedReplayMemory(
+                   Small(8, 1), options([](PrioritizedReplayOptions& o) { o.beta.steps = -1; })),
                std::invalid_argument);
   EXPECT_THROW(PrioritizedReplayMemory(Small(1, 1)), std::invalid_argument);
   PrioritizedReplayMemory m(Small(8, 1));

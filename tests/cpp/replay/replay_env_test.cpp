@@ -52,10 +52,8 @@ void CheckMode(const std::string& mode) {
     for (;;) {
       const std::vector<float> a = testing_env::Actions(env.action_size(), step++);
       const auto r = env.Step(a.data(), static_cast<int>(a.size()));
-      memory.Add(a.data(), static_cast<float>(r.reward), r.terminated,
-                 r.observation);
-      Recorded rec{map, Flat(r.observation.map), vec, r.observation.vector,
-                   r.terminated};
+      memory.Add(a.data(), static_cast<float>(r.reward), r.terminated, r.observation);
+      Recorded rec{map, Flat(r.observation.map), vec, r.observation.vector, r.terminated};
       reference[memory.steps_written() - 1] = rec;
       map = rec.next_map;
       vec = rec.next_vector;
@@ -103,8 +101,8 @@ TEST(ReplayEnvTest, ObservationShapesAreChecked) {
   o.vector_size = env.vector_size();
   o.action_size = env.action_size();
   ReplayMemory memory(o);
-  const std::string msg = testing_env::MessageOf<std::invalid_argument>(
-      [&] { memory.AddFirst(env.Reset()); });
+  const std::string msg =
+      testing_env::MessageOf<std::invalid_argument>([&] { memory.AddFirst(env.Reset()); });
   EXPECT_NE(msg.find("observation.map: shape"), std::string::npos) << msg;
 }
 

@@ -107,8 +107,7 @@ class EpisodeDriver {
     t.next_vector = v;
     t.episode_first = episode_first_;
     if (use_observation_api) {
-      memory_.AddObservation(t.action.data(), t.reward, terminal,
-                             t.next_map.data(), v.data());
+      memory_.AddObservation(t.action.data(), t.reward, terminal, t.next_map.data(), v.data());
     } else {
       memory_.Add(t.action.data(), t.reward, terminal, f.data(), v.data());
     }
@@ -136,10 +135,8 @@ class EpisodeDriver {
     auto it = transitions_.find(a);
     if (it == transitions_.end()) return false;
     const std::int64_t oldest =
-        memory_.steps_written() -
-        std::min<std::int64_t>(memory_.steps_written(), o_.capacity);
-    const std::int64_t need =
-        std::max<std::int64_t>(a - o_.stack_depth, it->second.episode_first);
+        memory_.steps_written() - std::min<std::int64_t>(memory_.steps_written(), o_.capacity);
+    const std::int64_t need = std::max<std::int64_t>(a - o_.stack_depth, it->second.episode_first);
     return a >= oldest && need >= oldest;
   }
   std::vector<std::int64_t> SampleableIndices() const {
@@ -163,8 +160,7 @@ class EpisodeDriver {
 };
 
 // Checks row b of a batch against the reference transition it names.
-inline void ExpectRowMatches(const ReplayBatch& batch, int b,
-                             const EpisodeDriver& driver,
+inline void ExpectRowMatches(const ReplayBatch& batch, int b, const EpisodeDriver& driver,
                              const ReplayOptions& o) {
   const std::int64_t a = batch.indices[b];
   ASSERT_TRUE(driver.Sampleable(a)) << "index " << a;

@@ -16,10 +16,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "uavrelay/io/byte_stream.hpp"
 #include "replay/replay_reference.hpp"
-#include "uavrelay/error.hpp"
 #include "test_messages.hpp"
+#include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -51,8 +51,7 @@ TEST(ReplayMemoryTest, RebuiltStacksEqualNaiveOnesAcrossWrapsAndEpisodes) {
         driver.Run(slots, /*max_len=*/6);
         const auto valid = driver.SampleableIndices();
         ASSERT_EQ(memory.size(), static_cast<std::int64_t>(valid.size()))
-            << "depth " << depth << " capacity " << capacity << " slots "
-            << slots;
+            << "depth " << depth << " capacity " << capacity << " slots " << slots;
         if (valid.empty()) continue;
         const int b = static_cast<int>(std::min<std::size_t>(valid.size(), 16));
         memory.Sample(b, rng, batch);
@@ -177,21 +176,17 @@ TEST(ReplayMemoryTest, BytesPerTransitionAgainstNaiveLayout) {
     o.vector_size = 51;  // 3 * (1 BS + 1 UAV + 15 users)
     o.action_size = 3;
     ReplayMemory m(o);
-    const double with_starts = m.BytesPerTransition() *
-                               (episode_steps + 1.0) / episode_steps;
-    std::cout << "[ bytes    ] " << rows << "x" << rows << " maps, k = " << k
-              << ", stack " << depth << ": " << m.BytesPerTransition()
-              << " B/transition (" << with_starts << " with the start slots of "
-              << episode_steps << "-step episodes) vs naive "
-              << m.NaiveBytesPerTransition() << " B: ratio " << m.BytesRatio()
-              << " (" << with_starts / m.NaiveBytesPerTransition() << ")\n";
-    return std::pair<ReplayMemory, double>(
-        m, with_starts / m.NaiveBytesPerTransition());
+    const double with_starts = m.BytesPerTransition() * (episode_steps + 1.0) / episode_steps;
+    std::cout << "[ bytes    ] " << rows << "x" << rows << " maps, k = " << k << ", stack " << depth
+              << ": " << m.BytesPerTransition() << " B/transition (" << with_starts
+              << " with the start slots of " << episode_steps << "-step episodes) vs naive "
+              << m.NaiveBytesPerTransition() << " B: ratio " << m.BytesRatio() << " ("
+              << with_starts / m.NaiveBytesPerTransition() << ")\n";
+    return std::pair<ReplayMemory, double>(m, with_starts / m.NaiveBytesPerTransition());
   };
   auto [etd3_16, ratio_16] = report(16, 4, 4, 50);
   EXPECT_EQ(etd3_16.BytesPerTransition(), 16u * 4 * 4 + 51 * 4 + 3 * 4 + 4 + 2);
-  EXPECT_EQ(etd3_16.NaiveBytesPerTransition(),
-            2u * (16 * 16 * 4 + 51 * 4) + 3 * 4 + 4 + 1);
+  EXPECT_EQ(etd3_16.NaiveBytesPerTransition(), 2u * (16 * 16 * 4 + 51 * 4) + 3 * 4 + 4 + 1);
   EXPECT_LE(etd3_16.BytesRatio(), 0.3);
   EXPECT_LE(ratio_16, 0.3);
   auto [etd3_32, ratio_32] = report(32, 8, 4, 100);
@@ -249,8 +244,9 @@ TEST(ReplayMemoryTest, LoadRejectsBadStates) {
     w.Str("something.else");
     const std::string s = w.Finish();
     ByteReader in(s, kMagic, 1, "other.bin");
-    EXPECT_NE(MessageOf<Error>([&] { ReplayMemory::Load(in); })
-                  .find("other.bin: expected a replay memory section"),
+    EXPECT_NE(MessageOf<Error>([&] {
+                ReplayMemory::Load(in);
+              }).find("other.bin: expected a replay memory section"),
               std::string::npos);
   }
   // Consistent checksum, bad options.
@@ -262,9 +258,9 @@ TEST(ReplayMemoryTest, LoadRejectsBadStates) {
     for (std::int64_t v : {1, 3, 2, 2, 4, 3, 0}) w.I64(v);  // capacity 1
     const std::string s = w.Finish();
     ByteReader in(s, kMagic, 1, "opts.bin");
-    EXPECT_NE(MessageOf<Error>([&] { ReplayMemory::Load(in); })
-                  .find("bad replay options: capacity"),
-              std::string::npos);
+    EXPECT_NE(
+        MessageOf<Error>([&] { ReplayMemory::Load(in); }).find("bad replay options: capacity"),
+        std::string::npos);
   }
   // Truncated arrays.
   {
@@ -275,21 +271,23 @@ TEST(ReplayMemoryTest, LoadRejectsBadStates) {
     for (std::int64_t v : {10, 3, 2, 2, 4, 3, 5}) w.I64(v);
     const std::string s = w.Finish();
     ByteReader in(s, kMagic, 1, "short.bin");
-    EXPECT_NE(MessageOf<Error>([&] { ReplayMemory::Load(in); })
-                  .find("truncated at field replay frames"),
-              std::string::npos);
+    EXPECT_NE(
+        MessageOf<Error>([&] { ReplayMemory::Load(in); }).find("truncated at field replay frames"),
+        std::string::npos);
   }
 }
 
 TEST(ReplayMemoryTest, BadInputThrowsWithClearMessages) {
-  EXPECT_NE(MessageOf<std::invalid_argument>([] { ReplayMemory m(Small(0, 4)); })
-                .find("capacity: must be in [2, "),
+  EXPECT_NE(MessageOf<std::invalid_argument>([] {
+              ReplayMemory m(Small(0, 4));
+            }).find("capacity: must be in [2, "),
             std::string::npos);
   EXPECT_THROW(ReplayMemory(Small(1, 4)), std::invalid_argument);
   {
     ReplayOptions o = Small(10, 0);
-    EXPECT_NE(MessageOf<std::invalid_argument>([&] { ReplayMemory m(o); })
-                  .find("stack_depth: must be in [1, 64], got 0"),
+    EXPECT_NE(MessageOf<std::invalid_argument>([&] {
+                ReplayMemory m(o);
+              }).find("stack_depth: must be in [1, 64], got 0"),
               std::string::npos);
     o = Small(10, 2);
     o.action_size = 0;
@@ -301,8 +299,9 @@ TEST(ReplayMemoryTest, BadInputThrowsWithClearMessages) {
   ReplayMemory memory(Small(10, 2));
   std::mt19937_64 rng(0);
   ReplayBatch batch;
-  EXPECT_NE(MessageOf<std::logic_error>([&] { memory.Sample(1, rng, batch); })
-                .find("holds no transition"),
+  EXPECT_NE(MessageOf<std::logic_error>([&] {
+              memory.Sample(1, rng, batch);
+            }).find("holds no transition"),
             std::string::npos);
   const std::vector<float> frame(6, 1.0f), vec(4, 0.0f), act(3, 0.0f);
   EXPECT_NE(MessageOf<std::logic_error>([&] {
@@ -313,8 +312,7 @@ TEST(ReplayMemoryTest, BadInputThrowsWithClearMessages) {
   // An episode start alone is no transition.
   EXPECT_THROW(memory.Sample(1, rng, batch), std::logic_error);
   EXPECT_NE(MessageOf<std::invalid_argument>([&] {
-              memory.Add(act.data(), std::nanf(""), false, frame.data(),
-                         vec.data());
+              memory.Add(act.data(), std::nanf(""), false, frame.data(), vec.data());
             }).find("reward: must be finite, got nan"),
             std::string::npos);
   std::vector<float> bad = frame;
@@ -343,8 +341,7 @@ TEST(ReplayMemoryTest, BadInputThrowsWithClearMessages) {
               memory.UpdatePriorities({0}, {0.0f});
             }).find("index 0: an episode start"),
             std::string::npos);
-  EXPECT_THROW(memory.UpdatePriorities({1}, {std::nanf("")}),
-               std::invalid_argument);
+  EXPECT_THROW(memory.UpdatePriorities({1}, {std::nanf("")}), std::invalid_argument);
   EXPECT_THROW(memory.UpdatePriorities({1, 2}, {0.0f}), std::invalid_argument);
   memory.UpdatePriorities({1, 2}, {0.5f, -1.0f});
 }

@@ -63,8 +63,7 @@ TEST(SumTreeTest, MatchesBruteForceOnRandomOperations) {
       }
       for (double prefix : prefixes) {
         const std::int64_t got = tree.Find(prefix);
-        ASSERT_EQ(got, BruteFind(p, prefix))
-            << "capacity " << capacity << " prefix " << prefix;
+        ASSERT_EQ(got, BruteFind(p, prefix)) << "capacity " << capacity << " prefix " << prefix;
         ASSERT_GT(p[got], 0.0);
       }
     }
@@ -90,8 +89,7 @@ TEST(SumTreeTest, RandomDoublesWithinRounding) {
   double c = 0.0;
   for (std::int64_t i = 0; i < capacity; ++i) cum[i] = (c += p[i]);
   for (int k = 0; k < 20000; ++k) {
-    const double prefix =
-        std::uniform_real_distribution<double>(0, tree.Total())(rng);
+    const double prefix = std::uniform_real_distribution<double>(0, tree.Total())(rng);
     const std::int64_t i = tree.Find(prefix);
     ASSERT_GT(p[i], 0.0);
     const double lo = i == 0 ? 0.0 : cum[i - 1];
@@ -158,8 +156,7 @@ TEST(SumTreeTest, BadInputThrows) {
   EXPECT_THROW(tree.Get(3), std::out_of_range);
   EXPECT_THROW(tree.Set(0, -1.0), std::invalid_argument);
   EXPECT_THROW(tree.Set(0, std::nan("")), std::invalid_argument);
-  EXPECT_THROW(tree.Set(0, std::numeric_limits<double>::infinity()),
-               std::invalid_argument);
+  EXPECT_THROW(tree.Set(0, std::numeric_limits<double>::infinity()), std::invalid_argument);
   tree.Set(0, 2.0);
   EXPECT_THROW(tree.Find(-0.5), std::invalid_argument);
   EXPECT_THROW(tree.Find(std::nan("")), std::invalid_argument);
@@ -168,8 +165,7 @@ TEST(SumTreeTest, BadInputThrows) {
     tree.Set(1, -2.0);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("priority of index 1"),
-              std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("priority of index 1"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("-2"), std::string::npos);
   }
 }

@@ -2,14 +2,14 @@
 // trip of every field, and clear errors for damaged or foreign bytes.
 #include "uavrelay/rl/checkpoint.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -138,11 +138,11 @@ TEST(CheckpointTest, HugeHistoryIsAnErrorNotAnAllocation) {
 TEST(CheckpointTest, RecordIntegersOutOfRangeAreErrors) {
   for (std::int64_t steps : {std::int64_t{1} << 47, -(std::int64_t{1} << 40)}) {
     ByteWriter w = CheckpointHead(1, 1);
-    w.I64(1);      // episode
-    w.I64(steps);  // steps
+    w.I64(1);                                 // episode
+    w.I64(steps);                             // steps
     for (int i = 0; i < 11; ++i) w.F64(0.0);  // return .. actor_loss
-    w.I64(0);      // updates
-    w.I64(0);      // total_steps
+    w.I64(0);                                 // updates
+    w.I64(0);                                 // total_steps
     for (int i = 0; i < 4; ++i) w.F64(0.0);   // sigma .. eval_min_user_power_dbm
     try {
       ReadCheckpointBytes(w.Finish(), "ckpt.bin");

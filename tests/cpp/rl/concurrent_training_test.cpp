@@ -4,11 +4,11 @@
 // `make test-tsan`, which then checks that nothing the trainers share (the
 // compute-thread setting, the SIMD choice, LibTorch's and GDAL's global
 // state as far as our code touches it) is accessed without synchronisation.
+#include <gtest/gtest.h>
+
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "rl/trainer_fixtures.hpp"
 #include "uavrelay/rl/trainer.hpp"

@@ -5,12 +5,12 @@
 // h, w) order), the small-map padding, the forward outputs, and whole
 // updates (critic step; actor step with the saturation penalty; Adam; the
 // Polyak targets).
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <torch/torch.h>
 
 #include "uavrelay/rl/td3.hpp"
 
@@ -43,11 +43,11 @@ struct NetImpl : torch::nn::Module {
     for (std::size_t i = 0; i < o.conv_channels.size(); ++i) {
       const int k = o.conv_kernels[i], s = o.conv_strides[i];
       const int ph = h < k ? (k - h + 1) / 2 : 0, pw = w < k ? (k - w + 1) / 2 : 0;
-      convs.push_back(register_module(
-          "conv" + std::to_string(i),
-          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
-                                .stride(s)
-                                .padding(torch::ExpandingArray<2>({ph, pw})))));
+      convs.push_back(
+          register_module("conv" + std::to_string(i),
+                          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
+                                                .stride(s)
+                                                .padding(torch::ExpandingArray<2>({ph, pw})))));
       h = (h + 2 * ph - k) / s + 1;
       w = (w + 2 * pw - k) / s + 1;
       c = o.conv_channels[i];
@@ -124,9 +124,8 @@ void ExpectClose(const std::vector<float>& a, const std::vector<float>& b, doubl
 struct Batch {
   std::vector<float> maps, vectors, actions, rewards, dones, next_maps, next_vectors, weights;
   BatchView view() const {
-    return {kBatch,         maps.data(),  vectors.data(),   actions.data(),
-            rewards.data(), dones.data(), next_maps.data(), next_vectors.data(),
-            weights.data()};
+    return {kBatch,       maps.data(),      vectors.data(),      actions.data(), rewards.data(),
+            dones.data(), next_maps.data(), next_vectors.data(), weights.data()};
   }
   torch::Tensor T(const std::vector<float>& x, std::vector<std::int64_t> shape) const {
     return torch::from_blob(const_cast<float*>(x.data()), shape).clone();
@@ -142,10 +141,10 @@ Batch MakeBatch(int rows, int cols, std::uint64_t seed) {
     return x;
   };
   const std::size_t map = std::size_t(rows) * cols;
-  Batch b{fill(kBatch * map, 0, 1),      fill(kBatch * kVector, 0, 1),
-          fill(kBatch * kAction, -1, 1), fill(kBatch, -2, 2),
+  Batch b{fill(kBatch * map, 0, 1),        fill(kBatch * kVector, 0, 1),
+          fill(kBatch * kAction, -1, 1),   fill(kBatch, -2, 2),
           std::vector<float>(kBatch, 0.f), fill(kBatch * map, 0, 1),
-          fill(kBatch * kVector, 0, 1),  fill(kBatch, 0.5, 1)};
+          fill(kBatch * kVector, 0, 1),    fill(kBatch, 0.5, 1)};
   b.dones[1] = 1.0f;
   return b;
 }
@@ -153,9 +152,12 @@ Batch MakeBatch(int rows, int cols, std::uint64_t seed) {
 // The agent's actor and critics with torch::nn, loaded with its parameters.
 struct Reference {
   Reference(const AgentOptions& o, int rows, int cols, const Td3Agent& agent)
-      : actor(o, rows, cols, 0, kAction, true), actor_target(o, rows, cols, 0, kAction, true),
-        q1(o, rows, cols, kAction, 1, false), q2(o, rows, cols, kAction, 1, false),
-        q1_target(o, rows, cols, kAction, 1, false), q2_target(o, rows, cols, kAction, 1, false) {
+      : actor(o, rows, cols, 0, kAction, true),
+        actor_target(o, rows, cols, 0, kAction, true),
+        q1(o, rows, cols, kAction, 1, false),
+        q2(o, rows, cols, kAction, 1, false),
+        q1_target(o, rows, cols, kAction, 1, false),
+        q2_target(o, rows, cols, kAction, 1, false) {
     const auto actor_layout = agent.ParameterLayout(NetworkRole::kActor);
     const auto critic_layout = agent.ParameterLayout(NetworkRole::kCritics);
     const std::size_t half = critic_layout.size() / 2;
@@ -184,15 +186,16 @@ TEST(NetworksTest, ForwardEqualsTorchNnOnTheSameParameters) {
     const torch::Tensor a = b.T(b.actions, {kBatch, kAction});
     const auto pi = agent.ActorOutput(b.maps.data(), b.vectors.data(), kBatch, false);
     const torch::Tensor expected_pi = ref.actor->forward(m, v).detach().contiguous();
-    ExpectClose(pi, std::vector<float>(expected_pi.data_ptr<float>(),
-                                       expected_pi.data_ptr<float>() + expected_pi.numel()),
+    ExpectClose(pi,
+                std::vector<float>(expected_pi.data_ptr<float>(),
+                                   expected_pi.data_ptr<float>() + expected_pi.numel()),
                 1e-5, "actor");
     for (int c = 0; c < 2; ++c) {
-      const auto q = agent.QValues(b.maps.data(), b.vectors.data(), b.actions.data(), kBatch, c,
-                                   false);
+      const auto q =
+          agent.QValues(b.maps.data(), b.vectors.data(), b.actions.data(), kBatch, c, false);
       const torch::Tensor e = (c == 0 ? ref.q1 : ref.q2)->forward(m, v, a).detach().contiguous();
-      ExpectClose(q, std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel()),
-                  1e-5, c == 0 ? "q1" : "q2");
+      ExpectClose(q, std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel()), 1e-5,
+                  c == 0 ? "q1" : "q2");
     }
   }
 }
@@ -227,8 +230,9 @@ TEST(NetworksTest, UpdatesEqualTd3WrittenWithTorchNnAutogradAndAdam) {
     {
       torch::NoGradGuard no_grad;
       const torch::Tensor a2 = ref.actor_target->forward(m2, v2).clamp(-1.0, 1.0);
-      y = r + o.gamma * (1 - d) *
-                  torch::min(ref.q1_target->forward(m2, v2, a2), ref.q2_target->forward(m2, v2, a2));
+      y = r +
+          o.gamma * (1 - d) *
+              torch::min(ref.q1_target->forward(m2, v2, a2), ref.q2_target->forward(m2, v2, a2));
     }
     const torch::Tensor q1 = ref.q1->forward(m, v, a), q2 = ref.q2->forward(m, v, a);
     const torch::Tensor loss =
@@ -249,17 +253,16 @@ TEST(NetworksTest, UpdatesEqualTd3WrittenWithTorchNnAutogradAndAdam) {
       actor_adam.step();
       for (auto& p : ref.q1->parameters()) p.requires_grad_(true);
       torch::NoGradGuard no_grad;
-      for (auto [online, target] : {std::pair{&ref.actor, &ref.actor_target},
-                                    std::pair{&ref.q1, &ref.q1_target},
-                                    std::pair{&ref.q2, &ref.q2_target}}) {
+      for (auto [online, target] :
+           {std::pair{&ref.actor, &ref.actor_target}, std::pair{&ref.q1, &ref.q1_target},
+            std::pair{&ref.q2, &ref.q2_target}}) {
         auto src = (*online)->parameters();
         auto dst = (*target)->parameters();
         for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - o.tau).add_(src[i], o.tau);
       }
     }
     ExpectClose(agent.Parameters(NetworkRole::kActor), Flat({&ref.actor}), 1e-4, "actor");
-    ExpectClose(agent.Parameters(NetworkRole::kCritics), Flat({&ref.q1, &ref.q2}), 1e-4,
-                "critics");
+    ExpectClose(agent.Parameters(NetworkRole::kCritics), Flat({&ref.q1, &ref.q2}), 1e-4, "critics");
     ExpectClose(agent.Parameters(NetworkRole::kActorTarget), Flat({&ref.actor_target}), 1e-4,
                 "actor target");
     ExpectClose(agent.Parameters(NetworkRole::kCriticTargets),

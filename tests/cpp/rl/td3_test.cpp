@@ -6,6 +6,8 @@
 // LibTorch here (tests/cpp/rl/networks_test.cpp compares with torch::nn).
 #include "uavrelay/rl/td3.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,12 +15,10 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
-#include "uavrelay/io/checksum.hpp"
 #include "rl/random_batch.hpp"
 #include "test_messages.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/checksum.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -123,8 +123,8 @@ double RefTarget(const Td3Agent& agent, const Batch& b, int i, const std::vector
   const ObservationShape& s = agent.shape();
   const std::vector<float> targets = agent.Parameters(NetworkRole::kCriticTargets);
   std::vector<float> a(a_next.begin(), a_next.end());
-  const double q1 = RefForward(targets, 0, o, s, true, b.map(i, s, true), b.vec(i, s, true),
-                               a.data())[0];
+  const double q1 =
+      RefForward(targets, 0, o, s, true, b.map(i, s, true), b.vec(i, s, true), a.data())[0];
   const double q2 = RefForward(targets, CriticSize(agent), o, s, true, b.map(i, s, true),
                                b.vec(i, s, true), a.data())[0];
   return b.rewards[i] + o.gamma * (1.0 - b.dones[i]) * std::min(q1, q2);
@@ -148,12 +148,12 @@ TEST(Td3Test, TargetEqualsHandComputation) {
   const std::vector<float> actor = agent.Parameters(NetworkRole::kActor);
   const std::vector<float> out = agent.ActorOutput(b.maps.data(), b.vectors.data(), 8, false);
   const std::vector<float> critics = agent.Parameters(NetworkRole::kCritics);
-  const std::vector<float> q2 = agent.QValues(b.maps.data(), b.vectors.data(), b.actions.data(),
-                                              8, /*critic=*/1, /*target=*/false);
+  const std::vector<float> q2 = agent.QValues(b.maps.data(), b.vectors.data(), b.actions.data(), 8,
+                                              /*critic=*/1, /*target=*/false);
   std::vector<double> expected_q1(8), expected_y(8);
   for (int i = 0; i < 8; ++i) {
-    const auto a = RefForward(actor, 0, o, kShape, false, b.map(i, kShape), b.vec(i, kShape),
-                              nullptr);
+    const auto a =
+        RefForward(actor, 0, o, kShape, false, b.map(i, kShape), b.vec(i, kShape), nullptr);
     EXPECT_NEAR(out[2 * i], a[0], 1e-5);
     EXPECT_NEAR(out[2 * i + 1], a[1], 1e-5);
     EXPECT_NEAR(q2[i],
@@ -286,11 +286,12 @@ TEST(Td3Test, ActorLossIsMinusMeanQ1OfThePolicy) {
   const auto critics = agent.Parameters(NetworkRole::kCritics);
   double mean = 0.0;
   for (int i = 0; i < 8; ++i) {
-    const auto a = RefForward(actor0, 0, o, kShape, false, b.map(i, kShape), b.vec(i, kShape),
-                              nullptr);
+    const auto a =
+        RefForward(actor0, 0, o, kShape, false, b.map(i, kShape), b.vec(i, kShape), nullptr);
     std::vector<float> af(a.begin(), a.end());
-    mean += RefForward(critics, 0, o, kShape, true, b.map(i, kShape), b.vec(i, kShape),
-                       af.data())[0] / 8;
+    mean +=
+        RefForward(critics, 0, o, kShape, true, b.map(i, kShape), b.vec(i, kShape), af.data())[0] /
+        8;
   }
   EXPECT_NEAR(s.actor_loss, -mean, 1e-5);
 }
@@ -316,8 +317,8 @@ TEST(Td3Test, PreactivationPenaltyAddsToTheActorLossAndPullsBackFromSaturation) 
   auto mean_u2 = [&](const std::vector<float>& params) {
     double sum = 0.0;
     for (int i = 0; i < 8; ++i) {
-      for (double a : RefForward(params, 0, o, kShape, false, b.map(i, kShape), b.vec(i, kShape),
-                                 nullptr)) {
+      for (double a :
+           RefForward(params, 0, o, kShape, false, b.map(i, kShape), b.vec(i, kShape), nullptr)) {
         sum += std::atanh(a) * std::atanh(a);
       }
     }
@@ -327,8 +328,8 @@ TEST(Td3Test, PreactivationPenaltyAddsToTheActorLossAndPullsBackFromSaturation) 
   const UpdateStats s = agent.Update(b.view());
   ASSERT_TRUE(s.actor_updated);
   // The actor loss uses the critics after this update's step (Q1 = its bias).
-  const double q1 = agent.Parameters(NetworkRole::kCritics)[Offset(agent, NetworkRole::kCritics,
-                                                                   "q1.out.bias")];
+  const double q1 =
+      agent.Parameters(NetworkRole::kCritics)[Offset(agent, NetworkRole::kCritics, "q1.out.bias")];
   EXPECT_NEAR(s.actor_loss, -q1 + 0.5 * before, 1e-5);
   EXPECT_LT(mean_u2(agent.Parameters(NetworkRole::kActor)), before);
   // Without the penalty the same step leaves the actor where it was.
@@ -373,8 +374,8 @@ TEST(Td3Test, MseAndHuberLossesOnACraftedBatch) {
   o.huber = false;
   Td3Agent mse = ConstantCritics(o);
   const UpdateStats a = mse.Update(CraftedBatch().view());
-  EXPECT_DOUBLE_EQ(a.critic_loss, (0 + 1 + 4 + 9) / 4.0 +
-                                      (0.5625 + 3.0625 + 1.5625 + 14.0625) / 4.0);  // 8.3125
+  EXPECT_DOUBLE_EQ(a.critic_loss,
+                   (0 + 1 + 4 + 9) / 4.0 + (0.5625 + 3.0625 + 1.5625 + 14.0625) / 4.0);  // 8.3125
   EXPECT_EQ(a.td_errors, (std::vector<float>{0.0f, 1.0f, 2.0f, 3.0f}));
   EXPECT_EQ(a.targets, (std::vector<float>{0.5f, 1.5f, -1.5f, 3.5f}));
   EXPECT_DOUBLE_EQ(a.mean_q, 0.5);
@@ -388,8 +389,8 @@ TEST(Td3Test, MseAndHuberLossesOnACraftedBatch) {
   o.huber_delta = 2.0;  // 0.5 x^2 for |x| <= 2, else 2 (|x| - 1)
   Td3Agent huber2 = ConstantCritics(o);
   const UpdateStats h2 = huber2.Update(CraftedBatch().view());
-  EXPECT_DOUBLE_EQ(h2.critic_loss, (0 + 0.5 + 2.0 + 4.0) / 4.0 +
-                                       (0.28125 + 1.53125 + 0.78125 + 5.5) / 4.0);
+  EXPECT_DOUBLE_EQ(h2.critic_loss,
+                   (0 + 0.5 + 2.0 + 4.0) / 4.0 + (0.28125 + 1.53125 + 0.78125 + 5.5) / 4.0);
   // Huber's gradient is bounded: the critic moves less on the outliers.
   EXPECT_LT(h.critic_loss, a.critic_loss);
 }

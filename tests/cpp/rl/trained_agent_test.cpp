@@ -5,14 +5,14 @@
 // worse). No LibTorch here.
 #include "uavrelay/rl/trained_agent.hpp"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "uavrelay/error.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
@@ -27,13 +27,12 @@ struct TinyRun {
   fs::path dir;
   explicit TinyRun(const std::string& algo) {
     static std::atomic<int> counter{0};
-    dir = fs::temp_directory_path() / ("uavrelay_trained_agent_test_" +
-                                       std::to_string(::getpid()) + "_" +
-                                       std::to_string(counter++));
+    dir = fs::temp_directory_path() / ("uavrelay_trained_agent_test_" + std::to_string(::getpid()) +
+                                       "_" + std::to_string(counter++));
     fs::remove_all(dir);
     const Config config = DefaultConfig(
-        {"env.grid.cells=8", "env.users.count=3", "env.episode.steps=6",
-         "env.pca.warmup_maps=8", "env.pca.fit_batch_maps=4", "env.reward.r3=normalised_min",
+        {"env.grid.cells=8", "env.users.count=3", "env.episode.steps=6", "env.pca.warmup_maps=8",
+         "env.pca.fit_batch_maps=4", "env.reward.r3=normalised_min",
          "agent.conv_channels=[4, 4, 4]", "agent.dense=[16, 16]", "agent.warmup_steps=6",
          "agent.batch_size=8", "agent.replay_capacity=500", "train.eval_every=0"});
     RunOptions o;

@@ -4,6 +4,7 @@
 // the history comparison that ignores wall times.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -12,8 +13,6 @@
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "uavrelay/config/config.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
@@ -25,14 +24,19 @@ namespace fs = std::filesystem;
 
 // An 8 x 8 grid, 3 users, 10-step episodes and small networks.
 inline Config TinyConfig(std::vector<std::string> extra = {}) {
-  std::vector<std::string> o = {
-      "env.grid.cells=8",          "env.users.count=3",
-      "env.episode.steps=10",      "env.pca.warmup_maps=8",
-      "env.pca.fit_batch_maps=8",  "env.movement.max_horizontal_m=2000",
-      "agent.conv_channels=[4, 4, 4]", "agent.dense=[32, 32]",
-      "agent.warmup_steps=20",     "agent.batch_size=16",
-      "agent.replay_capacity=2000", "train.eval_every=2",
-      "train.checkpoint_every=1"};
+  std::vector<std::string> o = {"env.grid.cells=8",
+                                "env.users.count=3",
+                                "env.episode.steps=10",
+                                "env.pca.warmup_maps=8",
+                                "env.pca.fit_batch_maps=8",
+                                "env.movement.max_horizontal_m=2000",
+                                "agent.conv_channels=[4, 4, 4]",
+                                "agent.dense=[32, 32]",
+                                "agent.warmup_steps=20",
+                                "agent.batch_size=16",
+                                "agent.replay_capacity=2000",
+                                "train.eval_every=2",
+                                "train.checkpoint_every=1"};
   o.insert(o.end(), extra.begin(), extra.end());
   return DefaultConfig(o);
 }
@@ -41,9 +45,8 @@ struct TempDir {
   fs::path path;
   TempDir() {
     static std::atomic<int> counter{0};
-    path = fs::temp_directory_path() /
-           ("uavrelay_trainer_test_" + std::to_string(::getpid()) + "_" +
-            std::to_string(counter++));
+    path = fs::temp_directory_path() / ("uavrelay_trainer_test_" + std::to_string(::getpid()) +
+                                        "_" + std::to_string(counter++));
     fs::remove_all(path);
   }
   ~TempDir() { fs::remove_all(path); }

@@ -3,6 +3,8 @@
 // in seconds. No LibTorch here.
 #include "uavrelay/rl/trainer.hpp"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -13,17 +15,15 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
+#include "rl/trainer_fixtures.hpp"
+#include "test_messages.hpp"
 #include "uavrelay/blas.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
-#include "uavrelay/rl/checkpoint.hpp"
 #include "uavrelay/replay/replay.hpp"
+#include "uavrelay/rl/checkpoint.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trained_agent.hpp"
-#include "test_messages.hpp"
-#include "rl/trainer_fixtures.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -135,8 +135,7 @@ std::vector<Transition> TransitionsInOrder(ReplayMemory replay) {
 // steps 1-4, 5-8 and 9-10 of each episode are one draw each.
 TEST(TrainerTest, WarmupHoldsEachRandomActionForItsSteps) {
   for (const int hold : {1, 4}) {
-    Trainer t(TinyConfig({"agent.warmup_hold_steps=" + std::to_string(hold)}),
-              Quiet("td3", 2));
+    Trainer t(TinyConfig({"agent.warmup_hold_steps=" + std::to_string(hold)}), Quiet("td3", 2));
     ASSERT_TRUE(t.Run());
     const std::vector<Transition> tr = TransitionsInOrder(t.replay());
     ASSERT_EQ(tr.size(), 20u);
@@ -175,8 +174,9 @@ TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
     // Each warm-up episode draws its own start.
     if (mode != "env") EXPECT_NE(state[0], state[10]);
   }
-  EXPECT_EQ(MessageOf<std::invalid_argument>([&] { TinyConfig({"agent.warmup_start=corner"}); })
-                .rfind("agent.warmup_start: must be one of env, random, mixed, got ", 0),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              TinyConfig({"agent.warmup_start=corner"});
+            }).rfind("agent.warmup_start: must be one of env, random, mixed, got ", 0),
             0u);
 }
 
@@ -186,8 +186,8 @@ TEST(TrainerTest, WarmupStartRandomExploresOnlyTheWarmupEpisodes) {
 // run's resolved configuration, with the replay's actions.
 TEST(TrainerTest, PotentialShapingStoresTheShapedRewards) {
   for (const std::string mode : {"none", "potential"}) {
-    Trainer t(TinyConfig({"agent.reward_shaping=" + mode, "agent.gamma=0.9",
-                          "env.reward.c3=2", "agent.warmup_start=env"}),
+    Trainer t(TinyConfig({"agent.reward_shaping=" + mode, "agent.gamma=0.9", "env.reward.c3=2",
+                          "agent.warmup_start=env"}),
               Quiet("td3", 3));
     ASSERT_TRUE(t.Run());
     const std::vector<Transition> tr = TransitionsInOrder(t.replay());
@@ -211,8 +211,9 @@ TEST(TrainerTest, PotentialShapingStoresTheShapedRewards) {
       EXPECT_DOUBLE_EQ(t.history()[e].episode_return, episode_return) << mode << " " << e;
     }
   }
-  EXPECT_EQ(MessageOf<std::invalid_argument>(
-                [&] { TinyConfig({"agent.reward_shaping=potential", "agent.gamma=1"}); }),
+  EXPECT_EQ(MessageOf<std::invalid_argument>([&] {
+              TinyConfig({"agent.reward_shaping=potential", "agent.gamma=1"});
+            }),
             "agent.reward_shaping: potential needs agent.gamma < 1, got gamma 1");
 }
 
@@ -233,9 +234,9 @@ TEST(TrainerTest, RunFolderHoldsRunJsonCsvAndCheckpoint) {
   Trainer t(TinyConfig(), Quiet("td3_pca", 3, dir.path.string()));
   t.Run();
   const std::string json = ReadText(dir / kRunFile);
-  for (const char* key : {"\"algorithm\": \"td3_pca\"", "\"seed\": 3", "\"library_version\"",
-                          "\"config\"", "\"config_yaml\"", "\"cells\": 8", "\"agent\"",
-                          "\"train\""}) {
+  for (const char* key :
+       {"\"algorithm\": \"td3_pca\"", "\"seed\": 3", "\"library_version\"", "\"config\"",
+        "\"config_yaml\"", "\"cells\": 8", "\"agent\"", "\"train\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   }
   EXPECT_FALSE(BlasCore().empty());  // LibTorch's BLAS is OpenBLAS (install-deps.sh)
@@ -317,8 +318,9 @@ TEST(TrainerTest, RunFolderMistakesAreClearErrors) {
             }).find("nothing to resume"),
             std::string::npos);
   Trainer(TinyConfig(), Quiet("etd3", 1, dir.path.string())).Run();
-  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig(), Quiet("etd3", 2, dir.path.string())); })
-                .find("already holds a training run"),
+  EXPECT_NE(MessageOf([&] {
+              Trainer t(TinyConfig(), Quiet("etd3", 2, dir.path.string()));
+            }).find("already holds a training run"),
             std::string::npos);
   RunOptions o = Quiet("etd3", 2, dir.path.string());
   o.resume = true;
@@ -333,11 +335,13 @@ TEST(TrainerTest, RunFolderMistakesAreClearErrors) {
   EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig(), o); }).find("seed 3"), std::string::npos);
   EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig(), Quiet("ddpg", 1)); }).find("algo: must be"),
             std::string::npos);
-  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig({"train.eval_every=-1"}), Quiet("td3", 1)); })
-                .find("train.eval_every: must be >= 0, got -1"),
+  EXPECT_NE(MessageOf([&] {
+              Trainer t(TinyConfig({"train.eval_every=-1"}), Quiet("td3", 1));
+            }).find("train.eval_every: must be >= 0, got -1"),
             std::string::npos);
-  EXPECT_NE(MessageOf([&] { Trainer t(TinyConfig({"train.episodez=3"}), Quiet("td3", 1)); })
-                .find("did you mean train.episodes"),
+  EXPECT_NE(MessageOf([&] {
+              Trainer t(TinyConfig({"train.episodez=3"}), Quiet("td3", 1));
+            }).find("did you mean train.episodes"),
             std::string::npos);
 }
 
@@ -455,8 +459,8 @@ TEST(TrainerTest, ETd3BeatsARandomPolicy) {
     random_sum += random_return / trials;
     trained_sum += t.history().back().eval_return;
   }
-  EXPECT_GT(trained_sum, 1.2 * random_sum) << "trained " << trained_sum / 4 << ", random policy "
-                                            << random_sum / 4;
+  EXPECT_GT(trained_sum, 1.2 * random_sum)
+      << "trained " << trained_sum / 4 << ", random policy " << random_sum / 4;
 }
 
 }  // namespace

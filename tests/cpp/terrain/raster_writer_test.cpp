@@ -30,20 +30,16 @@ class RasterWriterTest : public ::testing::Test {
   void SetUp() override {
     GDALAllRegister();
     static std::atomic<int> counter{0};
-    const auto stamp =
-        std::chrono::steady_clock::now().time_since_epoch().count();
-    dir_ = fs::temp_directory_path() /
-           ("uavrelay_raster_writer_test_" + std::to_string(stamp) + "_" +
-            std::to_string(counter++));
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    dir_ = fs::temp_directory_path() / ("uavrelay_raster_writer_test_" + std::to_string(stamp) +
+                                        "_" + std::to_string(counter++));
     fs::create_directories(dir_);
   }
   void TearDown() override {
     std::error_code ignored;
     fs::remove_all(dir_, ignored);
   }
-  std::string File(const std::string& name) const {
-    return (dir_ / name).string();
-  }
+  std::string File(const std::string& name) const { return (dir_ / name).string(); }
   fs::path dir_;
 };
 
@@ -83,12 +79,10 @@ Terrain GeoreferencedTerrain() {
 }
 
 std::vector<float> ReadBand(GDALDataset& ds) {
-  std::vector<float> values(static_cast<std::size_t>(ds.GetRasterXSize()) *
-                            ds.GetRasterYSize());
-  EXPECT_EQ(ds.GetRasterBand(1)->RasterIO(
-                GF_Read, 0, 0, ds.GetRasterXSize(), ds.GetRasterYSize(),
-                values.data(), ds.GetRasterXSize(), ds.GetRasterYSize(),
-                GDT_Float32, 0, 0),
+  std::vector<float> values(static_cast<std::size_t>(ds.GetRasterXSize()) * ds.GetRasterYSize());
+  EXPECT_EQ(ds.GetRasterBand(1)->RasterIO(GF_Read, 0, 0, ds.GetRasterXSize(), ds.GetRasterYSize(),
+                                          values.data(), ds.GetRasterXSize(), ds.GetRasterYSize(),
+                                          GDT_Float32, 0, 0),
             CE_None);
   return values;
 }
@@ -110,8 +104,7 @@ TEST_F(RasterWriterTest, RoundTripKeepsValuesGeotransformAndCrs) {
   GDALRasterBand* band = ds->GetRasterBand(1);
   EXPECT_EQ(band->GetRasterDataType(), GDT_Float32);
   EXPECT_STREQ(band->GetDescription(), "received power (dBm)");
-  const char* compression =
-      ds->GetMetadataItem("COMPRESSION", "IMAGE_STRUCTURE");
+  const char* compression = ds->GetMetadataItem("COMPRESSION", "IMAGE_STRUCTURE");
   ASSERT_NE(compression, nullptr);
   EXPECT_STREQ(compression, "DEFLATE");
   EXPECT_EQ(ReadBand(*ds), values);
@@ -224,15 +217,14 @@ TEST_F(RasterWriterTest, FromFileReadsBackAWrittenTerrain) {
 
   // An explicit centre in CRS units; a sub-window at the same resolution.
   options.center_is_lonlat = false;
-  options.center = std::array<double, 2>{t.georeference().origin_x + 400.0,
-                                         t.georeference().origin_y - 600.0};
+  options.center =
+      std::array<double, 2>{t.georeference().origin_x + 400.0, t.georeference().origin_y - 600.0};
   options.size_m = 400.0;
   options.cells = 8;
   const Terrain w = Terrain::FromFile(path, options);
   for (int i = 0; i < 8; ++i) {
     for (int j = 0; j < 8; ++j) {
-      ASSERT_NEAR(w.ElevationAt(i, j), t.ElevationAt(i + 8, j + 4), 1e-3)
-          << i << ", " << j;
+      ASSERT_NEAR(w.ElevationAt(i, j), t.ElevationAt(i + 8, j + 4), 1e-3) << i << ", " << j;
     }
   }
 }

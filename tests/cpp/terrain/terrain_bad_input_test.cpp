@@ -25,12 +25,12 @@ namespace uavrelay {
 namespace {
 
 using test::Contains;
-using test::MessageOf;
-using testing_gdal::TempDir;
-using test::kNaN;
 using test::kInf;
-using test::WriteFile;
+using test::kNaN;
+using test::MessageOf;
 using test::ReadFile;
+using test::WriteFile;
+using testing_gdal::TempDir;
 
 std::string HugeTiff(std::uint32_t width, std::uint32_t height) {
   auto u16 = [](std::string& s, std::uint16_t v) { s.append(reinterpret_cast<char*>(&v), 2); };
@@ -116,38 +116,35 @@ TEST(TerrainBadInputTest, BadRasters) {
   // Bad options are std::invalid_argument naming the field.
   TerrainFileOptions bad = o;
   bad.cells = -3;
-  EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] { Terrain::FromFile(good, bad); }),
-                       "cells"));
+  EXPECT_TRUE(
+      Contains(MessageOf<std::invalid_argument>([&] { Terrain::FromFile(good, bad); }), "cells"));
   bad = o;
   bad.size_m = kNaN;
-  EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] { Terrain::FromFile(good, bad); }),
-                       "size_m"));
+  EXPECT_TRUE(
+      Contains(MessageOf<std::invalid_argument>([&] { Terrain::FromFile(good, bad); }), "size_m"));
 }
 
 TEST(TerrainBadInputTest, BadArrays) {
   EXPECT_THROW(Terrain::FromArray({}, 0, 0, 50.0), std::invalid_argument);
-  EXPECT_THROW(Terrain::FromArray(std::vector<float>(20, 0.0f), 4, 5, 50.0),
-               std::invalid_argument);
-  EXPECT_THROW(Terrain::FromArray(std::vector<float>(16, 0.0f), 4, 4, 50.0,
-                                  std::vector<std::uint8_t>(3, 0)),
-               std::invalid_argument);
-  EXPECT_THROW(Terrain::FromArray(std::vector<float>(15, 0.0f), 4, 4, 50.0),
-               std::invalid_argument);
+  EXPECT_THROW(Terrain::FromArray(std::vector<float>(20, 0.0f), 4, 5, 50.0), std::invalid_argument);
+  EXPECT_THROW(
+      Terrain::FromArray(std::vector<float>(16, 0.0f), 4, 4, 50.0, std::vector<std::uint8_t>(3, 0)),
+      std::invalid_argument);
+  EXPECT_THROW(Terrain::FromArray(std::vector<float>(15, 0.0f), 4, 4, 50.0), std::invalid_argument);
   EXPECT_THROW(Terrain::FromArray(std::vector<float>(16, 0.0f), -4, -4, 50.0),
                std::invalid_argument);
   EXPECT_THROW(Terrain::FromArray(std::vector<float>(16, 0.0f), 65536, 65536, 50.0),
                std::invalid_argument);
-  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+  for (float bad :
+       {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
     std::vector<float> e(16, 0.0f);
     e[5] = bad;
     EXPECT_TRUE(Contains(
-        MessageOf<std::invalid_argument>([&] { Terrain::FromArray(e, 4, 4, 50.0); }),
-        "elevation"));
+        MessageOf<std::invalid_argument>([&] { Terrain::FromArray(e, 4, 4, 50.0); }), "elevation"));
   }
   for (double cell : {0.0, -1.0, kNaN, kInf}) {
-    EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] {
-                           Terrain::FromArray(std::vector<float>(16, 0.0f), 4, 4, cell);
-                         }),
+    EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>(
+                             [&] { Terrain::FromArray(std::vector<float>(16, 0.0f), 4, 4, cell); }),
                          "cell_size_m"));
   }
   const Terrain t = Terrain::FromArray(std::vector<float>(16, 0.0f), 4, 4, 50.0);

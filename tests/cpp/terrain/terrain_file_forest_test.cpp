@@ -18,15 +18,13 @@ class ForestTest : public TerrainFileTest {
     WriteRaster(dem_, ProjectedSpec(), kPlane);
     RasterSpec spec = ProjectedSpec();
     spec.type = GDT_Byte;
-    WriteRaster(forest_, spec,
-                [](double, double, int, int c) { return StripeClass(c); });
+    WriteRaster(forest_, spec, [](double, double, int, int c) { return StripeClass(c); });
     options_.size_m = 12000.0;
     options_.cells = 120;  // 100 m cells
     options_.forest_path = forest_;
   }
   // Checks every cell whose centre is > 100 m from a stripe boundary.
-  void ExpectForest(const Terrain& t,
-                    const std::function<bool(int)>& is_forest) {
+  void ExpectForest(const Terrain& t, const std::function<bool(int)>& is_forest) {
     int checked = 0;
     for (int i = 0; i < t.rows(); ++i) {
       for (int j = 0; j < t.cols(); ++j) {
@@ -76,8 +74,7 @@ TEST_F(ForestTest, ForestMapInAnotherCrs) {
     double x = lon, y = lat;
     if (!to_utm->Transform(1, &x, &y)) return 0.0;
     const double col = (x - kX0) / 30.0;
-    return col < 0 ? 0.0
-                   : static_cast<double>(StripeClass(static_cast<int>(col)));
+    return col < 0 ? 0.0 : static_cast<double>(StripeClass(static_cast<int>(col)));
   });
   options_.forest_path = geo;
   options_.forest_classes = {1};
@@ -86,8 +83,7 @@ TEST_F(ForestTest, ForestMapInAnotherCrs) {
 
 TEST_F(ForestTest, ForestErrorsNameForestPath) {
   options_.forest_path = dir_.File("missing_forest.tif");
-  std::string message =
-      MessageOf<Error>([&] { Terrain::FromFile(dem_, options_); });
+  std::string message = MessageOf<Error>([&] { Terrain::FromFile(dem_, options_); });
   EXPECT_EQ(message.rfind("forest_path: cannot open", 0), 0u) << message;
 
   const std::string no_crs = dir_.File("forest_nocrs.tif");
@@ -98,8 +94,7 @@ TEST_F(ForestTest, ForestErrorsNameForestPath) {
   options_.forest_path = no_crs;
   message = MessageOf<Error>([&] { Terrain::FromFile(dem_, options_); });
   EXPECT_NE(message.find("forest_path"), std::string::npos) << message;
-  EXPECT_NE(message.find("no coordinate reference system"), std::string::npos)
-      << message;
+  EXPECT_NE(message.find("no coordinate reference system"), std::string::npos) << message;
 
   const std::string elsewhere = dir_.File("forest_elsewhere.tif");
   spec = ProjectedSpec();

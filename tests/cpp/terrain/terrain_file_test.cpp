@@ -28,8 +28,7 @@ TEST_F(TerrainFileTest, ProjectedPlaneIsReproducedByBilinearResampling) {
   for (int i = 0; i < t.rows(); ++i) {
     for (int j = 0; j < t.cols(); ++j) {
       const auto [x, y] = CellCentre(t, i, j);
-      ASSERT_NEAR(t.ElevationAt(i, j), Plane(x, y), 0.02)
-          << "row " << i << " col " << j;
+      ASSERT_NEAR(t.ElevationAt(i, j), Plane(x, y), 0.02) << "row " << i << " col " << j;
     }
   }
   // Row 0 is north: the plane rises northwards.
@@ -64,9 +63,8 @@ TEST_F(TerrainFileTest, ProjectedCentreInCrsUnitsAndInLonLat) {
 
 TEST_F(TerrainFileTest, GeographicRasterIsWarpedToLocalUtm) {
   const std::string path = dir_.File("geo.tif");
-  WriteRaster(path, GeographicSpec(), [](double lon, double lat, int, int) {
-    return GeoPlane(lon, lat);
-  });
+  WriteRaster(path, GeographicSpec(),
+              [](double lon, double lat, int, int) { return GeoPlane(lon, lat); });
   TerrainFileOptions options;
   options.size_m = 20000.0;
   options.cells = 64;
@@ -92,17 +90,15 @@ TEST_F(TerrainFileTest, GeographicRasterIsWarpedToLocalUtm) {
     for (int j = 0; j < t.cols(); j += 7) {
       auto [x, y] = CellCentre(t, i, j);
       ASSERT_TRUE(to_lonlat->Transform(1, &x, &y));
-      EXPECT_NEAR(t.ElevationAt(i, j), GeoPlane(x, y), 0.5)
-          << "row " << i << " col " << j;
+      EXPECT_NEAR(t.ElevationAt(i, j), GeoPlane(x, y), 0.5) << "row " << i << " col " << j;
     }
   }
 }
 
 TEST_F(TerrainFileTest, GeographicRasterWithLonLatCentre) {
   const std::string path = dir_.File("geo.tif");
-  WriteRaster(path, GeographicSpec(), [](double lon, double lat, int, int) {
-    return GeoPlane(lon, lat);
-  });
+  WriteRaster(path, GeographicSpec(),
+              [](double lon, double lat, int, int) { return GeoPlane(lon, lat); });
   TerrainFileOptions options;
   options.size_m = 10000.0;
   options.cells = 32;
@@ -133,8 +129,7 @@ TEST_F(TerrainFileTest, NodataHolesAreFilledFromNeighbours) {
   RasterSpec spec = ProjectedSpec();
   spec.nodata = -9999.0;
   WriteRaster(path, spec, [](double x, double y, int r, int c) {
-    const bool hole = (r >= 150 && r < 250 && c >= 150 && c < 250) ||
-                      (r % 37 == 0 && c % 41 == 0);
+    const bool hole = (r >= 150 && r < 250 && c >= 150 && c < 250) || (r % 37 == 0 && c % 41 == 0);
     return hole ? -9999.0 : Plane(x, y);
   });
   TerrainFileOptions options;
@@ -157,9 +152,8 @@ TEST_F(TerrainFileTest, NanNodataAndWindowOverlappingTheEdgeAreFilled) {
   const std::string path = dir_.File("nan.tif");
   RasterSpec spec = ProjectedSpec();
   spec.nodata = std::nan("");
-  WriteRaster(path, spec, [](double x, double y, int r, int) {
-    return r < 100 ? std::nan("") : Plane(x, y);
-  });
+  WriteRaster(path, spec,
+              [](double x, double y, int r, int) { return r < 100 ? std::nan("") : Plane(x, y); });
   TerrainFileOptions options;
   options.size_m = 8000.0;
   options.cells = 40;
@@ -181,10 +175,8 @@ TEST_F(TerrainFileTest, WindowWithoutValidDataIsAnError) {
   options.cells = 10;
   options.center = std::array<double, 2>{kX0 + 2000.0, kY0 + 10000.0};
   options.center_is_lonlat = false;
-  const std::string message =
-      MessageOf<Error>([&] { Terrain::FromFile(path, options); });
-  EXPECT_NE(message.find("no valid elevation data"), std::string::npos)
-      << message;
+  const std::string message = MessageOf<Error>([&] { Terrain::FromFile(path, options); });
+  EXPECT_NE(message.find("no valid elevation data"), std::string::npos) << message;
   EXPECT_NE(message.find(path), std::string::npos) << message;
 }
 
@@ -192,8 +184,7 @@ TEST_F(TerrainFileTest, SrtmLikeInt16TileWithVoids) {
   const std::string path = dir_.File("N45E009.tif");
   RasterSpec spec;
   spec.cols = spec.rows = 601;  // 3 arc-second posts over 0.5 degrees
-  spec.geotransform = {9.0 - 0.5 / 1200,  1.0 / 1200, 0.0,
-                       45.5 + 0.5 / 1200, 0.0,        -1.0 / 1200};
+  spec.geotransform = {9.0 - 0.5 / 1200, 1.0 / 1200, 0.0, 45.5 + 0.5 / 1200, 0.0, -1.0 / 1200};
   spec.epsg = 4326;
   spec.type = GDT_Int16;
   spec.nodata = -32768.0;
@@ -201,8 +192,7 @@ TEST_F(TerrainFileTest, SrtmLikeInt16TileWithVoids) {
     if ((r > 280 && r < 320 && c > 290 && c < 330) || (r * 7 + c) % 97 == 0) {
       return -32768.0;  // voids: a lake and scattered posts
     }
-    return std::round(200.0 +
-                      150.0 * std::sin(lon * 20.0) * std::cos(lat * 15.0));
+    return std::round(200.0 + 150.0 * std::sin(lon * 20.0) * std::cos(lat * 15.0));
   });
   TerrainFileOptions options;
   options.size_m = 20000.0;
@@ -229,8 +219,8 @@ TEST_F(TerrainFileTest, BandSelection) {
   const auto [x, y] = CellCentre(t, 4, 4);
   EXPECT_NEAR(t.ElevationAt(4, 4), Plane(x, y) + 1000.0, 0.05);
   options.band = 3;
-  const std::string message = MessageOf<std::invalid_argument>(
-      [&] { Terrain::FromFile(path, options); });
+  const std::string message =
+      MessageOf<std::invalid_argument>([&] { Terrain::FromFile(path, options); });
   EXPECT_NE(message.find("band"), std::string::npos) << message;
   EXPECT_NE(message.find("got 3"), std::string::npos) << message;
 }
@@ -245,19 +235,16 @@ TEST_F(TerrainFileTest, GcpGeoreferencedRaster) {
   {
     GDALDatasetUniquePtr src(GDALDataset::Open(plain.c_str(), GDAL_OF_RASTER));
     ASSERT_TRUE(src);
-    GDALDatasetUniquePtr ds(
-        GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
-            path.c_str(), 400, 400, 1, GDT_Float32, nullptr));
+    GDALDatasetUniquePtr ds(GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
+        path.c_str(), 400, 400, 1, GDT_Float32, nullptr));
     ASSERT_TRUE(ds);
     std::vector<float> values(400 * 400);
-    ASSERT_EQ(
-        src->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, 400, 400, values.data(),
-                                        400, 400, GDT_Float32, 0, 0),
-        CE_None);
-    ASSERT_EQ(
-        ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 400, 400, values.data(),
-                                       400, 400, GDT_Float32, 0, 0),
-        CE_None);
+    ASSERT_EQ(src->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, 400, 400, values.data(), 400, 400,
+                                              GDT_Float32, 0, 0),
+              CE_None);
+    ASSERT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 400, 400, values.data(), 400, 400,
+                                             GDT_Float32, 0, 0),
+              CE_None);
     std::vector<GDAL_GCP> gcps(4);
     GDALInitGCPs(4, gcps.data());
     const double corners[4][2] = {{0, 0}, {400, 0}, {0, 400}, {400, 400}};
@@ -294,9 +281,7 @@ TEST_F(TerrainFileTest, ProjectedCrsInFeetKeepsTheWindowInMetres) {
   spec.cols = spec.rows = 300;
   spec.geotransform = {600000.0, 100.0, 0.0, 1030000.0, 0.0, -100.0};
   spec.epsg = 2236;
-  WriteRaster(path, spec, [](double x, double, int, int) {
-    return 0.001 * (x - 600000.0);
-  });
+  WriteRaster(path, spec, [](double x, double, int, int) { return 0.001 * (x - 600000.0); });
   TerrainFileOptions options;
   options.size_m = 3000.0;
   options.cells = 30;
@@ -306,8 +291,7 @@ TEST_F(TerrainFileTest, ProjectedCrsInFeetKeepsTheWindowInMetres) {
   EXPECT_NEAR(t.georeference().origin_x, 615000.0 - half_feet, 1e-6);
   EXPECT_NEAR(t.georeference().origin_y, 1015000.0 + half_feet, 1e-6);
   // West-east rise across the window: 3000 m = 9842.5 ft -> 9.84 m.
-  EXPECT_NEAR(t.ElevationAt(15, 29) - t.ElevationAt(15, 0),
-              0.001 * 29 * 100.0 / kFoot, 0.01);
+  EXPECT_NEAR(t.ElevationAt(15, 29) - t.ElevationAt(15, 0), 0.001 * 29 * 100.0 / kFoot, 0.01);
 }
 
 TEST_F(TerrainFileTest, RasterWithoutCrsIsAnError) {
@@ -315,19 +299,15 @@ TEST_F(TerrainFileTest, RasterWithoutCrsIsAnError) {
   RasterSpec spec = ProjectedSpec();
   spec.epsg = 0;
   WriteRaster(path, spec, kPlane);
-  const std::string message =
-      MessageOf<Error>([&] { Terrain::FromFile(path); });
-  EXPECT_NE(message.find("no coordinate reference system"), std::string::npos)
-      << message;
+  const std::string message = MessageOf<Error>([&] { Terrain::FromFile(path); });
+  EXPECT_NE(message.find("no coordinate reference system"), std::string::npos) << message;
   EXPECT_NE(message.find(path), std::string::npos) << message;
 }
 
 TEST_F(TerrainFileTest, UnreadableFilesAreErrorsNamingThePath) {
   const std::string missing = dir_.File("missing.tif");
   std::string message = MessageOf<Error>([&] { Terrain::FromFile(missing); });
-  EXPECT_NE(message.find("dem_path: cannot open '" + missing + "'"),
-            std::string::npos)
-      << message;
+  EXPECT_NE(message.find("dem_path: cannot open '" + missing + "'"), std::string::npos) << message;
 
   const std::string text = dir_.File("notes.txt");
   std::ofstream(text) << "this is not a raster\n";
@@ -358,8 +338,7 @@ TEST_F(TerrainFileTest, WindowOutsideTheRasterIsAnError) {
   options.size_m = 5000.0;
   options.center = std::array<double, 2>{kX0 + 100000.0, kY0};
   options.center_is_lonlat = false;
-  const std::string message =
-      MessageOf<Error>([&] { Terrain::FromFile(path, options); });
+  const std::string message = MessageOf<Error>([&] { Terrain::FromFile(path, options); });
   EXPECT_NE(message.find("outside"), std::string::npos) << message;
   EXPECT_NE(message.find(path), std::string::npos) << message;
 }
@@ -367,24 +346,18 @@ TEST_F(TerrainFileTest, WindowOutsideTheRasterIsAnError) {
 TEST_F(TerrainFileTest, InvalidOptionsAreInvalidArguments) {
   const std::string path = dir_.File("plane.tif");
   WriteRaster(path, ProjectedSpec(), kPlane);
-  const auto message_for =
-      [&](const std::function<void(TerrainFileOptions&)>& change) {
-        TerrainFileOptions options;
-        change(options);
-        return MessageOf<std::invalid_argument>(
-            [&] { Terrain::FromFile(path, options); });
-      };
-  EXPECT_EQ(message_for([](auto& o) { o.cells = 1; }),
-            "cells: must be >= 2, got 1");
-  EXPECT_NE(message_for([](auto& o) { o.size_m = 0.0; }).find("size_m"),
-            std::string::npos);
-  EXPECT_NE(message_for([](auto& o) { o.size_m = NAN; }).find("nan"),
-            std::string::npos);
+  const auto message_for = [&](const std::function<void(TerrainFileOptions&)>& change) {
+    TerrainFileOptions options;
+    change(options);
+    return MessageOf<std::invalid_argument>([&] { Terrain::FromFile(path, options); });
+  };
+  EXPECT_EQ(message_for([](auto& o) { o.cells = 1; }), "cells: must be >= 2, got 1");
+  EXPECT_NE(message_for([](auto& o) { o.size_m = 0.0; }).find("size_m"), std::string::npos);
+  EXPECT_NE(message_for([](auto& o) { o.size_m = NAN; }).find("nan"), std::string::npos);
   EXPECT_EQ(message_for([](auto& o) { o.forest_resampling = "bilinear"; }),
             "forest_resampling: must be \"mode\" or \"nearest\", got "
             "\"bilinear\"");
-  EXPECT_EQ(message_for([](auto& o) { o.band = 0; }),
-            "band: must be >= 1, got 0");
+  EXPECT_EQ(message_for([](auto& o) { o.band = 0; }), "band: must be >= 1, got 0");
   EXPECT_NE(message_for([](auto& o) {
               o.center = std::array<double, 2>{NAN, 45.0};
             }).find("center[0]"),
@@ -393,9 +366,7 @@ TEST_F(TerrainFileTest, InvalidOptionsAreInvalidArguments) {
               o.center = std::array<double, 2>{9.0, 95.0};
             }).find("latitude"),
             std::string::npos);
-  EXPECT_NE(MessageOf<std::invalid_argument>([] {
-              Terrain::FromFile("");
-            }).find("dem_path"),
+  EXPECT_NE(MessageOf<std::invalid_argument>([] { Terrain::FromFile(""); }).find("dem_path"),
             std::string::npos);
 }
 

@@ -112,7 +112,7 @@ struct AgentOptions {
   double leaky_slope = 0.01;  // section III
 
   // Trainer schedule (ours where the paper is silent).
-  std::int64_t warmup_steps = 1000;       // uniform random actions first
+  std::int64_t warmup_steps = 1000;  // uniform random actions first
   // During the warm-up a uniform random action is drawn at steps 1, 1 + k,
   // 1 + 2k, ... of each episode and held in between (k = warmup_hold_steps,
   // >= 1; ours). k = 1 is the textbook independent draw per step, whose

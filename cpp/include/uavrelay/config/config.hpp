@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/radio/diffraction.hpp"
 #include "uavrelay/pca/map_compressor.hpp"
+#include "uavrelay/radio/diffraction.hpp"
 #include "uavrelay/radio/radio.hpp"
 
 namespace uavrelay {
@@ -53,22 +53,22 @@ struct RadioConfig {
 };
 
 struct UsersConfig {
-  int count = 15;               // Table 2
-  double height_m = 1.5;        // Table 2
-  double max_spread_m = 10000;  // Table 2: max distance between users
+  int count = 15;                   // Table 2
+  double height_m = 1.5;            // Table 2
+  double max_spread_m = 10000;      // Table 2: max distance between users
   std::string mobility = "static";  // "static" or "random_walk"
   double speed_m_per_step = 0.0;    // random walk step length
 };
 
 struct BaseStationConfig {
-  double height_m = 10.0;     // Table 2
-  double power_dbm = 36.98;   // Table 2
+  double height_m = 10.0;    // Table 2
+  double power_dbm = 36.98;  // Table 2
 };
 
 struct UavsConfig {
-  int count = 1;                 // Table 2 (the action space allows n)
-  double power_dbm = 36.98;      // Table 2
-  double min_height_m = 10.0;    // Table 2: relay height 10-300 m
+  int count = 1;               // Table 2 (the action space allows n)
+  double power_dbm = 36.98;    // Table 2
+  double min_height_m = 10.0;  // Table 2: relay height 10-300 m
   double max_height_m = 300.0;
   std::string start = "above_bs";  // "above_bs" or "random"
   double start_height_m = 100.0;
@@ -128,7 +128,7 @@ struct PcaConfig {
   std::optional<double> variance = 0.995;  // the paper's 99.5%
   int stack_depth = 4;
   int fit_batch_maps = 100;
-  int warmup_maps = 100;      // maps from random positions before training
+  int warmup_maps = 100;  // maps from random positions before training
   // Algorithm 1 keeps partial-fitting while acting; off by default, so the
   // basis is the warm-up's: a drifting basis (sign flips included) leaves
   // the replay's frames in older bases (docs/learning.md, round 4).
@@ -179,13 +179,11 @@ inline bool operator!=(const Config& a, const Config& b) { return !(a == b); }
 Config ConfigFromYaml(const std::string& yaml, const std::string& source = "",
                       const std::vector<std::string>& overrides = {});
 // Reads and parses a file; uavrelay::Error when it cannot be read.
-Config LoadConfig(const std::string& path,
-                  const std::vector<std::string>& overrides = {});
+Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides = {});
 Config DefaultConfig(const std::vector<std::string>& overrides = {});
 // A copy of `config` with overrides applied (as one layer, see below), then
 // validated.
-Config WithOverrides(const Config& config,
-                     const std::vector<std::string>& overrides);
+Config WithOverrides(const Config& config, const std::vector<std::string>& overrides);
 
 // PCA selection: n_components, fraction and variance are exclusive. Within
 // one layer (a YAML document, or one call's list of overrides), setting one

@@ -15,7 +15,7 @@
 namespace uavrelay::rl {
 
 struct TrainOptions {
-  std::int64_t episodes = 500;   // training episodes (Fig. 4), >= 1
+  std::int64_t episodes = 500;  // training episodes (Fig. 4), >= 1
   // Evaluation: every eval_every training episodes (0 = never),
   // eval_episodes episodes without exploration noise on a copy of the
   // environment (the training episode stream is untouched).

@@ -10,8 +10,8 @@
 
 #include <vector>
 
-#include "uavrelay/terrain/geometry.hpp"
 #include "uavrelay/radio/radio.hpp"
+#include "uavrelay/terrain/geometry.hpp"
 #include "uavrelay/terrain/terrain.hpp"
 
 namespace uavrelay {
@@ -31,8 +31,8 @@ std::vector<float> CoverageMap(const Terrain& terrain, const RadioModel& radio,
                                const CoverageOptions& options = {});
 
 struct CoverageSummary {
-  double mean_power_dbm = 0.0;   // 10 log10(mean over cells of 10^(C/10))
-  double total_power_dbm = 0.0;  // 10 log10(sum over cells of 10^(C/10))
+  double mean_power_dbm = 0.0;    // 10 log10(mean over cells of 10^(C/10))
+  double total_power_dbm = 0.0;   // 10 log10(sum over cells of 10^(C/10))
   double covered_fraction = 0.0;  // fraction of cells with C >= threshold
   double min_dbm = 0.0;
   double max_dbm = 0.0;
@@ -41,7 +41,6 @@ struct CoverageSummary {
 
 // Eq. 6 aggregated in linear power (mW). Throws std::invalid_argument for an
 // empty map, non-finite values or threshold.
-CoverageSummary SummarizeCoverage(const std::vector<float>& map_dbm,
-                                  double threshold_dbm);
+CoverageSummary SummarizeCoverage(const std::vector<float>& map_dbm, double threshold_dbm);
 
 }  // namespace uavrelay

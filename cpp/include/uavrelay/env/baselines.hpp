@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "uavrelay/env/env.hpp"
-#include "uavrelay/terrain/geometry.hpp"
 #include "uavrelay/env/oracle.hpp"
+#include "uavrelay/terrain/geometry.hpp"
 
 namespace uavrelay {
 
@@ -31,7 +31,7 @@ namespace uavrelay {
 const std::vector<std::string>& BaselinePolicies();
 
 struct BaselineOptions {
-  int episodes = 1;            // >= 1
+  int episodes = 1;               // >= 1
   std::uint64_t seed_offset = 0;  // episode i uses EvaluationResetSeed(seed, offset + i)
   std::uint64_t random_seed = 0;  // the random policy's action stream
   OracleOptions oracle;           // objective "min_power" by default
@@ -41,8 +41,8 @@ struct BaselineEpisode {
   std::uint64_t seed = 0;  // Reset seed
   int steps = 0;
   double episode_return = 0.0;
-  double mean_r1 = 0.0;               // fraction of steps inside the bounds
-  double min_user_power_dbm = 0.0;    // at the last step
+  double mean_r1 = 0.0;             // fraction of steps inside the bounds
+  double min_user_power_dbm = 0.0;  // at the last step
   std::vector<Point3> final_uavs;
 };
 
@@ -65,8 +65,7 @@ std::uint64_t EvaluationResetSeed(std::uint64_t run_seed, std::int64_t episode_i
 
 // The oracle flight's action towards `targets` (one per UAV) from env's
 // current UAV positions; action_size() values.
-std::vector<float> OracleFlightAction(const Environment& env,
-                                      const std::vector<Point3>& targets);
+std::vector<float> OracleFlightAction(const Environment& env, const std::vector<Point3>& targets);
 
 // One policy ("random", "hover" or "oracle_flight") for options.episodes
 // episodes of env (which is reset; its PCA state is unchanged except for

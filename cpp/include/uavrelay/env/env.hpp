@@ -49,8 +49,8 @@
 
 #include "uavrelay/config/config.hpp"
 #include "uavrelay/coverage/coverage.hpp"
-#include "uavrelay/terrain/geometry.hpp"
 #include "uavrelay/pca/map_compressor.hpp"
+#include "uavrelay/terrain/geometry.hpp"
 #include "uavrelay/terrain/terrain.hpp"
 
 namespace uavrelay {
@@ -73,7 +73,7 @@ struct PowerEvaluation {
   std::vector<double> user_power_dbm;      // best server per user
   std::vector<int> user_server;            // index of that UAV
   std::vector<double> backhaul_power_dbm;  // per UAV, BS -> UAV
-  double r3 = 0.0;  // min / mean |P|; 0 when every P is 0 dBm
+  double r3 = 0.0;                         // min / mean |P|; 0 when every P is 0 dBm
   double min_user_power_dbm = 0.0;
   double mean_user_power_dbm = 0.0;  // arithmetic mean of the dBm values
 };
@@ -120,8 +120,7 @@ class Environment {
   // later Reset continues as it would have. Exploring starts for a trainer.
   // Throws std::invalid_argument naming start[i] for a wrong count or an
   // out-of-bounds point.
-  const Observation& Reset(std::optional<std::uint64_t> seed,
-                           const std::vector<Point3>& start);
+  const Observation& Reset(std::optional<std::uint64_t> seed, const std::vector<Point3>& start);
 
   struct StepResult {
     const Observation& observation;

@@ -28,14 +28,14 @@
 namespace uavrelay {
 
 struct OracleOptions {
-  int grid_xy = 9;        // points per horizontal axis (in [2, 1000])
-  int grid_z = 5;         // points on the height axis (in [1, 1000]; 1: the
-                          // heights are kept, not searched); at most 10^7
-                          // points grid_xy^2 * grid_z
-  int refinements = 3;    // finer grids after the coarse one (in [0, 64])
-  int sweeps = 2;         // coordinate-ascent rounds for several UAVs (in [1, 1000])
+  int grid_xy = 9;      // points per horizontal axis (in [2, 1000])
+  int grid_z = 5;       // points on the height axis (in [1, 1000]; 1: the
+                        // heights are kept, not searched); at most 10^7
+                        // points grid_xy^2 * grid_z
+  int refinements = 3;  // finer grids after the coarse one (in [0, 64])
+  int sweeps = 2;       // coordinate-ascent rounds for several UAVs (in [1, 1000])
   std::string objective = "min_power";
-  int num_threads = 0;    // 0 = OpenMP's default
+  int num_threads = 0;  // 0 = OpenMP's default
 };
 
 struct OracleResult {
@@ -54,7 +54,6 @@ struct OracleResult {
 
 // Searches over env's current scenario (its users and BS). Throws
 // std::invalid_argument for bad options.
-OracleResult BestPosition(const Environment& env,
-                          const OracleOptions& options = {});
+OracleResult BestPosition(const Environment& env, const OracleOptions& options = {});
 
 }  // namespace uavrelay

@@ -34,8 +34,8 @@ class ByteWriter {
 class ByteReader {
  public:
   // Checks length, magic, version (== expected) and checksum first.
-  ByteReader(std::string bytes, const char magic[8],
-             std::uint32_t expected_version, std::string path);
+  ByteReader(std::string bytes, const char magic[8], std::uint32_t expected_version,
+             std::string path);
   std::uint32_t U32(const char* field);
   std::int64_t I64(const char* field);
   double F64(const char* field);

@@ -32,7 +32,6 @@
 
 namespace uavrelay {
 
-
 enum class CompressionMode { kRows, kMaps };
 
 // "rows" or "maps"; throws std::invalid_argument naming `mode` otherwise.
@@ -111,17 +110,15 @@ class MapCompressor {
   void WriteFields(ByteWriter& out, bool with_pending) const;
   static MapCompressor ReadFields(ByteReader& in, bool with_pending);
   void RequireFitted(const char* what) const;
-  void RequireMap(const Eigen::Ref<const RowMatrixXf>& map,
-                  const char* name) const;
+  void RequireMap(const Eigen::Ref<const RowMatrixXf>& map, const char* name) const;
   // Writes the image of a validated map into `out` (image_shape()), using
   // `scratch` (G x G) and `scores` (maps mode) as work space.
-  void CompressInto(const Eigen::Ref<const RowMatrixXf>& map,
-                    RowMatrixXf& scratch, Eigen::VectorXf& scores,
-                    Eigen::Ref<RowMatrixXf> out) const;
+  void CompressInto(const Eigen::Ref<const RowMatrixXf>& map, RowMatrixXf& scratch,
+                    Eigen::VectorXf& scores, Eigen::Ref<RowMatrixXf> out) const;
   // Copies a validated map into rows [first, first + samples_per_map()) of
   // a PCA sample matrix.
-  void MapToSamples(const Eigen::Ref<const RowMatrixXf>& map,
-                    RowMatrixXd& samples, int first) const;
+  void MapToSamples(const Eigen::Ref<const RowMatrixXf>& map, RowMatrixXd& samples,
+                    int first) const;
   // Partial-fits samples (rows mode: maps' rows; maps mode: flattened maps)
   // and recompresses the history with the new basis.
   void PartialFit(const Eigen::Ref<const RowMatrixXd>& samples);

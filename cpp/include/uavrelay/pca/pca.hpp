@@ -41,10 +41,8 @@
 
 namespace uavrelay {
 
-using RowMatrixXd =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using RowMatrixXf =
-    Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct PcaOptions {
   std::optional<int> n_components;  // >= 1
@@ -102,9 +100,7 @@ class IncrementalPCA {
   // stacked SVD left it; `variance` selection chooses among these.
   const RowMatrixXd& basis() const { return basis_; }
   // Explained-variance ratios of every singular value of the last SVD.
-  const Eigen::VectorXd& all_explained_variance_ratio() const {
-    return all_ratio_;
-  }
+  const Eigen::VectorXd& all_explained_variance_ratio() const { return all_ratio_; }
 
   // Float32 copies of the kept components and mean for fast transforms.
   const RowMatrixXf& components_f() const { return components_f_; }
@@ -128,9 +124,9 @@ class IncrementalPCA {
   int n_components_ = 0;  // selected, <= n_internal_
   std::int64_t n_samples_seen_ = 0;
   Eigen::VectorXd mean_, var_;
-  RowMatrixXd basis_;              // n_internal_ x n_features_
-  Eigen::VectorXd singular_;       // n_internal_
-  Eigen::VectorXd all_variance_;   // every singular value of the last SVD
+  RowMatrixXd basis_;             // n_internal_ x n_features_
+  Eigen::VectorXd singular_;      // n_internal_
+  Eigen::VectorXd all_variance_;  // every singular value of the last SVD
   Eigen::VectorXd all_ratio_;
   double noise_variance_ = 0.0;
   RowMatrixXf components_f_;

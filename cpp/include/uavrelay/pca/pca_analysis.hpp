@@ -42,8 +42,7 @@ struct VarianceCurve {
 
 // maps: G x G maps (dBm), at least 2, all the same G >= 2 and finite.
 // Throws std::invalid_argument naming maps[i] otherwise.
-VarianceCurve PcaVarianceCurve(const std::vector<RowMatrixXf>& maps,
-                               CompressionMode mode);
+VarianceCurve PcaVarianceCurve(const std::vector<RowMatrixXf>& maps, CompressionMode mode);
 
 // The smallest feature fraction whose cumulative variance reaches target
 // (in (0, 1]; reached within 1e-9). Throws std::invalid_argument for a

@@ -38,7 +38,7 @@ inline constexpr double kEarthRadiusM = 6371.0e3;
 // distances_m[k] from the transmitter, for intermediate points only
 // (0 < distances_m[k] < distance_m, increasing).
 struct PathProfile {
-  double distance_m = 0.0;  // horizontal length of the path
+  double distance_m = 0.0;   // horizontal length of the path
   double tx_height_m = 0.0;  // transmitter antenna, above sea level
   double rx_height_m = 0.0;  // receiver antenna, above sea level
   std::vector<double> distances_m;
@@ -46,8 +46,7 @@ struct PathProfile {
 };
 
 // Diffraction loss in dB (>= 0) of `method` over `profile`.
-double DiffractionLossDb(Diffraction method, const PathProfile& profile,
-                         double wavelength_m);
+double DiffractionLossDb(Diffraction method, const PathProfile& profile, double wavelength_m);
 
 // Building blocks shared by DiffractionLossDb and the fused single-pass
 // profile loop of radio.cpp (which never stores the profile).
@@ -55,8 +54,7 @@ double DiffractionLossDb(Diffraction method, const PathProfile& profile,
 // Edges are ordered by the key s = e |e| / (d1 d2) (e: height above the
 // terminal line), which orders like v; v itself is recovered from the key
 // of the winner: v |v| = s * 2 d / lambda.
-inline double FresnelFromOrderKey(double key, double distance_m,
-                                  double wavelength_m) {
+inline double FresnelFromOrderKey(double key, double distance_m, double wavelength_m) {
   const double v2 = key * 2.0 * distance_m / wavelength_m;
   return v2 >= 0.0 ? std::sqrt(v2) : -std::sqrt(-v2);
 }
@@ -65,8 +63,7 @@ inline double FresnelFromOrderKey(double key, double distance_m,
 // s_tim = max (h_i - h_ts) / d_i, s_rim = max (h_i - h_rs) / (d - d_i), and
 // v_los = the largest v of an intermediate point (used when the path is in
 // line of sight, s_tim < (h_rs - h_ts) / d).
-double BullingtonFromMaxima(double distance_m, double tx_height_m,
-                            double rx_height_m, double s_tim, double s_rim,
-                            double v_los, double wavelength_m);
+double BullingtonFromMaxima(double distance_m, double tx_height_m, double rx_height_m, double s_tim,
+                            double s_rim, double v_los, double wavelength_m);
 
 }  // namespace uavrelay

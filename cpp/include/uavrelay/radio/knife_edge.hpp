@@ -24,8 +24,7 @@ inline double KnifeEdgeLossDb(double v) {
 }
 
 // Fresnel parameter v for an edge of height h above the terminal line.
-inline double FresnelParameter(double h_m, double d1_m, double d2_m,
-                               double wavelength_m) {
+inline double FresnelParameter(double h_m, double d1_m, double d2_m, double wavelength_m) {
   return h_m * std::sqrt(2.0 / wavelength_m * (1.0 / d1_m + 1.0 / d2_m));
 }
 

@@ -24,8 +24,7 @@ const char* LinkName(Link link);
 double PathLossDb(double distance_m, double carrier_hz, Link link);
 
 // The same without argument checks, for hot loops.
-inline double PathLossDbUnchecked(double log10_distance, double log10_carrier,
-                                  Link link) {
+inline double PathLossDbUnchecked(double log10_distance, double log10_carrier, Link link) {
   if (link == Link::kBs) {
     return -(20.0 * log10_distance + 20.0 * log10_carrier - 147.55);
   }

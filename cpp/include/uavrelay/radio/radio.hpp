@@ -15,18 +15,18 @@
 #include <string>
 
 #include "uavrelay/radio/diffraction.hpp"
-#include "uavrelay/terrain/geometry.hpp"
 #include "uavrelay/radio/path_loss.hpp"
+#include "uavrelay/terrain/geometry.hpp"
 #include "uavrelay/terrain/terrain.hpp"
 
 namespace uavrelay {
 
 struct RadioModel {
-  double carrier_hz = 2.0e9;        // carrier frequency fc, Hz (> 0)
+  double carrier_hz = 2.0e9;  // carrier frequency fc, Hz (> 0)
   Diffraction diffraction = Diffraction::kBullington;
-  double earth_k = 4.0 / 3.0;       // effective Earth radius factor (> 0)
-  double forest_loss_db = 5.0;      // F_j of the paper, dB (>= 0)
-  double canopy_height_m = 20.0;    // receivers below this AGL see F (>= 0)
+  double earth_k = 4.0 / 3.0;     // effective Earth radius factor (> 0)
+  double forest_loss_db = 5.0;    // F_j of the paper, dB (>= 0)
+  double canopy_height_m = 20.0;  // receivers below this AGL see F (>= 0)
 
   // Throws std::invalid_argument naming the field and value.
   void Validate() const;
@@ -48,25 +48,22 @@ inline constexpr double kMinLinkDistanceM = 1.0;
 // Eqs. 1-2 between tx and rx (x, y in the grid frame, z above ground).
 // Throws std::invalid_argument for coordinates that are non-finite, outside
 // the area, or below ground, naming the argument ("tx_xyz", "rx_xyz").
-ChannelGain ChannelGainDb(const Terrain& terrain, const RadioModel& radio,
-                          const Point3& tx, const Point3& rx, Link link);
+ChannelGain ChannelGainDb(const Terrain& terrain, const RadioModel& radio, const Point3& tx,
+                          const Point3& rx, Link link);
 
 // Throws std::invalid_argument naming `name` unless p is finite, inside the
 // area and not below ground.
-void ValidateTerminal(const Terrain& terrain, const std::string& name,
-                      const Point3& p);
+void ValidateTerminal(const Terrain& terrain, const std::string& name, const Point3& p);
 
 // The hot path of ChannelGainDb, without validation: tx_abs is the
 // transmitter's height above sea level (ground + tx.z), log10_carrier and
 // wavelength_m come from `radio`, and scratch is reused across calls.
-ChannelGain ChannelGainUnchecked(const Terrain& terrain, const RadioModel& radio,
-                                 const Point3& tx, double tx_abs,
-                                 const Point3& rx, Link link,
-                                 double log10_carrier, double wavelength_m,
-                                 PathProfile* scratch);
+ChannelGain ChannelGainUnchecked(const Terrain& terrain, const RadioModel& radio, const Point3& tx,
+                                 double tx_abs, const Point3& rx, Link link, double log10_carrier,
+                                 double wavelength_m, PathProfile* scratch);
 
 // Builds the profile ChannelGainDb uses (exposed for tests and analysis).
-PathProfile SampleProfile(const Terrain& terrain, const RadioModel& radio,
-                          const Point3& tx, const Point3& rx);
+PathProfile SampleProfile(const Terrain& terrain, const RadioModel& radio, const Point3& tx,
+                          const Point3& rx);
 
 }  // namespace uavrelay

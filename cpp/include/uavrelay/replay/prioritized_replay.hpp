@@ -35,8 +35,8 @@ namespace uavrelay::rl {
 // beta(t) = beta0 + (beta_final - beta0) * min(1, t / steps), t = Sample
 // calls so far; steps 0 means beta_final from the first call.
 struct BetaSchedule {
-  double beta0 = 0.4;       // in [0, 1]
-  double beta_final = 1.0;  // in [0, 1]
+  double beta0 = 0.4;           // in [0, 1]
+  double beta_final = 1.0;      // in [0, 1]
   std::int64_t steps = 100000;  // >= 0
 
   double Value(std::int64_t t) const;
@@ -53,14 +53,11 @@ struct PrioritizedReplayOptions {
 
 class PrioritizedReplayMemory : public ReplayMemory {
  public:
-  explicit PrioritizedReplayMemory(
-      const ReplayOptions& options,
-      const PrioritizedReplayOptions& prioritized = {});
+  explicit PrioritizedReplayMemory(const ReplayOptions& options,
+                                   const PrioritizedReplayOptions& prioritized = {});
 
   bool prioritized() const override { return true; }
-  const PrioritizedReplayOptions& prioritized_options() const {
-    return prioritized_;
-  }
+  const PrioritizedReplayOptions& prioritized_options() const { return prioritized_; }
 
   // Stratified proportional draw; out.weights holds the normalised
   // importance weights; advances the beta schedule by one call. Throws as
@@ -92,8 +89,7 @@ class PrioritizedReplayMemory : public ReplayMemory {
   void AfterWrite(std::int64_t absolute) override;
 
  private:
-  PrioritizedReplayMemory(ReplayMemory&& storage,
-                          const PrioritizedReplayOptions& prioritized);
+  PrioritizedReplayMemory(ReplayMemory&& storage, const PrioritizedReplayOptions& prioritized);
   static PrioritizedReplayMemory LoadBody(ByteReader& in);
   friend std::unique_ptr<ReplayMemory> LoadReplayMemory(ByteReader& in);
 

@@ -83,8 +83,8 @@ struct ReplayOptions {
   // Bytes one slot stores: its frame, vector, action, reward and the
   // terminal and episode-start flags (ReplayMemory::BytesPerTransition).
   std::size_t bytes_per_slot() const {
-    return sizeof(float) * (static_cast<std::size_t>(frame_size()) + vector_size +
-                            action_size + 1) +
+    return sizeof(float) *
+               (static_cast<std::size_t>(frame_size()) + vector_size + action_size + 1) +
            2 * sizeof(std::uint8_t);
   }
 
@@ -106,8 +106,7 @@ struct ReplayOptions {
 // batch reused across calls allocates once.
 struct ReplayBatch {
   int size = 0;
-  std::vector<float> maps, vectors, actions, rewards, dones, next_maps,
-      next_vectors, weights;
+  std::vector<float> maps, vectors, actions, rewards, dones, next_maps, next_vectors, weights;
   std::vector<std::int64_t> indices;
 
   void Resize(int batch, const ReplayOptions& options);
@@ -135,22 +134,21 @@ class ReplayMemory {
   // terminal, and the new observation. std::logic_error before the first
   // AddFirst or right after a terminal step; std::invalid_argument for a
   // non-finite value.
-  void Add(const float* action, float reward, bool terminal,
-           const float* next_frame, const float* next_vector);
+  void Add(const float* action, float reward, bool terminal, const float* next_frame,
+           const float* next_vector);
   // The same, taking the full observation map (map_rows x map_cols(),
   // row-major, as Observation::map) and storing its newest (rightmost)
   // frame.
   void AddFirstObservation(const float* map, const float* vector);
-  void AddObservation(const float* action, float reward, bool terminal,
-                      const float* next_map, const float* next_vector);
+  void AddObservation(const float* action, float reward, bool terminal, const float* next_map,
+                      const float* next_vector);
   // The same from an Environment observation, checking its shapes
   // (observation.map map_rows x map_cols(), observation.vector vector_size;
   // std::invalid_argument naming the field and shape otherwise):
   //   memory.AddFirst(env.Reset());
   //   memory.Add(action, step.reward, step.terminated, step.observation);
   void AddFirst(const Observation& first);
-  void Add(const float* action, float reward, bool terminal,
-           const Observation& next);
+  void Add(const float* action, float reward, bool terminal, const Observation& next);
 
   // Transitions that can be sampled now.
   std::int64_t size() const;
@@ -170,8 +168,7 @@ class ReplayMemory {
   // transitions overwritten since sampling are skipped; an index that never
   // named a transition throws std::invalid_argument (std::out_of_range past
   // steps_written()), a non-finite error std::invalid_argument.
-  virtual void UpdatePriorities(const std::int64_t* indices,
-                                const float* td_errors, std::size_t n);
+  virtual void UpdatePriorities(const std::int64_t* indices, const float* td_errors, std::size_t n);
   void UpdatePriorities(const std::vector<std::int64_t>& indices,
                         const std::vector<float>& td_errors);
 
@@ -225,17 +222,17 @@ class ReplayMemory {
  private:
   void RequireOpenEpisode() const;
   void RequireShape(const Observation& obs, const char* name) const;
-  void Write(const float* frame, const float* vector, const float* action,
-             float reward, bool terminal, bool start, int frame_stride);
+  void Write(const float* frame, const float* vector, const float* action, float reward,
+             bool terminal, bool start, int frame_stride);
   // Fills src[0..stack_depth) with the absolute slots of observation o's
   // stack, oldest first.
   void StackSources(std::int64_t o, std::int64_t* src) const;
   void CopyStack(const std::int64_t* src, float* dst) const;
 
   ReplayOptions options_;
-  std::int64_t written_ = 0;   // slots written so far
-  std::int64_t held_ = 0;      // slots in use, min(written_, capacity)
-  std::int64_t non_start_ = 0; // slots in use that are not episode starts
+  std::int64_t written_ = 0;    // slots written so far
+  std::int64_t held_ = 0;       // slots in use, min(written_, capacity)
+  std::int64_t non_start_ = 0;  // slots in use that are not episode starts
   bool can_add_ = false;
   std::vector<float> frames_, vectors_, actions_, rewards_;
   std::vector<std::uint8_t> terminal_, start_;

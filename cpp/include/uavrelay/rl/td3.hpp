@@ -60,23 +60,23 @@ struct ObservationShape {
 
 // A mini-batch as contiguous row-major float arrays (not owned; B = size).
 struct BatchView {
-  int size = 0;                        // B >= 1
-  const float* maps = nullptr;         // (B, rows, cols)
-  const float* vectors = nullptr;      // (B, vector_size); may be null if 0
-  const float* actions = nullptr;      // (B, action_size), in [-1, 1]
-  const float* rewards = nullptr;      // (B)
-  const float* dones = nullptr;        // (B), 1 = terminal, 0 otherwise
-  const float* next_maps = nullptr;    // (B, rows, cols)
-  const float* next_vectors = nullptr; // (B, vector_size)
-  const float* weights = nullptr;      // (B) importance weights; null = all 1
+  int size = 0;                         // B >= 1
+  const float* maps = nullptr;          // (B, rows, cols)
+  const float* vectors = nullptr;       // (B, vector_size); may be null if 0
+  const float* actions = nullptr;       // (B, action_size), in [-1, 1]
+  const float* rewards = nullptr;       // (B)
+  const float* dones = nullptr;         // (B), 1 = terminal, 0 otherwise
+  const float* next_maps = nullptr;     // (B, rows, cols)
+  const float* next_vectors = nullptr;  // (B, vector_size)
+  const float* weights = nullptr;       // (B) importance weights; null = all 1
 };
 
 struct UpdateStats {
   double critic_loss = 0.0;  // L_c: the sum of both critics' weighted means
   bool actor_updated = false;
-  double actor_loss = 0.0;   // L_a when actor_updated, else NaN
-  double mean_q = 0.0;       // mean Q1(s, a) before the step
-  double mean_target = 0.0;  // mean y
+  double actor_loss = 0.0;       // L_a when actor_updated, else NaN
+  double mean_q = 0.0;           // mean Q1(s, a) before the step
+  double mean_target = 0.0;      // mean y
   std::vector<float> td_errors;  // |Q1(s_i, a_i) - y_i| before the step (PER priorities)
   std::vector<float> targets;    // y_i
 };
@@ -110,8 +110,7 @@ class Td3Agent {
   // outputs, Box-Muller: the same numbers with any standard library).
   // uavrelay::Error when the actor's output is not finite (parameters that
   // overflow float32, as only a damaged or edited state has them).
-  std::vector<float> Act(const float* map, const float* vector, bool explore,
-                         std::mt19937_64& rng);
+  std::vector<float> Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng);
   void Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng,
            float* action);  // action_size floats, no allocation
   // Uniform in [-1, 1]^A, for the warm-up (from rng's raw outputs).
@@ -129,9 +128,9 @@ class Td3Agent {
   void EndEpisode();
   double exploration_sigma() const;
 
-  std::int64_t updates() const;         // critic updates so far
-  std::int64_t actor_updates() const;   // actor (and target) updates so far
-  std::int64_t episodes() const;        // EndEpisode calls
+  std::int64_t updates() const;        // critic updates so far
+  std::int64_t actor_updates() const;  // actor (and target) updates so far
+  std::int64_t episodes() const;       // EndEpisode calls
   // Trainable parameters: actor + both critics (targets not counted).
   std::int64_t parameter_count() const;
   // "actor: map 16 x 4, conv 1->32 k4 s2 pad (0, 0) -> 7 x 1, ...".

@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/env/baselines.hpp"
+#include "uavrelay/config/agent_options.hpp"
 #include "uavrelay/config/config.hpp"
+#include "uavrelay/env/baselines.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/env/oracle.hpp"
-#include "uavrelay/config/agent_options.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace uavrelay::rl {
@@ -67,11 +67,11 @@ struct EvaluationEpisode {
   std::vector<Point3> final_uavs;  // grid frame, z above ground
   // The scenario oracle (oracle.hpp) on the episode's last scenario:
   // objective "r3" for the reward fraction, "min_power" for the power gap.
-  double final_hover_reward = 0.0;   // c1 r1 + c3 r3 - penalty (in-bounds r1) at the final positions
+  double final_hover_reward = 0.0;  // c1 r1 + c3 r3 - penalty (in-bounds r1) at the final positions
   double oracle_hover_reward = 0.0;  // the same at the oracle's positions
   double oracle_fraction = 0.0;      // final_hover_reward / oracle_hover_reward
   double oracle_min_user_power_dbm = 0.0;
-  double min_power_gap_db = 0.0;     // oracle's min power - final min power
+  double min_power_gap_db = 0.0;  // oracle's min power - final min power
   std::vector<Point3> oracle_uavs;
 };
 

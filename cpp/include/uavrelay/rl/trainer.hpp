@@ -61,10 +61,10 @@
 #include <string>
 #include <vector>
 
-#include "uavrelay/config/config.hpp"
-#include "uavrelay/error.hpp"
 #include "uavrelay/config/agent_options.hpp"
+#include "uavrelay/config/config.hpp"
 #include "uavrelay/config/train_options.hpp"
+#include "uavrelay/error.hpp"
 
 namespace uavrelay {
 class Environment;
@@ -91,13 +91,13 @@ struct EpisodeRecord {
   double r1 = 0.0, r2 = 0.0, r3 = 0.0, penalty = 0.0;
   double min_user_power_dbm = 0.0;
   double mean_user_power_dbm = 0.0;
-  double coverage = 0.0;  // covered fraction, env.observation.coverage_threshold_dbm
-  double critic_loss = 0.0;  // mean over the episode's updates; NaN without updates
-  double actor_loss = 0.0;   // mean over its actor updates; NaN without
-  std::int64_t updates = 0;  // critic updates so far in the run
-  std::int64_t total_steps = 0;  // environment steps so far in the run
+  double coverage = 0.0;           // covered fraction, env.observation.coverage_threshold_dbm
+  double critic_loss = 0.0;        // mean over the episode's updates; NaN without updates
+  double actor_loss = 0.0;         // mean over its actor updates; NaN without
+  std::int64_t updates = 0;        // critic updates so far in the run
+  std::int64_t total_steps = 0;    // environment steps so far in the run
   double exploration_sigma = 0.0;  // the noise this episode used
-  double wall_time_s = 0.0;  // training time so far (continues across resume)
+  double wall_time_s = 0.0;        // training time so far (continues across resume)
   // The evaluation after this episode: mean return and mean last-step
   // minimum user power over train.eval_episodes episodes; NaN when none.
   double eval_return = 0.0;

@@ -17,7 +17,7 @@ namespace uavrelay {
 // Throws uavrelay::Error when the
 // file cannot be written, std::invalid_argument when values.size() does not
 // match the grid.
-void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
-                  const Terrain& terrain, const std::string& band_description);
+void WriteGeoTiff(const std::string& path, const std::vector<float>& values, const Terrain& terrain,
+                  const std::string& band_description);
 
 }  // namespace uavrelay

@@ -59,14 +59,12 @@ class Terrain {
   // metres, with forest patches covering forest_fraction of the cells.
   // size_m: side of the square area (metres, > 0); cells: cells per side
   // (>= 2); relief_m >= 0; forest_fraction in [0, 1].
-  static Terrain Synthetic(double size_m = 28000.0, int cells = 128,
-                           std::uint64_t seed = 0, double relief_m = 300.0,
-                           double forest_fraction = 0.3);
+  static Terrain Synthetic(double size_m = 28000.0, int cells = 128, std::uint64_t seed = 0,
+                           double relief_m = 300.0, double forest_fraction = 0.3);
 
   // elevation: cells * cells values, row-major, metres (finite). forest:
   // empty (no forest) or cells * cells values, non-zero meaning forest.
-  static Terrain FromArray(std::vector<float> elevation, int rows, int cols,
-                           double cell_size_m,
+  static Terrain FromArray(std::vector<float> elevation, int rows, int cols, double cell_size_m,
                            std::vector<std::uint8_t> forest = {});
 
   // Loads dem_path through GDAL and resamples it (bilinear) onto an
@@ -75,8 +73,7 @@ class Terrain {
   // uavrelay::Error for unreadable files, rasters without a CRS, and windows
   // outside the raster or without valid data; std::invalid_argument for bad
   // options.
-  static Terrain FromFile(const std::string& dem_path,
-                          const TerrainFileOptions& options = {});
+  static Terrain FromFile(const std::string& dem_path, const TerrainFileOptions& options = {});
 
   int rows() const { return cells_; }
   int cols() const { return cells_; }
@@ -126,8 +123,8 @@ class Terrain {
   void RequireInside(const std::string& name, double x, double y) const;
 
  private:
-  Terrain(std::vector<float> elevation, std::vector<std::uint8_t> forest,
-          int cells, double cell_size_m);
+  Terrain(std::vector<float> elevation, std::vector<std::uint8_t> forest, int cells,
+          double cell_size_m);
 
   std::vector<float> elevation_;
   std::vector<std::uint8_t> forest_;  // cells * cells, 0 or 1
