@@ -161,26 +161,20 @@ bool IsFloatType(GDALDataType type) {
   return GDALDataTypeIsFloating(type) || GDALDataTypeIsComplex(type);
 }
 
-}  // namespace
+// The output grid around the window centre, and the centre (cx, cy) in its
+// CRS: the DEM's own CRS when projected, else the UTM zone of the centre.
+struct Window {
+  Grid grid;
+  double cx = 0.0, cy = 0.0;
+};
 
-Terrain Terrain::FromFile(const std::string& dem_path, const TerrainFileOptions& options) {
-  ValidateOptions(dem_path, options);
-  gdal_support::EnsureRegistered();
-  gdal_support::QuietErrors quiet;
-
-  GDALDatasetUniquePtr dem = OpenRaster("dem_path", dem_path);
-  if (options.band > dem->GetRasterCount()) {
-    throw std::invalid_argument("band: must be between 1 and " +
-                                std::to_string(dem->GetRasterCount()) + " for " + Quote(dem_path) +
-                                ", got " + std::to_string(options.band));
-  }
-  const OGRSpatialReference source_crs = RasterCrs(*dem, "dem_path", dem_path);
+Window TargetWindow(GDALDataset& dem, const OGRSpatialReference& source_crs,
+                    const std::string& dem_path, const TerrainFileOptions& options) {
   const OGRSpatialReference wgs84 = Wgs84();
-
   // Centre of the raster in its own CRS; the target CRS; the window centre.
-  const Extent source_extent = RasterExtent(*dem, ExportWkt(source_crs), "dem_path", dem_path);
-  double raster_cx = 0.5 * (source_extent.min_x + source_extent.max_x);
-  double raster_cy = 0.5 * (source_extent.min_y + source_extent.max_y);
+  const Extent source_extent = RasterExtent(dem, ExportWkt(source_crs), "dem_path", dem_path);
+  const double raster_cx = 0.5 * (source_extent.min_x + source_extent.max_x);
+  const double raster_cy = 0.5 * (source_extent.min_y + source_extent.max_y);
   OGRSpatialReference target;
   if (source_crs.IsGeographic()) {
     double lon = raster_cx, lat = raster_cy;
@@ -199,88 +193,112 @@ Terrain Terrain::FromFile(const std::string& dem_path, const TerrainFileOptions&
                 " has a coordinate reference system that is neither projected"
                 " nor geographic");
   }
-  double cx = raster_cx, cy = raster_cy;
+  Window w;
+  w.cx = raster_cx;
+  w.cy = raster_cy;
   if (!options.center) {
-    TransformPoint(source_crs, target, cx, cy, "dem_path centre");
+    TransformPoint(source_crs, target, w.cx, w.cy, "dem_path centre");
   } else {
-    cx = (*options.center)[0];
-    cy = (*options.center)[1];
-    if (options.center_is_lonlat) {
-      TransformPoint(wgs84, target, cx, cy, "center");
-    }
+    w.cx = (*options.center)[0];
+    w.cy = (*options.center)[1];
+    if (options.center_is_lonlat) TransformPoint(wgs84, target, w.cx, w.cy, "center");
   }
-
   // The window, in CRS units (metres for UTM and most projected CRSs).
   double metres_per_unit = target.GetLinearUnits();
   if (!(metres_per_unit > 0.0)) metres_per_unit = 1.0;
   const double half = 0.5 * options.size_m / metres_per_unit;
-  Grid grid;
-  grid.wkt = ExportWkt(target);
-  grid.window = {cx - half, cy - half, cx + half, cy + half};
-  grid.cells = options.cells;
+  w.grid.wkt = ExportWkt(target);
+  w.grid.window = {w.cx - half, w.cy - half, w.cx + half, w.cy + half};
+  w.grid.cells = options.cells;
+  return w;
+}
 
-  const auto require_overlap = [&](GDALDataset& ds, const std::string& field,
-                                   const std::string& path) {
-    const Extent e = RasterExtent(ds, grid.wkt, field, path);
-    if (grid.window.min_x >= e.max_x || grid.window.max_x <= e.min_x ||
-        grid.window.min_y >= e.max_y || grid.window.max_y <= e.min_y) {
-      throw Error(field + ": window " + FormatExtent(grid.window) + " (center (" + FormatValue(cx) +
-                  ", " + FormatValue(cy) + "), size_m " + FormatValue(options.size_m) +
-                  ") lies outside the raster " + Quote(path) + " (extent " + FormatExtent(e) +
-                  " in the target CRS)");
-    }
-  };
+// Throws Error naming `field` when the window misses the raster.
+void RequireOverlap(GDALDataset& ds, const Window& w, double size_m, const std::string& field,
+                    const std::string& path) {
+  const Extent e = RasterExtent(ds, w.grid.wkt, field, path);
+  const Extent& g = w.grid.window;
+  if (g.min_x >= e.max_x || g.max_x <= e.min_x || g.min_y >= e.max_y || g.max_y <= e.min_y) {
+    throw Error(field + ": window " + FormatExtent(g) + " (center (" + FormatValue(w.cx) + ", " +
+                FormatValue(w.cy) + "), size_m " + FormatValue(size_m) +
+                ") lies outside the raster " + Quote(path) + " (extent " + FormatExtent(e) +
+                " in the target CRS)");
+  }
+}
 
-  // Elevation: bilinear, float32, NaN nodata, filled from neighbours.
-  require_overlap(*dem, "dem_path", dem_path);
-  GDALDatasetUniquePtr dem_band = SelectBand(*dem, options.band, "dem_path", dem_path);
+// Elevation: bilinear, float32, NaN nodata, filled from neighbours.
+std::vector<float> ReadElevation(GDALDataset& dem, const Window& w, const std::string& dem_path,
+                                 const TerrainFileOptions& options) {
+  RequireOverlap(dem, w, options.size_m, "dem_path", dem_path);
+  GDALDatasetUniquePtr dem_band = SelectBand(dem, options.band, "dem_path", dem_path);
   const std::vector<double> warped =
-      WarpToGrid(dem_band ? *dem_band : *dem, grid, "bilinear", "Float32",
+      WarpToGrid(dem_band ? *dem_band : dem, w.grid, "bilinear", "Float32",
                  std::numeric_limits<double>::quiet_NaN(), "dem_path", dem_path);
   std::vector<float> elevation(warped.size());
   for (std::size_t k = 0; k < warped.size(); ++k) {
     elevation[k] = std::isfinite(warped[k]) ? static_cast<float>(warped[k])
                                             : std::numeric_limits<float>::quiet_NaN();
   }
-  if (!FillNodata(elevation, grid.cells)) {
-    throw Error("dem_path: no valid elevation data in the window " + FormatExtent(grid.window) +
+  if (!FillNodata(elevation, w.grid.cells)) {
+    throw Error("dem_path: no valid elevation data in the window " + FormatExtent(w.grid.window) +
                 " of " + Quote(dem_path));
   }
+  return elevation;
+}
 
-  // Forest: same grid, majority or nearest class; nodata is not forest.
-  std::vector<std::uint8_t> forest;
-  if (!options.forest_path.empty()) {
-    const std::string& path = options.forest_path;
-    GDALDatasetUniquePtr map = OpenRaster("forest_path", path);
-    RasterCrs(*map, "forest_path", path);
-    require_overlap(*map, "forest_path", path);
-    GDALDatasetUniquePtr map_band = SelectBand(*map, 1, "forest_path", path);
-    GDALDataset& source = map_band ? *map_band : *map;
-    const bool is_float = IsFloatType(source.GetRasterBand(1)->GetRasterDataType());
-    const double nodata = is_float ? std::numeric_limits<double>::quiet_NaN() : kInt32Nodata;
-    const std::vector<double> classes =
-        WarpToGrid(source, grid, options.forest_resampling == "mode" ? "mode" : "near",
-                   is_float ? "Float32" : "Int32", nodata, "forest_path", path);
-    forest.resize(classes.size(), 0);
-    for (std::size_t k = 0; k < classes.size(); ++k) {
-      const double v = classes[k];
-      if (std::isnan(v) || (!is_float && v == kInt32Nodata)) continue;
-      if (options.forest_classes.empty()) {
-        forest[k] = v != 0.0;
-      } else {
-        forest[k] = std::any_of(options.forest_classes.begin(), options.forest_classes.end(),
-                                [v](int c) { return v == static_cast<double>(c); });
-      }
+// Forest: same grid, majority or nearest class; nodata is not forest.
+std::vector<std::uint8_t> ReadForest(const Window& w, const TerrainFileOptions& options) {
+  const std::string& path = options.forest_path;
+  GDALDatasetUniquePtr map = OpenRaster("forest_path", path);
+  RasterCrs(*map, "forest_path", path);
+  RequireOverlap(*map, w, options.size_m, "forest_path", path);
+  GDALDatasetUniquePtr map_band = SelectBand(*map, 1, "forest_path", path);
+  GDALDataset& source = map_band ? *map_band : *map;
+  const bool is_float = IsFloatType(source.GetRasterBand(1)->GetRasterDataType());
+  const double nodata = is_float ? std::numeric_limits<double>::quiet_NaN() : kInt32Nodata;
+  const std::vector<double> classes =
+      WarpToGrid(source, w.grid, options.forest_resampling == "mode" ? "mode" : "near",
+                 is_float ? "Float32" : "Int32", nodata, "forest_path", path);
+  std::vector<std::uint8_t> forest(classes.size(), 0);
+  for (std::size_t k = 0; k < classes.size(); ++k) {
+    const double v = classes[k];
+    if (std::isnan(v) || (!is_float && v == kInt32Nodata)) continue;
+    if (options.forest_classes.empty()) {
+      forest[k] = v != 0.0;
+    } else {
+      forest[k] = std::any_of(options.forest_classes.begin(), options.forest_classes.end(),
+                              [v](int c) { return v == static_cast<double>(c); });
     }
   }
+  return forest;
+}
 
-  Terrain terrain = FromArray(std::move(elevation), grid.cells, grid.cells,
-                              options.size_m / grid.cells, std::move(forest));
+}  // namespace
+
+Terrain Terrain::FromFile(const std::string& dem_path, const TerrainFileOptions& options) {
+  ValidateOptions(dem_path, options);
+  gdal_support::EnsureRegistered();
+  gdal_support::QuietErrors quiet;
+
+  GDALDatasetUniquePtr dem = OpenRaster("dem_path", dem_path);
+  if (options.band > dem->GetRasterCount()) {
+    throw std::invalid_argument("band: must be between 1 and " +
+                                std::to_string(dem->GetRasterCount()) + " for " + Quote(dem_path) +
+                                ", got " + std::to_string(options.band));
+  }
+  const OGRSpatialReference source_crs = RasterCrs(*dem, "dem_path", dem_path);
+  const Window w = TargetWindow(*dem, source_crs, dem_path, options);
+  std::vector<float> elevation = ReadElevation(*dem, w, dem_path, options);
+  std::vector<std::uint8_t> forest;
+  if (!options.forest_path.empty()) forest = ReadForest(w, options);
+
+  Terrain terrain = FromArray(std::move(elevation), w.grid.cells, w.grid.cells,
+                              options.size_m / w.grid.cells, std::move(forest));
   GeoReference georef;
   georef.known = true;
-  georef.crs_wkt = grid.wkt;
-  georef.origin_x = grid.window.min_x;
-  georef.origin_y = grid.window.max_y;
+  georef.crs_wkt = w.grid.wkt;
+  georef.origin_x = w.grid.window.min_x;
+  georef.origin_y = w.grid.window.max_y;
   terrain.set_georeference(std::move(georef));
   return terrain;
 }
