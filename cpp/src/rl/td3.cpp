@@ -6,6 +6,9 @@
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 #include <dlfcn.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <torch/csrc/autograd/autograd.h>
 #include <torch/optim/adam.h>
 
@@ -13,6 +16,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -88,20 +92,31 @@ std::vector<at::Tensor> Leaves(const ConvMlp& arch, const at::Tensor& flat,
   return leaves;
 }
 
-// torch::optim::Adam over one flat buffer whose gradient is `grad`, with its
-// moments held in m and v (the checkpoint's tensors) after `steps` steps.
-std::unique_ptr<torch::optim::Adam> MakeAdam(at::Tensor params, const at::Tensor& grad,
-                                             const at::Tensor& m, const at::Tensor& v, double lr) {
-  params.mutable_grad() = grad;
+// torch::optim::Adam over parameter blocks (Leaves, which hold their
+// gradients), with each block's moments in the matching views of m and v
+// (the checkpoint's flat buffers). Per block, not over the flat buffer:
+// Adam's temporaries are the size of its tensor, and one over a 53 MB
+// buffer (the two critics at 32 x 32) is above glibc's largest mmap
+// threshold, so it would be mapped and faulted in at every step.
+std::unique_ptr<torch::optim::Adam> MakeAdam(const std::vector<at::Tensor>& params,
+                                             const std::vector<at::Tensor>& m,
+                                             const std::vector<at::Tensor>& v, double lr) {
   auto adam = std::make_unique<torch::optim::Adam>(
-      std::vector<at::Tensor>{params},
-      torch::optim::AdamOptions(lr).betas({kBeta1, kBeta2}).eps(kAdamEps));
-  auto state = std::make_unique<torch::optim::AdamParamState>();
-  state->step(0);
-  state->exp_avg(m);
-  state->exp_avg_sq(v);
-  adam->state()[c10::guts::to_string(params.unsafeGetTensorImpl())] = std::move(state);
+      params, torch::optim::AdamOptions(lr).betas({kBeta1, kBeta2}).eps(kAdamEps));
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    auto state = std::make_unique<torch::optim::AdamParamState>();
+    state->step(0);
+    state->exp_avg(m[i]);
+    state->exp_avg_sq(v[i]);
+    adam->state()[c10::guts::to_string(params[i].unsafeGetTensorImpl())] = std::move(state);
+  }
   return adam;
+}
+
+// Both critics' blocks, Q1's then Q2's.
+std::vector<at::Tensor> Concat(std::vector<at::Tensor> a, const std::vector<at::Tensor>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
 }
 
 // adam.step(); a step LibTorch refuses (a learning rate whose step
@@ -232,6 +247,19 @@ void SetComputeThreads(int threads) {
 
 int ComputeThreads() { return g_threads.load(); }
 
+bool TuneAllocator() {
+  static const bool tuned = [] {
+#ifdef __GLIBC__
+    const char* setting = std::getenv("UAVRELAY_MALLOC");
+    if (setting != nullptr && std::string(setting) == "default") return false;
+    return mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+#else
+    return false;
+#endif
+  }();
+  return tuned;
+}
+
 // A batch's observations and actions as tensors (not copied).
 struct BatchTensors {
   at::Tensor maps, vectors, actions;
@@ -272,8 +300,14 @@ struct Td3Agent::Impl {
     actor_target_params = Leaves(actor_arch, actor_target, at::Tensor());
     q1_target_params = Leaves(critic_arch, q1_target, at::Tensor());
     q2_target_params = Leaves(critic_arch, q2_target, at::Tensor());
-    actor_adam = MakeAdam(actor, actor_grad, actor_m, actor_v, options.actor_lr);
-    critic_adam = MakeAdam(critics, critic_grad, critic_m, critic_v, options.critic_lr);
+    actor_adam = MakeAdam(actor_params, actor_arch.Views(actor_m), actor_arch.Views(actor_v),
+                          options.actor_lr);
+    critic_adam = MakeAdam(Concat(q1_params, q2_params),
+                           Concat(critic_arch.Views(critic_m.narrow(0, 0, nc)),
+                                  critic_arch.Views(critic_m.narrow(0, nc, nc))),
+                           Concat(critic_arch.Views(critic_v.narrow(0, 0, nc)),
+                                  critic_arch.Views(critic_v.narrow(0, nc, nc))),
+                           options.critic_lr);
   }
 
   void Initialise() {
@@ -358,6 +392,7 @@ struct Td3Agent::Impl {
 
 Td3Agent::Td3Agent(const AgentOptions& options, const ObservationShape& shape)
     : impl_(std::make_unique<Impl>(options, shape)) {
+  TuneAllocator();
   if (ComputeThreads() == 0 || (options.threads != 0 && options.threads != ComputeThreads())) {
     SetComputeThreads(options.threads);
   }

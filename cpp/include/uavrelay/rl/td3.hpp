@@ -29,10 +29,11 @@
 // actions (RandomAction) are uniform in [-1, 1]; the trainer decides when.
 //
 // Speed: flat parameter, gradient and Adam buffers per network group (the
-// actor; both critics together), one fused pass each for Adam and Polyak,
-// hand-written backward passes writing gradients in place, buffers
-// allocated once per batch size (networks.hpp). Compute threads are
-// process-wide (SetComputeThreads). Not thread-safe; one agent per thread.
+// actor; both critics together); LibTorch's ops and autograd over views of
+// them, accumulating into the flat gradient buffers; one torch::optim::Adam
+// and one lerp_ per group (networks.hpp). Compute threads and the malloc
+// thresholds are process-wide (SetComputeThreads, TuneAllocator). Not
+// thread-safe; one agent per thread.
 #pragma once
 
 #include <cstdint>
@@ -98,7 +99,8 @@ class Td3Agent {
   // builds and initialises the networks from options.seed (PyTorch's
   // default initialisation), copies them into the targets, and sets the
   // process's compute threads if SetComputeThreads was not called yet
-  // (options.threads; 0 = the measured default).
+  // (options.threads; 0 = the measured default). The first agent of the
+  // process also fixes glibc malloc's thresholds (TuneAllocator).
   Td3Agent(const AgentOptions& options, const ObservationShape& shape);
   ~Td3Agent();
   Td3Agent(Td3Agent&&) noexcept;
@@ -173,6 +175,17 @@ class Td3Agent {
 // kDefaultComputeThreads. Call once at start-up, outside parallel regions.
 void SetComputeThreads(int threads);
 int ComputeThreads();  // 0 until set
+
+// Fixes glibc malloc's thresholds for the process, once: M_MMAP_THRESHOLD
+// 32 MiB and M_TRIM_THRESHOLD 1 GiB, so freed blocks up to 32 MiB stay in
+// the heap for reuse. Autograd allocates an update's activations and
+// gradients afresh (several MB each); with glibc's dynamic thresholds they
+// go back to the kernel when freed and are faulted in again at the next
+// update, which halves the update rate (docs/performance.md). The cost: a
+// process keeps up to 1 GiB of freed heap. Does nothing when the
+// environment sets UAVRELAY_MALLOC=default, or without glibc. Returns
+// whether the thresholds were set (now or by an earlier call).
+bool TuneAllocator();
 // Chosen by measurement on the 2-core development machine
 // (docs/performance.md, bench/etd3_update_bench.cpp).
 inline constexpr int kDefaultComputeThreads = 1;
