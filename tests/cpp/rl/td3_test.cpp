@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -551,6 +552,19 @@ TEST(Td3Test, SmallMapsWorkWithTable1Networks) {
     ASSERT_EQ(a.size(), std::size_t(shape.action_size));
     for (float x : a) EXPECT_TRUE(x >= -1.0f && x <= 1.0f);
   }
+}
+
+// The first agent fixes glibc malloc's thresholds (td3.hpp); the test
+// binary runs without UAVRELAY_MALLOC=default.
+TEST(Td3Test, AnAgentTunesTheAllocatorOnce) {
+  Td3Agent agent(Tiny(), kShape);
+#ifdef __GLIBC__
+  const char* setting = std::getenv("UAVRELAY_MALLOC");
+  EXPECT_EQ(TuneAllocator(), setting == nullptr || std::string(setting) != "default");
+#else
+  EXPECT_FALSE(TuneAllocator());
+#endif
+  EXPECT_EQ(TuneAllocator(), TuneAllocator());  // once: the same answer
 }
 
 TEST(Td3Test, Table1ParameterCount) {
