@@ -81,6 +81,22 @@ Terrain FromArray(py::array elevation_in, double cell_size_m, std::optional<py::
 }  // namespace
 
 void RegisterTerrain(py::module_& m) {
+  m.def(
+      "terrain_defaults",
+      [] {
+        const TerrainFileOptions file;
+        py::dict d;
+        d["size_m"] = kDefaultTerrainSizeM;
+        d["cells"] = kDefaultTerrainCells;
+        d["relief_m"] = kDefaultReliefM;
+        d["forest_fraction"] = kDefaultForestFraction;
+        d["forest_classes"] = file.forest_classes;
+        d["forest_resampling"] = file.forest_resampling;
+        return d;
+      },
+      "Terrain.synthetic's and Terrain.from_file's defaults (size_m, cells, relief_m, "
+      "forest_fraction, forest_classes, forest_resampling).");
+
   py::class_<Terrain>(m, "Terrain", R"doc(
 Square metric terrain grid: elevation (float32, m), forest mask, cell size.
 
@@ -94,8 +110,9 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
             return Terrain::Synthetic(size_m, cells.As<int>("cells"),
                                       seed.As<std::uint64_t>("seed"), relief_m, forest_fraction);
           },
-          py::arg("size_m") = 28000.0, py::arg("cells") = 128, py::arg("seed") = 0,
-          py::arg("relief_m") = 300.0, py::arg("forest_fraction") = 0.3,
+          py::arg("size_m") = kDefaultTerrainSizeM, py::arg("cells") = kDefaultTerrainCells,
+          py::arg("seed") = 0, py::arg("relief_m") = kDefaultReliefM,
+          py::arg("forest_fraction") = kDefaultForestFraction,
           "Seeded fractal terrain spanning [0, relief_m] with forest patches.")
       .def_static("from_array", &FromArray, py::arg("elevation"), py::arg("cell_size_m"),
                   py::arg("forest") = py::none(),
@@ -121,10 +138,13 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
             py::gil_scoped_release release;
             return Terrain::FromFile(dem_path, o);
           },
-          py::arg("dem_path"), py::arg("forest_path") = py::none(), py::arg("size_m") = 28000.0,
-          py::arg("cells") = 128, py::arg("center") = py::none(),
-          py::arg("center_is_lonlat") = true, py::arg("forest_classes") = std::vector<int>{1},
-          py::arg("forest_resampling") = "mode", py::arg("band") = 1,
+          py::arg("dem_path"), py::arg("forest_path") = py::none(),
+          py::arg("size_m") = TerrainFileOptions{}.size_m,
+          py::arg("cells") = TerrainFileOptions{}.cells, py::arg("center") = py::none(),
+          py::arg("center_is_lonlat") = TerrainFileOptions{}.center_is_lonlat,
+          py::arg("forest_classes") = TerrainFileOptions{}.forest_classes,
+          py::arg("forest_resampling") = TerrainFileOptions{}.forest_resampling,
+          py::arg("band") = TerrainFileOptions{}.band,
           "Load a DEM (and optional forest raster) through GDAL onto a cells x cells grid.")
       .def_property_readonly(
           "elevation",

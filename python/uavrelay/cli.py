@@ -74,26 +74,32 @@ def _int_list(text: str, name: str):
 
 
 def _add_terrain_args(p):
+    from . import _core
+
+    d = _core.terrain_defaults()
     g = p.add_argument_group("terrain")
     g.add_argument("--terrain", default="synthetic",
                    help="'synthetic' (default) or the path of a DEM raster GDAL can open")
     g.add_argument("--forest", default=None, metavar="PATH",
                    help="forest raster (boolean, or classes; see --forest-classes)")
-    g.add_argument("--forest-classes", default="1", metavar="C1,C2",
-                   help="forest raster values meaning forest ('' = any non-zero; default 1)")
-    g.add_argument("--forest-resampling", default="mode", choices=("mode", "nearest"))
-    g.add_argument("--cells", type=_INT, default=128, help="cells per side (default 128)")
-    g.add_argument("--size-m", type=float, default=28000.0,
-                   help="side of the square area in metres (default 28000)")
+    g.add_argument("--forest-classes", default=None, metavar="C1,C2",
+                   help="forest raster values meaning forest ('' = any non-zero; default "
+                        f"{','.join(map(str, d['forest_classes']))})")
+    g.add_argument("--forest-resampling", default=None, choices=("mode", "nearest"),
+                   help=f"default {d['forest_resampling']}")
+    g.add_argument("--cells", type=_INT, default=None,
+                   help=f"cells per side (default {d['cells']})")
+    g.add_argument("--size-m", type=float, default=None,
+                   help=f"side of the square area in metres (default {d['size_m']:g})")
     g.add_argument("--center", default=None, metavar="A,B",
                    help="window centre for a DEM: lon,lat (default) or x,y with "
                         "--center-crs projected; default the raster's centre")
     g.add_argument("--center-crs", default="lonlat", choices=("lonlat", "projected"))
     g.add_argument("--seed", type=_SEED, default=0, help="synthetic terrain seed (default 0)")
-    g.add_argument("--relief-m", type=float, default=300.0,
-                   help="synthetic relief in metres (default 300)")
-    g.add_argument("--forest-fraction", type=float, default=0.3,
-                   help="synthetic forest fraction in [0, 1] (default 0.3)")
+    g.add_argument("--relief-m", type=float, default=None,
+                   help=f"synthetic relief in metres (default {d['relief_m']:g})")
+    g.add_argument("--forest-fraction", type=float, default=None,
+                   help=f"synthetic forest fraction in [0, 1] (default {d['forest_fraction']:g})")
 
 
 # Options the command line does not give stay None, so the library's
@@ -130,15 +136,15 @@ def load_terrain(args):
     if args.terrain == "synthetic":
         if args.forest:
             raise UsageError("--forest: only applies to a DEM given with --terrain PATH")
-        return uavrelay.Terrain.synthetic(size_m=args.size_m, cells=args.cells, seed=args.seed,
-                                          relief_m=args.relief_m,
-                                          forest_fraction=args.forest_fraction)
+        return uavrelay.Terrain.synthetic(
+            seed=args.seed, **_given(args, ("size_m", "cells", "relief_m", "forest_fraction")))
     center = _floats(args.center, 2, "--center") if args.center else None
+    given = _given(args, ("size_m", "cells", "forest_resampling"))
+    if args.forest_classes is not None:
+        given["forest_classes"] = _int_list(args.forest_classes, "--forest-classes")
     return uavrelay.Terrain.from_file(
-        args.terrain, forest_path=args.forest, size_m=args.size_m, cells=args.cells,
-        center=center, center_is_lonlat=args.center_crs == "lonlat",
-        forest_classes=_int_list(args.forest_classes, "--forest-classes"),
-        forest_resampling=args.forest_resampling)
+        args.terrain, forest_path=args.forest, center=center,
+        center_is_lonlat=args.center_crs == "lonlat", **given)
 
 
 def radio_from_args(args):

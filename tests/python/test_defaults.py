@@ -49,3 +49,19 @@ def test_coverage_defaults_are_the_coverage_maps():
     c = uavrelay.coverage_map(terrain, radio, (14000, 14000, 120),
                               tx_power_dbm=d["tx_power_dbm"] + 1.0)
     assert abs(float((c - a).mean()) - 1.0) < 1e-4
+
+
+def test_terrain_defaults_are_the_terrains(tmp_path):
+    d = uavrelay.terrain_defaults()
+    t = uavrelay.Terrain.synthetic()
+    assert (t.cells, t.size_m) == (d["cells"], d["size_m"])
+    explicit = uavrelay.Terrain.synthetic(size_m=d["size_m"], cells=d["cells"],
+                                          relief_m=d["relief_m"],
+                                          forest_fraction=d["forest_fraction"])
+    assert (t.elevation == explicit.elevation).all() and (t.forest == explicit.forest).all()
+    args = cli.build_parser().parse_args(["coverage", "--out", str(tmp_path / "m.npy")])
+    for name in ("cells", "size_m", "relief_m", "forest_fraction", "forest_classes",
+                 "forest_resampling"):
+        assert getattr(args, name) is None, name
+    from_cli = cli.load_terrain(args)
+    assert (from_cli.elevation == t.elevation).all()

@@ -31,6 +31,13 @@ struct GeoReference {
   double origin_y = 0.0;
 };
 
+// The defaults of Terrain::Synthetic and Terrain::FromFile: a 28 km square
+// (Table 2) of 128 x 128 cells; synthetic relief of 300 m with 30% forest.
+inline constexpr double kDefaultTerrainSizeM = 28000.0;
+inline constexpr int kDefaultTerrainCells = 128;
+inline constexpr double kDefaultReliefM = 300.0;
+inline constexpr double kDefaultForestFraction = 0.3;
+
 // Options of Terrain::FromFile.
 struct TerrainFileOptions {
   // Optional forest raster (any CRS GDAL can warp). Empty: no forest.
@@ -41,8 +48,8 @@ struct TerrainFileOptions {
   // "mode" (majority of source pixels in a cell) or "nearest".
   std::string forest_resampling = "mode";
   // Side of the square window, metres, and cells per side of the output grid.
-  double size_m = 28000.0;
-  int cells = 128;
+  double size_m = kDefaultTerrainSizeM;
+  int cells = kDefaultTerrainCells;
   // Window centre. Unset: the centre of the DEM raster. With
   // center_is_lonlat, (longitude, latitude) in degrees (WGS 84); otherwise
   // (x, y) in the projected CRS of the output grid (the raster's own CRS when
@@ -59,8 +66,9 @@ class Terrain {
   // metres, with forest patches covering forest_fraction of the cells.
   // size_m: side of the square area (metres, > 0); cells: cells per side
   // (>= 2); relief_m >= 0; forest_fraction in [0, 1].
-  static Terrain Synthetic(double size_m = 28000.0, int cells = 128, std::uint64_t seed = 0,
-                           double relief_m = 300.0, double forest_fraction = 0.3);
+  static Terrain Synthetic(double size_m = kDefaultTerrainSizeM, int cells = kDefaultTerrainCells,
+                           std::uint64_t seed = 0, double relief_m = kDefaultReliefM,
+                           double forest_fraction = kDefaultForestFraction);
 
   // elevation: cells * cells values, row-major, metres (finite). forest:
   // empty (no forest) or cells * cells values, non-zero meaning forest.

@@ -46,10 +46,11 @@ env:
     redraw: per_run
   reward:
     c1: 1.0
-    c2: 1.0
+    c2: 0.0
     c3: 1.0
+    r1: overshoot
     r2: signed
-    r3: printed
+    r3: normalised_min
     backhaul_min_dbm: null
     backhaul_penalty: 1.0
   observation:
