@@ -1,26 +1,32 @@
 // Td3Agent (td3.hpp): the TD3 / TD3-PCA / E-TD3 update over the networks of
-// networks.hpp, checkpoints, and the process's compute threads.
+// networks.hpp (autograd, torch::optim::Adam), checkpoints, and the
+// process's compute threads.
 #include "uavrelay/rl/td3.hpp"
 
+#include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 #include <dlfcn.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+#include <torch/csrc/autograd/autograd.h>
+#include <torch/optim/adam.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
-#include <ATen/ATen.h>
-#include <ATen/Parallel.h>
-
 #include "rl/networks.hpp"
-#include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/byte_stream.hpp"
 
 namespace uavrelay::rl {
 
@@ -28,10 +34,11 @@ namespace {
 
 using internal::ConvMlp;
 using internal::NetworkSpec;
-using internal::Workspace;
 
 constexpr char kMagic[8] = "UAVRTD3";
-constexpr std::uint32_t kFormatVersion = 1;
+// 2: LibTorch's parameter layout (networks.hpp); 1 had channels-last
+// convolution weights and features.
+constexpr std::uint32_t kFormatVersion = 2;
 // DeriveSeed streams of options.seed.
 constexpr std::uint64_t kInitStream = 1;
 constexpr std::uint64_t kNoiseStream = 2;
@@ -54,6 +61,85 @@ at::Tensor Empty(std::initializer_list<std::int64_t> shape) {
   return at::empty(shape, at::TensorOptions().dtype(at::kFloat));
 }
 
+// A caller's float array as a tensor (not copied; nothing writes to it);
+// data may be null for an empty shape (no vector).
+at::Tensor Input(const float* data, std::initializer_list<std::int64_t> shape) {
+  const auto options = at::TensorOptions().dtype(at::kFloat);
+  for (std::int64_t d : shape) {
+    if (d == 0) return at::empty(shape, options);
+  }
+  return at::from_blob(const_cast<float*>(data), shape, options);
+}
+
+// The parameter blocks of the network stored in `flat`, as autograd leaves
+// sharing its memory; with `grad` defined they require grad and accumulate
+// their gradients into the matching blocks of `grad` (1-D, as flat).
+std::vector<at::Tensor> Leaves(const ConvMlp& arch, const at::Tensor& flat,
+                               const at::Tensor& grad) {
+  std::vector<at::Tensor> leaves;
+  const std::vector<at::Tensor> grads =
+      grad.defined() ? arch.Views(grad) : std::vector<at::Tensor>{};
+  for (std::size_t i = 0; i < arch.blocks().size(); ++i) {
+    const internal::ParameterBlock& b = arch.blocks()[i];
+    at::Tensor leaf = at::from_blob(flat.data_ptr<float>() + b.offset, b.shape,
+                                    at::TensorOptions().dtype(at::kFloat));
+    if (grad.defined()) {
+      leaf.requires_grad_(true);
+      leaf.mutable_grad() = grads[i];
+    }
+    leaves.push_back(std::move(leaf));
+  }
+  return leaves;
+}
+
+// torch::optim::Adam over parameter blocks (Leaves, which hold their
+// gradients), with each block's moments in the matching views of m and v
+// (the checkpoint's flat buffers). Per block, not over the flat buffer:
+// Adam's temporaries are the size of its tensor, and one over a 53 MB
+// buffer (the two critics at 32 x 32) is above glibc's largest mmap
+// threshold, so it would be mapped and faulted in at every step.
+std::unique_ptr<torch::optim::Adam> MakeAdam(const std::vector<at::Tensor>& params,
+                                             const std::vector<at::Tensor>& m,
+                                             const std::vector<at::Tensor>& v, double lr) {
+  auto adam = std::make_unique<torch::optim::Adam>(
+      params, torch::optim::AdamOptions(lr).betas({kBeta1, kBeta2}).eps(kAdamEps));
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    auto state = std::make_unique<torch::optim::AdamParamState>();
+    state->step(0);
+    state->exp_avg(m[i]);
+    state->exp_avg_sq(v[i]);
+    adam->state()[c10::guts::to_string(params[i].unsafeGetTensorImpl())] = std::move(state);
+  }
+  return adam;
+}
+
+// Both critics' blocks, Q1's then Q2's.
+std::vector<at::Tensor> Concat(std::vector<at::Tensor> a, const std::vector<at::Tensor>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// adam.step(); a step LibTorch refuses (a learning rate whose step
+// overflows float) is an Error naming the network and the update, as a
+// non-finite loss is.
+void AdamStep(torch::optim::Adam& adam, const char* network, std::int64_t update) {
+  try {
+    adam.step();
+  } catch (const c10::Error& e) {
+    throw Error(std::string(network) + " Adam step at update " + std::to_string(update) +
+                " failed: " + e.what_without_backtrace() + " (lower the learning rate)");
+  } catch (const std::runtime_error& e) {  // c10's float overflow check
+    throw Error(std::string(network) + " Adam step at update " + std::to_string(update) +
+                " failed: " + e.what() + " (lower the learning rate)");
+  }
+}
+
+void SetAdamSteps(torch::optim::Adam& adam, std::int64_t steps) {
+  for (auto& entry : adam.state()) {
+    static_cast<torch::optim::AdamParamState&>(*entry.second).step(steps);
+  }
+}
+
 NetworkSpec MakeSpec(const AgentOptions& o, const ObservationShape& s, bool critic) {
   NetworkSpec spec;
   spec.rows = s.map_rows;
@@ -74,8 +160,8 @@ const AgentOptions& Checked(const AgentOptions& options, const ObservationShape&
   options.Validate();
   auto require = [](bool ok, const char* field, int v, const char* what) {
     if (!ok) {
-      throw std::invalid_argument(std::string("shape.") + field + ": must be " + what +
-                                  ", got " + std::to_string(v));
+      throw std::invalid_argument(std::string("shape.") + field + ": must be " + what + ", got " +
+                                  std::to_string(v));
     }
   };
   require(s.map_rows >= 1, "map_rows", s.map_rows, ">= 1");
@@ -121,8 +207,7 @@ void WriteTensor(ByteWriter& out, const at::Tensor& t) {
 // would make one) nor a negative Adam second moment (sqrt(v) would be NaN);
 // a file that does was edited or damaged, and acting with it would give NaN
 // actions, so Load rejects it naming the tensor and the index.
-void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field,
-                bool non_negative) {
+void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field, bool non_negative) {
   float* p = t.data_ptr<float>();
   const std::int64_t n = t.numel();
   in.F32Array(p, static_cast<std::size_t>(n), field);
@@ -153,13 +238,32 @@ void SetComputeThreads(int threads) {
   at::set_num_threads(n);
   // OpenBLAS keeps its own thread pool, which at::set_num_threads does not reach.
   using SetBlasThreads = void (*)(int);
-  if (auto* set = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
+  if (auto* set =
+          reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
     set(n);
   }
   g_threads.store(n);
 }
 
 int ComputeThreads() { return g_threads.load(); }
+
+bool TuneAllocator() {
+  static const bool tuned = [] {
+#ifdef __GLIBC__
+    const char* setting = std::getenv("UAVRELAY_MALLOC");
+    if (setting != nullptr && std::string(setting) == "default") return false;
+    return mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+#else
+    return false;
+#endif
+  }();
+  return tuned;
+}
+
+// A batch's observations and actions as tensors (not copied).
+struct BatchTensors {
+  at::Tensor maps, vectors, actions;
+};
 
 struct Td3Agent::Impl {
   Impl(const AgentOptions& o, const ObservationShape& s)
@@ -168,7 +272,6 @@ struct Td3Agent::Impl {
         actor_arch(MakeSpec(o, s, /*critic=*/false)),
         critic_arch(MakeSpec(o, s, /*critic=*/true)) {}
 
-  int threads() const { return std::max(1, g_threads.load()); }
   std::int64_t actor_size() const { return actor_arch.num_parameters(); }
   std::int64_t critic_size() const { return critic_arch.num_parameters(); }
 
@@ -190,6 +293,21 @@ struct Td3Agent::Impl {
     q2_target = critic_targets.narrow(0, nc, nc);
     q1_grad = critic_grad.narrow(0, 0, nc);
     q2_grad = critic_grad.narrow(0, nc, nc);
+    actor_params = Leaves(actor_arch, actor, actor_grad);
+    q1_params = Leaves(critic_arch, q1, q1_grad);
+    q2_params = Leaves(critic_arch, q2, q2_grad);
+    q1_frozen = Leaves(critic_arch, q1, at::Tensor());
+    actor_target_params = Leaves(actor_arch, actor_target, at::Tensor());
+    q1_target_params = Leaves(critic_arch, q1_target, at::Tensor());
+    q2_target_params = Leaves(critic_arch, q2_target, at::Tensor());
+    actor_adam = MakeAdam(actor_params, actor_arch.Views(actor_m), actor_arch.Views(actor_v),
+                          options.actor_lr);
+    critic_adam = MakeAdam(Concat(q1_params, q2_params),
+                           Concat(critic_arch.Views(critic_m.narrow(0, 0, nc)),
+                                  critic_arch.Views(critic_m.narrow(0, nc, nc))),
+                           Concat(critic_arch.Views(critic_v.narrow(0, 0, nc)),
+                                  critic_arch.Views(critic_v.narrow(0, nc, nc))),
+                           options.critic_lr);
   }
 
   void Initialise() {
@@ -204,29 +322,30 @@ struct Td3Agent::Impl {
 
   void ResizeBatch(int b) {
     if (batch == b) return;
-    actor_arch.Resize(&ws_actor, b);
-    actor_arch.Resize(&ws_actor_target, b);
-    critic_arch.Resize(&ws_q1, b);
-    critic_arch.Resize(&ws_q2, b);
-    critic_arch.Resize(&ws_q1_target, b);
-    critic_arch.Resize(&ws_q2_target, b);
     target_action = Empty({b, shape.action_size});
     grad_q1 = Empty({b, 1});
     grad_q2 = Empty({b, 1});
-    grad_action = Empty({b, shape.action_size});
     y.assign(b, 0.0f);
     batch = b;
   }
 
   at::Tensor& Group(NetworkRole role) {
     switch (role) {
-      case NetworkRole::kActor: return actor;
-      case NetworkRole::kCritics: return critics;
-      case NetworkRole::kActorTarget: return actor_target;
-      case NetworkRole::kCriticTargets: return critic_targets;
+      case NetworkRole::kActor:
+        return actor;
+      case NetworkRole::kCritics:
+        return critics;
+      case NetworkRole::kActorTarget:
+        return actor_target;
+      case NetworkRole::kCriticTargets:
+        return critic_targets;
     }
     throw std::invalid_argument("role: unknown network role");
   }
+
+  void Targets(const BatchView& b);
+  void CriticStep(const BatchView& b, const BatchTensors& t, UpdateStats* out);
+  void ActorStep(const BatchView& b, const BatchTensors& t, UpdateStats* out);
 
   void CheckBatch(const BatchView& b) const {
     auto require = [](bool ok, const char* field) {
@@ -257,19 +376,23 @@ struct Td3Agent::Impl {
   at::Tensor actor, actor_target, actor_grad, actor_m, actor_v;
   at::Tensor critics, critic_targets, critic_grad, critic_m, critic_v;
   at::Tensor q1, q2, q1_target, q2_target, q1_grad, q2_grad;  // views
-  // Update work space (sized for `batch`).
+  // Their parameter blocks (Leaves): the online networks' accumulate into
+  // the gradient buffers; Q1 frozen for the actor step, and the targets,
+  // do not require grad.
+  std::vector<at::Tensor> actor_params, q1_params, q2_params, q1_frozen;
+  std::vector<at::Tensor> actor_target_params, q1_target_params, q2_target_params;
+  std::unique_ptr<torch::optim::Adam> actor_adam, critic_adam;
+  // Update scratch (sized for `batch`).
   int batch = 0;
-  Workspace ws_actor, ws_actor_target, ws_q1, ws_q2, ws_q1_target, ws_q2_target;
-  at::Tensor target_action, grad_q1, grad_q2, grad_action;
+  at::Tensor target_action, grad_q1, grad_q2;
   std::vector<float> y;
-  // Act and introspection.
-  Workspace ws_act, ws_eval_actor, ws_eval_critic;
   std::mt19937_64 noise_rng;  // target policy smoothing
   std::int64_t updates = 0, actor_updates = 0, episodes = 0;
 };
 
 Td3Agent::Td3Agent(const AgentOptions& options, const ObservationShape& shape)
     : impl_(std::make_unique<Impl>(options, shape)) {
+  TuneAllocator();
   if (ComputeThreads() == 0 || (options.threads != 0 && options.threads != ComputeThreads())) {
     SetComputeThreads(options.threads);
   }
@@ -295,8 +418,9 @@ void Td3Agent::Act(const float* map, const float* vector, bool explore, std::mt1
     throw std::invalid_argument("Act: map, vector and action must not be null");
   }
   at::NoGradGuard no_grad;
-  m.actor_arch.Resize(&m.ws_act, 1);
-  const at::Tensor& pi = m.actor_arch.Forward(m.actor, map, vector, nullptr, &m.ws_act, 1);
+  const at::Tensor pi =
+      m.actor_arch.Forward(m.actor_params, Input(map, {1, m.shape.map_rows, m.shape.map_cols}),
+                           Input(vector, {1, m.shape.vector_size}), at::Tensor());
   const float* p = pi.data_ptr<float>();
   const double sigma = explore ? m.sigma() : 0.0;
   for (int i = 0; i < m.shape.action_size; ++i) {
@@ -321,44 +445,47 @@ std::vector<float> Td3Agent::RandomAction(std::mt19937_64& rng) const {
   return action;
 }
 
-UpdateStats Td3Agent::Update(const BatchView& b) {
-  Impl& m = *impl_;
-  m.CheckBatch(b);
+// y = r + gamma (1 - d) min(Q1'(s', a'), Q2'(s', a')), a' = clip(pi'(s') +
+// clip(noise), -1, 1), into m.y.
+void Td3Agent::Impl::Targets(const BatchView& b) {
   at::NoGradGuard no_grad;
-  const int threads = m.threads();
-  const int n = b.size;
-  const int na = m.shape.action_size;
-  m.ResizeBatch(n);
-  const AgentOptions& o = m.options;
-
-  // Target: a' = clip(pi'(s') + clip(noise), -1, 1); y = r + gamma (1 - d) min(Q1', Q2').
-  const at::Tensor& next_pi = m.actor_arch.Forward(m.actor_target, b.next_maps, b.next_vectors,
-                                                   nullptr, &m.ws_actor_target, threads);
-  {
-    const float* p = next_pi.data_ptr<float>();
-    float* ta = m.target_action.data_ptr<float>();
-    for (std::int64_t i = 0; i < std::int64_t{n} * na; ++i) {
-      const double noise = std::clamp(o.policy_noise * StandardNormal(m.noise_rng),
-                                      -o.noise_clip, o.noise_clip);
-      ta[i] = static_cast<float>(std::clamp(p[i] + noise, -1.0, 1.0));
-    }
+  const int n = b.size, na = shape.action_size;
+  const at::Tensor next_maps = Input(b.next_maps, {n, shape.map_rows, shape.map_cols});
+  const at::Tensor next_vectors = Input(b.next_vectors, {n, shape.vector_size});
+  const at::Tensor next_pi =
+      actor_arch.Forward(actor_target_params, next_maps, next_vectors, at::Tensor());
+  const float* p = next_pi.data_ptr<float>();
+  float* ta = target_action.data_ptr<float>();
+  for (std::int64_t i = 0; i < std::int64_t{n} * na; ++i) {
+    const double noise = std::clamp(options.policy_noise * StandardNormal(noise_rng),
+                                    -options.noise_clip, options.noise_clip);
+    ta[i] = static_cast<float>(std::clamp(p[i] + noise, -1.0, 1.0));
   }
-  const float* ta = m.target_action.data_ptr<float>();
-  const float* q1n = m.critic_arch.Forward(m.q1_target, b.next_maps, b.next_vectors, ta,
-                                           &m.ws_q1_target, threads).data_ptr<float>();
-  const float* q2n = m.critic_arch.Forward(m.q2_target, b.next_maps, b.next_vectors, ta,
-                                           &m.ws_q2_target, threads).data_ptr<float>();
-  const float gamma = static_cast<float>(o.gamma);
+  const at::Tensor q1n =
+      critic_arch.Forward(q1_target_params, next_maps, next_vectors, target_action);
+  const at::Tensor q2n =
+      critic_arch.Forward(q2_target_params, next_maps, next_vectors, target_action);
+  const float* q1p = q1n.data_ptr<float>();
+  const float* q2p = q2n.data_ptr<float>();
+  const float gamma = static_cast<float>(options.gamma);
   for (int i = 0; i < n; ++i) {
-    m.y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1n[i], q2n[i]);
+    y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1p[i], q2p[i]);
   }
+}
 
-  // Critic loss and its gradient with respect to Q1 and Q2.
-  const float* q1 = m.critic_arch.Forward(m.q1, b.maps, b.vectors, b.actions, &m.ws_q1,
-                                          threads).data_ptr<float>();
-  const float* q2 = m.critic_arch.Forward(m.q2, b.maps, b.vectors, b.actions, &m.ws_q2,
-                                          threads).data_ptr<float>();
-  UpdateStats stats;
+// One critic step: the Huber / MSE loss (importance-weighted) and its
+// gradient with respect to Q1 and Q2, which autograd takes back through both
+// critics; Adam. Fills the critic's statistics.
+void Td3Agent::Impl::CriticStep(const BatchView& b, const BatchTensors& t, UpdateStats* out) {
+  Impl& m = *this;
+  const AgentOptions& o = options;
+  const int n = b.size;
+  const at::Tensor &maps = t.maps, &vectors = t.vectors, &actions = t.actions;
+  const at::Tensor q1t = m.critic_arch.Forward(m.q1_params, maps, vectors, actions);
+  const at::Tensor q2t = m.critic_arch.Forward(m.q2_params, maps, vectors, actions);
+  const float* q1 = q1t.data_ptr<float>();
+  const float* q2 = q2t.data_ptr<float>();
+  UpdateStats& stats = *out;
   stats.td_errors.resize(n);
   float* g1 = m.grad_q1.data_ptr<float>();
   float* g2 = m.grad_q2.data_ptr<float>();
@@ -398,30 +525,32 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
     throw Error("critic loss is " + FormatValue(stats.critic_loss) + " at update " +
                 std::to_string(m.updates + 1) + ": " + FindNonFinite(b, m.shape));
   }
-  m.critic_arch.Backward(m.q1, m.grad_q1, &m.ws_q1, m.q1_grad, at::Tensor(), threads);
-  m.critic_arch.Backward(m.q2, m.grad_q2, &m.ws_q2, m.q2_grad, at::Tensor(), threads);
-  internal::AdamStep(m.critics.data_ptr<float>(), m.critic_grad.data_ptr<float>(),
-                     m.critic_m.data_ptr<float>(), m.critic_v.data_ptr<float>(),
-                     m.critics.numel(), o.critic_lr, kBeta1, kBeta2, kAdamEps, m.updates + 1,
-                     threads);
+  m.critic_grad.zero_();
+  torch::autograd::backward({q1t, q2t}, {m.grad_q1, m.grad_q2});
+  AdamStep(*m.critic_adam, "critic", m.updates + 1);
   ++m.updates;
+}
 
-  stats.actor_updated = m.updates % o.policy_delay == 0;
-  stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
-  if (!stats.actor_updated) return stats;
-
-  // Actor: L_a = -mean Q1(s, pi(s)) with the updated Q1; the critic pass
-  // stops at dL/da (no critic weight gradients).
-  const at::Tensor& pi = m.actor_arch.Forward(m.actor, b.maps, b.vectors, nullptr, &m.ws_actor,
-                                              threads);
-  const float* q = m.critic_arch.Forward(m.q1, b.maps, b.vectors, pi.data_ptr<float>(),
-                                         &m.ws_q1, threads).data_ptr<float>();
+// The actor step every policy_delay-th update: L_a = -mean Q1(s, pi(s))
+// with the updated Q1, frozen (no critic weight gradients), plus the
+// saturation penalty p mean(u^2); Adam; then the Polyak targets.
+void Td3Agent::Impl::ActorStep(const BatchView& b, const BatchTensors& t, UpdateStats* out) {
+  Impl& m = *this;
+  const AgentOptions& o = options;
+  const int n = b.size, na = shape.action_size;
+  UpdateStats& stats = *out;
+  const at::Tensor &maps = t.maps, &vectors = t.vectors;
+  at::Tensor pre_tanh;
+  const at::Tensor pi =
+      m.actor_arch.Forward(m.actor_params, maps, vectors, at::Tensor(), &pre_tanh);
+  const at::Tensor qt = m.critic_arch.Forward(m.q1_frozen, maps, vectors, pi);
+  const float* q = qt.data_ptr<float>();
   double sum = 0.0;
   for (int i = 0; i < n; ++i) sum += q[i];
   stats.actor_loss = -sum / n;
+  const std::int64_t count = std::int64_t{n} * na;
   if (o.preactivation_penalty > 0.0) {
-    const float* u = m.ws_actor.pre_tanh.data_ptr<float>();
-    const std::int64_t count = std::int64_t{n} * na;
+    const float* u = pre_tanh.data_ptr<float>();
     double sq = 0.0;
     for (std::int64_t i = 0; i < count; ++i) sq += static_cast<double>(u[i]) * u[i];
     stats.actor_loss += o.preactivation_penalty * sq / static_cast<double>(count);
@@ -431,18 +560,35 @@ UpdateStats Td3Agent::Update(const BatchView& b) {
                 std::to_string(m.updates) + ": " + FindNonFinite(b, m.shape));
   }
   m.grad_q1.fill_(static_cast<float>(-1.0 / n));
-  m.critic_arch.Backward(m.q1, m.grad_q1, &m.ws_q1, at::Tensor(), m.grad_action, threads);
-  m.actor_arch.Backward(m.actor, m.grad_action, &m.ws_actor, m.actor_grad, at::Tensor(),
-                        threads, static_cast<float>(o.preactivation_penalty));
-  internal::AdamStep(m.actor.data_ptr<float>(), m.actor_grad.data_ptr<float>(),
-                     m.actor_m.data_ptr<float>(), m.actor_v.data_ptr<float>(), m.actor.numel(),
-                     o.actor_lr, kBeta1, kBeta2, kAdamEps, m.actor_updates + 1, threads);
+  m.actor_grad.zero_();
+  if (o.preactivation_penalty > 0.0) {
+    const at::Tensor grad_u =
+        pre_tanh.detach() * static_cast<float>(2.0 * o.preactivation_penalty / count);
+    torch::autograd::backward({qt, pre_tanh}, {m.grad_q1, grad_u});
+  } else {
+    torch::autograd::backward({qt}, {m.grad_q1});
+  }
+  AdamStep(*m.actor_adam, "actor", m.updates);
   ++m.actor_updates;
-  const float tau = static_cast<float>(o.tau);
-  internal::PolyakUpdate(m.actor_target.data_ptr<float>(), m.actor.data_ptr<float>(),
-                         m.actor.numel(), tau, threads);
-  internal::PolyakUpdate(m.critic_targets.data_ptr<float>(), m.critics.data_ptr<float>(),
-                         m.critics.numel(), tau, threads);
+  at::NoGradGuard no_grad;
+  m.actor_target.lerp_(m.actor, o.tau);
+  m.critic_targets.lerp_(m.critics, o.tau);
+}
+
+UpdateStats Td3Agent::Update(const BatchView& b) {
+  Impl& m = *impl_;
+  m.CheckBatch(b);
+  const int n = b.size;
+  m.ResizeBatch(n);
+  const BatchTensors t{Input(b.maps, {n, m.shape.map_rows, m.shape.map_cols}),
+                       Input(b.vectors, {n, m.shape.vector_size}),
+                       Input(b.actions, {n, m.shape.action_size})};
+  m.Targets(b);
+  UpdateStats stats;
+  m.CriticStep(b, t, &stats);
+  stats.actor_updated = m.updates % m.options.policy_delay == 0;
+  stats.actor_loss = std::numeric_limits<double>::quiet_NaN();
+  if (stats.actor_updated) m.ActorStep(b, t, &stats);
   return stats;
 }
 
@@ -458,10 +604,9 @@ const AgentOptions& Td3Agent::options() const { return impl_->options; }
 const ObservationShape& Td3Agent::shape() const { return impl_->shape; }
 
 std::string Td3Agent::Describe() const {
-  return "actor: " + impl_->actor_arch.Describe() + " (" +
-         std::to_string(impl_->actor_size()) + " parameters); each critic: " +
-         impl_->critic_arch.Describe() + " (" + std::to_string(impl_->critic_size()) +
-         " parameters)";
+  return "actor: " + impl_->actor_arch.Describe() + " (" + std::to_string(impl_->actor_size()) +
+         " parameters); each critic: " + impl_->critic_arch.Describe() + " (" +
+         std::to_string(impl_->critic_size()) + " parameters)";
 }
 
 void Td3Agent::Save(std::string* bytes) const {
@@ -515,8 +660,8 @@ void Td3Agent::Load(const std::string& bytes) {
                                Zeros(nc), Zeros(nc), Zeros(nc), Zeros(nc)};
   // {name, whether it is an Adam second moment (>= 0)}, in Save's order.
   const std::pair<const char*, bool> fields[] = {
-      {"actor", false},   {"actor_target", false},   {"actor_adam_m", false},
-      {"actor_adam_v", true}, {"critics", false},    {"critic_targets", false},
+      {"actor", false},         {"actor_target", false}, {"actor_adam_m", false},
+      {"actor_adam_v", true},   {"critics", false},      {"critic_targets", false},
       {"critic_adam_m", false}, {"critic_adam_v", true}};
   for (std::size_t i = 0; i < t.size(); ++i) {
     ReadTensor(in, t[i], fields[i].first, /*non_negative=*/fields[i].second);
@@ -535,6 +680,8 @@ void Td3Agent::Load(const std::string& bytes) {
   m.actor_updates = actor_updates;
   m.episodes = episodes;
   m.noise_rng = rng;
+  SetAdamSteps(*m.actor_adam, actor_updates);
+  SetAdamSteps(*m.critic_adam, updates);
 }
 
 std::vector<float> Td3Agent::Parameters(NetworkRole role) const {
@@ -567,27 +714,27 @@ std::vector<float> Td3Agent::ActorOutput(const float* maps, const float* vectors
   Impl& m = *impl_;
   if (batch < 1) throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(batch));
   at::NoGradGuard no_grad;
-  m.actor_arch.Resize(&m.ws_eval_actor, batch);
-  const at::Tensor& out = m.actor_arch.Forward(target ? m.actor_target : m.actor, maps, vectors,
-                                               nullptr, &m.ws_eval_actor, m.threads());
+  const at::Tensor out =
+      m.actor_arch.Forward(target ? m.actor_target_params : m.actor_params,
+                           Input(maps, {batch, m.shape.map_rows, m.shape.map_cols}),
+                           Input(vectors, {batch, m.shape.vector_size}), at::Tensor());
   const float* p = out.data_ptr<float>();
   return std::vector<float>(p, p + out.numel());
 }
 
-std::vector<float> Td3Agent::QValues(const float* maps, const float* vectors,
-                                     const float* actions, int batch, int critic,
-                                     bool target) const {
+std::vector<float> Td3Agent::QValues(const float* maps, const float* vectors, const float* actions,
+                                     int batch, int critic, bool target) const {
   Impl& m = *impl_;
   if (batch < 1) throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(batch));
   if (critic != 0 && critic != 1) {
     throw std::invalid_argument("critic: must be 0 or 1, got " + std::to_string(critic));
   }
   at::NoGradGuard no_grad;
-  m.critic_arch.Resize(&m.ws_eval_critic, batch);
-  const at::Tensor& params =
-      critic == 0 ? (target ? m.q1_target : m.q1) : (target ? m.q2_target : m.q2);
-  const at::Tensor& out = m.critic_arch.Forward(params, maps, vectors, actions,
-                                                &m.ws_eval_critic, m.threads());
+  const std::vector<at::Tensor>& params = critic == 0 ? (target ? m.q1_target_params : m.q1_params)
+                                                      : (target ? m.q2_target_params : m.q2_params);
+  const at::Tensor out = m.critic_arch.Forward(
+      params, Input(maps, {batch, m.shape.map_rows, m.shape.map_cols}),
+      Input(vectors, {batch, m.shape.vector_size}), Input(actions, {batch, m.shape.action_size}));
   const float* p = out.data_ptr<float>();
   return std::vector<float>(p, p + out.numel());
 }

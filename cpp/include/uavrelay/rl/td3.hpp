@@ -29,10 +29,11 @@
 // actions (RandomAction) are uniform in [-1, 1]; the trainer decides when.
 //
 // Speed: flat parameter, gradient and Adam buffers per network group (the
-// actor; both critics together), one fused pass each for Adam and Polyak,
-// hand-written backward passes writing gradients in place, buffers
-// allocated once per batch size (networks.hpp). Compute threads are
-// process-wide (SetComputeThreads). Not thread-safe; one agent per thread.
+// actor; both critics together); LibTorch's ops and autograd over views of
+// them, accumulating into the flat gradient buffers; one torch::optim::Adam
+// and one lerp_ per group (networks.hpp). Compute threads and the malloc
+// thresholds are process-wide (SetComputeThreads, TuneAllocator). Not
+// thread-safe; one agent per thread.
 #pragma once
 
 #include <cstdint>
@@ -60,23 +61,23 @@ struct ObservationShape {
 
 // A mini-batch as contiguous row-major float arrays (not owned; B = size).
 struct BatchView {
-  int size = 0;                        // B >= 1
-  const float* maps = nullptr;         // (B, rows, cols)
-  const float* vectors = nullptr;      // (B, vector_size); may be null if 0
-  const float* actions = nullptr;      // (B, action_size), in [-1, 1]
-  const float* rewards = nullptr;      // (B)
-  const float* dones = nullptr;        // (B), 1 = terminal, 0 otherwise
-  const float* next_maps = nullptr;    // (B, rows, cols)
-  const float* next_vectors = nullptr; // (B, vector_size)
-  const float* weights = nullptr;      // (B) importance weights; null = all 1
+  int size = 0;                         // B >= 1
+  const float* maps = nullptr;          // (B, rows, cols)
+  const float* vectors = nullptr;       // (B, vector_size); may be null if 0
+  const float* actions = nullptr;       // (B, action_size), in [-1, 1]
+  const float* rewards = nullptr;       // (B)
+  const float* dones = nullptr;         // (B), 1 = terminal, 0 otherwise
+  const float* next_maps = nullptr;     // (B, rows, cols)
+  const float* next_vectors = nullptr;  // (B, vector_size)
+  const float* weights = nullptr;       // (B) importance weights; null = all 1
 };
 
 struct UpdateStats {
   double critic_loss = 0.0;  // L_c: the sum of both critics' weighted means
   bool actor_updated = false;
-  double actor_loss = 0.0;   // L_a when actor_updated, else NaN
-  double mean_q = 0.0;       // mean Q1(s, a) before the step
-  double mean_target = 0.0;  // mean y
+  double actor_loss = 0.0;       // L_a when actor_updated, else NaN
+  double mean_q = 0.0;           // mean Q1(s, a) before the step
+  double mean_target = 0.0;      // mean y
   std::vector<float> td_errors;  // |Q1(s_i, a_i) - y_i| before the step (PER priorities)
   std::vector<float> targets;    // y_i
 };
@@ -98,7 +99,8 @@ class Td3Agent {
   // builds and initialises the networks from options.seed (PyTorch's
   // default initialisation), copies them into the targets, and sets the
   // process's compute threads if SetComputeThreads was not called yet
-  // (options.threads; 0 = the measured default).
+  // (options.threads; 0 = the measured default). The first agent of the
+  // process also fixes glibc malloc's thresholds (TuneAllocator).
   Td3Agent(const AgentOptions& options, const ObservationShape& shape);
   ~Td3Agent();
   Td3Agent(Td3Agent&&) noexcept;
@@ -110,8 +112,7 @@ class Td3Agent {
   // outputs, Box-Muller: the same numbers with any standard library).
   // uavrelay::Error when the actor's output is not finite (parameters that
   // overflow float32, as only a damaged or edited state has them).
-  std::vector<float> Act(const float* map, const float* vector, bool explore,
-                         std::mt19937_64& rng);
+  std::vector<float> Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng);
   void Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng,
            float* action);  // action_size floats, no allocation
   // Uniform in [-1, 1]^A, for the warm-up (from rng's raw outputs).
@@ -129,9 +130,9 @@ class Td3Agent {
   void EndEpisode();
   double exploration_sigma() const;
 
-  std::int64_t updates() const;         // critic updates so far
-  std::int64_t actor_updates() const;   // actor (and target) updates so far
-  std::int64_t episodes() const;        // EndEpisode calls
+  std::int64_t updates() const;        // critic updates so far
+  std::int64_t actor_updates() const;  // actor (and target) updates so far
+  std::int64_t episodes() const;       // EndEpisode calls
   // Trainable parameters: actor + both critics (targets not counted).
   std::int64_t parameter_count() const;
   // "actor: map 16 x 4, conv 1->32 k4 s2 pad (0, 0) -> 7 x 1, ...".
@@ -174,6 +175,17 @@ class Td3Agent {
 // kDefaultComputeThreads. Call once at start-up, outside parallel regions.
 void SetComputeThreads(int threads);
 int ComputeThreads();  // 0 until set
+
+// Fixes glibc malloc's thresholds for the process, once: M_MMAP_THRESHOLD
+// 32 MiB and M_TRIM_THRESHOLD 1 GiB, so freed blocks up to 32 MiB stay in
+// the heap for reuse. Autograd allocates an update's activations and
+// gradients afresh (several MB each); with glibc's dynamic thresholds they
+// go back to the kernel when freed and are faulted in again at the next
+// update, which halves the update rate (docs/performance.md). The cost: a
+// process keeps up to 1 GiB of freed heap. Does nothing when the
+// environment sets UAVRELAY_MALLOC=default, or without glibc. Returns
+// whether the thresholds were set (now or by an earlier call).
+bool TuneAllocator();
 // Chosen by measurement on the 2-core development machine
 // (docs/performance.md, bench/etd3_update_bench.cpp).
 inline constexpr int kDefaultComputeThreads = 1;
