@@ -28,111 +28,126 @@ inline __m256d KnifeEdgeAvx2(__m256d v) {
   return _mm256_and_pd(above, j);
 }
 
-template <typename Walk>
-void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch, double* gain_db,
-                       const Walk& walk) {
+// The per-cell arrays of one row's kernel, in the scratch of
+// RowScratchSize(g) * 12 doubles (coverage_row.hpp).
+struct RowArrays {
+  explicit RowArrays(double* scratch, int padded)
+      : d(scratch),
+        hrs(scratch + padded),
+        key(scratch + 2 * padded),
+        tim(scratch + 3 * padded),
+        rim(scratch + 4 * padded),
+        walked(scratch + 5 * padded),
+        du(scratch + 6 * padded),
+        dv(scratch + 7 * padded),
+        dstep(scratch + 8 * padded),
+        mod(scratch + 9 * padded),
+        slope(scratch + 10 * padded),
+        seg(reinterpret_cast<int*>(scratch + 11 * padded)) {}
+  double *d, *hrs, *key, *tim, *rim;
+  double* walked;  // all-ones bits where a walk ran
+  double *du, *dv, *dstep, *mod, *slope;
+  int* seg;
+};
+
+// Phase 0, four cells at a time: the receiver's ground (as
+// Terrain::GroundAt), the distance and the walk's derived values, with the
+// scalar path's operations (IEEE sqrt, division and ceil are exact, so the
+// values are the same).
+inline void RowGeometry(const CoverageRowInputs& in, double y, int padded, const RowArrays& a) {
   const Terrain& terrain = *in.terrain;
   const int g = terrain.cells();
-  const int padded = RowScratchSize(g);
-  double* d_arr = scratch;
-  double* hrs_arr = scratch + padded;
-  double* key_arr = scratch + 2 * padded;
-  double* tim_arr = scratch + 3 * padded;
-  double* rim_arr = scratch + 4 * padded;
-  double* walked = scratch + 5 * padded;  // all-ones bits where a walk ran
-
   const double cell = terrain.cell_size_m();
+  const __m256d v_cell = _mm256_set1_pd(cell), v_inv_cell = _mm256_set1_pd(1.0 / cell);
+  const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
+  const __m256d max_index = _mm256_set1_pd(g - 1);
+  const __m128i clamp = _mm_set1_epi32(g - 2);
+  const auto* row0 = reinterpret_cast<const long long*>(terrain.elevation().data());
+  const auto* row1 = reinterpret_cast<const long long*>(terrain.elevation().data() + g);
+  const double v_scalar = y * (1.0 / cell) - 0.5;
+  const double v_clamped = v_scalar < 0.0 ? 0.0 : (v_scalar > g - 1.0 ? g - 1.0 : v_scalar);
+  const int i_row = std::min(static_cast<int>(v_clamped), g - 2);
+  const __m256d fv = _mm256_set1_pd(v_clamped - i_row);
+  const __m256d tx_x = _mm256_set1_pd(in.tx_x), dy = _mm256_set1_pd(y - in.tx_y);
+  const __m256d hts = _mm256_set1_pd(in.tx_abs), rx_h = _mm256_set1_pd(in.rx_height_m);
+  for (int j = 0; j < padded; j += 4) {
+    const __m256d jv =
+        _mm256_cvtepi32_pd(_mm_add_epi32(_mm_set1_epi32(j), _mm_setr_epi32(0, 1, 2, 3)));
+    const __m256d x = _mm256_mul_pd(_mm256_add_pd(jv, half), v_cell);
+    const __m256d u = _mm256_min_pd(
+        _mm256_max_pd(_mm256_sub_pd(_mm256_mul_pd(x, v_inv_cell), half), zero), max_index);
+    const __m128i jj = _mm_min_epi32(_mm256_cvttpd_epi32(u), clamp);
+    const __m256d fu = _mm256_sub_pd(u, _mm256_cvtepi32_pd(jj));
+    const __m128i index = _mm_add_epi32(_mm_set1_epi32(i_row * g), jj);
+    const __m256d rx_abs = _mm256_add_pd(BilinearAvx2(row0, row1, index, fu, fv), rx_h);
+    const __m256d dx = _mm256_sub_pd(x, tx_x);
+    const __m256d d = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));
+    const __m128i seg =
+        _mm_max_epi32(_mm256_cvttpd_epi32(_mm256_round_pd(
+                          _mm256_sub_pd(_mm256_div_pd(d, v_cell), _mm256_set1_pd(1e-9)),
+                          _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)),
+                      _mm_set1_epi32(1));
+    const __m256d seg_d = _mm256_cvtepi32_pd(seg);
+    const __m256d step = _mm256_div_pd(_mm256_set1_pd(1.0), seg_d);
+    _mm256_storeu_pd(a.d + j, d);
+    _mm256_storeu_pd(a.hrs + j, rx_abs);
+    _mm256_storeu_pd(a.dstep + j, _mm256_mul_pd(step, d));
+    _mm256_storeu_pd(a.du + j, _mm256_mul_pd(_mm256_mul_pd(dx, step), v_inv_cell));
+    _mm256_storeu_pd(a.dv + j, _mm256_mul_pd(_mm256_mul_pd(dy, step), v_inv_cell));
+    _mm256_storeu_pd(a.mod + j, _mm256_div_pd(seg_d, d));
+    _mm256_storeu_pd(a.slope + j, _mm256_div_pd(_mm256_sub_pd(rx_abs, hts), d));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(a.seg + j), seg);
+  }
+}
+
+// Phase 1, cell by cell: the profile maxima.
+template <typename Walk>
+inline void RowProfileMaxima(const CoverageRowInputs& in, int padded, const RowArrays& a,
+                             const Walk& walk) {
+  const Terrain& terrain = *in.terrain;
+  const int g = terrain.cells();
+  double all_ones;
+  {
+    const long long bits = -1;
+    __builtin_memcpy(&all_ones, &bits, sizeof bits);
+  }
   ProfileWalk w;
   w.elevation = terrain.elevation().data();
   w.cells = g;
-  w.inv_cell = 1.0 / cell;
+  w.inv_cell = 1.0 / terrain.cell_size_m();
   w.x0 = in.tx_x;
   w.y0 = in.tx_y;
   w.hts = in.tx_abs;
   w.inv_2ka = in.inv_2ka;
   w.inv = in.inv;
   w.bullington = in.method == Diffraction::kBullington;
-  const double y = (row + 0.5) * cell;
-  double all_ones;
-  {
-    const long long bits = -1;
-    __builtin_memcpy(&all_ones, &bits, sizeof bits);
-  }
-  // Phase 0, four cells at a time: the receiver's ground (as
-  // Terrain::GroundAt), the distance and the walk's derived values, with the
-  // scalar path's operations (IEEE sqrt, division and ceil are exact, so the
-  // values are the same).
-  double* du_arr = scratch + 6 * padded;
-  double* dv_arr = scratch + 7 * padded;
-  double* dstep_arr = scratch + 8 * padded;
-  double* mod_arr = scratch + 9 * padded;
-  double* slope_arr = scratch + 10 * padded;
-  int* seg_arr = reinterpret_cast<int*>(scratch + 11 * padded);
-  {
-    const __m256d v_cell = _mm256_set1_pd(cell), v_inv_cell = _mm256_set1_pd(1.0 / cell);
-    const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
-    const __m256d max_index = _mm256_set1_pd(g - 1);
-    const __m128i clamp = _mm_set1_epi32(g - 2);
-    const auto* row0 = reinterpret_cast<const long long*>(terrain.elevation().data());
-    const auto* row1 = reinterpret_cast<const long long*>(terrain.elevation().data() + g);
-    const double v_scalar = y * (1.0 / cell) - 0.5;
-    const double v_clamped = v_scalar < 0.0 ? 0.0 : (v_scalar > g - 1.0 ? g - 1.0 : v_scalar);
-    const int i_row = std::min(static_cast<int>(v_clamped), g - 2);
-    const __m256d fv = _mm256_set1_pd(v_clamped - i_row);
-    const __m256d tx_x = _mm256_set1_pd(in.tx_x), dy = _mm256_set1_pd(y - in.tx_y);
-    const __m256d hts = _mm256_set1_pd(in.tx_abs), rx_h = _mm256_set1_pd(in.rx_height_m);
-    for (int j = 0; j < padded; j += 4) {
-      const __m256d jv =
-          _mm256_cvtepi32_pd(_mm_add_epi32(_mm_set1_epi32(j), _mm_setr_epi32(0, 1, 2, 3)));
-      const __m256d x = _mm256_mul_pd(_mm256_add_pd(jv, half), v_cell);
-      const __m256d u = _mm256_min_pd(
-          _mm256_max_pd(_mm256_sub_pd(_mm256_mul_pd(x, v_inv_cell), half), zero), max_index);
-      const __m128i jj = _mm_min_epi32(_mm256_cvttpd_epi32(u), clamp);
-      const __m256d fu = _mm256_sub_pd(u, _mm256_cvtepi32_pd(jj));
-      const __m128i index = _mm_add_epi32(_mm_set1_epi32(i_row * g), jj);
-      const __m256d rx_abs = _mm256_add_pd(BilinearAvx2(row0, row1, index, fu, fv), rx_h);
-      const __m256d dx = _mm256_sub_pd(x, tx_x);
-      const __m256d d = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)));
-      const __m128i seg =
-          _mm_max_epi32(_mm256_cvttpd_epi32(_mm256_round_pd(
-                            _mm256_sub_pd(_mm256_div_pd(d, v_cell), _mm256_set1_pd(1e-9)),
-                            _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)),
-                        _mm_set1_epi32(1));
-      const __m256d seg_d = _mm256_cvtepi32_pd(seg);
-      const __m256d step = _mm256_div_pd(_mm256_set1_pd(1.0), seg_d);
-      _mm256_storeu_pd(d_arr + j, d);
-      _mm256_storeu_pd(hrs_arr + j, rx_abs);
-      _mm256_storeu_pd(dstep_arr + j, _mm256_mul_pd(step, d));
-      _mm256_storeu_pd(du_arr + j, _mm256_mul_pd(_mm256_mul_pd(dx, step), v_inv_cell));
-      _mm256_storeu_pd(dv_arr + j, _mm256_mul_pd(_mm256_mul_pd(dy, step), v_inv_cell));
-      _mm256_storeu_pd(mod_arr + j, _mm256_div_pd(seg_d, d));
-      _mm256_storeu_pd(slope_arr + j, _mm256_div_pd(_mm256_sub_pd(rx_abs, hts), d));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(seg_arr + j), seg);
-    }
-  }
-  // Phase 1, cell by cell: the profile maxima.
   w.u0 = w.x0 * w.inv_cell - 0.5;
   w.v0 = w.y0 * w.inv_cell - 0.5;
   for (int j = 0; j < padded; ++j) {
-    key_arr[j] = tim_arr[j] = rim_arr[j] = -1.0e300;
-    walked[j] = 0.0;
+    a.key[j] = a.tim[j] = a.rim[j] = -1.0e300;
+    a.walked[j] = 0.0;
     // Padding, `none`, or no intermediate point.
-    if (j >= g || in.method == Diffraction::kNone || seg_arr[j] < 2) continue;
-    w.d = d_arr[j];
-    w.segments = seg_arr[j];
-    w.hrs = hrs_arr[j];
-    w.m_over_d = mod_arr[j];
-    w.slope = slope_arr[j];
-    w.dstep = dstep_arr[j];
-    w.du = du_arr[j];
-    w.dv = dv_arr[j];
+    if (j >= g || in.method == Diffraction::kNone || a.seg[j] < 2) continue;
+    w.d = a.d[j];
+    w.segments = a.seg[j];
+    w.hrs = a.hrs[j];
+    w.m_over_d = a.mod[j];
+    w.slope = a.slope[j];
+    w.dstep = a.dstep[j];
+    w.du = a.du[j];
+    w.dv = a.dv[j];
     const ProfileMaxima m = walk(w);
-    key_arr[j] = m.key;
-    tim_arr[j] = m.s_tim;
-    rim_arr[j] = m.s_rim;
-    walked[j] = all_ones;
+    a.key[j] = m.key;
+    a.tim[j] = m.s_tim;
+    a.rim[j] = m.s_rim;
+    a.walked[j] = all_ones;
   }
-  // Phase 2, four cells at a time: losses and path loss.
+}
+
+// Phase 2, four cells at a time: losses and path loss, into gain_db[0, g).
+inline void RowLosses(const CoverageRowInputs& in, int padded, const RowArrays& a,
+                      double* gain_db) {
+  const int g = in.terrain->cells();
   const __m256d hts = _mm256_set1_pd(in.tx_abs);
   const __m256d two_over_lambda = _mm256_set1_pd(2.0 / in.wavelength_m);
   const __m256d one = _mm256_set1_pd(1.0);
@@ -143,10 +158,10 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch, do
   const __m256d min_d = _mm256_set1_pd(kMinLinkDistanceM);
   alignas(32) double out[4];
   for (int j = 0; j < padded; j += 4) {
-    const __m256d d = _mm256_loadu_pd(d_arr + j);
-    const __m256d hrs = _mm256_loadu_pd(hrs_arr + j);
-    const __m256d key = _mm256_loadu_pd(key_arr + j);
-    const __m256d mask = _mm256_loadu_pd(walked + j);
+    const __m256d d = _mm256_loadu_pd(a.d + j);
+    const __m256d hrs = _mm256_loadu_pd(a.hrs + j);
+    const __m256d key = _mm256_loadu_pd(a.key + j);
+    const __m256d mask = _mm256_loadu_pd(a.walked + j);
     // FresnelFromOrderKey: v |v| = key 2 d / lambda.
     const __m256d v2 = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(key, _mm256_set1_pd(2.0)), d),
                                      _mm256_set1_pd(in.wavelength_m));
@@ -159,8 +174,8 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch, do
     } else if (in.method == Diffraction::kSingle) {
       loss = KnifeEdgeAvx2(v_max);
     } else {
-      const __m256d s_tim = _mm256_loadu_pd(tim_arr + j);
-      const __m256d s_rim = _mm256_loadu_pd(rim_arr + j);
+      const __m256d s_tim = _mm256_loadu_pd(a.tim + j);
+      const __m256d s_rim = _mm256_loadu_pd(a.rim + j);
       const __m256d rise = _mm256_sub_pd(hrs, hts);
       const __m256d s_tr = _mm256_div_pd(rise, d);
       const __m256d los = _mm256_cmp_pd(s_tim, s_tr, _CMP_LT_OQ);
@@ -197,6 +212,17 @@ void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch, do
     _mm256_store_pd(out, _mm256_sub_pd(path_loss, loss));
     for (int l = 0; l < 4 && j + l < g; ++l) gain_db[j + l] = out[l];
   }
+}
+
+// One row of the coverage map (coverage_row.hpp): the three phases above.
+template <typename Walk>
+void CoverageRowKernel(const CoverageRowInputs& in, int row, double* scratch, double* gain_db,
+                       const Walk& walk) {
+  const int padded = RowScratchSize(in.terrain->cells());
+  const RowArrays a(scratch, padded);
+  RowGeometry(in, (row + 0.5) * in.terrain->cell_size_m(), padded, a);
+  RowProfileMaxima(in, padded, a, walk);
+  RowLosses(in, padded, a, gain_db);
 }
 
 }  // namespace uavrelay::internal
