@@ -6,6 +6,10 @@
 // LibTorch here (tests/cpp/rl/networks_test.cpp compares with torch::nn).
 #include "uavrelay/rl/td3.hpp"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -554,13 +558,15 @@ TEST(Td3Test, SmallMapsWorkWithTable1Networks) {
   }
 }
 
-// The first agent fixes glibc malloc's thresholds (td3.hpp); the test
-// binary runs without UAVRELAY_MALLOC=default.
+// The first agent fixes glibc malloc's thresholds (td3.hpp), unless
+// UAVRELAY_MALLOC=default or mallopt refuses (a sanitizer's allocator).
 TEST(Td3Test, AnAgentTunesTheAllocatorOnce) {
   Td3Agent agent(Tiny(), kShape);
 #ifdef __GLIBC__
   const char* setting = std::getenv("UAVRELAY_MALLOC");
-  EXPECT_EQ(TuneAllocator(), setting == nullptr || std::string(setting) != "default");
+  const bool wanted = setting == nullptr || std::string(setting) != "default";
+  const bool mallopt_works = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;  // the value it sets
+  EXPECT_EQ(TuneAllocator(), wanted && mallopt_works);
 #else
   EXPECT_FALSE(TuneAllocator());
 #endif
