@@ -17,6 +17,8 @@ if(TARGET uavrelay_rl)
   # built by make bench only.
   add_executable(update_ab_bench EXCLUDE_FROM_ALL update_ab_bench.cpp)
   target_link_libraries(update_ab_bench PRIVATE uavrelay_rl ${TORCH_LIBRARIES})
+  # The torch::nn reference network it shares with tests/cpp/rl/networks_test.cpp.
+  target_include_directories(update_ab_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
   separate_arguments(UAVRELAY_TORCH_BENCH_FLAGS UNIX_COMMAND "${TORCH_CXX_FLAGS}")
   target_compile_options(update_ab_bench PRIVATE ${UAVRELAY_TORCH_BENCH_FLAGS})
 endif()

@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "rl/torch_reference_net.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace {
@@ -52,68 +53,14 @@ using uavrelay::rl::Td3Agent;
 
 constexpr int kBatch = 100, kVector = 51, kAction = 3;
 
-// The Table 1 network with torch::nn modules. A map dimension smaller than
-// a kernel is zero-padded by ceil((k - n) / 2) on each side, as networks.hpp.
-struct NetImpl : torch::nn::Module {
-  NetImpl(const AgentOptions& o, int rows, int cols, int extra, int out, bool tanh_output)
-      : tanh_output(tanh_output), slope(o.leaky_slope) {
-    int h = rows, w = cols, c = 1;
-    for (std::size_t i = 0; i < o.conv_channels.size(); ++i) {
-      const int k = o.conv_kernels[i], s = o.conv_strides[i];
-      const int ph = h < k ? (k - h + 1) / 2 : 0, pw = w < k ? (k - w + 1) / 2 : 0;
-      convs.push_back(
-          register_module("conv" + std::to_string(i),
-                          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
-                                                .stride(s)
-                                                .padding(torch::ExpandingArray<2>({ph, pw})))));
-      h = (h + 2 * ph - k) / s + 1;
-      w = (w + 2 * pw - k) / s + 1;
-      c = o.conv_channels[i];
-    }
-    int in = h * w * c + kVector + extra;
-    for (std::size_t j = 0; j < o.dense.size(); ++j) {
-      dense.push_back(
-          register_module("dense" + std::to_string(j), torch::nn::Linear(in, o.dense[j])));
-      in = o.dense[j];
-    }
-    head = register_module("out", torch::nn::Linear(in, out));
-  }
-
-  torch::Tensor forward(const torch::Tensor& maps, const torch::Tensor& vectors,
-                        const torch::Tensor& actions = {}) {
-    torch::Tensor x = maps.unsqueeze(1);
-    for (auto& conv : convs) x = torch::leaky_relu(conv->forward(x), slope);
-    std::vector<torch::Tensor> parts = {x.flatten(1), vectors};
-    if (actions.defined()) parts.push_back(actions);
-    x = torch::cat(parts, 1);
-    for (auto& d : dense) x = torch::leaky_relu(d->forward(x), slope);
-    x = head->forward(x);
-    if (!tanh_output) return x;
-    pre_tanh = x;
-    return torch::tanh(x);
-  }
-
-  std::vector<torch::nn::Conv2d> convs;
-  std::vector<torch::nn::Linear> dense;
-  torch::nn::Linear head{nullptr};
-  bool tanh_output;
-  double slope;
-  torch::Tensor pre_tanh;
-};
-TORCH_MODULE(Net);
+using Net = uavrelay::rl::reference::Net;
+using uavrelay::rl::reference::Polyak;
 
 void CopyParameters(const torch::nn::Module& from, torch::nn::Module& to) {
   torch::NoGradGuard no_grad;
   const auto src = from.parameters();
   auto dst = to.parameters();
   for (std::size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
-}
-
-void Polyak(const torch::nn::Module& online, torch::nn::Module& target, double tau) {
-  torch::NoGradGuard no_grad;
-  const auto src = online.parameters();
-  auto dst = target.parameters();
-  for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1.0 - tau).add_(src[i], tau);
 }
 
 std::vector<torch::Tensor> Concat(std::vector<torch::Tensor> a,
@@ -127,12 +74,12 @@ class AutogradEtd3 {
  public:
   AutogradEtd3(const AgentOptions& o, int rows, int cols)
       : o_(o),
-        actor_(o, rows, cols, 0, kAction, true),
-        actor_target_(o, rows, cols, 0, kAction, true),
-        q1_(o, rows, cols, kAction, 1, false),
-        q2_(o, rows, cols, kAction, 1, false),
-        q1_target_(o, rows, cols, kAction, 1, false),
-        q2_target_(o, rows, cols, kAction, 1, false),
+        actor_(o, rows, cols, kVector, 0, kAction, true),
+        actor_target_(o, rows, cols, kVector, 0, kAction, true),
+        q1_(o, rows, cols, kVector, kAction, 1, false),
+        q2_(o, rows, cols, kVector, kAction, 1, false),
+        q1_target_(o, rows, cols, kVector, kAction, 1, false),
+        q2_target_(o, rows, cols, kVector, kAction, 1, false),
         actor_opt_(actor_->parameters(), torch::optim::AdamOptions(o.actor_lr)),
         critic_opt_(Concat(q1_->parameters(), q2_->parameters()),
                     torch::optim::AdamOptions(o.critic_lr)) {

@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "rl/torch_reference_net.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace uavrelay::rl {
@@ -34,53 +35,8 @@ AgentOptions Options() {
   return o;
 }
 
-// The Table 1 network as torch::nn modules, padding a map dimension n
-// smaller than a kernel k by ceil((k - n) / 2) on both sides.
-struct NetImpl : torch::nn::Module {
-  NetImpl(const AgentOptions& o, int rows, int cols, int extra, int out, bool tanh)
-      : tanh(tanh), slope(o.leaky_slope) {
-    int h = rows, w = cols, c = 1;
-    for (std::size_t i = 0; i < o.conv_channels.size(); ++i) {
-      const int k = o.conv_kernels[i], s = o.conv_strides[i];
-      const int ph = h < k ? (k - h + 1) / 2 : 0, pw = w < k ? (k - w + 1) / 2 : 0;
-      convs.push_back(
-          register_module("conv" + std::to_string(i),
-                          torch::nn::Conv2d(torch::nn::Conv2dOptions(c, o.conv_channels[i], k)
-                                                .stride(s)
-                                                .padding(torch::ExpandingArray<2>({ph, pw})))));
-      h = (h + 2 * ph - k) / s + 1;
-      w = (w + 2 * pw - k) / s + 1;
-      c = o.conv_channels[i];
-    }
-    int in = h * w * c + kVector + extra;
-    for (std::size_t j = 0; j < o.dense.size(); ++j) {
-      dense.push_back(
-          register_module("dense" + std::to_string(j), torch::nn::Linear(in, o.dense[j])));
-      in = o.dense[j];
-    }
-    head = register_module("out", torch::nn::Linear(in, out));
-  }
-  torch::Tensor forward(const torch::Tensor& m, const torch::Tensor& v,
-                        const torch::Tensor& a = {}) {
-    torch::Tensor x = m.unsqueeze(1);
-    for (auto& conv : convs) x = torch::leaky_relu(conv->forward(x), slope);
-    std::vector<torch::Tensor> parts = {x.flatten(1), v};
-    if (a.defined()) parts.push_back(a);
-    x = torch::cat(parts, 1);
-    for (auto& d : dense) x = torch::leaky_relu(d->forward(x), slope);
-    x = head->forward(x);
-    if (!tanh) return x;
-    pre_tanh = x;
-    return torch::tanh(x);
-  }
-  std::vector<torch::nn::Conv2d> convs;
-  std::vector<torch::nn::Linear> dense;
-  torch::nn::Linear head{nullptr};
-  bool tanh;
-  double slope;
-  torch::Tensor pre_tanh;
-};
-TORCH_MODULE(Net);
+using reference::Net;
+using reference::Polyak;
 
 // Loads flat[offset, ...) into the module's parameters in registration
 // order (weight, bias per layer), which must be the agent's layout.
@@ -152,12 +108,12 @@ Batch MakeBatch(int rows, int cols, std::uint64_t seed) {
 // The agent's actor and critics with torch::nn, loaded with its parameters.
 struct Reference {
   Reference(const AgentOptions& o, int rows, int cols, const Td3Agent& agent)
-      : actor(o, rows, cols, 0, kAction, true),
-        actor_target(o, rows, cols, 0, kAction, true),
-        q1(o, rows, cols, kAction, 1, false),
-        q2(o, rows, cols, kAction, 1, false),
-        q1_target(o, rows, cols, kAction, 1, false),
-        q2_target(o, rows, cols, kAction, 1, false) {
+      : actor(o, rows, cols, kVector, 0, kAction, true),
+        actor_target(o, rows, cols, kVector, 0, kAction, true),
+        q1(o, rows, cols, kVector, kAction, 1, false),
+        q2(o, rows, cols, kVector, kAction, 1, false),
+        q1_target(o, rows, cols, kVector, kAction, 1, false),
+        q2_target(o, rows, cols, kVector, kAction, 1, false) {
     const auto actor_layout = agent.ParameterLayout(NetworkRole::kActor);
     const auto critic_layout = agent.ParameterLayout(NetworkRole::kCritics);
     const std::size_t half = critic_layout.size() / 2;
@@ -252,14 +208,9 @@ TEST(NetworksTest, UpdatesEqualTd3WrittenWithTorchNnAutogradAndAdam) {
       actor_loss.backward();
       actor_adam.step();
       for (auto& p : ref.q1->parameters()) p.requires_grad_(true);
-      torch::NoGradGuard no_grad;
-      for (auto [online, target] :
-           {std::pair{&ref.actor, &ref.actor_target}, std::pair{&ref.q1, &ref.q1_target},
-            std::pair{&ref.q2, &ref.q2_target}}) {
-        auto src = (*online)->parameters();
-        auto dst = (*target)->parameters();
-        for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - o.tau).add_(src[i], o.tau);
-      }
+      Polyak(*ref.actor, *ref.actor_target, o.tau);
+      Polyak(*ref.q1, *ref.q1_target, o.tau);
+      Polyak(*ref.q2, *ref.q2_target, o.tau);
     }
     ExpectClose(agent.Parameters(NetworkRole::kActor), Flat({&ref.actor}), 1e-4, "actor");
     ExpectClose(agent.Parameters(NetworkRole::kCritics), Flat({&ref.q1, &ref.q2}), 1e-4, "critics");
