@@ -161,10 +161,14 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/uavrelayConfig.cmake
 if(UAVRELAY_BUILD_PYTHON)
   find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
+  # Three modules, so that `import uavrelay` loads neither LibTorch nor GDAL
+  # (bindings/module.cpp): _core (the core library), _gdal (its raster file
+  # entry points) and _rl (the agents), the last two imported on first use.
   pybind11_add_module(_core
     bindings/module.cpp
     bindings/error.cpp
     bindings/terrain/terrain.cpp
+    bindings/terrain/raster_forward.cpp
     bindings/radio/radio.cpp
     bindings/coverage/coverage.cpp
     bindings/pca/pca.cpp
@@ -176,21 +180,41 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/env/env.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
+  # GDAL stays out of _core's needed libraries: raster_forward.cpp replaces
+  # the only objects that call it.
+  target_link_options(_core PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
   target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
+
+  pybind11_add_module(_gdal bindings/terrain/gdal_module.cpp)
+  target_link_libraries(_gdal PRIVATE uavrelay)
+  # Each module keeps its copy of the core library's symbols to itself
+  # (--exclude-libs), so that no module's code can bind to another's.
+  target_link_options(_gdal PRIVATE -Wl,--exclude-libs,ALL)
+  set(UAVRELAY_PY_MODULES _core _gdal)
+
   # The agents (training, trained agents) when uavrelay_rl is built; without
   # it `import uavrelay` still works and uavrelay.train raises an error
   # naming UAVRELAY_BUILD_RL. The bindings never include LibTorch headers.
   if(TARGET uavrelay_rl)
-    target_sources(_core PRIVATE
+    target_compile_definitions(_core PRIVATE UAVRELAY_WITH_RL=1)
+    pybind11_add_module(_rl
+      bindings/rl/module.cpp
       bindings/rl/checkpoint.cpp
       bindings/rl/trainer.cpp
       bindings/rl/trained_agent.cpp
+      bindings/config/agent_options.cpp
+      bindings/config/train_options.cpp
     )
-    target_link_libraries(_core PRIVATE uavrelay_rl)
-    target_compile_definitions(_core PRIVATE UAVRELAY_WITH_RL=1)
+    target_link_libraries(_rl PRIVATE uavrelay_rl uavrelay)
+    target_link_options(_rl PRIVATE -Wl,--exclude-libs,ALL)
+    target_include_directories(_rl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
+    target_compile_definitions(_rl PRIVATE UAVRELAY_WITH_RL=1)
+    list(APPEND UAVRELAY_PY_MODULES _rl)
   endif()
-  set_target_properties(_core PROPERTIES
+  set_target_properties(${UAVRELAY_PY_MODULES} PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay)
+  # `cmake --build --target uavrelay_python` builds every module setup.py copies.
+  add_custom_target(uavrelay_python DEPENDS ${UAVRELAY_PY_MODULES})
 endif()
 
 # ---- tests and benchmarks --------------------------------------------------

@@ -1,4 +1,4 @@
-"""Builds uavrelay._core with CMake (pip install --no-build-isolation .).
+"""Builds uavrelay._core, _gdal and _rl with CMake (pip install --no-build-isolation .).
 
 The extension is configured and built by the project's CMakeLists.txt; set
 UAVRELAY_BUILD_DIR to reuse an existing CMake build tree (the Makefile does),
@@ -38,14 +38,19 @@ class CMakeBuild(build_ext):
             args += shlex.split(os.environ.get("CMAKE_ARGS", ""))
             subprocess.check_call(args)
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 2))
-        subprocess.check_call(["cmake", "--build", str(build_dir), "--target", "_core",
+        subprocess.check_call(["cmake", "--build", str(build_dir), "--target", "uavrelay_python",
                                "-j", jobs])
-        built = list((build_dir / "python" / "uavrelay").glob("_core*.so"))
-        if not built:
-            raise RuntimeError(f"CMake did not produce _core in {build_dir}/python/uavrelay")
-        target = Path(self.get_ext_fullpath(ext.name))
-        target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(built[0], target)
+        # The extension name is uavrelay._core; its siblings _gdal and _rl (the
+        # latter only when the agents are built) go into the same folder.
+        target_dir = Path(self.get_ext_fullpath(ext.name)).parent
+        target_dir.mkdir(parents=True, exist_ok=True)
+        for module in ("_core", "_gdal", "_rl"):
+            built = list((build_dir / "python" / "uavrelay").glob(f"{module}*.so"))
+            if not built:
+                if module == "_rl":
+                    continue
+                raise RuntimeError(f"CMake did not produce {module} in {build_dir}/python/uavrelay")
+            shutil.copy2(built[0], target_dir / built[0].name)
 
 
 setup(ext_modules=[CMakeExtension("uavrelay._core")], cmdclass={"build_ext": CMakeBuild})

@@ -572,7 +572,7 @@ def update_doc(block: str, begin: str = BEGIN, end: str = END,
     print(f"  updated {DOC}")
 
 
-PARTS = ("coverage", "pca", "env", "etd3", "ab", "train", "scaling", "api", "paper")
+PARTS = ("coverage", "pca", "env", "etd3", "ab", "train", "scaling", "api", "paper", "import")
 AB_SETTINGS = (("1 thread", 1, {"OMP_NUM_THREADS": "1"}),
                ("2 threads, OMP_WAIT_POLICY=passive", 2, {"OMP_WAIT_POLICY": "passive"}))
 
@@ -748,8 +748,9 @@ def main(argv=None) -> int:
                                  "## Whole training loop: C++ trainer against a Python loop"),
                                 ("scaling", "scaling", "## How the costs grow"),
                                 ("api", "api_overhead", "## Python API overhead"),
-                                ("paper", "paper_scale", "## The paper's scale")):
-        if part not in parts or args.no_cpp:
+                                ("paper", "paper_scale", "## The paper's scale"),
+                                ("import", "import_time", "## Import time")):
+        if part not in parts or (args.no_cpp and part != "import"):
             continue
         t_part = time.perf_counter()
         mod = _helper_module(module)

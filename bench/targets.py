@@ -125,6 +125,19 @@ def _python_step_row(api):
                 " steps/s")
 
 
+def _import_row(data):
+    """`import uavrelay` in a fresh interpreter (part `import`, bench/import_time.py)."""
+    what = "`import uavrelay`, fresh interpreter, LibTorch and GDAL not loaded"
+    against = "absolute, median of the rounds"
+    t = (data or {}).get("target")
+    if not t:
+        return _row(what, against, "<= 0.15 s")
+    numpy = data["cases"]["numpy"]["median_s"]
+    agents = data["cases"]["agents"]["median_s"]
+    return _row(what, against, "<= 0.15 s", t["median_s"], "s", t["met"],
+                f"`import numpy` alone {numpy:.3f} s; with the agents (LibTorch) {agents:.3f} s")
+
+
 def evaluate(parts: dict) -> list[dict]:
     rows = []
     rows += _coverage_rows(parts)
@@ -142,6 +155,7 @@ def evaluate(parts: dict) -> list[dict]:
         rows.append(_row(what, "absolute, one thread", ">= 2,000 steps/s"))
     rows.append(_python_step_row(parts.get("api")))
     rows.append(_api_row(parts.get("api")))
+    rows.append(_import_row(parts.get("import")))
     etd3 = parts.get("etd3")
     what = "E-TD3 update, batch 100, Table 1 network, 16 x 16 and 32 x 32"
     against = "the same update in PyTorch from Python (bench/etd3_update_torch.py)"

@@ -1,14 +1,21 @@
 // The pybind11 module uavrelay._core. Thin: numpy in, numpy out; all logic
 // lives in the C++ library. Long calls release the GIL.
+//
+// _core holds everything but the agents and the raster files, and loads
+// neither LibTorch nor GDAL: the agents are uavrelay._rl (bindings/rl/
+// module.cpp) and GeoTIFF / DEM access is uavrelay._gdal (bindings/terrain/
+// gdal_module.cpp), each imported on first use (docs/architecture.md,
+// "Python modules").
 #include <pybind11/pybind11.h>
 
 #include "bindings.hpp"
+#include "uavrelay/rl/trainer.hpp"
 #include "uavrelay/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() =
-      "uavrelay C++ core: terrain, radio model, coverage maps, incremental PCA, environment, "
-      "and (with uavrelay_rl) the TD3 / TD3-PCA / E-TD3 agents";
+      "uavrelay C++ core: terrain, radio model, coverage maps, incremental PCA and the "
+      "environment (the agents are uavrelay._rl, raster files uavrelay._gdal)";
   m.attr("__version__") = uavrelay::kVersion;
   uavrelay::bindings::RegisterError(m);
   uavrelay::bindings::RegisterTerrain(m);
@@ -21,11 +28,12 @@ PYBIND11_MODULE(_core, m) {
   uavrelay::bindings::RegisterAgentOptions(m);
   uavrelay::bindings::RegisterTrainOptions(m);
   uavrelay::bindings::RegisterEnv(m);
+  // The run folder's file names (trainer.hpp constants, no LibTorch).
+  m.attr("CHECKPOINT_FILE") = uavrelay::rl::kCheckpointFile;
+  m.attr("EPISODES_FILE") = uavrelay::rl::kEpisodesFile;
+  m.attr("RUN_FILE") = uavrelay::rl::kRunFile;
 #ifdef UAVRELAY_WITH_RL
-  m.attr("has_rl") = true;
-  uavrelay::bindings::RegisterCheckpoint(m);
-  uavrelay::bindings::RegisterTrainer(m);
-  uavrelay::bindings::RegisterTrainedAgent(m);
+  m.attr("has_rl") = true;  // uavrelay._rl was built beside this module
 #else
   m.attr("has_rl") = false;  // built with UAVRELAY_BUILD_RL=OFF
 #endif

@@ -1,4 +1,4 @@
-// uavrelay._core.Trainer, TrainingError and episode_csv_columns: the
+// uavrelay._rl.Trainer and episode_csv_columns: the
 // training loop of trainer.hpp from Python (uavrelay.train wraps it).
 //
 // Trainer(...) and run() release the GIL while C++ works. Callbacks from the
@@ -228,9 +228,7 @@ bool Run(PyTrainer& self) {
 }  // namespace
 
 void RegisterTrainer(py::module_& m) {
-  // A subclass of uavrelay.Error (registered by RegisterError).
-  py::register_exception<rl::TrainingError>(m, "TrainingError", m.attr("Error"));
-
+  // rl::TrainingError is translated by uavrelay._core (bindings/error.cpp).
   m.def(
       "episode_csv_columns", [] { return rl::EpisodeCsvColumns(); },
       "The columns of episodes.csv and of the training history, in order.");
@@ -292,10 +290,6 @@ KeyboardInterrupt, the last checkpoint intact. See uavrelay.train.)doc")
             t.trainer->SaveCheckpoint(p);
           },
           py::arg("path"), "Write a checkpoint of the current state (between episodes).");
-
-  m.attr("CHECKPOINT_FILE") = rl::kCheckpointFile;
-  m.attr("EPISODES_FILE") = rl::kEpisodesFile;
-  m.attr("RUN_FILE") = rl::kRunFile;
 }
 
 }  // namespace uavrelay::bindings

@@ -3,8 +3,12 @@
 The C++ core (``uavrelay._core``) holds the radio model of the paper
 (eqs. 1-4: path loss, knife-edge terrain diffraction, forest loss), terrain
 grids (synthetic, numpy arrays, or rasters through GDAL) and coverage maps
-(eqs. 6 and 8), the environment, and the TD3 / TD3-PCA / E-TD3 agents
-(training with ``uavrelay.train``, trained agents with ``uavrelay.Agent``).
+(eqs. 6 and 8) and the environment; the TD3 / TD3-PCA / E-TD3 agents
+(training with ``uavrelay.train``, trained agents with ``uavrelay.Agent``)
+are ``uavrelay._rl``. ``import uavrelay`` loads neither LibTorch nor GDAL:
+``uavrelay._rl`` is imported when an agent, the trainer or a checkpoint is
+first used, and ``uavrelay._gdal`` when a raster file is first read or
+written.
 This package re-exports it and adds plotting and the ``uavrelay`` command
 line.
 
@@ -42,7 +46,6 @@ from ._core import (  # noqa: F401
     path_loss_db,
     pca_variance_curve,
     reconstruction_mae_db,
-    set_simd,
     terrain_defaults,
     simd_available,
     simd_kernel,
@@ -50,6 +53,7 @@ from ._core import (  # noqa: F401
     write_geotiff,
 )
 
+from ._rl_loader import set_simd  # noqa: E402  (also switches uavrelay._rl's copy)
 from .env import (  # noqa: E402
     BASELINE_POLICIES,
     UavRelayEnv,
@@ -71,8 +75,6 @@ from .training import (  # noqa: E402
     train_options,
 )
 from .agent import Agent  # noqa: E402
-# Sweeps of training runs on Dask (Dask itself is imported when a sweep runs).
-from . import experiments  # noqa: E402,F401
 from . import _core as _core_module  # noqa: E402
 
 # Whether this build has the agents (CMake option UAVRELAY_BUILD_RL).
@@ -130,3 +132,14 @@ __all__ = [
     "train_options",
     "write_geotiff",
 ]
+
+
+def __getattr__(name):
+    # uavrelay.experiments (sweeps of training runs on Dask) is imported on
+    # first use: it is not needed to train, evaluate or map, and importing it
+    # (logging, socket, hashlib) would add to every `import uavrelay`.
+    if name == "experiments":
+        import importlib
+
+        return importlib.import_module(".experiments", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

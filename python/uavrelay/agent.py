@@ -6,7 +6,7 @@
     obs, reward, terminated, truncated, info = env.step(agent.act(obs))
     results = agent.evaluate(episodes=10)     # DataFrame; results.attrs: the means
 
-The networks run in C++ (``uavrelay._core.TrainedAgent``,
+The networks run in C++ (``uavrelay._rl.TrainedAgent``,
 cpp/include/uavrelay/rl/trained_agent.hpp). Observations must be those of
 the run's environment: for TD3-PCA and E-TD3 the PCA basis at the
 checkpoint, which ``make_env()`` carries.
@@ -17,9 +17,8 @@ import os
 
 import numpy as np
 
-from . import _core
 from .env import UavRelayEnv
-from .training import require_rl
+from ._rl_loader import loaded, require_rl, rl
 
 # Per-episode columns of evaluate(), before the UAV positions.
 EVALUATION_COLUMNS = ("episode", "seed", "steps", "return", "mean_reward", "min_user_power_dbm",
@@ -51,7 +50,7 @@ class Agent:
     """
 
     def __init__(self, core):
-        if not isinstance(core, getattr(_core, "TrainedAgent", ())):
+        if not (loaded() and isinstance(core, rl().TrainedAgent)):
             raise TypeError("Agent: use Agent.load(run_folder_or_checkpoint)")
         self._agent = core
 
@@ -65,7 +64,7 @@ class Agent:
         """
         require_rl()
         path = os.fspath(run_folder_or_checkpoint)
-        return cls(_core.TrainedAgent.load(path, int(noise_seed)))
+        return cls(rl().TrainedAgent.load(path, int(noise_seed)))
 
     # -- acting -----------------------------------------------------------------
     def act(self, obs, explore=False):

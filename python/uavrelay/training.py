@@ -4,7 +4,7 @@
                              out="runs/quick-etd3")
     history.plot(x="episode", y=["return", "eval_return"])
 
-The loop runs in C++ (``uavrelay._core.Trainer``, cpp/include/uavrelay/rl/
+The loop runs in C++ (``uavrelay._rl.Trainer``, cpp/include/uavrelay/rl/
 trainer.hpp) with the GIL released; this module resolves the arguments and
 turns the per-episode history into a pandas DataFrame with the columns of
 ``episodes.csv`` (``uavrelay.EPISODE_COLUMNS``). Ctrl-C stops training at
@@ -18,6 +18,7 @@ import os
 import numpy as np
 
 from . import _core
+from ._rl_loader import require_rl, rl
 
 ALGORITHMS = tuple(_core.agent_algorithms())
 PROGRESS_MODES = ("auto", "bar", "lines", "none")
@@ -25,29 +26,18 @@ PROGRESS_MODES = ("auto", "bar", "lines", "none")
 # pandas.read_csv reads them from episodes.csv).
 INT_COLUMNS = ("episode", "steps", "updates", "total_steps")
 
-CHECKPOINT_FILE = getattr(_core, "CHECKPOINT_FILE", "checkpoint.bin")
-EPISODES_FILE = getattr(_core, "EPISODES_FILE", "episodes.csv")
-RUN_FILE = getattr(_core, "RUN_FILE", "run.json")
+CHECKPOINT_FILE = _core.CHECKPOINT_FILE
+EPISODES_FILE = _core.EPISODES_FILE
+RUN_FILE = _core.RUN_FILE
 
-if hasattr(_core, "TrainingError"):
-    TrainingError = _core.TrainingError
-else:  # built without the agents: the name still exists for except clauses
-    class TrainingError(_core.Error):
-        """Training stopped by a numerical fault (a NaN or infinite loss)."""
-
-
-def require_rl():
-    """Raise uavrelay.Error unless the module was built with the agents."""
-    if not getattr(_core, "has_rl", False):
-        raise _core.Error("uavrelay was built without the agents (CMake option "
-                          "UAVRELAY_BUILD_RL=OFF); rebuild with -DUAVRELAY_BUILD_RL=ON to "
-                          "train or load agents")
+# Raised by the trainer; registered by _core so that it exists before _rl is loaded.
+TrainingError = _core.TrainingError
 
 
 def episode_columns():
     """The columns of episodes.csv and of train()'s DataFrame, in order."""
     require_rl()
-    return list(_core.episode_csv_columns())
+    return list(rl().episode_csv_columns())
 
 
 def _check_int(name, value, minimum, allow_none=True):
@@ -138,7 +128,7 @@ def checkpoint_info(run_folder_or_checkpoint):
     foreign file.
     """
     require_rl()
-    return _core.checkpoint_info(run_folder_or_checkpoint)
+    return rl().checkpoint_info(run_folder_or_checkpoint)
 
 
 def _check_algo(algo):
@@ -148,7 +138,7 @@ def _check_algo(algo):
 
 def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=True,
                  resume=False, overrides=None, callback=None):
-    """The ``_core.Trainer`` of a run, built but not run (train() runs it)."""
+    """The ``_rl.Trainer`` of a run, built but not run (train() runs it)."""
     require_rl()
     _check_algo(algo)
     seed = _check_int("seed", seed, 0)
@@ -157,9 +147,9 @@ def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, prog
     if resume and not out:
         raise ValueError("resume: needs out, the run folder to continue")
     cfg = _config(config, overrides)
-    return _core.Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
-                         resume=bool(resume), progress=_progress_mode(progress),
-                         on_episode=callback)
+    return rl().Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
+                        resume=bool(resume), progress=_progress_mode(progress),
+                        on_episode=callback)
 
 
 def interruption(trainer):
@@ -181,7 +171,7 @@ def interruption(trainer):
         if os.path.exists(path):
             info["checkpoint"] = path
             try:
-                info["checkpoint_episode"] = int(_core.checkpoint_info(path)["episodes_done"])
+                info["checkpoint_episode"] = int(rl().checkpoint_info(path)["episodes_done"])
             except _core.Error:  # pragma: no cover - the trainer never leaves a bad file
                 info["checkpoint"] = None
     return info

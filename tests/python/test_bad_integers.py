@@ -17,6 +17,9 @@ import pytest
 import uavrelay
 from uavrelay import _core
 
+if uavrelay.HAS_RL:
+    from uavrelay import _rl
+
 SMALL_ENV = {"env.grid.cells": 8, "env.episode.steps": 5, "env.users.count": 3,
              "env.observation.mode": "raw"}
 
@@ -36,7 +39,12 @@ def _integer_parameters():
                 if m:  # a property setter's value is its "arg1"
                     found.add(qualname if setter else f"{qualname}.{m.group(1)}")
 
-    for name, obj in vars(_core).items():
+    # _core and the agents' _rl (not _gdal: only _core's raster_forward.cpp calls it, with
+    # the integers Terrain.from_file has already checked).
+    members = dict(vars(_core))
+    if uavrelay.HAS_RL:
+        members.update(vars(_rl))
+    for name, obj in members.items():
         if inspect.isclass(obj):
             for attr, member in vars(obj).items():
                 if isinstance(member, property):
@@ -68,7 +76,7 @@ def core_vec():
 @pytest.fixture(scope="module")
 def core_agent(trained_run):
     out, _ = trained_run
-    return _core.TrainedAgent.load(str(out))
+    return _rl.TrainedAgent.load(str(out))
 
 
 def _cases(request):
@@ -119,16 +127,16 @@ def _cases(request):
     }
     if uavrelay.HAS_RL:
         cases.update({
-            "Trainer.__init__.seed": lambda v: _core.Trainer(uavrelay.Config(), seed=v),
-            "Trainer.__init__.episodes": lambda v: _core.Trainer(uavrelay.Config(), episodes=v),
+            "Trainer.__init__.seed": lambda v: _rl.Trainer(uavrelay.Config(), seed=v),
+            "Trainer.__init__.episodes": lambda v: _rl.Trainer(uavrelay.Config(), episodes=v),
             "TrainedAgent.load.noise_seed":
-                lambda v: _core.TrainedAgent.load("none", noise_seed=v),
+                lambda v: _rl.TrainedAgent.load("none", noise_seed=v),
             "TrainedAgent.reseed_noise.seed": lambda v: agent().reseed_noise(v),
             "TrainedAgent.evaluate.episodes": lambda v: agent().evaluate(episodes=v),
             "TrainedAgent.evaluate.seed_offset":
                 lambda v: agent().evaluate(episodes=1, oracle=False, seed_offset=v),
-            "evaluation_seed.run_seed": lambda v: _core.evaluation_seed(v, 0),
-            "evaluation_seed.episode_index": lambda v: _core.evaluation_seed(0, v),
+            "evaluation_seed.run_seed": lambda v: _rl.evaluation_seed(v, 0),
+            "evaluation_seed.episode_index": lambda v: _rl.evaluation_seed(0, v),
         })
     return cases
 

@@ -123,7 +123,7 @@ def test_evaluate_against_the_oracle(agent, trained_run):
     assert df.attrs["mean_oracle_fraction"] == pytest.approx(df["oracle_fraction"].mean())
     assert df.attrs["episodes_trained"] == 4
     # The first evaluation episode is the one the trainer ran after episode 4.
-    assert df["seed"].iloc[0] == uavrelay._core.evaluation_seed(3, 0)
+    assert df["seed"].iloc[0] == uavrelay._rl.evaluation_seed(3, 0)
     assert df["return"].iloc[0] == pytest.approx(history["eval_return"].iloc[-1], rel=1e-9)
     no_oracle = agent.evaluate(episodes=1, oracle=False)
     assert np.isnan(no_oracle["oracle_fraction"]).all()

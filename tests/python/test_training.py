@@ -258,7 +258,7 @@ def test_callback_sees_records_and_its_exception_stops_training(tmp_path, repo_r
 def test_run_releases_the_gil(repo_root):
     cfg = uavrelay.load_config(quick_yaml(repo_root), overrides={**TINY,
                                                                  "env.episode.steps": 100})
-    trainer = uavrelay._core.Trainer(cfg, algorithm="td3", episodes=3, progress="none",
+    trainer = uavrelay._rl.Trainer(cfg, algorithm="td3", episodes=3, progress="none",
                                      check_signals=False)
     worker = threading.Thread(target=trainer.run)
     count = 0
@@ -318,7 +318,7 @@ def test_signal_check_once_per_step(repo_root):
     cfg = uavrelay.load_config(quick_yaml(repo_root), overrides={**TINY,
                                                                  "env.episode.steps": 200})
     for check, expected in ((False, 0), (True, 200)):
-        t = uavrelay._core.Trainer(cfg, algorithm="td3", episodes=1, progress="none",
+        t = uavrelay._rl.Trainer(cfg, algorithm="td3", episodes=1, progress="none",
                                    check_signals=check)
         t.run()
         assert t.signal_checks == expected
