@@ -8,6 +8,8 @@ Subcommands:
   train      train TD3, TD3-PCA or E-TD3 into a run folder (Ctrl-C: exit 130)
   evaluate   evaluate a trained run against the scenario oracle
   experiment a sweep of (variant, seed) training runs on Dask (exit 1 if a run failed)
+  scheduler  a Dask scheduler for sweeps on several machines (until Ctrl-C or SIGTERM)
+  worker     Dask worker processes for a scheduler, in this interpreter (until Ctrl-C or SIGTERM)
   report     report.md and PNG figures of an experiment folder (docs/analysis.md)
 
 A bad argument exits with status 2 and one line on stderr, never a traceback.
@@ -466,6 +468,25 @@ def cmd_experiment(args) -> int:
     return 1 if df.attrs["failed"] else 0
 
 
+def cmd_scheduler(args) -> int:
+    from .experiments import cluster
+
+    return cluster.serve_scheduler(host=args.host, port=args.port,
+                                   dashboard_address=args.dashboard_address,
+                                   allowed_failures=args.allowed_failures)
+
+
+def cmd_worker(args) -> int:
+    from .experiments import cluster
+
+    return cluster.serve_workers(args.scheduler, nworkers=args.nworkers,
+                                 memory_limit=args.memory_limit,
+                                 memory_terminate=args.memory_terminate,
+                                 death_timeout=args.death_timeout,
+                                 local_directory=args.local_directory, name=args.name,
+                                 host=args.host)
+
+
 def cmd_report(args) -> int:
     import shlex
 
@@ -593,10 +614,59 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--workers", type=_INT, default=None,
                        help="worker processes of a local cluster (default: the cores)")
     where.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                       help="a running Dask scheduler (dask-scheduler) instead")
+                       help="a running Dask scheduler (uavrelay scheduler, or any Dask "
+                            "scheduler) instead")
     ex.add_argument("--progress", default="auto", choices=("auto", "bar", "lines", "none"),
                     help="auto: a bar on a terminal, else a line per run (default)")
     ex.set_defaults(func=cmd_experiment)
+
+    from .experiments import cluster
+
+    sc = sub.add_parser("scheduler", help="a Dask scheduler for sweeps on several machines",
+                        description="Dask's scheduler in this interpreter, for `uavrelay "
+                                    "worker` processes and `uavrelay experiment --scheduler`. "
+                                    "Prints its address, runs until Ctrl-C or SIGTERM "
+                                    "(docs/experiments.md, Several machines).")
+    sc.add_argument("--host", default=cluster.DEFAULT_HOST,
+                    help=f"interface to listen on (default {cluster.DEFAULT_HOST}: this "
+                         f"machine only; 0.0.0.0: every interface)")
+    sc.add_argument("--port", type=_bounded_int(0, 65535), default=cluster.DEFAULT_PORT,
+                    help=f"default {cluster.DEFAULT_PORT}; 0 picks a free port")
+    sc.add_argument("--dashboard-address", default=None, metavar="[HOST]:PORT",
+                    help="serve Dask's dashboard there, e.g. :8787 (needs bokeh; default off)")
+    sc.add_argument("--allowed-failures", type=_bounded_int(0, 10 ** 6),
+                    default=cluster.DEFAULT_ALLOWED_FAILURES,
+                    help=f"worker deaths a run survives (each resumes it from its checkpoint) "
+                         f"before it fails (default {cluster.DEFAULT_ALLOWED_FAILURES})")
+    sc.set_defaults(func=cmd_scheduler)
+
+    wk = sub.add_parser("worker", help="Dask worker processes for a scheduler, one thread each",
+                        description="Dask worker processes, each under a nanny that restarts "
+                                    "it if it dies, in this interpreter (so they import this "
+                                    "uavrelay): one thread and OMP/OpenBLAS/MKL_NUM_THREADS=1 "
+                                    "each, no memory spilling, pausing or terminating. Runs "
+                                    "until Ctrl-C or SIGTERM (docs/experiments.md).")
+    wk.add_argument("scheduler", metavar="tcp://HOST:PORT", help="the scheduler's address")
+    wk.add_argument("--nworkers", type=_INT, default=None,
+                    help="worker processes (default: the cores)")
+    wk.add_argument("--memory-limit", default="auto", metavar="LIMIT",
+                    help="per worker process: auto (the machine's memory / nworkers, default), "
+                         "0 (none), a fraction of the memory, or a size like 4GB; reported "
+                         "to the scheduler, enforced only with --memory-terminate")
+    wk.add_argument("--memory-terminate", type=float, default=None, metavar="FRACTION",
+                    help="restart a worker process above this fraction of its memory limit "
+                         "(kills its run, which resumes from its checkpoint; default off)")
+    wk.add_argument("--death-timeout", type=float, default=cluster.DEFAULT_DEATH_TIMEOUT_S,
+                    metavar="SECONDS",
+                    help=f"to reach the scheduler, and to wait for it when it is gone, before "
+                         f"exiting (default {cluster.DEFAULT_DEATH_TIMEOUT_S:g})")
+    wk.add_argument("--local-directory", default=None, metavar="DIR",
+                    help="Dask's scratch folder (default: under the temporary folder)")
+    wk.add_argument("--name", default=None, help="worker names NAME-0, NAME-1, ...")
+    wk.add_argument("--host", default=None,
+                    help="interface the workers listen on (default: the one that reaches the "
+                         "scheduler)")
+    wk.set_defaults(func=cmd_worker)
 
     rp = sub.add_parser("report", help="report.md and figures of an experiment folder",
                         description="Learning curves, episodes to convergence, final reward, "
