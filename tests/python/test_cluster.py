@@ -274,6 +274,13 @@ def test_killed_worker_process_run_resumes_from_its_checkpoint(tmp_path, repo_ro
                                           obj=name)
     finally:
         client.close()
+    # SIGTERM to the scheduler closes it, and with it the worker commands.
+    sched.proc.send_signal(signal.SIGTERM)
+    assert sched.proc.wait(timeout=30) == 0, sched.err()[-3000:]
+    for w in workers:
+        assert w.proc.wait(timeout=40) == 0, w.err()[-3000:]
+        assert "the worker processes were closed (the scheduler at" in w.out()
+        assert session_pids(w.proc.pid) == []
     assert time.monotonic() - started < 120
 
 
@@ -302,6 +309,8 @@ def test_worker_settings_sweep_and_sigterm(tmp_path, repo_root, commands):
                                      for k in ("target", "spill", "pause", "terminate")})
         assert all(m == dict.fromkeys(("target", "spill", "pause", "terminate"), False)
                    for m in memory.values()), memory
+        assert client.run_on_scheduler(lambda dask_scheduler:
+                                       dask_scheduler.WORKER_SATURATION) == 1.0
     finally:
         client.close()
     # A sweep through the Python API.
@@ -316,15 +325,6 @@ def test_worker_settings_sweep_and_sigterm(tmp_path, repo_root, commands):
     sched.proc.send_signal(signal.SIGTERM)
     assert sched.proc.wait(timeout=30) == 0, sched.err()[-3000:]
     assert session_pids(sched.proc.pid) == []
-
-
-def test_worker_exits_when_the_scheduler_stops(commands):
-    sched, address = start_scheduler(commands)
-    worker = start_worker(commands, address, 1, "worker")
-    sched.proc.send_signal(signal.SIGTERM)
-    assert sched.proc.wait(timeout=30) == 0, sched.err()[-3000:]
-    assert worker.proc.wait(timeout=40) == 0, worker.err()[-3000:]
-    assert "the worker processes were closed" in worker.out()
 
 
 def test_worker_at_a_closed_port_fails_naming_the_address(commands):

@@ -219,6 +219,13 @@ def _configure_dask(memory_terminate=False):
     import dask
 
     dask.config.set({
+        # The scheduler: when a sweep has more runs than twice the threads,
+        # Dask queues them at the scheduler and sends a worker this fraction
+        # of its threads, rounded up: 1 run for a 1-thread worker (Dask's 1.1
+        # gives 2, the second waiting behind a run of minutes while another
+        # worker may be free, and failing with it if the worker dies).
+        "distributed.scheduler.worker-saturation": 1.0,
+        # The workers (and their nannies):
         "distributed.worker.memory.target": False,
         "distributed.worker.memory.spill": False,
         "distributed.worker.memory.pause": False,

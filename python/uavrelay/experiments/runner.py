@@ -138,9 +138,9 @@ def _connect(scheduler, workers, n_runs):
             from .._core import Error
 
             raise Error(f"scheduler: cannot reach the Dask scheduler at {scheduler} within "
-                        f"{SCHEDULER_TIMEOUT_S} s ({e}); start one with `dask-scheduler` and "
-                        f"workers with `dask-worker {scheduler} --nthreads 1`, or omit "
-                        f"scheduler for a local cluster") from None
+                        f"{SCHEDULER_TIMEOUT_S} s ({e}); start one with `uavrelay scheduler` and "
+                        f"workers with `uavrelay worker {scheduler}`, or omit scheduler for "
+                        f"a local cluster") from None
         return client, None, f"the scheduler at {scheduler}"
     n = min(workers, n_runs)
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
