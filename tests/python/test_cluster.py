@@ -279,7 +279,7 @@ def test_killed_worker_process_run_resumes_from_its_checkpoint(tmp_path, repo_ro
     assert sched.proc.wait(timeout=30) == 0, sched.err()[-3000:]
     for w in workers:
         assert w.proc.wait(timeout=40) == 0, w.err()[-3000:]
-        assert "the worker processes were closed (the scheduler at" in w.out()
+        assert f"the scheduler at {address} closed the worker processes" in w.out()
         assert session_pids(w.proc.pid) == []
     assert time.monotonic() - started < 120
 
@@ -325,6 +325,33 @@ def test_worker_settings_sweep_and_sigterm(tmp_path, repo_root, commands):
     sched.proc.send_signal(signal.SIGTERM)
     assert sched.proc.wait(timeout=30) == 0, sched.err()[-3000:]
     assert session_pids(sched.proc.pid) == []
+
+
+def test_scheduler_stopped_in_mid_run_stops_the_run(tmp_path, repo_root, commands):
+    """The worker processes do not train on, orphaned, after the scheduler is gone."""
+    sched, address = start_scheduler(commands)
+    worker = start_worker(commands, address, 1, "worker")
+    out = tmp_path / "exp"
+    sweep = commands(cli("experiment", "--config", quick_yaml(repo_root), *set_args(OVERRIDES),
+                         "--algos", "etd3", "--seeds", "0", "--episodes", "2000", "--out",
+                         str(out), "--scheduler", address, "--progress", "lines"), "sweep")
+    folder = out / "runs" / "etd3" / "seed-0"
+    deadline = time.monotonic() + 60
+    while csv_rows(folder) < 5:
+        assert time.monotonic() < deadline and sweep.alive(), sweep.err()[-3000:]
+        time.sleep(0.05)
+    stopped = time.monotonic()
+    sched.proc.send_signal(signal.SIGTERM)
+    assert sched.proc.wait(timeout=30) == 0, sched.err()[-3000:]
+    assert worker.proc.wait(timeout=30) == 0, worker.err()[-3000:]
+    assert time.monotonic() - stopped < 25
+    assert f"the scheduler at {address} closed the worker processes" in worker.out()
+    assert session_pids(worker.proc.pid) == []  # the worker process is gone with its run
+    assert sweep.proc.wait(timeout=30) == 1  # the sweep reports the run failed
+    rows = csv_rows(folder)
+    assert 5 <= rows < 2000
+    time.sleep(1.0)
+    assert csv_rows(folder) == rows  # nothing trains on
 
 
 def test_worker_at_a_closed_port_fails_naming_the_address(commands):

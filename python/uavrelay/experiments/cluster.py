@@ -254,14 +254,25 @@ async def _workers(address, nworkers, memory_limit, death_timeout, local_directo
                          f"{death_timeout:g} s ({detail}); start it with `uavrelay scheduler`, "
                          f"or give its address")
         ready(nannies)
-        signalled = await _wait_for_signal(also=[n.finished() for n in nannies])
-        if not signalled:
-            _print(f"uavrelay worker: the worker processes were closed (the scheduler at "
-                   f"{address} stopped, or was unreachable for {death_timeout:g} s)")
+        if not await _wait_for_signal(also=[_closing(nannies)]):
+            _print(f"uavrelay worker: the scheduler at {address} closed the worker processes "
+                   f"(it stopped, or lost them); stopping the runs in progress")
     finally:
+        # A nanny the scheduler closed waits for its worker process to end,
+        # which waits for the run in its thread (C++, not interruptible): a
+        # run of hours would go on orphaned, and race with its resumption by
+        # the next sweep. close() stops the process, killing it if need be.
         await asyncio.wait_for(
             asyncio.gather(*(n.close(timeout=CLOSE_TIMEOUT_S / 2) for n in nannies),
                            return_exceptions=True), CLOSE_TIMEOUT_S)
+
+
+async def _closing(nannies):
+    """Until one of the nannies leaves the running state (closed by the scheduler)."""
+    from distributed.core import Status
+
+    while all(n.status == Status.running for n in nannies):
+        await asyncio.sleep(0.2)
 
 
 def _error_text(e):
