@@ -9,6 +9,7 @@ Also: the worker processes' settings, a sweep and SIGTERM, and errors (an
 unreachable scheduler, a port in use, bad addresses). Every wait has a
 timeout and every process started here is killed at teardown.
 """
+import copy
 import os
 import re
 import signal
@@ -393,14 +394,24 @@ def test_scheduler_on_a_port_in_use_fails_naming_the_port(commands):
     (["scheduler", "--port", "65536"], "argument --port: 65536 is out of range [0, 65535]"),
     (["scheduler", "--host", "10.255.255.254", "--port", "0"],
      "host: cannot listen on 10.255.255.254:0"),
+    (["worker", "tcp://127.0.0.1:1", "--nworkers", "1", "--death-timeout", "5", "--host",
+      "10.255.255.254"], "host: the workers cannot listen on 10.255.255.254"),
 ])
 def test_bad_cluster_arguments(args, message, capsys):
+    import dask
+    import distributed  # noqa: F401 (its configuration)
+
     from uavrelay import cli as uavrelay_cli
 
+    env = {k: os.environ.get(k) for k in cluster.WORKER_ENVIRONMENT}
+    config = copy.deepcopy(dask.config.get("distributed"))
     status = uavrelay_cli.main(args)
     err = capsys.readouterr().err
     assert message in err, err
     assert status == (1 if "cannot listen" in message else 2), err
+    # The settings of the cluster commands do not outlive them.
+    assert {k: os.environ.get(k) for k in cluster.WORKER_ENVIRONMENT} == env
+    assert dask.config.get("distributed") == config
 
 
 def test_memory_limit_forms():

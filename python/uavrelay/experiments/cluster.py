@@ -27,6 +27,7 @@ Both run until SIGINT or SIGTERM and then close what they started.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import errno
 import os
 import signal
@@ -210,15 +211,33 @@ def serve_scheduler(host=DEFAULT_HOST, port=DEFAULT_PORT, dashboard_address=None
             _print(f"start workers with: uavrelay worker {scheduler.address}; run a sweep with: "
                    f"uavrelay experiment ... --scheduler {scheduler.address}; stop with Ctrl-C "
                    f"or SIGTERM")
-    _configure_dask()
-    asyncio.run(_scheduler(host, port, dashboard_address, allowed_failures, ready))
+    with _sweep_settings():
+        asyncio.run(_scheduler(host, port, dashboard_address, allowed_failures, ready))
     return 0
 
 
-def _configure_dask(memory_terminate=False):
+@contextlib.contextmanager
+def _sweep_settings(memory_terminate=False):
+    """Dask's configuration for a sweep, and WORKER_ENVIRONMENT in os.environ
+    (so that spawned worker processes inherit it whatever the shell had:
+    Dask's pre-spawn defaults yield to the environment), both restored after."""
     import dask
 
-    dask.config.set({
+    saved = {k: os.environ.get(k) for k in WORKER_ENVIRONMENT}
+    os.environ.update(WORKER_ENVIRONMENT)
+    try:
+        with _dask_settings(dask, memory_terminate):
+            yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _dask_settings(dask, memory_terminate):
+    return dask.config.set({
         # The scheduler: when a sweep has more runs than twice the threads,
         # Dask queues them at the scheduler and sends a worker this fraction
         # of its threads, rounded up: 1 run for a 1-thread worker (Dask's 1.1
@@ -248,6 +267,12 @@ async def _workers(address, nworkers, memory_limit, death_timeout, local_directo
         started = await asyncio.gather(*(asyncio.wait_for(n.start(), death_timeout + 5)
                                          for n in nannies), return_exceptions=True)
         failed = [r for r in started if isinstance(r, BaseException)]
+        listen = next((c for c in map(_os_error, failed)
+                       if c is not None and c.errno in (errno.EADDRNOTAVAIL, errno.EACCES)),
+                      None)
+        if listen is not None:
+            raise _error(f"host: the workers cannot listen on {host} ({listen.strerror}); "
+                         f"give an address of this machine with --host, or leave it out")
         if failed or any(n.worker_address is None for n in nannies):
             detail = _error_text(failed[0]) if failed else "a worker process did not start"
             raise _error(f"scheduler: cannot reach the Dask scheduler at {address} within "
@@ -265,6 +290,17 @@ async def _workers(address, nworkers, memory_limit, death_timeout, local_directo
         await asyncio.wait_for(
             asyncio.gather(*(n.close(timeout=CLOSE_TIMEOUT_S / 2) for n in nannies),
                            return_exceptions=True), CLOSE_TIMEOUT_S)
+
+
+def _os_error(e):
+    """The OSError in the chain of causes of ``e``, or None."""
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, OSError):
+            return e
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return None
 
 
 async def _closing(nannies):
@@ -341,10 +377,8 @@ def serve_workers(scheduler, nworkers=None, memory_limit=None, memory_terminate=
                 _print(f"worker {n.worker_address} pid {n.pid} (nanny {n.address} pid "
                        f"{os.getpid()})")
             _print("stop with Ctrl-C or SIGTERM")
-    # In this process too, so that the spawned processes inherit it whatever
-    # the shell had (Dask's pre-spawn defaults yield to the environment).
-    os.environ.update(WORKER_ENVIRONMENT)
-    _configure_dask(memory_terminate=False if memory_terminate is None else memory_terminate)
-    asyncio.run(_workers(address, nworkers, limit, float(death_timeout), local_directory, name,
-                         host, ready))
+    with _sweep_settings(memory_terminate=False if memory_terminate is None
+                         else memory_terminate):
+        asyncio.run(_workers(address, nworkers, limit, float(death_timeout), local_directory,
+                             name, host, ready))
     return 0
