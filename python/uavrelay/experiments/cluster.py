@@ -18,9 +18,13 @@ of training runs (``uavrelay.experiments.run``), docs/experiments.md
   memory, allocated up front by C++: Dask can neither spill nor free it, a
   pause would idle the worker, and a restart would kill the run only for it
   to grow to the same size again); ``memory_terminate`` turns the restart on;
+- one run at a time per 1-thread worker (the scheduler's worker-saturation
+  1.0; the other runs wait at the scheduler);
 - a worker process that dies (killed, out of memory) is restarted by its
   nanny, and the scheduler gives its run to a worker, which resumes it from
-  its checkpoint; a run is given up after ``allowed_failures`` such deaths.
+  its checkpoint; a run is given up after ``allowed_failures`` such deaths;
+- worker processes the scheduler closes (it stopped, or lost them) are
+  stopped, their runs with them, rather than left to train on orphaned.
 
 Both run until SIGINT or SIGTERM and then close what they started.
 """
