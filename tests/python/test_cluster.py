@@ -156,6 +156,13 @@ def worker_settings():
             "env": {k: os.environ.get(k) for k in cluster.WORKER_ENVIRONMENT}}
 
 
+def nanny_memory(dask_worker):
+    """Runs in a nanny (the worker command): the limit and fraction it restarts its
+    worker process at."""
+    m = dask_worker.memory_manager
+    return m.memory_limit, m.memory_terminate_fraction
+
+
 def experiment_cmd(repo_root, out, address):
     return cli("experiment", "--config", quick_yaml(repo_root), *set_args(OVERRIDES),
                "--algos", ALGOS, "--seeds", SEEDS, "--episodes", str(EPISODES),
@@ -312,6 +319,8 @@ def test_worker_settings_sweep_and_sigterm(tmp_path, repo_root, commands):
                    for m in memory.values()), memory
         assert client.run_on_scheduler(lambda dask_scheduler:
                                        dask_scheduler.WORKER_SATURATION) == 1.0
+        assert list(client.run(nanny_memory, nanny=True).values()) == \
+            [(expected_limit, False)] * 2
     finally:
         client.close()
     # A sweep through the Python API.
@@ -331,7 +340,13 @@ def test_worker_settings_sweep_and_sigterm(tmp_path, repo_root, commands):
 def test_scheduler_stopped_in_mid_run_stops_the_run(tmp_path, repo_root, commands):
     """The worker processes do not train on, orphaned, after the scheduler is gone."""
     sched, address = start_scheduler(commands)
-    worker = start_worker(commands, address, 1, "worker")
+    worker = start_worker(commands, address, 1, "worker", "--memory-limit", "4GiB",
+                          "--memory-terminate", "0.95")
+    client = client_of(address)
+    try:  # the opt-in restart at a fraction of the limit
+        assert list(client.run(nanny_memory, nanny=True).values()) == [(4 * 2 ** 30, 0.95)]
+    finally:
+        client.close()
     out = tmp_path / "exp"
     sweep = commands(cli("experiment", "--config", quick_yaml(repo_root), *set_args(OVERRIDES),
                          "--algos", "etd3", "--seeds", "0", "--episodes", "2000", "--out",
