@@ -94,17 +94,25 @@ class Command:
         self.proc.wait(timeout=10)
 
 
-def session_pids(sid):
+def session_pids(sid, timeout=15.0):
+    """The live processes of session ``sid`` once they are gone or ``timeout``
+    seconds have passed: a command's worker processes and multiprocessing's
+    helpers exit a moment after the command itself, so the check waits for
+    them; whatever is left after the timeout is listed with its command line."""
     import psutil
 
-    found = []
-    for p in psutil.process_iter():
-        try:
-            if os.getsid(p.pid) == sid and p.status() != psutil.STATUS_ZOMBIE:
-                found.append(p.pid)
-        except (ProcessLookupError, PermissionError, psutil.Error):
-            pass
-    return found
+    deadline = time.monotonic() + timeout
+    while True:
+        found = []
+        for p in psutil.process_iter():
+            try:
+                if os.getsid(p.pid) == sid and p.status() != psutil.STATUS_ZOMBIE:
+                    found.append((p.pid, " ".join(p.cmdline())[:200]))
+            except (ProcessLookupError, PermissionError, psutil.Error):
+                pass
+        if not found or time.monotonic() > deadline:
+            return found
+        time.sleep(0.2)
 
 
 @pytest.fixture
