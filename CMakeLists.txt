@@ -42,6 +42,7 @@ add_library(uavrelay STATIC
   cpp/src/io/checksum.cpp
   cpp/src/io/byte_stream.cpp
   cpp/src/io/file.cpp
+  cpp/src/io/folder_lock.cpp
   cpp/src/terrain/terrain.cpp
   cpp/src/terrain/terrain_synthetic.cpp
   cpp/src/terrain/terrain_file.cpp
@@ -164,6 +165,7 @@ if(UAVRELAY_BUILD_PYTHON)
   pybind11_add_module(_core
     bindings/module.cpp
     bindings/error.cpp
+    bindings/io/folder_lock.cpp
     bindings/terrain/terrain.cpp
     bindings/radio/radio.cpp
     bindings/coverage/coverage.cpp

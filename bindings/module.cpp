@@ -11,6 +11,7 @@ PYBIND11_MODULE(_core, m) {
       "and (with uavrelay_rl) the TD3 / TD3-PCA / E-TD3 agents";
   m.attr("__version__") = uavrelay::kVersion;
   uavrelay::bindings::RegisterError(m);
+  uavrelay::bindings::RegisterFolderLock(m);
   uavrelay::bindings::RegisterTerrain(m);
   uavrelay::bindings::RegisterRadio(m);
   uavrelay::bindings::RegisterCoverage(m);

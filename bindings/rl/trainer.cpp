@@ -46,6 +46,9 @@ struct CallbackState {
   // let a step run since the last record), for "stopped at step k".
   std::int64_t steps_in_episode = 0;
   std::int64_t signal_checks = 0;
+  // The trainer's warnings (a stale run-folder lock taken over), given to
+  // Python's warnings by uavrelay.train.
+  std::vector<std::string> warnings;
 };
 
 struct PyTrainer {
@@ -180,6 +183,8 @@ std::unique_ptr<PyTrainer> MakeTrainer(const Config& config_in, const std::strin
       return false;
     };
   }
+  // Called in the constructor, GIL released: only C++ data.
+  options.on_warning = [s](const std::string& text) { s->warnings.push_back(text); };
   options.on_episode = [s](const rl::EpisodeRecord& record) {
     Guarded(s.get(), [&] {
       s->steps_in_episode = 0;
@@ -252,6 +257,17 @@ KeyboardInterrupt, the last checkpoint intact. See uavrelay.train.)doc")
            "Train up to train.episodes episodes in all; True when done. Raises "
            "uavrelay.TrainingError on a numerical fault, or the exception of a signal "
            "handler (KeyboardInterrupt) after stopping at a step boundary.")
+      .def(
+          "close",
+          [](PyTrainer& t) {
+            RequireIdle(t, "close");
+            t.trainer->Close();
+          },
+          "Release the run folder's lock (out/.lock); run() on an unfinished run then "
+          "raises uavrelay.Error.")
+      .def_property_readonly(
+          "warnings", [](const PyTrainer& t) { return t.state->warnings; },
+          "The trainer's warnings so far (a stale run-folder lock taken over).")
       .def_property_readonly(
           "history",
           [](const PyTrainer& t) {

@@ -22,6 +22,7 @@ Quick start::
 from ._core import (  # noqa: F401
     Config,
     Error,
+    FolderBusyError,
     IncrementalPCA,
     MapCompressor,
     NotFittedError,
@@ -88,6 +89,7 @@ __all__ = [
     "BASELINE_POLICIES",
     "Config",
     "Error",
+    "FolderBusyError",
     "HAS_RL",
     "IncrementalPCA",
     "MapCompressor",

@@ -14,6 +14,7 @@ checkpoint of the run folder is intact and ``resume=True`` continues from it.
 from __future__ import annotations
 
 import os
+import warnings
 
 import numpy as np
 
@@ -34,6 +35,11 @@ if hasattr(_core, "TrainingError"):
 else:  # built without the agents: the name still exists for except clauses
     class TrainingError(_core.Error):
         """Training stopped by a numerical fault (a NaN or infinite loss)."""
+
+
+class FolderLockWarning(UserWarning):
+    """A run or experiment folder's lock, left by a process that ended without
+    releasing it (killed, crashed), was taken over."""
 
 
 def require_rl():
@@ -157,9 +163,12 @@ def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, prog
     if resume and not out:
         raise ValueError("resume: needs out, the run folder to continue")
     cfg = _config(config, overrides)
-    return _core.Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
-                         resume=bool(resume), progress=_progress_mode(progress),
-                         on_episode=callback)
+    trainer = _core.Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
+                            resume=bool(resume), progress=_progress_mode(progress),
+                            on_episode=callback)
+    for note in trainer.warnings:  # a stale lock of the run folder taken over
+        warnings.warn(note, FolderLockWarning, stacklevel=3)
+    return trainer
 
 
 def interruption(trainer):
@@ -214,7 +223,12 @@ def train(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=Tr
     seed       the run seed (replaces config.seed; None keeps config's).
     episodes   train.episodes in all, counting those before a resume.
     out        the run folder (episodes.csv, run.json, checkpoint.bin); None
-               writes nothing.
+               writes nothing. One writer per folder: while this call runs
+               it holds out/.lock, and another train(out=...) or
+               ``uavrelay train --out`` on the same folder raises
+               uavrelay.FolderBusyError naming this process's host and pid; a
+               lock left by a killed process is taken over with a
+               FolderLockWarning.
     progress   True (a bar on a terminal, else plain lines), False, or one of
                "auto", "bar", "lines", "none"; written to sys.stderr.
     resume     continue the run in ``out`` from its checkpoint (same resolved
@@ -226,8 +240,12 @@ def train(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=Tr
     ``uavrelay.episode_columns()`` (those of episodes.csv), and ``attrs``
     algorithm, seed, out. Errors: ValueError for bad arguments or
     configuration keys, uavrelay.Error for unreadable or mismatched
-    checkpoints, uavrelay.TrainingError when a loss becomes NaN (naming the
-    episode and step; the last good checkpoint is kept). Ctrl-C stops at a
+    checkpoints and for a file of the run folder that cannot be written (a
+    full disk: the message names the file and the cause; the previous
+    files are intact and resume=True continues once there is space),
+    uavrelay.FolderBusyError when another writer holds ``out``,
+    uavrelay.TrainingError when a loss becomes NaN (naming the episode and
+    step; the last good checkpoint is kept). Ctrl-C stops at a
     step boundary and raises KeyboardInterrupt with a note on where it
     stopped and how to resume.
     """
@@ -242,6 +260,10 @@ def train(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=Tr
                 interruption(trainer),
                 f"uavrelay.train(..., out={trainer.out!r}, resume=True)"))
         raise
+    finally:
+        # The run folder's lock goes now, not when the Trainer is collected
+        # (a traceback kept by the caller would hold it).
+        trainer.close()
     df = history_frame(trainer.history)
     df.attrs.update({"algorithm": trainer.algorithm, "seed": int(trainer.seed),
                      "out": trainer.out or None})

@@ -4,6 +4,8 @@ find_package(GDAL CONFIG REQUIRED)
 include(GoogleTest)
 
 set(UAVRELAY_CORE_TESTS
+  io/file_test
+  io/folder_lock_test
   radio/knife_edge_test
   radio/path_loss_test
   radio/diffraction_test

@@ -22,6 +22,7 @@
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/file.hpp"
+#include "uavrelay/io/folder_lock.hpp"
 #include "uavrelay/replay/memory_estimate.hpp"
 #include "uavrelay/replay/prioritized_replay.hpp"
 #include "uavrelay/replay/replay.hpp"
@@ -264,6 +265,8 @@ struct Trainer::Impl {
   std::vector<EpisodeRecord> history;
   ReplayBatch batch;
   std::vector<float> action;
+  std::optional<FolderLock> lock;  // of out_dir, from construction to Close or completion
+  bool closed = false;
 
   fs::path Path(const char* file) const { return fs::path(run.out_dir) / file; }
 
@@ -404,10 +407,24 @@ struct Trainer::Impl {
     WriteFileAtomically(Path(kRunFile).string(), j.str());
   }
 
+  // The checkpoint first, then episodes.csv: a failed write (a full disk)
+  // leaves both as they were, and the error says which file, why, and what
+  // the run folder still holds.
   void WriteOutputs(bool checkpoint) const {
     if (run.out_dir.empty()) return;
-    if (checkpoint) SaveCheckpointFile(MakeCheckpoint(), Path(kCheckpointFile).string());
-    WriteFileAtomically(Path(kEpisodesFile).string(), EpisodesCsv(history));
+    try {
+      if (checkpoint) SaveCheckpointFile(MakeCheckpoint(), Path(kCheckpointFile).string());
+      WriteFileAtomically(Path(kEpisodesFile).string(), EpisodesCsv(history));
+    } catch (const Error& e) {
+      std::string kept = "no checkpoint was written yet";
+      std::error_code ec;
+      if (fs::exists(Path(kCheckpointFile), ec)) {
+        kept = "the previous files are intact; resume from " + Path(kCheckpointFile).string() +
+               " once the cause is fixed";
+      }
+      throw Error("training stopped after episode " + std::to_string(episodes_done) + ": " +
+                  e.what() + "; " + kept);
+    }
   }
 
   [[noreturn]] void Fault(std::int64_t episode, int step, const std::string& what) const {
@@ -585,15 +602,26 @@ Trainer::Trainer(const Config& config, RunOptions options) : impl_(std::make_uni
   if (!m.run.out_dir.empty()) {
     std::error_code ec;
     const fs::path ckpt = m.Path(kCheckpointFile);
-    if (!m.run.resume && fs::exists(ckpt, ec)) {
-      throw Error(m.run.out_dir + ": already holds a training run (" + kCheckpointFile +
-                  "); resume it (--resume, resume=True) or choose another output folder");
-    }
     if (m.run.resume && !fs::exists(ckpt, ec)) {
       throw Error(m.run.out_dir + ": nothing to resume: no " + kCheckpointFile);
     }
     fs::create_directories(m.run.out_dir, ec);
     if (ec) throw Error(m.run.out_dir + ": cannot create the run folder: " + ec.message());
+    // One writer per run folder (FolderBusyError naming the holder), taken
+    // before the folder's content is judged.
+    m.lock.emplace(m.run.out_dir);
+    if (m.lock->taken_over()) {
+      const std::string note = m.lock->TakenOverMessage();
+      if (m.run.on_warning) {
+        m.run.on_warning(note);
+      } else {
+        std::cerr << "uavrelay: warning: " << note << "\n";
+      }
+    }
+    if (!m.run.resume && fs::exists(ckpt, ec)) {
+      throw Error(m.run.out_dir + ": already holds a training run (" + kCheckpointFile +
+                  "); resume it (--resume, resume=True) or choose another output folder");
+    }
   } else if (m.run.resume) {
     throw std::invalid_argument("resume: needs an output folder (out_dir) holding a checkpoint");
   }
@@ -611,6 +639,11 @@ Trainer& Trainer::operator=(Trainer&&) noexcept = default;
 
 bool Trainer::Run() {
   Impl& m = *impl_;
+  if (m.closed) {
+    throw Error(m.run.out_dir +
+                ": this Trainer was closed (its hold on the run folder is "
+                "released); build a new one with resume to continue");
+  }
   const auto start = std::chrono::steady_clock::now();
   m.wall_before = m.history.empty() ? m.wall_before : m.history.back().wall_time_s;
   std::function<void(const std::string&)> writer = m.run.progress_writer;
@@ -637,7 +670,14 @@ bool Trainer::Run() {
     if (m.run.on_episode) m.run.on_episode(m.history.back());
   }
   progress.Finish();
+  m.lock.reset();  // complete: Run writes nothing more to the folder
   return true;
+}
+
+void Trainer::Close() {
+  Impl& m = *impl_;
+  m.lock.reset();
+  if (!m.run.out_dir.empty() && m.episodes_done < m.train_options.episodes) m.closed = true;
 }
 
 const std::vector<EpisodeRecord>& Trainer::history() const { return impl_->history; }

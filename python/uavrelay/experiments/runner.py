@@ -17,10 +17,14 @@ import socket
 import sys
 import time
 import traceback
+import warnings
 
 from . import layout
 from . import reuse as experiment_reuse
 from ..training import ALGORITHMS, PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
+from ..training import FolderLockWarning
+
+LOCK_FILE = ".lock"  # uavrelay._core.LOCK_FILE (io/folder_lock.hpp)
 
 SCHEDULER_TIMEOUT_S = 5
 SUMMARY_COLUMNS = ("variant", "algorithm", "seed", "status", "episodes", "wall_time_s", "error",
@@ -75,9 +79,13 @@ def run_task(task):
             status["resumed_from"] = int(uavrelay.checkpoint_info(folder)["episodes_done"])
         config = uavrelay.config_from_yaml(task["config_yaml"], source=spec,
                                            overrides=task["overrides"] or None)
-        history = uavrelay.train(config, algo=task["algorithm"], seed=task["seed"],
-                                 episodes=task["episodes"], out=folder, resume=resume,
-                                 progress=False)
+        with warnings.catch_warnings(record=True) as caught:
+            # A re-run after a worker's death takes over its stale lock.
+            warnings.simplefilter("always", FolderLockWarning)
+            history = uavrelay.train(config, algo=task["algorithm"], seed=task["seed"],
+                                     episodes=task["episodes"], out=folder, resume=resume,
+                                     progress=False)
+        status["warnings"] = [str(w.message) for w in caught]
         status.update(status="done", episodes=int(len(history)))
     except Exception as e:  # reported in the summary; the sweep goes on
         status["error"] = _error_text(e)
@@ -85,8 +93,19 @@ def run_task(task):
         status["episodes"] = layout.episodes_written(folder)
     status["wall_time_s"] = time.monotonic() - start
     status["finished"] = layout.now_iso()
-    layout.write_json_atomic(os.path.join(folder, layout.STATUS_FILE), status)
+    _write_status(folder, status)
     return status
+
+
+def _write_status(folder, status):
+    """status.json; when it cannot be written (a full disk) the run counts as
+    failed, with the reason in its error, and the sweep goes on."""
+    try:
+        layout.write_json_atomic(os.path.join(folder, layout.STATUS_FILE), status)
+    except Exception as e:  # uavrelay.Error naming the file and the cause
+        note = f"{layout.STATUS_FILE} not written: {_error_text(e)}"
+        status["error"] = f"{status['error']}; {note}" if status["error"] else note
+        status["status"] = "failed"
 
 
 def _resolve_config(config, overrides):
@@ -118,7 +137,7 @@ def _check_out(out):
         raise ValueError(f"out: '{out}' exists and is not a directory")
     if os.path.exists(os.path.join(out, layout.EXPERIMENT_FILE)):
         return layout.read_experiment(out)
-    if os.path.isdir(out) and os.listdir(out):
+    if os.path.isdir(out) and set(os.listdir(out)) - {LOCK_FILE}:
         raise ValueError(f"out: '{out}' is not empty and holds no {layout.EXPERIMENT_FILE}; "
                          f"choose a new or empty folder for an experiment")
     return None
@@ -243,7 +262,12 @@ def run(config=None, algos=ALGORITHMS, seeds=range(5), episodes=None,
     stop the sweep or raise. Errors before any work, with nothing written:
     ValueError for bad seeds, names, episodes, workers, configuration keys, or
     an out folder holding another experiment (saying what differs);
-    uavrelay.Error for an unreachable scheduler or unreadable experiment.json.
+    uavrelay.Error for an unreachable scheduler or unreadable experiment.json;
+    uavrelay.FolderBusyError (at once) when another sweep or train(out=...)
+    holds ``out`` (one writer per folder: the sweep holds OUT/.lock while it
+    runs, each run its own run folder's). A run whose files cannot be
+    written (a full disk) fails with the file and the cause in its error;
+    the same call once there is space resumes it.
     """
     import uavrelay
 
@@ -254,6 +278,42 @@ def run(config=None, algos=ALGORITHMS, seeds=range(5), episodes=None,
         episodes = int(uavrelay.train_options(cfg)["episodes"])
     _check_variants(cfg, variants)
     config_yaml = cfg.to_yaml()
+    _check_out(out)
+    lock, created = _lock_out(out)
+    try:
+        return _run_locked(out, config_yaml, variants, seeds, episodes, mode, workers,
+                           scheduler, reuse)
+    finally:
+        lock.release()
+        if created and not os.listdir(out):  # refused before writing anything
+            os.rmdir(out)
+
+
+def _lock_out(out):
+    """One writer per experiment folder: the sweep holds OUT/.lock while it runs (its
+    tasks lock their own run folders). FolderBusyError naming the holder's host and
+    pid when another sweep or train(out=OUT) holds it; a stale lock of a killed
+    process is taken over with a FolderLockWarning. Returns (lock, whether OUT was made)."""
+    from .._core import FolderLock
+
+    created = not os.path.isdir(out)
+    os.makedirs(out, exist_ok=True)
+    try:
+        lock = FolderLock(out)
+    except BaseException:
+        if created and not os.listdir(out):
+            os.rmdir(out)
+        raise
+    if lock.taken_over is not None:
+        warnings.warn(lock.taken_over_message, FolderLockWarning, stacklevel=3)
+    return lock, created
+
+
+def _run_locked(out, config_yaml, variants, seeds, episodes, mode, workers, scheduler, reuse):
+    """run() once OUT is locked: the experiment folder read again (another
+    writer may have ended in between), then the sweep."""
+    import uavrelay
+
     existing = _check_out(out)
     reuse = experiment_reuse.check_folders(reuse, out)
     if existing is None:
@@ -401,5 +461,5 @@ def _lost_run(task, error):
     old = layout.read_status(task["run_dir"])
     if old is None or old.get("status") != "done":
         os.makedirs(task["run_dir"], exist_ok=True)
-        layout.write_json_atomic(os.path.join(task["run_dir"], layout.STATUS_FILE), status)
+        _write_status(task["run_dir"], status)
     return status

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import _core
 from .. import analysis as ua
+from ..experiments.layout import write_file_atomic
 from ..machine import describe
 from . import figures as figs
 from .text import render_markdown
@@ -158,10 +159,23 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     _path_figures(r)
 
     report = out / "report.md"
-    tmp = out / ".report.md.tmp"
-    tmp.write_text(render_markdown(r, PAPER_EPISODES))
-    os.replace(tmp, report)
+    write_file_atomic(report, render_markdown(r, PAPER_EPISODES))
     return report
+
+
+def _save_figure(path, draw):
+    """``draw(tmp)`` into a temporary file next to ``path``, then os.replace: a full
+    disk leaves the previous figure and raises uavrelay.Error naming ``path``."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.urandom(6).hex()}.tmp{path.suffix}")
+    try:
+        draw(tmp)
+        os.replace(tmp, path)
+    except BaseException as e:
+        tmp.unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            raise _core.Error(f"{path}: cannot write: {e.strerror or e}") from None
+        raise
 
 
 def _tables(r, df, n_boot, seed):
@@ -189,15 +203,14 @@ def _learning_figures(r):
     out, variants, lines = r["out"], r["variants"], r["baseline_means"]
     mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
     main = [v for v in variants if not v.startswith("etd3-no_")]
-    figs.plot_learning_curves(r["curves"], out / "learning_curves.png", mean_conv, variants=main,
-                              baselines=lines)
+    _save_figure(out / "learning_curves.png", lambda p: figs.plot_learning_curves(
+        r["curves"], p, mean_conv, variants=main, baselines=lines))
     r["figures"]["learning_curves"] = "learning_curves.png"
     if len(r["ablation"]):
         abl = [v for v in variants if v == "etd3" or v.startswith("etd3-no_")]
-        figs.plot_learning_curves(r["curves"], out / "ablation_curves.png", mean_conv,
-                                  variants=abl, baselines=lines,
-                                  title="E-TD3 ablations: mean return per episode and 95% "
-                                        "t-interval")
+        _save_figure(out / "ablation_curves.png", lambda p: figs.plot_learning_curves(
+            r["curves"], p, mean_conv, variants=abl, baselines=lines,
+            title="E-TD3 ablations: mean return per episode and 95% t-interval"))
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 
 
@@ -221,11 +234,11 @@ def _pca_figures(r, pca_maps, seed):
     """The Fig. 3 and Fig. 5 analogues on the experiment's own coverage maps."""
     out = r["out"]
     r["pca"] = pca_study(r["config"], maps=pca_maps, seed=seed)
-    figs.plot_pca_variance(r["pca"]["curve"], out / "pca_variance.png")
-    figs.plot_reconstruction_mae(r["pca"]["components"], r["pca"]["mae_mean"],
-                                 r["pca"]["mae_std"], out / "reconstruction_mae.png",
-                                 chosen=r["pca"]["chosen"], n_features=r["pca"]["n_features"]
-                                 if r["pca"]["mode"] == "rows" else None)
+    pca = r["pca"]
+    _save_figure(out / "pca_variance.png", lambda p: figs.plot_pca_variance(pca["curve"], p))
+    _save_figure(out / "reconstruction_mae.png", lambda p: figs.plot_reconstruction_mae(
+        pca["components"], pca["mae_mean"], pca["mae_std"], p, chosen=pca["chosen"],
+        n_features=pca["n_features"] if pca["mode"] == "rows" else None))
     r["figures"]["pca_variance"] = "pca_variance.png"
     r["figures"]["reconstruction_mae"] = "reconstruction_mae.png"
 
@@ -247,11 +260,11 @@ def _path_figures(r):
             continue
         ro = rollout(first["folder"])
         name = f"path_{v}.png"
-        figs.plot_learned_path(
-            ro["terrain"], ro["map"], ro["path"], ro["bs"], ro["users"], r["out"] / name,
-            oracle_xyz=ro["oracle"],
-            title=f"{v}, seed {int(first['seed'])}: learned path\nreturn {ro['return']:.2f}, "
-                  f"weakest user {ro['min_user_power_dbm']:.1f} dBm")
+        title = (f"{v}, seed {int(first['seed'])}: learned path\nreturn {ro['return']:.2f}, "
+                 f"weakest user {ro['min_user_power_dbm']:.1f} dBm")
+        _save_figure(r["out"] / name, lambda p, ro=ro, title=title: figs.plot_learned_path(
+            ro["terrain"], ro["map"], ro["path"], ro["bs"], ro["users"], p,
+            oracle_xyz=ro["oracle"], title=title))
         ro["seed"] = int(first["seed"])
         r["paths"][v] = ro
         r["figures"][f"path_{v}"] = name

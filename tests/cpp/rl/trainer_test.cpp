@@ -20,6 +20,7 @@
 #include "uavrelay/blas.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/folder_lock.hpp"
 #include "uavrelay/replay/replay.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
 #include "uavrelay/rl/td3.hpp"
@@ -307,6 +308,29 @@ TEST(TrainerTest, ARunCanBeExtendedOnResume) {
   Trainer done(TinyConfig(), o);
   EXPECT_TRUE(done.Run());
   EXPECT_EQ(done.history().size(), 4u);
+}
+
+// One writer per run folder: a second Trainer on it is refused (naming
+// this process's pid) until the first completes its run or is closed.
+TEST(TrainerTest, ASecondTrainerOnTheRunFolderIsRefused) {
+  TempDir dir;
+  Trainer first(TinyConfig(), Quiet("td3", 2, dir.path.string()));
+  EXPECT_TRUE(fs::exists(dir / kLockFile));
+  RunOptions o = Quiet("td3", 2, dir.path.string());
+  const std::string msg = MessageOf([&] { Trainer second(TinyConfig(), o); });
+  EXPECT_NE(
+      msg.find(dir.path.string() + ": in use by another writer, pid " + std::to_string(::getpid())),
+      std::string::npos)
+      << msg;
+  first.Close();
+  EXPECT_FALSE(fs::exists(dir / kLockFile));
+  EXPECT_NE(MessageOf([&] { first.Run(); }).find("this Trainer was closed"), std::string::npos);
+  Trainer second(TinyConfig(), o);  // nothing written yet: a fresh run
+  EXPECT_TRUE(second.Run());
+  EXPECT_FALSE(fs::exists(dir / kLockFile));  // released once the run is complete
+  o.resume = true;
+  Trainer third(TinyConfig(), o);
+  EXPECT_TRUE(third.Run());
 }
 
 TEST(TrainerTest, RunFolderMistakesAreClearErrors) {

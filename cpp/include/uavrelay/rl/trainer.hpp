@@ -47,6 +47,19 @@
 // dropping rows of episodes after it. Same configuration and seed give the
 // same numbers on one machine, with or without an interruption.
 //
+// One writer per run folder: with out_dir, the trainer holds the folder's
+// FolderLock (io/folder_lock.hpp, out_dir/.lock) from construction until
+// Run completes the run, Close() or destruction; a second Trainer (another
+// process, or another object in this one) on the same folder throws
+// uavrelay::FolderBusyError naming the holder's host and pid. A lock left
+// by a killed process is taken over, with a warning (on_warning).
+//
+// A full disk: a write of checkpoint.bin, episodes.csv or run.json that
+// fails (ENOSPC, EIO, EFBIG; io/file.hpp) throws uavrelay::Error
+// "training stopped after episode N: <path>: cannot write: No space left on
+// device; ..."; the files keep their previous content (checkpoint first,
+// then episodes.csv), and resuming once space is free continues exactly.
+//
 // Failures: a non-finite loss, reward or observation stops training with
 // uavrelay::TrainingError naming the episode and step; the last good
 // checkpoint is kept (nothing is written after the failure). should_stop
@@ -136,6 +149,9 @@ struct RunOptions {
   std::function<bool()> should_stop;
   // After every training episode (the record just appended).
   std::function<void(const EpisodeRecord&)> on_episode;
+  // Warnings (a stale lock of the run folder taken over); default: a line
+  // "uavrelay: warning: ..." on standard error.
+  std::function<void(const std::string&)> on_warning;
 };
 
 class Trainer {
@@ -152,8 +168,14 @@ class Trainer {
 
   // Trains up to train.episodes episodes in all (counting those before a
   // resume). Returns true when they are done, false when should_stop ended
-  // it. Throws TrainingError on a numerical fault.
+  // it. Throws TrainingError on a numerical fault, uavrelay::Error when a
+  // file of the run folder cannot be written (the previous ones intact).
+  // Once the run is complete the run folder's lock is released.
   bool Run();
+  // Releases the run folder's lock now (Python's train() does so when it
+  // returns or raises). Run on an unfinished run then throws Error: a
+  // new Trainer with resume continues it.
+  void Close();
 
   const std::vector<EpisodeRecord>& history() const;
   std::int64_t episodes_done() const;
