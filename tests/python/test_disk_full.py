@@ -179,6 +179,33 @@ def test_json_writes_on_a_full_disk_name_the_file_and_keep_the_old_one(tmpfs):
     assert sorted(os.listdir(tmpfs)) == ["filler", "status.json"]
 
 
+def test_report_figures_on_a_full_disk_name_the_file_and_keep_the_old_one(tmpfs):
+    """The report writer's figures (and report.md, through write_file_atomic)."""
+    import matplotlib.pyplot as plt
+    from pathlib import Path
+    from uavrelay.report.writer import _save_figure
+
+    def draw(path):
+        fig, ax = plt.subplots()
+        try:
+            ax.plot(range(1000), [i * i for i in range(1000)])
+            fig.savefig(path, dpi=110)
+        finally:
+            plt.close(fig)
+
+    path = Path(tmpfs) / "learning_curves.png"
+    _save_figure(path, draw)
+    before = path.read_bytes()
+    fill(tmpfs, leave=0)
+    with pytest.raises(uavrelay.Error) as e:
+        _save_figure(path, draw)
+    assert str(e.value) == f"{path}: cannot write: {ENOSPC_TEXT}"
+    assert path.read_bytes() == before
+    assert sorted(os.listdir(tmpfs)) == ["filler", "learning_curves.png"]
+    with pytest.raises(uavrelay.Error, match=f"report.md: cannot write: {ENOSPC_TEXT}"):
+        layout.write_file_atomic(Path(tmpfs) / "report.md", "# report\n" * 2000)
+
+
 def test_a_sweep_task_on_a_full_disk_reports_both_failures(repo_root, tmpfs):
     """run_task (a sweep's Dask task, called here directly): training cannot start
     and status.json cannot be written; the task returns both reasons instead of raising."""

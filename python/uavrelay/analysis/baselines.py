@@ -67,10 +67,10 @@ def run_baselines(path, episodes=1, cache=True):
         if key not in known:
             known[key] = _baselines_of_config(text, episodes)
         rows.append({"variant": run["variant"], "seed": int(run["seed"]), **known[key]})
-    if cache:
-        tmp = store.with_name(store.name + ".tmp")
-        tmp.write_text(json.dumps(known))
-        tmp.replace(store)
+    if cache:  # uavrelay.Error naming the file and the cause on a full disk
+        from ..experiments.layout import write_file_atomic
+
+        write_file_atomic(store, json.dumps(known))
     columns = ["variant", "seed", "random", "hover", "oracle_flight", "oracle_min_power_dbm",
                "oracle_flight_min_power_dbm"]
     return pd.DataFrame(rows, columns=columns)
