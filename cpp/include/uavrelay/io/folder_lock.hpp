@@ -16,10 +16,9 @@
 // A second FolderLock on a held folder (another process, or another
 // object in this one) throws FolderBusyError at once, naming the folder,
 // the holder's host and pid, when it started and its command. Advisory:
-// only writers that take the lock are kept out. flock works across hosts
-// on NFS (Linux emulates it with byte-range locks) and on local
-// filesystems; a filesystem without locks gives uavrelay::Error naming the
-// lock file and the cause.
+// only writers that take the lock are kept out. On NFS Linux emulates
+// flock with byte-range locks (untested here); a filesystem without locks
+// gives uavrelay::Error naming the lock file and the cause.
 #pragma once
 
 #include <optional>
