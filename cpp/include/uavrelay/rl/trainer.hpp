@@ -173,8 +173,8 @@ class Trainer {
   // Once the run is complete the run folder's lock is released.
   bool Run();
   // Releases the run folder's lock now (Python's train() does so when it
-  // returns or raises). Run on an unfinished run then throws Error: a
-  // new Trainer with resume continues it.
+  // returns or raises); not while Run is in progress. Run on an unfinished
+  // run then throws Error: a new Trainer with resume continues it.
   void Close();
 
   const std::vector<EpisodeRecord>& history() const;
