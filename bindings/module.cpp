@@ -18,6 +18,7 @@ PYBIND11_MODULE(_core, m) {
       "environment (the agents are uavrelay._rl, raster files uavrelay._gdal)";
   m.attr("__version__") = uavrelay::kVersion;
   uavrelay::bindings::RegisterError(m);
+  uavrelay::bindings::RegisterFolderLock(m);
   uavrelay::bindings::RegisterTerrain(m);
   uavrelay::bindings::RegisterRadio(m);
   uavrelay::bindings::RegisterCoverage(m);

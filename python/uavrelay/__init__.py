@@ -26,6 +26,7 @@ Quick start::
 from ._core import (  # noqa: F401
     Config,
     Error,
+    FolderBusyError,
     IncrementalPCA,
     MapCompressor,
     NotFittedError,
@@ -90,6 +91,7 @@ __all__ = [
     "BASELINE_POLICIES",
     "Config",
     "Error",
+    "FolderBusyError",
     "HAS_RL",
     "IncrementalPCA",
     "MapCompressor",

@@ -20,6 +20,7 @@ import argparse
 import os
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -686,6 +687,29 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """The program. Run as a command (argv None), the library's warnings (a
+    folder lock taken over) print as one `uavrelay: warning: ...` line; called
+    with an argv list (tests, scripts), warnings are left to Python."""
+    if argv is not None:
+        return _main(argv)
+    previous = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        from .training import FolderLockWarning
+
+        if issubclass(category, FolderLockWarning):
+            print(f"uavrelay: warning: {message}", file=file or sys.stderr)
+        else:
+            previous(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    try:
+        return _main(argv)
+    finally:
+        warnings.showwarning = previous
+
+
+def _main(argv):
     try:
         import uavrelay
     except ImportError as e:  # pragma: no cover - broken install

@@ -259,7 +259,7 @@ def test_run_releases_the_gil(repo_root):
     cfg = uavrelay.load_config(quick_yaml(repo_root), overrides={**TINY,
                                                                  "env.episode.steps": 100})
     trainer = uavrelay._rl.Trainer(cfg, algorithm="td3", episodes=3, progress="none",
-                                     check_signals=False)
+                                   check_signals=False)
     worker = threading.Thread(target=trainer.run)
     count = 0
     worker.start()
@@ -319,7 +319,7 @@ def test_signal_check_once_per_step(repo_root):
                                                                  "env.episode.steps": 200})
     for check, expected in ((False, 0), (True, 200)):
         t = uavrelay._rl.Trainer(cfg, algorithm="td3", episodes=1, progress="none",
-                                   check_signals=check)
+                                 check_signals=check)
         t.run()
         assert t.signal_checks == expected
         assert t.completed and t.episodes_done == 1
