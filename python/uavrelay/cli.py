@@ -321,6 +321,14 @@ def cmd_train(args) -> int:
 
     out = Path(args.out)
     checkpoint = out / training.CHECKPOINT_FILE
+    if out.is_dir():
+        # Another writer first (FolderBusyError naming it), before the folder's content is
+        # judged; the trainer takes the lock again for the run.
+        from ._core import FolderLock
+
+        with FolderLock(out, command="uavrelay train (checking the folder)") as probe:
+            if probe.taken_over:
+                warnings.warn(probe.taken_over_message, training.FolderLockWarning)
     if args.resume and not checkpoint.exists():
         raise UsageError(f"--resume: '{out}' holds no {training.CHECKPOINT_FILE} to continue; "
                          f"run without --resume to start a new run")

@@ -118,6 +118,13 @@ def test_a_second_train_is_refused_at_once_with_the_holders_host_and_pid(holder_
                           str(out), "--resume"], capture_output=True, text=True)
     assert cli.returncode == 1, cli.stderr
     assert busy_text(proc.pid, out) in cli.stderr, cli.stderr
+    # Without --resume, on a folder that already holds the holder's checkpoint: the
+    # other writer is named first, not the folder's content.
+    cli = subprocess.run([sys.executable, "-m", "uavrelay", "train", "--config",
+                          quick_yaml(repo_root), *set_args(TINY), "--algo", "td3", "--out",
+                          str(out), "--progress", "none"], capture_output=True, text=True)
+    assert cli.returncode == 1, cli.stderr
+    assert busy_text(proc.pid, out) in cli.stderr, cli.stderr
     assert {n: (out / n).read_bytes() for n in before} == before  # the refused wrote nothing
     # Told to go on, the holder finishes; its lock goes with it.
     go.touch()
