@@ -275,8 +275,11 @@ def test_file_size_limit_stops_training_like_a_full_disk(repo_root, reference, t
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
-    env = {**os.environ, "PYTHONPATH": os.path.dirname(os.path.abspath(__file__)),
-           "PYTHONDONTWRITEBYTECODE": "1"}
+    # The tests' helpers and this uavrelay (the venv's, or make test-asan-python's tree).
+    path = [os.path.dirname(os.path.abspath(__file__)),
+            os.path.dirname(os.path.dirname(uavrelay.__file__))]
+    path += [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path), "PYTHONDONTWRITEBYTECODE": "1"}
     done = subprocess.run([sys.executable, "-c", CHILD_TRAIN, str(out), repo_root],
                           preexec_fn=limit_file_size, env=env, capture_output=True, text=True,
                           timeout=300)

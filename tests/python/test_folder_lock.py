@@ -57,7 +57,10 @@ HOLD_LOCK = textwrap.dedent("""
 
 
 def start(script, *args):
-    env = {**os.environ, "PYTHONPATH": TESTS}
+    # The tests' helpers and this uavrelay (the venv's, or make test-asan-python's tree).
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [TESTS, os.path.dirname(os.path.dirname(uavrelay.__file__))]
+        + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])}
     return subprocess.Popen([sys.executable, "-c", script, *map(str, args)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
