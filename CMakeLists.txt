@@ -162,9 +162,10 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/uavrelayConfig.cmake
 if(UAVRELAY_BUILD_PYTHON)
   find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  # Three modules, so that `import uavrelay` loads neither LibTorch nor GDAL
-  # (bindings/module.cpp): _core (the core library), _gdal (its raster file
-  # entry points) and _rl (the agents), the last two imported on first use.
+  # Two modules and a library, so that `import uavrelay` loads neither
+  # LibTorch nor GDAL (bindings/module.cpp): _core (the core library),
+  # libuavrelay_gdal.so (its raster file entry points, which _core loads with
+  # dlopen on first use) and _rl (the agents, imported on first use).
   pybind11_add_module(_core
     bindings/module.cpp
     bindings/error.cpp
@@ -181,18 +182,25 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/config/train_options.cpp
     bindings/env/env.cpp
   )
-  target_link_libraries(_core PRIVATE uavrelay)
   # GDAL stays out of _core's needed libraries: raster_forward.cpp replaces
-  # the only objects that call it.
+  # the only objects that call it. Each module and the library keep their
+  # copy of the core library's symbols to themselves (--exclude-libs), so
+  # that no one's code can bind to another's.
+  target_link_libraries(_core PRIVATE uavrelay ${CMAKE_DL_LIBS})
   target_link_options(_core PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
   target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
 
-  pybind11_add_module(_gdal bindings/terrain/gdal_module.cpp)
-  target_link_libraries(_gdal PRIVATE uavrelay)
-  # Each module keeps its copy of the core library's symbols to itself
-  # (--exclude-libs), so that no module's code can bind to another's.
-  target_link_options(_gdal PRIVATE -Wl,--exclude-libs,ALL)
-  set(UAVRELAY_PY_MODULES _core _gdal)
+  add_library(uavrelay_gdal MODULE bindings/terrain/gdal_entry.cpp)
+  target_link_libraries(uavrelay_gdal PRIVATE uavrelay)
+  target_include_directories(uavrelay_gdal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
+  target_link_options(uavrelay_gdal PRIVATE -Wl,--exclude-libs,ALL)
+  # In a folder of its own (python/uavrelay/lib/, no __init__.py), so that
+  # nothing takes it for a Python module.
+  set_target_properties(uavrelay_gdal PROPERTIES CXX_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay/lib)
+  target_compile_definitions(_core PRIVATE
+    UAVRELAY_GDAL_LIBRARY="lib/$<TARGET_FILE_NAME:uavrelay_gdal>")
+  set(UAVRELAY_PY_MODULES _core)
 
   # The agents (training, trained agents) when uavrelay_rl is built; without
   # it `import uavrelay` still works and uavrelay.train raises an error
@@ -216,7 +224,7 @@ if(UAVRELAY_BUILD_PYTHON)
   set_target_properties(${UAVRELAY_PY_MODULES} PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay)
   # `cmake --build --target uavrelay_python` builds every module setup.py copies.
-  add_custom_target(uavrelay_python DEPENDS ${UAVRELAY_PY_MODULES})
+  add_custom_target(uavrelay_python DEPENDS ${UAVRELAY_PY_MODULES} uavrelay_gdal)
 endif()
 
 # ---- tests and benchmarks --------------------------------------------------

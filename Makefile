@@ -182,7 +182,7 @@ asan-build: deps $(ASAN_BUILD)/CMakeCache.txt
 test-asan: asan-build
 	cd $(ASAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(JOBS)
 
-# The Python tests with the instrumented modules (_core, _gdal, _rl): the package's tree
+# The Python tests with the instrumented modules (_core, _rl, libuavrelay_gdal): the package's tree
 # of .py files and the module are linked into $(ASAN_BUILD)/pyroot (not
 # installed, so the console-script test is deselected); libasan is
 # preloaded into the (uninstrumented) interpreter; no leak checking, since
@@ -193,8 +193,9 @@ test-asan: asan-build
 test-asan-python: asan-build
 	rm -rf $(ASAN_BUILD)/pyroot && mkdir -p $(ASAN_BUILD)/pyroot
 	cp -rs $(abspath python/uavrelay) $(ASAN_BUILD)/pyroot/uavrelay
-	find $(ASAN_BUILD)/pyroot \( -name __pycache__ -o -name '_*.so' \) -prune -exec rm -rf {} +
-	ln -s $(abspath $(ASAN_BUILD))/python/uavrelay/_*.so $(ASAN_BUILD)/pyroot/uavrelay/
+	find $(ASAN_BUILD)/pyroot \( -name __pycache__ -o -name '*.so' \) -prune -exec rm -rf {} +
+	ln -s $(abspath $(ASAN_BUILD))/python/uavrelay/*.so $(abspath $(ASAN_BUILD))/python/uavrelay/lib \
+	  $(ASAN_BUILD)/pyroot/uavrelay/
 	PYTHONPATH=$(abspath $(ASAN_BUILD))/pyroot \
 	  LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so)" \
 	  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

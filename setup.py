@@ -1,4 +1,5 @@
-"""Builds uavrelay._core, _gdal and _rl with CMake (pip install --no-build-isolation .).
+"""Builds uavrelay._core, _rl and libuavrelay_gdal.so with CMake
+(pip install --no-build-isolation .).
 
 The extension is configured and built by the project's CMakeLists.txt; set
 UAVRELAY_BUILD_DIR to reuse an existing CMake build tree (the Makefile does),
@@ -40,17 +41,22 @@ class CMakeBuild(build_ext):
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 2))
         subprocess.check_call(["cmake", "--build", str(build_dir), "--target", "uavrelay_python",
                                "-j", jobs])
-        # The extension name is uavrelay._core; its siblings _gdal and _rl (the
-        # latter only when the agents are built) go into the same folder.
+        # The extension name is uavrelay._core; its sibling _rl (when the agents
+        # are built) go into the same folder, and libuavrelay_gdal.so (raster
+        # files, which _core loads from there) into its lib/ folder.
         target_dir = Path(self.get_ext_fullpath(ext.name)).parent
         target_dir.mkdir(parents=True, exist_ok=True)
-        for module in ("_core", "_gdal", "_rl"):
-            built = list((build_dir / "python" / "uavrelay").glob(f"{module}*.so"))
+        for pattern, required in (("_core*.so", True), ("lib/libuavrelay_gdal.so", True),
+                                  ("_rl*.so", False)):
+            built = list((build_dir / "python" / "uavrelay").glob(pattern))
             if not built:
-                if module == "_rl":
+                if not required:
                     continue
-                raise RuntimeError(f"CMake did not produce {module} in {build_dir}/python/uavrelay")
-            shutil.copy2(built[0], target_dir / built[0].name)
+                raise RuntimeError(
+                    f"CMake did not produce {pattern} in {build_dir}/python/uavrelay")
+            target = target_dir / Path(pattern).parent / built[0].name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(built[0], target)
 
 
 setup(ext_modules=[CMakeExtension("uavrelay._core")], cmdclass={"build_ext": CMakeBuild})

@@ -10,7 +10,8 @@ interpreter's own start-up is not counted):
   uavrelay  `import uavrelay` (uavrelay._core: no LibTorch, no GDAL);
   agents    `import uavrelay` and then uavrelay._rl, the agents (LibTorch),
             as the first uavrelay.train or uavrelay.Agent.load imports it;
-  gdal      `import uavrelay` and then uavrelay._gdal (raster files).
+  gdal      `import uavrelay` and then an 8 x 8 GeoTIFF written
+            (libuavrelay_gdal.so, GDAL).
 
 The cases alternate within every round; the median and the best over the
 rounds are reported, and each `uavrelay` process also reports whether
@@ -41,7 +42,8 @@ CASES = {
     "numpy": "import numpy",
     "uavrelay": "import uavrelay",
     "agents": "import uavrelay; uavrelay._rl_loader.rl()",
-    "gdal": "import uavrelay; import uavrelay._gdal",
+    "gdal": ("import uavrelay, numpy, tempfile; t = uavrelay.Terrain.synthetic(cells=8); "
+             "uavrelay.write_geotiff(tempfile.mkdtemp() + '/m.tif', numpy.zeros((8, 8)), t)"),
 }
 
 
@@ -81,7 +83,7 @@ def render(data: dict) -> str:
             "|---|---:|---:|---|---|"]
     labels = {"numpy": "`import numpy` (the floor)", "uavrelay": "`import uavrelay`",
               "agents": "`import uavrelay`, then the agents (`uavrelay._rl`)",
-              "gdal": "`import uavrelay`, then raster files (`uavrelay._gdal`)"}
+              "gdal": "`import uavrelay`, then an 8 x 8 GeoTIFF written (GDAL)"}
     for name, s in data["cases"].items():
         lo = data["loaded"][name]
         rows.append(f"| {labels[name]} | {s['median_s']:.3f} | {s['best_s']:.3f} | "

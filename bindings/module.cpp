@@ -1,10 +1,10 @@
 // The pybind11 module uavrelay._core. Thin: numpy in, numpy out; all logic
 // lives in the C++ library. Long calls release the GIL.
 //
-// _core holds everything but the agents and the raster files, and loads
-// neither LibTorch nor GDAL: the agents are uavrelay._rl (bindings/rl/
-// module.cpp) and GeoTIFF / DEM access is uavrelay._gdal (bindings/terrain/
-// gdal_module.cpp), each imported on first use (docs/architecture.md,
+// _core holds everything but the agents, and loads neither LibTorch nor
+// GDAL: the agents are uavrelay._rl (bindings/rl/module.cpp), imported on
+// first use, and GeoTIFF / DEM access goes through libuavrelay_gdal.so
+// (bindings/terrain/gdal_entry.cpp), loaded on first use (docs/usage.md,
 // "Python modules").
 #include <pybind11/pybind11.h>
 
@@ -15,7 +15,7 @@
 PYBIND11_MODULE(_core, m) {
   m.doc() =
       "uavrelay C++ core: terrain, radio model, coverage maps, incremental PCA and the "
-      "environment (the agents are uavrelay._rl, raster files uavrelay._gdal)";
+      "environment (the agents are uavrelay._rl)";
   m.attr("__version__") = uavrelay::kVersion;
   uavrelay::bindings::RegisterError(m);
   uavrelay::bindings::RegisterFolderLock(m);

@@ -7,8 +7,8 @@ grids (synthetic, numpy arrays, or rasters through GDAL) and coverage maps
 (training with ``uavrelay.train``, trained agents with ``uavrelay.Agent``)
 are ``uavrelay._rl``. ``import uavrelay`` loads neither LibTorch nor GDAL:
 ``uavrelay._rl`` is imported when an agent, the trainer or a checkpoint is
-first used, and ``uavrelay._gdal`` when a raster file is first read or
-written.
+first used, and GDAL (``lib/libuavrelay_gdal.so``) when a
+raster file is first read or written.
 This package re-exports it and adds plotting and the ``uavrelay`` command
 line.
 

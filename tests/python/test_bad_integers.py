@@ -39,8 +39,7 @@ def _integer_parameters():
                 if m:  # a property setter's value is its "arg1"
                     found.add(qualname if setter else f"{qualname}.{m.group(1)}")
 
-    # _core and the agents' _rl (not _gdal: only _core's raster_forward.cpp calls it, with
-    # the integers Terrain.from_file has already checked).
+    # _core and the agents' _rl.
     members = dict(vars(_core))
     if uavrelay.HAS_RL:
         members.update(vars(_rl))

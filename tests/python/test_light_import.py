@@ -3,7 +3,9 @@
 Each case runs in a fresh interpreter and reads the process's own memory
 map (/proc/self/maps) for the shared libraries it loaded: the environment and
 coverage maps leave LibTorch and GDAL out, a raster file brings in GDAL only,
-and the agents' module (uavrelay._rl) LibTorch.
+and the agents' module (uavrelay._rl) LibTorch. A VectorEnvironment whose
+configuration names a DEM reads it on OpenMP threads (libuavrelay_gdal.so,
+loaded without Python).
 """
 import json
 import os
@@ -65,7 +67,7 @@ def test_a_raster_file_loads_gdal_and_not_libtorch(tmp_path):
         assert np.allclose(np.asarray(back.elevation), cmap, atol=1e-3)
     """)
     assert loaded["gdal"] and not loaded["torch"]
-    assert "uavrelay._gdal" in loaded["modules"] and "uavrelay._rl" not in loaded["modules"]
+    assert "uavrelay._rl" not in loaded["modules"]
 
 
 def test_a_raster_error_keeps_its_type_and_message():
@@ -101,3 +103,24 @@ def test_set_simd_reaches_the_agents_copy_of_the_core_before_and_after_it_loads(
         assert rl().simd_kernel() == best == _core.simd_kernel(), (rl().simd_kernel(), best)
     """)
     assert loaded["torch"]
+
+
+def test_environments_built_on_threads_read_their_dem(tmp_path):
+    """A VectorUavRelayEnv builds its environments on OpenMP threads, each reading the
+    configuration's DEM through libuavrelay_gdal.so; no thread waits on the GIL (a
+    deadlock would end this test at its timeout)."""
+    dem = str(uavrelay.sample_data.write_jacksboro_geotiff(tmp_path / "dem.tif"))
+    loaded = _run(f"""
+        import numpy as np, uavrelay
+        config = {{"env.terrain.source": "file", "env.terrain.dem_path": {dem!r},
+                  "env.area_m": 4000.0, "env.grid.cells": 8, "env.episode.steps": 3,
+                  "env.users.max_spread_m": 2000.0}}
+        venv = uavrelay.VectorUavRelayEnv(config, num_envs=4, num_threads=2)
+        obs, info = venv.reset(seed=0)
+        venv.step(np.zeros((4, venv.single_action_space.shape[0]), dtype=np.float32))
+        one = uavrelay.UavRelayEnv(config)
+        assert np.array_equal(np.asarray(one.terrain.elevation),
+                              np.asarray(uavrelay.Terrain.from_file({dem!r}, size_m=4000.0,
+                                                                    cells=8).elevation))
+    """)
+    assert loaded["gdal"] and not loaded["torch"]
