@@ -42,8 +42,8 @@ CASES = {
     "numpy": "import numpy",
     "uavrelay": "import uavrelay",
     "agents": "import uavrelay; uavrelay._rl_loader.rl()",
-    "gdal": ("import uavrelay, numpy, tempfile; t = uavrelay.Terrain.synthetic(cells=8); "
-             "uavrelay.write_geotiff(tempfile.mkdtemp() + '/m.tif', numpy.zeros((8, 8)), t)"),
+    "gdal": ("import uavrelay, numpy, tempfile; terrain = uavrelay.Terrain.synthetic(cells=8); "
+             "uavrelay.write_geotiff(tempfile.mkdtemp() + '/m.tif', numpy.zeros((8, 8)), terrain)"),
 }
 
 
