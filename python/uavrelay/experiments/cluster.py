@@ -36,6 +36,8 @@ import errno
 import os
 import signal
 
+from .runner import error_text
+
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8786
 DEFAULT_DEATH_TIMEOUT_S = 60.0
@@ -278,7 +280,7 @@ async def _workers(address, nworkers, memory_limit, death_timeout, local_directo
             raise _error(f"host: the workers cannot listen on {host} ({listen.strerror}); "
                          f"give an address of this machine with --host, or leave it out")
         if failed or any(n.worker_address is None for n in nannies):
-            detail = _error_text(failed[0]) if failed else "a worker process did not start"
+            detail = error_text(failed[0]) if failed else "a worker process did not start"
             raise _error(f"scheduler: cannot reach the Dask scheduler at {address} within "
                          f"{death_timeout:g} s ({detail}); start it with `uavrelay scheduler`, "
                          f"or give its address")
@@ -313,11 +315,6 @@ async def _closing(nannies):
 
     while all(n.status == Status.running for n in nannies):
         await asyncio.sleep(0.2)
-
-
-def _error_text(e):
-    text = str(e).strip() or repr(e)
-    return f"{type(e).__name__}: {text}"
 
 
 def serve_workers(scheduler, nworkers=None, memory_limit=None, memory_terminate=None,

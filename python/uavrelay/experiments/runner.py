@@ -39,7 +39,8 @@ def _count(items, noun):
     return f"{len(items)} {noun}{'s' if len(items) != 1 else ''}"
 
 
-def _error_text(e):
+def error_text(e):
+    """``Type: message`` of an exception, as status.json and the commands report it."""
     text = str(e).strip() or repr(e)
     return f"{type(e).__name__}: {text}"
 
@@ -88,7 +89,7 @@ def run_task(task):
         status["warnings"] = [str(w.message) for w in caught]
         status.update(status="done", episodes=int(len(history)))
     except Exception as e:  # reported in the summary; the sweep goes on
-        status["error"] = _error_text(e)
+        status["error"] = error_text(e)
         status["traceback"] = traceback.format_exc(limit=8)
         status["episodes"] = layout.episodes_written(folder)
     status["wall_time_s"] = time.monotonic() - start
@@ -103,7 +104,7 @@ def _write_status(folder, status):
     try:
         layout.write_json_atomic(os.path.join(folder, layout.STATUS_FILE), status)
     except Exception as e:  # uavrelay.Error naming the file and the cause
-        note = f"{layout.STATUS_FILE} not written: {_error_text(e)}"
+        note = f"{layout.STATUS_FILE} not written: {error_text(e)}"
         status["error"] = f"{status['error']}; {note}" if status["error"] else note
         status["status"] = "failed"
 
@@ -438,7 +439,7 @@ def _run_all(client, todo, rows, report):
             try:
                 status = future.result()
             except Exception as e:  # the worker died, or could not run the task
-                status = _lost_run(task, _error_text(e))
+                status = _lost_run(task, error_text(e))
             if status.pop("unwritten", False):
                 status = _lost_run(task, status["error"])
             rows[(task["variant"], task["seed"])] = [
