@@ -2,9 +2,12 @@ cmake_minimum_required(VERSION 3.18)
 project(uavrelay VERSION 0.2.0 LANGUAGES CXX)
 
 # uavrelay: relay-UAV planning with reinforcement learning over real terrain.
-# Targets: uavrelay (core: terrain, radio, coverage; no LibTorch),
-#          _core (pybind11 module), tests, benchmarks, and an installable
-#          CMake package exporting uavrelay::uavrelay.
+# Targets: uavrelay (libuavrelay.so, the core: terrain, radio, coverage, pca,
+#          config, env, replay; no LibTorch, no GDAL), uavrelay_gdal (the
+#          raster plug-in libuavrelay_gdal.so), uavrelay_rl (libuavrelay_rl.so,
+#          the LibTorch agents), the pybind11 modules _core and _rl, tests,
+#          benchmarks, and an installable CMake package exporting
+#          uavrelay::uavrelay and uavrelay::uavrelay_rl.
 
 option(UAVRELAY_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAVRELAY_BUILD_PYTHON "Build the pybind11 module uavrelay._core" ON)
@@ -35,8 +38,14 @@ find_package(LAPACK REQUIRED)
 configure_file(cpp/include/uavrelay/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/uavrelay/version.hpp @ONLY)
 
+# The shared libraries go into the Python package's lib/ folder of the build
+# tree, where the modules find them ($ORIGIN/lib) and the tests too.
+set(UAVRELAY_LIB_OUTPUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay/lib)
+
 # ---- core library ---------------------------------------------------------
-add_library(uavrelay STATIC
+# One shared library under every module, tool and plug-in, so each function
+# of the core has one definition and each process-wide switch one copy.
+add_library(uavrelay SHARED
   cpp/src/error.cpp
   cpp/src/blas.cpp
   cpp/src/io/checksum.cpp
@@ -46,8 +55,8 @@ add_library(uavrelay STATIC
   cpp/src/terrain/terrain.cpp
   cpp/src/terrain/terrain_synthetic.cpp
   cpp/src/terrain/terrain_file.cpp
-  cpp/src/terrain/gdal_support.cpp
   cpp/src/terrain/raster_writer.cpp
+  cpp/src/terrain/raster_backend.cpp
   cpp/src/radio/path_loss.cpp
   cpp/src/radio/diffraction.cpp
   cpp/src/radio/radio.cpp
@@ -86,7 +95,10 @@ target_include_directories(uavrelay PUBLIC
 target_include_directories(uavrelay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(uavrelay
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE GDAL::GDAL yaml-cpp BLAS::BLAS LAPACK::LAPACK)
+  PRIVATE yaml-cpp BLAS::BLAS LAPACK::LAPACK ${CMAKE_DL_LIBS})
+# Unversioned file names (libuavrelay.so): the Python package ships the
+# files its modules name, and the ABI follows the release (version.hpp).
+set_target_properties(uavrelay PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${UAVRELAY_LIB_OUTPUT_DIR})
 # -fno-math-errno: sqrt/log10 inline (the library never reads errno).
 # -ffp-contract=off: no fused multiply-adds behind our back, so the scalar
 # and AVX2 profile walks (cpp/src/radio/profile_walk.hpp) agree bit for bit.
@@ -107,14 +119,34 @@ endif()
 # small products across threads (it made a 64 x 64 x k product 20x slower).
 target_compile_definitions(uavrelay PUBLIC EIGEN_DONT_PARALLELIZE)
 
+# ---- the GDAL raster plug-in ------------------------------------------------
+# libuavrelay_gdal.so implements the core's raster backend
+# (terrain/raster_backend.hpp) on GDAL; the core loads it with dlopen from its
+# own folder on the first raster call, so nothing that never reads a raster
+# loads GDAL (about 280 shared libraries). Only its entry point is exported.
+add_library(uavrelay_gdal MODULE
+  cpp/src/terrain/gdal_backend.cpp
+  cpp/src/terrain/gdal_support.cpp
+  cpp/src/terrain/gdal_terrain_reader.cpp
+  cpp/src/terrain/gdal_raster_writer.cpp
+)
+target_link_libraries(uavrelay_gdal PRIVATE uavrelay GDAL::GDAL)
+target_include_directories(uavrelay_gdal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+target_compile_options(uavrelay_gdal PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(uavrelay_gdal PROPERTIES CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${UAVRELAY_LIB_OUTPUT_DIR}
+  BUILD_WITH_INSTALL_RPATH ON INSTALL_RPATH "$ORIGIN")
+# Targets that read rasters depend on it too (tests/cpp, bench, uavrelay_python).
+install(TARGETS uavrelay_gdal LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
 # ---- agents library (LibTorch) ---------------------------------------------
-# uavrelay_rl: networks, TD3 / TD3-PCA / E-TD3 (cpp/include/uavrelay/rl/).
-# Its public headers never include LibTorch (pimpl), so Torch is PRIVATE
-# (a static library still passes it on to the link). Each LibTorch
-# translation unit takes about a minute to compile: keep them few.
+# uavrelay_rl: networks, TD3 / TD3-PCA / E-TD3 (cpp/include/uavrelay/rl/),
+# libuavrelay_rl.so on top of libuavrelay.so. Its public headers never
+# include LibTorch (pimpl), so Torch is PRIVATE. Each LibTorch translation
+# unit takes about a minute to compile: keep them few.
 if(UAVRELAY_BUILD_RL)
   find_package(Torch REQUIRED)
-  add_library(uavrelay_rl STATIC
+  add_library(uavrelay_rl SHARED
     cpp/src/rl/caching_allocator.cpp
     cpp/src/rl/flat_adam.cpp
     cpp/src/rl/networks.cpp
@@ -131,6 +163,8 @@ if(UAVRELAY_BUILD_RL)
   separate_arguments(UAVRELAY_TORCH_CXX_FLAGS UNIX_COMMAND "${TORCH_CXX_FLAGS}")
   target_compile_options(uavrelay_rl PRIVATE ${UAVRELAY_TORCH_CXX_FLAGS}
                          -Wall -Wextra -fno-math-errno)
+  set_target_properties(uavrelay_rl PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${UAVRELAY_LIB_OUTPUT_DIR} INSTALL_RPATH "$ORIGIN")
   install(TARGETS uavrelay_rl EXPORT uavrelayRlTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -143,6 +177,7 @@ install(TARGETS uavrelay EXPORT uavrelayTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/uavrelay)
 install(DIRECTORY cpp/include/uavrelay DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/uavrelay/version.hpp
@@ -162,16 +197,18 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/uavrelayConfig.cmake
 if(UAVRELAY_BUILD_PYTHON)
   find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  # Two modules and a library, so that `import uavrelay` loads neither
-  # LibTorch nor GDAL (bindings/module.cpp): _core (the core library),
-  # libuavrelay_gdal.so (its raster file entry points, which _core loads with
-  # dlopen on first use) and _rl (the agents, imported on first use).
+  # Two modules over the shared libraries, so that `import uavrelay` loads
+  # neither LibTorch nor GDAL (bindings/module.cpp): _core (libuavrelay.so,
+  # which loads the GDAL plug-in on the first raster call) and _rl (the
+  # agents, libuavrelay_rl.so, imported on first use). Both find the
+  # libraries in the package's lib/ folder ($ORIGIN/lib), in the build tree
+  # as once installed.
   pybind11_add_module(_core
     bindings/module.cpp
     bindings/error.cpp
+    bindings/io/file.cpp
     bindings/io/folder_lock.cpp
     bindings/terrain/terrain.cpp
-    bindings/terrain/raster_forward.cpp
     bindings/radio/radio.cpp
     bindings/coverage/coverage.cpp
     bindings/pca/pca.cpp
@@ -182,24 +219,8 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/config/train_options.cpp
     bindings/env/env.cpp
   )
-  # GDAL stays out of _core's needed libraries: raster_forward.cpp replaces
-  # the only objects that call it. Each module and the library keep their
-  # copy of the core library's symbols to themselves (--exclude-libs), so
-  # that no one's code can bind to another's.
-  target_link_libraries(_core PRIVATE uavrelay ${CMAKE_DL_LIBS})
-  target_link_options(_core PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
+  target_link_libraries(_core PRIVATE uavrelay)
   target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
-
-  add_library(uavrelay_gdal MODULE bindings/terrain/gdal_entry.cpp)
-  target_link_libraries(uavrelay_gdal PRIVATE uavrelay)
-  target_include_directories(uavrelay_gdal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
-  target_link_options(uavrelay_gdal PRIVATE -Wl,--exclude-libs,ALL)
-  # In a folder of its own (python/uavrelay/lib/, no __init__.py), so that
-  # nothing takes it for a Python module.
-  set_target_properties(uavrelay_gdal PROPERTIES CXX_VISIBILITY_PRESET hidden
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay/lib)
-  target_compile_definitions(_core PRIVATE
-    UAVRELAY_GDAL_LIBRARY="lib/$<TARGET_FILE_NAME:uavrelay_gdal>")
   set(UAVRELAY_PY_MODULES _core)
 
   # The agents (training, trained agents) when uavrelay_rl is built; without
@@ -216,14 +237,15 @@ if(UAVRELAY_BUILD_PYTHON)
       bindings/config/train_options.cpp
     )
     target_link_libraries(_rl PRIVATE uavrelay_rl uavrelay)
-    target_link_options(_rl PRIVATE -Wl,--exclude-libs,ALL)
     target_include_directories(_rl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
     target_compile_definitions(_rl PRIVATE UAVRELAY_WITH_RL=1)
     list(APPEND UAVRELAY_PY_MODULES _rl)
   endif()
   set_target_properties(${UAVRELAY_PY_MODULES} PROPERTIES
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay)
-  # `cmake --build --target uavrelay_python` builds every module setup.py copies.
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay
+    BUILD_WITH_INSTALL_RPATH ON INSTALL_RPATH "$ORIGIN/lib")
+  # `cmake --build --target uavrelay_python` builds every module and library
+  # setup.py copies.
   add_custom_target(uavrelay_python DEPENDS ${UAVRELAY_PY_MODULES} uavrelay_gdal)
 endif()
 

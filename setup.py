@@ -1,4 +1,4 @@
-"""Builds uavrelay._core, _rl and libuavrelay_gdal.so with CMake
+"""Builds uavrelay._core, _rl and their shared libraries with CMake
 (pip install --no-build-isolation .).
 
 The extension is configured and built by the project's CMakeLists.txt; set
@@ -42,12 +42,14 @@ class CMakeBuild(build_ext):
         subprocess.check_call(["cmake", "--build", str(build_dir), "--target", "uavrelay_python",
                                "-j", jobs])
         # The extension name is uavrelay._core; its sibling _rl (when the agents
-        # are built) go into the same folder, and libuavrelay_gdal.so (raster
-        # files, which _core loads from there) into its lib/ folder.
+        # are built) goes into the same folder, and the shared libraries they
+        # load from $ORIGIN/lib (libuavrelay.so, libuavrelay_rl.so and the GDAL
+        # plug-in libuavrelay_gdal.so) into its lib/ folder.
         target_dir = Path(self.get_ext_fullpath(ext.name)).parent
         target_dir.mkdir(parents=True, exist_ok=True)
-        for pattern, required in (("_core*.so", True), ("lib/libuavrelay_gdal.so", True),
-                                  ("_rl*.so", False)):
+        for pattern, required in (("_core*.so", True), ("lib/libuavrelay.so", True),
+                                  ("lib/libuavrelay_gdal.so", True), ("_rl*.so", False),
+                                  ("lib/libuavrelay_rl.so", False)):
             built = list((build_dir / "python" / "uavrelay").glob(pattern))
             if not built:
                 if not required:

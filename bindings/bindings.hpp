@@ -21,6 +21,7 @@ namespace uavrelay::bindings {
 pybind11::dict CoverageSummaryDict(const CoverageSummary& summary);
 
 void RegisterError(pybind11::module_& m);
+void RegisterFile(pybind11::module_& m);
 void RegisterFolderLock(pybind11::module_& m);  // after RegisterError (FolderBusyError)
 void RegisterTerrain(pybind11::module_& m);
 void RegisterRadio(pybind11::module_& m);

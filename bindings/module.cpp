@@ -2,14 +2,18 @@
 // lives in the C++ library. Long calls release the GIL.
 //
 // _core holds everything but the agents, and loads neither LibTorch nor
-// GDAL: the agents are uavrelay._rl (bindings/rl/module.cpp), imported on
-// first use, and GeoTIFF / DEM access goes through libuavrelay_gdal.so
-// (bindings/terrain/gdal_entry.cpp), loaded on first use (docs/usage.md,
-// "Python modules").
+// GDAL: it links libuavrelay.so, which loads the GDAL raster plug-in
+// libuavrelay_gdal.so on the first raster call (terrain/raster_backend.hpp);
+// the agents are uavrelay._rl (bindings/rl/module.cpp), imported on first
+// use (docs/usage.md, "Python modules").
 #include <pybind11/pybind11.h>
+
+#include <cstdint>
 
 #include "bindings.hpp"
 #include "uavrelay/rl/trainer.hpp"
+#include "uavrelay/simd.hpp"
+#include "uavrelay/terrain/raster_backend.hpp"
 #include "uavrelay/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
@@ -18,6 +22,7 @@ PYBIND11_MODULE(_core, m) {
       "environment (the agents are uavrelay._rl)";
   m.attr("__version__") = uavrelay::kVersion;
   uavrelay::bindings::RegisterError(m);
+  uavrelay::bindings::RegisterFile(m);
   uavrelay::bindings::RegisterFolderLock(m);
   uavrelay::bindings::RegisterTerrain(m);
   uavrelay::bindings::RegisterRadio(m);
@@ -33,6 +38,17 @@ PYBIND11_MODULE(_core, m) {
   m.attr("CHECKPOINT_FILE") = uavrelay::rl::kCheckpointFile;
   m.attr("EPISODES_FILE") = uavrelay::rl::kEpisodesFile;
   m.attr("RUN_FILE") = uavrelay::rl::kRunFile;
+  m.def(
+      "_core_symbol_address",
+      [] { return reinterpret_cast<std::uintptr_t>(&uavrelay::SimdEnabled); },
+      "The address of a core function (uavrelay::SimdEnabled) as this module sees it.");
+  m.def(
+      "raster_plugin_path", [] { return uavrelay::RasterPluginPath(); },
+      "Where the GDAL raster plug-in is loaded from: $UAVRELAY_RASTER_PLUGIN, else "
+      "libuavrelay_gdal.so beside libuavrelay.so.");
+  m.def(
+      "raster_plugin_loaded", [] { return uavrelay::RasterPluginLoaded(); },
+      "Whether this process has loaded the raster plug-in (on the first raster call).");
 #ifdef UAVRELAY_WITH_RL
   m.attr("has_rl") = true;  // uavrelay._rl was built beside this module
 #else

@@ -1,13 +1,15 @@
-// The pybind11 module uavrelay._rl: the agents (uavrelay_rl, LibTorch) from
-// Python. Importing it loads LibTorch, so uavrelay imports it on first use of
-// the trainer, a trained agent or a checkpoint (python/uavrelay/_lazy.py).
+// The pybind11 module uavrelay._rl: the agents (libuavrelay_rl.so, LibTorch)
+// from Python. Importing it loads LibTorch, so uavrelay imports it on first
+// use of the trainer, a trained agent or a checkpoint
+// (python/uavrelay/_rl_loader.py).
 //
-// It links its own copy of the core library, so the core's process-wide
-// switches live twice: set_simd (the coverage kernels of the environments the
-// trainer builds) is applied to both by uavrelay.set_simd. The types it takes
-// and returns (Config, Terrain, uavrelay.Error, TrainingError) are the ones
+// It shares libuavrelay.so with uavrelay._core: one copy of the core and of
+// its process-wide switches (set_simd), and the types it takes and returns
+// (Config, Terrain, uavrelay.Error, TrainingError) are the ones
 // uavrelay._core registers, which it imports first.
 #include <pybind11/pybind11.h>
+
+#include <cstdint>
 
 #include "bindings.hpp"
 #include "uavrelay/simd.hpp"
@@ -21,14 +23,8 @@ PYBIND11_MODULE(_rl, m) {
   uavrelay::bindings::RegisterTrainer(m);
   uavrelay::bindings::RegisterTrainedAgent(m);
   m.def(
-      "set_simd",
-      [](bool enabled) {
-        const bool before = uavrelay::SimdEnabled();
-        uavrelay::SetSimdEnabled(enabled);
-        return before;
-      },
-      py::arg("enabled"), "uavrelay.set_simd for this module's copy of the core.");
-  m.def(
-      "simd_kernel", [] { return std::string(uavrelay::SimdKernel()); },
-      "The coverage kernel this module's environments use.");
+      "_core_symbol_address",
+      [] { return reinterpret_cast<std::uintptr_t>(&uavrelay::SimdEnabled); },
+      "The address of a core function (uavrelay::SimdEnabled) as this module sees it: equal to "
+      "uavrelay._core._core_symbol_address() when both use one libuavrelay.so.");
 }

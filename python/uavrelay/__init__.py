@@ -48,13 +48,13 @@ from ._core import (  # noqa: F401
     pca_variance_curve,
     reconstruction_mae_db,
     terrain_defaults,
+    set_simd,
     simd_available,
     simd_kernel,
     terrain_profile,
     write_geotiff,
 )
 
-from ._rl_loader import set_simd  # noqa: E402  (also switches uavrelay._rl's copy)
 from .env import (  # noqa: E402
     BASELINE_POLICIES,
     UavRelayEnv,

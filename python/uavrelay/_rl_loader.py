@@ -3,12 +3,9 @@
 ``uavrelay._rl`` links LibTorch, whose loading costs about 0.5 s, so
 ``import uavrelay`` does not import it: the environment, coverage maps and
 PCA never need it. ``rl()`` imports it when a trainer, a trained agent or a
-checkpoint is first used (uavrelay.training, uavrelay.agent).
-
-_rl carries its own copy of the core library (bindings/rl/module.cpp), so the
-core's one process-wide switch that Python sets, the coverage kernels
-(``set_simd``), is applied to both copies: at once to a loaded _rl, and on
-import to one loaded later.
+checkpoint is first used (uavrelay.training, uavrelay.agent). It shares
+libuavrelay.so with ``uavrelay._core``, so the core's process-wide switches
+(``set_simd``) are set once, through ``_core``, for both.
 """
 from __future__ import annotations
 
@@ -17,8 +14,6 @@ import sys
 from . import _core
 
 _MODULE = "uavrelay._rl"
-# The last set_simd(enabled) of this process, for an _rl imported after it.
-_simd_setting = None
 
 
 def require_rl():
@@ -35,23 +30,9 @@ def rl():
     if module is None:
         require_rl()
         from . import _rl as module
-        if _simd_setting is not None:
-            module.set_simd(_simd_setting)
     return module
 
 
 def loaded():
     """Whether ``uavrelay._rl`` (and so LibTorch) is loaded in this process."""
     return _MODULE in sys.modules
-
-
-def set_simd(enabled):
-    global _simd_setting
-    before = _core.set_simd(enabled)
-    _simd_setting = bool(enabled)
-    if loaded():
-        sys.modules[_MODULE].set_simd(_simd_setting)
-    return before
-
-
-set_simd.__doc__ = _core.set_simd.__doc__

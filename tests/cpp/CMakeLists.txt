@@ -14,6 +14,7 @@ set(UAVRELAY_CORE_TESTS
   terrain/terrain_file_test
   terrain/terrain_file_forest_test
   terrain/raster_writer_test
+  terrain/raster_backend_test
   terrain/terrain_bad_input_test
   coverage/coverage_test
   coverage/simd_test
@@ -50,6 +51,11 @@ foreach(path ${UAVRELAY_CORE_TESTS})
   target_compile_definitions(${name} PRIVATE UAVRELAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# The core loads the GDAL raster plug-in (libuavrelay_gdal.so) beside it.
+foreach(path ${UAVRELAY_CORE_TESTS})
+  get_filename_component(name ${path} NAME)
+  add_dependencies(${name} uavrelay_gdal)
+endforeach()
 
 # The agents (uavrelay_rl, LibTorch). networks_test is the one test that
 # includes LibTorch (autograd reference), caching_allocator_test includes
@@ -82,6 +88,7 @@ foreach(h fuzz_config fuzz_terrain_file fuzz_pca_state fuzz_checkpoint)
   target_link_libraries(${h}_replay PRIVATE uavrelay GDAL::GDAL)
   target_include_directories(${h}_replay PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src ${UAVRELAY_FUZZ_DIR})
   add_test(NAME ${h}_corpus COMMAND ${h}_replay ${UAVRELAY_FUZZ_DIR}/corpus/${h})
+  add_dependencies(${h}_replay uavrelay_gdal)
 endforeach()
 target_sources(fuzz_checkpoint_replay PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src/rl/checkpoint.cpp)
 if(TARGET uavrelay_rl)

@@ -89,25 +89,9 @@ def test_a_checkpoint_loads_libtorch():
     assert loaded["torch"] and "uavrelay._rl" in loaded["modules"]
 
 
-@pytest.mark.skipif(not (uavrelay.HAS_RL and uavrelay.simd_available()),
-                    reason="needs the agents and a vectorised coverage kernel")
-def test_set_simd_reaches_the_agents_copy_of_the_core_before_and_after_it_loads():
-    loaded = _run("""
-        import uavrelay
-        from uavrelay import _core
-        from uavrelay._rl_loader import rl
-        best = _core.simd_kernel()
-        uavrelay.set_simd(False)
-        assert rl().simd_kernel() == "scalar", rl().simd_kernel()
-        assert uavrelay.set_simd(True) is False
-        assert rl().simd_kernel() == best == _core.simd_kernel(), (rl().simd_kernel(), best)
-    """)
-    assert loaded["torch"]
-
-
 def test_environments_built_on_threads_read_their_dem(tmp_path):
     """A VectorUavRelayEnv builds its environments on OpenMP threads, each reading the
-    configuration's DEM through libuavrelay_gdal.so; no thread waits on the GIL (a
+    configuration's DEM through the GDAL plug-in libuavrelay_gdal.so; no thread waits on the GIL (a
     deadlock would end this test at its timeout)."""
     dem = str(uavrelay.sample_data.write_jacksboro_geotiff(tmp_path / "dem.tif"))
     loaded = _run(f"""

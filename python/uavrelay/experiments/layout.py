@@ -31,9 +31,13 @@ from __future__ import annotations
 
 import datetime
 import difflib
-import errno
 import json
 import os
+
+# The library's one atomic writer (cpp/include/uavrelay/io/file.hpp): a
+# temporary file in the same folder, fsync'ed and renamed over the path;
+# uavrelay.Error "<path>: cannot write: No space left on device" on a full disk.
+from .._core import write_file_atomic
 
 FORMAT = "uavrelay-experiment"
 FORMAT_VERSION = 1
@@ -162,69 +166,6 @@ def run_dir(out, variant, seed):
 
 def now_iso():
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-
-
-def _write_error(path, what, e):
-    from .._core import Error
-
-    cause = e.strerror or str(e)
-    return Error(f"{os.fspath(path)}: {what}: {cause}")
-
-
-def write_file_atomic(path, data):
-    """Write ``data`` (bytes or str, UTF-8) to ``path`` so that the old file stays whole on failure.
-
-    A new temporary file in the same folder (``.<name>.<random>.tmp``, mode
-    0666 minus the umask), written in a loop, fsync'ed, closed, then
-    os.replace'd over ``path``; the temporary file is removed on any
-    failure. A full disk (ENOSPC), an I/O error (EIO) or a file-size limit
-    (EFBIG), at write, fsync or close, raises uavrelay.Error
-    ``"<path>: cannot write: No space left on device"``: Python's own
-    OSError from inside a file object does not name the file.
-    """
-    path = os.fspath(path)
-    if isinstance(data, str):
-        data = data.encode("utf-8")
-    folder = os.path.dirname(os.path.abspath(path))
-    name = os.path.basename(path)
-    fd = None
-    for _ in range(100):
-        tmp = os.path.join(folder, f".{name}.{os.urandom(6).hex()}.tmp")
-        try:
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666)
-            break
-        except FileExistsError:
-            continue
-        except OSError as e:
-            raise _write_error(path, f"cannot create a temporary file in {folder}", e) from None
-    if fd is None:
-        raise _write_error(path, f"cannot create a temporary file in {folder}",
-                           OSError(0, "100 names were taken"))
-    stage = "cannot write"
-    try:
-        view = memoryview(data)
-        while view:
-            n = os.write(fd, view)
-            if n == 0:
-                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))  # no progress
-            view = view[n:]
-        stage = "cannot flush to disk (fsync)"
-        os.fsync(fd)
-        stage = "cannot close"
-        fd, closing = None, fd
-        os.close(closing)
-        stage = f"cannot rename {tmp} into place"
-        os.replace(tmp, path)
-    except BaseException as e:  # KeyboardInterrupt too: no temporary file is left
-        if fd is not None:
-            os.close(fd)
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(e, OSError):
-            raise _write_error(path, stage, e) from None
-        raise
 
 
 def write_json_atomic(path, doc):
