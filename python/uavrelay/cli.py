@@ -284,9 +284,9 @@ def cmd_rollout(args) -> int:
             w.writerows(rows)
         print(f"wrote {Path(args.out).resolve()}")
     if args.render:
-        from .plotting import _pyplot
+        from .plotting import pyplot
 
-        _pyplot().imsave(args.render, env.render())
+        pyplot().imsave(args.render, env.render())
         print(f"wrote {Path(args.render).resolve()}")
     return 0
 

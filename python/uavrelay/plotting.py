@@ -4,7 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot, on the Agg backend unless an inline backend is active
+    (so figures render without a display)."""
     import matplotlib
 
     if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
@@ -71,7 +73,7 @@ def plot_coverage(ax, terrain, map_dbm, uav_xyz=None, bs_xy=None, users_xy=None,
 def save_coverage_png(path, terrain, map_dbm, uav_xyz=None, bs_xy=None, users_xy=None,
                       title=None, dpi=120):
     """Write a PNG of the coverage map over terrain with markers and a colour bar."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 6.0))
     try:
         image = plot_coverage(ax, terrain, map_dbm, uav_xyz=uav_xyz, bs_xy=bs_xy,
@@ -88,7 +90,7 @@ def render_env_rgb(env, width_px=640, height_px=560):
     """An RGB array (H, W, 3) of the environment's current state: coverage map
     over terrain, BS, users, UAVs, the UAV-user links (coloured by received
     power) and the dashed backhaul links to the BS."""
-    plt = _pyplot()
+    plt = pyplot()
     info = env._last_info
     scenario = info["scenario"]
     uavs = np.asarray(scenario["uavs"], dtype=float)

@@ -20,9 +20,9 @@ import numpy as np
 
 from . import _core
 from ._rl_loader import require_rl, rl
+from ._validate import PROGRESS_MODES, check_int, progress_mode  # noqa: F401 (PROGRESS_MODES)
 
 ALGORITHMS = tuple(_core.agent_algorithms())
-PROGRESS_MODES = ("auto", "bar", "lines", "none")
 # Columns of the history that hold counts (int64 in the DataFrame, as
 # pandas.read_csv reads them from episodes.csv).
 INT_COLUMNS = ("episode", "steps", "updates", "total_steps")
@@ -44,25 +44,6 @@ def episode_columns():
     """The columns of episodes.csv and of train()'s DataFrame, in order."""
     require_rl()
     return list(rl().episode_csv_columns())
-
-
-def _check_int(name, value, minimum, allow_none=True):
-    if value is None and allow_none:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _progress_mode(progress):
-    if progress is True:
-        return "auto"
-    if progress is False or progress is None:
-        return "none"
-    if isinstance(progress, str) and progress in PROGRESS_MODES:
-        return progress
-    raise ValueError(f"progress: must be True, False or one of {', '.join(PROGRESS_MODES)}, "
-                     f"got {progress!r}")
 
 
 def _config(config, overrides):
@@ -147,14 +128,14 @@ def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, prog
     """The ``_rl.Trainer`` of a run, built but not run (train() runs it)."""
     require_rl()
     _check_algo(algo)
-    seed = _check_int("seed", seed, 0)
-    episodes = _check_int("episodes", episodes, 1)
+    seed = check_int("seed", seed, 0, allow_none=True)
+    episodes = check_int("episodes", episodes, 1, allow_none=True)
     out = "" if out is None else os.fspath(out)
     if resume and not out:
         raise ValueError("resume: needs out, the run folder to continue")
     cfg = _config(config, overrides)
     trainer = rl().Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
-                           resume=bool(resume), progress=_progress_mode(progress),
+                           resume=bool(resume), progress=progress_mode(progress),
                            on_episode=callback)
     for note in trainer.warnings:  # a stale lock of the run folder taken over
         warnings.warn(note, FolderLockWarning, stacklevel=3)

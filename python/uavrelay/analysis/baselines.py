@@ -22,7 +22,8 @@ import numpy as np
 
 from .. import _core
 from .compare import bootstrap_ratio
-from .runs import _check_columns, _check_positive_int, list_runs
+from .._validate import check_columns, check_int
+from .runs import list_runs
 
 BASELINES_FILE = "baselines.json"
 
@@ -49,7 +50,7 @@ def run_baselines(path, episodes=1, cache=True):
     """
     import pandas as pd
 
-    episodes = _check_positive_int("episodes", episodes)
+    episodes = check_int("episodes", episodes)
     root = Path(path)
     store = root / BASELINES_FILE
     known = {}
@@ -106,8 +107,8 @@ def oracle_convergence(df, baselines, fraction=0.9, window=3):
     """
     import pandas as pd
 
-    _check_columns(df, "variant", "seed", "episode", "eval_return")
-    window = _check_positive_int("window", window)
+    check_columns(df, "variant", "seed", "episode", "eval_return")
+    window = check_int("window", window)
     if not 0 < fraction <= 1.5:
         raise ValueError(f"fraction: must be in (0, 1.5], got {fraction}")
     flight = {(r.variant, int(r.seed)): r.oracle_flight for r in baselines.itertuples()}

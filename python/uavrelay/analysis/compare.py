@@ -12,14 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from .. import _core
+from .._validate import check_columns, check_confidence, check_int
+from ..experiments import layout
 from .runs import (
     ABLATIONS,
     REFERENCE,
     RUNS_DIR,
-    _check_columns,
-    _check_confidence,
-    _check_positive_int,
-    _read_status,
     episodes_to_convergence,
     list_runs,
     t_interval,
@@ -93,8 +91,8 @@ def convergence_ratio(df, numerator="td3", denominator="etd3", n_boot=10000, see
     converge: the true ratio is at least this), "upper" (only denominator
     runs did not), "none" (both: the number says nothing).
     """
-    confidence = _check_confidence(confidence)
-    n_boot = _check_positive_int("n_boot", n_boot, 100)
+    confidence = check_confidence(confidence)
+    n_boot = check_int("n_boot", n_boot, 100)
     if not_converged not in ("length", "drop"):
         raise ValueError(f"not_converged: must be 'length' or 'drop', got {not_converged!r}")
     runs = episodes_to_convergence(df, per="run", **convergence)
@@ -127,8 +125,8 @@ def final_reward(df, column="return", last=10, per="run", confidence=0.95):
     """
     import pandas as pd
 
-    _check_columns(df, "variant", "seed", "episode", column)
-    last = _check_positive_int("last", last)
+    check_columns(df, "variant", "seed", "episode", column)
+    last = check_int("last", last)
     if per not in ("run", "variant"):
         raise ValueError(f"per: must be 'run' or 'variant', got {per!r}")
     rows = []
@@ -149,7 +147,7 @@ def final_reward(df, column="return", last=10, per="run", confidence=0.95):
     runs.attrs.update({"column": column, "last": last})
     if per == "run":
         return runs
-    confidence = _check_confidence(confidence)
+    confidence = check_confidence(confidence)
     out = []
     for variant, g in runs.groupby("variant", sort=True):
         m, lo, hi = t_interval(g["final"], confidence)
@@ -177,7 +175,7 @@ def ablation_table(df, reference=REFERENCE, n_boot=2000, seed=0, confidence=0.95
     """
     import pandas as pd
 
-    confidence = _check_confidence(confidence)
+    confidence = check_confidence(confidence)
     runs = episodes_to_convergence(df, per="run", **convergence)
     finals = final_reward(df, last=last)
     variants = sorted(set(runs["variant"]))
@@ -226,9 +224,9 @@ def oracle_fraction(path, variant, seed, episodes=10):
     """
     from ..agent import Agent
 
-    episodes = _check_positive_int("episodes", episodes)
+    episodes = check_int("episodes", episodes)
     folder = Path(path) / RUNS_DIR / str(variant) / f"seed-{int(seed)}"
-    status = _read_status(folder) if folder.is_dir() else None
+    status = layout.read_status(folder) if folder.is_dir() else None
     if not status or status.get("status") != "done":
         state = "missing" if not folder.is_dir() else (status or {}).get("status", "unfinished")
         raise _core.Error(f"{folder}: not a finished run ({state})")

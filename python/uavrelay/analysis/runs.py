@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _core
+from .._validate import check_columns, check_confidence, check_int
 from ..experiments import layout
 
 EXPERIMENT_FILE = layout.EXPERIMENT_FILE
@@ -167,25 +168,6 @@ def load_experiment(path):
 
 
 # -- statistics ---------------------------------------------------------------------------
-def _check_columns(df, *names):
-    missing = [n for n in names if n not in df.columns]
-    if missing:
-        raise ValueError(f"df: missing column(s) {missing}; expected the DataFrame of "
-                         f"load_experiment() (columns variant, seed, episode, ...)")
-
-
-def _check_positive_int(name, value, minimum=1):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _check_confidence(confidence):
-    if not (isinstance(confidence, (float, int)) and 0 < confidence < 1):
-        raise ValueError(f"confidence: must be in (0, 1), got {confidence!r}")
-    return float(confidence)
-
-
 def t_interval(values, confidence=0.95):
     """(mean, lower, upper) of the Student t interval of the mean of ``values``.
 
@@ -224,9 +206,9 @@ def learning_curves(df, column="return", smooth=1, confidence=0.95):
     """
     import pandas as pd
 
-    _check_columns(df, "variant", "seed", "episode", column)
-    smooth = _check_positive_int("smooth", smooth)
-    confidence = _check_confidence(confidence)
+    check_columns(df, "variant", "seed", "episode", column)
+    smooth = check_int("smooth", smooth)
+    confidence = check_confidence(confidence)
     d = df.sort_values(["variant", "seed", "episode"])[["variant", "seed", "episode", column]]
     d = d.assign(value=d.groupby(["variant", "seed"], sort=False)[column].transform(
         lambda s: s.rolling(smooth, min_periods=1).mean()))
@@ -291,10 +273,10 @@ def episodes_to_convergence(df, column="return", window=10, tolerance=0.05,
     """
     import pandas as pd
 
-    _check_columns(df, "variant", "seed", "episode", column)
+    check_columns(df, "variant", "seed", "episode", column)
     if per not in ("run", "variant"):
         raise ValueError(f"per: must be 'run' or 'variant', got {per!r}")
-    window = _check_positive_int("window", window)
+    window = check_int("window", window)
     if not 0 < plateau_fraction < 1:
         raise ValueError(f"plateau_fraction: must be in (0, 1), got {plateau_fraction!r}")
     if not tolerance > 0:
@@ -319,7 +301,7 @@ def episodes_to_convergence(df, column="return", window=10, tolerance=0.05,
     out = []
     for variant, g in runs.groupby("variant", sort=True):
         conv = g.loc[g["converged"], "convergence_episode"].to_numpy()
-        mean, lo, hi = t_interval(conv, _check_confidence(confidence))
+        mean, lo, hi = t_interval(conv, check_confidence(confidence))
         censored = np.where(g["converged"], g["convergence_episode"], g["episodes"])
         out.append({"variant": variant, "algorithm": g["algorithm"].iloc[0], "runs": len(g),
                     "converged": int(g["converged"].sum()), "mean": mean,

@@ -202,15 +202,15 @@ def serve_scheduler(host=DEFAULT_HOST, port=DEFAULT_PORT, dashboard_address=None
     Errors: ValueError for bad arguments, uavrelay.Error when the address
     cannot be listened on (a port in use, a host not of this machine).
     """
-    from ..training import _check_int
+    from .._validate import check_int
 
     if not isinstance(host, str) or not host.strip():
         raise ValueError(f"host: expected an interface address like 127.0.0.1 or 0.0.0.0, "
                          f"got {host!r}")
-    port = _check_int("port", port, 0, allow_none=False)
+    port = check_int("port", port, 0)
     if port > 65535:
         raise ValueError(f"port: must be in 0-65535, got {port}")
-    allowed_failures = _check_int("allowed_failures", allowed_failures, 0, allow_none=False)
+    allowed_failures = check_int("allowed_failures", allowed_failures, 0)
     if ready is None:
         def ready(scheduler):
             _print(f"uavrelay scheduler: listening on {scheduler.address}")
@@ -346,10 +346,10 @@ def serve_workers(scheduler, nworkers=None, memory_limit=None, memory_terminate=
     cannot be reached within death_timeout.
     """
     from ..machine import nproc
-    from ..training import _check_int
+    from .._validate import check_int
 
     address = parse_address(scheduler)
-    nworkers = _check_int("nworkers", nworkers, 1)
+    nworkers = check_int("nworkers", nworkers, 1, allow_none=True)
     if nworkers is None:
         nworkers = nproc()
     limit = resolve_memory_limit(memory_limit, nworkers)

@@ -21,7 +21,8 @@ import warnings
 
 from . import layout
 from . import reuse as experiment_reuse
-from ..training import ALGORITHMS, PROGRESS_MODES, _progress_mode  # noqa: F401 (re-exported)
+from .._validate import PROGRESS_MODES, check_int, progress_mode  # noqa: F401 (PROGRESS_MODES)
+from ..training import ALGORITHMS
 from ..training import FolderLockWarning
 
 LOCK_FILE = ".lock"  # uavrelay._core.LOCK_FILE (io/folder_lock.hpp)
@@ -372,13 +373,13 @@ def _check_arguments(algos, seeds, episodes, progress, out, workers, scheduler):
     (variants, seeds, episodes or None, progress mode, out as an absolute
     path, workers or None with a scheduler)."""
     from ..machine import nproc
-    from ..training import _check_int, require_rl
+    from ..training import require_rl
 
     require_rl()
     variants = layout.parse_variants(algos)
     seeds = layout.parse_seeds(seeds)
-    episodes = _check_int("episodes", episodes, 1)
-    mode = _progress_mode(progress)
+    episodes = check_int("episodes", episodes, 1, allow_none=True)
+    mode = progress_mode(progress)
     if out is None:
         raise ValueError("out: the experiment folder is required, e.g. out='results/quick'")
     out = os.path.abspath(os.fspath(out))
@@ -389,7 +390,7 @@ def _check_arguments(algos, seeds, episodes, progress, out, workers, scheduler):
         raise ValueError(f"scheduler: expected an address like tcp://HOST:PORT, "
                          f"got {scheduler!r}")
     if scheduler is None:
-        workers = _check_int("workers", workers, 1)
+        workers = check_int("workers", workers, 1, allow_none=True)
         if workers is None:
             workers = nproc()
     return variants, seeds, episodes, mode, out, workers

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..plotting import _pyplot, plot_coverage
+from ..plotting import plot_coverage, pyplot
 
 # The paper's Fig. 3 marks: (fraction of features, cumulative explained variance).
 PAPER_VARIANCE_MARKS = ((0.07, 0.96), (0.11, 0.98), (0.22, 0.995))
@@ -37,7 +37,7 @@ def plot_learning_curves(curves, path, convergence=None, title=None, variants=No
     {"random" | "hover" | "oracle_flight": mean return}, drawn as labelled
     horizontal lines.
     """
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8.0, 5.0))
     try:
         names = variant_order(variants or curves["variant"].unique())
@@ -75,7 +75,7 @@ def plot_learning_curves(curves, path, convergence=None, title=None, variants=No
 
 def plot_pca_variance(curve, path, title=None):
     """Cumulative explained variance against the fraction of features (Fig. 3)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 4.5))
     try:
         f, v = np.asarray(curve["fraction"]), np.asarray(curve["cumulative_variance"])
@@ -104,7 +104,7 @@ def plot_pca_variance(curve, path, title=None):
 def plot_reconstruction_mae(components, mae_mean, mae_std, path, chosen=None, n_features=None,
                             title=None):
     """Held-out reconstruction MAE (dB) against the number of components (Fig. 5)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 4.5))
     try:
         k = np.asarray(components)
@@ -133,7 +133,7 @@ def plot_learned_path(terrain, map_dbm, path_xyz, bs_xyz, users_xyz, out, oracle
                       title=None):
     """Coverage map over terrain with BS, users, the relay's path (start o, end ^)
     and, when given, the oracle's position (*)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 6.0))
     try:
         p = np.asarray(path_xyz, dtype=float)  # (steps + 1, uavs, 3)
