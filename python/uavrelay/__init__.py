@@ -22,6 +22,7 @@ Quick start::
 
     history = uavrelay.train("configs/quick.yaml", algo="etd3", out="runs/quick")
     agent = uavrelay.Agent.load("runs/quick")
+    uavrelay.evaluate("runs/quick", episodes=10)["summary"]   # against the oracle
 """
 from ._core import (  # noqa: F401
     Config,
@@ -66,9 +67,11 @@ from .env import (  # noqa: E402
 # build with UAVRELAY_BUILD_RL=OFF) the names exist and raise uavrelay.Error.
 from .training import (  # noqa: E402
     ALGORITHMS,
+    RunFolderError,
     TrainingError,
     agent_defaults,
     agent_options,
+    check_run_folder,
     checkpoint_info,
     episode_columns,
     read_history,
@@ -76,6 +79,7 @@ from .training import (  # noqa: E402
     train_options,
 )
 from .agent import Agent  # noqa: E402
+from .evaluation import evaluate  # noqa: E402
 from . import _core as _core_module  # noqa: E402
 
 # Whether this build has the agents (CMake option UAVRELAY_BUILD_RL).
@@ -98,6 +102,7 @@ __all__ = [
     "OBSERVATION_MODES",
     "NotFittedError",
     "RadioModel",
+    "RunFolderError",
     "Terrain",
     "TrainingError",
     "DIFFRACTION_METHODS",
@@ -110,6 +115,7 @@ __all__ = [
     "blas_core",
     "agent_options",
     "channel_gain_db",
+    "check_run_folder",
     "checkpoint_info",
     "coverage_defaults",
     "coverage_map",
@@ -119,6 +125,7 @@ __all__ = [
     "coverage_summary",
     "default_config",
     "episode_columns",
+    "evaluate",
     "load_config",
     "knife_edge_loss_db",
     "path_loss_db",

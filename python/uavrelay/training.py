@@ -40,6 +40,55 @@ class FolderLockWarning(UserWarning):
     releasing it (killed, crashed), was taken over."""
 
 
+class RunFolderError(ValueError):
+    """A run folder that cannot take the run asked for (check_run_folder).
+
+    ``kind`` says why: "no_checkpoint" (resume, but the folder holds no
+    checkpoint), "holds_run" (a new run, but the folder holds one) or
+    "not_a_directory"; ``path`` is the folder and ``field`` the argument at
+    fault ("resume" or "out")."""
+
+    def __init__(self, kind, path, field, message):
+        super().__init__(message)
+        self.kind, self.path, self.field = kind, path, field
+
+
+def check_run_folder(out, resume=False, command="uavrelay.check_run_folder"):
+    """Check before training that the run folder ``out`` can take the run.
+
+    First another writer: when ``out`` is a folder its lock is taken and
+    released at once (uavrelay.FolderBusyError naming the holder's host and
+    pid; a lock left by a killed process is taken over with a
+    FolderLockWarning; ``command`` is what the lock file records meanwhile).
+    Then the folder's content: RunFolderError (a ValueError) when
+    ``resume`` is set and ``out`` holds no checkpoint.bin, when it is not
+    set and ``out`` holds one, or when ``out`` exists and is not a folder.
+    Returns ``out`` as a Path. train() makes the same checks while it holds
+    the lock; this one lets a caller refuse before building the
+    configuration and the agent (``uavrelay train`` does).
+    """
+    from pathlib import Path
+
+    out = Path(out)
+    checkpoint = out / CHECKPOINT_FILE
+    if out.is_dir():
+        with _core.FolderLock(out, command=command) as probe:
+            if probe.taken_over:
+                warnings.warn(probe.taken_over_message, FolderLockWarning, stacklevel=2)
+    if resume and not checkpoint.exists():
+        raise RunFolderError("no_checkpoint", out, "resume",
+                             f"resume: '{out}' holds no {CHECKPOINT_FILE} to continue; "
+                             f"call with resume=False to start a new run")
+    if not resume and checkpoint.exists():
+        raise RunFolderError("holds_run", out, "out",
+                             f"out: '{out}' already holds a run ({CHECKPOINT_FILE}); "
+                             f"pass resume=True to continue it, or choose another out")
+    if out.exists() and not out.is_dir():
+        raise RunFolderError("not_a_directory", out, "out",
+                             f"out: '{out}' exists and is not a directory")
+    return out
+
+
 def episode_columns():
     """The columns of episodes.csv and of train()'s DataFrame, in order."""
     require_rl()

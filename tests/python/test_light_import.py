@@ -51,7 +51,7 @@ def test_the_environment_and_coverage_maps_load_neither_libtorch_nor_gdal():
         assert issubclass(uavrelay.TrainingError, uavrelay.Error)
     """)
     assert loaded == {"torch": False, "gdal": False,
-                      "modules": ["uavrelay._core", "uavrelay._rl_loader"]}
+                      "modules": ["uavrelay._core", "uavrelay._rl_loader", "uavrelay._validate"]}
 
 
 def test_a_raster_file_loads_gdal_and_not_libtorch(tmp_path):

@@ -6,9 +6,12 @@
 ``layout`` is the experiment folder (variants, seeds, experiment.json, run
 folders, status.json) and holds no Dask: the analysis reads it too.
 ``reuse`` takes over finished runs of other folders instead of training them
-again. ``runner`` runs the sweep on Dask distributed. docs/experiments.md.
+again. ``runner`` runs the sweep on Dask distributed. ``protocol`` reads a
+protocol file (a sweep and its report stated in YAML, configs/protocols/)
+and runs it. docs/experiments.md.
 """
 from . import layout, reuse  # noqa: F401
+from .protocol import Protocol, load_protocol, run_protocol  # noqa: F401
 from .runner import (  # noqa: F401
     PROGRESS_MODES,
     SUMMARY_COLUMNS,
@@ -16,4 +19,5 @@ from .runner import (  # noqa: F401
     run_task,
 )
 
-__all__ = ["PROGRESS_MODES", "SUMMARY_COLUMNS", "layout", "reuse", "run", "run_task"]
+__all__ = ["PROGRESS_MODES", "Protocol", "SUMMARY_COLUMNS", "layout", "load_protocol", "reuse",
+           "run", "run_protocol", "run_task"]
