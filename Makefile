@@ -61,7 +61,10 @@ demo: install
 	  "report in $(abspath $(DEMO_OUT))/report/report.md"
 
 # The measurements of docs/reproduction.md, in parts that can be run
-# separately (each sweep skips finished runs and resumes unfinished ones):
+# separately: one protocol file each, configs/protocols/PART.yaml (config,
+# algorithms, seeds, episodes, folder under REPRO_OUT, overrides, report),
+# run by `uavrelay experiment --protocol` (each sweep skips finished runs and
+# resumes unfinished ones; it prints the commands it amounts to):
 #   make reproduce PART=accept   TD3, TD3-PCA, E-TD3 x 10 seeds x 300 episodes, quick preset
 #   make reproduce PART=compare  20 seeds x 300 episodes each, learnable default
 #                                (the same folder: accept's runs are its seeds 0-9)
@@ -70,54 +73,23 @@ demo: install
 #                                the comparison's folder (its E-TD3 seeds 0-9 are the reference)
 #   make reproduce PART=printed  the paper's printed readings (configs/paper-printed.yaml)
 #   make reproduce PART=tune     the same learning-rate grid for each algorithm, study seeds
+#                                (a study: bench/learning_study.py tune)
 #   make reproduce PART=tuned    20 seeds x 300 episodes with the rates PART=tune chose
 #   make reproduce PART=medium   TD3, TD3-PCA, E-TD3 x 10 seeds x 300 episodes, configs/medium.yaml
 #   make reproduce PART=all      every part above in turn (compare includes accept)
 PART ?= accept
+PROTOCOLS := $(sort $(basename $(notdir $(wildcard configs/protocols/*.yaml))))
 REPRO_PARTS = compare tune tuned table3 printed ablate medium
-# Table 3 of the paper (per-algorithm actor and critic rates, discounts,
-# batch 100) on the learnable formulation of configs/quick.yaml.
-TABLE3_SET = --set agent.batch_size=100 \
-  --set agent.td3.actor_lr=1e-3 --set agent.td3.critic_lr=4e-4 --set agent.td3.gamma=0.99 \
-  --set agent.td3_pca.actor_lr=1e-3 --set agent.td3_pca.critic_lr=5e-4 --set agent.td3_pca.gamma=0.95 \
-  --set agent.etd3.actor_lr=1e-5 --set agent.etd3.critic_lr=6.4e-4 --set agent.etd3.gamma=0.95
 REPRO_OUT ?= results
 ifeq ($(PART),all)
 reproduce:
 	@for p in $(REPRO_PARTS); do $(MAKE) --no-print-directory reproduce PART=$$p || exit $$?; done
 else
 reproduce: install
-	@case "$(PART)" in \
-	  accept) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
-	    --algos td3,td3_pca,etd3 --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-compare \
-	    --workers $(JOBS) && \
-	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
-	  compare) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
-	    --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 --out $(REPRO_OUT)/quick-compare \
-	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
-	  table3) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml $(TABLE3_SET) \
-	    --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 --out $(REPRO_OUT)/quick-table3 \
-	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-table3 --oracle-episodes 1 ;; \
-	  printed) set -x; $(VENV)/bin/uavrelay experiment --config configs/paper-printed.yaml \
-	    --algos td3,td3_pca,etd3 --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-printed \
-	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-printed --oracle-episodes 1 ;; \
-	  ablate) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
-	    --algos ablations --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-compare \
-	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
-	  tune) set -x; $(VENV)/bin/python bench/learning_study.py tune --config configs/quick.yaml \
-	    --algos td3,td3_pca,etd3 --seeds 100-104 --episodes 150 --out $(REPRO_OUT)/tune \
-	    --workers $(JOBS) ;; \
-	  tuned) test -s $(REPRO_OUT)/tune/chosen.txt || \
-	    { echo "PART=tuned: $(REPRO_OUT)/tune/chosen.txt is missing; run make reproduce PART=tune first"; exit 2; }; \
-	    set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
-	    $$(cat $(REPRO_OUT)/tune/chosen.txt) --algos td3,td3_pca,etd3 --seeds 0-19 --episodes 300 \
-	    --out $(REPRO_OUT)/quick-tuned --reuse $(REPRO_OUT)/quick-compare --workers $(JOBS) && \
-	    $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-tuned --oracle-episodes 1 ;; \
-	  medium) set -x; $(VENV)/bin/uavrelay experiment --config configs/medium.yaml \
-	    --algos td3,td3_pca,etd3 --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/medium \
-	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/medium --oracle-episodes 1 ;; \
-	  *) echo "PART: must be accept, compare, table3, ablate, printed, tune, tuned, medium or all, got '$(PART)'"; exit 2 ;; \
-	esac
+	@test -f configs/protocols/$(PART).yaml || \
+	  { echo "PART: must be one of $(PROTOCOLS) (configs/protocols/PART.yaml) or all, got '$(PART)'"; exit 2; }
+	$(VENV)/bin/uavrelay experiment --protocol configs/protocols/$(PART).yaml \
+	  --out-root $(REPRO_OUT) --workers $(JOBS)
 endif
 
 test-cpp: build
