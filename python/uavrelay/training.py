@@ -20,9 +20,9 @@ import numpy as np
 
 from . import _core
 from ._rl_loader import require_rl, rl
+from ._validate import PROGRESS_MODES, check_int, progress_mode  # noqa: F401 (PROGRESS_MODES)
 
 ALGORITHMS = tuple(_core.agent_algorithms())
-PROGRESS_MODES = ("auto", "bar", "lines", "none")
 # Columns of the history that hold counts (int64 in the DataFrame, as
 # pandas.read_csv reads them from episodes.csv).
 INT_COLUMNS = ("episode", "steps", "updates", "total_steps")
@@ -40,29 +40,59 @@ class FolderLockWarning(UserWarning):
     releasing it (killed, crashed), was taken over."""
 
 
+class RunFolderError(ValueError):
+    """A run folder that cannot take the run asked for (check_run_folder).
+
+    ``kind`` says why: "no_checkpoint" (resume, but the folder holds no
+    checkpoint), "holds_run" (a new run, but the folder holds one) or
+    "not_a_directory"; ``path`` is the folder and ``field`` the argument at
+    fault ("resume" or "out")."""
+
+    def __init__(self, kind, path, field, message):
+        super().__init__(message)
+        self.kind, self.path, self.field = kind, path, field
+
+
+def check_run_folder(out, resume=False, command="uavrelay.check_run_folder"):
+    """Check before training that the run folder ``out`` can take the run.
+
+    First another writer: when ``out`` is a folder its lock is taken and
+    released at once (uavrelay.FolderBusyError naming the holder's host and
+    pid; a lock left by a killed process is taken over with a
+    FolderLockWarning; ``command`` is what the lock file records meanwhile).
+    Then the folder's content: RunFolderError (a ValueError) when
+    ``resume`` is set and ``out`` holds no checkpoint.bin, when it is not
+    set and ``out`` holds one, or when ``out`` exists and is not a folder.
+    Returns ``out`` as a Path. train() makes the same checks while it holds
+    the lock; this one lets a caller refuse before building the
+    configuration and the agent (``uavrelay train`` does).
+    """
+    from pathlib import Path
+
+    out = Path(out)
+    checkpoint = out / CHECKPOINT_FILE
+    if out.is_dir():
+        with _core.FolderLock(out, command=command) as probe:
+            if probe.taken_over:
+                warnings.warn(probe.taken_over_message, FolderLockWarning, stacklevel=2)
+    if resume and not checkpoint.exists():
+        raise RunFolderError("no_checkpoint", out, "resume",
+                             f"resume: '{out}' holds no {CHECKPOINT_FILE} to continue; "
+                             f"call with resume=False to start a new run")
+    if not resume and checkpoint.exists():
+        raise RunFolderError("holds_run", out, "out",
+                             f"out: '{out}' already holds a run ({CHECKPOINT_FILE}); "
+                             f"pass resume=True to continue it, or choose another out")
+    if out.exists() and not out.is_dir():
+        raise RunFolderError("not_a_directory", out, "out",
+                             f"out: '{out}' exists and is not a directory")
+    return out
+
+
 def episode_columns():
     """The columns of episodes.csv and of train()'s DataFrame, in order."""
     require_rl()
     return list(rl().episode_csv_columns())
-
-
-def _check_int(name, value, minimum, allow_none=True):
-    if value is None and allow_none:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _progress_mode(progress):
-    if progress is True:
-        return "auto"
-    if progress is False or progress is None:
-        return "none"
-    if isinstance(progress, str) and progress in PROGRESS_MODES:
-        return progress
-    raise ValueError(f"progress: must be True, False or one of {', '.join(PROGRESS_MODES)}, "
-                     f"got {progress!r}")
 
 
 def _config(config, overrides):
@@ -147,14 +177,14 @@ def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, prog
     """The ``_rl.Trainer`` of a run, built but not run (train() runs it)."""
     require_rl()
     _check_algo(algo)
-    seed = _check_int("seed", seed, 0)
-    episodes = _check_int("episodes", episodes, 1)
+    seed = check_int("seed", seed, 0, allow_none=True)
+    episodes = check_int("episodes", episodes, 1, allow_none=True)
     out = "" if out is None else os.fspath(out)
     if resume and not out:
         raise ValueError("resume: needs out, the run folder to continue")
     cfg = _config(config, overrides)
     trainer = rl().Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
-                           resume=bool(resume), progress=_progress_mode(progress),
+                           resume=bool(resume), progress=progress_mode(progress),
                            on_episode=callback)
     for note in trainer.warnings:  # a stale lock of the run folder taken over
         warnings.warn(note, FolderLockWarning, stacklevel=3)
