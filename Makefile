@@ -104,7 +104,7 @@ reproduce: install
 	  ablate) set -x; $(VENV)/bin/uavrelay experiment --config configs/quick.yaml \
 	    --algos ablations --seeds 0-9 --episodes 300 --out $(REPRO_OUT)/quick-compare \
 	    --workers $(JOBS) && $(VENV)/bin/uavrelay report $(REPRO_OUT)/quick-compare --oracle-episodes 1 ;; \
-	  tune) set -x; $(VENV)/bin/python bench/learning_study.py tune --config configs/quick.yaml \
+	  tune) set -x; $(VENV)/bin/python bench/studies/learning_study.py tune --config configs/quick.yaml \
 	    --algos td3,td3_pca,etd3 --seeds 100-104 --episodes 150 --out $(REPRO_OUT)/tune \
 	    --workers $(JOBS) ;; \
 	  tuned) test -s $(REPRO_OUT)/tune/chosen.txt || \

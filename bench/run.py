@@ -6,21 +6,21 @@ Parts (each checks its fast path against its reference before timing, and
 rewrites its block of docs/performance.md between <!-- PART:begin --> and
 <!-- PART:end -->):
   coverage  BUILD/bench/coverage_bench (Google Benchmark) and
-            bench/coverage_vs_numpy.py (NumPy reference agreement, speed,
+            bench/parts/coverage_vs_numpy.py (NumPy reference agreement, speed,
             growth, vectorised against scalar kernels);
-  env       bench/env_agreement.py, then BUILD/bench/env_bench at one thread,
+  env       bench/parts/env_agreement.py, then BUILD/bench/env_bench at one thread,
             the target row in three settings, and VectorEnv;
-  pca       bench/pca_vs_sklearn.py;
-  etd3      bench/etd3_update_torch.py --cpp BUILD/bench/etd3_update_bench
+  pca       bench/parts/pca_vs_sklearn.py;
+  etd3      bench/references/etd3_update_torch.py --cpp BUILD/bench/etd3_update_bench
             at 1 thread, 2 threads and 2 threads with OMP_WAIT_POLICY=passive;
   ab        BUILD/bench/update_ab_bench: the agent's update against the same
             written with torch::nn, autograd and torch::optim::Adam, at 1
             thread and 2 threads (OMP_WAIT_POLICY=passive), tuned malloc;
   train     bench/train_loop_torch.py (C++ trainer against a Python loop);
-  scaling   bench/scaling.py (users, UAVs, map size, replay capacity);
-  api       bench/api_overhead.py (UavRelayEnv.step against the binding's
+  scaling   bench/parts/scaling.py (users, UAVs, map size, replay capacity);
+  api       bench/parts/api_overhead.py (UavRelayEnv.step against the binding's
             step against BUILD/bench/env_bench's C++ step, 16-64 cells);
-  paper     bench/paper_scale.py (one update of each algorithm at 64 x 64
+  paper     bench/parts/paper_scale.py (one update of each algorithm at 64 x 64
             against its bounds, short training runs of configs/paper.yaml,
             the cost of the paper's experiment).
 Every block starts with the machine: CPU, cores, the coverage kernel in
@@ -134,11 +134,11 @@ def render(numpy_json: dict, bench_json: dict | None, total_s: float, build_dir:
              f"`bench/results/coverage_bench.json` (not committed).")
     L.append("")
     a = numpy_json["agreement"]
-    refs = a.get("references", {"loop": "bench/numpy_coverage.py coverage_map_numpy"})
+    refs = a.get("references", {"loop": "bench/references/numpy_coverage.py coverage_map_numpy"})
     by_ref = a.get("max_abs_diff_db_by_reference", {})
     sizes = a.get("cells_by_reference", {})
     L.append(f"**Agreement** (`uavrelay.coverage_map` against both NumPy references of "
-             f"`bench/numpy_coverage.py`: the vectorised `coverage_map_numpy_vectorised`, "
+             f"`bench/references/numpy_coverage.py`: the vectorised `coverage_map_numpy_vectorised`, "
              f"the baseline, at {', '.join(map(str, sizes.get('vectorised', [])))} cells, "
              f"and the per-cell loop `coverage_map_numpy` at "
              f"{', '.join(map(str, sizes.get('loop', [])))}; "
@@ -321,7 +321,7 @@ def run_env_benchmark(build_dir: Path, min_time: float) -> tuple[str, dict]:
                "target_rate_scalar": target_rows[1]["steps_per_s"]}
     kernel = agreement["kernel"]
     lines = [env_agreement.describe(agreement), "",
-             "**Environment step** (`bench/env_bench.cpp`, one `Environment`, one thread: "
+             "**Environment step** (`bench/cpp/env_bench.cpp`, one `Environment`, one thread: "
              "`OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1`; 15 users, random actions; "
              f"default config otherwise; coverage kernel `{kernel}`):", "",
              "| cells | observation | diffraction | steps/s | us/step |",
@@ -356,11 +356,11 @@ def run_env_benchmark(build_dir: Path, min_time: float) -> tuple[str, dict]:
 # The target's map sizes (raw16 and raw32 have the stack's shape, so make bench
 # times the stack only; pca16,pca32 are the TD3-PCA observations).
 ETD3_SHAPES = "stack16,stack32"
-# Python variants (bench/etd3_update_torch.py --variants); with more than one
+# Python variants (bench/references/etd3_update_torch.py --variants); with more than one
 # thread the literal Fujimoto code (plain) is left out to keep make bench short.
 ETD3_VARIANTS = "plain,tuned,tuned+malloc"
 ETD3_VARIANTS_MULTI = "tuned,tuned+malloc"
-# What each shape of bench/etd3_update_bench.cpp is.
+# What each shape of bench/cpp/etd3_update_bench.cpp is.
 ETD3_OBSERVATION = {"raw": "raw map (TD3)", "pca": "compressed map (TD3-PCA)",
                     "stack": "E-TD3 stack of 4 compressed maps (= raw map's shape)"}
 ETD3_TARGET = 1.5  # LibTorch updates/s over PyTorch's, at 16 x 16 and 32 x 32
@@ -368,7 +368,7 @@ ETD3_TARGET = 1.5  # LibTorch updates/s over PyTorch's, at 16 x 16 and 32 x 32
 
 def run_etd3_benchmark(build_dir: Path, configs, seconds: float, repeats: int,
                        shapes: str = ETD3_SHAPES) -> list[dict]:
-    """bench/etd3_update_torch.py --cpp for each configuration ("1", "2", or
+    """bench/references/etd3_update_torch.py --cpp for each configuration ("1", "2", or
     "2:passive": 2 threads with OMP_WAIT_POLICY=passive for both sides) -> its JSONs."""
     exe = build_dir / "bench" / "etd3_update_bench"
     if not exe.exists():
@@ -642,7 +642,7 @@ def main(argv=None) -> int:
                         help="etd3: thread counts, comma-separated; N:passive runs both "
                              "sides with OMP_WAIT_POLICY=passive")
     parser.add_argument("--etd3-shapes", default=ETD3_SHAPES,
-                        help="etd3: shapes of bench/etd3_update_bench.cpp "
+                        help="etd3: shapes of bench/cpp/etd3_update_bench.cpp "
                              "(raw16,pca16,stack16,raw32,pca32,stack32)")
     args = parser.parse_args(argv)
     parts = [p for p in args.parts.split(",") if p]

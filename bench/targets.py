@@ -22,7 +22,7 @@ def _coverage(parts, cells):
 
 
 COVERAGE_AGAINST = ("vectorised NumPy of the same model "
-                    "(bench/numpy_coverage.py coverage_map_numpy_vectorised)")
+                    "(bench/references/numpy_coverage.py coverage_map_numpy_vectorised)")
 
 
 def _x(ratio):
@@ -31,7 +31,7 @@ def _x(ratio):
 
 def _coverage_rows(parts):
     """The coverage-map targets, against the vectorised NumPy baseline at the
-    default threads (part `coverage`, bench/coverage_vs_numpy.py)."""
+    default threads (part `coverage`, bench/parts/coverage_vs_numpy.py)."""
     cov = parts.get("coverage")
     # Results written before the vectorised baseline timed the per-cell loop.
     stale = bool(cov) and cov.get("speed_baseline") != "vectorised"
@@ -76,7 +76,7 @@ def _row(what, against, target, measured=None, unit="", met=None, note=""):
 
 
 def _api_row(api):
-    """The Python boundary at 64 x 64 (part `api`, bench/api_overhead.py)."""
+    """The Python boundary at 64 x 64 (part `api`, bench/parts/api_overhead.py)."""
     what = "Python boundary, UavRelayEnv.step over the C++ step, 64 x 64 pca_stack Bullington"
     against = "the C++ Environment::Step (env_bench), one thread"
     target = "<= 10 % of the step"
@@ -94,7 +94,7 @@ def _api_row(api):
 
 
 def _paper_rows(paper):
-    """The update at the paper's scale (part `paper`, bench/paper_scale.py)."""
+    """The update at the paper's scale (part `paper`, bench/parts/paper_scale.py)."""
     what = "E-TD3 update at the paper's scale (64 x 64 maps), FLOP/s"
     against = "the measured sgemm of its largest layer (critic dense-1, 1 thread)"
     if not paper:
@@ -126,7 +126,7 @@ def _python_step_row(api):
 
 
 def _import_row(data):
-    """`import uavrelay` in a fresh interpreter (part `import`, bench/import_time.py)."""
+    """`import uavrelay` in a fresh interpreter (part `import`, bench/parts/import_time.py)."""
     what = "`import uavrelay`, fresh interpreter, LibTorch and GDAL not loaded"
     against = "absolute, median of the rounds"
     t = (data or {}).get("target")
@@ -158,7 +158,7 @@ def evaluate(parts: dict) -> list[dict]:
     rows.append(_import_row(parts.get("import")))
     etd3 = parts.get("etd3")
     what = "E-TD3 update, batch 100, Table 1 network, 16 x 16 and 32 x 32"
-    against = "the same update in PyTorch from Python (bench/etd3_update_torch.py)"
+    against = "the same update in PyTorch from Python (bench/references/etd3_update_torch.py)"
     one = None
     if etd3:
         one = next((r for r in etd3 if r["threads"] == 1 and not r.get("policy")), None)

@@ -5,7 +5,7 @@
 //   BM_VectorEnvStep  VectorEnvironment with 1, 2, 4 environments;
 //   BM_EnvStepScaling one Environment, one thread, 32 x 32, pca_stack,
 //                     Bullington: users {15, 50, 100, 200} x UAVs {1..4}
-//                     (bench/scaling.py fits the growth; a step computes
+//                     (bench/parts/scaling.py fits the growth; a step computes
 //                     U coverage maps of G^2 cells, U x N user links and U
 //                     backhaul links, each an O(G) terrain profile, and
 //                     once whatever U the coverage summary, O(G^2), the PCA
@@ -90,7 +90,7 @@ BENCHMARK(BM_VectorEnvStep)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 
-// Step time against users and UAVs (bench/scaling.py). Episodes of the
+// Step time against users and UAVs (bench/parts/scaling.py). Episodes of the
 // default 100 steps, each starting with every UAV above the BS (the reset is
 // not timed; the partial PCA fits, one per 100 steps, are): in one endless
 // episode the random walks would take each UAV somewhere else, and a UAV's
@@ -123,7 +123,7 @@ void BM_EnvStepScaling(benchmark::State& state) {
       benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 // A fixed 500 steps (5 episodes, 5 partial PCA fits) per run, so that every
-// run amortises the same fits; bench/scaling.py repeats the runs.
+// run amortises the same fits; bench/parts/scaling.py repeats the runs.
 BENCHMARK(BM_EnvStepScaling)
     ->ArgsProduct({{32}, {15, 50, 100, 200}, {1, 2, 3, 4}})
     ->ArgNames({"cells", "users", "uavs"})

@@ -1,8 +1,8 @@
 // One E-TD3 update (Td3Agent::Update, LibTorch), batch 100, the Table 1
-// networks; compare with bench/etd3_update_torch.py (plain PyTorch):
+// networks; compare with bench/references/etd3_update_torch.py (plain PyTorch):
 //
 //   build/bench/etd3_update_bench [--benchmark_filter=...]
-//   /usr/bin/python3 bench/etd3_update_torch.py --cpp build/bench/etd3_update_bench
+//   /usr/bin/python3 bench/references/etd3_update_torch.py --cpp build/bench/etd3_update_bench
 //   python bench/run.py --build build --parts etd3   (both; the table of
 //                                                    docs/performance.md)
 //
@@ -25,7 +25,7 @@
 // OMP_WAIT_POLICY=passive: with libgomp's default spinning, 2 threads are
 // slower than 1 on 2 cores (docs/performance.md).
 //
-// Scaling (bench/scaling.py):
+// Scaling (bench/parts/scaling.py):
 //   BM_PaperUpdate/algo:A/threads:1  the paper's scale (64 x 64 maps): each
 //       algorithm's update on its own observation (TD3 the raw map, TD3-PCA
 //       64 x k, E-TD3 64 x 4k; k = $UAVRELAY_BENCH_PAPER_K, else 15) with
@@ -247,7 +247,7 @@ void BM_Etd3UpdateScaling(benchmark::State& state, int g, int threads) {
 // The paper's scale (configs/paper.yaml: 64 x 64 maps): each algorithm's
 // update on its own observation, the raw 64 x 64 map (TD3), one compressed
 // map 64 x k (TD3-PCA) and the stack 64 x 4k (E-TD3). k: the environment
-// variable UAVRELAY_BENCH_PAPER_K (bench/paper_scale.py sets it to the
+// variable UAVRELAY_BENCH_PAPER_K (bench/parts/paper_scale.py sets it to the
 // components the preset's PCA keeps), else ceil(0.22 G) = 15 (the paper's
 // "about 22% of the features").
 constexpr int kPaperCells = 64;

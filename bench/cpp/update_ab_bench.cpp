@@ -7,7 +7,7 @@
 // decided against its former hand-written backward passes (1.02-1.12x this
 // reference on one thread, docs/performance.md) and now checks that the
 // agent's bookkeeping costs nothing against it. Both run in this process,
-// under glibc malloc thresholds fixed as bench/etd3_update_torch.py's
+// under glibc malloc thresholds fixed as bench/references/etd3_update_torch.py's
 // "+malloc" does
 // (M_MMAP_THRESHOLD 32 MiB, M_TRIM_THRESHOLD 1 GiB: freed blocks are kept
 // instead of being returned to the kernel and faulted in again), unless

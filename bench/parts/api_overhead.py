@@ -1,6 +1,6 @@
 """The cost of the Python boundary: UavRelayEnv.step, the binding's step and the C++ step.
 
-    python bench/api_overhead.py --build BUILD [--out bench/results/api_overhead.json]
+    python bench/parts/api_overhead.py --build BUILD [--out bench/results/api_overhead.json]
         [--rounds 5] [--min-time 0.3]
 
 For G = 16, 32, 64 cells per side (the sizes of env_bench's BM_EnvStep),
@@ -308,7 +308,7 @@ def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
                   "limit": TARGET_SHARE, "met": share <= TARGET_SHARE,
                   "wrapper_minus_cpp_us": target_row["overhead_best_us"]["wrapper_minus_cpp"],
                   "cpp_us": target_row["us"]["cpp"]["best"]}
-    command = f"python bench/api_overhead.py --build {build_dir}" + \
+    command = f"python bench/parts/api_overhead.py --build {build_dir}" + \
         (f" --rounds {rounds}" if rounds != ROUNDS else "") + \
         (f" --min-time {min_time:g}" if min_time != MIN_TIME else "")
     data = {"benchmark": "api_overhead", "date": info["date"], "commit": info["commit"],

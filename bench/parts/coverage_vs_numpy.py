@@ -1,4 +1,4 @@
-"""uavrelay.coverage_map against the NumPy references of bench/numpy_coverage.py.
+"""uavrelay.coverage_map against the NumPy references of bench/references/numpy_coverage.py.
 
 Four parts, all in one run (part of `make bench`, not a timed test):
 
@@ -26,7 +26,7 @@ Four parts, all in one run (part of `make bench`, not a timed test):
 Writes bench/results/coverage_vs_numpy.json (machine, date, commit, kernel,
 all timings) and prints the tables.
 
-    .venv/bin/python bench/coverage_vs_numpy.py [--out FILE]
+    .venv/bin/python bench/parts/coverage_vs_numpy.py [--out FILE]
 """
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ import common  # noqa: E402
 from common import fit_exponent, loadavg  # noqa: E402
 from numpy_coverage import coverage_map_numpy, coverage_map_numpy_vectorised  # noqa: E402
 
-# The scenario of bench/coverage_bench.cpp: 28 km square, seed 1, 300 m relief,
+# The scenario of bench/cpp/coverage_bench.cpp: 28 km square, seed 1, 300 m relief,
 # 30 % forest, one UAV 120 m above the ground at (9 km, 15 km).
 SIZE_M = 28000.0
 SEED = 1
@@ -59,8 +59,8 @@ UAV = (9000.0, 15000.0, 120.0)
 TOLERANCE_DB = 1e-3
 # Sizes of the agreement check per reference.
 CHECK_CELLS = {"vectorised": (16, 32, 64, 128), "loop": (16, 32, 64)}
-REFERENCES = {"vectorised": "bench/numpy_coverage.py coverage_map_numpy_vectorised",
-              "loop": "bench/numpy_coverage.py coverage_map_numpy (per-cell loop)"}
+REFERENCES = {"vectorised": "bench/references/numpy_coverage.py coverage_map_numpy_vectorised",
+              "loop": "bench/references/numpy_coverage.py coverage_map_numpy (per-cell loop)"}
 CHECK_UAVS = (UAV, (14000.0, 14000.0, 300.0), (500.0, 27500.0, 10.0),
               (28000.0, 0.0, 50.0))
 SPEED_CELLS = (32, 64, 128, 256)
@@ -387,7 +387,7 @@ def main(argv=None):
                              omp_num_threads=os.environ.get("OMP_NUM_THREADS"),
                              default_threads=default_threads())
     info = {"machine": machine, "date": machine["date"], "commit": machine["commit"],
-            "command": "python bench/coverage_vs_numpy.py",
+            "command": "python bench/parts/coverage_vs_numpy.py",
             "simd_kernel": uavrelay.simd_kernel(),
             "scenario": {"size_m": SIZE_M, "seed": SEED, "relief_m": RELIEF_M,
                          "forest_fraction": FOREST_FRACTION, "uav_xyz": list(UAV),

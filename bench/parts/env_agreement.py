@@ -9,7 +9,7 @@ agree (maps to one float32 step per cell, rewards and observations to
 observations are not compared: their PCA basis is refitted from the maps,
 which is a second, independent computation of the same numbers.
 
-    .venv/bin/python bench/env_agreement.py
+    .venv/bin/python bench/parts/env_agreement.py
 """
 from __future__ import annotations
 
@@ -76,7 +76,7 @@ def run() -> dict:
 def describe(a: dict) -> str:
     if a.get("skipped"):
         return f"Agreement: skipped ({a['skipped']})."
-    return (f"**Agreement** (`bench/env_agreement.py`, checked before timing): one episode of "
+    return (f"**Agreement** (`bench/parts/env_agreement.py`, checked before timing): one episode of "
             f"{a['steps']} steps at {a['cells']} x {a['cells']}, {a['diffraction']}, with the "
             f"`{a['kernel']}` kernels and with the scalar path: "
             f"{'passed' if a['passed'] else 'FAILED'}; {a['map_cells_differing']} map cells "

@@ -1,6 +1,6 @@
 """What `import uavrelay` costs, in fresh interpreters.
 
-    python bench/import_time.py [--rounds 15] [--out bench/results/import_time.json]
+    python bench/parts/import_time.py [--rounds 15] [--out bench/results/import_time.json]
 
 Each round starts one new interpreter (this one's, so the installed package)
 per case and times the import statement alone with time.perf_counter (the
@@ -76,7 +76,7 @@ def run(build_dir=None, rounds: int = ROUNDS) -> dict:
 def render(data: dict) -> str:
     m = data["machine"]
     head = (f"Measured {m['date']} on {m['nproc']} cores ({m['cpu_model']}), commit "
-            f"`{m['commit']}`, Python {m['python']}; `python bench/import_time.py` (bench/run.py "
+            f"`{m['commit']}`, Python {m['python']}; `python bench/parts/import_time.py` (bench/run.py "
             f"part `import`), {data['rounds']} rounds of fresh interpreters. Raw data: "
             "`bench/results/import_time.json` (not committed).\n\n")
     rows = ["| import | median (s) | best (s) | LibTorch mapped | GDAL mapped |",

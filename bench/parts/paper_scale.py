@@ -4,10 +4,10 @@ paper's experiment (500 episodes, 100 runs per algorithm) costs.
 
 Part `paper` of `make bench` (bench/run.py); alone:
 
-    .venv/bin/python bench/paper_scale.py --build build [--episodes 2]
+    .venv/bin/python bench/parts/paper_scale.py --build build [--episodes 2]
 
 1. **One update** (`BM_PaperUpdate/algo:A/threads:1` of
-   bench/etd3_update_bench.cpp, one thread): TD3 on the raw 64 x 64 map,
+   bench/cpp/etd3_update_bench.cpp, one thread): TD3 on the raw 64 x 64 map,
    TD3-PCA on one compressed map 64 x k, E-TD3 on the stack 64 x 4k, each
    with its own defaults, k the components the preset's PCA keeps for 99.5 %
    of the variance (read from the environment: 43 on the synthetic terrain,

@@ -1,6 +1,6 @@
 """IncrementalPCA.partial_fit against scikit-learn, and map compression speed.
 
-    python bench/pca_vs_sklearn.py --out bench/results/pca_vs_sklearn.json
+    python bench/parts/pca_vs_sklearn.py --out bench/results/pca_vs_sklearn.json
 
 Data: 200 coverage maps (64 x 64, dBm) from random UAV positions over
 synthetic terrain. After a first partial_fit on 100 maps, each timed call is

@@ -1,6 +1,6 @@
 """Scaling tables: how each cost grows, measured against its complexity.
 
-    python bench/scaling.py --build BUILD [--out bench/results/scaling.json]
+    python bench/parts/scaling.py --build BUILD [--out bench/results/scaling.json]
 
 Run it with the Python that has uavrelay installed (the repository's .venv):
 the memory part trains in subprocesses of that interpreter. It measures
@@ -510,7 +510,7 @@ def render(data: dict) -> str:
     m = data["machine"]
     build = data["build"]
     L = [f"Measured {m['date']} on {m['nproc']} cores ({m['cpu_model']}), commit "
-         f"`{m['commit']}`; `python bench/scaling.py --build {build}`, "
+         f"`{m['commit']}`; `python bench/parts/scaling.py --build {build}`, "
          f"{data['total_s']:.0f} s in all (1-minute load average {m['loadavg_start']:.2f} at "
          f"the start, {m.get('loadavg_end', float('nan')):.2f} at the end; the machine is "
          f"shared). Google Benchmark `--benchmark_min_time={data['env_min_time']:g}` and "
@@ -605,7 +605,7 @@ def render(data: dict) -> str:
     L += [f"**Peak memory of a training run against replay capacity** (E-TD3, "
           f"`{mem['config']}`, {mem['episodes']} episodes of 50 steps, "
           f"agent.warmup_steps={mem['warmup_steps']} so the last 50 steps update once "
-          f"each; `python bench/scaling.py --build {build}`: every capacity in its own "
+          f"each; `python bench/parts/scaling.py --build {build}`: every capacity in its own "
           "process, `uavrelay.training.make_trainer(config, algo=\"etd3\", overrides={"
           "\"agent.replay_capacity\": C, ...}).run()`). MiB; RSS from /proc/self/status "
           "in the child: after `import uavrelay`, after building the trainer, and the peak "

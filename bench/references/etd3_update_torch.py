@@ -7,7 +7,7 @@ Algorithm 1: target policy smoothing (noise 0.2 clipped at 0.5), clipped
 double-Q target, Huber critic loss (delta 1) weighted by PER importance
 weights, |Q1 - y| returned for the priorities, actor and targets updated
 every 2 critic updates. The batch (100 transitions) is drawn once; sampling
-is not timed on either side. Shapes, as bench/etd3_update_bench.cpp:
+is not timed on either side. Shapes, as bench/cpp/etd3_update_bench.cpp:
 
     raw16      16 x 16 raw map              (TD3)
     pca16      16 x 4   compressed map, k = ceil(0.22 * 16) = 4   (TD3-PCA)
@@ -51,7 +51,7 @@ updates; the rate is updates per second of wall time. With --repeats R,
 R rounds over the shapes (a fresh agent each time), and the best rate of
 each side.
 
-    /usr/bin/python3 bench/etd3_update_torch.py [--threads 1] [--seconds 3]
+    /usr/bin/python3 bench/references/etd3_update_torch.py [--threads 1] [--seconds 3]
         [--repeats 1] [--shapes raw16,stack32]
         [--cpp build/bench/etd3_update_bench] [--json FILE]
 
@@ -293,7 +293,7 @@ CpuMeter = common.CpuMeter  # bench/common.py (train_loop_torch.py uses it from 
 # native) makes the measurement's commit "+dirty".
 AGENT_SOURCES = ("cpp/src/rl/td3.cpp", "cpp/src/rl/networks.cpp", "cpp/src/rl/networks.hpp",
                  "cpp/src/rl/flat_adam.cpp", "cpp/src/rl/caching_allocator.cpp",
-                 "bench/etd3_update_bench.cpp")
+                 "bench/cpp/etd3_update_bench.cpp")
 
 
 def machine_info():

@@ -16,7 +16,7 @@ segments per cell, the intermediate points k = 1 .. m - 1 at t = k / m,
 bilinear ground between cell centres as ``ground_at`` (Terrain::GroundAt),
 Earth bulge d1 d2 / (2 k a), the straight line tx -> rx,
 v = e sqrt(2/lambda (1/d1 + 1/d2)), J(max v), eq. 4 path loss on the 3-D
-distance clamped to >= 1 m, forest loss. bench/coverage_vs_numpy.py checks
+distance clamped to >= 1 m, forest loss. bench/parts/coverage_vs_numpy.py checks
 uavrelay against both to 1e-3 dB.
 
 How the vectorised one is written (float64 throughout, no Python loop over
@@ -54,10 +54,10 @@ cells; ``_maxima_by_m``):
   arithmetic in it (on this VM: 1.6-1.9x the whole map at 256 cells, 6x
   at 32).
 
-Formulations tried (FORMULATIONS; ``python bench/numpy_coverage.py 32 64
+Formulations tried (FORMULATIONS; ``python bench/references/numpy_coverage.py 32 64
 128 256`` times them in interleaved rounds and checks each against
 uavrelay.coverage_map). One map, diffraction "single", the scenario of
-bench/coverage_vs_numpy.py, best (median) of 9 rounds, ms; 2026-12-21 16:16
+bench/parts/coverage_vs_numpy.py, best (median) of 9 rounds, ms; 2026-12-21 16:16
 UTC, Python 3.11.2, NumPy 1.24.2, 2 cores AMD EPYC, 1-minute load 2.5-3.1 (a
 shared machine: indicative only):
 
@@ -629,7 +629,7 @@ def coverage_map_numpy_vectorised(elevation, forest, cell_size_m, uav_xyz,
 
 def _time_formulations(cells_list=(64, 128), rounds=9):
     """Times every formulation (and the loop up to 128 cells), interleaved round
-    by round, on the scenario of bench/coverage_vs_numpy.py; prints a table."""
+    by round, on the scenario of bench/parts/coverage_vs_numpy.py; prints a table."""
     import uavrelay
 
     uav = (9000.0, 15000.0, 120.0)

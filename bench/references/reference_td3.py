@@ -10,7 +10,7 @@ N(0, 0.1) exploration, 1000 uniform warm-up steps, time limits bootstrapped.
 It talks to the environment only through ``uavrelay.UavRelayEnv``, so the
 same configuration and overrides give the same task as the C++ agents.
 
-    /usr/bin/python3 bench/reference_td3.py --config configs/quick.yaml \
+    /usr/bin/python3 bench/references/reference_td3.py --config configs/quick.yaml \
         --seeds 0-4 --episodes 100 --set env.reward.c2=0 --out ref.json
 
 Prints one line per run (greedy return, fraction of the oracle flight, and

@@ -9,7 +9,7 @@ measured in the same run.
 C++ side: the real trainer, `uavrelay.train(configs/quick.yaml, algo="etd3")`
 (uavrelay::rl::Trainer: it releases the GIL and runs the whole loop in C++;
 its per-episode `wall_time_s` gives the timed window). Python side: the loop
-below, with the PyTorch E-TD3 agent of bench/etd3_update_torch.py (`tuned`:
+below, with the PyTorch E-TD3 agent of bench/references/etd3_update_torch.py (`tuned`:
 Adam(foreach=True), foreach Polyak, Q1 frozen for the actor step; the same
 update code, built here at the quick preset's widths agent.conv_channels
 [16, 32, 32] and agent.dense [256, 128, 128]) and a NumPy proportional
@@ -90,7 +90,7 @@ if str(HERE) not in sys.path:
 
 
 def _etd3():
-    """bench/etd3_update_torch.py, imported without its side effect on this
+    """bench/references/etd3_update_torch.py, imported without its side effect on this
     process's environment (it sets OPENBLAS_NUM_THREADS from --threads in
     sys.argv, which would leak into a driver such as bench/run.py; the
     measuring processes get THREAD_ENV instead)."""
@@ -537,7 +537,7 @@ def render(data: dict) -> str:
          f"{sch['batch_size']}, {sch['updates_per_step']} update per step, actor every "
          f"{sch['policy_delay']}), the C++ trainer (`uavrelay.train`) against a Python loop "
          f"over `uavrelay.UavRelayEnv` with the PyTorch agent of "
-         f"`bench/etd3_update_torch.py` (`tuned`) and a NumPy prioritized replay; one "
+         f"`bench/references/etd3_update_torch.py` (`tuned`) and a NumPy prioritized replay; one "
          f"compute thread each, each measurement a fresh process. After "
          f"{sch['warmup_steps']} warm-up steps (random actions, no updates) and "
          f"{sch['steady_episodes'] * sch['episode_steps']} untimed steps with updates, "

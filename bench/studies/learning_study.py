@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
+HERE = Path(__file__).resolve().parent.parent  # bench/ (this file is in bench/studies/)
 import uavrelay  # noqa: E402
 from uavrelay import analysis  # noqa: E402
 from uavrelay.experiments import layout as experiment_layout  # noqa: E402

@@ -11,7 +11,7 @@ cell, J(v) of (A) that obstacle alone and (B) that obstacle or one of the K
 profile points next to the receiver (which a sweep would still sample per
 cell), and prints the distribution of |exact - approximation| in dB.
 
-    .venv/bin/python bench/shared_obstacle_study.py [--cells 64] [--k 0,2,4,8]
+    .venv/bin/python bench/studies/shared_obstacle_study.py [--cells 64] [--k 0,2,4,8]
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ from numpy_coverage import knife_edge_loss_db  # noqa: E402
 
 import uavrelay  # noqa: E402
 
-# The scenario of bench/coverage_bench.cpp and bench/coverage_vs_numpy.py.
+# The scenario of bench/cpp/coverage_bench.cpp and bench/parts/coverage_vs_numpy.py.
 SIZE_M, SEED, RELIEF_M, FOREST = 28000.0, 1, 300.0, 0.3
 UAV = (9000.0, 15000.0, 120.0)
 

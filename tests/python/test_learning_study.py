@@ -1,4 +1,4 @@
-"""bench/learning_study.py's archive, table and convergence on a tiny experiment:
+"""bench/studies/learning_study.py's archive, table and convergence on a tiny experiment:
 an archived sweep (no checkpoints) tables exactly like the original, and the
 sweep runner counts its runs as finished, so a sweep copied back from the
 archive trains only what is missing."""
@@ -20,7 +20,7 @@ pytestmark = [pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the 
 
 @pytest.fixture(scope="module")
 def study(repo_root):
-    path = os.path.join(repo_root, "bench", "learning_study.py")
+    path = os.path.join(repo_root, "bench", "studies", "learning_study.py")
     spec = importlib.util.spec_from_file_location("learning_study", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -1,7 +1,7 @@
 // The Table 1 network (cpp/src/rl/networks.hpp) written with torch::nn
 // modules as a LibTorch user would write it: the reference that
 // tests/cpp/rl/networks_test.cpp checks the agent against, and the B side of
-// bench/update_ab_bench.cpp. Conv2d(1, c0, k0, s0) -> LeakyReLU -> ... ->
+// bench/cpp/update_ab_bench.cpp. Conv2d(1, c0, k0, s0) -> LeakyReLU -> ... ->
 // flatten -> concat(vector [, action]) -> Linear ... -> out (tanh for the
 // actor). A map dimension n smaller than a kernel k is zero-padded by
 // ceil((k - n) / 2) on both sides, as the agent does.
