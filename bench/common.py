@@ -1,5 +1,6 @@
-"""What every benchmark records next to its numbers: the machine, the commit,
-the load, and the log-log fits of growth measurements.
+"""What the benchmark parts share: the machine, the commit and the load every
+measurement records, the log-log fits of growth measurements, the run of a
+Google Benchmark program of bench/cpp/, and the bound of the E-TD3 update.
 
 The machine is described by the library (``uavrelay.machine.describe``: cores
 of this process, CPU model, coverage and BLAS kernels, platform, versions) so
@@ -7,15 +8,20 @@ that a benchmark's JSON, a report and docs/performance.md name it alike.
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import uavrelay.machine as um
 
-ROOT = Path(__file__).resolve().parent.parent
+BENCH = Path(__file__).resolve().parent
+ROOT = BENCH.parent
+# Raw data of the parts (not committed).
+RESULTS = BENCH / "results"
 # The sources whose change makes a measurement "+dirty".
 NATIVE_SOURCES = ("cpp", "bindings", "CMakeLists.txt")
 
@@ -52,6 +58,47 @@ def machine(**extra):
     info.update({"date": utc_now(), "commit": git_commit(), "loadavg_start": loadavg()})
     info.update(extra)
     return info
+
+
+def run_google_benchmark(build_dir: Path, min_time: float,
+                         program: str = "coverage_bench", env: dict | None = None,
+                         benchmark_filter: str | None = None,
+                         out_name: str | None = None) -> dict:
+    """Runs BUILD/bench/PROGRAM (built from bench/cpp/PROGRAM.cpp) with JSON
+    output; returns the parsed JSON. env: extra environment variables;
+    benchmark_filter: --benchmark_filter; out_name: the JSON's name in
+    bench/results/ (default PROGRAM.json)."""
+    exe = build_dir / "bench" / program
+    if not exe.exists():
+        sys.exit(f"bench: {exe} not found; build it with "
+                 f"cmake --build {build_dir} --target {program}")
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    out = RESULTS / (out_name or f"{program}.json")
+    cmd = [str(exe), "--benchmark_format=json", f"--benchmark_out={out}",
+           "--benchmark_out_format=json", f"--benchmark_min_time={min_time}"]
+    if benchmark_filter:
+        cmd.append(f"--benchmark_filter={benchmark_filter}")
+    full_env = dict(os.environ, **(env or {}))
+    print("$ " + " ".join(f"{k}={v}" for k, v in (env or {}).items()) +
+          (" " if env else "") + " ".join(cmd), flush=True)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          env=full_env)
+    if proc.returncode != 0:
+        sys.stderr.write(proc.stderr)
+        sys.exit(f"bench: {program} failed (exit {proc.returncode})")
+    print(f"  {program}: {time.perf_counter() - t0:.1f} s -> {out}", flush=True)
+    return json.loads(out.read_text())
+
+
+def run_script(script: Path, *args: str, env: dict | None = None) -> None:
+    """Runs a bench script in a fresh process of this interpreter; exits with
+    the script's name when it fails."""
+    cmd = [sys.executable, str(script), *args]
+    print("$ " + " ".join(f"{k}={v}" for k, v in (env or {}).items()) +
+          (" " if env else "") + " ".join(cmd), flush=True)
+    if subprocess.run(cmd, env=None if env is None else {**os.environ, **env}).returncode:
+        sys.exit(f"bench: {script.relative_to(ROOT)} failed (see above)")
 
 
 def fit_exponent(cells, seconds):

@@ -22,7 +22,7 @@ def _coverage(parts, cells):
 
 
 COVERAGE_AGAINST = ("vectorised NumPy of the same model "
-                    "(bench/references/numpy_coverage.py coverage_map_numpy_vectorised)")
+                    "(bench/references/numpy_coverage_vectorised.py)")
 
 
 def _x(ratio):

@@ -56,10 +56,10 @@ import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-if str(HERE) not in sys.path:
-    sys.path.insert(0, str(HERE))
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+ROOT = BENCH.parent
+if str(BENCH) not in sys.path:
+    sys.path.insert(0, str(BENCH))
 
 CELLS = (16, 32, 64)
 MODE, METHOD = "pca_stack", "bullington"
@@ -70,13 +70,23 @@ THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 TARGET_CELLS = 64
 TARGET_SHARE = 0.10  # UavRelayEnv.step - C++ step <= 10 % of the C++ step
 SIDES = ("cpp", "binding", "wrapper")
-RAW = HERE / "results" / "api_overhead.json"  # written by run()
+RAW = BENCH / "results" / "api_overhead.json"  # written by run()
 CHUNKS = 100  # the two Python sides alternate in this many chunks of steps
 PIECE_CALLS = 5000  # calls per batch when timing the pieces
 PIECE_BATCHES = 7
 # The first three actions of env_bench (float32 bit patterns), printed by
 # std::mt19937 rng(1); std::uniform_real_distribution<float> u(-1.0f, 1.0f).
 ACTION_CHECK = (0xbe29f060, 0x3f7e8f02, 0x3ee19cc0)
+
+
+TITLE = "## Python API overhead"
+NEEDS_CPP = True
+
+
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `api`: run(), then its block."""
+    data = run(ctx.build)
+    return data, render(data)
 
 
 def overrides(cells: int) -> list[str]:
@@ -226,7 +236,7 @@ def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
         cells_list=CELLS) -> dict:
     """`rounds` rounds of (env_bench, Python worker); a JSON-ready dict."""
     import common  # bench/common.py
-    from run import run_google_benchmark  # bench/run.py
+    from common import run_google_benchmark  # bench/common.py
 
     t_run = time.perf_counter()
     RAW.parent.mkdir(parents=True, exist_ok=True)  # run_google_benchmark writes there too

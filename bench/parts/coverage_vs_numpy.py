@@ -42,12 +42,13 @@ import numpy as np
 
 import uavrelay
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+ROOT = BENCH.parent
+sys.path.insert(0, str(BENCH))
 import common  # noqa: E402
 from common import fit_exponent, loadavg  # noqa: E402
-from numpy_coverage import coverage_map_numpy, coverage_map_numpy_vectorised  # noqa: E402
+from references.numpy_coverage import coverage_map_numpy  # noqa: E402
+from references.numpy_coverage_vectorised import coverage_map_numpy_vectorised  # noqa: E402
 
 # The scenario of bench/cpp/coverage_bench.cpp: 28 km square, seed 1, 300 m relief,
 # 30 % forest, one UAV 120 m above the ground at (9 km, 15 km).
@@ -59,7 +60,7 @@ UAV = (9000.0, 15000.0, 120.0)
 TOLERANCE_DB = 1e-3
 # Sizes of the agreement check per reference.
 CHECK_CELLS = {"vectorised": (16, 32, 64, 128), "loop": (16, 32, 64)}
-REFERENCES = {"vectorised": "bench/references/numpy_coverage.py coverage_map_numpy_vectorised",
+REFERENCES = {"vectorised": "bench/references/numpy_coverage_vectorised.py",
               "loop": "bench/references/numpy_coverage.py coverage_map_numpy (per-cell loop)"}
 CHECK_UAVS = (UAV, (14000.0, 14000.0, 300.0), (500.0, 27500.0, 10.0),
               (28000.0, 0.0, 50.0))
@@ -379,7 +380,7 @@ def growth():
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=HERE / "results" / "coverage_vs_numpy.json")
+    parser.add_argument("--out", type=Path, default=BENCH / "results" / "coverage_vs_numpy.json")
     args = parser.parse_args(argv)
     t_start = time.perf_counter()
     machine = common.machine(numpy=np.__version__,

@@ -76,8 +76,9 @@ def run() -> dict:
 def describe(a: dict) -> str:
     if a.get("skipped"):
         return f"Agreement: skipped ({a['skipped']})."
-    return (f"**Agreement** (`bench/parts/env_agreement.py`, checked before timing): one episode of "
-            f"{a['steps']} steps at {a['cells']} x {a['cells']}, {a['diffraction']}, with the "
+    return (f"**Agreement** (`bench/parts/env_agreement.py`, checked before timing): one "
+            f"episode of {a['steps']} steps at {a['cells']} x {a['cells']}, "
+            f"{a['diffraction']}, with the "
             f"`{a['kernel']}` kernels and with the scalar path: "
             f"{'passed' if a['passed'] else 'FAILED'}; {a['map_cells_differing']} map cells "
             f"differ (at most {a['max_map_float32_steps']:.0f} float32 step), rewards differ by "

@@ -30,8 +30,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+sys.path.insert(0, str(BENCH))
 import common  # noqa: E402  (bench/common.py)
 
 ROUNDS = 15
@@ -45,6 +45,16 @@ CASES = {
     "gdal": ("import uavrelay, numpy, tempfile; terrain = uavrelay.Terrain.synthetic(cells=8); "
              "uavrelay.write_geotiff(tempfile.mkdtemp() + '/m.tif', numpy.zeros((8, 8)), terrain)"),
 }
+
+
+TITLE = "## Import time"
+NEEDS_CPP = False
+
+
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `import`: run(), then its block."""
+    data = run(ctx.build)
+    return data, render(data)
 
 
 def _time_once(statement: str) -> tuple[float, bool, bool]:
@@ -76,8 +86,9 @@ def run(build_dir=None, rounds: int = ROUNDS) -> dict:
 def render(data: dict) -> str:
     m = data["machine"]
     head = (f"Measured {m['date']} on {m['nproc']} cores ({m['cpu_model']}), commit "
-            f"`{m['commit']}`, Python {m['python']}; `python bench/parts/import_time.py` (bench/run.py "
-            f"part `import`), {data['rounds']} rounds of fresh interpreters. Raw data: "
+            f"`{m['commit']}`, Python {m['python']}; `python bench/parts/import_time.py` "
+            f"(bench/run.py part `import`), {data['rounds']} rounds of fresh interpreters. "
+            "Raw data: "
             "`bench/results/import_time.json` (not committed).\n\n")
     rows = ["| import | median (s) | best (s) | LibTorch mapped | GDAL mapped |",
             "|---|---:|---:|---|---|"]
@@ -98,7 +109,7 @@ def render(data: dict) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=ROUNDS)
-    parser.add_argument("--out", type=Path, default=HERE / "results" / "import_time.json")
+    parser.add_argument("--out", type=Path, default=BENCH / "results" / "import_time.json")
     args = parser.parse_args(argv)
     data = run(rounds=args.rounds)
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -47,9 +47,9 @@ import tempfile
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+ROOT = BENCH.parent
+sys.path.insert(0, str(BENCH))
 import common  # noqa: E402
 
 ALGORITHMS = ("td3", "td3_pca", "etd3")
@@ -64,6 +64,16 @@ SHORT_EPISODES = SHORT_WARMUP_STEPS // SHORT_STEPS + 1
 RUNS_PER_ALGORITHM = 100
 MACHINES = (1, 2, 5, 10, 20, 50, 100)
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
+TITLE = "## The paper's scale"
+NEEDS_CPP = True
+
+
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `paper`: run(), then its block."""
+    data = run(ctx.build)
+    return data, render(data)
 
 
 def run_google_benchmark(exe: Path, pattern: str, min_time: float, env: dict) -> dict:

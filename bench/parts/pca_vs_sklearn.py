@@ -30,6 +30,21 @@ import numpy as np
 
 import uavrelay
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # bench/
+import common  # noqa: E402  (bench/common.py)
+
+TITLE = "## Incremental PCA and map compression"
+NEEDS_CPP = False
+
+
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `pca`: this file in a fresh process (scikit-learn stays
+    out of the runner), then its block."""
+    out = common.RESULTS / "pca_vs_sklearn.json"
+    common.run_script(Path(__file__), "--out", str(out))
+    data = json.loads(out.read_text())
+    return data, ctx.measured("`bench/results/pca_vs_sklearn.json`") + render(data)
+
 
 def coverage_maps(n=200, cells=64, seed=0):
     rng = np.random.default_rng(seed)

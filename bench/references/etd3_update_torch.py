@@ -96,6 +96,7 @@ import torch  # noqa: E402
 import torch.nn as nn  # noqa: E402
 import torch.nn.functional as F  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # bench/
 import common  # noqa: E402  (bench/common.py)
 
 VECTOR = 51
@@ -121,7 +122,7 @@ DENSE = (512, 256, 256)
 
 def convs_from(channels, kernels, strides):
     """CONVS-style (in, out, kernel, stride) layers from agent.conv_channels,
-    conv_kernels and conv_strides (bench/train_loop_torch.py: other widths)."""
+    conv_kernels and conv_strides (bench/references/train_loop_torch.py: other widths)."""
     ins = (1,) + tuple(channels[:-1])
     return tuple(zip(ins, channels, kernels, strides))
 
@@ -286,7 +287,7 @@ def run_cpp(exe, pattern, seconds):
     return records
 
 
-CpuMeter = common.CpuMeter  # bench/common.py (train_loop_torch.py uses it from here)
+CpuMeter = common.CpuMeter  # bench/common.py (bench/parts/train_loop.py uses it from here)
 
 
 # The sources of the measured update: a change to them (or to anything

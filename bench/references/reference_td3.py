@@ -160,7 +160,7 @@ def parse_seeds(text):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--config", default=os.path.join(HERE, "..", "configs", "quick.yaml"))
+    p.add_argument("--config", default=os.path.join(HERE, "..", "..", "configs", "quick.yaml"))
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--seeds", default="0-2")
     p.add_argument("--episodes", type=int, default=100)

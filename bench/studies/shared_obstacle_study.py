@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from numpy_coverage import EARTH_RADIUS_M, SPEED_OF_LIGHT, ground_at  # noqa: E402
-from numpy_coverage import knife_edge_loss_db  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # bench/
+from references.numpy_coverage import EARTH_RADIUS_M, SPEED_OF_LIGHT, ground_at  # noqa: E402
+from references.numpy_coverage import knife_edge_loss_db  # noqa: E402
 
 import uavrelay  # noqa: E402
 
