@@ -19,10 +19,11 @@ the memory part trains in subprocesses of that interpreter. It measures
    parent), next to the prediction from the replay's layout and the
    networks' parameter count;
 
-fits the exponents (least squares of log time against log size, bench/run.py's
-fit_exponent) and prints the markdown tables (render). The Google Benchmark
-JSON goes to bench/results/scaling_env_bench.json and
-scaling_etd3_update_bench.json (not the files bench/run.py's other parts write).
+fits the exponents (least squares of log time against log size,
+bench/common.py's fit_exponent) and prints the markdown tables (render). Part
+4 is bench/parts/scaling_memory.py. The Google Benchmark JSON goes to
+bench/results/scaling_env_bench.json and scaling_etd3_update_bench.json (not
+the files the other parts write).
 `python bench/run.py --build BUILD --parts scaling` runs it as a part of
 `make bench` (run and render below; the targets table reads replay_ratio and
 replay_note).
