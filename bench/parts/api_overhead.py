@@ -232,59 +232,44 @@ def _summary(values: list[float]) -> dict:
     return {"best": min(values), "median": statistics.median(values), "all": values}
 
 
-def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
-        cells_list=CELLS) -> dict:
-    """`rounds` rounds of (env_bench, Python worker); a JSON-ready dict."""
+def _round(build_dir: Path, min_time: float, pattern: str, cells_list, r: int, rounds: int):
+    """Round r: env_bench, then the Python worker; (the round's record, the worker's output)."""
     import common  # bench/common.py
-    from common import run_google_benchmark  # bench/common.py
 
-    t_run = time.perf_counter()
-    RAW.parent.mkdir(parents=True, exist_ok=True)  # run_google_benchmark writes there too
-    benchmark_actions()  # the self-check, before anything is timed
-    info = common.machine(thread_env=THREAD_ENV, core_matches_build=core_matches_build(build_dir))
-    if not info["core_matches_build"]:
-        print(f"  api_overhead.py: warning: the uavrelay._core imported here is not "
-              f"{build_dir}'s (run make install): the C++ and the Python sides run "
-              f"different builds", flush=True)
-    pattern = (f"BM_EnvStep/cells:({'|'.join(str(c) for c in cells_list)})/"
-               f"mode:{MODE_INDEX}/method:{METHOD_INDEX}$")
-    meter = common.CpuMeter().start()
-    per_round = []
-    for r in range(rounds):
-        load = {"loadavg": common.loadavg()}
-        m = common.CpuMeter().start()
-        cpp = _cpp_rows(run_google_benchmark(build_dir, min_time, "env_bench", env=THREAD_ENV,
-                                             benchmark_filter=pattern,
-                                             out_name="api_overhead_env_bench.json"))
-        missing = [c for c in cells_list if c not in cpp]
-        if missing:
-            raise SystemExit(f"api_overhead.py: env_bench has no BM_EnvStep row for "
-                             f"cells {missing} (pattern {pattern})")
-        order = ["binding", "wrapper"] if r % 2 == 0 else ["wrapper", "binding"]
-        plan = [{"cells": c, "steps": cpp[c][1], "order": order, "pieces": r == rounds - 1}
-                for c in cells_list]
-        py = _python(plan)
-        load.update(m.stop())
-        rows = {}
-        for row in py["rows"]:
-            c = row["cells"]
-            fb, fw = row["final"]["binding"], row["final"]["wrapper"]
-            if fb != fw:
-                raise SystemExit(f"api_overhead.py: {c} x {c}: the binding's and the "
-                                 f"wrapper's steps ended in different states: {fb} / {fw}")
-            rows[c] = {"cpp": cpp[c][0], "steps": row["steps"], **row["us"]}
-            if "pieces_us" in row:
-                rows[c]["pieces_us"] = row["pieces_us"]
-        per_round.append({"rows": rows, "load": load, "order": order})
-        print(f"  round {r + 1}: " + "; ".join(
-            f"{c}: " + " / ".join(f"{rows[c][s]:.1f}" for s in SIDES) for c in cells_list) +
-            f" us (cpp / binding / wrapper); other processes {load['other_cores'] or 0:.2f} "
-            f"cores", flush=True)
-    info["load"] = meter.stop()
-    info["loadavg_end"] = common.loadavg()
-    info["simd_kernel_worker"] = py["simd_kernel"]
-    info["blas_core_worker"] = py["blas_core"]
-    info["numpy"] = py["numpy"]
+    load = {"loadavg": common.loadavg()}
+    m = common.CpuMeter().start()
+    cpp = _cpp_rows(common.run_google_benchmark(build_dir, min_time, "env_bench",
+                                                env=THREAD_ENV, benchmark_filter=pattern,
+                                                out_name="api_overhead_env_bench.json"))
+    missing = [c for c in cells_list if c not in cpp]
+    if missing:
+        raise SystemExit(f"api_overhead.py: env_bench has no BM_EnvStep row for "
+                         f"cells {missing} (pattern {pattern})")
+    order = ["binding", "wrapper"] if r % 2 == 0 else ["wrapper", "binding"]
+    plan = [{"cells": c, "steps": cpp[c][1], "order": order, "pieces": r == rounds - 1}
+            for c in cells_list]
+    py = _python(plan)
+    load.update(m.stop())
+    rows = {}
+    for row in py["rows"]:
+        c = row["cells"]
+        fb, fw = row["final"]["binding"], row["final"]["wrapper"]
+        if fb != fw:
+            raise SystemExit(f"api_overhead.py: {c} x {c}: the binding's and the "
+                             f"wrapper's steps ended in different states: {fb} / {fw}")
+        rows[c] = {"cpp": cpp[c][0], "steps": row["steps"], **row["us"]}
+        if "pieces_us" in row:
+            rows[c]["pieces_us"] = row["pieces_us"]
+    record = {"rows": rows, "load": load, "order": order}
+    print(f"  round {r + 1}: " + "; ".join(
+        f"{c}: " + " / ".join(f"{rows[c][s]:.1f}" for s in SIDES) for c in cells_list) +
+        f" us (cpp / binding / wrapper); other processes {load['other_cores'] or 0:.2f} "
+        f"cores", flush=True)
+    return record, py
+
+
+def _table(per_round: list[dict], cells_list) -> tuple[list[dict], dict | None]:
+    """The rounds summarised per map size, and the target's verdict."""
     table = []
     for c in cells_list:
         s = {side: _summary([rd["rows"][c][side] for rd in per_round]) for side in SIDES}
@@ -318,6 +303,35 @@ def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
                   "limit": TARGET_SHARE, "met": share <= TARGET_SHARE,
                   "wrapper_minus_cpp_us": target_row["overhead_best_us"]["wrapper_minus_cpp"],
                   "cpp_us": target_row["us"]["cpp"]["best"]}
+    return table, target
+
+
+def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
+        cells_list=CELLS) -> dict:
+    """`rounds` rounds of (env_bench, Python worker); a JSON-ready dict."""
+    import common  # bench/common.py
+
+    t_run = time.perf_counter()
+    RAW.parent.mkdir(parents=True, exist_ok=True)  # run_google_benchmark writes there too
+    benchmark_actions()  # the self-check, before anything is timed
+    info = common.machine(thread_env=THREAD_ENV, core_matches_build=core_matches_build(build_dir))
+    if not info["core_matches_build"]:
+        print(f"  api_overhead.py: warning: the uavrelay._core imported here is not "
+              f"{build_dir}'s (run make install): the C++ and the Python sides run "
+              f"different builds", flush=True)
+    pattern = (f"BM_EnvStep/cells:({'|'.join(str(c) for c in cells_list)})/"
+               f"mode:{MODE_INDEX}/method:{METHOD_INDEX}$")
+    meter = common.CpuMeter().start()
+    per_round = []
+    for r in range(rounds):
+        record, py = _round(build_dir, min_time, pattern, cells_list, r, rounds)
+        per_round.append(record)
+    info["load"] = meter.stop()
+    info["loadavg_end"] = common.loadavg()
+    info["simd_kernel_worker"] = py["simd_kernel"]
+    info["blas_core_worker"] = py["blas_core"]
+    info["numpy"] = py["numpy"]
+    table, target = _table(per_round, cells_list)
     command = f"python bench/parts/api_overhead.py --build {build_dir}" + \
         (f" --rounds {rounds}" if rounds != ROUNDS else "") + \
         (f" --min-time {min_time:g}" if min_time != MIN_TIME else "")

@@ -374,18 +374,27 @@ def render(data: dict) -> str:
          f"(`OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1`). Raw data: "
          f"`bench/results/scaling.json` (or `bench/results.json` through bench/run.py), "
          f"`bench/results/scaling_*.json` (not committed).", ""]
+    L += _env_lines(data)
+    L += _update_lines(data)
+    L += _memory_lines(data)
+    L += _replay_lines(data)
+    L += [f"Script time: {data['total_s']:.0f} s."]
+    return "\n".join(L).rstrip() + "\n"
 
+
+def _env_lines(data: dict) -> list[str]:
+    """The environment step against users and UAVs."""
     e = data["env"]
     mod = e["model"]
-    L += [f"**Environment step against users and UAVs** (`{e['command']}`; "
-          "BM_EnvStepScaling: one `Environment`, one thread, "
-          f"{e['cells']} x {e['cells']} cells, pca_stack, Bullington, random actions, "
-          "100-step episodes, resets not timed): "
-          "CPU us per step", "",
-          "| UAVs \\ users | " + " | ".join(str(n) for n in USERS) +
-          " | us per user (slope) | exponent in N | increments' exponent in N "
-          "(expected 1) |",
-          "|---:|" + "---:|" * (len(USERS) + 3)]
+    L = [f"**Environment step against users and UAVs** (`{e['command']}`; "
+         "BM_EnvStepScaling: one `Environment`, one thread, "
+         f"{e['cells']} x {e['cells']} cells, pca_stack, Bullington, random actions, "
+         "100-step episodes, resets not timed): "
+         "CPU us per step", "",
+         "| UAVs \\ users | " + " | ".join(str(n) for n in USERS) +
+         " | us per user (slope) | exponent in N | increments' exponent in N "
+         "(expected 1) |",
+         "|---:|" + "---:|" * (len(USERS) + 3)]
     for u, row in e["us_per_step"].items():
         fit = e["users_fit"][u]
         L.append(f"| {u} | " + " | ".join(_f(row.get(str(n)), ".0f") for n in USERS) +
@@ -424,13 +433,17 @@ def render(data: dict) -> str:
           "log(size - size_first), 1 for any cost linear in the size (the noisiest of "
           "these numbers: differences of a few us); slope: us per added user or UAV, "
           "least squares.", ""]
+    return L
 
+
+def _update_lines(data: dict) -> list[str]:
+    """The E-TD3 update against the map size."""
     up = data["update"]
-    L += [f"**E-TD3 update against map size** (`{up['command']}`; "
-          "BM_Etd3UpdateScaling: batch 100, Table 1 networks, E-TD3 "
-          "options, 1 thread, the stack G x 4 ceil(0.22 G)):", "",
-          "| G | map | parameters | GFLOP per update (GEMM, counted) | CPU ms per update | "
-          "GFLOP/s |", "|---:|---|---:|---:|---:|---:|"]
+    L = [f"**E-TD3 update against map size** (`{up['command']}`; "
+         "BM_Etd3UpdateScaling: batch 100, Table 1 networks, E-TD3 "
+         "options, 1 thread, the stack G x 4 ceil(0.22 G)):", "",
+         "| G | map | parameters | GFLOP per update (GEMM, counted) | CPU ms per update | "
+         "GFLOP/s |", "|---:|---|---:|---:|---:|---:|"]
     for g, r in up["rows"].items():
         L.append(f"| {g} | {r['rows']} x {r['cols']} | {r['parameters']:,} | "
                  f"{r['gflop']:.3f} | {r['ms']:.1f} | {r['gflop'] / r['ms'] * 1e3:.1f} |")
@@ -448,20 +461,25 @@ def render(data: dict) -> str:
     if left:
         line += f". Left out of the fit (over {UPDATE_MAX_S:g} s per update): G = {', '.join(left)}"
     L += ["", line + ".", ""]
+    return L
 
+
+def _memory_lines(data: dict) -> list[str]:
+    """Peak memory of a training run against the replay capacity."""
+    build = data["build"]
     mem = data["memory"]
-    L += [f"**Peak memory of a training run against replay capacity** (E-TD3, "
-          f"`{mem['config']}`, {mem['episodes']} episodes of 50 steps, "
-          f"agent.warmup_steps={mem['warmup_steps']} so the last 50 steps update once "
-          f"each; `python bench/parts/scaling.py --build {build}`: every capacity in its own "
-          "process, `uavrelay.training.make_trainer(config, algo=\"etd3\", overrides={"
-          "\"agent.replay_capacity\": C, ...}).run()`). MiB; RSS from /proc/self/status "
-          "in the child: after `import uavrelay`, after building the trainer, and the peak "
-          "(VmHWM) at the end:", "",
-          "| capacity | replay predicted | RSS imported | RSS built | built - imported | "
-          "peak (VmHWM) | peak (wait4 ru_maxrss) | peak - built | peak predicted | "
-          "peak / predicted |",
-          "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    L = [f"**Peak memory of a training run against replay capacity** (E-TD3, "
+         f"`{mem['config']}`, {mem['episodes']} episodes of 50 steps, "
+         f"agent.warmup_steps={mem['warmup_steps']} so the last 50 steps update once "
+         f"each; `python bench/parts/scaling.py --build {build}`: every capacity in its own "
+         "process, `uavrelay.training.make_trainer(config, algo=\"etd3\", overrides={"
+         "\"agent.replay_capacity\": C, ...}).run()`). MiB; RSS from /proc/self/status "
+         "in the child: after `import uavrelay`, after building the trainer, and the peak "
+         "(VmHWM) at the end:", "",
+         "| capacity | replay predicted | RSS imported | RSS built | built - imported | "
+         "peak (VmHWM) | peak (wait4 ru_maxrss) | peak - built | peak predicted | "
+         "peak / predicted |",
+         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     mib = 2.0 ** 20
     for r in mem["runs"]:
         L.append(f"| {r['capacity']:,} | {r['replay_bytes_predicted'] / mib:.1f} | "
@@ -492,17 +510,21 @@ def render(data: dict) -> str:
           f"(peak - intercept) against capacity over "
           f"{', '.join(f'{c:,}' for c in mem.get('exponent_capacities', []))} (replay >= 2 "
           f"MiB): {_f(mem['exponent_above_intercept'])} (expected 1: O(capacity)).", ""]
+    return L
 
+
+def _replay_lines(data: dict) -> list[str]:
+    """Replay bytes per transition, and the replay target."""
     rp = data["replay"]
-    L += [f"**Replay bytes per transition** (`{rp['command']}`; "
-          "BM_ReplayBytes: uavrelay::rl::ReplayMemory's "
-          "BytesPerTransition, NaiveBytesPerTransition and BytesRatio; E-TD3 stack of 4 "
-          "frames G x ceil(0.22 G), 15 users, 1 UAV; resident bytes per slot measured "
-          "around the constructor, 20,000 slots):", "",
-          "| G | frame | bytes per transition | naive (s, a, r, s', done), full stacks | "
-          "ratio | with 100-step episodes' start slots | RSS per slot, uniform | "
-          "RSS per slot, prioritized | Sample(100), us |",
-          "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+    L = [f"**Replay bytes per transition** (`{rp['command']}`; "
+         "BM_ReplayBytes: uavrelay::rl::ReplayMemory's "
+         "BytesPerTransition, NaiveBytesPerTransition and BytesRatio; E-TD3 stack of 4 "
+         "frames G x ceil(0.22 G), 15 users, 1 UAV; resident bytes per slot measured "
+         "around the constructor, 20,000 slots):", "",
+         "| G | frame | bytes per transition | naive (s, a, r, s', done), full stacks | "
+         "ratio | with 100-step episodes' start slots | RSS per slot, uniform | "
+         "RSS per slot, prioritized | Sample(100), us |",
+         "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
     for g, r in rp["rows"].items():
         L.append(f"| {g} | {g} x {int(r['frame_cols'])} | {r['bytes_per_transition']:.0f} | "
                  f"{r['naive_bytes_per_transition']:.0f} | {100 * r['bytes_ratio']:.1f} % | "
@@ -520,8 +542,7 @@ def render(data: dict) -> str:
         line += (f"; not met at G = {', '.join(not_met)} (small frames: the vector, "
                  "action, reward and flags, the same at every G, are most of a slot)")
     L += ["", line + ".", ""]
-    L += [f"Script time: {data['total_s']:.0f} s."]
-    return "\n".join(L).rstrip() + "\n"
+    return L
 
 
 def main(argv=None) -> int:

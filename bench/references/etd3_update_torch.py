@@ -347,7 +347,7 @@ def worker(name, variant, seconds):
     print(json.dumps({"updates_per_s": rate}))
 
 
-def main():
+def parse_args():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--threads", type=int, default=1,
                     help="compute threads of both sides (torch.set_num_threads and "
@@ -362,7 +362,70 @@ def main():
     ap.add_argument("--cpp", default=None, help="path of bench/etd3_update_bench")
     ap.add_argument("--json", default=None)
     ap.add_argument("--worker", nargs=2, metavar=("SHAPE", "VARIANT"), help=argparse.SUPPRESS)
-    args = ap.parse_args()
+    return ap.parse_args()
+
+
+def measure_shape(name, r, variants, args, sgemm_runs, triad_runs):
+    """One round of shape `name`: each Python variant, then LibTorch with the
+    sgemm peak and the triad bandwidth right after it, under the same load;
+    appends to r["runs"], sgemm_runs and triad_runs."""
+    m = CpuMeter().start()
+    for var in variants:
+        rate = measure_python(name, var, args.threads, args.seconds)
+        r["runs"][var].append(rate)
+        print(f"  {name:8s} {'py ' + var:18s} {rate:8.2f} updates/s", flush=True)
+    if args.cpp:
+        bm = run_cpp(args.cpp, f"^BM_Etd3Update/{name}/threads:{args.threads}/",
+                     args.seconds)
+        rec = next(iter(bm.values()))
+        r["runs"]["libtorch"].append(rec["updates_per_s"])
+        r["gflop_per_update"] = rec["GFLOP_per_s"] / rec["updates_per_s"]
+        r["parameters"] = rec["parameters"]
+        r["param_bytes"] = rec.get("adam_bytes", 0.0) + rec.get("polyak_bytes", 0.0)
+        # The sgemm peak and the memory bandwidth under the same load, right after.
+        bm = run_cpp(args.cpp, f"^BM_SgemmPeak/.*/threads:{args.threads}/", 0.3)
+        for k, v in bm.items():
+            sgemm_runs.setdefault(k.split("/")[1], []).append(v["GFLOP_per_s"])
+        triad = run_cpp(args.cpp, "^BM_StreamTriad", 0.3)
+        triad_runs.append(next(iter(triad.values()))["GB_per_s"])
+        print(f"  {name:8s} {'LibTorch':18s} {rec['updates_per_s']:8.2f} updates/s, "
+              f"{rec['GFLOP_per_s']:.1f} GFLOP/s; sgemm " +
+              ", ".join(f"{k.split('/')[1]} {v['GFLOP_per_s']:.1f}"
+                        for k, v in bm.items()), flush=True)
+    load = m.stop()
+    r["wall_s"] += load["wall_s"]
+    r["other_cpu_s"] += load["other_cpu_s"] or 0.0
+
+
+def print_table(table, names, variants, args, sgemm, info):
+    """The best round of every shape, as text."""
+    print(f"\nE-TD3 update, batch {BATCH}, Table 1 network, {args.threads} thread(s), "
+          f"torch {torch.__version__}, best of {args.repeats}; updates/s:")
+    w = max(14, max(len(v) for v in variants) + 3)
+    head = f"{'shape':8s} {'map':>7s}" + "".join(f" {'py ' + v:>{w}s}" for v in variants)
+    if args.cpp:
+        head += f" {'LibTorch':>10s}" + "".join(f" {'x ' + v:>{w}s}" for v in variants)
+        head += f" {'GFLOP/s':>8s}"
+    print(head)
+    for name in names:
+        r = table[name]
+        line = f"{name:8s} {r['rows']:>3d}x{r['cols']:<3d}"
+        line += "".join(f" {r[v]:{w}.2f}" for v in variants)
+        if args.cpp:
+            line += f" {r['libtorch']:10.2f}"
+            line += "".join(f" {r['libtorch'] / r[v]:{w}.2f}" for v in variants)
+            line += f" {r['libtorch_gflops']:8.1f}"
+        print(line + f"   (other processes: {r['other_cores']:.2f} cores)")
+    if sgemm:
+        print("sgemm (OpenBLAS, GFLOP/s): " +
+              ", ".join(f"{k} {v:.1f}" for k, v in sgemm.items()))
+    other = info["load"]["other_cores"]
+    if other is not None:
+        print(f"other processes used {other:.2f} cores on average while measuring")
+
+
+def main():
+    args = parse_args()
     torch.set_num_threads(args.threads)
     if args.worker:
         return worker(*args.worker, args.seconds)
@@ -389,33 +452,7 @@ def main():
     # ratio are measured seconds apart under the same load; best of the rounds.
     for rnd in range(args.repeats):
         for name in names:
-            r = table[name]
-            m = CpuMeter().start()
-            for var in variants:
-                rate = measure_python(name, var, args.threads, args.seconds)
-                r["runs"][var].append(rate)
-                print(f"  {name:8s} {'py ' + var:18s} {rate:8.2f} updates/s", flush=True)
-            if args.cpp:
-                bm = run_cpp(args.cpp, f"^BM_Etd3Update/{name}/threads:{args.threads}/",
-                             args.seconds)
-                rec = next(iter(bm.values()))
-                r["runs"]["libtorch"].append(rec["updates_per_s"])
-                r["gflop_per_update"] = rec["GFLOP_per_s"] / rec["updates_per_s"]
-                r["parameters"] = rec["parameters"]
-                r["param_bytes"] = rec.get("adam_bytes", 0.0) + rec.get("polyak_bytes", 0.0)
-                # The sgemm peak and the memory bandwidth under the same load, right after.
-                bm = run_cpp(args.cpp, f"^BM_SgemmPeak/.*/threads:{args.threads}/", 0.3)
-                for k, v in bm.items():
-                    sgemm_runs.setdefault(k.split("/")[1], []).append(v["GFLOP_per_s"])
-                triad = run_cpp(args.cpp, "^BM_StreamTriad", 0.3)
-                triad_runs.append(next(iter(triad.values()))["GB_per_s"])
-                print(f"  {name:8s} {'LibTorch':18s} {rec['updates_per_s']:8.2f} updates/s, "
-                      f"{rec['GFLOP_per_s']:.1f} GFLOP/s; sgemm " +
-                      ", ".join(f"{k.split('/')[1]} {v['GFLOP_per_s']:.1f}"
-                                for k, v in bm.items()), flush=True)
-            load = m.stop()
-            r["wall_s"] += load["wall_s"]
-            r["other_cpu_s"] += load["other_cpu_s"] or 0.0
+            measure_shape(name, table[name], variants, args, sgemm_runs, triad_runs)
     for name, r in table.items():
         for key, rates in r["runs"].items():
             r[key] = max(rates)
@@ -424,29 +461,7 @@ def main():
         r["other_cores"] = r["other_cpu_s"] / r["wall_s"]
     sgemm = {k: max(v) for k, v in sgemm_runs.items()}  # best of all the shapes' runs
     info["load"] = meter.stop()
-    print(f"\nE-TD3 update, batch {BATCH}, Table 1 network, {args.threads} thread(s), "
-          f"torch {torch.__version__}, best of {args.repeats}; updates/s:")
-    w = max(14, max(len(v) for v in variants) + 3)
-    head = f"{'shape':8s} {'map':>7s}" + "".join(f" {'py ' + v:>{w}s}" for v in variants)
-    if args.cpp:
-        head += f" {'LibTorch':>10s}" + "".join(f" {'x ' + v:>{w}s}" for v in variants)
-        head += f" {'GFLOP/s':>8s}"
-    print(head)
-    for name in names:
-        r = table[name]
-        line = f"{name:8s} {r['rows']:>3d}x{r['cols']:<3d}"
-        line += "".join(f" {r[v]:{w}.2f}" for v in variants)
-        if args.cpp:
-            line += f" {r['libtorch']:10.2f}"
-            line += "".join(f" {r['libtorch'] / r[v]:{w}.2f}" for v in variants)
-            line += f" {r['libtorch_gflops']:8.1f}"
-        print(line + f"   (other processes: {r['other_cores']:.2f} cores)")
-    if sgemm:
-        print("sgemm (OpenBLAS, GFLOP/s): " +
-              ", ".join(f"{k} {v:.1f}" for k, v in sgemm.items()))
-    other = info["load"]["other_cores"]
-    if other is not None:
-        print(f"other processes used {other:.2f} cores on average while measuring")
+    print_table(table, names, variants, args, sgemm, info)
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"machine": info, "threads": args.threads, "batch": BATCH,
