@@ -92,10 +92,10 @@ def _agreement_lines(numpy_json: dict) -> list[str]:
     by_ref = a.get("max_abs_diff_db_by_reference", {})
     sizes = a.get("cells_by_reference", {})
     L.append(f"**Agreement** (`uavrelay.coverage_map` against both NumPy references of "
-             f"`bench/references/numpy_coverage.py`: the vectorised "
-             f"`coverage_map_numpy_vectorised`, the baseline, at "
+             f"`bench/references/`: the vectorised `coverage_map_numpy_vectorised` "
+             f"(`numpy_coverage_vectorised.py`), the baseline, at "
              f"{', '.join(map(str, sizes.get('vectorised', [])))} cells, "
-             f"and the per-cell loop `coverage_map_numpy` at "
+             f"and the per-cell loop `coverage_map_numpy` (`numpy_coverage.py`) at "
              f"{', '.join(map(str, sizes.get('loop', [])))}; "
              f"{len(a['uav_positions'])} UAV positions per size, "
              f"tolerance {a['tolerance_db']:g} dB, "
