@@ -1,5 +1,5 @@
 // What the real trainer builds for a configuration, as one JSON line, for
-// the same-work check of bench/train_loop_torch.py (the whole training loop,
+// the same-work check of bench/parts/train_loop.py (the whole training loop,
 // uavrelay.train against a Python loop with PyTorch):
 //
 //   build/bench/train_loop_bench CONFIG [KEY=VALUE ...]
