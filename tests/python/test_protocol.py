@@ -42,7 +42,7 @@ MAKEFILE = {
     "ablate": ["uavrelay experiment --config configs/quick.yaml --algos ablations --seeds 0-9 "
                "--episodes 300 --out results/quick-compare --workers 2",
                "uavrelay report results/quick-compare --oracle-episodes 1"],
-    "tune": ["PYTHON bench/learning_study.py tune --config configs/quick.yaml "
+    "tune": ["PYTHON bench/studies/learning_study.py tune --config configs/quick.yaml "
              f"{THREE} --seeds 100-104 --episodes 150 --out results/tune --workers 2"],
     "tuned": [f"uavrelay experiment --config configs/quick.yaml {CHOSEN} {THREE} "
               "--seeds 0-19 --episodes 300 --out results/quick-tuned "

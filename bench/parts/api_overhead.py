@@ -1,6 +1,6 @@
 """The cost of the Python boundary: UavRelayEnv.step, the binding's step and the C++ step.
 
-    python bench/api_overhead.py --build BUILD [--out bench/results/api_overhead.json]
+    python bench/parts/api_overhead.py --build BUILD [--out bench/results/api_overhead.json]
         [--rounds 5] [--min-time 0.3]
 
 For G = 16, 32, 64 cells per side (the sizes of env_bench's BM_EnvStep),
@@ -56,10 +56,10 @@ import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-if str(HERE) not in sys.path:
-    sys.path.insert(0, str(HERE))
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+ROOT = BENCH.parent
+if str(BENCH) not in sys.path:
+    sys.path.insert(0, str(BENCH))
 
 CELLS = (16, 32, 64)
 MODE, METHOD = "pca_stack", "bullington"
@@ -70,13 +70,23 @@ THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 TARGET_CELLS = 64
 TARGET_SHARE = 0.10  # UavRelayEnv.step - C++ step <= 10 % of the C++ step
 SIDES = ("cpp", "binding", "wrapper")
-RAW = HERE / "results" / "api_overhead.json"  # written by run()
+RAW = BENCH / "results" / "api_overhead.json"  # written by run()
 CHUNKS = 100  # the two Python sides alternate in this many chunks of steps
 PIECE_CALLS = 5000  # calls per batch when timing the pieces
 PIECE_BATCHES = 7
 # The first three actions of env_bench (float32 bit patterns), printed by
 # std::mt19937 rng(1); std::uniform_real_distribution<float> u(-1.0f, 1.0f).
 ACTION_CHECK = (0xbe29f060, 0x3f7e8f02, 0x3ee19cc0)
+
+
+TITLE = "## Python API overhead"
+NEEDS_CPP = True
+
+
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `api`: run(), then its block."""
+    data = run(ctx.build)
+    return data, render(data)
 
 
 def overrides(cells: int) -> list[str]:
@@ -222,59 +232,44 @@ def _summary(values: list[float]) -> dict:
     return {"best": min(values), "median": statistics.median(values), "all": values}
 
 
-def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
-        cells_list=CELLS) -> dict:
-    """`rounds` rounds of (env_bench, Python worker); a JSON-ready dict."""
+def _round(build_dir: Path, min_time: float, pattern: str, cells_list, r: int, rounds: int):
+    """Round r: env_bench, then the Python worker; (the round's record, the worker's output)."""
     import common  # bench/common.py
-    from run import run_google_benchmark  # bench/run.py
 
-    t_run = time.perf_counter()
-    RAW.parent.mkdir(parents=True, exist_ok=True)  # run_google_benchmark writes there too
-    benchmark_actions()  # the self-check, before anything is timed
-    info = common.machine(thread_env=THREAD_ENV, core_matches_build=core_matches_build(build_dir))
-    if not info["core_matches_build"]:
-        print(f"  api_overhead.py: warning: the uavrelay._core imported here is not "
-              f"{build_dir}'s (run make install): the C++ and the Python sides run "
-              f"different builds", flush=True)
-    pattern = (f"BM_EnvStep/cells:({'|'.join(str(c) for c in cells_list)})/"
-               f"mode:{MODE_INDEX}/method:{METHOD_INDEX}$")
-    meter = common.CpuMeter().start()
-    per_round = []
-    for r in range(rounds):
-        load = {"loadavg": common.loadavg()}
-        m = common.CpuMeter().start()
-        cpp = _cpp_rows(run_google_benchmark(build_dir, min_time, "env_bench", env=THREAD_ENV,
-                                             benchmark_filter=pattern,
-                                             out_name="api_overhead_env_bench.json"))
-        missing = [c for c in cells_list if c not in cpp]
-        if missing:
-            raise SystemExit(f"api_overhead.py: env_bench has no BM_EnvStep row for "
-                             f"cells {missing} (pattern {pattern})")
-        order = ["binding", "wrapper"] if r % 2 == 0 else ["wrapper", "binding"]
-        plan = [{"cells": c, "steps": cpp[c][1], "order": order, "pieces": r == rounds - 1}
-                for c in cells_list]
-        py = _python(plan)
-        load.update(m.stop())
-        rows = {}
-        for row in py["rows"]:
-            c = row["cells"]
-            fb, fw = row["final"]["binding"], row["final"]["wrapper"]
-            if fb != fw:
-                raise SystemExit(f"api_overhead.py: {c} x {c}: the binding's and the "
-                                 f"wrapper's steps ended in different states: {fb} / {fw}")
-            rows[c] = {"cpp": cpp[c][0], "steps": row["steps"], **row["us"]}
-            if "pieces_us" in row:
-                rows[c]["pieces_us"] = row["pieces_us"]
-        per_round.append({"rows": rows, "load": load, "order": order})
-        print(f"  round {r + 1}: " + "; ".join(
-            f"{c}: " + " / ".join(f"{rows[c][s]:.1f}" for s in SIDES) for c in cells_list) +
-            f" us (cpp / binding / wrapper); other processes {load['other_cores'] or 0:.2f} "
-            f"cores", flush=True)
-    info["load"] = meter.stop()
-    info["loadavg_end"] = common.loadavg()
-    info["simd_kernel_worker"] = py["simd_kernel"]
-    info["blas_core_worker"] = py["blas_core"]
-    info["numpy"] = py["numpy"]
+    load = {"loadavg": common.loadavg()}
+    m = common.CpuMeter().start()
+    cpp = _cpp_rows(common.run_google_benchmark(build_dir, min_time, "env_bench",
+                                                env=THREAD_ENV, benchmark_filter=pattern,
+                                                out_name="api_overhead_env_bench.json"))
+    missing = [c for c in cells_list if c not in cpp]
+    if missing:
+        raise SystemExit(f"api_overhead.py: env_bench has no BM_EnvStep row for "
+                         f"cells {missing} (pattern {pattern})")
+    order = ["binding", "wrapper"] if r % 2 == 0 else ["wrapper", "binding"]
+    plan = [{"cells": c, "steps": cpp[c][1], "order": order, "pieces": r == rounds - 1}
+            for c in cells_list]
+    py = _python(plan)
+    load.update(m.stop())
+    rows = {}
+    for row in py["rows"]:
+        c = row["cells"]
+        fb, fw = row["final"]["binding"], row["final"]["wrapper"]
+        if fb != fw:
+            raise SystemExit(f"api_overhead.py: {c} x {c}: the binding's and the "
+                             f"wrapper's steps ended in different states: {fb} / {fw}")
+        rows[c] = {"cpp": cpp[c][0], "steps": row["steps"], **row["us"]}
+        if "pieces_us" in row:
+            rows[c]["pieces_us"] = row["pieces_us"]
+    record = {"rows": rows, "load": load, "order": order}
+    print(f"  round {r + 1}: " + "; ".join(
+        f"{c}: " + " / ".join(f"{rows[c][s]:.1f}" for s in SIDES) for c in cells_list) +
+        f" us (cpp / binding / wrapper); other processes {load['other_cores'] or 0:.2f} "
+        f"cores", flush=True)
+    return record, py
+
+
+def _table(per_round: list[dict], cells_list) -> tuple[list[dict], dict | None]:
+    """The rounds summarised per map size, and the target's verdict."""
     table = []
     for c in cells_list:
         s = {side: _summary([rd["rows"][c][side] for rd in per_round]) for side in SIDES}
@@ -308,7 +303,36 @@ def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
                   "limit": TARGET_SHARE, "met": share <= TARGET_SHARE,
                   "wrapper_minus_cpp_us": target_row["overhead_best_us"]["wrapper_minus_cpp"],
                   "cpp_us": target_row["us"]["cpp"]["best"]}
-    command = f"python bench/api_overhead.py --build {build_dir}" + \
+    return table, target
+
+
+def run(build_dir: Path, rounds: int = ROUNDS, min_time: float = MIN_TIME,
+        cells_list=CELLS) -> dict:
+    """`rounds` rounds of (env_bench, Python worker); a JSON-ready dict."""
+    import common  # bench/common.py
+
+    t_run = time.perf_counter()
+    RAW.parent.mkdir(parents=True, exist_ok=True)  # run_google_benchmark writes there too
+    benchmark_actions()  # the self-check, before anything is timed
+    info = common.machine(thread_env=THREAD_ENV, core_matches_build=core_matches_build(build_dir))
+    if not info["core_matches_build"]:
+        print(f"  api_overhead.py: warning: the uavrelay._core imported here is not "
+              f"{build_dir}'s (run make install): the C++ and the Python sides run "
+              f"different builds", flush=True)
+    pattern = (f"BM_EnvStep/cells:({'|'.join(str(c) for c in cells_list)})/"
+               f"mode:{MODE_INDEX}/method:{METHOD_INDEX}$")
+    meter = common.CpuMeter().start()
+    per_round = []
+    for r in range(rounds):
+        record, py = _round(build_dir, min_time, pattern, cells_list, r, rounds)
+        per_round.append(record)
+    info["load"] = meter.stop()
+    info["loadavg_end"] = common.loadavg()
+    info["simd_kernel_worker"] = py["simd_kernel"]
+    info["blas_core_worker"] = py["blas_core"]
+    info["numpy"] = py["numpy"]
+    table, target = _table(per_round, cells_list)
+    command = f"python bench/parts/api_overhead.py --build {build_dir}" + \
         (f" --rounds {rounds}" if rounds != ROUNDS else "") + \
         (f" --min-time {min_time:g}" if min_time != MIN_TIME else "")
     data = {"benchmark": "api_overhead", "date": info["date"], "commit": info["commit"],

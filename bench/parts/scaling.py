@@ -1,6 +1,6 @@
 """Scaling tables: how each cost grows, measured against its complexity.
 
-    python bench/scaling.py --build BUILD [--out bench/results/scaling.json]
+    python bench/parts/scaling.py --build BUILD [--out bench/results/scaling.json]
 
 Run it with the Python that has uavrelay installed (the repository's .venv):
 the memory part trains in subprocesses of that interpreter. It measures
@@ -19,10 +19,11 @@ the memory part trains in subprocesses of that interpreter. It measures
    parent), next to the prediction from the replay's layout and the
    networks' parameter count;
 
-fits the exponents (least squares of log time against log size, bench/run.py's
-fit_exponent) and prints the markdown tables (render). The Google Benchmark
-JSON goes to bench/results/scaling_env_bench.json and
-scaling_etd3_update_bench.json (not the files bench/run.py's other parts write).
+fits the exponents (least squares of log time against log size,
+bench/common.py's fit_exponent) and prints the markdown tables (render). Part
+4 is bench/parts/scaling_memory.py. The Google Benchmark JSON goes to
+bench/results/scaling_env_bench.json and scaling_etd3_update_bench.json (not
+the files the other parts write).
 `python bench/run.py --build BUILD --parts scaling` runs it as a part of
 `make bench` (run and render below; the targets table reads replay_ratio and
 replay_note).
@@ -50,25 +51,22 @@ Expected complexity (from the code; see EXPECTED below and docs/performance.md):
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import math
 import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+ROOT = BENCH.parent
+sys.path.insert(0, str(BENCH))
 import common  # noqa: E402  (bench/common.py)
 from common import fit_exponent  # noqa: E402
-import run as bench_run  # noqa: E402  (bench/run.py)
-from run import run_google_benchmark  # noqa: E402
+from common import run_google_benchmark  # noqa: E402
+from parts.scaling_memory import FLOATS_PER_PARAMETER, measure_memory  # noqa: E402
+from parts.scaling_memory import parameters as _parameters  # noqa: E402
 
-OUT_DIR = HERE / "results" / "scaling"  # only with a run.py without out_name
 MIN_TIME = 0.1          # --benchmark_min_time, seconds (etd3_update_bench)
 ENV_MIN_TIME = 0.2      # env_bench (BM_EnvStepScaling runs a fixed 500 steps per repetition)
 REPETITIONS = 3         # Google Benchmark repetitions; the fastest is kept (shared machine)
@@ -80,16 +78,6 @@ UPDATE_CELLS = (8, 16, 24, 32, 48)
 UPDATE_MAX_S = 1.0      # a map size whose update takes longer is left out of the fit
 REPLAY_TARGET = 0.30    # docs/performance.md: E-TD3 bytes per transition <= 30% of naive
 REPLAY_GRIDS_IN_USE = ("16", "32", "64")  # configs/quick.yaml, 32, the default grid
-# Powers of two, so the sum tree is exactly 32 bytes per slot at every capacity.
-CAPACITIES = (1024, 8192, 32768, 131072)
-MEMORY_EPISODES = 3     # 150 steps of 50 ...
-MEMORY_WARMUP = 100     # ... the last 50 with one update each
-QUICK = ROOT / "configs" / "quick.yaml"
-QUICK_CELLS = 16        # env.grid.cells of configs/quick.yaml (its 22% -> k = 4)
-SUM_TREE_BYTES_PER_LEAF = 2 * 2 * 8  # sum_ and max_, 2 * leaves doubles each
-# Floats the agent holds per network parameter: the parameters, their targets,
-# gradients and Adam's two moments.
-FLOATS_PER_PARAMETER = 5
 
 EXPECTED = {
     "step_users": "O(N): t = a + d N + U (b + c N); increments' exponent 1",
@@ -107,35 +95,26 @@ THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 INTERLEAVE_ENV = {"BENCHMARK_ENABLE_RANDOM_INTERLEAVING": "true"}
 
 
+TITLE = "## How the costs grow"
+NEEDS_CPP = True
+
+
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `scaling`: run(), then its block."""
+    data = run(ctx.build)
+    return data, render(data)
+
+
 def _run_benchmark(build_dir: Path, program: str, pattern: str, repetitions: int,
                    min_time: float) -> dict:
-    """bench/run.py's run_google_benchmark on the benchmarks matching `pattern`,
+    """bench/common.py's run_google_benchmark on the benchmarks matching `pattern`,
     with THREAD_ENV, INTERLEAVE_ENV and the repetitions (Google Benchmark reads
     every flag from a BENCHMARK_* environment variable too). The JSON goes to
-    bench/results/scaling_PROGRAM.json, not to the PROGRAM.json run.py's own
-    parts write."""
+    bench/results/scaling_PROGRAM.json, not to the PROGRAM.json of the other
+    parts."""
     env = dict(THREAD_ENV, **INTERLEAVE_ENV, BENCHMARK_REPETITIONS=str(repetitions))
-    params = inspect.signature(run_google_benchmark).parameters
-    if "benchmark_filter" in params:  # run.py's filter / env / out_name arguments
-        return run_google_benchmark(build_dir, min_time, program, env=env,
-                                    benchmark_filter=pattern,
-                                    out_name=f"scaling_{program}.json")
-    # An older run.py: the same through the environment and its RESULTS folder.
-    env["BENCHMARK_FILTER"] = pattern
-    saved = {k: os.environ.get(k) for k in env}
-    old_results = bench_run.RESULTS
-    os.environ.update(env)
-    OUT_DIR.mkdir(parents=True, exist_ok=True)
-    bench_run.RESULTS = OUT_DIR
-    try:
-        return run_google_benchmark(build_dir, min_time, program)
-    finally:
-        bench_run.RESULTS = old_results
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    return run_google_benchmark(build_dir, min_time, program, env=env,
+                                benchmark_filter=pattern, out_name=f"scaling_{program}.json")
 
 
 def _command(build_dir: Path, program: str, pattern: str, repetitions: int,
@@ -312,137 +291,6 @@ def measure_update(build_dir: Path) -> tuple[dict, dict]:
                     "rows": {str(g): r for g, r in sorted(replay.items())}}
 
 
-# ---- 4. peak memory against replay capacity ------------------------------------
-
-CHILD = r"""
-import json, sys, time
-def status(key):
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) * 1024
-import uavrelay
-from uavrelay import training
-args = json.loads(sys.argv[1])
-out = {"rss_imported": status("VmRSS"), "hwm_imported": status("VmHWM")}
-t0 = time.perf_counter()
-trainer = training.make_trainer(args["config"], algo="etd3", seed=0, episodes=args["episodes"],
-                                out=None, progress=False, overrides=args["overrides"])
-out["rss_built"] = status("VmRSS")
-out["build_s"] = time.perf_counter() - t0
-t0 = time.perf_counter()
-trainer.run()
-out["run_s"] = time.perf_counter() - t0
-out["rss_end"] = status("VmRSS")
-out["hwm_end"] = status("VmHWM")
-out["total_steps"] = int(trainer.total_steps)
-out["updates"] = int(trainer.history["updates"][-1])
-out["agent_options"] = trainer.agent_options
-print("SCALING-CHILD " + json.dumps(out))
-"""
-
-
-def _parameters(opts: dict, rows: int, cols: int, vector: int, action: int) -> int:
-    """Parameters of the actor and the two critics (Td3Agent::parameter_count),
-    from the layer shapes as cpp/src/rl/networks.cpp builds them (a dimension
-    smaller than a kernel is zero-padded by ceil((k - n) / 2) per side)."""
-    def net(extra: int, out: int) -> int:
-        h, w, c, p = rows, cols, 1, 0
-        for ch, k, s in zip(opts["conv_channels"], opts["conv_kernels"], opts["conv_strides"]):
-            ph = max(0, -(-(k - h) // 2))
-            pw = max(0, -(-(k - w) // 2))
-            h = (h + 2 * ph - k) // s + 1
-            w = (w + 2 * pw - k) // s + 1
-            p += k * k * c * ch + ch
-            c = ch
-        width = h * w * c + vector + extra
-        for d in opts["dense"]:
-            p += width * d + d
-            width = d
-        return p + width * out + out
-    return net(0, action) + 2 * net(action, 1)
-
-
-def _python_for_children() -> str:
-    """This interpreter when it has uavrelay, else the repository's .venv."""
-    probe = subprocess.run([sys.executable, "-c", "import uavrelay"], capture_output=True)
-    if probe.returncode == 0:
-        return sys.executable
-    venv = ROOT / ".venv" / "bin" / "python"
-    if venv.exists():
-        return str(venv)
-    sys.exit("scaling.py: uavrelay is not importable; run with the .venv Python")
-
-
-def measure_memory(replay: dict, check_parameters: dict | None = None) -> dict:
-    python = _python_for_children()
-    slot = replay["rows"].get(str(QUICK_CELLS))
-    if slot is None:
-        sys.exit(f"scaling.py: BM_ReplayBytes/cells:{QUICK_CELLS} missing")
-    runs = []
-    for cap in CAPACITIES:
-        args = {"config": str(QUICK), "episodes": MEMORY_EPISODES,
-                "overrides": {"agent.replay_capacity": cap,
-                              "agent.warmup_steps": MEMORY_WARMUP,
-                              "train.eval_every": 0}}
-        cmd = [python, "-c", CHILD, json.dumps(args)]
-        print(f"$ {python} -c CHILD '{json.dumps(args)}'", flush=True)
-        t0 = time.perf_counter()
-        with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
-            proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True, cwd=ROOT)
-            _, status, usage = os.wait4(proc.pid, 0)  # this child's own ru_maxrss
-            proc.returncode = os.waitstatus_to_exitcode(status)
-            out.seek(0)
-            err.seek(0)
-            stdout, stderr = out.read(), err.read()
-        if proc.returncode != 0:
-            sys.stderr.write(stderr)
-            sys.exit(f"scaling.py: training child failed (exit {proc.returncode})")
-        line = next(s for s in stdout.splitlines() if s.startswith("SCALING-CHILD "))
-        r = json.loads(line.split(" ", 1)[1])
-        r["capacity"] = cap
-        r["ru_maxrss"] = usage.ru_maxrss * 1024  # KiB on Linux
-        r["wall_s"] = time.perf_counter() - t0
-        print(f"  capacity {cap}: peak {r['hwm_end'] / 2**20:.1f} MiB, "
-              f"{r['wall_s']:.1f} s", flush=True)
-        runs.append(r)
-    opts = runs[0]["agent_options"]
-    rows, cols = QUICK_CELLS, 4 * int(slot["frame_cols"])
-    params = _parameters(opts, rows, cols, 51, 3)
-    net_bytes = FLOATS_PER_PARAMETER * 4 * params
-    bpt = slot["bytes_per_transition"]
-    for r in runs:
-        leaves = 1 << (r["capacity"] - 1).bit_length()
-        r["replay_bytes_predicted"] = r["capacity"] * bpt + SUM_TREE_BYTES_PER_LEAF * leaves
-        r["built_minus_imported"] = r["rss_built"] - r["rss_imported"]
-        r["peak_predicted"] = r["rss_imported"] + net_bytes + r["replay_bytes_predicted"]
-    caps = [r["capacity"] for r in runs]
-
-    def slope(ys):
-        mx, my = sum(caps) / len(caps), sum(ys) / len(ys)
-        s = sum((x - mx) * (y - my) for x, y in zip(caps, ys)) / sum((x - mx) ** 2 for x in caps)
-        return s, my - s * mx
-    peak_slope, peak_icpt = slope([r["hwm_end"] for r in runs])
-    built_slope, built_icpt = slope([r["built_minus_imported"] for r in runs])
-    pred_slope, _ = slope([r["replay_bytes_predicted"] for r in runs])
-    # The exponent of the capacity-dependent part, over the capacities whose
-    # replay is well above the run-to-run noise of the peak (~0.3 MiB).
-    big = [r for r in runs if r["replay_bytes_predicted"] >= 2 ** 21]
-    parts = [r["hwm_end"] - peak_icpt for r in big]
-    return {"config": str(QUICK.relative_to(ROOT)), "episodes": MEMORY_EPISODES,
-            "warmup_steps": MEMORY_WARMUP, "python": python, "runs": runs,
-            "map": [rows, cols], "parameters": params, "network_bytes": net_bytes,
-            "bytes_per_transition": bpt, "sum_tree_bytes_per_slot": SUM_TREE_BYTES_PER_LEAF,
-            "predicted_slope": pred_slope, "peak_slope": peak_slope,
-            "peak_intercept": peak_icpt, "built_slope": built_slope,
-            "built_intercept": built_icpt,
-            "exponent_above_intercept": (fit_exponent([r["capacity"] for r in big], parts)
-                                         if len(big) >= 2 and all(p > 0 for p in parts)
-                                         else float("nan")),
-            "exponent_capacities": [r["capacity"] for r in big],
-            "check_parameters": check_parameters}
-
-
 # ---- driver -------------------------------------------------------------------
 
 def run(build_dir: Path) -> dict:
@@ -510,7 +358,7 @@ def render(data: dict) -> str:
     m = data["machine"]
     build = data["build"]
     L = [f"Measured {m['date']} on {m['nproc']} cores ({m['cpu_model']}), commit "
-         f"`{m['commit']}`; `python bench/scaling.py --build {build}`, "
+         f"`{m['commit']}`; `python bench/parts/scaling.py --build {build}`, "
          f"{data['total_s']:.0f} s in all (1-minute load average {m['loadavg_start']:.2f} at "
          f"the start, {m.get('loadavg_end', float('nan')):.2f} at the end; the machine is "
          f"shared). Google Benchmark `--benchmark_min_time={data['env_min_time']:g}` and "
@@ -526,18 +374,27 @@ def render(data: dict) -> str:
          f"(`OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1`). Raw data: "
          f"`bench/results/scaling.json` (or `bench/results.json` through bench/run.py), "
          f"`bench/results/scaling_*.json` (not committed).", ""]
+    L += _env_lines(data)
+    L += _update_lines(data)
+    L += _memory_lines(data)
+    L += _replay_lines(data)
+    L += [f"Script time: {data['total_s']:.0f} s."]
+    return "\n".join(L).rstrip() + "\n"
 
+
+def _env_lines(data: dict) -> list[str]:
+    """The environment step against users and UAVs."""
     e = data["env"]
     mod = e["model"]
-    L += [f"**Environment step against users and UAVs** (`{e['command']}`; "
-          "BM_EnvStepScaling: one `Environment`, one thread, "
-          f"{e['cells']} x {e['cells']} cells, pca_stack, Bullington, random actions, "
-          "100-step episodes, resets not timed): "
-          "CPU us per step", "",
-          "| UAVs \\ users | " + " | ".join(str(n) for n in USERS) +
-          " | us per user (slope) | exponent in N | increments' exponent in N "
-          "(expected 1) |",
-          "|---:|" + "---:|" * (len(USERS) + 3)]
+    L = [f"**Environment step against users and UAVs** (`{e['command']}`; "
+         "BM_EnvStepScaling: one `Environment`, one thread, "
+         f"{e['cells']} x {e['cells']} cells, pca_stack, Bullington, random actions, "
+         "100-step episodes, resets not timed): "
+         "CPU us per step", "",
+         "| UAVs \\ users | " + " | ".join(str(n) for n in USERS) +
+         " | us per user (slope) | exponent in N | increments' exponent in N "
+         "(expected 1) |",
+         "|---:|" + "---:|" * (len(USERS) + 3)]
     for u, row in e["us_per_step"].items():
         fit = e["users_fit"][u]
         L.append(f"| {u} | " + " | ".join(_f(row.get(str(n)), ".0f") for n in USERS) +
@@ -576,13 +433,17 @@ def render(data: dict) -> str:
           "log(size - size_first), 1 for any cost linear in the size (the noisiest of "
           "these numbers: differences of a few us); slope: us per added user or UAV, "
           "least squares.", ""]
+    return L
 
+
+def _update_lines(data: dict) -> list[str]:
+    """The E-TD3 update against the map size."""
     up = data["update"]
-    L += [f"**E-TD3 update against map size** (`{up['command']}`; "
-          "BM_Etd3UpdateScaling: batch 100, Table 1 networks, E-TD3 "
-          "options, 1 thread, the stack G x 4 ceil(0.22 G)):", "",
-          "| G | map | parameters | GFLOP per update (GEMM, counted) | CPU ms per update | "
-          "GFLOP/s |", "|---:|---|---:|---:|---:|---:|"]
+    L = [f"**E-TD3 update against map size** (`{up['command']}`; "
+         "BM_Etd3UpdateScaling: batch 100, Table 1 networks, E-TD3 "
+         "options, 1 thread, the stack G x 4 ceil(0.22 G)):", "",
+         "| G | map | parameters | GFLOP per update (GEMM, counted) | CPU ms per update | "
+         "GFLOP/s |", "|---:|---|---:|---:|---:|---:|"]
     for g, r in up["rows"].items():
         L.append(f"| {g} | {r['rows']} x {r['cols']} | {r['parameters']:,} | "
                  f"{r['gflop']:.3f} | {r['ms']:.1f} | {r['gflop'] / r['ms'] * 1e3:.1f} |")
@@ -600,20 +461,25 @@ def render(data: dict) -> str:
     if left:
         line += f". Left out of the fit (over {UPDATE_MAX_S:g} s per update): G = {', '.join(left)}"
     L += ["", line + ".", ""]
+    return L
 
+
+def _memory_lines(data: dict) -> list[str]:
+    """Peak memory of a training run against the replay capacity."""
+    build = data["build"]
     mem = data["memory"]
-    L += [f"**Peak memory of a training run against replay capacity** (E-TD3, "
-          f"`{mem['config']}`, {mem['episodes']} episodes of 50 steps, "
-          f"agent.warmup_steps={mem['warmup_steps']} so the last 50 steps update once "
-          f"each; `python bench/scaling.py --build {build}`: every capacity in its own "
-          "process, `uavrelay.training.make_trainer(config, algo=\"etd3\", overrides={"
-          "\"agent.replay_capacity\": C, ...}).run()`). MiB; RSS from /proc/self/status "
-          "in the child: after `import uavrelay`, after building the trainer, and the peak "
-          "(VmHWM) at the end:", "",
-          "| capacity | replay predicted | RSS imported | RSS built | built - imported | "
-          "peak (VmHWM) | peak (wait4 ru_maxrss) | peak - built | peak predicted | "
-          "peak / predicted |",
-          "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    L = [f"**Peak memory of a training run against replay capacity** (E-TD3, "
+         f"`{mem['config']}`, {mem['episodes']} episodes of 50 steps, "
+         f"agent.warmup_steps={mem['warmup_steps']} so the last 50 steps update once "
+         f"each; `python bench/parts/scaling.py --build {build}`: every capacity in its own "
+         "process, `uavrelay.training.make_trainer(config, algo=\"etd3\", overrides={"
+         "\"agent.replay_capacity\": C, ...}).run()`). MiB; RSS from /proc/self/status "
+         "in the child: after `import uavrelay`, after building the trainer, and the peak "
+         "(VmHWM) at the end:", "",
+         "| capacity | replay predicted | RSS imported | RSS built | built - imported | "
+         "peak (VmHWM) | peak (wait4 ru_maxrss) | peak - built | peak predicted | "
+         "peak / predicted |",
+         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     mib = 2.0 ** 20
     for r in mem["runs"]:
         L.append(f"| {r['capacity']:,} | {r['replay_bytes_predicted'] / mib:.1f} | "
@@ -644,17 +510,21 @@ def render(data: dict) -> str:
           f"(peak - intercept) against capacity over "
           f"{', '.join(f'{c:,}' for c in mem.get('exponent_capacities', []))} (replay >= 2 "
           f"MiB): {_f(mem['exponent_above_intercept'])} (expected 1: O(capacity)).", ""]
+    return L
 
+
+def _replay_lines(data: dict) -> list[str]:
+    """Replay bytes per transition, and the replay target."""
     rp = data["replay"]
-    L += [f"**Replay bytes per transition** (`{rp['command']}`; "
-          "BM_ReplayBytes: uavrelay::rl::ReplayMemory's "
-          "BytesPerTransition, NaiveBytesPerTransition and BytesRatio; E-TD3 stack of 4 "
-          "frames G x ceil(0.22 G), 15 users, 1 UAV; resident bytes per slot measured "
-          "around the constructor, 20,000 slots):", "",
-          "| G | frame | bytes per transition | naive (s, a, r, s', done), full stacks | "
-          "ratio | with 100-step episodes' start slots | RSS per slot, uniform | "
-          "RSS per slot, prioritized | Sample(100), us |",
-          "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+    L = [f"**Replay bytes per transition** (`{rp['command']}`; "
+         "BM_ReplayBytes: uavrelay::rl::ReplayMemory's "
+         "BytesPerTransition, NaiveBytesPerTransition and BytesRatio; E-TD3 stack of 4 "
+         "frames G x ceil(0.22 G), 15 users, 1 UAV; resident bytes per slot measured "
+         "around the constructor, 20,000 slots):", "",
+         "| G | frame | bytes per transition | naive (s, a, r, s', done), full stacks | "
+         "ratio | with 100-step episodes' start slots | RSS per slot, uniform | "
+         "RSS per slot, prioritized | Sample(100), us |",
+         "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
     for g, r in rp["rows"].items():
         L.append(f"| {g} | {g} x {int(r['frame_cols'])} | {r['bytes_per_transition']:.0f} | "
                  f"{r['naive_bytes_per_transition']:.0f} | {100 * r['bytes_ratio']:.1f} % | "
@@ -672,15 +542,14 @@ def render(data: dict) -> str:
         line += (f"; not met at G = {', '.join(not_met)} (small frames: the vector, "
                  "action, reward and flags, the same at every G, are most of a slot)")
     L += ["", line + ".", ""]
-    L += [f"Script time: {data['total_s']:.0f} s."]
-    return "\n".join(L).rstrip() + "\n"
+    return L
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="Scaling tables of docs/performance.md.")
     ap.add_argument("--build", required=True, type=Path,
                     help="CMake build tree with bench/env_bench and bench/etd3_update_bench")
-    ap.add_argument("--out", type=Path, default=HERE / "results" / "scaling.json")
+    ap.add_argument("--out", type=Path, default=BENCH / "results" / "scaling.json")
     args = ap.parse_args(argv)
     data = run(args.build)
     args.out.parent.mkdir(parents=True, exist_ok=True)

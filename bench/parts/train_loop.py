@@ -1,4 +1,5 @@
-"""The whole E-TD3 training loop: the C++ trainer against a Python loop with PyTorch.
+"""Part `train` of bench/run.py: the whole E-TD3 training loop, the C++ trainer
+against a Python loop with PyTorch.
 
 The target: the whole training loop (environment step + replay +
 update) of the quick preset (configs/quick.yaml) at >= 1.5x the environment
@@ -9,20 +10,13 @@ measured in the same run.
 C++ side: the real trainer, `uavrelay.train(configs/quick.yaml, algo="etd3")`
 (uavrelay::rl::Trainer: it releases the GIL and runs the whole loop in C++;
 its per-episode `wall_time_s` gives the timed window). Python side: the loop
-below, with the PyTorch E-TD3 agent of bench/etd3_update_torch.py (`tuned`:
-Adam(foreach=True), foreach Polyak, Q1 frozen for the actor step; the same
-update code, built here at the quick preset's widths agent.conv_channels
-[16, 32, 32] and agent.dense [256, 128, 128]) and a NumPy proportional
-prioritized replay that follows the C++ one (cpp/src/replay/prioritized_replay.cpp):
-a sum tree over the slots, new transitions at the running maximum priority,
-stratified draws (one uniform prefix per 1/batch of the total), importance
-weights (N P(i))^-beta over the batch maximum, beta linear from 0.4 to 1 over
-50,000 sampled batches, priorities (|Q1 - y| + 1e-6)^0.6 with the largest
-|delta| for an index drawn twice. Both sides therefore run the same algorithm
-as the quick preset trains it (E-TD3: PCA stack, PER, Huber loss, noise
-decay). Storage differs: the C++ replay keeps one frame per step and rebuilds
-stacks by index, the Python one stores (s, a, r, terminated, s') per
-transition, as a user would.
+of bench/references/train_loop_torch.py (the PyTorch E-TD3 agent of
+bench/references/etd3_update_torch.py, `tuned`, at the quick preset's widths,
+and a NumPy proportional prioritized replay that follows the C++ one). Both
+sides run the same algorithm as the quick preset trains it (E-TD3: PCA stack,
+PER, Huber loss, noise decay); storage differs (the C++ replay keeps one
+frame per step and rebuilds stacks by index, the Python one stores
+transitions, as a user would).
 
 Schedule (both sides, from the trainer: cpp/include/uavrelay/rl/trainer.hpp):
 agent.warmup_steps = 1000 uniform random actions first (20 episodes of 50
@@ -54,7 +48,7 @@ are asserted equal to steps x updates_per_step. The two sides cannot give the
 same numbers (different random streams, initialisation and float summation
 order), so only the work is compared, not the learning.
 
-    python bench/train_loop_torch.py --build BUILD [--out bench/results/train_loop.json]
+    python bench/parts/train_loop.py --build BUILD [--out bench/results/train_loop.json]
         [--seconds-scale 1] [--repeats 2]
 
 needs BUILD/bench/train_loop_bench (cmake --build BUILD --target
@@ -71,11 +65,15 @@ import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-CONFIG = ROOT / "configs" / "quick.yaml"
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+if str(BENCH) not in sys.path:
+    sys.path.insert(0, str(BENCH))
+from references import train_loop_torch as loop  # noqa: E402
+from references.train_loop_torch import CONFIG, ROOT, SEED, _etd3  # noqa: E402
+
+TITLE = "## Whole training loop: C++ trainer against a Python loop"
+NEEDS_CPP = True
 ALGO = "etd3"
-SEED = 0
 TARGET = 1.5  # C++ trainer env steps/s over the Python loop's
 BASE_TIMED_EPISODES = 2
 STEADY_EPISODES = 1  # with updates, after the warm-up, not timed
@@ -85,247 +83,11 @@ OVERRIDES = {"train.eval_every": 0, "agent.threads": 1}
 THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 BUSY = 0.2  # cores taken by other processes above which render() flags the run
 
-if str(HERE) not in sys.path:
-    sys.path.insert(0, str(HERE))
 
-
-def _etd3():
-    """bench/etd3_update_torch.py, imported without its side effect on this
-    process's environment (it sets OPENBLAS_NUM_THREADS from --threads in
-    sys.argv, which would leak into a driver such as bench/run.py; the
-    measuring processes get THREAD_ENV instead)."""
-    saved = os.environ.get("OPENBLAS_NUM_THREADS")
-    import etd3_update_torch
-
-    if saved is None:
-        os.environ.pop("OPENBLAS_NUM_THREADS", None)
-    else:
-        os.environ["OPENBLAS_NUM_THREADS"] = saved
-    return etd3_update_torch
-
-
-# ---- the Python side: a loop a user would write ------------------------------------
-
-class SumTree:
-    """Sums of priorities over a power-of-two leaf array (as
-    cpp/src/replay/sum_tree.cpp); batch updates and searches NumPy-vectorised over
-    the indices, one tree level per step."""
-
-    def __init__(self, capacity):
-        import numpy as np
-
-        self.np = np
-        self.depth = max(0, (capacity - 1).bit_length())
-        self.leaves = 1 << self.depth
-        self.tree = np.zeros(2 * self.leaves)
-
-    def set_one(self, slot, priority):
-        t = self.tree
-        j = slot + self.leaves
-        t[j] = priority
-        j //= 2
-        while j >= 1:
-            t[j] = t[2 * j] + t[2 * j + 1]
-            j //= 2
-
-    def set(self, slots, priorities):
-        """Repeated slots: the last value wins (NumPy assignment order)."""
-        t = self.tree
-        j = slots + self.leaves
-        t[j] = priorities
-        for _ in range(self.depth):  # a parent listed twice gets the same sum twice
-            j = j // 2
-            t[j] = t[2 * j] + t[2 * j + 1]
-
-    def total(self):
-        return self.tree[1]
-
-    def get(self, slots):
-        return self.tree[slots + self.leaves]
-
-    def find(self, prefix):
-        """The leaf of each prefix sum: left unless prefix >= the left sum and the
-        right subtree is not empty (rounding), as SumTree::Find."""
-        np = self.np
-        t = self.tree
-        u = np.array(prefix, dtype=np.float64)
-        j = np.ones(len(u), dtype=np.int64)
-        for _ in range(self.depth):
-            j2 = 2 * j
-            left = t[j2]
-            right = (u >= left) & (t[j2 + 1] > 0.0)
-            u -= left * right
-            j = j2 + right
-        return j - self.leaves
-
-
-class PrioritizedReplay:
-    """Proportional prioritized replay in NumPy, following
-    cpp/src/replay/prioritized_replay.cpp (see the module docstring)."""
-
-    def __init__(self, capacity, map_shape, vector_size, action_size, alpha, eps, beta0,
-                 beta_steps, seed):
-        import numpy as np
-
-        self.np = np
-        f = np.float32
-        self.maps = np.zeros((capacity,) + tuple(map_shape), f)
-        self.vectors = np.zeros((capacity, vector_size), f)
-        self.actions = np.zeros((capacity, action_size), f)
-        self.rewards = np.zeros((capacity, 1), f)
-        self.dones = np.zeros((capacity, 1), f)
-        self.next_maps = np.zeros((capacity,) + tuple(map_shape), f)
-        self.next_vectors = np.zeros((capacity, vector_size), f)
-        self.tree = SumTree(capacity)
-        self.capacity, self.size, self.pos = capacity, 0, 0
-        self.alpha, self.eps, self.beta0, self.beta_steps = alpha, eps, beta0, beta_steps
-        self.max_priority, self.sample_calls = 1.0, 0
-        self.rng = np.random.default_rng(seed)
-
-    def __len__(self):
-        return self.size
-
-    def add(self, obs, action, reward, terminated, next_obs):
-        i = self.pos
-        self.maps[i] = obs["map"]
-        self.vectors[i] = obs["vector"]
-        self.actions[i] = action
-        self.rewards[i] = reward
-        self.dones[i] = float(terminated)
-        self.next_maps[i] = next_obs["map"]
-        self.next_vectors[i] = next_obs["vector"]
-        self.tree.set_one(i, self.max_priority)
-        self.pos = (i + 1) % self.capacity
-        self.size = min(self.size + 1, self.capacity)
-
-    def sample(self, batch):
-        """(tensors m, v, a, r, d, m2, v2, w as etd3_update_torch.ETD3.update takes
-        them, indices)."""
-        import torch
-
-        np = self.np
-        total = self.tree.total()
-        segment = total / batch
-        prefix = np.minimum((np.arange(batch) + self.rng.random(batch)) * segment, total)
-        idx = self.tree.find(prefix)
-        t = min(1.0, self.sample_calls / self.beta_steps) if self.beta_steps > 0 else 1.0
-        beta = self.beta0 + (1.0 - self.beta0) * t
-        w = (self.size * (self.tree.get(idx) / total)) ** -beta
-        w = (w / w.max()).astype(np.float32)[:, None]
-        self.sample_calls += 1
-        b = tuple(torch.from_numpy(x[idx]) for x in (
-            self.maps, self.vectors, self.actions, self.rewards, self.dones,
-            self.next_maps, self.next_vectors)) + (torch.from_numpy(w),)
-        return b, idx
-
-    def update_priorities(self, idx, td_errors):
-        np = self.np
-        p = np.clip((np.abs(td_errors).astype(np.float64) + self.eps) ** self.alpha,
-                    np.finfo(np.float64).tiny, 1e250)
-        order = np.argsort(p, kind="stable")  # an index drawn twice: the largest last
-        self.tree.set(idx[order], p[order])
-        self.max_priority = max(self.max_priority, float(p.max()))
-
-
-def agent_widths(options):
-    e = _etd3()
-
-    convs = e.convs_from(options["conv_channels"], options["conv_kernels"],
-                         options["conv_strides"])
-    return convs, tuple(options["dense"])
-
-
-def make_python_side(options, seed=SEED):
-    """The environment, the PyTorch E-TD3 agent and the replay, as the loop uses them."""
-    import uavrelay
-    e = _etd3()
-
-    env = uavrelay.UavRelayEnv(str(CONFIG), overrides={
-        "seed": seed, "env.observation.mode": options["observation"]})
-    rows, cols = env.observation_space["map"].shape
-    convs, dense = agent_widths(options)
-    agent = e.ETD3(rows, cols, tuned=True, convs=convs, dense=dense,
-                   actor_lr=options["actor_lr"], critic_lr=options["critic_lr"],
-                   gamma=options["gamma"], preactivation_penalty=options["preactivation_penalty"])
-    replay = PrioritizedReplay(options["replay_capacity"], (rows, cols),
-                               env.observation_space["vector"].shape[0],
-                               env.action_space.shape[0], options["per_alpha"],
-                               options["per_eps"], options["per_beta0"],
-                               options["per_beta_steps"], seed + 103)
-    return env, agent, replay
-
-
-def parameter_count(agent):
-    return sum(p.numel() for m in (agent.actor, agent.critic) for p in m.parameters())
-
-
-def python_loop(options, warmup_episodes, steady_episodes, timed_episodes):
-    """The loop; returns the episode end times and the timed window's phases."""
-    import numpy as np
-    import torch
-
-    torch.manual_seed(SEED)
-    env, agent, replay = make_python_side(options)
-    rng = np.random.default_rng(SEED + 102)
-    warmup, batch = options["warmup_steps"], options["batch_size"]
-    sigma0, decay, floor = (options["exploration_noise"], options["noise_decay"],
-                            options["noise_min"])
-    n_act = env.action_space.shape[0]
-    first_timed = warmup_episodes + steady_episodes
-    phases = dict.fromkeys(("act", "env", "replay", "update"), 0.0)
-    clock = time.perf_counter
-    total_steps, updates, updates_timed = 0, 0, 0
-    ends = []
-    t_start = clock()
-    for episode in range(first_timed + timed_episodes):
-        timed = episode >= first_timed
-        obs, _ = env.reset()
-        sigma = max(min(floor, sigma0), sigma0 * decay ** episode)
-        while True:
-            t0 = clock()
-            if total_steps < warmup:
-                action = rng.uniform(-1.0, 1.0, n_act).astype(np.float32)
-            else:
-                with torch.no_grad():
-                    a = agent.actor(torch.from_numpy(obs["map"])[None],
-                                    torch.from_numpy(obs["vector"])[None])[0].numpy()
-                action = np.clip(a + rng.normal(0.0, sigma, n_act), -1.0, 1.0).astype(
-                    np.float32)
-            t1 = clock()
-            next_obs, reward, terminated, truncated, _ = env.step(action)
-            t2 = clock()
-            replay.add(obs, action, reward, terminated, next_obs)
-            obs = next_obs
-            total_steps += 1
-            t3 = clock()
-            t_replay, t_update = t3 - t2, 0.0
-            if total_steps > warmup and len(replay) >= batch:
-                for _ in range(options["updates_per_step"]):
-                    u0 = clock()
-                    b, idx = replay.sample(batch)
-                    u1 = clock()
-                    _, td = agent.update(b)
-                    u2 = clock()
-                    replay.update_priorities(idx, td)
-                    t_replay += clock() - u2 + (u1 - u0)
-                    t_update += u2 - u1
-                    updates += 1
-                    updates_timed += timed
-            if timed:
-                phases["act"] += t1 - t0
-                phases["env"] += t2 - t1
-                phases["replay"] += t_replay
-                phases["update"] += t_update
-            if terminated or truncated:
-                break
-        ends.append(clock() - t_start)
-    return {"episode_end_s": ends, "phases_s": phases, "total_steps": total_steps,
-            "updates": updates, "updates_timed": updates_timed,
-            "parameters": parameter_count(agent),
-            "map_shape": list(env.observation_space["map"].shape),
-            "vector_size": int(env.observation_space["vector"].shape[0]),
-            "batch_size": batch, "updates_per_step": options["updates_per_step"],
-            "replay": "prioritized (proportional, NumPy sum tree)"}
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `train`: run(), then its block."""
+    data = run(ctx.build)
+    return data, render(data)
 
 
 def cpp_loop(warmup_episodes, steady_episodes, timed_episodes):
@@ -351,7 +113,7 @@ def worker(side, warmup_episodes, steady_episodes, timed_episodes):
         import torch
 
         torch.set_num_threads(1)
-        out = python_loop(options, warmup_episodes, steady_episodes, timed_episodes)
+        out = loop.python_loop(options, warmup_episodes, steady_episodes, timed_episodes)
         out["torch_threads"] = torch.get_num_threads()
     else:
         out = cpp_loop(warmup_episodes, steady_episodes, timed_episodes)
@@ -423,7 +185,7 @@ def same_work_check(build_dir: Path, options: dict) -> dict:
 
     exe = Path(build_dir) / "bench" / "train_loop_bench"
     if not exe.exists():
-        raise SystemExit(f"train_loop_torch.py: {exe} not found; build it with "
+        raise SystemExit(f"train_loop.py: {exe} not found; build it with "
                          f"cmake --build {build_dir} --target train_loop_bench")
     cmd = [str(exe), str(CONFIG)] + [f"{k}={v}" for k, v in OVERRIDES.items()]
     proc = subprocess.run(cmd, capture_output=True, text=True,
@@ -431,10 +193,10 @@ def same_work_check(build_dir: Path, options: dict) -> dict:
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed (exit {proc.returncode}):\n{proc.stderr}")
     cpp = json.loads(proc.stdout.strip().splitlines()[-1])
-    env, agent, replay = make_python_side(options)
+    env, agent, replay = loop.make_python_side(options)
     obs, _ = env.reset(seed=SEED)
     py = {"map_shape": list(obs["map"].shape), "vector_size": int(obs["vector"].shape[0]),
-          "action_size": int(env.action_space.shape[0]), "parameters": parameter_count(agent),
+          "action_size": int(env.action_space.shape[0]), "parameters": loop.parameter_count(agent),
           "batch_size": options["batch_size"], "updates_per_step": options["updates_per_step"],
           "policy_delay": agent.policy_delay, "warmup_steps": options["warmup_steps"],
           "prioritized": True, "observation": env.config.get("env.observation.mode")}
@@ -473,7 +235,7 @@ def run(build_dir: Path, seconds_scale: float = 1.0, repeats: int = 2) -> dict:
     options = uavrelay.agent_options(str(CONFIG), ALGO, OVERRIDES)
     steps = int(uavrelay.load_config(str(CONFIG)).get("env.episode.steps"))
     if options["warmup_steps"] % steps:
-        raise SystemExit("train_loop_torch.py: agent.warmup_steps is not a whole number of "
+        raise SystemExit("train_loop.py: agent.warmup_steps is not a whole number of "
                          "episodes; the episode windows would not line up")
     warmup_episodes = options["warmup_steps"] // steps
     timed_episodes = max(1, round(BASE_TIMED_EPISODES * seconds_scale))
@@ -504,7 +266,7 @@ def run(build_dir: Path, seconds_scale: float = 1.0, repeats: int = 2) -> dict:
              "python_malloc": best["cpp"]["steps_per_s"] /
              best["python_malloc"]["steps_per_s"]}
     info["load"] = meter.stop()
-    command = f"python bench/train_loop_torch.py --build {build_dir}" + \
+    command = f"python bench/parts/train_loop.py --build {build_dir}" + \
         (f" --seconds-scale {seconds_scale:g}" if seconds_scale != 1.0 else "") + \
         (f" --repeats {repeats}" if repeats != 2 else "")
     return {
@@ -537,7 +299,7 @@ def render(data: dict) -> str:
          f"{sch['batch_size']}, {sch['updates_per_step']} update per step, actor every "
          f"{sch['policy_delay']}), the C++ trainer (`uavrelay.train`) against a Python loop "
          f"over `uavrelay.UavRelayEnv` with the PyTorch agent of "
-         f"`bench/etd3_update_torch.py` (`tuned`) and a NumPy prioritized replay; one "
+         f"`bench/references/etd3_update_torch.py` (`tuned`) and a NumPy prioritized replay; one "
          f"compute thread each, each measurement a fresh process. After "
          f"{sch['warmup_steps']} warm-up steps (random actions, no updates) and "
          f"{sch['steady_episodes'] * sch['episode_steps']} untimed steps with updates, "
@@ -596,7 +358,7 @@ def render(data: dict) -> str:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", type=Path, help="CMake build tree with bench/train_loop_bench")
-    ap.add_argument("--out", type=Path, default=HERE / "results" / "train_loop.json")
+    ap.add_argument("--out", type=Path, default=BENCH / "results" / "train_loop.json")
     ap.add_argument("--seconds-scale", type=float, default=1.0,
                     help=f"timed episodes = {BASE_TIMED_EPISODES} x this (at least 1)")
     ap.add_argument("--repeats", type=int, default=2, help="rounds; the best of each side")
@@ -608,7 +370,7 @@ def main(argv=None):
     if args.build is None:
         ap.error("--build is required")
     data = run(args.build, args.seconds_scale, args.repeats)
-    data["command"] = "python bench/train_loop_torch.py " + " ".join(
+    data["command"] = "python bench/parts/train_loop.py " + " ".join(
         argv if argv is not None else sys.argv[1:])
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(data, indent=1))

@@ -10,7 +10,7 @@ N(0, 0.1) exploration, 1000 uniform warm-up steps, time limits bootstrapped.
 It talks to the environment only through ``uavrelay.UavRelayEnv``, so the
 same configuration and overrides give the same task as the C++ agents.
 
-    /usr/bin/python3 bench/reference_td3.py --config configs/quick.yaml \
+    /usr/bin/python3 bench/references/reference_td3.py --config configs/quick.yaml \
         --seeds 0-4 --episodes 100 --set env.reward.c2=0 --out ref.json
 
 Prints one line per run (greedy return, fraction of the oracle flight, and
@@ -160,7 +160,7 @@ def parse_seeds(text):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--config", default=os.path.join(HERE, "..", "configs", "quick.yaml"))
+    p.add_argument("--config", default=os.path.join(HERE, "..", "..", "configs", "quick.yaml"))
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--seeds", default="0-2")
     p.add_argument("--episodes", type=int, default=100)

@@ -4,10 +4,10 @@ paper's experiment (500 episodes, 100 runs per algorithm) costs.
 
 Part `paper` of `make bench` (bench/run.py); alone:
 
-    .venv/bin/python bench/paper_scale.py --build build [--episodes 2]
+    .venv/bin/python bench/parts/paper_scale.py --build build [--episodes 2]
 
 1. **One update** (`BM_PaperUpdate/algo:A/threads:1` of
-   bench/etd3_update_bench.cpp, one thread): TD3 on the raw 64 x 64 map,
+   bench/cpp/etd3_update_bench.cpp, one thread): TD3 on the raw 64 x 64 map,
    TD3-PCA on one compressed map 64 x k, E-TD3 on the stack 64 x 4k, each
    with its own defaults, k the components the preset's PCA keeps for 99.5 %
    of the variance (read from the environment: 43 on the synthetic terrain,
@@ -47,9 +47,9 @@ import tempfile
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
+BENCH = Path(__file__).resolve().parents[1]  # bench/
+ROOT = BENCH.parent
+sys.path.insert(0, str(BENCH))
 import common  # noqa: E402
 
 ALGORITHMS = ("td3", "td3_pca", "etd3")
@@ -64,6 +64,16 @@ SHORT_EPISODES = SHORT_WARMUP_STEPS // SHORT_STEPS + 1
 RUNS_PER_ALGORITHM = 100
 MACHINES = (1, 2, 5, 10, 20, 50, 100)
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
+TITLE = "## The paper's scale"
+NEEDS_CPP = True
+
+
+def part(ctx) -> tuple[dict, str]:
+    """bench/run.py's part `paper`: run(), then its block."""
+    data = run(ctx.build)
+    return data, render(data)
 
 
 def run_google_benchmark(exe: Path, pattern: str, min_time: float, env: dict) -> dict:
