@@ -73,7 +73,7 @@ demo: install
 #                                the comparison's folder (its E-TD3 seeds 0-9 are the reference)
 #   make reproduce PART=printed  the paper's printed readings (configs/paper-printed.yaml)
 #   make reproduce PART=tune     the same learning-rate grid for each algorithm, study seeds
-#                                (a study: bench/learning_study.py tune)
+#                                (a study: bench/studies/learning_study.py tune)
 #   make reproduce PART=tuned    20 seeds x 300 episodes with the rates PART=tune chose
 #   make reproduce PART=medium   TD3, TD3-PCA, E-TD3 x 10 seeds x 300 episodes, configs/medium.yaml
 #   make reproduce PART=all      every part above in turn (compare includes accept)
