@@ -217,7 +217,11 @@ if(UAVRELAY_BUILD_PYTHON)
     bindings/config/config.cpp
     bindings/config/agent_options.cpp
     bindings/config/train_options.cpp
+    bindings/env/env_info.cpp
     bindings/env/env.cpp
+    bindings/env/vector_env.cpp
+    bindings/env/oracle.cpp
+    bindings/env/baselines.cpp
   )
   target_link_libraries(_core PRIVATE uavrelay)
   target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)

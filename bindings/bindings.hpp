@@ -1,5 +1,6 @@
-// Registration functions of the pybind11 module uavrelay._core, one per C++
-// module (bindings/<module>.cpp mirrors cpp/include/uavrelay/<module>.hpp).
+// Registration functions of the pybind11 modules uavrelay._core and
+// uavrelay._rl, one per C++ header (bindings/<module>/<name>.cpp mirrors
+// cpp/include/uavrelay/<module>/<name>.hpp).
 #pragma once
 
 #include <pybind11/pybind11.h>
@@ -30,7 +31,12 @@ void RegisterPca(pybind11::module_& m);
 void RegisterMapCompressor(pybind11::module_& m);
 void RegisterPcaAnalysis(pybind11::module_& m);
 void RegisterConfig(pybind11::module_& m);
+// The env module: RegisterEnv calls the four below (bindings/env/).
 void RegisterEnv(pybind11::module_& m);
+void RegisterEnvironment(pybind11::module_& m);
+void RegisterVectorEnvironment(pybind11::module_& m);
+void RegisterOracle(pybind11::module_& m);
+void RegisterBaselines(pybind11::module_& m);
 
 // The agents' and the training loop's options (torch-free, in the core):
 // {"algorithm": ..., one key per AgentOptionKeys() field} and {one key per

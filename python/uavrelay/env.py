@@ -4,8 +4,8 @@
     obs, info = env.reset(seed=0)
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 
-The work happens in C++ (``uavrelay._core.Environment``, cpp/include/uavrelay
-/env.hpp: state, action, rewards of eqs. 10-14). Observations are dicts
+The work happens in C++ (``uavrelay._core.Environment``,
+cpp/include/uavrelay/env/env.hpp: state, action, rewards of eqs. 10-14). Observations are dicts
 ``{"map": float32 image, "vector": float32 positions in [0, 1]}``; actions
 are float arrays of shape ``(3 * n_uavs,)`` (or ``(n_uavs, 3)``) in
 [-1, 1]. Episodes end by time limit: ``truncated``, never ``terminated``.

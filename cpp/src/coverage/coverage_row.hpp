@@ -11,7 +11,7 @@
 // construction (diffraction.hpp) and the path loss, with the vector log10
 // and exp of simd_math_avx2.hpp (`none`: sqrt(dx^2 + dy^2) where the scalar
 // path calls hypot). Those agree with libm to a few units in the last place, so a map differs from
-// the scalar path's by at most a float32 rounding step (tests/cpp/coverage_row_test.cpp).
+// the scalar path's by at most a float32 rounding step (tests/cpp/coverage/simd_test.cpp).
 #pragma once
 
 #include <vector>

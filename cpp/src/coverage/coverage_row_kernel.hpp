@@ -21,10 +21,11 @@ namespace uavrelay::internal {
 // J(v) of knife_edge.hpp, four lanes (v finite).
 inline __m256d KnifeEdgeAvx2(__m256d v) {
   const __m256d above = _mm256_cmp_pd(v, _mm256_set1_pd(kKnifeEdgeThresholdV), _CMP_GT_OQ);
-  const __m256d t = _mm256_sub_pd(v, _mm256_set1_pd(0.1));
+  const __m256d t = _mm256_sub_pd(v, _mm256_set1_pd(kKnifeEdgeShiftV));
   const __m256d root = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(t, t), _mm256_set1_pd(1.0)));
   const __m256d j = _mm256_add_pd(
-      _mm256_set1_pd(6.9), _mm256_mul_pd(_mm256_set1_pd(20.0), Log10Avx2(_mm256_add_pd(root, t))));
+      _mm256_set1_pd(kKnifeEdgeOffsetDb),
+      _mm256_mul_pd(_mm256_set1_pd(kKnifeEdgeSlopeDb), Log10Avx2(_mm256_add_pd(root, t))));
   return _mm256_and_pd(above, j);
 }
 
@@ -155,10 +156,10 @@ inline void RowLosses(const CoverageRowInputs& in, int padded, const RowArrays& 
   const __m256d hts = _mm256_set1_pd(in.tx_abs);
   const __m256d two_over_lambda = _mm256_set1_pd(2.0 / in.wavelength_m);
   const __m256d one = _mm256_set1_pd(1.0);
-  const bool bs = in.link == Link::kBs;
-  const __m256d pl_slope = _mm256_set1_pd(bs ? 20.0 : 21.3);
-  const __m256d pl_carrier = _mm256_set1_pd((bs ? 20.0 : 21.3) * in.log10_carrier);
-  const __m256d pl_const = _mm256_set1_pd(bs ? 147.55 : 157.2);
+  const PathLossCoefficients pl = PathLossFor(in.link);
+  const __m256d pl_slope = _mm256_set1_pd(pl.slope);
+  const __m256d pl_carrier = _mm256_set1_pd(pl.slope * in.log10_carrier);
+  const __m256d pl_const = _mm256_set1_pd(pl.offset_db);
   const __m256d min_d = _mm256_set1_pd(kMinLinkDistanceM);
   alignas(32) double out[4];
   for (int j = 0; j < padded; j += 4) {

@@ -17,11 +17,9 @@
 //
 // The forward pass is ATen's own (at::conv2d, at::linear, at::leaky_relu
 // over views of one flat parameter buffer) and autograd computes the
-// backward: the hand-written passes this replaced (im2col GEMMs writing
-// gradients in place) were measured 1.02-1.12x as fast as this form on one
-// thread and 1.23-1.50x on two (bench/update_ab_bench.cpp,
-// docs/performance.md), short of the 1.3x at both map sizes that would
-// have justified their 300 lines.
+// backward. bench/cpp/update_ab_bench.cpp measures this form against
+// hand-written im2col passes (docs/performance.md, "E-TD3 update: hand-written backward passes
+// against autograd").
 //
 // Layout: LibTorch's. Parameters, in order, per conv layer then per dense
 // layer then the output layer: weight (a conv's (out, in, kh, kw), a dense

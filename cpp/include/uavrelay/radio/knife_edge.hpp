@@ -14,13 +14,17 @@
 
 namespace uavrelay {
 
+// The constants of P.526 eq. 31, shared by the scalar and vector forms.
 inline constexpr double kKnifeEdgeThresholdV = -0.78;
+inline constexpr double kKnifeEdgeOffsetDb = 6.9;
+inline constexpr double kKnifeEdgeSlopeDb = 20.0;
+inline constexpr double kKnifeEdgeShiftV = 0.1;
 
 // J(v) in dB; non-finite v gives NaN (callers validate their inputs).
 inline double KnifeEdgeLossDb(double v) {
   if (!(v > kKnifeEdgeThresholdV)) return std::isnan(v) ? v : 0.0;
-  const double t = v - 0.1;
-  return 6.9 + 20.0 * std::log10(std::sqrt(t * t + 1.0) + t);
+  const double t = v - kKnifeEdgeShiftV;
+  return kKnifeEdgeOffsetDb + kKnifeEdgeSlopeDb * std::log10(std::sqrt(t * t + 1.0) + t);
 }
 
 // Fresnel parameter v for an edge of height h above the terminal line.

@@ -23,12 +23,22 @@ const char* LinkName(Link link);
 // distance_m or carrier_hz.
 double PathLossDb(double distance_m, double carrier_hz, Link link);
 
-// The same without argument checks, for hot loops.
+// The coefficients of eqs. 3-4: PL = -(slope log10 d + slope log10 fc - offset_db).
+struct PathLossCoefficients {
+  double slope;
+  double offset_db;
+};
+inline constexpr PathLossCoefficients kBsPathLoss{/*slope=*/20.0, /*offset_db=*/147.55};
+inline constexpr PathLossCoefficients kUavPathLoss{/*slope=*/21.3, /*offset_db=*/157.2};
+inline constexpr PathLossCoefficients PathLossFor(Link link) {
+  return link == Link::kBs ? kBsPathLoss : kUavPathLoss;
+}
+
+// The same without argument checks, for hot loops (and, with the same
+// coefficients, the vector kernels of cpp/src/coverage/).
 inline double PathLossDbUnchecked(double log10_distance, double log10_carrier, Link link) {
-  if (link == Link::kBs) {
-    return -(20.0 * log10_distance + 20.0 * log10_carrier - 147.55);
-  }
-  return -(21.3 * log10_distance + 21.3 * log10_carrier - 157.2);
+  const PathLossCoefficients c = PathLossFor(link);
+  return -(c.slope * log10_distance + c.slope * log10_carrier - c.offset_db);
 }
 
 }  // namespace uavrelay
