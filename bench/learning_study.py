@@ -9,12 +9,13 @@ oracle-flight baselines.
     .venv/bin/python bench/learning_study.py table results/study
     .venv/bin/python bench/learning_study.py convergence results/quick-compare
     .venv/bin/python bench/learning_study.py archive results/quick-compare \
-        docs/results/quick-compare
+        docs/results/quick-compare.csv.gz
     .venv/bin/python bench/learning_study.py seeds --seeds 100-139
     .venv/bin/python bench/learning_study.py warmup --seeds 121,125 --holds 1,10
     .venv/bin/python bench/learning_study.py drift --seeds 100-104
     .venv/bin/python bench/learning_study.py tune --seeds 100-104 --episodes 150 \
         --out results/tune
+    .venv/bin/python bench/learning_study.py tune-table docs/results/tune.csv.gz
 
 ``run`` trains each cell into OUT/<cell>/ (an experiment folder: finished
 runs are skipped, unfinished ones resumed), ``table`` evaluates every run
@@ -31,7 +32,6 @@ import hashlib
 import json
 import math
 import os
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -41,6 +41,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 import uavrelay  # noqa: E402
 from uavrelay import analysis  # noqa: E402
+from uavrelay.experiments import archive as sweep_archive  # noqa: E402
 from uavrelay.experiments import layout as experiment_layout  # noqa: E402
 
 
@@ -130,9 +131,12 @@ def evaluate_cell(cell_dir):
     """Greedy evaluation of every finished run of one experiment folder.
 
     Results are cached in CELL/evaluation.json, keyed by the run's folder and
-    the SHA-256 of its episodes.csv, so an archived folder (no checkpoints,
-    see ``archive``) still tables, and a run trained further is evaluated
-    again."""
+    the SHA-256 of its episodes.csv, so an archive (no checkpoints, see
+    ``archive``) still tables, and a run trained further is evaluated
+    again. CELL may be an archived experiment (NAME.csv.gz, NAME.csv.gz/SUB)."""
+    if sweep_archive.is_archive_path(cell_dir):
+        return _archived_evaluations(sweep_archive.open_experiment(cell_dir))
+    cell_dir = Path(cell_dir)
     cache = cell_dir / "evaluation.json"
     done = json.loads(cache.read_text()) if cache.exists() else {}
     for run_json in sorted(cell_dir.glob("runs/*/seed-*/run.json")):
@@ -162,6 +166,13 @@ def evaluate_cell(cell_dir):
     return [r for k, r in done.items() if (cell_dir / k / "run.json").exists()]
 
 
+def _archived_evaluations(exp):
+    """evaluate_cell of an archive: evaluation.json's rows of its runs as archived."""
+    done = exp.read_json("evaluation.json") or {}
+    return [r for k, r in done.items() if exp.has_run(k) and "run.json" in exp.run(k)["files"]
+            and r.get("episodes_sha256") == exp.episodes_sha256(k)]
+
+
 def _reused_evaluation(status, digest):
     """The cached evaluation of the run a reused run was copied from
     (``uavrelay experiment --reuse``: no checkpoint, the same episodes.csv),
@@ -177,33 +188,19 @@ def _reused_evaluation(status, digest):
     return r if r is not None and r.get("episodes_sha256") == digest else None
 
 
-ARCHIVED = ("episodes.csv", "run.json", "status.json")
-
-
 def archive(src, dest):
-    """Copy an experiment folder's evidence without its checkpoints.
-
-    Evaluates every finished run first (that needs the checkpoints), then
-    writes DEST/experiment.json, evaluation.json, baselines.json and, per
-    finished run, episodes.csv, run.json and status.json: about 90 kB per
-    run at 300 episodes instead of ~20 MB. ``table`` and ``uavrelay report``'s curves
-    read the archive; copied back under results/, ``uavrelay experiment``
-    skips its runs and trains only the missing ones."""
-    src, dest = Path(src), Path(dest)
-    if not (src / "experiment.json").exists():
+    """Evaluate every finished run of SRC (an experiment folder, or a folder of
+    them: tune's) and its baselines, then pack its finished runs into DEST
+    (NAME.csv.gz, uavrelay.experiments.archive.pack), checkpoints left out.
+    Returns the runs packed; ``uavrelay archive --unpack`` gives the folders back."""
+    src = Path(src)
+    cells = [c for _, c in _cells(src)] if src.is_dir() else []
+    if not cells:
         sys.exit(f"archive: {src} is not an experiment folder (no experiment.json)")
-    rows = evaluate_cell(src)
-    analysis.run_baselines(src)
-    dest.mkdir(parents=True, exist_ok=True)
-    for name in ("experiment.json", "evaluation.json", "baselines.json"):
-        if (src / name).exists():
-            shutil.copy2(src / name, dest / name)
-    done = {r["run"] for r in rows}
-    for key in sorted(done):
-        (dest / key).mkdir(parents=True, exist_ok=True)
-        for name in ARCHIVED:
-            shutil.copy2(src / key / name, dest / key / name)
-    return len(done)
+    for cell in cells:
+        evaluate_cell(cell)
+        analysis.run_baselines(cell)
+    return sweep_archive.pack(src, dest, finished_only=True)["runs"]
 
 
 def scan_seeds(config, seeds):
@@ -268,15 +265,23 @@ def warmup_reach(config, seeds, holds, trials=60, radius_m=3000.0):
     return "\n".join(lines)
 
 
+def _cells(folder):
+    """[(name, experiment)] of an experiment folder or a folder of them, or of
+    an archive (NAME.csv.gz: each experiment it holds; NAME.csv.gz/SUB: one)."""
+    if sweep_archive.is_archive_path(folder):
+        return [(e.name, e.path) for e in sweep_archive.experiments_at(folder)]
+    folder = Path(folder)
+    cells = [folder] if (folder / "experiment.json").exists() else sorted(
+        p.parent for p in folder.glob("*/experiment.json"))
+    return [(c.name, c) for c in cells]
+
+
 def table(folders):
     lines = ["| cell | variant | runs | episodes | greedy / oracle flight: mean [95% CI] | min "
              "| below hover | min-power gap dB: mean [95% CI] | train s per run |",
              "|---|---|---|---|---|---|---|---|---|"]
     for folder in folders:
-        folder = Path(folder)
-        cells = [folder] if (folder / "experiment.json").exists() else sorted(
-            p.parent for p in folder.glob("*/experiment.json"))
-        for cell_dir in cells:
+        for name, cell_dir in _cells(folder):
             rows = evaluate_cell(cell_dir)
             for variant in sorted({r["variant"] for r in rows}):
                 rs = sorted((r for r in rows if r["variant"] == variant), key=lambda r: r["seed"])
@@ -287,7 +292,7 @@ def table(folders):
                 gm, glo, ghi = t_interval(gap)
                 eps = sorted({r["episodes"] for r in rs})
                 wall = np.mean([r["wall_time_s"] for r in rs])
-                lines.append(f"| {cell_dir.name} | {variant} | {len(rs)} | "
+                lines.append(f"| {name} | {variant} | {len(rs)} | "
                              f"{','.join(map(str, eps))} | {m:.3f} [{lo:.3f}, {hi:.3f}] | "
                              f"{min(fr):.3f} | {below} | {gm:.1f} [{glo:.1f}, {ghi:.1f}] | "
                              f"{wall:.0f} |")
@@ -436,34 +441,43 @@ TUNE_GRID = {"lr1e-4": (1e-4, 1e-4), "lr3e-4": (3e-4, 3e-4), "lr1e-3": (1e-3, 1e
 
 
 def tune(config, algos, seeds, episodes, out, workers, settings):
-    """Trains every algorithm with each grid setting into OUT/<setting>/ and
-    returns (table, chosen): per (algorithm, setting) the runs that converged
-    to 90% of the oracle flight (docs/analysis.md), the mean episodes to it
-    (not-converged runs counted at their length), the final greedy fraction
-    and the min-power gap; chosen maps each algorithm to its setting with the
-    fewest mean episodes (ties: the smaller mean gap)."""
-
-    rows = []
+    """Trains each grid setting into OUT/<setting>/; returns tune_summary(out, settings)."""
     for name in settings:
         actor, critic = TUNE_GRID[name]
-        folder = Path(out) / name
         start = time.time()
         uavrelay.experiments.run(config, algos=algos, seeds=seeds, episodes=episodes,
-                                 out=folder, workers=workers, progress=False,
+                                 out=Path(out) / name, workers=workers, progress=False,
                                  overrides=[f"agent.{a}.{k}={v}" for a in ("td3", "td3_pca", "etd3")
                                             for k, v in (("actor_lr", actor),
                                                          ("critic_lr", critic))])
         print(f"{name}: trained in {time.time() - start:.0f} s", flush=True)
-        df = analysis.load_experiment(folder)
-        conv = analysis.oracle_convergence(df, analysis.run_baselines(folder))
-        gaps = {(r["variant"], r["seed"]): r["min_power_gap_db"] for r in evaluate_cell(folder)}
-        for algo, g in conv.groupby("variant"):
-            ep = g["convergence_episode"].fillna(g["episodes"]).to_numpy()
-            gap = [gaps.get((algo, int(k)), math.nan) for k in g["seed"]]
-            rows.append({"algorithm": algo, "setting": name, "actor_lr": actor,
-                         "critic_lr": critic, "converged": int(g["converged"].sum()),
-                         "runs": len(g), "episodes": t_interval(ep),
-                         "fraction": t_interval(g["final_fraction"]), "gap": t_interval(gap)})
+    return tune_summary(out, settings)
+
+
+def _tune_rows(folder, name):
+    actor, critic = TUNE_GRID[name]
+    df = analysis.load_experiment(folder)
+    conv = analysis.oracle_convergence(df, analysis.run_baselines(folder))
+    gaps = {(r["variant"], r["seed"]): r["min_power_gap_db"] for r in evaluate_cell(folder)}
+    rows = []
+    for algo, g in conv.groupby("variant"):
+        ep = g["convergence_episode"].fillna(g["episodes"]).to_numpy()
+        gap = [gaps.get((algo, int(k)), math.nan) for k in g["seed"]]
+        rows.append({"algorithm": algo, "setting": name, "actor_lr": actor,
+                     "critic_lr": critic, "converged": int(g["converged"].sum()),
+                     "runs": len(g), "episodes": t_interval(ep),
+                     "fraction": t_interval(g["final_fraction"]), "gap": t_interval(gap)})
+    return rows
+
+
+def tune_summary(out, settings=None):
+    """(tune.md's text, chosen.txt's --set options) of OUT, tune's folder or archive:
+    per (algorithm, setting of ``settings``, default all OUT holds) the runs converged to
+    90% of the oracle flight (docs/analysis.md), mean episodes to it (not-converged at their
+    length), final greedy fraction, min-power gap; chosen: fewest episodes, then smaller gap."""
+    if settings is None:
+        settings = [name for name, _ in _cells(out) if name in TUNE_GRID]
+    rows = [r for name in settings for r in _tune_rows(Path(out) / name, name)]
     lines = ["| algorithm | setting (actor, critic) | converged | episodes to 90% of the "
              "oracle flight | final greedy / oracle flight | min-power gap dB |",
              "|---|---|---|---|---|---|"]
@@ -481,7 +495,10 @@ def tune(config, algos, seeds, episodes, out, workers, settings):
     sets = " ".join(f"--set agent.{a}.actor_lr={r['actor_lr']:g} "
                     f"--set agent.{a}.critic_lr={r['critic_lr']:g}"
                     for a, r in sorted(chosen.items()))
-    return "\n".join(lines), {a: r["setting"] for a, r in chosen.items()}, sets
+    text = ("\n".join(lines) + "\n\nchosen: "
+            + ", ".join(f"{a}: {r['setting']}" for a, r in sorted(chosen.items()))
+            + "\noverrides: " + sets + "\n")
+    return text, sets
 
 
 def main():
@@ -503,9 +520,9 @@ def main():
     cv.add_argument("folder")
     cv.add_argument("--against", metavar="OTHER",
                     help="also each algorithm's ratio of OTHER's mean episodes over FOLDER's")
-    a = sub.add_parser("archive", help="copy a sweep's evidence without its checkpoints")
-    a.add_argument("src")
-    a.add_argument("dest")
+    a = sub.add_parser("archive", help="evaluate a sweep, then pack it without its checkpoints")
+    a.add_argument("src", help="an experiment folder, or a folder of them (tune's)")
+    a.add_argument("dest", help="the archive to write, NAME.csv.gz")
     sc = sub.add_parser("seeds", help="oracle distance from the start, per seed")
     sc.add_argument("--config", default=str(HERE.parent / "configs" / "quick.yaml"))
     sc.add_argument("--seeds", default="100-139")
@@ -526,22 +543,23 @@ def main():
                     help=f"comma-separated, of {', '.join(TUNE_GRID)}")
     tu.add_argument("--workers", type=int, default=2)
     tu.add_argument("--out", default="results/tune")
+    sub.add_parser("tune-table", help="tune's table and chosen rates, from its folder or "
+                   "archive").add_argument("out")
     args = p.parse_args()
     if args.cmd == "tune":
         settings = args.settings.split(",")
         unknown = [k for k in settings if k not in TUNE_GRID]
         if unknown:
             sys.exit(f"--settings: unknown {unknown[0]!r} (known: {', '.join(TUNE_GRID)})")
-        text, chosen, sets = tune(args.config, args.algos,
-                                  experiment_layout.parse_seeds(args.seeds), args.episodes,
-                                  args.out, args.workers, settings)
-        summary = (text + "\n\nchosen: " + ", ".join(f"{a}: {k}" for a, k in sorted(chosen.items()))
-                   + "\noverrides: " + sets + "\n")
+        summary, sets = tune(args.config, args.algos, experiment_layout.parse_seeds(args.seeds),
+                             args.episodes, args.out, args.workers, settings)
         print(summary, end="")
         # The chosen rates as --set options, for `make reproduce PART=tuned`.
         Path(args.out, "tune.md").write_text(summary)
         Path(args.out, "chosen.txt").write_text(sets + "\n")
         return
+    if args.cmd == "tune-table":
+        return print(tune_summary(args.out)[0], end="")
     if args.cmd == "drift":
         for seed in experiment_layout.parse_seeds(args.seeds):
             print(basis_drift(args.config, seed, maps=args.maps))

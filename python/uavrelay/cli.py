@@ -11,6 +11,7 @@ Subcommands:
   scheduler  a Dask scheduler for sweeps on several machines (until Ctrl-C or SIGTERM)
   worker     Dask worker processes for a scheduler, in this interpreter (until Ctrl-C or SIGTERM)
   report     report.md and PNG figures of an experiment folder (docs/analysis.md)
+  archive    pack an experiment folder into NAME.csv.gz + NAME.json.gz, or unpack one
 
 A bad argument exits with status 2 and one line on stderr, never a traceback.
 """
@@ -512,6 +513,23 @@ def cmd_report(args) -> int:
     return 0
 
 
+def cmd_archive(args) -> int:
+    """``uavrelay archive SRC --out NAME.csv.gz`` packs; ``--unpack`` does the reverse."""
+    from .experiments import archive
+
+    if args.unpack:
+        n = archive.unpack(args.source, args.out)
+        print(f"unpacked {n} run folders of {args.source} into {args.out}")
+        return 0
+    if not args.out.endswith(archive.SUFFIX):
+        raise UsageError(f"--out: the archive's name must end in {archive.SUFFIX}, "
+                         f"got {args.out!r}")
+    done = archive.pack(args.source, args.out, finished_only=args.finished_only)
+    print(f"wrote {done['archive']} ({done['runs']} runs, {done['rows']} episode rows) and "
+          f"{done['index']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     import uavrelay
 
@@ -691,6 +709,22 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--pca-maps", type=_INT, default=300,
                     help="coverage maps for the Fig. 3 / Fig. 5 analogues (default 300)")
     rp.set_defaults(func=cmd_report)
+
+    ar = sub.add_parser("archive", help="pack an experiment folder into one archive, or unpack",
+                        description="Pack an experiment folder (or a folder of them) into "
+                                    "NAME.csv.gz, every run's episodes, and NAME.json.gz, the "
+                                    "other files, without checkpoints; `uavrelay report` and "
+                                    "uavrelay.analysis read it as they read the folder "
+                                    "(docs/reproduction.md, \"Archive format\").")
+    ar.add_argument("source", metavar="SRC",
+                    help="the experiment folder, or with --unpack the archive (NAME.csv.gz)")
+    ar.add_argument("--out", required=True, metavar="DEST",
+                    help="the archive to write (NAME.csv.gz), or with --unpack the folder")
+    ar.add_argument("--unpack", action="store_true",
+                    help="re-create the folders of archive SRC under DEST, byte for byte")
+    ar.add_argument("--finished-only", action="store_true",
+                    help="pack only the finished runs (default: every run folder)")
+    ar.set_defaults(func=cmd_archive)
     return parser
 
 

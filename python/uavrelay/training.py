@@ -85,25 +85,31 @@ def read_history(run_folder):
 
     Raises uavrelay.Error when the folder has no episodes.csv, or when the
     file is not one the trainer wrote (other columns, non-numeric values)."""
-    import pandas as pd
-
     path = os.path.join(os.fspath(run_folder), EPISODES_FILE)
     if not os.path.isfile(path):
         raise _core.Error(f"{os.fspath(run_folder)}: no {EPISODES_FILE} (not a training run "
                           "folder, or no episode written yet)")
+    return parse_history(path, path)
+
+
+def parse_history(source, name):
+    """An episodes.csv (a path or a binary file object) as read_history reads it;
+    ``name`` is the file its errors name."""
+    import pandas as pd
+
     try:
         # round_trip: pandas' default float parser is off by an ulp at times;
         # the file's 17 digits then give back the trainer's doubles exactly.
-        df = pd.read_csv(path, float_precision="round_trip")
+        df = pd.read_csv(source, float_precision="round_trip")
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
-        raise _core.Error(f"{path}: not an episodes file: {e}") from None
+        raise _core.Error(f"{name}: not an episodes file: {e}") from None
     expected = episode_columns() if getattr(_core, "has_rl", False) else None
     if expected is not None and list(df.columns) != expected:
-        raise _core.Error(f"{path}: not an episodes file: columns {list(df.columns)[:4]}..., "
+        raise _core.Error(f"{name}: not an episodes file: columns {list(df.columns)[:4]}..., "
                           f"expected {expected[:4]}...")
     bad = [c for c in df.columns if not pd.api.types.is_numeric_dtype(df[c])]
     if bad:
-        raise _core.Error(f"{path}: not an episodes file: column {bad[0]!r} is not numeric")
+        raise _core.Error(f"{name}: not an episodes file: column {bad[0]!r} is not numeric")
     return df
 
 

@@ -14,15 +14,14 @@ warm-up), nor on the agent.
 """
 from __future__ import annotations
 
-import json
 import math
-from pathlib import Path
 
 import numpy as np
 
 from .. import _core
 from .compare import bootstrap_ratio
-from .runs import _check_columns, _check_positive_int, list_runs
+from .runs import _check_columns, _check_positive_int, _list_runs
+from .sources import open_source
 
 BASELINES_FILE = "baselines.json"
 
@@ -44,33 +43,29 @@ def run_baselines(path, episodes=1, cache=True):
     random, hover, oracle_flight (mean returns over ``episodes`` evaluation
     episodes), oracle_min_power_dbm and oracle_flight_min_power_dbm.
 
-    With ``cache`` the values are kept in PATH/baselines.json, keyed by the
-    run's resolved configuration, so a report run twice computes them once.
+    ``path``: an experiment folder or an archived experiment (as
+    read_experiment). With ``cache`` the values are kept in PATH/baselines.json,
+    keyed by the run's resolved configuration, so a report run twice
+    computes them once; an archive's baselines.json is read, never written.
     """
     import pandas as pd
 
     episodes = _check_positive_int("episodes", episodes)
-    root = Path(path)
-    store = root / BASELINES_FILE
-    known = {}
-    if cache and store.exists():
-        try:
-            known = json.loads(store.read_text())
-        except (OSError, ValueError):
-            known = {}
-    runs = list_runs(root)
+    source = open_source(path)
+    known = (source.read_json(BASELINES_FILE) or {}) if cache else {}
+    runs = _list_runs(source)
     rows = []
     for _, run in runs[runs["status"] == "done"].iterrows():
-        doc = json.loads((Path(run["folder"]) / "run.json").read_text())
+        doc = source.run_json(run["variant"], int(run["seed"]))
+        if doc is None:
+            raise _core.Error(f"{run['folder']}: no readable run.json")
         text = doc["config_yaml"]
         key = f"{episodes}\n{text}"
         if key not in known:
             known[key] = _baselines_of_config(text, episodes)
         rows.append({"variant": run["variant"], "seed": int(run["seed"]), **known[key]})
-    if cache:  # uavrelay.Error naming the file and the cause on a full disk
-        from ..experiments.layout import write_file_atomic
-
-        write_file_atomic(store, json.dumps(known))
+    if cache and not source.read_only:
+        source.write_json(BASELINES_FILE, known)
     columns = ["variant", "seed", "random", "hover", "oracle_flight", "oracle_min_power_dbm",
                "oracle_flight_min_power_dbm"]
     return pd.DataFrame(rows, columns=columns)

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _core
+from ..experiments.archive_reader import is_archive_path
 from .runs import (
     ABLATIONS,
     REFERENCE,
@@ -227,6 +228,9 @@ def oracle_fraction(path, variant, seed, episodes=10):
     from ..agent import Agent
 
     episodes = _check_positive_int("episodes", episodes)
+    if is_archive_path(path):
+        raise _core.Error(f"{path}: an archive keeps no checkpoints, so there is no agent to "
+                          f"evaluate; train the run again, or evaluate the run folder")
     folder = Path(path) / RUNS_DIR / str(variant) / f"seed-{int(seed)}"
     status = _read_status(folder) if folder.is_dir() else None
     if not status or status.get("status") != "done":

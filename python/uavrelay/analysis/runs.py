@@ -2,15 +2,14 @@
 (part of ``uavrelay.analysis``; definitions in docs/analysis.md)."""
 from __future__ import annotations
 
-import json
 import math
 import warnings
-from pathlib import Path
 
 import numpy as np
 
 from .. import _core
 from ..experiments import layout
+from .sources import open_source
 
 EXPERIMENT_FILE = layout.EXPERIMENT_FILE
 STATUS_FILE = layout.STATUS_FILE
@@ -32,27 +31,26 @@ class ExperimentWarning(UserWarning):
 
 # -- loading ------------------------------------------------------------------------------
 def read_experiment(path):
-    """The parsed ``experiment.json`` of an experiment folder (experiments.layout).
+    """The parsed ``experiment.json`` of an experiment folder (experiments.layout)
+    or of an archived experiment (``NAME.csv.gz``, ``NAME.csv.gz/SUB``).
 
     ``variants`` is normalised to a dict ``{name: {"algorithm", "overrides"}}``
     (experiment.json stores a list). uavrelay.Error naming the path when the
     folder does not exist, holds no experiment.json, or the file is not an
     uavrelay experiment.
     """
-    root = Path(path)
-    if not root.is_dir():
-        raise _core.Error(f"{root}: not an experiment folder (no such directory)")
-    if not (root / EXPERIMENT_FILE).is_file():
-        raise _core.Error(f"{root}: not an experiment folder (no {EXPERIMENT_FILE}; "
-                          f"write one with: uavrelay experiment ... --out {root})")
-    doc = dict(layout.read_experiment(root))
+    return _read_experiment(open_source(path))
+
+
+def _read_experiment(source):
+    doc = source.read_experiment()
     variants = doc["variants"]
     if isinstance(variants, list):
         variants = {v["name"]: {"algorithm": v.get("algorithm", v["name"]),
                                 "overrides": v.get("overrides", {})} for v in variants}
     if not isinstance(variants, dict) or not variants:
-        raise _core.Error(f"{root / EXPERIMENT_FILE}: variants: expected a non-empty list, "
-                          f"got {doc['variants']!r}")
+        raise _core.Error(f"{source.path}/{EXPERIMENT_FILE}: variants: expected a non-empty "
+                          f"list, got {doc['variants']!r}")
     doc["variants"] = variants
     return doc
 
@@ -61,48 +59,42 @@ def _read_status(folder):
     return layout.read_status(folder)
 
 
-def _recorded_blas_core(folder):
+def _recorded_blas_core(source, variant, seed):
     """run.json's blas_core (the kernels of the process that last started or
     resumed the run), or "" (no run.json, or one written before it was recorded)."""
-    try:
-        return str(json.loads((folder / "run.json").read_text()).get("blas_core", ""))
-    except (OSError, ValueError, AttributeError):
-        return ""
+    return str((source.run_json(variant, seed) or {}).get("blas_core", ""))
 
 
 def list_runs(path):
     """Every run of an experiment with its status, as a DataFrame.
 
-    Columns: variant, algorithm, seed, status ("done"; "failed";
-    "unfinished": a folder without status.json or with fewer episodes than
-    the experiment's; "missing": a planned run without a folder), episodes
-    (rows of episodes.csv), wall_time_s (status.json's, of the attempt that
-    finished), error, blas_core (the OpenBLAS kernels run.json records, ""
-    when it records none), folder. Runs are those of experiment.json's
-    variants and seeds, plus any other seed-<k> folder found.
+    ``path``: an experiment folder or an archived experiment (as
+    read_experiment). Columns: variant, algorithm, seed, status ("done";
+    "failed"; "unfinished": a folder without status.json or with fewer
+    episodes than the experiment's; "missing": a planned run without a
+    folder), episodes (rows of episodes.csv), wall_time_s (status.json's, of
+    the attempt that finished), error, blas_core (the OpenBLAS kernels
+    run.json records, "" when it records none), folder (in an archive:
+    NAME.csv.gz/runs/<variant>/seed-<k>). Runs are those of
+    experiment.json's variants and seeds, plus any other seed-<k> folder found.
     """
+    return _list_runs(open_source(path))
+
+
+def _list_runs(source):
     import pandas as pd
 
-    root = Path(path)
-    doc = read_experiment(root)
+    doc = _read_experiment(source)
     planned = int(doc.get("episodes", 0))
     rows = []
     for variant, spec in doc["variants"].items():
         seeds = [int(s) for s in doc.get("seeds", [])]
-        vdir = root / RUNS_DIR / variant
-        if vdir.is_dir():
-            for folder in sorted(vdir.glob("seed-*")):
-                try:
-                    seed = int(folder.name[len("seed-"):])
-                except ValueError:
-                    continue
-                if seed not in seeds:
-                    seeds.append(seed)
+        seeds += [s for s in source.seeds_found(variant) if s not in seeds]
         for seed in seeds:
-            folder = Path(layout.run_dir(root, variant, seed))
-            status = (_read_status(folder) or {}) if folder.is_dir() else {}
-            written = layout.episodes_written(folder) if folder.is_dir() else 0
-            if not folder.is_dir():
+            exists = source.has_run(variant, seed)
+            status = (source.status(variant, seed) or {}) if exists else {}
+            written = source.episodes_written(variant, seed) if exists else 0
+            if not exists:
                 state = "missing"
             elif status.get("status") == "failed":
                 state = "failed"
@@ -117,8 +109,8 @@ def list_runs(path):
                          "algorithm": status.get("algorithm", spec.get("algorithm", variant)),
                          "seed": seed, "status": state, "episodes": written,
                          "wall_time_s": float(status.get("wall_time_s", np.nan) or np.nan),
-                         "error": error, "blas_core": _recorded_blas_core(folder),
-                         "folder": str(folder)})
+                         "error": error, "blas_core": _recorded_blas_core(source, variant, seed),
+                         "folder": str(source.folder(variant, seed))})
     columns = ["variant", "algorithm", "seed", "status", "episodes", "wall_time_s", "error",
                "blas_core", "folder"]
     return pd.DataFrame(rows, columns=columns)
@@ -127,23 +119,24 @@ def list_runs(path):
 def load_experiment(path):
     """The finished runs of an experiment as one long DataFrame.
 
-    One row per (variant, seed, episode): columns variant, algorithm, seed,
-    then those of episodes.csv (episode, steps, return, ..., eval_return,
-    eval_min_user_power_dbm). Runs that are not finished (finished:
-    status.json says "done" and episodes.csv holds the experiment's
-    episodes) are skipped with an ExperimentWarning naming each and why
-    (failed with its error, unfinished, missing). ``attrs``: path, experiment (the parsed
-    experiment.json), runs (list_runs()).
+    ``path``: an experiment folder or an archived experiment (as
+    read_experiment). One row per (variant, seed, episode): columns variant,
+    algorithm, seed, then those of episodes.csv (episode, steps, return, ...,
+    eval_return, eval_min_user_power_dbm). Runs that are not finished
+    (finished: status.json says "done" and episodes.csv holds the
+    experiment's episodes) are skipped with an ExperimentWarning naming each
+    and why (failed with its error, unfinished, missing). ``attrs``: path,
+    name (the folder's name, also of an archived one), experiment (the
+    parsed experiment.json), runs (list_runs()).
 
     uavrelay.Error for a folder that is not an experiment, or one with no
     finished run (naming how many failed or are unfinished).
     """
     import pandas as pd
 
-    from ..training import read_history
-
-    root = Path(path)
-    runs = list_runs(root)
+    source = open_source(path)
+    root = source.path
+    runs = _list_runs(source)
     skipped = runs[runs["status"] != "done"]
     for _, r in skipped.iterrows():
         why = f": {r['error']}" if r["error"] else ""
@@ -153,16 +146,17 @@ def load_experiment(path):
     if done.empty:
         counts = ", ".join(f"{n} {s}" for s, n in runs["status"].value_counts().items())
         raise _core.Error(f"{root}: no finished runs ({counts or 'no run folders'} under "
-                          f"{root / RUNS_DIR})")
+                          f"{root}/{RUNS_DIR})")
     frames = []
     for _, r in done.iterrows():
-        h = read_history(r["folder"])
+        h = source.history(r["variant"], int(r["seed"]))
         h.insert(0, "seed", int(r["seed"]))
         h.insert(0, "algorithm", r["algorithm"])
         h.insert(0, "variant", r["variant"])
         frames.append(h)
     df = pd.concat(frames, ignore_index=True)
-    df.attrs.update({"path": str(root), "experiment": read_experiment(root), "runs": runs})
+    df.attrs.update({"path": str(root), "name": source.name,
+                     "experiment": _read_experiment(source), "runs": runs})
     return df
 
 

@@ -312,7 +312,7 @@ def _t(values):
 def render_markdown(r, paper_episodes):
     m = r["machine"]
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-    lines = [f"# Experiment report: {r['path'].name}", "",
+    lines = [f"# Experiment report: {r.get('name') or r['path'].name}", "",
              f"Generated {now} by uavrelay {_core.__version__} from `{r['path']}`.", "",
              "Figures: " + ", ".join(f"`{v}`" for v in r["figures"].values()) + ".", ""]
     lines += _against_baselines(r, paper_episodes)

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import _core
 from .. import analysis as ua
+from ..experiments.archive_reader import SUFFIX, split_path
 from ..experiments.layout import write_file_atomic
 from ..machine import describe
 from . import figures as figs
@@ -119,11 +120,23 @@ def rollout(run_folder):
             "min_user_power_dbm": float(info["min_user_power_dbm"])}
 
 
+def default_out(path):
+    """Where write_report puts report.md without ``out``: PATH/report for a
+    folder; beside an archive, NAME-report/ (NAME-SUB-report/ for NAME.csv.gz/SUB)."""
+    parts = split_path(path)
+    if parts is None:
+        return Path(path) / "report"
+    archive, sub = parts
+    stem = archive[:-len(SUFFIX)]
+    return Path(f"{stem}-{sub}-report" if sub else f"{stem}-report")
+
+
 def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, command=None,
                  n_boot=10000, seed=0):
     """Write report.md and the PNG figures for the experiment in ``path``.
 
-    out              folder for report.md and the figures (default PATH/report)
+    path             an experiment folder, or an archived one (NAME.csv.gz, NAME.csv.gz/SUB)
+    out              folder for report.md and the figures (default: default_out(path))
     oracle_episodes  evaluation episodes per run against the scenario oracle (0: skip)
     pca_maps         coverage maps for the Fig. 3 / Fig. 5 analogues
     smooth           moving-average window of the learning-curve figure
@@ -143,14 +156,14 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
         warnings.simplefilter("always", ua.ExperimentWarning)
         df = ua.load_experiment(root)
     skipped = [str(w.message) for w in caught if issubclass(w.category, ua.ExperimentWarning)]
-    out = Path(out) if out is not None else root / "report"
+    out = Path(out) if out is not None else default_out(root)
     out.mkdir(parents=True, exist_ok=True)
     doc = df.attrs["experiment"]
     config = _core.config_from_yaml(doc["config_yaml"])
     variants = figs.variant_order(df["variant"].unique())
-    r = {"path": root, "out": out, "doc": doc, "config": config, "variants": variants,
-         "skipped": skipped, "runs": df.attrs["runs"], "machine": describe(), "command": command,
-         "smooth": smooth, "figures": {}}
+    r = {"path": root, "name": df.attrs["name"], "out": out, "doc": doc, "config": config,
+         "variants": variants, "skipped": skipped, "runs": df.attrs["runs"], "machine": describe(),
+         "command": command, "smooth": smooth, "figures": {}}
 
     _tables(r, df, n_boot, seed)
     _learning_figures(r)
