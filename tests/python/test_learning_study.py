@@ -1,7 +1,7 @@
-"""bench/learning_study.py's archive, table and convergence on a tiny experiment:
-an archived sweep (no checkpoints) tables exactly like the original, and the
-sweep runner counts its runs as finished, so a sweep copied back from the
-archive trains only what is missing."""
+"""bench/learning_study.py's archive, table, convergence and tune-table on a tiny
+experiment: an archived sweep (NAME.csv.gz, no checkpoints) tables exactly like
+the original, and the sweep runner counts its unpacked runs as finished, so a
+sweep unpacked from the archive trains only what is missing."""
 import importlib.util
 import json
 import os
@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import uavrelay
-from uavrelay.experiments import layout
+from uavrelay.experiments import archive, layout
 
 # The tiny experiment plans a failed and an unfinished run on purpose.
 pytestmark = [pytest.mark.skipif(not uavrelay.HAS_RL, reason="built without the agents"),
@@ -37,7 +37,7 @@ def experiment(tmp_path_factory, repo_root):
 
 @pytest.fixture(scope="module")
 def archived(study, experiment, tmp_path_factory):
-    dest = tmp_path_factory.mktemp("archive") / "tiny"
+    dest = tmp_path_factory.mktemp("archive") / "tiny.csv.gz"
     n = study.archive(experiment, dest)
     return n, dest
 
@@ -45,30 +45,33 @@ def archived(study, experiment, tmp_path_factory):
 def test_archive_keeps_the_finished_runs_evidence_without_checkpoints(archived):
     n, dest = archived
     assert n == 4  # td3 and etd3 x seeds 0, 1; the failed and unfinished runs stay out
-    for name in ("experiment.json", "evaluation.json", "baselines.json"):
-        assert (dest / name).is_file(), name
-    runs = sorted(p.parent.relative_to(dest).as_posix() for p in dest.glob("runs/*/*/run.json"))
-    assert runs == ["runs/etd3/seed-0", "runs/etd3/seed-1", "runs/td3/seed-0", "runs/td3/seed-1"]
-    assert not list(dest.rglob("checkpoint.bin"))
-    for run in runs:
-        names = sorted(p.name for p in (dest / run).iterdir())
-        assert names == ["episodes.csv", "run.json", "status.json"]
+    exp = archive.open_experiment(dest)
+    assert sorted(exp.files) == ["baselines.json", "evaluation.json", "experiment.json"]
+    assert sorted(exp.run_keys()) == ["runs/etd3/seed-0", "runs/etd3/seed-1",
+                                      "runs/td3/seed-0", "runs/td3/seed-1"]
+    for key in exp.run_keys():
+        assert sorted(exp.run(key)["files"]) == ["run.json", "status.json"]
+        assert exp.run(key)["episodes"]["rows"] == 6
 
 
 def test_an_archive_tables_and_converges_like_its_source(study, experiment, archived):
     _, dest = archived
-    src_table = study.table([experiment]).replace(os.path.basename(experiment), "X")
-    assert study.table([dest]).replace(dest.name, "X") == src_table
-    assert "| td3 | 2 |" in src_table and "| etd3 | 2 |" in src_table
+    src_table = study.table([experiment])
+    assert study.table([dest]) == src_table  # the cell is named "tiny" in both
+    assert "| tiny | td3 | 2 |" in src_table and "| tiny | etd3 | 2 |" in src_table
     text = study.convergence(dest)
     assert text == study.convergence(experiment)
     assert "| td3 / etd3 | 2 |" in text
 
 
+def _unpacked(dest, folder):
+    archive.unpack(dest, folder)
+    return folder
+
+
 def test_a_run_trained_further_is_evaluated_again(study, archived, tmp_path):
     _, dest = archived
-    copy = tmp_path / "copy"
-    shutil.copytree(dest, copy)
+    copy = _unpacked(dest, tmp_path / "copy")
     csv = copy / "runs" / "td3" / "seed-0" / "episodes.csv"
     csv.write_text(csv.read_text() + "\n")  # changed history, and no checkpoint to evaluate
     rows = study.evaluate_cell(copy)
@@ -76,10 +79,9 @@ def test_a_run_trained_further_is_evaluated_again(study, archived, tmp_path):
                                                                ("td3", 1)]
 
 
-def test_the_sweep_runner_skips_archived_runs(archived, tmp_path):
+def test_the_sweep_runner_skips_unpacked_runs(archived, tmp_path):
     _, dest = archived
-    restored = tmp_path / "restored"
-    shutil.copytree(dest, restored)
+    restored = _unpacked(dest, tmp_path / "restored")
     spec = json.loads((restored / layout.EXPERIMENT_FILE).read_text())
     for variant in ("td3", "etd3"):
         for seed in (0, 1):
@@ -96,9 +98,8 @@ def test_the_report_of_an_archive_says_why_it_has_no_paths(archived, tmp_path):
     from uavrelay import report
 
     _, dest = archived
-    copy = tmp_path / "archive"
-    shutil.copytree(dest, copy)
-    text = report.write_report(copy, oracle_episodes=1, pca_maps=40).read_text()
+    text = report.write_report(dest, out=tmp_path / "r", oracle_episodes=1,
+                               pca_maps=40).read_text()
     assert "Skipped (the run folders hold no checkpoint, an archive of the histories)" in text
     assert "No path for td3, etd3: the run folders hold no checkpoint" in text
     assert "## Learned paths" in text
@@ -121,7 +122,7 @@ def test_reused_runs_take_their_sources_evaluation(study, experiment, archived, 
     assert sorted(r["run"] for r in rows) == sorted(k for k in source if "no_per" not in k)
     for r in rows:
         assert r == source[r["run"]]
-    assert study.archive(copy, tmp_path / "archive") == len(rows)
+    assert study.archive(copy, tmp_path / "archive.csv.gz") == len(rows)
 
 
 def test_convergence_against_pairs_each_algorithm_across_folders(study, archived, tmp_path):
@@ -131,8 +132,7 @@ def test_convergence_against_pairs_each_algorithm_across_folders(study, archived
     # A copy whose TD3 runs were evaluated after every episode, each time far
     # above the oracle flight: they converge as soon as the moving average
     # exists, before the originals' last episode.
-    fast = tmp_path / "fast"
-    shutil.copytree(dest, fast)
+    fast = _unpacked(dest, tmp_path / "fast")
     import pandas as pd
     for csv in (fast / "runs" / "td3").glob("seed-*/episodes.csv"):
         df = pd.read_csv(csv)
@@ -142,3 +142,16 @@ def test_convergence_against_pairs_each_algorithm_across_folders(study, archived
     td3 = next(line for line in text.splitlines() if line.startswith("| td3 |"))
     assert float(td3.split("|")[3].split()[0]) < 1.0, text
     assert "| etd3 | 2 | 1.00 [1.00, 1.00] |" in text
+
+
+def test_tune_table_reads_the_tune_folder_and_its_archive_alike(study, experiment, tmp_path):
+    tune = tmp_path / "tune"
+    for name in ("lr1e-3", "lr3e-4"):
+        shutil.copytree(experiment, tune / name)
+    text, sets = study.tune_summary(tune)
+    lines = text.splitlines()
+    assert lines[2].startswith("| etd3 | lr1e-3 (0.001, 0.001) | 0 of 2 |"), text
+    assert lines[-1] == "overrides: " + sets and "--set agent.td3.actor_lr=" in sets
+    assert study.archive(tune, tmp_path / "tune.csv.gz") == 8
+    assert study.tune_summary(tmp_path / "tune.csv.gz") == (text, sets)
+    assert study.tune_summary(tune, ["lr3e-4"])[0].count("| lr3e-4 (") == 2

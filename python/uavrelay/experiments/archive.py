@@ -211,8 +211,7 @@ def pack(src, out, finished_only=False):
     header = state["header"] or ",".join(_trainer_columns())
     csv = "\n".join([",".join(ID_COLUMNS) + "," + header, *state["lines"]]) + "\n"
     index = {"format": FORMAT, "format_version": FORMAT_VERSION, "library_version": __version__,
-             "episodes_file": os.path.basename(out), "columns": [*ID_COLUMNS,
-                                                                 *header.split(",")],
+             "columns": [*ID_COLUMNS, *header.split(",")],
              "rows": len(state["lines"]), "files": top_files, "experiments": experiments}
     folder = os.path.dirname(os.path.abspath(out))
     os.makedirs(folder, exist_ok=True)
