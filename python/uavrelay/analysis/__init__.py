@@ -11,7 +11,9 @@
 
 An experiment folder (``uavrelay experiment``, docs/experiments.md) holds
 ``experiment.json`` and one Trainer run folder per (variant, seed) under
-``runs/<variant>/seed-<k>/`` with a ``status.json``. The definitions used
+``runs/<variant>/seed-<k>/`` with a ``status.json``; every function that
+takes a path takes an archive of one too (``docs/results/NAME.csv.gz``,
+``sources.py``; uavrelay.experiments.archive). The definitions used
 here (convergence, confidence intervals, the bootstrap) are in
 docs/analysis.md; every function applies them identically to every variant.
 """

@@ -6,9 +6,12 @@
 ``layout`` is the experiment folder (variants, seeds, experiment.json, run
 folders, status.json) and holds no Dask: the analysis reads it too.
 ``reuse`` takes over finished runs of other folders instead of training them
-again. ``runner`` runs the sweep on Dask distributed. docs/experiments.md.
+again. ``runner`` runs the sweep on Dask distributed. ``archive`` packs an
+experiment folder into one archive (NAME.csv.gz + NAME.json.gz) and unpacks
+it; ``archive_reader`` reads one in place. docs/experiments.md,
+docs/reproduction.md ("Archive format").
 """
-from . import layout, reuse  # noqa: F401
+from . import archive, layout, reuse  # noqa: F401
 from .runner import (  # noqa: F401
     PROGRESS_MODES,
     SUMMARY_COLUMNS,
@@ -16,4 +19,4 @@ from .runner import (  # noqa: F401
     run_task,
 )
 
-__all__ = ["PROGRESS_MODES", "SUMMARY_COLUMNS", "layout", "reuse", "run", "run_task"]
+__all__ = ["PROGRESS_MODES", "SUMMARY_COLUMNS", "archive", "layout", "reuse", "run", "run_task"]

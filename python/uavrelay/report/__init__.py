@@ -1,4 +1,4 @@
-"""``uavrelay report``: report.md and PNG figures for an experiment folder.
+"""``uavrelay report``: report.md and PNG figures for an experiment folder or archive.
 
     from uavrelay import report
     report.write_report("results/quick", out="results/quick/report", oracle_episodes=5)

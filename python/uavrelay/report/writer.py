@@ -1,4 +1,4 @@
-"""``write_report``: report.md and the PNG figures for an experiment folder.
+"""``write_report``: report.md and the PNG figures for an experiment folder or archive.
 
 Reads the finished runs (uavrelay.analysis), draws the Fig. 4 analogue
 (learning curves), the Fig. 3 and Fig. 5 analogues (PCA on coverage maps of
