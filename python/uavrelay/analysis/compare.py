@@ -14,6 +14,7 @@ import numpy as np
 from .. import _core
 from .._validate import check_columns, check_confidence, check_int
 from ..experiments import layout
+from ..experiments.archive_reader import is_archive_path
 from .runs import (
     ABLATIONS,
     REFERENCE,
@@ -225,6 +226,9 @@ def oracle_fraction(path, variant, seed, episodes=10):
     from ..agent import Agent
 
     episodes = check_int("episodes", episodes)
+    if is_archive_path(path):
+        raise _core.Error(f"{path}: an archive keeps no checkpoints, so there is no agent to "
+                          f"evaluate; train the run again, or evaluate the run folder")
     folder = Path(path) / RUNS_DIR / str(variant) / f"seed-{int(seed)}"
     status = layout.read_status(folder) if folder.is_dir() else None
     if not status or status.get("status") != "done":

@@ -11,7 +11,8 @@ Subcommands, one module each in this package (its parser next to its handler):
              (exit 1 if a run failed)
   scheduler  a Dask scheduler for sweeps on several machines (until Ctrl-C or SIGTERM)
   worker     Dask worker processes for a scheduler, in this interpreter (until Ctrl-C or SIGTERM)
-  report     report.md and PNG figures of an experiment folder (docs/analysis.md)
+  report     report.md and PNG figures of an experiment folder or archive (docs/analysis.md)
+  archive    pack an experiment folder into one archive (NAME.csv.gz), or unpack one
 
 ``common`` holds what they share (the parser class, argument types, the
 terrain, radio and configuration arguments). A bad argument exits with
@@ -24,6 +25,7 @@ import sys
 import warnings
 
 from . import (
+    archive,
     config,
     coverage,
     evaluate,
@@ -46,7 +48,7 @@ from .common import (  # noqa: F401  (the helpers scripts and tests use)
 
 # In the order of `uavrelay --help`.
 COMMANDS = (coverage, config, rollout, oracle, train, evaluate, experiment, scheduler, worker,
-            report)
+            report, archive)
 
 
 def build_parser() -> argparse.ArgumentParser:

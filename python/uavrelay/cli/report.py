@@ -1,19 +1,21 @@
-"""``uavrelay report``: report.md and PNG figures of an experiment folder
-(docs/analysis.md)."""
+"""``uavrelay report``: report.md and PNG figures of an experiment folder or
+its archive (docs/analysis.md)."""
 from __future__ import annotations
 
 from .common import INT, check_at_least, command_line
 
 
 def add_parser(sub):
-    rp = sub.add_parser("report", help="report.md and figures of an experiment folder",
+    rp = sub.add_parser("report", help="report.md and figures of an experiment folder or archive",
                         description="Learning curves, episodes to convergence, final reward, "
                                     "oracle fraction, ablations, PCA figures and learned paths "
                                     "of the finished runs of an experiment, beside the paper's "
                                     "numbers (docs/analysis.md).")
-    rp.add_argument("experiment", metavar="DIR", help="the experiment folder (results/NAME)")
+    rp.add_argument("experiment", metavar="DIR",
+                    help="the experiment folder (results/NAME) or its archive (NAME.csv.gz)")
     rp.add_argument("--out", default=None, metavar="DIR",
-                    help="where report.md and the PNGs go (default DIR/report)")
+                    help="where report.md and the PNGs go (default DIR/report; for an archive "
+                         "NAME-report beside it)")
     rp.add_argument("--oracle-episodes", type=INT, default=5,
                     help="evaluation episodes per run against the scenario oracle "
                          "(default 5; 0 skips)")
