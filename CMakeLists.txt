@@ -65,6 +65,9 @@ add_library(uavrelay STATIC
   cpp/src/config/yaml_field.cpp
   cpp/src/config/agent_options.cpp
   cpp/src/config/train_options.cpp
+  cpp/src/config/config_value.cpp
+  cpp/src/config/config_to_value.cpp
+  cpp/src/config/value_node.cpp
   cpp/src/env/env.cpp
   cpp/src/env/env_scenario.cpp
   cpp/src/env/env_reward.cpp

@@ -1,13 +1,14 @@
 // uavrelay.train_options: the training schedule of a configuration's
-// `train:` section (train_options.hpp) as a dict.
+// `train:` section (train_options.hpp) as a dict, from the visitor over its
+// field list (TrainOptionsToValue).
 #include "uavrelay/config/train_options.hpp"
 
 #include <pybind11/stl.h>
 
-#include <stdexcept>
 #include <string>
 
 #include "bindings.hpp"
+#include "python_value.hpp"
 #include "uavrelay/config/config.hpp"
 
 namespace py = pybind11;
@@ -15,17 +16,7 @@ namespace py = pybind11;
 namespace uavrelay::bindings {
 
 py::dict TrainOptionsDict(const rl::TrainOptions& o) {
-  py::dict d;
-  d["episodes"] = o.episodes;
-  d["eval_every"] = o.eval_every;
-  d["eval_episodes"] = o.eval_episodes;
-  d["checkpoint_every"] = o.checkpoint_every;
-  for (const std::string& key : rl::TrainOptionKeys()) {
-    if (!d.contains(key)) {
-      throw std::logic_error("TrainOptionsDict: field '" + key + "' is not converted");
-    }
-  }
-  return d;
+  return py::dict(ToPython(rl::TrainOptionsToValue(o)));
 }
 
 void RegisterTrainOptions(py::module_& m) {

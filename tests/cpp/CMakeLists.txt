@@ -27,6 +27,7 @@ set(UAVRELAY_CORE_TESTS
   config/agent_options_test
   config/train_options_test
   config/config_bad_input_test
+  config/config_value_test
   env/env_test
   env/env_reward_test
   env/vector_env_test

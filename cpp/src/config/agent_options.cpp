@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "config/config_fields.hpp"
+#include "config/field_value.hpp"
 #include "config/yaml_field.hpp"
 #include "uavrelay/error.hpp"
 
@@ -317,6 +318,15 @@ std::string AgentOptionsToYaml(const AgentOptions& options) {
   ForEachAgentField([&](const char* name,
                         const auto& v) { out += std::string(name) + ": " + EmitValue(v) + "\n"; },
                     options);
+  return out;
+}
+
+ConfigValue AgentOptionsToValue(const AgentOptions& options) {
+  ConfigValue out = ConfigValue::Map();
+  out["algorithm"] = options.algorithm;
+  ForEachAgentField(
+      [&](const char* name, const auto& v) { out[name] = config_internal::FieldValue(v); },
+      options);
   return out;
 }
 

@@ -242,11 +242,11 @@ bool operator==(const Config& a, const Config& b) {
   return equal && a.extra_sections == b.extra_sections;
 }
 
-Config DefaultConfig(const std::vector<std::string>& overrides) {
+Config DefaultConfig(const ConfigOverrides& overrides) {
   return WithOverrides(Config{}, overrides);
 }
 
-Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides) {
+Config LoadConfig(const std::string& path, const ConfigOverrides& overrides) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(path + ": cannot read (a directory)");
   std::ifstream in(path, std::ios::binary);

@@ -1,5 +1,7 @@
 // YAML -> Config: the document walker, the scalar readers and the
-// "dotted.key=value" overrides (config.hpp; key reference docs/config.md).
+// overrides (config.hpp; key reference docs/config.md). A ConfigValue
+// (a document or an override's value) is read as the node a YAML file with
+// the same data gives (value_node.hpp), by the same walker.
 //
 // A mapping's keys are joined to its path with dots, so nested and dotted
 // spellings are the same key ("env: {grid: {cells: 8}}" == "env.grid.cells:
@@ -12,6 +14,7 @@
 #include <stdexcept>
 
 #include "config/config_fields.hpp"
+#include "config/value_node.hpp"
 #include "config/yaml_field.hpp"
 #include "uavrelay/config/config.hpp"
 #include "uavrelay/error.hpp"
@@ -44,13 +47,27 @@ class Loader {
     EndLayer();
   }
 
-  void ApplyOverrides(const std::vector<std::string>& overrides) {
+  // The strings first, then the values, as one layer.
+  void ApplyOverrides(const ConfigOverrides& overrides) {
     layer_.clear();
-    for (const std::string& text : overrides) ApplyOverride(text);
+    for (const std::string& text : overrides.text()) ApplyOverride(text);
+    for (const ConfigOverride& o : overrides.values()) ApplyOverride(o);
     EndLayer();
   }
 
  private:
+  // A value override reads as the text "key=<value in flow YAML>" would.
+  void ApplyOverride(const ConfigOverride& o) {
+    const YAML::Node value = config_internal::ValueToNode(o.value, o.key);
+    const std::string text = o.key + "=" + config_internal::FlowText(value);
+    const std::string key = Trim(o.key);
+    if (key.empty()) {
+      throw std::invalid_argument("override '" + Printable(text, 200) +
+                                  "': expected KEY=VALUE (empty key)");
+    }
+    Apply(key, value, Origin{"", text}, YAML::Mark::null_mark(), 0);
+  }
+
   void ApplyOverride(const std::string& text) {
     const std::string quoted = "override '" + Printable(text, 200) + "'";
     const std::size_t eq = text.find('=');
@@ -193,7 +210,7 @@ std::string SourceName(const std::string& source) {
 }  // namespace
 
 Config ConfigFromYaml(const std::string& yaml, const std::string& source,
-                      const std::vector<std::string>& overrides) {
+                      const ConfigOverrides& overrides) {
   std::vector<YAML::Node> documents;
   try {
     documents = config_internal::LoadYamlDocuments(yaml);
@@ -222,7 +239,20 @@ Config ConfigFromYaml(const std::string& yaml, const std::string& source,
   return config;
 }
 
-Config WithOverrides(const Config& config, const std::vector<std::string>& overrides) {
+Config ConfigFromValue(const ConfigValue& value, const ConfigOverrides& overrides) {
+  Config config;
+  try {
+    Loader loader(config);
+    loader.ApplyDocument(config_internal::ValueToNode(value, ""), "");
+    loader.ApplyOverrides(overrides);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("config: " + Printable(e.msg, 200));
+  }
+  config.Validate();
+  return config;
+}
+
+Config WithOverrides(const Config& config, const ConfigOverrides& overrides) {
   Config out = config;
   try {
     Loader(out).ApplyOverrides(overrides);

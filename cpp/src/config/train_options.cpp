@@ -8,6 +8,7 @@
 #include <string>
 
 #include "config/config_fields.hpp"
+#include "config/field_value.hpp"
 #include "config/yaml_field.hpp"
 
 namespace uavrelay::rl {
@@ -113,6 +114,14 @@ std::string TrainOptionsToYaml(const TrainOptions& options) {
   ForEachTrainField([&](const char* name,
                         const auto& v) { out += std::string(name) + ": " + EmitValue(v) + "\n"; },
                     options);
+  return out;
+}
+
+ConfigValue TrainOptionsToValue(const TrainOptions& options) {
+  ConfigValue out = ConfigValue::Map();
+  ForEachTrainField(
+      [&](const char* name, const auto& v) { out[name] = config_internal::FieldValue(v); },
+      options);
   return out;
 }
 

@@ -41,6 +41,8 @@
 #include <string>
 #include <vector>
 
+#include "uavrelay/config/config_value.hpp"
+
 namespace uavrelay::rl {
 
 struct AgentOptions {
@@ -168,6 +170,10 @@ AgentOptions AgentOptionsFromYaml(const std::string& yaml_text_of_agent_section,
 // agent.<field> per line, without `algorithm`); AgentOptionsFromYaml of it
 // with the same algorithm gives back equal options.
 std::string AgentOptionsToYaml(const AgentOptions& options);
+// The resolved options as a mapping: "algorithm", then one entry per
+// AgentOptionKeys() field in that order (what uavrelay.agent_options
+// returns in Python).
+ConfigValue AgentOptionsToValue(const AgentOptions& options);
 
 // The YAML field names ("observation", "actor_lr", ...).
 const std::vector<std::string>& AgentOptionKeys();

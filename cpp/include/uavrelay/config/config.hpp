@@ -11,17 +11,22 @@
 // (std::invalid_argument naming the full key path; parse errors add the
 // source, line and column). Nested and dotted spellings are the same key
 // ("env: {grid: {cells: 8}}" == "env.grid.cells: 8"). ConfigToYaml writes
-// the resolved configuration, which every run stores next to its results.
+// the resolved configuration, which every run stores next to its results;
+// ConfigToValue and ConfigFromValue give and take it as plain data
+// (config_value.hpp), which is how it crosses to Python.
 // The key reference is docs/config.md.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "uavrelay/config/config_value.hpp"
 #include "uavrelay/pca/map_compressor.hpp"
 #include "uavrelay/radio/diffraction.hpp"
 #include "uavrelay/radio/radio.hpp"
@@ -170,20 +175,53 @@ struct Config {
 bool operator==(const Config& a, const Config& b);
 inline bool operator!=(const Config& a, const Config& b) { return !(a == b); }
 
-// Parses YAML text; `source` names the file in messages. Overrides are
-// "dotted.key=value" strings, applied after the text, values parsed as YAML
-// scalars or flow sequences ("[1, 2]"; a flow mapping for a whole section;
-// empty is null); a key may also point into an extra section
-// ("agent.td3.actor_lr=5e-4"). A string without '=' is an error
-// ("override 'abc': expected KEY=VALUE").
+// One override given as a value (Python's dict overrides): a dotted key
+// path and what to set there, read as the same value written in a YAML file
+// would be (config_value.hpp).
+struct ConfigOverride {
+  std::string key;
+  ConfigValue value;
+};
+
+// The override layer of a configuration, in either of two forms:
+// "dotted.key=value" strings, the value parsed as a YAML scalar or flow
+// sequence ("[1, 2]"; a flow mapping for a whole section; empty is null),
+// as the command line's --set gives them; or ConfigOverride values, as
+// Python's dicts give them. Both follow the same rules and messages; a key
+// may also point into an extra section ("agent.td3.actor_lr=5e-4"). A
+// string without '=' is an error ("override 'abc': expected KEY=VALUE").
+// Converts implicitly from a list of strings, so call sites read as plain
+// lists: DefaultConfig({"seed=3", "env.grid.cells=32"}).
+class ConfigOverrides {
+ public:
+  ConfigOverrides() = default;
+  ConfigOverrides(std::initializer_list<std::string> text) : text_(text) {}
+  ConfigOverrides(std::vector<std::string> text) : text_(std::move(text)) {}
+  ConfigOverrides(std::vector<ConfigOverride> values) : values_(std::move(values)) {}
+
+  const std::vector<std::string>& text() const { return text_; }
+  const std::vector<ConfigOverride>& values() const { return values_; }
+
+ private:
+  std::vector<std::string> text_;
+  std::vector<ConfigOverride> values_;
+};
+
+// Parses YAML text; `source` names the file in messages. Overrides apply
+// after the text.
 Config ConfigFromYaml(const std::string& yaml, const std::string& source = "",
-                      const std::vector<std::string>& overrides = {});
+                      const ConfigOverrides& overrides = {});
 // Reads and parses a file; uavrelay::Error when it cannot be read.
-Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides = {});
-Config DefaultConfig(const std::vector<std::string>& overrides = {});
+Config LoadConfig(const std::string& path, const ConfigOverrides& overrides = {});
+Config DefaultConfig(const ConfigOverrides& overrides = {});
 // A copy of `config` with overrides applied (as one layer, see below), then
 // validated.
-Config WithOverrides(const Config& config, const std::vector<std::string>& overrides);
+Config WithOverrides(const Config& config, const ConfigOverrides& overrides);
+// A configuration from a value (a mapping, or null for the defaults), read
+// by the YAML reader's rules as the same data in a YAML file: nested and
+// dotted keys, unknown keys and wrong types fail with the same messages,
+// without the file's line and column.
+Config ConfigFromValue(const ConfigValue& value, const ConfigOverrides& overrides = {});
 
 // PCA selection: n_components, fraction and variance are exclusive. Within
 // one layer (a YAML document, or one call's list of overrides), setting one
@@ -195,6 +233,11 @@ Config WithOverrides(const Config& config, const std::vector<std::string>& overr
 // unset optionals), then the extra sections; ConfigFromYaml of it gives
 // back an equal Config.
 std::string ConfigToYaml(const Config& config);
+// The same as a value: a mapping of every key, nested as the YAML is, in
+// the order of docs/config.md, then the extra sections parsed into values;
+// what a YAML 1.1 reader (PyYAML) reads from ConfigToYaml, and
+// ConfigFromValue of it gives back an equal Config.
+ConfigValue ConfigToValue(const Config& config);
 
 // The names of the sections that may appear in extra_sections:
 // "agent" (agent_options.hpp) and "train" (train_options.hpp).

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "uavrelay/config/config_value.hpp"
+
 namespace uavrelay::rl {
 
 struct TrainOptions {
@@ -35,6 +37,8 @@ bool operator==(const TrainOptions& a, const TrainOptions& b);
 TrainOptions TrainOptionsFromYaml(const std::string& yaml_text_of_train_section);
 // One train.<field> per line; TrainOptionsFromYaml of it gives equal options.
 std::string TrainOptionsToYaml(const TrainOptions& options);
+// One entry per TrainOptionKeys() field, in that order.
+ConfigValue TrainOptionsToValue(const TrainOptions& options);
 const std::vector<std::string>& TrainOptionKeys();
 
 }  // namespace uavrelay::rl
