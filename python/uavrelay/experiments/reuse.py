@@ -21,8 +21,6 @@ import json
 import os
 import shutil
 
-import yaml
-
 from . import layout
 
 COPIED_FILES = ("episodes.csv", "run.json")
@@ -35,7 +33,7 @@ def fingerprint(config_yaml, algorithm, seed, episodes, overrides=None):
     config = uavrelay.config_from_yaml(config_yaml, overrides=overrides or None)
     agent = uavrelay.agent_options(config, algorithm)
     train = dict(uavrelay.train_options(config), episodes=int(episodes))
-    env = yaml.safe_load(config.to_yaml())["env"]
+    env = config.get("env")
     env["observation"]["mode"] = agent["observation"]
     return {"algorithm": algorithm, "seed": int(seed), "agent": agent, "train": train,
             "env": env}
