@@ -138,8 +138,8 @@ def test_messages_of_dicts_name_the_key():
     with pytest.raises(ValueError, match=r"^env\.users\.count: expected an integer, got the "
                                          r"string '5' \(in override 'env\.users\.count=\"5\"'\)$"):
         uavrelay.default_config({"env.users.count": "5"})
-    with pytest.raises(ValueError, match=r"^seed: integer out of range, got 1180591620717411303424"):
-        uavrelay.config_from_dict({"seed": 2 ** 70})
+    with pytest.raises(ValueError, match=f"^seed: integer out of range, got {2 ** 71}$"):
+        uavrelay.config_from_dict({"seed": 2 ** 71})
     with pytest.raises(ValueError, match=r"^agent\.etd3\.seed: integer out of range"):
         uavrelay.config_from_dict({"agent": {"etd3": {"seed": 2 ** 64}}})
     with pytest.raises(TypeError, match=r"^agent\.dense\[1\]: cannot write a value of type "
