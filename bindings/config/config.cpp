@@ -119,8 +119,9 @@ void RegisterConfig(py::module_& m) {
 The typed configuration of an experiment (Table 2, Table 3 and the paper's
 text); keys are dotted paths (docs/config.md). Config(overrides=None) is the
 default configuration with overrides, a dict {"env.grid.cells": 64} or a list
-of "key=value" strings. Sections agent, train and experiment are kept as
-YAML for their owners. Invalid values raise ValueError naming the key path.)doc")
+of "key=value" strings. Sections agent and train are kept for their owners
+(agent_options, train_options). Invalid values raise ValueError naming the
+key path.)doc")
       .def(py::init([](py::handle overrides) { return DefaultConfig(ToOverrides(overrides)); }),
            py::arg("overrides") = py::none())
       .def("to_yaml", &ConfigToYaml,
@@ -144,7 +145,7 @@ YAML for their owners. Invalid values raise ValueError naming the key path.)doc"
           "The run's seed (>= 0).")
       .def_property_readonly(
           "extra_sections", [](const Config& c) { return c.extra_sections; },
-          "{name: YAML text} of the sections agent, train, experiment present.")
+          "{name: YAML text} of the sections agent and train present (get() gives them as dicts).")
       .def(
           "with_overrides",
           [](const Config& c, py::handle overrides) {
@@ -188,7 +189,8 @@ YAML for their owners. Invalid values raise ValueError naming the key path.)doc"
       py::arg("text"), py::arg("source") = "", py::arg("overrides") = py::none(),
       "Parse YAML text; source names it in messages.");
   m.def("config_from_dict", &FromDict, py::arg("d"), py::arg("overrides") = py::none(),
-        "A Config from a nested dict (keys may also be dotted paths), validated as YAML.");
+        "A Config from a nested dict (keys may also be dotted paths), read by the rules and "
+        "messages of the YAML reader.");
   m.def(
       "observation_modes", [] { return ObservationModes(); },
       "What the agents observe: ['raw', 'pca', 'pca_stack'] (docs/config.md).");
