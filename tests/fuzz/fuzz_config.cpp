@@ -1,8 +1,9 @@
 // libFuzzer harness: the YAML configuration loader (config.hpp) from text.
 // Any input must either parse into a valid Config or throw a documented
 // exception (uavrelay::Error, std::invalid_argument, std::out_of_range);
-// a parsed Config must survive ConfigToYaml -> ConfigFromYaml unchanged
-// (the round trip config.hpp promises).
+// a parsed Config must survive ConfigToYaml -> ConfigFromYaml and
+// ConfigToValue -> ConfigFromValue unchanged (the round trips config.hpp
+// promises).
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (again != config) {
     std::fprintf(stderr, "round trip: the reloaded Config differs\n%s\n", emitted.c_str());
+    std::abort();
+  }
+  try {
+    again = uavrelay::ConfigFromValue(uavrelay::ConfigToValue(config));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "round trip: the value does not load: %s\n%s\n", e.what(),
+                 emitted.c_str());
+    std::abort();
+  }
+  if (again != config) {
+    std::fprintf(stderr, "round trip: the Config from its value differs\n%s\n", emitted.c_str());
     std::abort();
   }
   return 0;
