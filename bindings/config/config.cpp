@@ -2,7 +2,7 @@
 // config_from_dict: the typed configuration (config.hpp) from Python.
 //
 // A configuration crosses as plain data: dicts, lists and scalars
-// converted to and from ConfigValue (config/config_value.hpp), read by the
+// converted to and from ConfigValue (python_value.hpp), read by the
 // C++ YAML reader's rules (ConfigFromValue) and written by the visitor over
 // its field list (ConfigToValue); no YAML text on the way, so PyYAML is not
 // needed. Overrides are a dict {"env.grid.cells": 64} or a list of

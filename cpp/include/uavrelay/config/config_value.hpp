@@ -3,7 +3,7 @@
 // integers and floating-point numbers kept apart. This is how a
 // configuration crosses a language boundary without a text format: the
 // Python bindings turn it into dicts, lists, str, int, float, bool and None
-// and back (docs/config.md, "Configurations in Python").
+// and back (docs/config.md, "Overrides").
 //
 // Integers are int64, or uint64 for values above INT64_MAX (agent.seed is
 // unsigned); a value holds one of the two, never both, so equal numbers
