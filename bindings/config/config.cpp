@@ -144,8 +144,16 @@ key path.)doc")
           },
           "The run's seed (>= 0).")
       .def_property_readonly(
-          "extra_sections", [](const Config& c) { return c.extra_sections; },
-          "{name: YAML text} of the sections agent and train present (get() gives them as dicts).")
+          "extra_sections",
+          [](const Config& c) {
+            py::dict out;
+            const ConfigValue all = ConfigToValue(c);
+            for (const auto& entry : c.extra_sections) {
+              out[py::str(entry.first)] = ToPython(*all.Find(entry.first));
+            }
+            return out;
+          },
+          "{name: content as a dict} of the sections agent and train present.")
       .def(
           "with_overrides",
           [](const Config& c, py::handle overrides) {

@@ -320,7 +320,8 @@ def test_extra_sections():
     assert c.get("agent.td3.actor_lr") == 1e-3
     assert c.get("agent.observation") == "raw"
     assert c.get("train") == {"episodes": 500}
-    assert set(c.extra_sections) == {"agent", "train"}
+    assert c.extra_sections == {"agent": {"td3": {"actor_lr": 1e-3}, "observation": "raw"},
+                                "train": {"episodes": 500}}
     c2 = c.with_overrides({"agent.td3.actor_lr": 5e-4, "train.eval_every": 3})
     assert c2.get("agent.td3.actor_lr") == 5e-4 and c2.get("train.eval_every") == 3
     assert c.get("agent.td3.actor_lr") == 1e-3
