@@ -240,8 +240,6 @@ if(UAVRELAY_BUILD_PYTHON)
       bindings/rl/checkpoint.cpp
       bindings/rl/trainer.cpp
       bindings/rl/trained_agent.cpp
-      bindings/config/agent_options.cpp
-      bindings/config/train_options.cpp
     )
     target_link_libraries(_rl PRIVATE uavrelay_rl uavrelay)
     target_include_directories(_rl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)

@@ -9,10 +9,6 @@
 
 namespace uavrelay {
 struct CoverageSummary;
-namespace rl {
-struct AgentOptions;
-struct TrainOptions;
-}  // namespace rl
 }  // namespace uavrelay
 
 namespace uavrelay::bindings {
@@ -38,11 +34,7 @@ void RegisterVectorEnvironment(pybind11::module_& m);
 void RegisterOracle(pybind11::module_& m);
 void RegisterBaselines(pybind11::module_& m);
 
-// The agents' and the training loop's options (torch-free, in the core):
-// {"algorithm": ..., one key per AgentOptionKeys() field} and {one key per
-// TrainOptionKeys() field} (bindings/config/agent_options.cpp, train_options.cpp).
-pybind11::dict AgentOptionsDict(const rl::AgentOptions& options);
-pybind11::dict TrainOptionsDict(const rl::TrainOptions& options);
+// uavrelay.agent_defaults / agent_options / train_options (bindings/config/).
 void RegisterAgentOptions(pybind11::module_& m);
 void RegisterTrainOptions(pybind11::module_& m);
 

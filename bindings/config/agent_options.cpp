@@ -17,10 +17,13 @@
 namespace py = pybind11;
 
 namespace uavrelay::bindings {
+namespace {
 
 py::dict AgentOptionsDict(const rl::AgentOptions& o) {
   return py::dict(ToPython(rl::AgentOptionsToValue(o)));
 }
+
+}  // namespace
 
 void RegisterAgentOptions(py::module_& m) {
   m.def(

@@ -14,10 +14,13 @@
 namespace py = pybind11;
 
 namespace uavrelay::bindings {
+namespace {
 
 py::dict TrainOptionsDict(const rl::TrainOptions& o) {
   return py::dict(ToPython(rl::TrainOptionsToValue(o)));
 }
+
+}  // namespace
 
 void RegisterTrainOptions(py::module_& m) {
   m.def(
