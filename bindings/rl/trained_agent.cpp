@@ -239,9 +239,11 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
       .def_property_readonly(
           "config", [](const PyTrainedAgent& self) { return self.agent.config(); },
           "The run's resolved configuration (a copy).")
-      .def_property_readonly("agent_options",
-                             [](const PyTrainedAgent& self) { return py::dict(ToPython(rl::AgentOptionsToValue(self.agent.agent_options()));
-                             })
+      .def_property_readonly(
+          "agent_options",
+          [](const PyTrainedAgent& self) {
+            return py::dict(ToPython(rl::AgentOptionsToValue(self.agent.agent_options())));
+          })
       .def_property_readonly("algorithm",
                              [](const PyTrainedAgent& self) { return self.agent.algorithm(); })
       .def_property_readonly("seed", [](const PyTrainedAgent& self) { return self.agent.seed(); })

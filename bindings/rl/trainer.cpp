@@ -292,12 +292,16 @@ KeyboardInterrupt, the last checkpoint intact. See uavrelay.train.)doc")
       .def_property_readonly("seed", [](const PyTrainer& t) { return t.trainer->seed(); })
       .def_property_readonly("algorithm", [](const PyTrainer& t) { return t.algorithm; })
       .def_property_readonly("out", [](const PyTrainer& t) { return t.out_dir; })
-      .def_property_readonly("agent_options",
-                             [](const PyTrainer& t) { return py::dict(ToPython(rl::AgentOptionsToValue(t.trainer->agent_options()));
-                             })
-      .def_property_readonly("train_options",
-                             [](const PyTrainer& t) { return py::dict(ToPython(rl::TrainOptionsToValue(t.trainer->train_options()));
-                             })
+      .def_property_readonly(
+          "agent_options",
+          [](const PyTrainer& t) {
+            return py::dict(ToPython(rl::AgentOptionsToValue(t.trainer->agent_options())));
+          })
+      .def_property_readonly(
+          "train_options",
+          [](const PyTrainer& t) {
+            return py::dict(ToPython(rl::TrainOptionsToValue(t.trainer->train_options())));
+          })
       .def(
           "save_checkpoint",
           [](const PyTrainer& t, py::handle path) {
