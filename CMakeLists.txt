@@ -38,7 +38,7 @@ configure_file(cpp/include/uavrelay/version.hpp.in
 # ---- core library ---------------------------------------------------------
 add_library(uavrelay STATIC
   cpp/src/error.cpp
-  cpp/src/blas.cpp
+  cpp/src/runtime.cpp
   cpp/src/io/checksum.cpp
   cpp/src/io/byte_stream.cpp
   cpp/src/io/file.cpp

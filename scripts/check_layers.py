@@ -6,7 +6,7 @@ The modules, lowest first (README, "Where things are"):
     io -> terrain -> radio -> coverage -> pca -> config -> env -> replay -> rl
 
 below them the base files at the top of cpp/include/uavrelay/ and cpp/src/
-(error, version, thread_limits, blas, simd), which every module may include
+(error, version, thread_limits, runtime), which every module may include
 and which include no module. A file of a module (cpp/include/uavrelay/<m>/,
 cpp/src/<m>/, bindings/<m>/, tests/cpp/<m>/) may include its own module and
 lower ones, never a higher one. Besides:

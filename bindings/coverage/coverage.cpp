@@ -11,8 +11,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "int_arg.hpp"
-#include "uavrelay/blas.hpp"
-#include "uavrelay/simd.hpp"
+#include "uavrelay/runtime.hpp"
 
 namespace py = pybind11;
 
@@ -90,9 +89,9 @@ void RegisterCoverage(py::module_& m) {
 
   m.def(
       "simd_kernel", [] { return std::string(SimdKernel()); },
-      "The coverage kernel in use: 'avx512', 'avx2' or 'scalar' (simd.hpp).");
+      "The coverage kernel in use: 'avx512', 'avx2' or 'scalar' (runtime.hpp).");
   m.def("blas_core", &BlasCore,
-        "The OpenBLAS kernel set in use ('Haswell', 'SkylakeX', ...; blas.hpp): picked by "
+        "The OpenBLAS kernel set in use ('Haswell', 'SkylakeX', ...; runtime.hpp): picked by "
         "CPU, or by the OPENBLAS_CORETYPE environment variable; runs repeat bit for bit only "
         "with the same kernels.");
   m.def("simd_available", &SimdAvailable,

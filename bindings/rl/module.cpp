@@ -10,7 +10,7 @@
 #include <pybind11/pybind11.h>
 
 #include "bindings.hpp"
-#include "uavrelay/simd.hpp"
+#include "uavrelay/runtime.hpp"
 
 namespace py = pybind11;
 

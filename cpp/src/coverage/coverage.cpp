@@ -12,7 +12,7 @@
 #include "coverage/coverage_row.hpp"
 #include "radio/profile_walk.hpp"
 #include "uavrelay/error.hpp"
-#include "uavrelay/simd.hpp"
+#include "uavrelay/runtime.hpp"
 #include "uavrelay/thread_limits.hpp"
 
 namespace uavrelay {

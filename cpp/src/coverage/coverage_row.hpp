@@ -2,7 +2,7 @@
 // library): the gain PL + (-KED loss) in dB (eqs. 2, 4, 7; forest loss
 // excluded) at the centres of the cells of one grid row, for `none`,
 // `single` and `bullington` diffraction. coverage.cpp uses it when the AVX2 walk is
-// available and enabled (simd.hpp); otherwise it takes the scalar path,
+// available and enabled (runtime.hpp); otherwise it takes the scalar path,
 // cell by cell (ChannelGainUnchecked), which is the reference.
 //
 // Per cell: the same sample points, terrain heights and profile maxima as

@@ -11,12 +11,10 @@
 // they took the cores from the other environments (2 environments on 2
 // threads ran at 0.3x the speed of one at 16 x 16 cells, 1.85x with OpenBLAS
 // on one thread). The loops therefore run with OpenBLAS limited to one
-// thread, restored afterwards; this setting is process-wide, so avoid
-// stepping a VectorEnvironment while another thread relies on
-// multi-threaded OpenBLAS.
+// thread (SingleThreadedBlas, runtime.hpp), restored afterwards; this setting is process-wide, so
+// avoid stepping a VectorEnvironment while another thread relies on multi-threaded OpenBLAS.
 #include "uavrelay/env/vector_env.hpp"
 
-#include <cblas.h>
 #include <omp.h>
 
 #include <cmath>
@@ -26,27 +24,12 @@
 #include <string>
 
 #include "uavrelay/error.hpp"
+#include "uavrelay/runtime.hpp"
 #include "uavrelay/thread_limits.hpp"
 
 namespace uavrelay {
 
 namespace {
-
-// OpenBLAS on one thread for the lifetime of the guard when `active`.
-class SingleThreadedBlas {
- public:
-  explicit SingleThreadedBlas(bool active) : saved_(active ? openblas_get_num_threads() : 0) {
-    if (saved_ > 1) openblas_set_num_threads(1);
-  }
-  ~SingleThreadedBlas() {
-    if (saved_ > 1) openblas_set_num_threads(saved_);
-  }
-  SingleThreadedBlas(const SingleThreadedBlas&) = delete;
-  SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
-
- private:
-  int saved_;
-};
 
 void RethrowFirst(const std::vector<std::exception_ptr>& errors) {
   for (const std::exception_ptr& e : errors) {

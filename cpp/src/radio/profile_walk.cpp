@@ -8,27 +8,17 @@
 #include <vector>
 
 #include "radio/profile_walk_scalar.hpp"
-#include "uavrelay/simd.hpp"
+#include "uavrelay/runtime.hpp"
 
 namespace uavrelay {
 namespace internal {
 
 namespace {
 
-bool SimdWantedByEnvironment() {
-  const char* value = std::getenv("UAVRELAY_SIMD");
-  return value == nullptr || (std::strcmp(value, "off") != 0 && std::strcmp(value, "0") != 0);
-}
-
 // UAVRELAY_SIMD=avx2 keeps the four-lane kernels on an AVX-512 CPU.
 bool Avx512WantedByEnvironment() {
   const char* value = std::getenv("UAVRELAY_SIMD");
   return value == nullptr || std::strcmp(value, "avx2") != 0;
-}
-
-std::atomic<bool>& SimdSwitch() {
-  static std::atomic<bool> enabled{SimdWantedByEnvironment()};
-  return enabled;
 }
 
 }  // namespace
@@ -79,17 +69,13 @@ void SetAvx512Allowed(bool allowed) { Avx512Switch().store(allowed); }
 #endif
 
 ProfileMaxima WalkInteriorProfile(const ProfileWalk& w) {
-  if (Avx2WalkAvailable() && SimdSwitch().load(std::memory_order_relaxed)) {
+  if (Avx2WalkAvailable() && SimdEnabled()) {
     return WalkInteriorProfileAvx2(w);
   }
   return WalkInteriorProfileScalar(w);
 }
 
 }  // namespace internal
-
-void SetSimdEnabled(bool enabled) { internal::SimdSwitch().store(enabled); }
-
-bool SimdEnabled() { return internal::SimdSwitch().load(); }
 
 const char* SimdKernel() {
   if (!internal::Avx2WalkAvailable() || !SimdEnabled()) return "scalar";

@@ -18,7 +18,7 @@
 #include "config/config_fields.hpp"
 #include "replay/replay_random.hpp"
 #include "rl/trainer_progress.hpp"
-#include "uavrelay/blas.hpp"
+#include "uavrelay/runtime.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/file.hpp"

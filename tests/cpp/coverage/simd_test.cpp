@@ -1,4 +1,4 @@
-// The vectorised coverage path against the scalar reference (simd.hpp,
+// The vectorised coverage path against the scalar reference (runtime.hpp,
 // cpp/src/radio/profile_walk.hpp, cpp/src/coverage/coverage_row.hpp):
 // - the AVX2 and AVX-512 profile walks return bit-identical maxima to the scalar walks,
 //   inside the hull of the cell centres and in the border strip;
@@ -7,7 +7,7 @@
 // - CoverageMap with SIMD on and off differs by at most one float32 step,
 //   for every grid size, UAV position, link and several UAVs.
 // Skipped on CPUs without AVX2 (the scalar path is then the only one).
-#include "uavrelay/simd.hpp"
+#include "uavrelay/runtime.hpp"
 
 #include <gtest/gtest.h>
 

@@ -17,7 +17,7 @@
 
 #include "rl/trainer_fixtures.hpp"
 #include "test_messages.hpp"
-#include "uavrelay/blas.hpp"
+#include "uavrelay/runtime.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/io/folder_lock.hpp"
