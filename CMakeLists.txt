@@ -118,7 +118,9 @@ if(UAVRELAY_BUILD_RL)
     cpp/src/rl/caching_allocator.cpp
     cpp/src/rl/flat_adam.cpp
     cpp/src/rl/networks.cpp
+    cpp/src/rl/runtime.cpp
     cpp/src/rl/td3.cpp
+    cpp/src/rl/td3_io.cpp
     cpp/src/rl/checkpoint.cpp
     cpp/src/rl/trainer.cpp
     cpp/src/rl/trainer_progress.cpp

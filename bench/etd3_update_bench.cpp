@@ -19,11 +19,11 @@
 // 512^3 OpenBLAS sgemm and the largest layer's, dense-1 of the critic at
 // 16 x 16 (100 x 2358 x 512) and at 32 x 32 (100 x 12598 x 512). Each
 // benchmark sets the process's compute threads (SetComputeThreads) to its
-// threads:N. The timed loop runs whole cycles of policy_delay = 2 updates
-// (one critic-only, one with the actor step; KeepRunningBatch), and the
-// iterations, times and counters are per update. At 2 threads run it with
-// OMP_WAIT_POLICY=passive: with libgomp's default spinning, 2 threads are
-// slower than 1 on 2 cores (docs/performance.md).
+// threads:N, and the update benchmarks tune the allocators (TuneAllocator,
+// uavrelay/rl/runtime.hpp) as the Trainer does. The timed loop runs whole cycles of policy_delay =
+// 2 updates (one critic-only, one with the actor step; KeepRunningBatch), and the iterations, times
+// and counters are per update. At 2 threads run it with OMP_WAIT_POLICY=passive: with libgomp's
+// default spinning, 2 threads are slower than 1 on 2 cores (docs/performance.md).
 //
 // Scaling (bench/scaling.py):
 //   BM_PaperUpdate/algo:A/threads:1  the paper's scale (64 x 64 maps): each
@@ -69,6 +69,7 @@
 
 #include "uavrelay/replay/prioritized_replay.hpp"
 #include "uavrelay/replay/replay.hpp"
+#include "uavrelay/rl/runtime.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace {
@@ -79,6 +80,7 @@ using uavrelay::rl::DefaultsFor;
 using uavrelay::rl::ObservationShape;
 using uavrelay::rl::SetComputeThreads;
 using uavrelay::rl::Td3Agent;
+using uavrelay::rl::TuneAllocator;
 
 constexpr int kBatch = 100, kVector = 51, kAction = 3;
 
@@ -199,6 +201,7 @@ Data MakeData(int rows, int cols) {
 void BM_Etd3Update(benchmark::State& state, Shape shape, int threads,
                    const char* algorithm = "etd3") {
   SetComputeThreads(threads);
+  TuneAllocator();  // as the Trainer does (train.tune_allocator); rl/runtime.hpp
   const AgentOptions o = DefaultsFor(algorithm);
   Td3Agent agent(o, ObservationShape{shape.rows, shape.cols, kVector, kAction});
   const Data data = MakeData(shape.rows, shape.cols);

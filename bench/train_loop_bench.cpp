@@ -19,6 +19,7 @@
 #include "uavrelay/config/config.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/replay/replay.hpp"
+#include "uavrelay/rl/runtime.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trainer.hpp"
 

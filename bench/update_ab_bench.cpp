@@ -6,11 +6,23 @@
 // runs the same ops over views of flat parameter buffers; this benchmark
 // decided against its former hand-written backward passes (1.02-1.12x this
 // reference on one thread, docs/performance.md) and now checks that the
-// agent's bookkeeping costs nothing against it. Both run in this process,
-// under glibc malloc thresholds fixed as bench/etd3_update_torch.py's
-// "+malloc" does
-// (M_MMAP_THRESHOLD 32 MiB, M_TRIM_THRESHOLD 1 GiB: freed blocks are kept
-// instead of being returned to the kernel and faulted in again), unless
+// agent's bookkeeping costs nothing against it.
+//
+// A second A / B, of the losses: the same torch::nn update with the losses
+// written by hand (the Huber / squared error, its weighted mean and its
+// gradient in scalar loops, then autograd from the critics' outputs with
+// that gradient; the actor's -mean Q and penalty likewise) against
+// LibTorch's functional losses (F::huber_loss / at::mse_loss, reduction
+// none, weighted mean, backward from the scalar loss). The agent uses the
+// functional form unless the hand-written one is at least 1.3x faster for the
+// whole update; measured (docs/training.md, "The losses"):
+//   build/bench/update_ab_bench --seconds 3 --repeats 3
+//   map     agent  torch::nn  ratio  hand losses  hand/functional
+//   (see docs/training.md for the numbers of the last run)
+//
+// Both run in this process, under the allocators the Trainer sets
+// (TuneAllocator, uavrelay/rl/runtime.hpp: glibc malloc's M_MMAP_THRESHOLD
+// 32 MiB and M_TRIM_THRESHOLD 1 GiB, and the caching CPU allocator), unless
 // --default-malloc.
 //
 // The update (AgentOptions defaults of etd3, Table 1 networks): target
@@ -28,7 +40,6 @@
 //
 //   build/bench/update_ab_bench [--seconds 3] [--repeats 3] [--threads 1]
 //       [--default-malloc] [--json FILE]
-#include <malloc.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -41,6 +52,7 @@
 #include <vector>
 
 #include "rl/torch_reference_net.hpp"
+#include "uavrelay/rl/runtime.hpp"
 #include "uavrelay/rl/td3.hpp"
 
 namespace {
@@ -69,11 +81,13 @@ std::vector<torch::Tensor> Concat(std::vector<torch::Tensor> a,
   return a;
 }
 
-// The E-TD3 update with autograd and torch::optim::Adam.
+// The E-TD3 update with autograd and torch::optim::Adam; with hand_losses,
+// the losses and their gradients in scalar loops (the loss A / B).
 class AutogradEtd3 {
  public:
-  AutogradEtd3(const AgentOptions& o, int rows, int cols)
+  AutogradEtd3(const AgentOptions& o, int rows, int cols, bool hand_losses = false)
       : o_(o),
+        hand_losses_(hand_losses),
         actor_(o, rows, cols, kVector, 0, kAction, true),
         actor_target_(o, rows, cols, kVector, 0, kAction, true),
         q1_(o, rows, cols, kVector, kAction, 1, false),
@@ -104,31 +118,89 @@ class AutogradEtd3 {
       y = r + o_.gamma * (1 - d) * t;
     }
     const torch::Tensor q1 = q1_->forward(m, v, a), q2 = q2_->forward(m, v, a);
-    namespace F = torch::nn::functional;
-    const auto huber = F::HuberLossFuncOptions().reduction(torch::kNone).delta(o_.huber_delta);
-    const torch::Tensor loss =
-        (w * F::huber_loss(q1, y, huber)).mean() + (w * F::huber_loss(q2, y, huber)).mean();
     critic_opt_.zero_grad();
-    loss.backward();
+    const double loss =
+        hand_losses_ ? HandCriticStep(q1, q2, y, w) : FunctionalCriticStep(q1, q2, y, w);
     critic_opt_.step();
     const torch::Tensor td = (q1 - y).detach().abs();  // the PER priorities
     if (iteration_ % o_.policy_delay == 0) {
       for (auto& p : q1_->parameters()) p.requires_grad_(false);
-      torch::Tensor actor_loss = -q1_->forward(m, v, actor_->forward(m, v)).mean();
-      actor_loss = actor_loss + o_.preactivation_penalty * actor_->pre_tanh.pow(2).mean();
+      const torch::Tensor q = q1_->forward(m, v, actor_->forward(m, v));
       actor_opt_.zero_grad();
-      actor_loss.backward();
+      if (hand_losses_) {
+        HandActorBackward(q, actor_->pre_tanh);
+      } else {
+        const torch::Tensor actor_loss =
+            -q.mean() + o_.preactivation_penalty * actor_->pre_tanh.pow(2).mean();
+        actor_loss.backward();
+      }
       actor_opt_.step();
       for (auto& p : q1_->parameters()) p.requires_grad_(true);
       Polyak(*q1_, *q1_target_, o_.tau);
       Polyak(*q2_, *q2_target_, o_.tau);
       Polyak(*actor_, *actor_target_, o_.tau);
     }
-    return td.sum().item<double>() + loss.item<double>();
+    return td.sum().item<double>() + loss;
   }
 
  private:
+  // LibTorch's Huber loss per sample, weighted mean, backward from the scalar.
+  double FunctionalCriticStep(const torch::Tensor& q1, const torch::Tensor& q2,
+                              const torch::Tensor& y, const torch::Tensor& w) {
+    namespace F = torch::nn::functional;
+    const auto huber = F::HuberLossFuncOptions().reduction(torch::kNone).delta(o_.huber_delta);
+    const torch::Tensor loss =
+        (w * F::huber_loss(q1, y, huber)).mean() + (w * F::huber_loss(q2, y, huber)).mean();
+    loss.backward();
+    return loss.item<double>();
+  }
+
+  // The same loss and its gradient dL/dQ in scalar loops (double), then
+  // autograd from the critics' outputs with that gradient.
+  double HandCriticStep(const torch::Tensor& q1t, const torch::Tensor& q2t, const torch::Tensor& yt,
+                        const torch::Tensor& wt) {
+    const int n = static_cast<int>(q1t.size(0));
+    const float* q1 = q1t.data_ptr<float>();
+    const float* q2 = q2t.data_ptr<float>();
+    const float* y = yt.data_ptr<float>();
+    const float* w = wt.data_ptr<float>();
+    torch::Tensor g1t = torch::empty_like(q1t), g2t = torch::empty_like(q2t);
+    float* g1 = g1t.data_ptr<float>();
+    float* g2 = g2t.data_ptr<float>();
+    const double delta = o_.huber_delta;
+    auto huber = [&](double x, double* grad) {
+      const double ax = std::abs(x);
+      if (ax <= delta) {
+        *grad = x;
+        return 0.5 * x * x;
+      }
+      *grad = x > 0 ? delta : -delta;
+      return delta * (ax - 0.5 * delta);
+    };
+    double sum1 = 0.0, sum2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+      double d1 = 0.0, d2 = 0.0;
+      sum1 += w[i] * huber(double(q1[i]) - y[i], &d1);
+      sum2 += w[i] * huber(double(q2[i]) - y[i], &d2);
+      g1[i] = static_cast<float>(w[i] * d1 / n);
+      g2[i] = static_cast<float>(w[i] * d2 / n);
+    }
+    torch::autograd::backward({q1t, q2t}, {g1t, g2t});
+    return (sum1 + sum2) / n;
+  }
+
+  // -mean Q + p mean(u^2): its gradients -1/n and 2 p u / count, by hand.
+  void HandActorBackward(const torch::Tensor& q, const torch::Tensor& pre_tanh) {
+    const double n = static_cast<double>(q.size(0));
+    const double count = static_cast<double>(pre_tanh.numel());
+    const torch::Tensor grad_q = torch::full_like(q, static_cast<float>(-1.0 / n));
+    const torch::Tensor grad_u =
+        pre_tanh.detach() * static_cast<float>(2.0 * o_.preactivation_penalty / count);
+    torch::autograd::backward({q, pre_tanh}, {grad_q, grad_u});
+  }
+
   AgentOptions o_;
+  bool hand_losses_;
   Net actor_, actor_target_, q1_, q2_, q1_target_, q2_target_;
   torch::optim::Adam actor_opt_, critic_opt_;
   std::int64_t iteration_ = 0;
@@ -190,10 +262,7 @@ int main(int argc, char** argv) {
   const double seconds = Arg(argc, argv, "--seconds", 3.0);
   const int repeats = static_cast<int>(Arg(argc, argv, "--repeats", 3));
   const int threads = static_cast<int>(Arg(argc, argv, "--threads", 1));
-  if (!default_malloc) {
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  }
+  if (!default_malloc) uavrelay::rl::TuneAllocator();
   uavrelay::rl::SetComputeThreads(threads);
   torch::manual_seed(0);
   const AgentOptions o = DefaultsFor("etd3");
@@ -203,7 +272,8 @@ int main(int argc, char** argv) {
                      ", \"repeats\": " + std::to_string(repeats) + ", \"shapes\": {";
   std::printf("E-TD3 update, batch %d, %s malloc, %d thread(s): updates/s, best of %d x %.1f s\n",
               kBatch, default_malloc ? "default" : "tuned", threads, repeats, seconds);
-  std::printf("%-8s %12s %12s %8s\n", "map", "agent", "torch::nn", "ratio");
+  std::printf("%-8s %12s %12s %8s %12s %16s\n", "map", "agent", "torch::nn", "ratio", "hand losses",
+              "hand/functional");
   bool first = true;
   for (int g : {16, 32}) {
     Data data = MakeData(g, g);
@@ -227,22 +297,27 @@ int main(int argc, char** argv) {
                                               tensor(data.next_maps, {kBatch, g, g}),
                                               tensor(data.next_vectors, {kBatch, kVector}),
                                               tensor(data.weights, {kBatch, 1})};
-    double agent_rate = 0, reference_rate = 0;
+    double agent_rate = 0, reference_rate = 0, hand_rate = 0;
     for (int r = 0; r < repeats; ++r) {
       Td3Agent agent(o, ObservationShape{g, g, kVector, kAction});
       agent_rate = std::max(agent_rate, Rate([&] { agent.Update(view); }, o.policy_delay, seconds));
       AutogradEtd3 reference(o, g, g);
       reference_rate =
           std::max(reference_rate, Rate([&] { reference.Update(batch); }, o.policy_delay, seconds));
+      AutogradEtd3 hand(o, g, g, /*hand_losses=*/true);
+      hand_rate = std::max(hand_rate, Rate([&] { hand.Update(batch); }, o.policy_delay, seconds));
     }
-    std::printf("%-8s %12.1f %12.1f %7.2fx\n",
+    std::printf("%-8s %12.1f %12.1f %7.2fx %12.1f %15.2fx\n",
                 (std::to_string(g) + "x" + std::to_string(g)).c_str(), agent_rate, reference_rate,
-                agent_rate / reference_rate);
+                agent_rate / reference_rate, hand_rate, hand_rate / reference_rate);
     std::fflush(stdout);
     json += std::string(first ? "" : ", ") + "\"" + std::to_string(g) + "x" + std::to_string(g) +
             "\": {\"agent_updates_per_s\": " + std::to_string(agent_rate) +
             ", \"torch_nn_updates_per_s\": " + std::to_string(reference_rate) +
-            ", \"ratio\": " + std::to_string(agent_rate / reference_rate) + "}";
+            ", \"ratio\": " + std::to_string(agent_rate / reference_rate) +
+            ", \"torch_nn_hand_losses_updates_per_s\": " + std::to_string(hand_rate) +
+            ", \"hand_over_functional_losses\": " + std::to_string(hand_rate / reference_rate) +
+            "}";
     first = false;
   }
   json += "}}\n";

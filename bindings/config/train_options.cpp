@@ -20,6 +20,7 @@ py::dict TrainOptionsDict(const rl::TrainOptions& o) {
   d["eval_every"] = o.eval_every;
   d["eval_episodes"] = o.eval_episodes;
   d["checkpoint_every"] = o.checkpoint_every;
+  d["tune_allocator"] = o.tune_allocator;
   for (const std::string& key : rl::TrainOptionKeys()) {
     if (!d.contains(key)) {
       throw std::logic_error("TrainOptionsDict: field '" + key + "' is not converted");
@@ -37,7 +38,8 @@ void RegisterTrainOptions(py::module_& m) {
         return TrainOptionsDict(rl::TrainOptionsFromYaml(text));
       },
       py::arg("config"),
-      "The training schedule (train.episodes, eval_every, eval_episodes, checkpoint_every) of "
+      "The training schedule (train.episodes, eval_every, eval_episodes, checkpoint_every) and "
+      "train.tune_allocator of "
       "config, validated; ValueError naming the key.");
 }
 

@@ -27,6 +27,7 @@ void ForEachTrainField(F&& f, O&... o) {
   f("eval_every", o.eval_every...);
   f("eval_episodes", o.eval_episodes...);
   f("checkpoint_every", o.checkpoint_every...);
+  f("tune_allocator", o.tune_allocator...);
 }
 
 void RequireAtLeast(const char* field, std::int64_t v, std::int64_t lo) {

@@ -109,6 +109,10 @@ bool InstallCachingCpuAllocator() {
   return installed;
 }
 
+bool CachingCpuAllocatorInstalled() {
+  return c10::GetCPUAllocator() == &CachingCpuAllocator::Get();
+}
+
 void ReleaseCachedBlocks() { CachingCpuAllocator::Get().ReleaseFree(); }
 
 std::size_t CachedFreeBytes() { return CachingCpuAllocator::Get().free_bytes(); }

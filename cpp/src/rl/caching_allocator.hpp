@@ -11,7 +11,7 @@
 // This allocator keeps freed blocks of at least kMinCachedBytes in free
 // lists by size (rounded up to 4 KiB) and hands them out again (the smallest
 // free block that fits, if it is at most a quarter larger); smaller
-// blocks go to malloc, which keeps them in its heap (TuneAllocator). Every
+// blocks go to malloc, which keeps them in its heap (TuneAllocator, rl/runtime.hpp). Every
 // block is 64-byte aligned, as LibTorch's default CPU allocator aligns, and
 // carries its size in a header, so raw_allocate / raw_deallocate work. The
 // cache holds what the process once had live at the same time, until
@@ -28,6 +28,8 @@ inline constexpr std::size_t kMinCachedBytes = std::size_t{1} << 20;
 // (c10::SetCPUAllocator; tensors allocated before keep their deleters), once.
 // Returns whether it is in use.
 bool InstallCachingCpuAllocator();
+// Whether it is LibTorch's CPU allocator now (c10::GetCPUAllocator()).
+bool CachingCpuAllocatorInstalled();
 
 // Gives the free blocks back (blocks in use stay).
 void ReleaseCachedBlocks();

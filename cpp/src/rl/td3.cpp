@@ -1,33 +1,24 @@
 // Td3Agent (td3.hpp): the TD3 / TD3-PCA / E-TD3 update over the networks of
-// networks.hpp (autograd; the fused Adam of flat_adam.hpp), checkpoints, and the
-// process's compute threads.
+// networks.hpp (autograd; the fused Adam of flat_adam.hpp). Save, Load and the
+// parameter access are in td3_io.cpp, the process-wide settings in runtime.cpp.
 #include "uavrelay/rl/td3.hpp"
 
 #include <ATen/ATen.h>
-#include <ATen/Parallel.h>
-#include <dlfcn.h>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 #include <torch/csrc/autograd/autograd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include "rl/caching_allocator.hpp"
 #include "rl/flat_adam.hpp"
 #include "rl/networks.hpp"
+#include "rl/td3_impl.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
-#include "uavrelay/io/byte_stream.hpp"
+#include "uavrelay/rl/runtime.hpp"
 
 namespace uavrelay::rl {
 
@@ -38,17 +29,11 @@ using internal::ConvMlp;
 using internal::FlatAdam;
 using internal::NetworkSpec;
 
-constexpr char kMagic[8] = "UAVRTD3";
-// 2: LibTorch's parameter layout (networks.hpp); 1 had channels-last
-// convolution weights and features.
-constexpr std::uint32_t kFormatVersion = 2;
 // DeriveSeed streams of options.seed.
 constexpr std::uint64_t kInitStream = 1;
 constexpr std::uint64_t kNoiseStream = 2;
 // Adam as torch.optim.Adam's defaults (and Fujimoto's TD3).
 constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kAdamEps = 1e-8;
-
-std::atomic<int> g_threads{0};
 
 double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -179,210 +164,78 @@ std::string FindNonFinite(const BatchView& b, const ObservationShape& s) {
          "lower the learning rates)";
 }
 
-void WriteTensor(ByteWriter& out, const at::Tensor& t) {
-  out.F32Array(t.data_ptr<float>(), static_cast<std::size_t>(t.numel()));
-}
-// A saved agent never holds a non-finite value (Update refuses a step that
-// would make one) nor a negative Adam second moment (sqrt(v) would be NaN);
-// a file that does was edited or damaged, and acting with it would give NaN
-// actions, so Load rejects it naming the tensor and the index.
-void ReadTensor(ByteReader& in, const at::Tensor& t, const char* field, bool non_negative) {
-  float* p = t.data_ptr<float>();
-  const std::int64_t n = t.numel();
-  in.F32Array(p, static_cast<std::size_t>(n), field);
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (!std::isfinite(p[i]) || (non_negative && p[i] < 0.0f)) {
-      char value[32];
-      std::snprintf(value, sizeof value, "%.9g", p[i]);
-      in.Fail(std::string(field) + "[" + std::to_string(i) + "] is " + value +
-              (non_negative ? ", not a finite value >= 0" : ", not a finite value"));
-    }
-  }
-}
-
-std::vector<ParameterInfo> Layout(const ConvMlp& arch, const std::string& prefix,
-                                  std::int64_t base) {
-  std::vector<ParameterInfo> out;
-  for (const auto& b : arch.blocks()) out.push_back({prefix + b.name, base + b.offset, b.shape});
-  return out;
-}
-
 }  // namespace
 
-void SetComputeThreads(int threads) {
-  if (threads < 0) {
-    throw std::invalid_argument("threads: must be >= 0, got " + std::to_string(threads));
-  }
-  const int n = threads == 0 ? kDefaultComputeThreads : threads;
-  at::set_num_threads(n);
-  // OpenBLAS keeps its own thread pool, which at::set_num_threads does not reach.
-  using SetBlasThreads = void (*)(int);
-  if (auto* set =
-          reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
-    set(n);
-  }
-  g_threads.store(n);
+Td3Agent::Impl::Impl(const AgentOptions& o, const ObservationShape& s)
+    : options(Checked(o, s)),
+      shape(s),
+      actor_arch(MakeSpec(o, s, /*critic=*/false)),
+      critic_arch(MakeSpec(o, s, /*critic=*/true)) {}
+
+void Td3Agent::Impl::Allocate() {
+  const std::int64_t na = actor_size(), nc = critic_size();
+  actor = Zeros(na);
+  actor_target = Zeros(na);
+  actor_grad = Zeros(na);
+  actor_m = Zeros(na);
+  actor_v = Zeros(na);
+  critics = Zeros(2 * nc);
+  critic_targets = Zeros(2 * nc);
+  critic_grad = Zeros(2 * nc);
+  critic_m = Zeros(2 * nc);
+  critic_v = Zeros(2 * nc);
+  q1 = critics.narrow(0, 0, nc);
+  q2 = critics.narrow(0, nc, nc);
+  q1_target = critic_targets.narrow(0, 0, nc);
+  q2_target = critic_targets.narrow(0, nc, nc);
+  q1_grad = critic_grad.narrow(0, 0, nc);
+  q2_grad = critic_grad.narrow(0, nc, nc);
+  actor_params = Leaves(actor_arch, actor, actor_grad);
+  q1_params = Leaves(critic_arch, q1, q1_grad);
+  q2_params = Leaves(critic_arch, q2, q2_grad);
+  q1_frozen = Leaves(critic_arch, q1, at::Tensor());
+  actor_target_params = Leaves(actor_arch, actor_target, at::Tensor());
+  q1_target_params = Leaves(critic_arch, q1_target, at::Tensor());
+  q2_target_params = Leaves(critic_arch, q2_target, at::Tensor());
+  actor_adam = MakeAdam(actor, actor_grad, actor_m, actor_v, options.actor_lr);
+  critic_adam = MakeAdam(critics, critic_grad, critic_m, critic_v, options.critic_lr);
 }
 
-int ComputeThreads() { return g_threads.load(); }
-
-// Sanitized builds keep the sanitizer's allocator for LibTorch too.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UAVRELAY_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define UAVRELAY_SANITIZED 1
-#endif
-#endif
-
-bool TuneAllocator() {
-  static const bool tuned = [] {
-#ifdef __GLIBC__
-    const char* setting = std::getenv("UAVRELAY_MALLOC");
-    if (setting != nullptr && std::string(setting) == "default") return false;
-    // Under AddressSanitizer mallopt returns 0.
-    if (mallopt(M_MMAP_THRESHOLD, 32 << 20) != 1 || mallopt(M_TRIM_THRESHOLD, 1 << 30) != 1) {
-      return false;
-    }
-#ifdef UAVRELAY_SANITIZED
-    return true;
-#else
-    return internal::InstallCachingCpuAllocator();
-#endif
-#else
-    return false;
-#endif
-  }();
-  return tuned;
+void Td3Agent::Impl::Initialise() {
+  std::mt19937_64 rng(DeriveSeed(options.seed, kInitStream));
+  actor_arch.Initialise(actor.data_ptr<float>(), rng);
+  critic_arch.Initialise(q1.data_ptr<float>(), rng);
+  critic_arch.Initialise(q2.data_ptr<float>(), rng);
+  actor_target.copy_(actor);
+  critic_targets.copy_(critics);
+  noise_rng.seed(DeriveSeed(options.seed, kNoiseStream));
 }
 
-// A batch's observations and actions as tensors (not copied).
-struct BatchTensors {
-  at::Tensor maps, vectors, actions;
-};
+void Td3Agent::Impl::ResizeBatch(int b) {
+  if (batch == b) return;
+  target_action = Empty({b, shape.action_size});
+  y = Empty({b, 1});
+  batch = b;
+}
 
-struct Td3Agent::Impl {
-  Impl(const AgentOptions& o, const ObservationShape& s)
-      : options(Checked(o, s)),
-        shape(s),
-        actor_arch(MakeSpec(o, s, /*critic=*/false)),
-        critic_arch(MakeSpec(o, s, /*critic=*/true)) {}
-
-  std::int64_t actor_size() const { return actor_arch.num_parameters(); }
-  std::int64_t critic_size() const { return critic_arch.num_parameters(); }
-
-  void Allocate() {
-    const std::int64_t na = actor_size(), nc = critic_size();
-    actor = Zeros(na);
-    actor_target = Zeros(na);
-    actor_grad = Zeros(na);
-    actor_m = Zeros(na);
-    actor_v = Zeros(na);
-    critics = Zeros(2 * nc);
-    critic_targets = Zeros(2 * nc);
-    critic_grad = Zeros(2 * nc);
-    critic_m = Zeros(2 * nc);
-    critic_v = Zeros(2 * nc);
-    q1 = critics.narrow(0, 0, nc);
-    q2 = critics.narrow(0, nc, nc);
-    q1_target = critic_targets.narrow(0, 0, nc);
-    q2_target = critic_targets.narrow(0, nc, nc);
-    q1_grad = critic_grad.narrow(0, 0, nc);
-    q2_grad = critic_grad.narrow(0, nc, nc);
-    actor_params = Leaves(actor_arch, actor, actor_grad);
-    q1_params = Leaves(critic_arch, q1, q1_grad);
-    q2_params = Leaves(critic_arch, q2, q2_grad);
-    q1_frozen = Leaves(critic_arch, q1, at::Tensor());
-    actor_target_params = Leaves(actor_arch, actor_target, at::Tensor());
-    q1_target_params = Leaves(critic_arch, q1_target, at::Tensor());
-    q2_target_params = Leaves(critic_arch, q2_target, at::Tensor());
-    actor_adam = MakeAdam(actor, actor_grad, actor_m, actor_v, options.actor_lr);
-    critic_adam = MakeAdam(critics, critic_grad, critic_m, critic_v, options.critic_lr);
+void Td3Agent::Impl::CheckBatch(const BatchView& b) const {
+  auto require = [](bool ok, const char* field) {
+    if (!ok) throw std::invalid_argument(std::string("batch.") + field + ": must not be null");
+  };
+  if (b.size < 1) {
+    throw std::invalid_argument("batch.size: must be >= 1, got " + std::to_string(b.size));
   }
-
-  void Initialise() {
-    std::mt19937_64 rng(DeriveSeed(options.seed, kInitStream));
-    actor_arch.Initialise(actor.data_ptr<float>(), rng);
-    critic_arch.Initialise(q1.data_ptr<float>(), rng);
-    critic_arch.Initialise(q2.data_ptr<float>(), rng);
-    actor_target.copy_(actor);
-    critic_targets.copy_(critics);
-    noise_rng.seed(DeriveSeed(options.seed, kNoiseStream));
-  }
-
-  void ResizeBatch(int b) {
-    if (batch == b) return;
-    target_action = Empty({b, shape.action_size});
-    grad_q1 = Empty({b, 1});
-    grad_q2 = Empty({b, 1});
-    y.assign(b, 0.0f);
-    batch = b;
-  }
-
-  at::Tensor& Group(NetworkRole role) {
-    switch (role) {
-      case NetworkRole::kActor:
-        return actor;
-      case NetworkRole::kCritics:
-        return critics;
-      case NetworkRole::kActorTarget:
-        return actor_target;
-      case NetworkRole::kCriticTargets:
-        return critic_targets;
-    }
-    throw std::invalid_argument("role: unknown network role");
-  }
-
-  void Targets(const BatchView& b);
-  void CriticStep(const BatchView& b, const BatchTensors& t, UpdateStats* out);
-  void ActorStep(const BatchView& b, const BatchTensors& t, UpdateStats* out);
-
-  void CheckBatch(const BatchView& b) const {
-    auto require = [](bool ok, const char* field) {
-      if (!ok) throw std::invalid_argument(std::string("batch.") + field + ": must not be null");
-    };
-    if (b.size < 1) {
-      throw std::invalid_argument("batch.size: must be >= 1, got " + std::to_string(b.size));
-    }
-    require(b.maps != nullptr, "maps");
-    require(b.next_maps != nullptr, "next_maps");
-    require(b.actions != nullptr, "actions");
-    require(b.rewards != nullptr, "rewards");
-    require(b.dones != nullptr, "dones");
-    require(shape.vector_size == 0 || b.vectors != nullptr, "vectors");
-    require(shape.vector_size == 0 || b.next_vectors != nullptr, "next_vectors");
-  }
-
-  double sigma() const {
-    const double start = options.exploration_noise;
-    const double decayed = start * std::pow(options.noise_decay, static_cast<double>(episodes));
-    return std::max(std::min(options.noise_min, start), decayed);
-  }
-
-  AgentOptions options;
-  ObservationShape shape;
-  ConvMlp actor_arch, critic_arch;
-  // Flat buffers: the actor, and both critics (Q1 then Q2) as one group.
-  at::Tensor actor, actor_target, actor_grad, actor_m, actor_v;
-  at::Tensor critics, critic_targets, critic_grad, critic_m, critic_v;
-  at::Tensor q1, q2, q1_target, q2_target, q1_grad, q2_grad;  // views
-  // Their parameter blocks (Leaves): the online networks' accumulate into
-  // the gradient buffers; Q1 frozen for the actor step, and the targets,
-  // do not require grad.
-  std::vector<at::Tensor> actor_params, q1_params, q2_params, q1_frozen;
-  std::vector<at::Tensor> actor_target_params, q1_target_params, q2_target_params;
-  std::unique_ptr<FlatAdam> actor_adam, critic_adam;  // over the flat groups
-  // Update scratch (sized for `batch`).
-  int batch = 0;
-  at::Tensor target_action, grad_q1, grad_q2;
-  std::vector<float> y;
-  std::mt19937_64 noise_rng;  // target policy smoothing
-  std::int64_t updates = 0, actor_updates = 0, episodes = 0;
-};
+  require(b.maps != nullptr, "maps");
+  require(b.next_maps != nullptr, "next_maps");
+  require(b.actions != nullptr, "actions");
+  require(b.rewards != nullptr, "rewards");
+  require(b.dones != nullptr, "dones");
+  require(shape.vector_size == 0 || b.vectors != nullptr, "vectors");
+  require(shape.vector_size == 0 || b.next_vectors != nullptr, "next_vectors");
+}
 
 Td3Agent::Td3Agent(const AgentOptions& options, const ObservationShape& shape)
     : impl_(std::make_unique<Impl>(options, shape)) {
-  TuneAllocator();
   if (ComputeThreads() == 0 || (options.threads != 0 && options.threads != ComputeThreads())) {
     SetComputeThreads(options.threads);
   }
@@ -462,111 +315,79 @@ void Td3Agent::Impl::Targets(const BatchView& b) {
   const float* q1p = q1n.data_ptr<float>();
   const float* q2p = q2n.data_ptr<float>();
   const float gamma = static_cast<float>(options.gamma);
+  float* yp = y.data_ptr<float>();
   for (int i = 0; i < n; ++i) {
-    y[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1p[i], q2p[i]);
+    yp[i] = b.rewards[i] + gamma * (1.0f - b.dones[i]) * std::min(q1p[i], q2p[i]);
   }
 }
 
-// One critic step: the Huber / MSE loss (importance-weighted) and its
-// gradient with respect to Q1 and Q2, which autograd takes back through both
-// critics; Adam. Fills the critic's statistics.
+// One critic step: L_c, the importance-weighted mean of LibTorch's Huber (or
+// squared) error of each critic against y, which autograd takes back through
+// both critics; Adam. Fills the critic's statistics.
 void Td3Agent::Impl::CriticStep(const BatchView& b, const BatchTensors& t, UpdateStats* out) {
-  Impl& m = *this;
-  const AgentOptions& o = options;
   const int n = b.size;
-  const at::Tensor &maps = t.maps, &vectors = t.vectors, &actions = t.actions;
-  const at::Tensor q1t = m.critic_arch.Forward(m.q1_params, maps, vectors, actions);
-  const at::Tensor q2t = m.critic_arch.Forward(m.q2_params, maps, vectors, actions);
-  const float* q1 = q1t.data_ptr<float>();
-  const float* q2 = q2t.data_ptr<float>();
-  UpdateStats& stats = *out;
-  stats.td_errors.resize(n);
-  float* g1 = m.grad_q1.data_ptr<float>();
-  float* g2 = m.grad_q2.data_ptr<float>();
-  const double delta = o.huber_delta;
-  auto loss = [&](double x, double* grad) {
-    if (!o.huber) {
-      *grad = 2.0 * x;
-      return x * x;
-    }
-    const double ax = std::abs(x);
-    if (ax <= delta) {
-      *grad = x;
-      return 0.5 * x * x;
-    }
-    *grad = x > 0 ? delta : -delta;
-    return delta * (ax - 0.5 * delta);
+  const at::Tensor q1t = critic_arch.Forward(q1_params, t.maps, t.vectors, t.actions);
+  const at::Tensor q2t = critic_arch.Forward(q2_params, t.maps, t.vectors, t.actions);
+  const auto elementwise = [&](const at::Tensor& q) {
+    return options.huber ? at::huber_loss(q, y, at::Reduction::None, options.huber_delta)
+                         : at::mse_loss(q, y, at::Reduction::None);
   };
-  double sum1 = 0.0, sum2 = 0.0, sum_q = 0.0, sum_y = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const double w = b.weights ? b.weights[i] : 1.0;
-    const double x1 = static_cast<double>(q1[i]) - m.y[i];
-    const double x2 = static_cast<double>(q2[i]) - m.y[i];
-    double d1 = 0.0, d2 = 0.0;
-    sum1 += w * loss(x1, &d1);
-    sum2 += w * loss(x2, &d2);
-    g1[i] = static_cast<float>(w * d1 / n);
-    g2[i] = static_cast<float>(w * d2 / n);
-    stats.td_errors[i] = static_cast<float>(std::abs(x1));
-    sum_q += q1[i];
-    sum_y += m.y[i];
+  at::Tensor l1 = elementwise(q1t), l2 = elementwise(q2t);
+  if (b.weights != nullptr) {
+    const at::Tensor w = Input(b.weights, {n, 1});
+    l1 = l1 * w;
+    l2 = l2 * w;
   }
-  stats.critic_loss = (sum1 + sum2) / n;
+  const at::Tensor loss = l1.mean() + l2.mean();
+  UpdateStats& stats = *out;
+  stats.critic_loss = loss.item<double>();
+  const float* q1 = q1t.data_ptr<float>();
+  const float* yp = y.data_ptr<float>();
+  stats.td_errors.resize(n);
+  double sum_q = 0.0, sum_y = 0.0;
+  for (int i = 0; i < n; ++i) {
+    stats.td_errors[i] = static_cast<float>(std::abs(static_cast<double>(q1[i]) - yp[i]));
+    sum_q += q1[i];
+    sum_y += yp[i];
+  }
   stats.mean_q = sum_q / n;
   stats.mean_target = sum_y / n;
-  stats.targets = m.y;
+  stats.targets.assign(yp, yp + n);
   if (!std::isfinite(stats.critic_loss)) {
     throw Error("critic loss is " + FormatValue(stats.critic_loss) + " at update " +
-                std::to_string(m.updates + 1) + ": " + FindNonFinite(b, m.shape));
+                std::to_string(updates + 1) + ": " + FindNonFinite(b, shape));
   }
-  m.critic_grad.zero_();
-  torch::autograd::backward({q1t, q2t}, {m.grad_q1, m.grad_q2});
-  AdamStep(*m.critic_adam, "critic", m.updates + 1);
-  ++m.updates;
+  critic_grad.zero_();
+  torch::autograd::backward({loss});
+  AdamStep(*critic_adam, "critic", updates + 1);
+  ++updates;
 }
 
 // The actor step every policy_delay-th update: L_a = -mean Q1(s, pi(s))
 // with the updated Q1, frozen (no critic weight gradients), plus the
 // saturation penalty p mean(u^2); Adam; then the Polyak targets.
 void Td3Agent::Impl::ActorStep(const BatchView& b, const BatchTensors& t, UpdateStats* out) {
-  Impl& m = *this;
-  const AgentOptions& o = options;
-  const int n = b.size, na = shape.action_size;
-  UpdateStats& stats = *out;
-  const at::Tensor &maps = t.maps, &vectors = t.vectors;
   at::Tensor pre_tanh;
   const at::Tensor pi =
-      m.actor_arch.Forward(m.actor_params, maps, vectors, at::Tensor(), &pre_tanh);
-  const at::Tensor qt = m.critic_arch.ForwardThroughAction(m.q1_frozen, maps, vectors, pi);
-  const float* q = qt.data_ptr<float>();
-  double sum = 0.0;
-  for (int i = 0; i < n; ++i) sum += q[i];
-  stats.actor_loss = -sum / n;
-  const std::int64_t count = std::int64_t{n} * na;
-  if (o.preactivation_penalty > 0.0) {
-    const float* u = pre_tanh.data_ptr<float>();
-    double sq = 0.0;
-    for (std::int64_t i = 0; i < count; ++i) sq += static_cast<double>(u[i]) * u[i];
-    stats.actor_loss += o.preactivation_penalty * sq / static_cast<double>(count);
+      actor_arch.Forward(actor_params, t.maps, t.vectors, at::Tensor(), &pre_tanh);
+  const at::Tensor q = critic_arch.ForwardThroughAction(q1_frozen, t.maps, t.vectors, pi);
+  at::Tensor loss = -q.mean();
+  if (options.preactivation_penalty > 0.0) {
+    loss = loss + options.preactivation_penalty * pre_tanh.square().mean();
   }
+  UpdateStats& stats = *out;
+  stats.actor_loss = loss.item<double>();
   if (!std::isfinite(stats.actor_loss)) {
     throw Error("actor loss is " + FormatValue(stats.actor_loss) + " at update " +
-                std::to_string(m.updates) + ": " + FindNonFinite(b, m.shape));
+                std::to_string(updates) + ": " + FindNonFinite(b, shape));
   }
-  m.grad_q1.fill_(static_cast<float>(-1.0 / n));
-  m.actor_grad.zero_();
-  if (o.preactivation_penalty > 0.0) {
-    const at::Tensor grad_u =
-        pre_tanh.detach() * static_cast<float>(2.0 * o.preactivation_penalty / count);
-    torch::autograd::backward({qt, pre_tanh}, {m.grad_q1, grad_u});
-  } else {
-    torch::autograd::backward({qt}, {m.grad_q1});
-  }
-  AdamStep(*m.actor_adam, "actor", m.updates);
-  ++m.actor_updates;
+  actor_grad.zero_();
+  torch::autograd::backward({loss});
+  AdamStep(*actor_adam, "actor", updates);
+  ++actor_updates;
   at::NoGradGuard no_grad;
-  m.actor_target.lerp_(m.actor, o.tau);
-  m.critic_targets.lerp_(m.critics, o.tau);
+  actor_target.lerp_(actor, options.tau);
+  critic_targets.lerp_(critics, options.tau);
 }
 
 UpdateStats Td3Agent::Update(const BatchView& b) {
@@ -601,106 +422,6 @@ std::string Td3Agent::Describe() const {
   return "actor: " + impl_->actor_arch.Describe() + " (" + std::to_string(impl_->actor_size()) +
          " parameters); each critic: " + impl_->critic_arch.Describe() + " (" +
          std::to_string(impl_->critic_size()) + " parameters)";
-}
-
-void Td3Agent::Save(std::string* bytes) const {
-  if (bytes == nullptr) throw std::invalid_argument("bytes: must not be null");
-  const Impl& m = *impl_;
-  ByteWriter out(kMagic, kFormatVersion);
-  out.Str(m.options.algorithm);
-  out.Str(m.actor_arch.Describe());
-  out.Str(m.critic_arch.Describe());
-  out.I64(m.updates);
-  out.I64(m.actor_updates);
-  out.I64(m.episodes);
-  std::ostringstream rng;
-  rng << m.noise_rng;
-  out.Str(rng.str());
-  for (const at::Tensor* t : {&m.actor, &m.actor_target, &m.actor_m, &m.actor_v, &m.critics,
-                              &m.critic_targets, &m.critic_m, &m.critic_v}) {
-    WriteTensor(out, *t);
-  }
-  *bytes = out.Finish();
-}
-
-void Td3Agent::Load(const std::string& bytes) {
-  Impl& m = *impl_;
-  ByteReader in(bytes, kMagic, kFormatVersion, "agent state");
-  const std::string algorithm = in.Str("algorithm");
-  const std::string actor = in.Str("actor architecture");
-  const std::string critic = in.Str("critic architecture");
-  if (actor != m.actor_arch.Describe()) {
-    in.Fail("the saved actor (" + actor + ") does not match this agent's (" +
-            m.actor_arch.Describe() + ")");
-  }
-  if (critic != m.critic_arch.Describe()) {
-    in.Fail("the saved critics (" + critic + ") do not match this agent's (" +
-            m.critic_arch.Describe() + ")");
-  }
-  const std::int64_t updates = in.I64("updates");
-  const std::int64_t actor_updates = in.I64("actor_updates");
-  const std::int64_t episodes = in.I64("episodes");
-  if (updates < 0 || actor_updates < 0 || episodes < 0 || actor_updates > updates) {
-    in.Fail("invalid counters (updates " + std::to_string(updates) + ", actor updates " +
-            std::to_string(actor_updates) + ", episodes " + std::to_string(episodes) + ")");
-  }
-  std::mt19937_64 rng;
-  std::istringstream rng_text(in.Str("noise rng"));
-  rng_text >> rng;
-  if (rng_text.fail()) in.Fail("invalid noise rng state");
-  // Read into fresh buffers, so a failure leaves this agent unchanged.
-  const std::int64_t na = m.actor_size(), nc = 2 * m.critic_size();
-  std::vector<at::Tensor> t = {Zeros(na), Zeros(na), Zeros(na), Zeros(na),
-                               Zeros(nc), Zeros(nc), Zeros(nc), Zeros(nc)};
-  // {name, whether it is an Adam second moment (>= 0)}, in Save's order.
-  const std::pair<const char*, bool> fields[] = {
-      {"actor", false},         {"actor_target", false}, {"actor_adam_m", false},
-      {"actor_adam_v", true},   {"critics", false},      {"critic_targets", false},
-      {"critic_adam_m", false}, {"critic_adam_v", true}};
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    ReadTensor(in, t[i], fields[i].first, /*non_negative=*/fields[i].second);
-  }
-  in.ExpectEnd();
-  (void)algorithm;  // informative: the options stay this agent's
-  m.actor.copy_(t[0]);
-  m.actor_target.copy_(t[1]);
-  m.actor_m.copy_(t[2]);
-  m.actor_v.copy_(t[3]);
-  m.critics.copy_(t[4]);
-  m.critic_targets.copy_(t[5]);
-  m.critic_m.copy_(t[6]);
-  m.critic_v.copy_(t[7]);
-  m.updates = updates;
-  m.actor_updates = actor_updates;
-  m.episodes = episodes;
-  m.noise_rng = rng;
-  m.actor_adam->set_steps(actor_updates);
-  m.critic_adam->set_steps(updates);
-}
-
-std::vector<float> Td3Agent::Parameters(NetworkRole role) const {
-  const at::Tensor& t = impl_->Group(role);
-  const float* p = t.data_ptr<float>();
-  return std::vector<float>(p, p + t.numel());
-}
-
-void Td3Agent::SetParameters(NetworkRole role, const std::vector<float>& values) {
-  at::Tensor& t = impl_->Group(role);
-  if (static_cast<std::int64_t>(values.size()) != t.numel()) {
-    throw std::invalid_argument("values: expected " + std::to_string(t.numel()) +
-                                " parameters, got " + std::to_string(values.size()));
-  }
-  std::memcpy(t.data_ptr<float>(), values.data(), sizeof(float) * values.size());
-}
-
-std::vector<ParameterInfo> Td3Agent::ParameterLayout(NetworkRole role) const {
-  const Impl& m = *impl_;
-  if (role == NetworkRole::kActor || role == NetworkRole::kActorTarget) {
-    return Layout(m.actor_arch, "", 0);
-  }
-  std::vector<ParameterInfo> out = Layout(m.critic_arch, "q1.", 0);
-  for (auto& p : Layout(m.critic_arch, "q2.", m.critic_size())) out.push_back(std::move(p));
-  return out;
 }
 
 std::vector<float> Td3Agent::ActorOutput(const float* maps, const float* vectors, int batch,

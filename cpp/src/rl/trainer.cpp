@@ -18,7 +18,6 @@
 #include "config/config_fields.hpp"
 #include "replay/replay_random.hpp"
 #include "rl/trainer_progress.hpp"
-#include "uavrelay/runtime.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/file.hpp"
@@ -27,8 +26,10 @@
 #include "uavrelay/replay/prioritized_replay.hpp"
 #include "uavrelay/replay/replay.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/rl/runtime.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trained_agent.hpp"
+#include "uavrelay/runtime.hpp"
 #include "uavrelay/version.hpp"
 
 namespace uavrelay::rl {
@@ -599,6 +600,8 @@ Trainer::Trainer(const Config& config, RunOptions options) : impl_(std::make_uni
   Impl& m = *impl_;
   m.run = std::move(options);
   m.Resolve(config);
+  // Before the agent's first tensors (rl/runtime.hpp; train.tune_allocator).
+  if (m.train_options.tune_allocator) TuneAllocator();
   if (!m.run.out_dir.empty()) {
     std::error_code ec;
     const fs::path ckpt = m.Path(kCheckpointFile);

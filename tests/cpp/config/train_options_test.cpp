@@ -19,6 +19,7 @@ TEST(TrainOptionsTest, DefaultsArePaperAndOurs) {
   EXPECT_EQ(o.eval_every, 10);
   EXPECT_EQ(o.eval_episodes, 1);
   EXPECT_EQ(o.checkpoint_every, 10);
+  EXPECT_TRUE(o.tune_allocator);  // the trainer and the CLI tune by default
   EXPECT_TRUE(o == TrainOptions{});
 }
 
@@ -28,6 +29,11 @@ TEST(TrainOptionsTest, ReadsKeysAndRoundTrips) {
   EXPECT_EQ(o.eval_every, 0);
   EXPECT_EQ(o.checkpoint_every, 5);
   EXPECT_TRUE(TrainOptionsFromYaml(TrainOptionsToYaml(o)) == o);
+  const TrainOptions untuned = TrainOptionsFromYaml("tune_allocator: false\n");
+  EXPECT_FALSE(untuned.tune_allocator);
+  EXPECT_FALSE(untuned == TrainOptions{});
+  EXPECT_NE(TrainOptionsToYaml(untuned).find("tune_allocator: false\n"), std::string::npos);
+  EXPECT_TRUE(TrainOptionsFromYaml(TrainOptionsToYaml(untuned)) == untuned);
   // Through the configuration's overrides (the CLI's --set).
   const Config c = DefaultConfig({"train.episodes=7", "train.eval_episodes=3"});
   const TrainOptions p = TrainOptionsFromYaml(c.extra_sections.at("train"));
@@ -46,6 +52,8 @@ TEST(TrainOptionsTest, BadKeysAndValuesNameThePath) {
             "train.episodes: expected an integer, got '1.5' (line 1, column 1)");
   EXPECT_EQ(MessageOf([] { TrainOptionsFromYaml("eval_evry: 3"); }),
             "train.eval_evry: unknown key (did you mean train.eval_every?) (line 1, column 1)");
+  EXPECT_EQ(MessageOf([] { TrainOptionsFromYaml("tune_allocator: 2"); }),
+            "train.tune_allocator: expected true or false, got '2' (line 1, column 1)");
   EXPECT_EQ(MessageOf([] { TrainOptionsFromYaml("[1, 2]"); }),
             "train: expected a mapping, got a sequence (line 1, column 1)");
 }

@@ -20,10 +20,12 @@
 #include <string>
 #include <vector>
 
+#include "rl/caching_allocator.hpp"
 #include "rl/random_batch.hpp"
 #include "test_messages.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/io/checksum.hpp"
+#include "uavrelay/rl/runtime.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -558,10 +560,10 @@ TEST(Td3Test, SmallMapsWorkWithTable1Networks) {
   }
 }
 
-// The first agent fixes glibc malloc's thresholds (td3.hpp), unless
-// UAVRELAY_MALLOC=default or mallopt refuses (a sanitizer's allocator).
-TEST(Td3Test, AnAgentTunesTheAllocatorOnce) {
-  Td3Agent agent(Tiny(), kShape);
+// TuneAllocator (rl/runtime.hpp) fixes glibc malloc's thresholds and installs
+// the caching allocator, once, unless UAVRELAY_MALLOC=default or mallopt
+// refuses (a sanitizer's allocator).
+TEST(Td3Test, TuneAllocatorTunesOnce) {
 #ifdef __GLIBC__
   const char* setting = std::getenv("UAVRELAY_MALLOC");
   const bool wanted = setting == nullptr || std::string(setting) != "default";
@@ -571,6 +573,25 @@ TEST(Td3Test, AnAgentTunesTheAllocatorOnce) {
   EXPECT_FALSE(TuneAllocator());
 #endif
   EXPECT_EQ(TuneAllocator(), TuneAllocator());  // once: the same answer
+  EXPECT_EQ(AllocatorTuned(), TuneAllocator());
+}
+
+// Building and updating an agent leaves the process's allocators as they are
+// (the Trainer or the caller tunes them). In a fresh process: the death test
+// runs this test alone in a new copy of the binary, so no earlier test has
+// tuned.
+TEST(Td3Test, AnAgentLeavesTheAllocatorAlone) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        const bool before = AllocatorTuned() || internal::CachingCpuAllocatorInstalled();
+        Td3Agent agent(Tiny(), kShape);
+        Batch b = RandomBatch(8, kShape, 1);
+        agent.Update(b.view());
+        const bool after = AllocatorTuned() || internal::CachingCpuAllocatorInstalled();
+        std::exit(!before && !after ? 0 : 1);
+      },
+      testing::ExitedWithCode(0), "");
 }
 
 TEST(Td3Test, Table1ParameterCount) {

@@ -4,9 +4,11 @@
 #include "uavrelay/rl/trainer.hpp"
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,16 +17,18 @@
 #include <string>
 #include <vector>
 
+#include "rl/caching_allocator.hpp"
 #include "rl/trainer_fixtures.hpp"
 #include "test_messages.hpp"
-#include "uavrelay/runtime.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/io/folder_lock.hpp"
 #include "uavrelay/replay/replay.hpp"
 #include "uavrelay/rl/checkpoint.hpp"
+#include "uavrelay/rl/runtime.hpp"
 #include "uavrelay/rl/td3.hpp"
 #include "uavrelay/rl/trained_agent.hpp"
+#include "uavrelay/runtime.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -228,6 +232,27 @@ TEST(TrainerTest, SameSeedSameNumbersOtherSeedOtherNumbers) {
   Trainer c(TinyConfig(), other);
   c.Run();
   EXPECT_NE(a.history()[2].episode_return, c.history()[2].episode_return);
+}
+
+// A Trainer tunes the process's allocators when built (train.tune_allocator,
+// default true), unless told not to. Each case in a fresh process: the death
+// test runs it alone in a new copy of the binary.
+TEST(TrainerTest, TunesTheAllocatorUnlessTheTrainOptionSaysNot) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const auto tuned_after = [](const std::vector<std::string>& extra) {
+    Trainer t(TinyConfig(extra), Quiet("td3", 1));
+    t.Run();
+    return AllocatorTuned() || internal::CachingCpuAllocatorInstalled();
+  };
+  EXPECT_EXIT(std::exit(tuned_after({"train.tune_allocator=false"}) ? 1 : 0),
+              testing::ExitedWithCode(0), "");
+  // By default it tunes, as TuneAllocator can in this process.
+  const char* setting = std::getenv("UAVRELAY_MALLOC");
+  const bool can_tune = (setting == nullptr || std::string(setting) != "default") &&
+                        mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+  if (can_tune) {
+    EXPECT_EXIT(std::exit(tuned_after({}) ? 0 : 1), testing::ExitedWithCode(0), "");
+  }
 }
 
 TEST(TrainerTest, RunFolderHoldsRunJsonCsvAndCheckpoint) {

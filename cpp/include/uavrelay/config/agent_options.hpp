@@ -135,7 +135,7 @@ struct AgentOptions {
   // Seeds the network initialisation and the target smoothing noise.
   std::uint64_t seed = 0;
   // LibTorch and BLAS compute threads for the process (SetComputeThreads in
-  // td3.hpp); 0 picks the measured default.
+  // uavrelay/rl/runtime.hpp); 0 picks the measured default.
   int threads = 0;
 
   // Throws std::invalid_argument naming the field and value, as

@@ -24,6 +24,11 @@ struct TrainOptions {
   // A checkpoint after every checkpoint_every episodes (0 = only at the end
   // of the run) and always after the last one.
   int checkpoint_every = 10;
+  // Whether the Trainer tunes the process's allocators when it is built
+  // (TuneAllocator, uavrelay/rl/runtime.hpp: about twice the update rate, for
+  // up to 1 GiB of freed heap kept). A process-wide setting, once per
+  // process: false leaves the heap as it is, unless something else tuned it.
+  bool tune_allocator = true;
 
   void Validate() const;
 };

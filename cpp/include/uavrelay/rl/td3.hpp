@@ -32,8 +32,8 @@
 // actor; both critics together); LibTorch's ops and autograd over views of
 // them, accumulating into the flat gradient buffers; one fused Adam
 // and one lerp_ per group (networks.hpp). Compute threads and the
-// allocators are process-wide (SetComputeThreads, TuneAllocator). Not
-// thread-safe; one agent per thread.
+// allocators are process-wide (SetComputeThreads, TuneAllocator:
+// uavrelay/rl/runtime.hpp). Not thread-safe; one agent per thread.
 #pragma once
 
 #include <cstdint>
@@ -99,8 +99,9 @@ class Td3Agent {
   // builds and initialises the networks from options.seed (PyTorch's
   // default initialisation), copies them into the targets, and sets the
   // process's compute threads if SetComputeThreads was not called yet
-  // (options.threads; 0 = the measured default). The first agent of the
-  // process also tunes the allocators (TuneAllocator).
+  // (options.threads; 0 = the measured default; rl/runtime.hpp). It leaves
+  // the process's allocators as they are: TuneAllocator (rl/runtime.hpp) is
+  // the caller's choice, which the Trainer makes by default.
   Td3Agent(const AgentOptions& options, const ObservationShape& shape);
   ~Td3Agent();
   Td3Agent(Td3Agent&&) noexcept;
@@ -167,34 +168,5 @@ class Td3Agent {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// Compute threads of the process for LibTorch (at::set_num_threads, which
-// also sets the calling thread's OpenMP default, read by core components
-// given num_threads = 0), OpenBLAS (openblas_set_num_threads, when BLAS is
-// OpenBLAS) and the agents' element-wise loops. threads = 0 picks
-// kDefaultComputeThreads. Call once at start-up, outside parallel regions.
-void SetComputeThreads(int threads);
-int ComputeThreads();  // 0 until set
-
-// Tunes the process's allocators for autograd, once: glibc malloc's
-// M_MMAP_THRESHOLD 32 MiB and M_TRIM_THRESHOLD 1 GiB, so freed blocks up to
-// 32 MiB stay in the heap for reuse, and LibTorch's CPU allocator replaced
-// by a caching one that keeps freed blocks of 1 MiB and more for reuse
-// (glibc maps larger blocks than 32 MiB afresh whatever the thresholds).
-// Autograd allocates an update's activations, gradients and optimizer
-// temporaries afresh (MBs to 100s of MB each); otherwise they go back to the
-// kernel when freed and are faulted in again at the next update, which
-// halves the update rate at 16 x 16 maps and costs two thirds of it at
-// 64 x 64 (docs/performance.md). The cost: a process keeps up to 1 GiB of
-// freed heap plus the largest set of large tensors it once had live at the
-// same time (for Python users: also those of `torch` in the same process).
-// Does nothing when the environment sets UAVRELAY_MALLOC=default, without
-// glibc, or under a sanitizer (which keeps its own allocator; ASan: the
-// thresholds neither). Returns whether the thresholds were set (now or by
-// an earlier call).
-bool TuneAllocator();
-// Chosen by measurement on the 2-core development machine
-// (docs/performance.md, bench/etd3_update_bench.cpp).
-inline constexpr int kDefaultComputeThreads = 1;
 
 }  // namespace uavrelay::rl
