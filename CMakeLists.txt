@@ -26,6 +26,8 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GDAL CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# The run folder's JSON (cpp/src/io/run_folder.cpp); headers only, never in an installed header.
+find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # OpenBLAS for the PCA's Gram products (cblas) and eigensolver (LAPACK).
 set(BLA_VENDOR OpenBLAS)
@@ -43,6 +45,7 @@ add_library(uavrelay STATIC
   cpp/src/io/byte_stream.cpp
   cpp/src/io/file.cpp
   cpp/src/io/folder_lock.cpp
+  cpp/src/io/run_folder.cpp
   cpp/src/terrain/terrain.cpp
   cpp/src/terrain/terrain_synthetic.cpp
   cpp/src/terrain/terrain_file.cpp
@@ -87,6 +90,7 @@ target_include_directories(uavrelay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(uavrelay
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE GDAL::GDAL yaml-cpp BLAS::BLAS LAPACK::LAPACK)
+target_link_libraries(uavrelay PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # -fno-math-errno: sqrt/log10 inline (the library never reads errno).
 # -ffp-contract=off: no fused multiply-adds behind our back, so the scalar
 # and AVX2 profile walks (cpp/src/radio/profile_walk.hpp) agree bit for bit.

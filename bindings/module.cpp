@@ -9,7 +9,7 @@
 #include <pybind11/pybind11.h>
 
 #include "bindings.hpp"
-#include "uavrelay/rl/trainer.hpp"
+#include "uavrelay/io/run_folder.hpp"
 #include "uavrelay/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
@@ -29,10 +29,13 @@ PYBIND11_MODULE(_core, m) {
   uavrelay::bindings::RegisterAgentOptions(m);
   uavrelay::bindings::RegisterTrainOptions(m);
   uavrelay::bindings::RegisterEnv(m);
-  // The run folder's file names (trainer.hpp constants, no LibTorch).
-  m.attr("CHECKPOINT_FILE") = uavrelay::rl::kCheckpointFile;
-  m.attr("EPISODES_FILE") = uavrelay::rl::kEpisodesFile;
-  m.attr("RUN_FILE") = uavrelay::rl::kRunFile;
+  // The run folder's file names and episodes.csv's columns (io/run_folder.hpp).
+  m.attr("CHECKPOINT_FILE") = uavrelay::kCheckpointFile;
+  m.attr("EPISODES_FILE") = uavrelay::kEpisodesFile;
+  m.attr("RUN_FILE") = uavrelay::kRunFile;
+  pybind11::list columns;
+  for (const std::string& c : uavrelay::EpisodeCsvColumns()) columns.append(c);
+  m.attr("EPISODE_COLUMNS") = pybind11::tuple(columns);
 #ifdef UAVRELAY_WITH_RL
   m.attr("has_rl") = true;  // uavrelay._rl was built beside this module
 #else

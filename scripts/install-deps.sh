@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake pkg-config ninja-build
   clang-14 libclang-rt-14-dev libomp-14-dev clang-format-14
   libtorch-dev libopenblas0-pthread libopenblas-dev
-  libeigen3-dev pybind11-dev libgdal-dev gdal-bin libyaml-cpp-dev
+  libeigen3-dev pybind11-dev libgdal-dev gdal-bin libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev python3-venv python3-pip python3-setuptools python3-wheel
   python3-numpy python3-matplotlib python3-pytest python3-sklearn python3-scipy

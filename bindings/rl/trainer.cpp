@@ -1,5 +1,6 @@
-// uavrelay._rl.Trainer and episode_csv_columns: the
-// training loop of trainer.hpp from Python (uavrelay.train wraps it).
+// uavrelay._rl.Trainer: the training loop of trainer.hpp from Python
+// (uavrelay.train wraps it), and the allocator tuning it applies
+// (tune_allocator, allocator_tuned: rl/runtime.hpp).
 //
 // Trainer(...) and run() release the GIL while C++ works. Callbacks from the
 // training thread re-acquire it:
@@ -31,6 +32,8 @@
 
 #include "bindings.hpp"
 #include "int_arg.hpp"
+#include "uavrelay/io/run_folder.hpp"
+#include "uavrelay/rl/runtime.hpp"
 
 namespace py = pybind11;
 
@@ -93,12 +96,12 @@ bool StderrIsTerminal() {
 // A record as {column: value}; the counts (episode, steps, updates,
 // total_steps) as ints, the rest as floats.
 py::dict RecordDict(const rl::EpisodeRecord& record) {
-  const std::vector<std::string>& columns = rl::EpisodeCsvColumns();
+  const std::vector<std::string>& columns = EpisodeCsvColumns();
   const std::vector<double> values = rl::EpisodeValues(record);
   py::dict d;
   for (std::size_t i = 0; i < columns.size() && i < values.size(); ++i) {
     const std::string& c = columns[i];
-    if (c == "episode" || c == "steps" || c == "updates" || c == "total_steps") {
+    if (IsEpisodeCountColumn(c)) {
       d[py::str(c)] = static_cast<std::int64_t>(values[i]);
     } else {
       d[py::str(c)] = values[i];
@@ -109,7 +112,7 @@ py::dict RecordDict(const rl::EpisodeRecord& record) {
 
 // {column: float64 array} of the history, in EpisodeCsvColumns order.
 py::dict HistoryColumns(const std::vector<rl::EpisodeRecord>& history) {
-  const std::vector<std::string>& columns = rl::EpisodeCsvColumns();
+  const std::vector<std::string>& columns = EpisodeCsvColumns();
   const py::ssize_t n = static_cast<py::ssize_t>(history.size());
   std::vector<py::array_t<double>> arrays;
   arrays.reserve(columns.size());
@@ -234,9 +237,13 @@ bool Run(PyTrainer& self) {
 
 void RegisterTrainer(py::module_& m) {
   // rl::TrainingError is translated by uavrelay._core (bindings/error.cpp).
-  m.def(
-      "episode_csv_columns", [] { return rl::EpisodeCsvColumns(); },
-      "The columns of episodes.csv and of the training history, in order.");
+  m.def("tune_allocator", &rl::TuneAllocator,
+        "Tune the process's allocators for the agents' updates, once (glibc malloc's\n"
+        "thresholds and a caching CPU allocator for LibTorch: about twice the update rate,\n"
+        "for up to 1 GiB of freed heap kept); returns whether they are tuned. Does nothing\n"
+        "with UAVRELAY_MALLOC=default. A Trainer does it unless train.tune_allocator is false.");
+  m.def("allocator_tuned", &rl::AllocatorTuned,
+        "Whether tune_allocator (or a Trainer) has tuned this process's allocators.");
 
   py::class_<PyTrainer>(m, "Trainer", R"doc(
 The C++ training loop (trainer.hpp): environment, replay memory, TD3 /
@@ -272,7 +279,7 @@ KeyboardInterrupt, the last checkpoint intact. See uavrelay.train.)doc")
             RequireIdle(t, "history");
             return HistoryColumns(t.trainer->history());
           },
-          "{column: float64 array} per training episode (episode_csv_columns order).")
+          "{column: float64 array} per training episode (uavrelay.EPISODE_COLUMNS order).")
       .def_property_readonly("episodes_done",
                              [](const PyTrainer& t) { return t.trainer->episodes_done(); })
       .def_property_readonly("total_steps",

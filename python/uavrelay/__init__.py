@@ -66,6 +66,7 @@ from .env import (  # noqa: E402
 # build with UAVRELAY_BUILD_RL=OFF) the names exist and raise uavrelay.Error.
 from .training import (  # noqa: E402
     ALGORITHMS,
+    EPISODE_COLUMNS,
     TrainingError,
     agent_defaults,
     agent_options,
@@ -74,6 +75,7 @@ from .training import (  # noqa: E402
     read_history,
     train,
     train_options,
+    tune_allocator,
 )
 from .agent import Agent  # noqa: E402
 from . import _core as _core_module  # noqa: E402
@@ -101,6 +103,7 @@ __all__ = [
     "Terrain",
     "TrainingError",
     "DIFFRACTION_METHODS",
+    "EPISODE_COLUMNS",
     "UavRelayEnv",
     "VectorUavRelayEnv",
     "best_position",
@@ -132,6 +135,7 @@ __all__ = [
     "terrain_profile",
     "train",
     "train_options",
+    "tune_allocator",
     "write_geotiff",
 ]
 

@@ -40,10 +40,29 @@ class FolderLockWarning(UserWarning):
     releasing it (killed, crashed), was taken over."""
 
 
+EPISODE_COLUMNS = _core.EPISODE_COLUMNS
+
+
 def episode_columns():
     """The columns of episodes.csv and of train()'s DataFrame, in order."""
+    return list(EPISODE_COLUMNS)
+
+
+def tune_allocator():
+    """Tune the process's allocators for the agents' updates, once; returns
+    whether they are tuned.
+
+    glibc malloc keeps freed blocks up to 32 MiB in its heap and LibTorch's
+    CPU allocator is replaced by a caching one, so that an update's
+    temporaries are not faulted in afresh each time: about twice the update
+    rate, for up to 1 GiB of freed heap the process keeps (also for ``torch``
+    in the same process). ``uavrelay.train`` and the CLI do it themselves
+    unless ``train.tune_allocator`` is false; call it before updating agents
+    another way. Nothing happens with ``UAVRELAY_MALLOC=default`` in the
+    environment. Loads the agents' module (LibTorch).
+    """
     require_rl()
-    return list(rl().episode_csv_columns())
+    return bool(rl().tune_allocator())
 
 
 def _check_int(name, value, minimum, allow_none=True):
@@ -97,8 +116,8 @@ def read_history(run_folder):
         df = pd.read_csv(path, float_precision="round_trip")
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as e:
         raise _core.Error(f"{path}: not an episodes file: {e}") from None
-    expected = episode_columns() if getattr(_core, "has_rl", False) else None
-    if expected is not None and list(df.columns) != expected:
+    expected = episode_columns()
+    if list(df.columns) != expected:
         raise _core.Error(f"{path}: not an episodes file: columns {list(df.columns)[:4]}..., "
                           f"expected {expected[:4]}...")
     bad = [c for c in df.columns if not pd.api.types.is_numeric_dtype(df[c])]

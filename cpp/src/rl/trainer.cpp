@@ -3,11 +3,9 @@
 #include "uavrelay/rl/trainer.hpp"
 
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -22,6 +20,7 @@
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/io/file.hpp"
 #include "uavrelay/io/folder_lock.hpp"
+#include "uavrelay/io/run_folder.hpp"
 #include "uavrelay/replay/memory_estimate.hpp"
 #include "uavrelay/replay/prioritized_replay.hpp"
 #include "uavrelay/replay/replay.hpp"
@@ -59,92 +58,6 @@ void RngFromText(const std::string& text, std::mt19937_64* rng, const std::strin
   if (s.fail()) throw Error(source + ": " + field + ": not a random-generator state");
 }
 
-// ---- JSON of the resolved configuration -------------------------------------
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
-
-std::string JsonScalar(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "null";
-  const std::string& s = node.Scalar();
-  if (node.Tag() == "?" || node.Tag() == "tag:yaml.org,2002:int" ||
-      node.Tag() == "tag:yaml.org,2002:float") {
-    if (s == "true" || s == "false") return s;
-    if (s == "null" || s == "~" || s.empty()) return "null";
-    if (config_internal::IsYamlInteger(s) || config_internal::IsYamlReal(s)) {
-      if (s.find('.') == 0 || s.find("0x") != std::string::npos ||
-          s.find("0o") != std::string::npos || s[0] == '+') {
-        return JsonString(s);
-      }
-      return s;
-    }
-  }
-  return JsonString(s);
-}
-
-void AppendJson(const YAML::Node& node, int indent, std::string* out) {
-  const std::string pad(indent + 2, ' ');
-  if (node.IsMap()) {
-    if (node.size() == 0) {
-      *out += "{}";
-      return;
-    }
-    *out += "{\n";
-    bool first = true;
-    for (const auto& kv : node) {
-      if (!first) *out += ",\n";
-      first = false;
-      *out += pad + JsonString(kv.first.Scalar()) + ": ";
-      AppendJson(kv.second, indent + 2, out);
-    }
-    *out += "\n" + std::string(indent, ' ') + "}";
-  } else if (node.IsSequence()) {
-    *out += "[";
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      if (i) *out += ", ";
-      AppendJson(node[i], indent + 2, out);
-    }
-    *out += "]";
-  } else {
-    *out += JsonScalar(node);
-  }
-}
-
-std::string YamlToJson(const std::string& yaml, int indent) {
-  std::string out;
-  AppendJson(YAML::Load(yaml), indent, &out);
-  return out;
-}
-
 // The first line where two YAML texts differ, for "another run" messages.
 std::string FirstDifference(const std::string& a, const std::string& b) {
   std::istringstream sa(a), sb(b);
@@ -171,29 +84,6 @@ bool IsTerminal(int fd) { return ::isatty(fd) == 1; }
 
 // ---- episode records ----------------------------------------------------------
 
-const std::vector<std::string>& EpisodeCsvColumns() {
-  static const std::vector<std::string> columns = {"episode",
-                                                   "steps",
-                                                   "return",
-                                                   "mean_reward",
-                                                   "r1",
-                                                   "r2",
-                                                   "r3",
-                                                   "penalty",
-                                                   "min_user_power_dbm",
-                                                   "mean_user_power_dbm",
-                                                   "coverage",
-                                                   "critic_loss",
-                                                   "actor_loss",
-                                                   "updates",
-                                                   "total_steps",
-                                                   "sigma",
-                                                   "wall_time_s",
-                                                   "eval_return",
-                                                   "eval_min_user_power_dbm"};
-  return columns;
-}
-
 std::vector<double> EpisodeValues(const EpisodeRecord& r) {
   return {static_cast<double>(r.episode),
           static_cast<double>(r.steps),
@@ -216,34 +106,11 @@ std::vector<double> EpisodeValues(const EpisodeRecord& r) {
           r.eval_min_user_power_dbm};
 }
 
-namespace {
-// Columns holding counts, written as integers.
-bool IsCountColumn(const std::string& column) {
-  return column == "episode" || column == "steps" || column == "updates" || column == "total_steps";
-}
-}  // namespace
-
 std::string EpisodesCsv(const std::vector<EpisodeRecord>& history) {
-  std::string out;
-  const auto& columns = EpisodeCsvColumns();
-  for (std::size_t i = 0; i < columns.size(); ++i) out += (i ? "," : "") + columns[i];
-  out += "\n";
-  char buf[64];
-  for (const EpisodeRecord& r : history) {
-    const std::vector<double> v = EpisodeValues(r);
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (i) out += ",";
-      if (!std::isfinite(v[i])) continue;  // NaN: empty field
-      if (IsCountColumn(columns[i])) {
-        std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(v[i]));
-      } else {
-        std::snprintf(buf, sizeof buf, "%.17g", v[i]);
-      }
-      out += buf;
-    }
-    out += "\n";
-  }
-  return out;
+  std::vector<std::vector<double>> rows;
+  rows.reserve(history.size());
+  for (const EpisodeRecord& r : history) rows.push_back(EpisodeValues(r));
+  return uavrelay::EpisodesCsv(rows);
 }
 
 // ---- the trainer ----------------------------------------------------------------
@@ -391,21 +258,17 @@ struct Trainer::Impl {
   }
 
   void WriteRunJson() const {
-    std::ostringstream j;
-    j << "{\n"
-      << "  \"library\": \"uavrelay\",\n"
-      << "  \"library_version\": " << JsonString(kVersion) << ",\n"
-      << "  \"blas_core\": " << JsonString(BlasCore()) << ",\n"
-      << "  \"algorithm\": " << JsonString(run.algorithm) << ",\n"
-      << "  \"seed\": " << seed << ",\n"
-      << "  \"episodes\": " << train_options.episodes << ",\n"
-      << "  \"observation\": " << JsonString(agent_options.observation) << ",\n"
-      << "  \"agent\": " << YamlToJson(AgentOptionsToYaml(agent_options), 2) << ",\n"
-      << "  \"train\": " << YamlToJson(TrainOptionsToYaml(train_options), 2) << ",\n"
-      << "  \"config\": " << YamlToJson(ConfigToYaml(config), 2) << ",\n"
-      << "  \"config_yaml\": " << JsonString(ConfigToYaml(config)) << "\n"
-      << "}\n";
-    WriteFileAtomically(Path(kRunFile).string(), j.str());
+    RunDescription d;
+    d.library_version = kVersion;
+    d.blas_core = BlasCore();
+    d.algorithm = run.algorithm;
+    d.seed = seed;
+    d.episodes = train_options.episodes;
+    d.observation = agent_options.observation;
+    d.agent_yaml = AgentOptionsToYaml(agent_options);
+    d.train_yaml = TrainOptionsToYaml(train_options);
+    d.config_yaml = ConfigToYaml(config);
+    WriteFileAtomically(Path(kRunFile).string(), RunJson(d));
   }
 
   // The checkpoint first, then episodes.csv: a failed write (a full disk)
@@ -484,6 +347,79 @@ struct Trainer::Impl {
     return config.env.reward.c3 * r3 / (1.0 - agent_options.gamma);
   }
 
+  // The losses of an episode's updates, for its record.
+  struct LossSums {
+    double critic = 0.0, actor = 0.0;
+    std::int64_t critic_n = 0, actor_n = 0;
+  };
+
+  // agent.updates_per_step updates from the replay, once past the warm-up and
+  // with a batch's worth of transitions; PER priorities updated.
+  void Updates(std::int64_t episode, int step, LossSums* sums) {
+    if (total_steps <= agent_options.warmup_steps || replay->size() < agent_options.batch_size) {
+      return;
+    }
+    for (int u = 0; u < agent_options.updates_per_step; ++u) {
+      replay->Sample(agent_options.batch_size, replay_rng, batch);
+      BatchView view;
+      view.size = batch.size;
+      view.maps = batch.maps.data();
+      view.vectors = batch.vectors.data();
+      view.actions = batch.actions.data();
+      view.rewards = batch.rewards.data();
+      view.dones = batch.dones.data();
+      view.next_maps = batch.next_maps.data();
+      view.next_vectors = batch.next_vectors.data();
+      view.weights = replay->prioritized() ? batch.weights.data() : nullptr;
+      UpdateStats stats;
+      try {
+        stats = agent->Update(view);
+      } catch (const Error& e) {
+        Fault(episode, step, e.what());
+      }
+      sums->critic += stats.critic_loss;
+      ++sums->critic_n;
+      if (stats.actor_updated) {
+        sums->actor += stats.actor_loss;
+        ++sums->actor_n;
+      }
+      if (replay->prioritized()) replay->UpdatePriorities(batch.indices, stats.td_errors);
+    }
+  }
+
+  // The action of this step into `action`: warm-up draws (a new one at steps
+  // 1, 1 + k, ... of the episode, held in between), else pi(s) + noise.
+  void ChooseAction(const Observation& obs, int step) {
+    if (total_steps < agent_options.warmup_steps) {
+      if ((step - 1) % agent_options.warmup_hold_steps == 0) {
+        const std::vector<float> a = agent->RandomAction(action_rng);
+        std::copy(a.begin(), a.end(), action.begin());
+      }
+    } else {
+      agent->Act(obs.map.data(), obs.vector.data(), true, action_rng, action.data());
+    }
+  }
+
+  // The record's means, losses, counters and evaluation once the episode of
+  // `steps` steps has ended.
+  void FinishRecord(int steps, const LossSums& sums, EpisodeRecord* rec) {
+    rec->steps = steps;
+    rec->mean_reward = rec->episode_return / steps;
+    rec->r1 /= steps;
+    rec->r2 /= steps;
+    rec->r3 /= steps;
+    rec->penalty /= steps;
+    rec->critic_loss = sums.critic_n ? sums.critic / sums.critic_n : kNaN;
+    rec->actor_loss = sums.actor_n ? sums.actor / sums.actor_n : kNaN;
+    rec->updates = agent->updates();
+    rec->total_steps = total_steps;
+    rec->eval_return = kNaN;
+    rec->eval_min_user_power_dbm = kNaN;
+    if (train_options.eval_every > 0 && rec->episode % train_options.eval_every == 0) {
+      std::tie(rec->eval_return, rec->eval_min_user_power_dbm) = EvaluateNow();
+    }
+  }
+
   // One training episode; false when should_stop ended it.
   bool Episode(const std::chrono::steady_clock::time_point& session_start) {
     const std::int64_t episode = episodes_done + 1;
@@ -498,21 +434,12 @@ struct Trainer::Impl {
     replay->AddFirst(*obs);
     const bool shaped = agent_options.reward_shaping == "potential";
     double potential = shaped ? Potential(env->info().power.r3) : 0.0;
-    double critic_sum = 0.0, actor_sum = 0.0;
-    std::int64_t critic_n = 0, actor_n = 0;
+    LossSums sums;
     int step = 0;
     while (true) {
       if (run.should_stop && run.should_stop()) return false;
       ++step;
-      if (total_steps < agent_options.warmup_steps) {
-        // A new draw at steps 1, 1 + k, ... of the episode, held in between.
-        if ((step - 1) % agent_options.warmup_hold_steps == 0) {
-          const std::vector<float> a = agent->RandomAction(action_rng);
-          std::copy(a.begin(), a.end(), action.begin());
-        }
-      } else {
-        agent->Act(obs->map.data(), obs->vector.data(), true, action_rng, action.data());
-      }
+      ChooseAction(*obs, step);
       bool ended = false;
       try {
         const auto result = env->Step(action.data(), shape.action_size);
@@ -541,52 +468,11 @@ struct Trainer::Impl {
         Fault(episode, step, e.what());  // a non-finite observation
       }
       ++total_steps;
-      if (total_steps > agent_options.warmup_steps && replay->size() >= agent_options.batch_size) {
-        for (int u = 0; u < agent_options.updates_per_step; ++u) {
-          replay->Sample(agent_options.batch_size, replay_rng, batch);
-          BatchView view;
-          view.size = batch.size;
-          view.maps = batch.maps.data();
-          view.vectors = batch.vectors.data();
-          view.actions = batch.actions.data();
-          view.rewards = batch.rewards.data();
-          view.dones = batch.dones.data();
-          view.next_maps = batch.next_maps.data();
-          view.next_vectors = batch.next_vectors.data();
-          view.weights = replay->prioritized() ? batch.weights.data() : nullptr;
-          UpdateStats stats;
-          try {
-            stats = agent->Update(view);
-          } catch (const Error& e) {
-            Fault(episode, step, e.what());
-          }
-          critic_sum += stats.critic_loss;
-          ++critic_n;
-          if (stats.actor_updated) {
-            actor_sum += stats.actor_loss;
-            ++actor_n;
-          }
-          if (replay->prioritized()) replay->UpdatePriorities(batch.indices, stats.td_errors);
-        }
-      }
+      Updates(episode, step, &sums);
       if (ended) break;
     }
     agent->EndEpisode();
-    rec.steps = step;
-    rec.mean_reward = rec.episode_return / step;
-    rec.r1 /= step;
-    rec.r2 /= step;
-    rec.r3 /= step;
-    rec.penalty /= step;
-    rec.critic_loss = critic_n ? critic_sum / critic_n : kNaN;
-    rec.actor_loss = actor_n ? actor_sum / actor_n : kNaN;
-    rec.updates = agent->updates();
-    rec.total_steps = total_steps;
-    rec.eval_return = kNaN;
-    rec.eval_min_user_power_dbm = kNaN;
-    if (train_options.eval_every > 0 && episode % train_options.eval_every == 0) {
-      std::tie(rec.eval_return, rec.eval_min_user_power_dbm) = EvaluateNow();
-    }
+    FinishRecord(step, sums, &rec);
     rec.wall_time_s =
         wall_before +
         std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count();

@@ -35,6 +35,7 @@ def fingerprint(config_yaml, algorithm, seed, episodes, overrides=None):
     config = uavrelay.config_from_yaml(config_yaml, overrides=overrides or None)
     agent = uavrelay.agent_options(config, algorithm)
     train = dict(uavrelay.train_options(config), episodes=int(episodes))
+    train.pop("tune_allocator", None)  # the speed of the process, not the result
     env = yaml.safe_load(config.to_yaml())["env"]
     env["observation"]["mode"] = agent["observation"]
     return {"algorithm": algorithm, "seed": int(seed), "agent": agent, "train": train,

@@ -33,7 +33,8 @@
 // state (PCA basis) and evaluation seeds DeriveSeed(seed, 104) + i, so every
 // evaluation sees the same scenarios and the training stream is untouched.
 //
-// Run folder (RunOptions::out_dir, created when missing):
+// Run folder (RunOptions::out_dir, created when missing; the file names and
+// the writers of run.json and episodes.csv are io/run_folder.hpp's):
 //   run.json        resolved configuration (as JSON and as exact YAML),
 //                   algorithm, seed, agent and train options, library version
 //   episodes.csv    one row per training episode (EpisodeCsvColumns)
@@ -78,6 +79,7 @@
 #include "uavrelay/config/config.hpp"
 #include "uavrelay/config/train_options.hpp"
 #include "uavrelay/error.hpp"
+#include "uavrelay/io/run_folder.hpp"
 
 namespace uavrelay {
 class Environment;
@@ -117,14 +119,9 @@ struct EpisodeRecord {
   double eval_min_user_power_dbm = 0.0;
 };
 
-// "episode", "steps", "return", "mean_reward", "r1", "r2", "r3", "penalty",
-// "min_user_power_dbm", "mean_user_power_dbm", "coverage", "critic_loss",
-// "actor_loss", "updates", "total_steps", "sigma", "wall_time_s",
-// "eval_return", "eval_min_user_power_dbm".
-const std::vector<std::string>& EpisodeCsvColumns();
-// The values of a record in EpisodeCsvColumns order.
+// The values of a record in EpisodeCsvColumns order (io/run_folder.hpp).
 std::vector<double> EpisodeValues(const EpisodeRecord& record);
-// The CSV text (header line, then one line per record; NaN as empty field).
+// The text of episodes.csv for these records (uavrelay::EpisodesCsv).
 std::string EpisodesCsv(const std::vector<EpisodeRecord>& history);
 
 enum class ProgressMode {
@@ -195,10 +192,5 @@ class Trainer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// Files of a run folder.
-inline constexpr const char* kCheckpointFile = "checkpoint.bin";
-inline constexpr const char* kEpisodesFile = "episodes.csv";
-inline constexpr const char* kRunFile = "run.json";
 
 }  // namespace uavrelay::rl
