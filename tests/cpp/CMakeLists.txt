@@ -6,6 +6,7 @@ include(GoogleTest)
 set(UAVRELAY_CORE_TESTS
   io/file_test
   io/folder_lock_test
+  io/run_folder_test
   radio/knife_edge_test
   radio/path_loss_test
   radio/diffraction_test

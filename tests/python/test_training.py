@@ -4,6 +4,7 @@ import os
 import platform
 import subprocess
 import sys
+import textwrap
 import threading
 
 import numpy as np
@@ -71,6 +72,41 @@ def test_blas_core_names_the_kernels_openblas_was_told_to_use(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True, cwd=tmp_path)
     assert out.stdout.strip() == "Nehalem"
+
+
+def _fresh_python(code):
+    """The last line a fresh interpreter prints running ``code`` (this process's
+    allocators are tuned by the tests before, so the check needs its own)."""
+    out = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip().splitlines()[-1]
+
+
+@pytest.mark.parametrize("tune", [False, True])
+def test_the_trainer_tunes_the_allocator_unless_train_options_say_not(repo_root, tune):
+    overrides = {**TINY, "train.tune_allocator": tune}
+    tuned = _fresh_python(f"""
+        import uavrelay
+        from uavrelay._rl_loader import rl
+        uavrelay.train({quick_yaml(repo_root)!r}, algo="td3", episodes=1, progress=False,
+                       overrides={overrides!r})
+        print(rl().allocator_tuned())
+    """)
+    can_tune = os.environ.get("UAVRELAY_MALLOC") != "default"
+    assert tuned == str(tune and can_tune)
+
+
+def test_tune_allocator_is_explicit_and_loads_the_agents_lazily():
+    assert _fresh_python("""
+        import sys
+        import uavrelay
+        before = "uavrelay._rl" in sys.modules
+        from uavrelay._rl_loader import rl
+        untouched = not rl().allocator_tuned()
+        print(before, untouched, uavrelay.tune_allocator(), rl().allocator_tuned())
+    """) == ("False True True True" if os.environ.get("UAVRELAY_MALLOC") != "default"
+             else "False True False False")
 
 
 def test_without_out_nothing_is_written_and_seeds_differ(tmp_path, repo_root, monkeypatch):

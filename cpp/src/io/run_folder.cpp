@@ -58,7 +58,7 @@ Json YamlTextJson(const std::string& yaml, const char* what) {
   try {
     return YamlJson(YAML::Load(yaml));
   } catch (const YAML::Exception& e) {
-    throw Error(std::string(kRunFile) + ": the " + what + " is not valid YAML: " + e.msg);
+    throw Error(std::string(kRunFile) + ": " + what + ": not valid YAML: " + e.msg);
   }
 }
 
