@@ -53,8 +53,10 @@ TEST(RunFolderTest, EpisodesCsvWritesCountsAsIntegersAndNanAsEmpty) {
   const std::string header = csv.substr(0, csv.find('\n'));
   EXPECT_EQ(header.rfind("episode,steps,return,mean_reward,r1,r2,r3,penalty,", 0), 0u) << header;
   const std::string line = csv.substr(header.size() + 1);
-  EXPECT_EQ(line.rfind("3,50,-1.0000000000000001e-20,0.10000000000000001,", 0), 0u) << line;
-  EXPECT_EQ(line.substr(line.size() - 3), ",,\n") << line;  // sigma..., then the NaN field
+  EXPECT_EQ(line.rfind("3,50,-9.9999999999999995e-21,0.10000000000000001,", 0), 0u) << line;
+  EXPECT_EQ(line.substr(line.size() - 4), "01,\n") << line;  // eval_return, then the NaN field
+  EXPECT_NE(line.find(",0.10000000000000001,0,0,0.10000000000000001,"), std::string::npos)
+      << line;  // updates and total_steps: counts, as integers
   EXPECT_EQ(std::stod(line.substr(5, line.find(',', 5) - 5)), -1e-20);  // 17 digits: exact
   EXPECT_EQ(EpisodesCsv({}), header + "\n");
   EXPECT_EQ(MessageOf<std::invalid_argument>([] {
@@ -63,7 +65,7 @@ TEST(RunFolderTest, EpisodesCsvWritesCountsAsIntegersAndNanAsEmpty) {
             "rows[1]: expected 19 values, got 2");
 }
 
-RunDescription Run() {
+RunDescription SampleRun() {
   RunDescription d;
   d.library_version = "1.2.3";
   d.blas_core = "Haswell";
@@ -81,7 +83,7 @@ RunDescription Run() {
 }
 
 TEST(RunFolderTest, RunJsonKeysInOrderAndValuesTyped) {
-  const std::string text = RunJson(Run());
+  const std::string text = RunJson(SampleRun());
   ASSERT_EQ(text.back(), '\n');
   const Json j = Json::parse(text);
   std::vector<std::string> keys;
@@ -109,13 +111,13 @@ TEST(RunFolderTest, RunJsonKeysInOrderAndValuesTyped) {
   EXPECT_EQ(env["y"], "-.inf");
   EXPECT_EQ(env["word"], "12");  // quoted in the YAML
   EXPECT_EQ(env["tab"], "a\tb");
-  EXPECT_EQ(j["config_yaml"], Run().config_yaml);  // exact, escapes and all
+  EXPECT_EQ(j["config_yaml"], SampleRun().config_yaml);  // exact, escapes and all
   // One key a line, two spaces a level.
   EXPECT_NE(text.find("\n  \"agent\": {\n    \"actor_lr\": 1e-05,\n"), std::string::npos) << text;
 }
 
 TEST(RunFolderTest, RunJsonReplacesBytesThatAreNotUtf8AndNamesBadYaml) {
-  RunDescription d = Run();
+  RunDescription d = SampleRun();
   d.config_yaml =
       "path: \"a\xff"
       "b\"\n";
