@@ -2,8 +2,9 @@
 // Approximation Error in Actor-Critic Methods", ICML 2018), and with the
 // options of agent_options.hpp the paper's TD3-PCA and E-TD3 (Algorithm 1 of
 // Viana et al.). No LibTorch in this header: the
-// networks and optimisers live behind a pimpl (cpp/src/rl/td3.cpp,
-// cpp/src/rl/networks.hpp).
+// networks and optimisers live behind a pimpl (cpp/src/rl/td3_impl.hpp; the
+// update in td3.cpp, Save / Load and the parameter access in td3_io.cpp;
+// the networks in networks.hpp).
 //
 // Networks (Table 1): an actor pi(s) in [-1, 1]^A (tanh) and twin critics
 // Q1(s, a), Q2(s, a), each with its own convolution stack on the map image;
