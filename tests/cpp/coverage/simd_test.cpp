@@ -7,8 +7,6 @@
 // - CoverageMap with SIMD on and off differs by at most one float32 step,
 //   for every grid size, UAV position, link and several UAVs.
 // Skipped on CPUs without AVX2 (the scalar path is then the only one).
-#include "uavrelay/runtime.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,6 +19,7 @@
 #include "radio/profile_walk.hpp"
 #include "uavrelay/coverage/coverage.hpp"
 #include "uavrelay/radio/radio.hpp"
+#include "uavrelay/runtime.hpp"
 #include "uavrelay/terrain/terrain.hpp"
 
 namespace uavrelay {
