@@ -15,10 +15,12 @@
 // LibTorch's functional losses (F::huber_loss / at::mse_loss, reduction
 // none, weighted mean, backward from the scalar loss). The agent uses the
 // functional form unless the hand-written one is at least 1.3x faster for the
-// whole update; measured (docs/training.md, "The losses"):
-//   build/bench/update_ab_bench --seconds 3 --repeats 3
-//   map     agent  torch::nn  ratio  hand losses  hand/functional
-//   (see docs/training.md for the numbers of the last run)
+// whole update. Measured (docs/training.md, "The losses"; a shared 2-core
+// machine under load, so the rates are low and only the ratios count):
+//   build/bench/update_ab_bench --seconds 2 --repeats 3
+//   map        agent    torch::nn    ratio  hand losses  hand/functional
+//   16x16       13.3         12.2    1.09x         12.4            1.02x
+//   32x32        3.9          3.6    1.09x          3.6            1.00x
 //
 // Both run in this process, under the allocators the Trainer sets
 // (TuneAllocator, uavrelay/rl/runtime.hpp: glibc malloc's M_MMAP_THRESHOLD
