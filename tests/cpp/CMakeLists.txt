@@ -4,6 +4,7 @@ find_package(GDAL CONFIG REQUIRED)
 include(GoogleTest)
 
 set(UAVRELAY_CORE_TESTS
+  runtime_test
   io/file_test
   io/folder_lock_test
   io/run_folder_test

@@ -26,6 +26,7 @@
 #include "uavrelay/error.hpp"
 #include "uavrelay/io/checksum.hpp"
 #include "uavrelay/rl/runtime.hpp"
+#include "uavrelay/runtime.hpp"
 
 namespace uavrelay::rl {
 namespace {
@@ -574,6 +575,19 @@ TEST(Td3Test, TuneAllocatorTunesOnce) {
 #endif
   EXPECT_EQ(TuneAllocator(), TuneAllocator());  // once: the same answer
   EXPECT_EQ(AllocatorTuned(), TuneAllocator());
+}
+
+// SetComputeThreads (rl/runtime.hpp) sets LibTorch's and OpenBLAS's pools;
+// 0 is the measured default.
+TEST(Td3Test, ComputeThreadsSetBothPools) {
+  SetComputeThreads(2);
+  EXPECT_EQ(ComputeThreads(), 2);
+  EXPECT_EQ(BlasThreads(), 2);
+  SetComputeThreads(0);
+  EXPECT_EQ(ComputeThreads(), kDefaultComputeThreads);
+  EXPECT_EQ(BlasThreads(), kDefaultComputeThreads);
+  EXPECT_EQ(MessageOf<std::invalid_argument>([] { SetComputeThreads(-1); }),
+            "threads: must be >= 0, got -1");
 }
 
 // Building and updating an agent leaves the process's allocators as they are
