@@ -239,9 +239,10 @@ void RegisterTrainer(py::module_& m) {
   // rl::TrainingError is translated by uavrelay._core (bindings/error.cpp).
   m.def("tune_allocator", &rl::TuneAllocator,
         "Tune the process's allocators for the agents' updates, once (glibc malloc's\n"
-        "thresholds and a caching CPU allocator for LibTorch: about twice the update rate,\n"
-        "for up to 1 GiB of freed heap kept); returns whether they are tuned. Does nothing\n"
-        "with UAVRELAY_MALLOC=default. A Trainer does it unless train.tune_allocator is false.");
+        "thresholds and a caching CPU allocator for LibTorch: updates about 10% faster at\n"
+        "16 x 16 maps and 3x at 64 x 64, for up to 1 GiB of freed heap kept); returns\n"
+        "whether they are tuned. Does nothing with UAVRELAY_MALLOC=default. A Trainer does\n"
+        "it unless train.tune_allocator is false.");
   m.def("allocator_tuned", &rl::AllocatorTuned,
         "Whether tune_allocator (or a Trainer) has tuned this process's allocators.");
 

@@ -54,12 +54,13 @@ def tune_allocator():
 
     glibc malloc keeps freed blocks up to 32 MiB in its heap and LibTorch's
     CPU allocator is replaced by a caching one, so that an update's
-    temporaries are not faulted in afresh each time: about twice the update
-    rate, for up to 1 GiB of freed heap the process keeps (also for ``torch``
-    in the same process). ``uavrelay.train`` and the CLI do it themselves
-    unless ``train.tune_allocator`` is false; call it before updating agents
-    another way. Nothing happens with ``UAVRELAY_MALLOC=default`` in the
-    environment. Loads the agents' module (LibTorch).
+    temporaries are not faulted in afresh each time: updates about 10% faster
+    at 16 x 16 maps and 3x at 64 x 64, for up to 1 GiB of freed heap the
+    process keeps (also for ``torch`` in the same process). ``uavrelay.train``
+    and the CLI do it themselves unless ``train.tune_allocator`` is false;
+    call it before updating agents another way. Nothing happens with
+    ``UAVRELAY_MALLOC=default`` in the environment. Loads the agents' module
+    (LibTorch).
     """
     require_rl()
     return bool(rl().tune_allocator())

@@ -25,9 +25,10 @@ struct TrainOptions {
   // of the run) and always after the last one.
   int checkpoint_every = 10;
   // Whether the Trainer tunes the process's allocators when it is built
-  // (TuneAllocator, uavrelay/rl/runtime.hpp: about twice the update rate, for
-  // up to 1 GiB of freed heap kept). A process-wide setting, once per
-  // process: false leaves the heap as it is, unless something else tuned it.
+  // (TuneAllocator, uavrelay/rl/runtime.hpp: updates about 10% faster at
+  // 16 x 16 maps and 3x at 64 x 64, for up to 1 GiB of freed heap kept). A
+  // process-wide setting, once per process: false leaves the heap as it is,
+  // unless something else tuned it. Speed only: a run's numbers are the same.
   bool tune_allocator = true;
 
   void Validate() const;
