@@ -29,6 +29,8 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GDAL CONFIG REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# The run folder's JSON (cpp/src/io/run_folder.cpp); headers only, never in an installed header.
+find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # OpenBLAS for the PCA's Gram products (cblas) and eigensolver (LAPACK).
 set(BLA_VENDOR OpenBLAS)
@@ -47,11 +49,12 @@ set(UAVRELAY_LIB_OUTPUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/python/uavrelay/lib)
 # of the core has one definition and each process-wide switch one copy.
 add_library(uavrelay SHARED
   cpp/src/error.cpp
-  cpp/src/blas.cpp
+  cpp/src/runtime.cpp
   cpp/src/io/checksum.cpp
   cpp/src/io/byte_stream.cpp
   cpp/src/io/file.cpp
   cpp/src/io/folder_lock.cpp
+  cpp/src/io/run_folder.cpp
   cpp/src/terrain/terrain.cpp
   cpp/src/terrain/terrain_synthetic.cpp
   cpp/src/terrain/terrain_file.cpp
@@ -102,6 +105,7 @@ target_link_libraries(uavrelay
 # Unversioned file names (libuavrelay.so): the Python package ships the
 # files its modules name, and the ABI follows the release (version.hpp).
 set_target_properties(uavrelay PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${UAVRELAY_LIB_OUTPUT_DIR})
+target_link_libraries(uavrelay PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # -fno-math-errno: sqrt/log10 inline (the library never reads errno).
 # -ffp-contract=off: no fused multiply-adds behind our back, so the scalar
 # and AVX2 profile walks (cpp/src/radio/profile_walk.hpp) agree bit for bit.
@@ -153,7 +157,9 @@ if(UAVRELAY_BUILD_RL)
     cpp/src/rl/caching_allocator.cpp
     cpp/src/rl/flat_adam.cpp
     cpp/src/rl/networks.cpp
+    cpp/src/rl/runtime.cpp
     cpp/src/rl/td3.cpp
+    cpp/src/rl/td3_io.cpp
     cpp/src/rl/checkpoint.cpp
     cpp/src/rl/trainer.cpp
     cpp/src/rl/trainer_progress.cpp

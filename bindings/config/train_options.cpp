@@ -31,7 +31,8 @@ void RegisterTrainOptions(py::module_& m) {
         return TrainOptionsDict(rl::TrainOptionsFromYaml(text));
       },
       py::arg("config"),
-      "The training schedule (train.episodes, eval_every, eval_episodes, checkpoint_every) of "
+      "The training schedule (train.episodes, eval_every, eval_episodes, checkpoint_every) and "
+      "train.tune_allocator of "
       "config, validated; ValueError naming the key.");
 }
 

@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "bindings.hpp"
-#include "uavrelay/simd.hpp"
+#include "uavrelay/runtime.hpp"
 
 namespace py = pybind11;
 

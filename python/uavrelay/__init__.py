@@ -69,6 +69,7 @@ from .env import (  # noqa: E402
 # build with UAVRELAY_BUILD_RL=OFF) the names exist and raise uavrelay.Error.
 from .training import (  # noqa: E402
     ALGORITHMS,
+    EPISODE_COLUMNS,
     RunFolderError,
     TrainingError,
     agent_defaults,
@@ -79,6 +80,7 @@ from .training import (  # noqa: E402
     read_history,
     train,
     train_options,
+    tune_allocator,
 )
 from .agent import Agent  # noqa: E402
 from .evaluation import evaluate  # noqa: E402
@@ -108,6 +110,7 @@ __all__ = [
     "Terrain",
     "TrainingError",
     "DIFFRACTION_METHODS",
+    "EPISODE_COLUMNS",
     "UavRelayEnv",
     "VectorUavRelayEnv",
     "best_position",
@@ -143,6 +146,7 @@ __all__ = [
     "terrain_profile",
     "train",
     "train_options",
+    "tune_allocator",
     "write_geotiff",
 ]
 

@@ -4,8 +4,10 @@ find_package(GDAL CONFIG REQUIRED)
 include(GoogleTest)
 
 set(UAVRELAY_CORE_TESTS
+  runtime_test
   io/file_test
   io/folder_lock_test
+  io/run_folder_test
   radio/knife_edge_test
   radio/path_loss_test
   radio/diffraction_test
