@@ -74,9 +74,9 @@
 
 namespace {
 
-using uavrelay::rl::AgentOptions;
+using uavrelay::AgentOptions;
+using uavrelay::DefaultsFor;
 using uavrelay::rl::BatchView;
-using uavrelay::rl::DefaultsFor;
 using uavrelay::rl::ObservationShape;
 using uavrelay::rl::SetComputeThreads;
 using uavrelay::rl::Td3Agent;
@@ -318,7 +318,7 @@ double ResidentBytes() {
 // every block over 64 KiB, and malloc_trim first, so that free heap blocks
 // left by the parent's earlier benchmarks, already resident, cannot hide the
 // new allocation; see also ResidentPerSlot); -1 on failure.
-double SlotResidentBytes(const uavrelay::rl::ReplayOptions& o, bool prioritized) {
+double SlotResidentBytes(const uavrelay::ReplayOptions& o, bool prioritized) {
   int fds[2];
   if (pipe(fds) != 0) return -1.0;
   const pid_t pid = fork();
@@ -336,10 +336,10 @@ double SlotResidentBytes(const uavrelay::rl::ReplayOptions& o, bool prioritized)
     double per_slot = -1.0;
     const double before = ResidentBytes();
     if (prioritized) {
-      uavrelay::rl::PrioritizedReplayMemory m(o);
+      uavrelay::PrioritizedReplayMemory m(o);
       per_slot = (ResidentBytes() - before) / double(o.capacity);
     } else {
-      uavrelay::rl::ReplayMemory m(o);
+      uavrelay::ReplayMemory m(o);
       per_slot = (ResidentBytes() - before) / double(o.capacity);
     }
     const ssize_t written = write(fds[1], &per_slot, sizeof per_slot);
@@ -356,8 +356,8 @@ double SlotResidentBytes(const uavrelay::rl::ReplayOptions& o, bool prioritized)
 
 constexpr int kReplayCells[] = {8, 16, 24, 32, 48, 64};
 
-uavrelay::rl::ReplayOptions ReplayOptionsFor(int g) {
-  uavrelay::rl::ReplayOptions o;
+uavrelay::ReplayOptions ReplayOptionsFor(int g) {
+  uavrelay::ReplayOptions o;
   o.capacity = 20000;
   o.map_rows = g;
   o.frame_cols = static_cast<int>(std::ceil(0.22 * g));
@@ -383,8 +383,8 @@ const std::map<int, std::pair<double, double>>& ResidentPerSlot() {
 }
 
 void BM_ReplayBytes(benchmark::State& state) {
-  using uavrelay::rl::PrioritizedReplayMemory;
-  using uavrelay::rl::ReplayBatch;
+  using uavrelay::PrioritizedReplayMemory;
+  using uavrelay::ReplayBatch;
   const int g = static_cast<int>(state.range(0));
   constexpr int kEpisode = 100;  // env.episode.steps default
   const auto o = ReplayOptionsFor(g);

@@ -59,9 +59,9 @@
 
 namespace {
 
-using uavrelay::rl::AgentOptions;
+using uavrelay::AgentOptions;
+using uavrelay::DefaultsFor;
 using uavrelay::rl::BatchView;
-using uavrelay::rl::DefaultsFor;
 using uavrelay::rl::ObservationShape;
 using uavrelay::rl::Td3Agent;
 

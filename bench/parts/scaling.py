@@ -517,7 +517,7 @@ def _replay_lines(data: dict) -> list[str]:
     """Replay bytes per transition, and the replay target."""
     rp = data["replay"]
     L = [f"**Replay bytes per transition** (`{rp['command']}`; "
-         "BM_ReplayBytes: uavrelay::rl::ReplayMemory's "
+         "BM_ReplayBytes: uavrelay::ReplayMemory's "
          "BytesPerTransition, NaiveBytesPerTransition and BytesRatio; E-TD3 stack of 4 "
          "frames G x ceil(0.22 G), 15 users, 1 UAV; resident bytes per slot measured "
          "around the constructor, 20,000 slots):", "",

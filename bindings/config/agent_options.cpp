@@ -19,22 +19,22 @@ namespace py = pybind11;
 namespace uavrelay::bindings {
 namespace {
 
-py::dict AgentOptionsDict(const rl::AgentOptions& o) {
-  return py::dict(ToPython(rl::AgentOptionsToValue(o)));
+py::dict AgentOptionsDict(const AgentOptions& o) {
+  return py::dict(ToPython(AgentOptionsToValue(o)));
 }
 
 }  // namespace
 
 void RegisterAgentOptions(py::module_& m) {
   m.def(
-      "agent_algorithms", [] { return rl::AgentAlgorithms(); },
+      "agent_algorithms", [] { return AgentAlgorithms(); },
       "The algorithm names: ['td3', 'td3_pca', 'etd3'].");
   m.def(
-      "agent_option_keys", [] { return rl::AgentOptionKeys(); },
+      "agent_option_keys", [] { return AgentOptionKeys(); },
       "The agent.<field> names of a configuration's agent section.");
   m.def(
       "agent_defaults",
-      [](const std::string& algorithm) { return AgentOptionsDict(rl::DefaultsFor(algorithm)); },
+      [](const std::string& algorithm) { return AgentOptionsDict(DefaultsFor(algorithm)); },
       py::arg("algorithm") = "etd3",
       "The defaults of an algorithm (Table 3 and its switches) as a dict; ValueError for an "
       "unknown name.");
@@ -43,7 +43,7 @@ void RegisterAgentOptions(py::module_& m) {
       [](const Config& config, const std::string& algorithm) {
         const auto it = config.extra_sections.find("agent");
         const std::string text = it == config.extra_sections.end() ? "" : it->second;
-        return AgentOptionsDict(rl::AgentOptionsFromYaml(text, algorithm));
+        return AgentOptionsDict(AgentOptionsFromYaml(text, algorithm));
       },
       py::arg("config"), py::arg("algorithm") = "etd3",
       "The options an algorithm trains with under config's agent section (agent.<field>, "

@@ -16,8 +16,8 @@ namespace py = pybind11;
 namespace uavrelay::bindings {
 namespace {
 
-py::dict TrainOptionsDict(const rl::TrainOptions& o) {
-  return py::dict(ToPython(rl::TrainOptionsToValue(o)));
+py::dict TrainOptionsDict(const TrainOptions& o) {
+  return py::dict(ToPython(TrainOptionsToValue(o)));
 }
 
 }  // namespace
@@ -28,7 +28,7 @@ void RegisterTrainOptions(py::module_& m) {
       [](const Config& config) {
         const auto it = config.extra_sections.find("train");
         const std::string text = it == config.extra_sections.end() ? "" : it->second;
-        return TrainOptionsDict(rl::TrainOptionsFromYaml(text));
+        return TrainOptionsDict(TrainOptionsFromYaml(text));
       },
       py::arg("config"),
       "The training schedule (train.episodes, eval_every, eval_episodes, checkpoint_every) and "

@@ -242,7 +242,7 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
       .def_property_readonly(
           "agent_options",
           [](const PyTrainedAgent& self) {
-            return py::dict(ToPython(rl::AgentOptionsToValue(self.agent.agent_options())));
+            return py::dict(ToPython(AgentOptionsToValue(self.agent.agent_options())));
           })
       .def_property_readonly("algorithm",
                              [](const PyTrainedAgent& self) { return self.agent.algorithm(); })

@@ -303,12 +303,12 @@ KeyboardInterrupt, the last checkpoint intact. See uavrelay.train.)doc")
       .def_property_readonly(
           "agent_options",
           [](const PyTrainer& t) {
-            return py::dict(ToPython(rl::AgentOptionsToValue(t.trainer->agent_options())));
+            return py::dict(ToPython(AgentOptionsToValue(t.trainer->agent_options())));
           })
       .def_property_readonly(
           "train_options",
           [](const PyTrainer& t) {
-            return py::dict(ToPython(rl::TrainOptionsToValue(t.trainer->train_options())));
+            return py::dict(ToPython(TrainOptionsToValue(t.trainer->train_options())));
           })
       .def(
           "save_checkpoint",

@@ -45,6 +45,8 @@ endfunction()
 
 uavrelay_fuzzer(fuzz_config)
 uavrelay_fuzzer(fuzz_terrain_file)
+# Terrain::FromFile loads the GDAL raster plug-in beside libuavrelay.so.
+add_dependencies(fuzz_terrain_file uavrelay_gdal)
 uavrelay_fuzzer(fuzz_pca_state)
 # The checkpoint container (cpp/src/rl/checkpoint.cpp) includes no LibTorch
 # header and needs nothing of uavrelay_rl but itself, so it is compiled into

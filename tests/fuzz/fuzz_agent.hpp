@@ -8,8 +8,8 @@
 
 namespace uavrelay::fuzz {
 
-inline rl::AgentOptions FuzzAgentOptions() {
-  rl::AgentOptions o = rl::DefaultsFor("etd3");
+inline AgentOptions FuzzAgentOptions() {
+  AgentOptions o = DefaultsFor("etd3");
   o.conv_channels = {2, 3, 2};
   o.dense = {5, 4};
   o.batch_size = 4;

@@ -22,7 +22,7 @@
 #include "config/yaml_field.hpp"
 #include "uavrelay/error.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 namespace {
 
@@ -330,17 +330,17 @@ ConfigValue AgentOptionsToValue(const AgentOptions& options) {
   return out;
 }
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay
 
 namespace uavrelay::config_internal {
 
 void CheckAgentValue(const Value& v) {
   std::vector<std::string> components;
-  if (v.path.size() > 6) rl::AppendComponents(v.path.substr(6), v, &components);  // "agent."
-  std::vector<rl::Leaf> leaves;
-  rl::Collect(v, components, &leaves);
-  rl::AgentOptions scratch;
-  for (const auto& leaf : leaves) rl::ReadLeaf(leaf, &scratch);
+  if (v.path.size() > 6) uavrelay::AppendComponents(v.path.substr(6), v, &components);  // "agent."
+  std::vector<uavrelay::Leaf> leaves;
+  uavrelay::Collect(v, components, &leaves);
+  AgentOptions scratch;
+  for (const auto& leaf : leaves) uavrelay::ReadLeaf(leaf, &scratch);
 }
 
 }  // namespace uavrelay::config_internal

@@ -226,10 +226,10 @@ void Config::Validate() const {
       Fail(name, "not a configuration section (extra sections are agent, train)");
     }
     config_internal::ParseSectionText(name, text);
-    if (name == "train") rl::TrainOptionsFromYaml(text);
+    if (name == "train") TrainOptionsFromYaml(text);
     if (name == "agent") {
-      for (const std::string& algorithm : rl::AgentAlgorithms()) {
-        rl::AgentOptionsFromYaml(text, algorithm);
+      for (const std::string& algorithm : AgentAlgorithms()) {
+        AgentOptionsFromYaml(text, algorithm);
       }
     }
   }

@@ -11,7 +11,7 @@
 #include "config/field_value.hpp"
 #include "config/yaml_field.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 namespace {
 
@@ -126,13 +126,13 @@ ConfigValue TrainOptionsToValue(const TrainOptions& options) {
   return out;
 }
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay
 
 namespace uavrelay::config_internal {
 
 void CheckTrainValue(const Value& v) {
-  rl::TrainOptions scratch;
-  rl::Apply(v, &scratch);
+  TrainOptions scratch;
+  uavrelay::Apply(v, &scratch);
 }
 
 }  // namespace uavrelay::config_internal

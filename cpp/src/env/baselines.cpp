@@ -5,12 +5,14 @@
 #include <random>
 #include <stdexcept>
 
+#include "random_bits.hpp"
+
 namespace uavrelay {
 namespace {
 
 constexpr std::uint64_t kEvaluationStream = 104;  // trainer.hpp
 
-double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+using internal::Uniform01;
 
 }  // namespace
 

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "random_bits.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
 
@@ -30,8 +31,7 @@ std::uint64_t SplitMix64(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-// Uniform in [0, 1).
-double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+using internal::Uniform01;
 
 double Uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * Uniform01(rng);

@@ -9,7 +9,7 @@
 
 #include "uavrelay/replay/sum_tree.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 namespace {
 
@@ -82,4 +82,4 @@ void RequireMemoryFits(const MemoryEstimate& estimate, std::int64_t capacity,
   throw std::invalid_argument(msg.str());
 }
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -8,11 +8,11 @@
 #include <utility>
 #include <vector>
 
-#include "replay/replay_random.hpp"
+#include "random_bits.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 constexpr double kMinPriority = std::numeric_limits<double>::min();
@@ -204,4 +204,4 @@ std::unique_ptr<ReplayMemory> LoadReplayMemory(ByteReader& in) {
   return std::make_unique<ReplayMemory>(P::LoadStorage(in));
 }
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -6,11 +6,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "replay/replay_random.hpp"
+#include "random_bits.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/error.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 constexpr int kMaxStackDepth = 64;
@@ -363,4 +363,4 @@ std::size_t ReplayMemory::NaiveBytesPerTransition() const {
          sizeof(std::uint8_t);
 }
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

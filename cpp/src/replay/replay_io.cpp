@@ -14,7 +14,7 @@
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/replay/replay.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 constexpr std::int64_t kMaxFloatsPerSlot = std::int64_t{1} << 24;
@@ -134,4 +134,4 @@ ReplayMemory ReplayMemory::Load(ByteReader& in) {
   return LoadStorage(in);
 }
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

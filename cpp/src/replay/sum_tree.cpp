@@ -7,7 +7,7 @@
 
 #include "uavrelay/error.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 // Beyond this a tree would need more than 2^40 bytes.
@@ -85,4 +85,4 @@ void SumTree::Clear() {
   std::fill(max_.begin(), max_.end(), 0.0);
 }
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

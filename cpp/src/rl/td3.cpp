@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "random_bits.hpp"
 #include "rl/caching_allocator.hpp"
 #include "rl/flat_adam.hpp"
 #include "rl/networks.hpp"
@@ -35,7 +36,7 @@ constexpr std::uint64_t kNoiseStream = 2;
 // Adam as torch.optim.Adam's defaults (and Fujimoto's TD3).
 constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kAdamEps = 1e-8;
 
-double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+using uavrelay::internal::Uniform01;
 
 // Box-Muller from two raw draws (one normal per pair).
 double StandardNormal(std::mt19937_64& rng) {

@@ -14,7 +14,7 @@
 #include <utility>
 
 #include "config/config_fields.hpp"
-#include "replay/replay_random.hpp"
+#include "random_bits.hpp"
 #include "rl/trainer_progress.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/io/byte_stream.hpp"
@@ -334,10 +334,10 @@ struct Trainer::Impl {
     const double area = env->terrain().size_m();
     std::vector<Point3> start(env->num_uavs());
     for (Point3& p : start) {
-      p.x = area * internal::Uniform01(action_rng);
-      p.y = area * internal::Uniform01(action_rng);
+      p.x = area * uavrelay::internal::Uniform01(action_rng);
+      p.y = area * uavrelay::internal::Uniform01(action_rng);
       p.z = uavs.min_height_m +
-            (uavs.max_height_m - uavs.min_height_m) * internal::Uniform01(action_rng);
+            (uavs.max_height_m - uavs.min_height_m) * uavrelay::internal::Uniform01(action_rng);
     }
     return start;
   }

@@ -9,7 +9,7 @@
 
 #include "uavrelay/config/config.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 std::string ErrorOf(const std::string& yaml, const std::string& algorithm = "etd3") {
@@ -171,4 +171,4 @@ TEST(AgentOptionsTest, PaperYamlAgentSectionParses) {
 }
 
 }  // namespace
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -161,21 +161,21 @@ TEST(ConfigValueTest, ConfigToValueCoversEveryKeyInOrder) {
 }
 
 TEST(ConfigValueTest, AgentAndTrainVisitorsCoverEveryOption) {
-  const ConfigValue a = rl::AgentOptionsToValue(rl::DefaultsFor("etd3"));
+  const ConfigValue a = AgentOptionsToValue(DefaultsFor("etd3"));
   std::vector<std::string> expected = {"algorithm"};
-  expected.insert(expected.end(), rl::AgentOptionKeys().begin(), rl::AgentOptionKeys().end());
+  expected.insert(expected.end(), AgentOptionKeys().begin(), AgentOptionKeys().end());
   EXPECT_EQ(Keys(a), expected);
   EXPECT_EQ(a.Find("algorithm")->AsString(), "etd3");
   EXPECT_EQ(a.Find("per")->AsBool(), true);
   EXPECT_EQ(a.Find("noise_decay")->AsDouble(), 0.99);
   EXPECT_EQ(a.Find("batch_size")->kind(), Kind::kInt);
   EXPECT_EQ(*a.Find("conv_channels"), ConfigValue(ConfigValue::List{32, 64, 64}));
-  rl::AgentOptions o = rl::DefaultsFor("td3");
+  AgentOptions o = DefaultsFor("td3");
   o.seed = std::numeric_limits<std::uint64_t>::max();
-  EXPECT_EQ(rl::AgentOptionsToValue(o).Find("seed")->kind(), Kind::kUint);
+  EXPECT_EQ(AgentOptionsToValue(o).Find("seed")->kind(), Kind::kUint);
 
-  const ConfigValue t = rl::TrainOptionsToValue(rl::TrainOptionsFromYaml("episodes: 9"));
-  EXPECT_EQ(Keys(t), rl::TrainOptionKeys());
+  const ConfigValue t = TrainOptionsToValue(TrainOptionsFromYaml("episodes: 9"));
+  EXPECT_EQ(Keys(t), TrainOptionKeys());
   EXPECT_EQ(t.Find("episodes")->AsInt(), 9);
 }
 

@@ -8,7 +8,7 @@
 #include "test_messages.hpp"
 #include "uavrelay/config/config.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 using uavrelay::test::MessageOf;
@@ -59,4 +59,4 @@ TEST(TrainOptionsTest, BadKeysAndValuesNameThePath) {
 }
 
 }  // namespace
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -120,12 +120,12 @@ TEST(YamlFieldTest, TheSameSpellingsAreAcceptedEverywhere) {
   EXPECT_EQ(c.env.area_m, 1.5e4);
   EXPECT_EQ(c.env.cells, 16);
   EXPECT_TRUE(c.env.pca.fit_while_acting);
-  const rl::AgentOptions agent = rl::AgentOptionsFromYaml(c.extra_sections.at("agent"), "td3");
+  const AgentOptions agent = AgentOptionsFromYaml(c.extra_sections.at("agent"), "td3");
   EXPECT_EQ(agent.actor_lr, 1.5e-4);
   EXPECT_TRUE(agent.per);
   EXPECT_EQ(agent.seed, 7u);
   EXPECT_EQ(agent.gamma, 0.5);
-  EXPECT_EQ(rl::TrainOptionsFromYaml(c.extra_sections.at("train")).episodes, 16);
+  EXPECT_EQ(TrainOptionsFromYaml(c.extra_sections.at("train")).episodes, 16);
 }
 
 }  // namespace

@@ -9,7 +9,7 @@
 
 #include "uavrelay/replay/replay.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 ReplayOptions Options(std::int64_t capacity) {
@@ -63,4 +63,4 @@ TEST(MemoryEstimateTest, AvailableMemoryIsKnownHereAndFormatted) {
 }
 
 }  // namespace
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

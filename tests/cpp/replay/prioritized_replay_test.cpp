@@ -19,7 +19,7 @@
 #include "uavrelay/error.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 using testing_replay::EpisodeDriver;
@@ -339,4 +339,4 @@ TEST(PrioritizedReplayTest, BadInputThrows) {
 }
 
 }  // namespace
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

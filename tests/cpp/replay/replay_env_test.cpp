@@ -14,7 +14,7 @@
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/replay/replay.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 struct Recorded {
@@ -107,4 +107,4 @@ TEST(ReplayEnvTest, ObservationShapesAreChecked) {
 }
 
 }  // namespace
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -15,7 +15,7 @@
 #include "uavrelay/io/byte_stream.hpp"
 #include "uavrelay/replay/replay.hpp"
 
-namespace uavrelay::rl::testing_replay {
+namespace uavrelay::testing_replay {
 
 // Small memories for the tests: frames rows x cols, `depth` frames a stack.
 inline ReplayOptions SmallOptions(std::int64_t capacity, int depth, int rows, int cols,
@@ -177,4 +177,4 @@ inline void ExpectRowMatches(const ReplayBatch& batch, int b, const EpisodeDrive
   EXPECT_EQ(batch.dones[b], t.terminal ? 1.0f : 0.0f) << "index " << a;
 }
 
-}  // namespace uavrelay::rl::testing_replay
+}  // namespace uavrelay::testing_replay

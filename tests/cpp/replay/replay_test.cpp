@@ -21,7 +21,7 @@
 #include "uavrelay/error.hpp"
 #include "uavrelay/io/byte_stream.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 using testing_replay::EpisodeDriver;
@@ -347,4 +347,4 @@ TEST(ReplayMemoryTest, BadInputThrowsWithClearMessages) {
 }
 
 }  // namespace
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace uavrelay::rl {
+namespace uavrelay {
 namespace {
 
 // Smallest i with p_i > 0 and cum(i) > prefix; the last positive leaf when
@@ -171,4 +171,4 @@ TEST(SumTreeTest, BadInputThrows) {
 }
 
 }  // namespace
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

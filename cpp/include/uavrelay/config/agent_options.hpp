@@ -43,7 +43,7 @@
 
 #include "uavrelay/config/config_value.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 struct AgentOptions {
   // td3 | td3_pca | etd3 (set by DefaultsFor / AgentOptionsFromYaml, not a
@@ -178,4 +178,4 @@ ConfigValue AgentOptionsToValue(const AgentOptions& options);
 // The YAML field names ("observation", "actor_lr", ...).
 const std::vector<std::string>& AgentOptionKeys();
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -14,7 +14,7 @@
 
 #include "uavrelay/config/config_value.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 struct TrainOptions {
   std::int64_t episodes = 500;  // training episodes (Fig. 4), >= 1
@@ -47,4 +47,4 @@ std::string TrainOptionsToYaml(const TrainOptions& options);
 ConfigValue TrainOptionsToValue(const TrainOptions& options);
 const std::vector<std::string>& TrainOptionKeys();
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -16,7 +16,7 @@
 
 #include "uavrelay/replay/replay.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 struct MemoryEstimate {
   std::uint64_t replay_bytes = 0;
@@ -41,4 +41,4 @@ void RequireMemoryFits(const MemoryEstimate& estimate, std::int64_t capacity,
 // "1.5 GiB", "730.2 MiB", "12 KiB".
 std::string FormatBytes(std::uint64_t bytes);
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -30,7 +30,7 @@
 #include "uavrelay/replay/replay.hpp"
 #include "uavrelay/replay/sum_tree.hpp"
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 // beta(t) = beta0 + (beta_final - beta0) * min(1, t / steps), t = Sample
 // calls so far; steps 0 means beta_final from the first call.
@@ -104,4 +104,4 @@ class PrioritizedReplayMemory : public ReplayMemory {
 // the kind it was (throws uavrelay::Error through the reader when malformed).
 std::unique_ptr<ReplayMemory> LoadReplayMemory(ByteReader& in);
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

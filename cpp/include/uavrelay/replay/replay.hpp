@@ -66,7 +66,7 @@ namespace uavrelay {
 struct Observation;  // env/env.hpp
 }  // namespace uavrelay
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 struct ReplayOptions {
   std::int64_t capacity = 100000;  // slots (stored observations), >= 2
@@ -238,4 +238,4 @@ class ReplayMemory {
   std::vector<std::uint8_t> terminal_, start_;
 };
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

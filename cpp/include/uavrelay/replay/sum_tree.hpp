@@ -24,7 +24,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace uavrelay::rl {
+namespace uavrelay {
 
 class SumTree {
  public:
@@ -63,4 +63,4 @@ class SumTree {
   std::vector<double> max_;
 };
 
-}  // namespace uavrelay::rl
+}  // namespace uavrelay

@@ -83,12 +83,12 @@
 
 namespace uavrelay {
 class Environment;
-}
+class ReplayMemory;
+}  // namespace uavrelay
 
 namespace uavrelay::rl {
 
 class Td3Agent;
-class ReplayMemory;
 
 // Training stopped by a numerical fault (NaN or infinite loss).
 class TrainingError : public Error {

@@ -1,12 +1,13 @@
-// Internal: draws from the caller's std::mt19937_64 by its raw 64-bit
-// outputs only (no std:: distributions, whose algorithms differ between
-// standard libraries), so a seed gives the same replay batches everywhere.
+// Internal, below every module: draws from the caller's std::mt19937_64 by
+// its raw 64-bit outputs only (no std:: distributions, whose algorithms
+// differ between standard libraries), so a seed gives the same scenarios,
+// exploration and replay batches everywhere.
 #pragma once
 
 #include <cstdint>
 #include <random>
 
-namespace uavrelay::rl::internal {
+namespace uavrelay::internal {
 
 // Uniform in [0, 1), 53 random bits.
 inline double Uniform01(std::mt19937_64& rng) {
@@ -22,4 +23,4 @@ inline std::uint64_t UniformIndex(std::mt19937_64& rng, std::uint64_t n) {
   }
 }
 
-}  // namespace uavrelay::rl::internal
+}  // namespace uavrelay::internal
