@@ -95,6 +95,16 @@ bool Flat(const YAML::Node& node) {
 
 }  // namespace
 
+std::vector<std::string> ExtraSectionOrder(const Config& config) {
+  std::vector<std::string> names = ExtraConfigSections();
+  for (const auto& entry : config.extra_sections) {
+    if (std::find(names.begin(), names.end(), entry.first) == names.end()) {
+      names.push_back(entry.first);
+    }
+  }
+  return names;
+}
+
 void EmitNode(YAML::Emitter& out, const YAML::Node& node) {
   const std::string& tag = node.Tag();
   const bool core = tag.empty() || tag == "?" || tag == "!";
@@ -232,15 +242,7 @@ std::string ConfigToYaml(const Config& config) {
       },
       config);
   for (; !open.empty(); open.pop_back()) out << YAML::EndMap;
-  // The extra sections, in the order of ExtraConfigSections (then any other
-  // name, which Validate would reject).
-  std::vector<std::string> names = ExtraConfigSections();
-  for (const auto& entry : config.extra_sections) {
-    if (std::find(names.begin(), names.end(), entry.first) == names.end()) {
-      names.push_back(entry.first);
-    }
-  }
-  for (const std::string& name : names) {
+  for (const std::string& name : config_internal::ExtraSectionOrder(config)) {
     const auto it = config.extra_sections.find(name);
     if (it == config.extra_sections.end()) continue;
     out << YAML::Key << name << YAML::Value;

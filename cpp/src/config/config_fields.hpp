@@ -115,6 +115,11 @@ YAML::Node ParseSectionText(const std::string& name, const std::string& text);
 // std::invalid_argument naming `path` for text that is not UTF-8.
 std::string SectionText(const YAML::Node& node, const std::string& path);
 
+// The names of config.extra_sections in the order they are written: those
+// of ExtraConfigSections first, then any other (which Validate rejects)
+// (config_emit.cpp).
+std::vector<std::string> ExtraSectionOrder(const Config& config);
+
 // Emits a node as SectionText does, into an emitter (config_emit.cpp).
 void EmitNode(YAML::Emitter& out, const YAML::Node& node);
 

@@ -26,15 +26,8 @@ ConfigValue ConfigToValue(const Config& config) {
         (*node)[path.substr(begin)] = config_internal::FieldValue(field);
       },
       config);
-  // In the order of ExtraConfigSections, then any other name (which
-  // Validate would reject), as ConfigToYaml writes them.
-  std::vector<std::string> names = ExtraConfigSections();
-  for (const auto& entry : config.extra_sections) {
-    if (std::find(names.begin(), names.end(), entry.first) == names.end()) {
-      names.push_back(entry.first);
-    }
-  }
-  for (const std::string& name : names) {
+  // In the order ConfigToYaml writes them.
+  for (const std::string& name : config_internal::ExtraSectionOrder(config)) {
     const auto it = config.extra_sections.find(name);
     if (it == config.extra_sections.end()) continue;
     root[name] = config_internal::NodeToValue(config_internal::ParseSectionText(name, it->second));
