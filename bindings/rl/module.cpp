@@ -10,15 +10,29 @@
 #include <pybind11/pybind11.h>
 
 #include <cstdint>
+#include <exception>
 
 #include "bindings.hpp"
+#include "uavrelay/rl/trainer.hpp"
 #include "uavrelay/runtime.hpp"
 
 namespace py = pybind11;
 
 PYBIND11_MODULE(_rl, m) {
   m.doc() = "uavrelay agents: TD3 / TD3-PCA / E-TD3 training, trained agents, checkpoints";
-  py::module_::import("uavrelay._core");
+  const py::module_ core = py::module_::import("uavrelay._core");
+  // rl::TrainingError -> the uavrelay.TrainingError class _core made
+  // (bindings/error.cpp). Registered after _core's translators, so it is
+  // tried before the one of its base class uavrelay::Error. The class lives
+  // as long as the process.
+  static PyObject* training_error = py::object(core.attr("TrainingError")).release().ptr();
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const uavrelay::rl::TrainingError& e) {
+      PyErr_SetString(training_error, e.what());
+    }
+  });
   uavrelay::bindings::RegisterCheckpoint(m);
   uavrelay::bindings::RegisterTrainer(m);
   uavrelay::bindings::RegisterTrainedAgent(m);
