@@ -261,27 +261,13 @@ def _blocks_by_m(ms, block_points, pure_points):
     return blocks
 
 
-def _maxima_by_m(geo, block_points=BLOCK_POINTS, pure_points=PURE_POINTS):
-    """max over each cell's profile of e / sqrt(t (1 - t)) (-inf without points),
-    from the cells sorted by m in dense (rows k, cells) blocks (see the module
-    docstring): t = k / m, u = u0 + k (du / m), v likewise, and
-    e = ground - tx_abs + k (bulge - dz) / m - k^2 bulge / m^2, each affine
-    part one (rows, 2) @ (2, cells) product. A block of one m (pure) weighs
-    row k by m / sqrt(k (m - k)); a block of several m compares
-    e |e| / (k (m - k)) (the same order) with the rows k >= m masked."""
+def _sorted_operands(geo, order, ms):
+    """The (2, cells) right operands of the affine products of _maxima_by_m, in
+    the order of the cells sorted by m: [du / m, u0], [dv / m, v0],
+    [(bulge - dz) / m, -bulge / m^2] and [m, 1]."""
     s = geo.scratch
-    m = geo.m
-    nc = m.size
-    out = s.get("vmax", nc)
-    order = np.argsort(m, kind="stable")
-    ms = np.take(m, order, out=s.get("ms", nc, np.intp))
-    mmax = int(ms[-1])
-    if mmax < 2:
-        out.fill(-np.inf)
-        return out
-    offset, _, rw_tab, _, _ = _t_tables_cached(mmax)
+    nc = ms.size
     inv_m = np.divide(1.0, ms, out=s.get("inv_m", nc))
-    # (2, cells) operands of the products, in the sorted order.
     uu = s.get("uu", 2 * nc).reshape(2, nc)
     np.take(geo.du, order, out=uu[0])
     uu[0] *= inv_m
@@ -301,11 +287,56 @@ def _maxima_by_m(geo, block_points=BLOCK_POINTS, pure_points=PURE_POINTS):
     mm1 = s.get("mm1", 2 * nc).reshape(2, nc)
     np.copyto(mm1[0], ms)
     mm1[1] = 1.0
+    return uu, vv, xx, mm1
+
+
+def _row_factors(mmax):
+    """The (rows k, 2) left operands for k = 1 .. mmax - 1: [k, 1], [k, k^2],
+    [k, -k^2] (@ [m, 1] = k (m - k)), and k as a column."""
     k = np.arange(1.0, mmax)
-    k1 = np.stack([k, np.ones_like(k)], axis=1)        # [k, 1]
-    k2 = np.stack([k, k * k], axis=1)                  # [k, k^2]
-    kd = np.stack([k, -k * k], axis=1)                 # [k, -k^2] @ [m, 1] = k (m - k)
-    kcol = k[:, None]
+    k1 = np.stack([k, np.ones_like(k)], axis=1)
+    k2 = np.stack([k, k * k], axis=1)
+    kd = np.stack([k, -k * k], axis=1)
+    return k1, k2, kd, k[:, None]
+
+
+def _mixed_block_maxima(e, b, mask, kd, kcol, mm1, ms, key):
+    """key = the maxima of a block of several m (columns of e, rows k): the
+    order key e |e| / (k (m - k)) over the rows k < m, turned back into
+    e / sqrt(t (1 - t)) = sign(key) m sqrt(|key|). b and mask are workspace."""
+    np.abs(e, out=b)
+    e *= b
+    np.matmul(kd, mm1, out=b)                         # k (m - k), <= 0 past m
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e /= b
+    np.less(kcol, ms, out=mask)
+    np.maximum.reduce(e, axis=0, out=key, where=mask, initial=-np.inf)
+    mag = np.sqrt(np.abs(key))
+    mag *= ms
+    np.copysign(mag, key, out=key)
+
+
+def _maxima_by_m(geo, block_points=BLOCK_POINTS, pure_points=PURE_POINTS):
+    """max over each cell's profile of e / sqrt(t (1 - t)) (-inf without points),
+    from the cells sorted by m in dense (rows k, cells) blocks (see the module
+    docstring): t = k / m, u = u0 + k (du / m), v likewise, and
+    e = ground - tx_abs + k (bulge - dz) / m - k^2 bulge / m^2, each affine
+    part one (rows, 2) @ (2, cells) product. A block of one m (pure) weighs
+    row k by m / sqrt(k (m - k)); a block of several m compares
+    e |e| / (k (m - k)) (the same order) with the rows k >= m masked."""
+    s = geo.scratch
+    m = geo.m
+    nc = m.size
+    out = s.get("vmax", nc)
+    order = np.argsort(m, kind="stable")
+    ms = np.take(m, order, out=s.get("ms", nc, np.intp))
+    mmax = int(ms[-1])
+    if mmax < 2:
+        out.fill(-np.inf)
+        return out
+    offset, _, rw_tab, _, _ = _t_tables_cached(mmax)
+    uu, vv, xx, mm1 = _sorted_operands(geo, order, ms)
+    k1, k2, kd, kcol = _row_factors(mmax)
     best = s.get("best", nc)
     best.fill(-np.inf)
     blocks = _blocks_by_m(ms, block_points, pure_points)
@@ -331,20 +362,9 @@ def _maxima_by_m(geo, block_points=BLOCK_POINTS, pure_points=PURE_POINTS):
             mm = int(ms[c0])
             e *= rw_tab[offset[mm]:offset[mm] + rows, None]
             np.maximum.reduce(e, axis=0, out=best[c0:c1])
-            continue
-        np.abs(e, out=b)
-        e *= b
-        np.matmul(kd[:rows], mm1[:, c0:c1], out=b)    # k (m - k), <= 0 past m
-        with np.errstate(divide="ignore", invalid="ignore"):
-            e /= b
-        mask = mbuf[:size].reshape(shape)
-        np.less(kcol[:rows], ms[c0:c1], out=mask)
-        key = best[c0:c1]
-        np.maximum.reduce(e, axis=0, out=key, where=mask, initial=-np.inf)
-        # e / sqrt(w) = m e / sqrt(k (m - k)): sign(key) m sqrt(|key|)
-        mag = np.sqrt(np.abs(key))
-        mag *= ms[c0:c1]
-        np.copysign(mag, key, out=key)
+        else:
+            _mixed_block_maxima(e, b, mbuf[:size].reshape(shape), kd[:rows], kcol[:rows],
+                                mm1[:, c0:c1], ms[c0:c1], best[c0:c1])
     out[order] = best
     return out
 
