@@ -106,9 +106,7 @@ std::vector<double> AxisPoints(double lo, double hi, int n, double min, double m
   return points;
 }
 
-}  // namespace
-
-OracleResult BestPosition(const Environment& env, const OracleOptions& options) {
+void ValidateOptions(const OracleOptions& options) {
   RequireAtLeast("grid_xy", options.grid_xy, 2);
   RequireAtLeast("grid_z", options.grid_z, 1);
   RequireAtLeast("refinements", options.refinements, 0);
@@ -128,83 +126,129 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
         std::to_string(points));
   }
   RequireThreadCount("num_threads", options.num_threads);
-  const Objective objective = ParseObjective(options.objective);
-  const int threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+}
 
+// What one search reads: the env, the options, and the box searched.
+struct Search {
+  const Environment& env;
+  const OracleOptions& options;
+  Objective objective;
+  int threads;
+  const std::optional<double>& backhaul_min;
+  double area, zmin, zmax;
+};
+
+// A window of the search: the centre and the half-widths of the box.
+struct Window {
+  Point3 centre;
+  double half_x, half_z;
+};
+
+// The grid of candidate positions of one window, x fastest, then y, then z;
+// with grid_z 1 every candidate keeps the height `kept_z`.
+void GridCandidates(const Search& search, const Window& w, double kept_z,
+                    std::vector<Point3>* candidates) {
+  const OracleOptions& o = search.options;
+  const std::vector<double> xs =
+      AxisPoints(w.centre.x - w.half_x, w.centre.x + w.half_x, o.grid_xy, 0.0, search.area);
+  const std::vector<double> ys =
+      AxisPoints(w.centre.y - w.half_x, w.centre.y + w.half_x, o.grid_xy, 0.0, search.area);
+  std::vector<double> zs;
+  if (o.grid_z == 1) {
+    zs = {kept_z};  // the height is not searched
+  } else {
+    zs = AxisPoints(w.centre.z - w.half_z, w.centre.z + w.half_z, o.grid_z, search.zmin,
+                    search.zmax);
+  }
+  candidates->clear();
+  for (double z : zs) {
+    for (double y : ys) {
+      for (double x : xs) candidates->push_back({x, y, z});
+    }
+  }
+}
+
+// The powers of `incumbent` with UAV u moved to each candidate, on the
+// search's threads; the first candidate's error (in candidate order) is
+// rethrown.
+void EvaluateCandidates(const Search& search, const std::vector<Point3>& incumbent, int u,
+                        const std::vector<Point3>& candidates,
+                        std::vector<PowerEvaluation>* powers) {
+  const int n = static_cast<int>(candidates.size());
+  powers->assign(n, PowerEvaluation{});
+  std::vector<std::exception_ptr> errors(n, nullptr);
+#pragma omp parallel num_threads(search.threads)
+  {
+    std::vector<Point3> trial = incumbent;
+#pragma omp for schedule(dynamic, 8)
+    for (int k = 0; k < n; ++k) {
+      try {
+        trial[u] = candidates[k];
+        (*powers)[k] = search.env.EvaluatePower(trial);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    }
+  }
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+}
+
+// Coarse-to-fine search of UAV u with the others fixed: the coarse grid
+// over the whole box, then `refinements` finer windows around the best.
+// Updates *result and *best when a candidate is strictly better.
+void SearchUav(const Search& search, int u, OracleResult* result, Score* best) {
+  const OracleOptions& o = search.options;
+  Window w{{0.5 * search.area, 0.5 * search.area, 0.5 * (search.zmin + search.zmax)},
+           0.5 * search.area,
+           0.5 * (search.zmax - search.zmin)};
+  std::vector<Point3> candidates;
+  std::vector<PowerEvaluation> powers;
+  for (int level = 0; level <= o.refinements; ++level) {
+    GridCandidates(search, w, result->uavs[u].z, &candidates);
+    const int n = static_cast<int>(candidates.size());
+    EvaluateCandidates(search, result->uavs, u, candidates, &powers);
+    result->evaluations += n;
+    for (int k = 0; k < n; ++k) {
+      const Score s = ScoreOf(powers[k], search.objective, search.backhaul_min);
+      if (Better(s, *best)) {
+        *best = s;
+        result->uavs[u] = candidates[k];
+        result->power = std::move(powers[k]);
+      }
+    }
+    // The next window spans twice this grid's spacing per axis, centred on
+    // the best point so far.
+    w.half_x = 2.0 * w.half_x / (o.grid_xy - 1);
+    if (o.grid_z > 1) w.half_z = 2.0 * w.half_z / (o.grid_z - 1);
+    w.centre = result->uavs[u];
+  }
+}
+
+}  // namespace
+
+OracleResult BestPosition(const Environment& env, const OracleOptions& options) {
+  ValidateOptions(options);
   const EnvConfig& cfg = env.config().env;
-  const std::optional<double>& backhaul_min = cfg.reward.backhaul_min_dbm;
-  const double area = env.terrain().size_m();
-  const double zmin = cfg.uavs.min_height_m, zmax = cfg.uavs.max_height_m;
+  const Search search{env,
+                      options,
+                      ParseObjective(options.objective),
+                      options.num_threads > 0 ? options.num_threads : omp_get_max_threads(),
+                      cfg.reward.backhaul_min_dbm,
+                      env.terrain().size_m(),
+                      cfg.uavs.min_height_m,
+                      cfg.uavs.max_height_m};
   const int n_uavs = env.num_uavs();
 
   OracleResult result;
   result.uavs = env.scenario().uavs;
   result.power = env.EvaluatePower(result.uavs);
-  Score best = ScoreOf(result.power, objective, backhaul_min);
+  Score best = ScoreOf(result.power, search.objective, search.backhaul_min);
   result.evaluations = 1;
-
-  std::vector<Point3> candidates;
-  std::vector<PowerEvaluation> powers;
-  std::vector<std::exception_ptr> errors;
   const int sweeps = n_uavs > 1 ? options.sweeps : 1;
   for (int sweep = 0; sweep < sweeps; ++sweep) {
-    for (int u = 0; u < n_uavs; ++u) {
-      // Coarse grid over the whole box, then finer windows around the best.
-      double half_x = 0.5 * area, half_z = 0.5 * (zmax - zmin);
-      Point3 centre{0.5 * area, 0.5 * area, 0.5 * (zmin + zmax)};
-      for (int level = 0; level <= options.refinements; ++level) {
-        const std::vector<double> xs =
-            AxisPoints(centre.x - half_x, centre.x + half_x, options.grid_xy, 0.0, area);
-        const std::vector<double> ys =
-            AxisPoints(centre.y - half_x, centre.y + half_x, options.grid_xy, 0.0, area);
-        std::vector<double> zs;
-        if (options.grid_z == 1) {
-          zs = {result.uavs[u].z};  // the height is not searched
-        } else {
-          zs = AxisPoints(centre.z - half_z, centre.z + half_z, options.grid_z, zmin, zmax);
-        }
-        candidates.clear();
-        for (double z : zs) {
-          for (double y : ys) {
-            for (double x : xs) candidates.push_back({x, y, z});
-          }
-        }
-        const int n = static_cast<int>(candidates.size());
-        powers.assign(n, PowerEvaluation{});
-        errors.assign(n, nullptr);
-        const std::vector<Point3> incumbent = result.uavs;
-#pragma omp parallel num_threads(threads)
-        {
-          std::vector<Point3> trial = incumbent;
-#pragma omp for schedule(dynamic, 8)
-          for (int k = 0; k < n; ++k) {
-            try {
-              trial[u] = candidates[k];
-              powers[k] = env.EvaluatePower(trial);
-            } catch (...) {
-              errors[k] = std::current_exception();
-            }
-          }
-        }
-        for (const std::exception_ptr& e : errors) {
-          if (e) std::rethrow_exception(e);
-        }
-        result.evaluations += n;
-        for (int k = 0; k < n; ++k) {
-          const Score s = ScoreOf(powers[k], objective, backhaul_min);
-          if (Better(s, best)) {
-            best = s;
-            result.uavs[u] = candidates[k];
-            result.power = std::move(powers[k]);
-          }
-        }
-        // The next window spans twice this grid's spacing per axis,
-        // centred on the best point so far.
-        half_x = 2.0 * half_x / (options.grid_xy - 1);
-        if (options.grid_z > 1) half_z = 2.0 * half_z / (options.grid_z - 1);
-        centre = result.uavs[u];
-      }
-    }
+    for (int u = 0; u < n_uavs; ++u) SearchUav(search, u, &result, &best);
   }
 
   result.objective = best.objective;
