@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "uavrelay/error.hpp"
@@ -158,16 +160,9 @@ void FlipSigns(RowMatrixXd* vt) {
   }
 }
 
-}  // namespace
-
-void IncrementalPCA::RequireFitted(const char* what) const {
-  if (!fitted()) {
-    throw NotFittedError(std::string("IncrementalPCA.") + what +
-                         ": not fitted yet; call partial_fit or fit first");
-  }
-}
-
-void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
+// A batch's shape and values, against the fitted feature count
+// (n_features 0: not fitted yet, and then at least 2 samples).
+void RequireBatch(const Eigen::Ref<const RowMatrixXd>& x, int n_features) {
   const int n = static_cast<int>(x.rows());
   const int f = static_cast<int>(x.cols());
   if (n < 1 || f < 1) {
@@ -176,31 +171,35 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
         "feature, got " +
         std::to_string(n) + " x " + std::to_string(f));
   }
-  if (fitted() && f != n_features_) {
+  if (n_features > 0 && f != n_features) {
     throw std::invalid_argument("X: has " + std::to_string(f) +
                                 " features, but the PCA was fitted with " +
-                                std::to_string(n_features_));
+                                std::to_string(n_features));
   }
   RequireFiniteMatrix(x, "X");
-  const bool first = !fitted();
-  if (first && n < 2) {
+  if (n_features == 0 && n < 2) {
     throw std::invalid_argument("X: the first batch needs at least 2 samples, got " +
                                 std::to_string(n));
   }
+}
 
-  // Number of components the basis keeps (scikit-learn's n_components_).
+// Number of components the basis keeps (scikit-learn's n_components_) after
+// a batch of n samples of f features: the current basis's n_internal after
+// the first batch, else the selection's; a count or fraction must fit in the
+// features and the batch.
+int KeptComponents(const PcaOptions& options, bool first, int n_internal, int n, int f) {
   int keep;
   if (!first) {
-    keep = n_internal_;
-  } else if (options_.n_components) {
-    keep = *options_.n_components;
-  } else if (options_.fraction) {
-    keep = std::max(1, static_cast<int>(std::ceil(*options_.fraction * f - 1e-9)));
+    keep = n_internal;
+  } else if (options.n_components) {
+    keep = *options.n_components;
+  } else if (options.fraction) {
+    keep = std::max(1, static_cast<int>(std::ceil(*options.fraction * f - 1e-9)));
   } else {
     keep = std::min(n, f);
   }
-  if (options_.n_components || options_.fraction) {
-    const char* field = options_.n_components ? "n_components" : "fraction";
+  if (options.n_components || options.fraction) {
+    const char* field = options.n_components ? "n_components" : "fraction";
     if (keep > f) {
       throw std::invalid_argument(std::string(field) + ": " + std::to_string(keep) +
                                   " components exceed the " + std::to_string(f) + " features");
@@ -212,24 +211,44 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
                                   std::to_string(n));
     }
   }
+  return keep;
+}
 
-  // Per-feature mean and variance merged with the previous ones
-  // (scikit-learn's _incremental_mean_and_var), and the stacked matrix,
-  // built in place in a reused workspace: [diag(S) V ; X - mean_batch ;
-  // correction].
-  const double last_n = static_cast<double>(n_samples_seen_);
+// The state a batch is merged into: `seen` samples (0 before the first
+// batch) with this per-feature mean and variance, and the basis (n_internal
+// rows) scaled by its singular values.
+struct FittedMoments {
+  std::int64_t seen;
+  int n_internal;
+  const Eigen::VectorXd& mean;
+  const Eigen::VectorXd& var;
+  const Eigen::VectorXd& singular;
+  const RowMatrixXd& basis;
+};
+
+// Per-feature mean and variance merged with the previous ones
+// (scikit-learn's _incremental_mean_and_var), and the stacked matrix,
+// built in place in a reused workspace: [diag(S) V ; X - mean_batch ;
+// correction]. Returns the merged mean and variance (row vectors).
+std::pair<Eigen::RowVectorXd, Eigen::RowVectorXd> StackBatch(const Eigen::Ref<const RowMatrixXd>& x,
+                                                             const FittedMoments& fitted,
+                                                             RowMatrixXd* stacked) {
+  const int n = static_cast<int>(x.rows());
+  const int f = static_cast<int>(x.cols());
+  const bool first = fitted.seen == 0;
+  const double last_n = static_cast<double>(fitted.seen);
   const double total_n = last_n + n;
   // Row by row: x is row-major, so column reductions would stride.
   Eigen::RowVectorXd new_sum = Eigen::RowVectorXd::Zero(f);
   for (int i = 0; i < n; ++i) new_sum += x.row(i);
   const Eigen::RowVectorXd batch_mean = new_sum / n;
-  const int top = first ? 0 : n_internal_;
-  stacked_.resize(top + n + (first ? 0 : 1), f);
-  if (!first) stacked_.topRows(top) = singular_.asDiagonal() * basis_;
+  const int top = first ? 0 : fitted.n_internal;
+  stacked->resize(top + n + (first ? 0 : 1), f);
+  if (!first) stacked->topRows(top) = fitted.singular.asDiagonal() * fitted.basis;
   Eigen::ArrayXd correction = Eigen::ArrayXd::Zero(f);
   Eigen::ArrayXd squares = Eigen::ArrayXd::Zero(f);
   for (int i = 0; i < n; ++i) {
-    auto row = stacked_.row(top + i);
+    auto row = stacked->row(top + i);
     row = x.row(i) - batch_mean;
     correction += row.array().transpose();
     squares += row.array().square().transpose();
@@ -240,15 +259,36 @@ void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
     updated_mean = batch_mean;
     updated_unnorm = new_unnorm;
   } else {
-    const Eigen::RowVectorXd last_sum = mean_.transpose() * last_n;
+    const Eigen::RowVectorXd last_sum = fitted.mean.transpose() * last_n;
     updated_mean = (last_sum + new_sum) / total_n;
     const double last_over_new = last_n / n;
     updated_unnorm =
-        (var_.transpose() * last_n + new_unnorm).array() +
+        (fitted.var.transpose() * last_n + new_unnorm).array() +
         last_over_new / total_n * (last_sum / last_over_new - new_sum).array().square();
-    stacked_.bottomRows(1) = std::sqrt(last_n / total_n * n) * (mean_.transpose() - batch_mean);
+    stacked->bottomRows(1) =
+        std::sqrt(last_n / total_n * n) * (fitted.mean.transpose() - batch_mean);
   }
-  const Eigen::RowVectorXd updated_var = updated_unnorm / total_n;
+  return {updated_mean, updated_unnorm / total_n};
+}
+
+}  // namespace
+
+void IncrementalPCA::RequireFitted(const char* what) const {
+  if (!fitted()) {
+    throw NotFittedError(std::string("IncrementalPCA.") + what +
+                         ": not fitted yet; call partial_fit or fit first");
+  }
+}
+
+void IncrementalPCA::PartialFit(const Eigen::Ref<const RowMatrixXd>& x) {
+  const bool first = !fitted();
+  RequireBatch(x, first ? 0 : n_features_);
+  const int n = static_cast<int>(x.rows());
+  const int f = static_cast<int>(x.cols());
+  const int keep = KeptComponents(options_, first, n_internal_, n, f);
+  const auto [updated_mean, updated_var] = StackBatch(
+      x, FittedMoments{n_samples_seen_, n_internal_, mean_, var_, singular_, basis_}, &stacked_);
+  const double total_n = static_cast<double>(n_samples_seen_) + n;
 
   Eigen::VectorXd s;
   GramSvd(stacked_, keep, &gram_, &vt_, &s);
