@@ -1,6 +1,8 @@
 #include "pca/pca_state.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <stdexcept>
 #include <string>
 
 #include "uavrelay/error.hpp"
@@ -37,7 +39,10 @@ void PcaStateIo::Write(const IncrementalPCA& p, ByteWriter& out) {
   out.F64Array(p.all_ratio_.data(), p.all_ratio_.size());
 }
 
-IncrementalPCA PcaStateIo::Read(ByteReader& in) {
+namespace {
+
+// The options: the component selection (kind and value).
+PcaOptions ReadOptions(ByteReader& in) {
   PcaOptions o;
   const std::uint32_t kind = in.U32("selection");
   const double value = in.F64("selection value");
@@ -62,8 +67,12 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
   } catch (const std::invalid_argument& e) {
     in.Fail(std::string("bad options: ") + e.what());
   }
-  IncrementalPCA p(o);
-  p.frozen_ = in.U32("frozen") != 0;
+  return o;
+}
+
+}  // namespace
+
+void PcaStateIo::ReadSizes(ByteReader& in, IncrementalPCA* p) {
   const std::int64_t f = in.I64("n_features");
   const std::int64_t internal = in.I64("n_internal");
   const std::int64_t k = in.I64("n_components");
@@ -82,42 +91,58 @@ IncrementalPCA PcaStateIo::Read(ByteReader& in) {
             std::to_string(internal) + ") need " + std::to_string(array_bytes) + " bytes, " +
             std::to_string(in.remaining()) + " left");
   }
-  p.n_features_ = static_cast<int>(f);
-  p.n_internal_ = static_cast<int>(internal);
-  p.n_components_ = static_cast<int>(k);
-  p.n_samples_seen_ = seen;
-  p.noise_variance_ = in.F64("noise_variance");
-  p.mean_.resize(f);
-  in.F64Array(p.mean_.data(), f, "mean");
-  p.var_.resize(f);
-  in.F64Array(p.var_.data(), f, "var");
-  p.basis_.resize(internal, f);
-  in.F64Array(p.basis_.data(), internal * f, "components");
-  p.singular_.resize(internal);
-  in.F64Array(p.singular_.data(), internal, "singular_values");
+  p->n_features_ = static_cast<int>(f);
+  p->n_internal_ = static_cast<int>(internal);
+  p->n_components_ = static_cast<int>(k);
+  p->n_samples_seen_ = seen;
+}
+
+void PcaStateIo::ReadArrays(ByteReader& in, IncrementalPCA* p) {
+  const std::int64_t f = p->n_features_;
+  const std::int64_t internal = p->n_internal_;
+  p->noise_variance_ = in.F64("noise_variance");
+  p->mean_.resize(f);
+  in.F64Array(p->mean_.data(), f, "mean");
+  p->var_.resize(f);
+  in.F64Array(p->var_.data(), f, "var");
+  p->basis_.resize(internal, f);
+  in.F64Array(p->basis_.data(), internal * f, "components");
+  p->singular_.resize(internal);
+  in.F64Array(p->singular_.data(), internal, "singular_values");
   const std::int64_t all_n = in.I64("spectrum length");
   if (all_n < internal || all_n > kMaxFeatures ||
       static_cast<std::uint64_t>(all_n) * 16 > in.remaining()) {
     in.Fail("bad spectrum length " + std::to_string(all_n));
   }
-  p.all_variance_.resize(all_n);
-  in.F64Array(p.all_variance_.data(), all_n, "explained_variance");
-  p.all_ratio_.resize(all_n);
-  in.F64Array(p.all_ratio_.data(), all_n, "explained_variance_ratio");
-  in.ExpectEnd();
-  const bool finite = p.mean_.allFinite() && p.var_.allFinite() && p.basis_.allFinite() &&
-                      p.singular_.allFinite() && p.all_variance_.allFinite() &&
-                      p.all_ratio_.allFinite() && std::isfinite(p.noise_variance_);
+  p->all_variance_.resize(all_n);
+  in.F64Array(p->all_variance_.data(), all_n, "explained_variance");
+  p->all_ratio_.resize(all_n);
+  in.F64Array(p->all_ratio_.data(), all_n, "explained_variance_ratio");
+}
+
+void PcaStateIo::CheckValues(ByteReader& in, IncrementalPCA* p) {
+  const bool finite = p->mean_.allFinite() && p->var_.allFinite() && p->basis_.allFinite() &&
+                      p->singular_.allFinite() && p->all_variance_.allFinite() &&
+                      p->all_ratio_.allFinite() && std::isfinite(p->noise_variance_);
   if (!finite) in.Fail("non-finite values in the state");
-  if (seen > 0) {
-    p.components_f_ = p.basis_.topRows(k).cast<float>();
-    p.mean_f_ = p.mean_.cast<float>();
+  if (p->n_samples_seen_ > 0) {
+    p->components_f_ = p->basis_.topRows(p->n_components_).cast<float>();
+    p->mean_f_ = p->mean_.cast<float>();
     // Transforms use these float32 copies: a finite double beyond the float
     // range would make every compressed image non-finite.
-    if (!p.components_f_.allFinite() || !p.mean_f_.allFinite()) {
+    if (!p->components_f_.allFinite() || !p->mean_f_.allFinite()) {
       in.Fail("components or mean beyond the float32 range");
     }
   }
+}
+
+IncrementalPCA PcaStateIo::Read(ByteReader& in) {
+  IncrementalPCA p(ReadOptions(in));
+  p.frozen_ = in.U32("frozen") != 0;
+  ReadSizes(in, &p);
+  ReadArrays(in, &p);
+  in.ExpectEnd();
+  CheckValues(in, &p);
   return p;
 }
 
