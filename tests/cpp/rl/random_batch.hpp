@@ -1,5 +1,5 @@
 // Mini-batches of uniform random observations for the agent's tests
-// (td3_test.cpp) and the agent-state fuzz corpus (tests/fuzz/): one Batch
+// (td3_*_test.cpp) and the agent-state fuzz corpus (tests/fuzz/): one Batch
 // owns the arrays a BatchView points into. Every third sample is terminal;
 // weights are in [0.5, 1].
 #pragma once

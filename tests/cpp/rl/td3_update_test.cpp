@@ -1,35 +1,26 @@
-// Td3Agent: the TD3 update checked against a plain C++ re-implementation of
-// the networks (the layout documented in cpp/src/rl/networks.hpp) and
-// values worked out by hand; target smoothing, clipped double-Q, policy
-// delay, Polyak, Huber / MSE, importance weights, checkpoints, small maps,
-// NaN detection, exploration noise and a small learning problem. No
-// LibTorch here (tests/cpp/rl/networks_test.cpp compares with torch::nn).
-#include "uavrelay/rl/td3.hpp"
-
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
-
+// Td3Agent's update: checked against a plain C++ re-implementation of the
+// networks (the layout documented in cpp/src/rl/networks.hpp) and values
+// worked out by hand; target smoothing, clipped double-Q, policy delay,
+// Polyak, the pre-activation penalty, Huber / MSE, importance weights, and a
+// small learning problem. No LibTorch here (tests/cpp/rl/networks_test.cpp
+// compares with torch::nn).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "rl/caching_allocator.hpp"
 #include "rl/random_batch.hpp"
-#include "test_messages.hpp"
-#include "uavrelay/error.hpp"
-#include "uavrelay/io/checksum.hpp"
-#include "uavrelay/rl/runtime.hpp"
-#include "uavrelay/runtime.hpp"
+#include "rl/td3_test_agent.hpp"
+#include "uavrelay/rl/td3.hpp"
 
 namespace uavrelay::rl {
 namespace {
+
+using testing_td3::kShape;
+using testing_td3::Tiny;
 
 // ---- a reference forward pass, one sample at a time, in double -------------
 
@@ -95,23 +86,7 @@ std::vector<double> RefForward(const std::vector<float>& params, std::int64_t ba
   }
   return x;
 }
-
-// ---- fixtures ------------------------------------------------------------------
-
-using test::MessageOf;
-
-AgentOptions Tiny(const std::string& algorithm = "td3") {
-  AgentOptions o = DefaultsFor(algorithm);
-  o.conv_channels = {2, 3, 2};
-  o.dense = {5, 4};
-  o.batch_size = 8;
-  o.replay_capacity = 100;
-  o.seed = 3;
-  o.preactivation_penalty = 0.0;  // Fujimoto's actor loss, as the references compute
-  return o;
-}
-
-const ObservationShape kShape{6, 5, 2, 2};
+// ---- helpers ------------------------------------------------------------------
 
 std::int64_t Offset(const Td3Agent& agent, NetworkRole role, const std::string& name) {
   for (const auto& p : agent.ParameterLayout(role)) {
@@ -143,7 +118,6 @@ std::vector<double> RefTargetAction(const Td3Agent& agent, const Batch& b, int i
   return RefForward(agent.Parameters(NetworkRole::kActorTarget), 0, agent.options(), s, false,
                     b.map(i, s, true), b.vec(i, s, true), nullptr);
 }
-
 // ---- the TD3 target ----------------------------------------------------------
 
 TEST(Td3Test, TargetEqualsHandComputation) {
@@ -427,271 +401,6 @@ TEST(Td3Test, ImportanceWeightsScaleThePerSampleLoss) {
   d.Update(z2.view(true));
   EXPECT_EQ(c.Parameters(NetworkRole::kCritics), d.Parameters(NetworkRole::kCritics));
 }
-
-// ---- checkpoints -------------------------------------------------------------------
-
-TEST(Td3Test, SaveLoadGivesIdenticalActionsAndUpdates) {
-  AgentOptions o = Tiny("etd3");
-  Td3Agent a(o, kShape);
-  for (int i = 0; i < 3; ++i) a.Update(RandomBatch(8, kShape, 100 + i).view(true));
-  a.EndEpisode();
-  a.EndEpisode();
-  std::string bytes;
-  a.Save(&bytes);
-  AgentOptions other = o;
-  other.seed = 99;  // different initial networks and noise stream
-  Td3Agent b(other, kShape);
-  b.Load(bytes);
-  for (NetworkRole role : {NetworkRole::kActor, NetworkRole::kCritics, NetworkRole::kActorTarget,
-                           NetworkRole::kCriticTargets}) {
-    EXPECT_EQ(a.Parameters(role), b.Parameters(role));
-  }
-  EXPECT_EQ(b.updates(), 3);
-  EXPECT_EQ(b.actor_updates(), 1);
-  EXPECT_EQ(b.episodes(), 2);
-  EXPECT_DOUBLE_EQ(a.exploration_sigma(), b.exploration_sigma());
-  const Batch s = RandomBatch(1, kShape, 7);
-  std::mt19937_64 ra(5), rb(5);
-  EXPECT_EQ(a.Act(s.maps.data(), s.vectors.data(), false, ra),
-            b.Act(s.maps.data(), s.vectors.data(), false, rb));
-  EXPECT_EQ(a.Act(s.maps.data(), s.vectors.data(), true, ra),
-            b.Act(s.maps.data(), s.vectors.data(), true, rb));
-  // The next update (target noise, Adam moments and step, delay phase) too.
-  const Batch next = RandomBatch(8, kShape, 200);
-  const UpdateStats ua = a.Update(next.view(true));
-  const UpdateStats ub = b.Update(next.view(true));
-  EXPECT_EQ(ua.critic_loss, ub.critic_loss);
-  EXPECT_EQ(ua.targets, ub.targets);
-  EXPECT_EQ(ua.actor_updated, ub.actor_updated);
-  EXPECT_EQ(ua.actor_loss, ub.actor_loss);
-  std::string after_a, after_b;
-  a.Save(&after_a);
-  b.Save(&after_b);
-  EXPECT_EQ(after_a, after_b);
-}
-
-TEST(Td3Test, LoadRejectsCorruptTruncatedAndForeignStates) {
-  Td3Agent a(Tiny(), kShape);
-  std::string bytes;
-  a.Save(&bytes);
-  const auto before = a.Parameters(NetworkRole::kActor);
-  std::string flipped = bytes;
-  flipped[bytes.size() / 2] ^= 0x40;
-  EXPECT_THROW(a.Load(flipped), Error);
-  EXPECT_THROW(a.Load(bytes.substr(0, bytes.size() - 9)), Error);
-  EXPECT_THROW(a.Load(""), Error);
-  EXPECT_THROW(a.Load(std::string(4096, 'x')), Error);
-  Td3Agent wider(Tiny(), ObservationShape{6, 6, 2, 2});
-  try {
-    wider.Load(bytes);
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("does not match"), std::string::npos) << e.what();
-  }
-  EXPECT_EQ(a.Parameters(NetworkRole::kActor), before);
-  EXPECT_NO_THROW(a.Load(bytes));
-}
-
-// A state whose checksum is right but whose numbers no agent can hold: a
-// NaN weight would make every action NaN, a negative Adam second moment a
-// NaN update. Load names the tensor and index and leaves the agent as it was.
-TEST(Td3Test, LoadRejectsNonFiniteParametersAndNegativeSecondMoments) {
-  Td3Agent a(Tiny(), kShape);
-  std::string bytes;
-  a.Save(&bytes);
-  std::string body = bytes.substr(0, bytes.size() - 8);
-  const std::vector<float> actor = a.Parameters(NetworkRole::kActor);
-  const std::size_t tensor_bytes = 8 + sizeof(float) * actor.size();  // count + values
-  const std::size_t at = body.find(std::string(reinterpret_cast<const char*>(actor.data()), 16));
-  ASSERT_NE(at, std::string::npos);
-  const std::size_t adam_v = at + 3 * tensor_bytes;  // actor, target, adam m, adam v
-  const auto edited = [&](std::size_t offset, float value) {
-    std::string b = body;
-    std::memcpy(&b[offset], &value, sizeof value);
-    return WithChecksum(b);
-  };
-  const std::string messages[] = {
-      MessageOf<Error>([&] { a.Load(edited(at + 4, std::nanf(""))); }),
-      MessageOf<Error>([&] { a.Load(edited(at, INFINITY)); }),
-      MessageOf<Error>([&] { a.Load(edited(adam_v + 4 * 2, -1e-3f)); }),
-  };
-  EXPECT_NE(messages[0].find("actor[1] is nan, not a finite value"), std::string::npos)
-      << messages[0];
-  EXPECT_NE(messages[1].find("actor[0] is inf"), std::string::npos) << messages[1];
-  EXPECT_NE(messages[2].find("actor_adam_v[2] is -0.00100000005, not a finite value >= 0"),
-            std::string::npos)
-      << messages[2];
-  EXPECT_EQ(a.Parameters(NetworkRole::kActor), actor);
-  // A negative first moment is a legal state.
-  EXPECT_NO_THROW(a.Load(edited(at + 2 * tensor_bytes + 8, -1e-3f)));
-}
-
-// Found by fuzz_agent_state (corpus crash-actor-weight-overflows.bin): finite
-// weights of 1e29 pass Load, but the forward pass overflows float32 and
-// tanh(NaN) made a NaN action. Act now says so instead.
-TEST(Td3Test, ActWithWeightsThatOverflowIsAnErrorNotANan) {
-  Td3Agent a(Tiny(), kShape);
-  std::vector<float> actor = a.Parameters(NetworkRole::kActor);
-  for (float& w : actor) w = w < 0 ? -1e29f : 1e29f;
-  a.SetParameters(NetworkRole::kActor, actor);
-  const Batch s = RandomBatch(1, kShape, 7);
-  std::mt19937_64 rng(1);
-  const std::string message =
-      MessageOf<Error>([&] { a.Act(s.maps.data(), s.vectors.data(), false, rng); });
-  EXPECT_NE(message.find("overflow float32"), std::string::npos) << message;
-}
-
-// ---- shapes, bad input, exploration -------------------------------------------------
-
-TEST(Td3Test, SmallMapsWorkWithTable1Networks) {
-  for (const ObservationShape shape : {ObservationShape{16, 4, 51, 3}, ObservationShape{3, 2, 4, 3},
-                                       ObservationShape{1, 1, 0, 2}}) {
-    AgentOptions o = DefaultsFor("td3_pca");  // Table 1 widths
-    o.batch_size = 16;
-    Td3Agent agent(o, shape);
-    Batch b = RandomBatch(16, shape, 4);
-    for (int i = 0; i < 2; ++i) {
-      const UpdateStats s = agent.Update(b.view());
-      EXPECT_TRUE(std::isfinite(s.critic_loss));
-    }
-    std::mt19937_64 rng(1);
-    const auto a = agent.Act(b.maps.data(), b.vectors.data(), true, rng);
-    ASSERT_EQ(a.size(), std::size_t(shape.action_size));
-    for (float x : a) EXPECT_TRUE(x >= -1.0f && x <= 1.0f);
-  }
-}
-
-// TuneAllocator (rl/runtime.hpp) fixes glibc malloc's thresholds and installs
-// the caching allocator, once, unless UAVRELAY_MALLOC=default or mallopt
-// refuses (a sanitizer's allocator).
-TEST(Td3Test, TuneAllocatorTunesOnce) {
-#ifdef __GLIBC__
-  const char* setting = std::getenv("UAVRELAY_MALLOC");
-  const bool wanted = setting == nullptr || std::string(setting) != "default";
-  const bool mallopt_works = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;  // the value it sets
-  EXPECT_EQ(TuneAllocator(), wanted && mallopt_works);
-#else
-  EXPECT_FALSE(TuneAllocator());
-#endif
-  EXPECT_EQ(TuneAllocator(), TuneAllocator());  // once: the same answer
-  EXPECT_EQ(AllocatorTuned(), TuneAllocator());
-}
-
-// SetComputeThreads (rl/runtime.hpp) sets LibTorch's and OpenBLAS's pools;
-// 0 is the measured default.
-TEST(Td3Test, ComputeThreadsSetBothPools) {
-  SetComputeThreads(2);
-  EXPECT_EQ(ComputeThreads(), 2);
-  EXPECT_EQ(BlasThreads(), 2);
-  SetComputeThreads(0);
-  EXPECT_EQ(ComputeThreads(), kDefaultComputeThreads);
-  EXPECT_EQ(BlasThreads(), kDefaultComputeThreads);
-  EXPECT_EQ(MessageOf<std::invalid_argument>([] { SetComputeThreads(-1); }),
-            "threads: must be >= 0, got -1");
-}
-
-// Building and updating an agent leaves the process's allocators as they are
-// (the Trainer or the caller tunes them). In a fresh process: the death test
-// runs this test alone in a new copy of the binary, so no earlier test has
-// tuned.
-TEST(Td3Test, AnAgentLeavesTheAllocatorAlone) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-  EXPECT_EXIT(
-      {
-        const bool before = AllocatorTuned() || internal::CachingCpuAllocatorInstalled();
-        Td3Agent agent(Tiny(), kShape);
-        Batch b = RandomBatch(8, kShape, 1);
-        agent.Update(b.view());
-        const bool after = AllocatorTuned() || internal::CachingCpuAllocatorInstalled();
-        std::exit(!before && !after ? 0 : 1);
-      },
-      testing::ExitedWithCode(0), "");
-}
-
-TEST(Td3Test, Table1ParameterCount) {
-  Td3Agent agent(DefaultsFor("etd3"), ObservationShape{16, 16, 51, 3});
-  const std::int64_t conv = (16 * 32 + 32) + (128 * 64 + 64) + (64 * 64 + 64);
-  const std::int64_t tail = (512 * 256 + 256) + (256 * 256 + 256);
-  const std::int64_t actor = conv + (2355 * 512 + 512) + tail + (256 * 3 + 3);
-  const std::int64_t critic = conv + (2358 * 512 + 512) + tail + (256 + 1);
-  EXPECT_EQ(agent.parameter_count(), actor + 2 * critic);
-  EXPECT_NE(agent.Describe().find("conv 1->32 k4 s2"), std::string::npos) << agent.Describe();
-}
-
-TEST(Td3Test, NanInTheBatchIsAClearErrorAndChangesNothing) {
-  Td3Agent agent(Tiny(), kShape);
-  Batch b = RandomBatch(8, kShape, 2);
-  agent.Update(b.view());
-  const auto critics = agent.Parameters(NetworkRole::kCritics);
-  b.rewards[2] = std::nanf("");
-  try {
-    agent.Update(b.view());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_STREQ(e.what(),
-                 "critic loss is nan at update 2: non-finite batch input rewards[2] = nan");
-  }
-  EXPECT_EQ(agent.Parameters(NetworkRole::kCritics), critics);
-  EXPECT_EQ(agent.updates(), 1);
-  b = RandomBatch(8, kShape, 2);
-  b.next_maps[40] = INFINITY;
-  try {
-    agent.Update(b.view());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("next_maps[40] = inf"), std::string::npos) << e.what();
-  }
-}
-
-TEST(Td3Test, MalformedBatchesAndOptionsAreInvalidArguments) {
-  Td3Agent agent(Tiny(), kShape);
-  Batch b = RandomBatch(8, kShape, 2);
-  BatchView v = b.view();
-  v.rewards = nullptr;
-  EXPECT_THROW(agent.Update(v), std::invalid_argument);
-  v = b.view();
-  v.size = 0;
-  EXPECT_THROW(agent.Update(v), std::invalid_argument);
-  AgentOptions bad = Tiny();
-  bad.tau = 0.0;
-  EXPECT_THROW(Td3Agent(bad, kShape), std::invalid_argument);
-  EXPECT_THROW(Td3Agent(Tiny(), ObservationShape{6, 5, 2, 0}), std::invalid_argument);
-}
-
-TEST(Td3Test, ExplorationNoiseAndItsDecay) {
-  Td3Agent td3(Tiny("td3"), kShape);
-  Td3Agent etd3(Tiny("etd3"), kShape);
-  EXPECT_DOUBLE_EQ(td3.exploration_sigma(), 0.1);
-  EXPECT_DOUBLE_EQ(etd3.exploration_sigma(), 0.1);
-  td3.EndEpisode();
-  etd3.EndEpisode();
-  EXPECT_DOUBLE_EQ(td3.exploration_sigma(), 0.1);
-  EXPECT_DOUBLE_EQ(etd3.exploration_sigma(), 0.1 * 0.99);
-  for (int i = 0; i < 1000; ++i) etd3.EndEpisode();
-  EXPECT_DOUBLE_EQ(etd3.exploration_sigma(), 0.01);  // the floor
-  const Batch s = RandomBatch(1, kShape, 3);
-  std::mt19937_64 rng(1);
-  const auto greedy = td3.Act(s.maps.data(), s.vectors.data(), false, rng);
-  EXPECT_EQ(greedy, td3.ActorOutput(s.maps.data(), s.vectors.data(), 1, false));
-  double spread = 0.0;
-  for (int i = 0; i < 2000; ++i) {
-    const auto a = td3.Act(s.maps.data(), s.vectors.data(), true, rng);
-    spread += (a[0] - greedy[0]) * (a[0] - greedy[0]) / 2000;
-  }
-  EXPECT_NEAR(std::sqrt(spread), 0.1, 0.01);
-  const auto r = td3.RandomAction(rng);
-  for (float x : r) EXPECT_TRUE(x >= -1.0f && x <= 1.0f);
-}
-
-TEST(Td3Test, SameSeedSameNumbers) {
-  Td3Agent a(Tiny("etd3"), kShape), b(Tiny("etd3"), kShape);
-  for (int i = 0; i < 4; ++i) {
-    const Batch batch = RandomBatch(8, kShape, i);
-    EXPECT_EQ(a.Update(batch.view(true)).critic_loss, b.Update(batch.view(true)).critic_loss);
-  }
-  EXPECT_EQ(a.Parameters(NetworkRole::kActor), b.Parameters(NetworkRole::kActor));
-}
-
 // ---- it learns ------------------------------------------------------------------------
 
 TEST(Td3Test, LearnsAOneStepProblem) {
