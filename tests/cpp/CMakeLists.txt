@@ -26,6 +26,7 @@ set(UAVRELAY_CORE_TESTS
   pca/pca_analysis_test
   pca/pca_bad_input_test
   config/config_test
+  config/config_messages_test
   config/yaml_field_test
   config/agent_options_test
   config/train_options_test
