@@ -40,6 +40,58 @@ inline double HorizontalMax512(__m512d x, double best) {
   return lanes > best ? lanes : best;
 }
 
+// The four corners of eight points' bilinear patches at `index` (row-major
+// cell of the top-left corner): *p0 = (e00 x 8 | e01 x 8), *p1 = (e10 x 8 |
+// e11 x 8). From the corner quads, one 16-byte load per point and a
+// transpose; else two gathers of (e[idx], e[idx + 1]) pairs, deinterleaved.
+__attribute__((always_inline)) inline void Corners512(const Avx512Terrain& terrain, __m256i index,
+                                                      __m512i deinterleave, __m512* p0,
+                                                      __m512* p1) {
+  if (terrain.quads != nullptr) {
+    alignas(32) int at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), index);
+    const float* q = terrain.quads;
+    __m512 lo = _mm512_castps128_ps512(_mm_loadu_ps(q + 4 * at[0]));
+    lo = _mm512_insertf32x4(lo, _mm_loadu_ps(q + 4 * at[1]), 1);
+    lo = _mm512_insertf32x4(lo, _mm_loadu_ps(q + 4 * at[2]), 2);
+    lo = _mm512_insertf32x4(lo, _mm_loadu_ps(q + 4 * at[3]), 3);
+    __m512 hi = _mm512_castps128_ps512(_mm_loadu_ps(q + 4 * at[4]));
+    hi = _mm512_insertf32x4(hi, _mm_loadu_ps(q + 4 * at[5]), 1);
+    hi = _mm512_insertf32x4(hi, _mm_loadu_ps(q + 4 * at[6]), 2);
+    hi = _mm512_insertf32x4(hi, _mm_loadu_ps(q + 4 * at[7]), 3);
+    const __m512i top_pair =
+        _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
+    const __m512i bottom_pair =
+        _mm512_setr_epi32(2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31);
+    *p0 = _mm512_permutex2var_ps(lo, top_pair, hi);
+    *p1 = _mm512_permutex2var_ps(lo, bottom_pair, hi);
+  } else {
+    *p0 = _mm512_permutexvar_ps(
+        deinterleave, _mm512_castsi512_ps(_mm512_i32gather_epi64(index, terrain.row0, 4)));
+    *p1 = _mm512_permutexvar_ps(
+        deinterleave, _mm512_castsi512_ps(_mm512_i32gather_epi64(index, terrain.row1, 4)));
+  }
+}
+
+// Terrain::GroundAt's bilinear step, eight lanes: e0 + fu (e1 - e0) along
+// both rows (the differences in float), then along fv, from the corners at
+// `index`.
+__attribute__((always_inline)) inline __m512d Ground512(const Avx512Terrain& terrain, __m256i index,
+                                                        __m512d fu, __m512d fv,
+                                                        __m512i deinterleave) {
+  __m512 p0, p1;
+  Corners512(terrain, index, deinterleave, &p0, &p1);
+  const __m256 a0 = _mm512_castps512_ps256(p0);
+  const __m256 b0 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p0), 1));
+  const __m256 a1 = _mm512_castps512_ps256(p1);
+  const __m256 b1 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p1), 1));
+  const __m512d top =
+      _mm512_add_pd(_mm512_cvtps_pd(a0), _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b0, a0))));
+  const __m512d bottom =
+      _mm512_add_pd(_mm512_cvtps_pd(a1), _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b1, a1))));
+  return _mm512_add_pd(top, _mm512_mul_pd(fv, _mm512_sub_pd(bottom, top)));
+}
+
 inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk& w) {
   const double m_over_d = w.m_over_d, slope = w.slope;
   const __m512d v_d = _mm512_set1_pd(w.d);
@@ -81,41 +133,7 @@ inline ProfileMaxima WalkAvx512(const Avx512Terrain& terrain, const ProfileWalk&
     const __m512d fu = _mm512_sub_pd(u, _mm512_cvtepi32_pd(j));
     const __m512d fv = _mm512_sub_pd(v, _mm512_cvtepi32_pd(i));
     const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(i, terrain.cells), j);
-    __m512 p0, p1;  // (e00 x 8 | e01 x 8), (e10 x 8 | e11 x 8)
-    if (terrain.quads != nullptr) {
-      // One 16-byte load of the four corners per point, then a transpose.
-      alignas(32) int at[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(at), index);
-      const float* q = terrain.quads;
-      __m512 lo = _mm512_castps128_ps512(_mm_loadu_ps(q + 4 * at[0]));
-      lo = _mm512_insertf32x4(lo, _mm_loadu_ps(q + 4 * at[1]), 1);
-      lo = _mm512_insertf32x4(lo, _mm_loadu_ps(q + 4 * at[2]), 2);
-      lo = _mm512_insertf32x4(lo, _mm_loadu_ps(q + 4 * at[3]), 3);
-      __m512 hi = _mm512_castps128_ps512(_mm_loadu_ps(q + 4 * at[4]));
-      hi = _mm512_insertf32x4(hi, _mm_loadu_ps(q + 4 * at[5]), 1);
-      hi = _mm512_insertf32x4(hi, _mm_loadu_ps(q + 4 * at[6]), 2);
-      hi = _mm512_insertf32x4(hi, _mm_loadu_ps(q + 4 * at[7]), 3);
-      const __m512i top_pair =
-          _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
-      const __m512i bottom_pair =
-          _mm512_setr_epi32(2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31);
-      p0 = _mm512_permutex2var_ps(lo, top_pair, hi);
-      p1 = _mm512_permutex2var_ps(lo, bottom_pair, hi);
-    } else {
-      p0 = _mm512_permutexvar_ps(
-          deinterleave, _mm512_castsi512_ps(_mm512_i32gather_epi64(index, terrain.row0, 4)));
-      p1 = _mm512_permutexvar_ps(
-          deinterleave, _mm512_castsi512_ps(_mm512_i32gather_epi64(index, terrain.row1, 4)));
-    }
-    const __m256 a0 = _mm512_castps512_ps256(p0);
-    const __m256 b0 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p0), 1));
-    const __m256 a1 = _mm512_castps512_ps256(p1);
-    const __m256 b1 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(p1), 1));
-    const __m512d top = _mm512_add_pd(_mm512_cvtps_pd(a0),
-                                      _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b0, a0))));
-    const __m512d bottom = _mm512_add_pd(_mm512_cvtps_pd(a1),
-                                         _mm512_mul_pd(fu, _mm512_cvtps_pd(_mm256_sub_ps(b1, a1))));
-    const __m512d ground = _mm512_add_pd(top, _mm512_mul_pd(fv, _mm512_sub_pd(bottom, top)));
+    const __m512d ground = Ground512(terrain, index, fu, fv, deinterleave);
     const __m512d h =
         _mm512_add_pd(ground, _mm512_mul_pd(_mm512_mul_pd(dk, _mm512_sub_pd(v_d, dk)), v_inv_2ka));
     const __m512d q1 = _mm512_mul_pd(v_m_over_d, inv_k);
