@@ -138,89 +138,105 @@ def _import_row(data):
                 f"`import numpy` alone {numpy:.3f} s; with the agents (LibTorch) {agents:.3f} s")
 
 
-def evaluate(parts: dict) -> list[dict]:
-    rows = []
-    rows += _coverage_rows(parts)
-    env = parts.get("env")
+def _env_row(env) -> dict:
     what = "environment step, 64 x 64, compressed-stack observation, Bullington"
     if env and env.get("target_rate") is not None:
         rate = env["target_rate"]
         median = env.get("target_rate_median", rate)
-        rows.append(_row(what, "absolute, one thread", ">= 2,000 steps/s", rate,
-                         "steps/s (best of 5)", rate >= 2000.0,
-                         f"median of the 5: {median:,.0f} steps/s; "
-                         f"{env.get('target_rate_scalar', float('nan')):,.0f} steps/s with "
-                         "UAVRELAY_SIMD=off"))
-    else:
-        rows.append(_row(what, "absolute, one thread", ">= 2,000 steps/s"))
-    rows.append(_python_step_row(parts.get("api")))
-    rows.append(_api_row(parts.get("api")))
-    rows.append(_import_row(parts.get("import")))
-    etd3 = parts.get("etd3")
+        return _row(what, "absolute, one thread", ">= 2,000 steps/s", rate,
+                    "steps/s (best of 5)", rate >= 2000.0,
+                    f"median of the 5: {median:,.0f} steps/s; "
+                    f"{env.get('target_rate_scalar', float('nan')):,.0f} steps/s with "
+                    "UAVRELAY_SIMD=off")
+    return _row(what, "absolute, one thread", ">= 2,000 steps/s")
+
+
+def _etd3_tuned_row(what: str, one: dict, table: dict) -> dict:
+    """E-TD3 against PyTorch with foreach Adam and raised malloc thresholds."""
+    tuned_what = what + ", against tuned PyTorch"
+    tuned_against = ("the same PyTorch update with Adam(foreach=True) and glibc's malloc "
+                     "thresholds raised (`tuned+malloc`)")
+    malloc = [v for v in one["variants"] if "+malloc" in v]
+    if not malloc:
+        return _row(tuned_what, tuned_against, ">= 1.5x")
+    rm = min(r["libtorch"] / r[malloc[0]] for r in table.values())
+    bounds = common.etd3_bounds(one)
+    note = ""
+    if bounds:
+        allowed = max(b["allowed"].get(malloc[0], 0.0) for b in bounds.values())
+        note = (f"bounded: an update at the GEMM + memory bound would be at most "
+                f"{allowed:.2f}x `{malloc[0]}` at either size (docs/performance.md, "
+                "\"What bounds the update\")")
+    return _row(tuned_what, tuned_against, ">= 1.5x", rm,
+                "x (worse map size, 1 thread)", rm >= 1.5, note)
+
+
+def _etd3_rows(etd3) -> list[dict]:
+    """The E-TD3 update against PyTorch (default and tuned) and its FLOP/s."""
     what = "E-TD3 update, batch 100, Table 1 network, 16 x 16 and 32 x 32"
     against = "the same update in PyTorch from Python (bench/references/etd3_update_torch.py)"
     one = None
     if etd3:
         one = next((r for r in etd3 if r["threads"] == 1 and not r.get("policy")), None)
-    if one:
-        table = {k: v for k, v in one["table"].items() if k.startswith("stack")}
-        default = [v for v in one["variants"] if "+malloc" not in v]
-        ratio = min(r["libtorch"] / max(r[v] for v in default) for r in table.values())
-        malloc = [v for v in one["variants"] if "+malloc" in v]
-        rows.append(_row(what, against + ", as run by default", ">= 1.5x", ratio,
-                         "x (worse map size, 1 thread)", ratio >= 1.5))
-        tuned_what = what + ", against tuned PyTorch"
-        tuned_against = ("the same PyTorch update with Adam(foreach=True) and glibc's malloc "
-                         "thresholds raised (`tuned+malloc`)")
-        if malloc:
-            rm = min(r["libtorch"] / r[malloc[0]] for r in table.values())
-            bounds = common.etd3_bounds(one)
-            note = ""
-            if bounds:
-                allowed = max(b["allowed"].get(malloc[0], 0.0) for b in bounds.values())
-                note = (f"bounded: an update at the GEMM + memory bound would be at most "
-                        f"{allowed:.2f}x `{malloc[0]}` at either size (docs/performance.md, "
-                        "\"What bounds the update\")")
-            rows.append(_row(tuned_what, tuned_against, ">= 1.5x", rm,
-                             "x (worse map size, 1 thread)", rm >= 1.5, note))
-        else:
-            rows.append(_row(tuned_what, tuned_against, ">= 1.5x"))
-        peak = max(one["sgemm_gflops"].values())
-        frac = min(r["libtorch_gflops"] / peak for r in table.values())
-        rows.append(_row("update FLOP/s", "measured sgemm peak on this machine (1 thread)",
-                         "report; aim >= 50%", 100.0 * frac, "% (worse map size)",
-                         frac >= 0.5))
-    else:
-        rows.append(_row(what, against, ">= 1.5x"))
-        rows.append(_row("update FLOP/s", "measured sgemm peak", "report; aim >= 50%"))
-    rows += _paper_rows(parts.get("paper"))
-    train = parts.get("train")
+    if not one:
+        return [_row(what, against, ">= 1.5x"),
+                _row("update FLOP/s", "measured sgemm peak", "report; aim >= 50%")]
+    table = {k: v for k, v in one["table"].items() if k.startswith("stack")}
+    default = [v for v in one["variants"] if "+malloc" not in v]
+    ratio = min(r["libtorch"] / max(r[v] for v in default) for r in table.values())
+    rows = [_row(what, against + ", as run by default", ">= 1.5x", ratio,
+                 "x (worse map size, 1 thread)", ratio >= 1.5),
+            _etd3_tuned_row(what, one, table)]
+    peak = max(one["sgemm_gflops"].values())
+    frac = min(r["libtorch_gflops"] / peak for r in table.values())
+    rows.append(_row("update FLOP/s", "measured sgemm peak on this machine (1 thread)",
+                     "report; aim >= 50%", 100.0 * frac, "% (worse map size)",
+                     frac >= 0.5))
+    return rows
+
+
+def _train_row(train) -> dict:
     what = "whole training loop (env step + replay + update), quick preset"
     against = "a Python loop driving uavrelay.UavRelayEnv with the PyTorch agent"
     if train and train.get("ratio"):
         r = train["ratio"]
-        rows.append(_row(what, against, ">= 1.5x steps/s", r["python"], "x", r["python"] >= 1.5,
-                         f"{r['python_malloc']:.2f}x against the same Python loop with "
-                         "glibc's malloc thresholds raised"))
-    else:
-        rows.append(_row(what, against, ">= 1.5x steps/s"))
-    pca = parts.get("pca")
+        return _row(what, against, ">= 1.5x steps/s", r["python"], "x", r["python"] >= 1.5,
+                    f"{r['python_malloc']:.2f}x against the same Python loop with "
+                    "glibc's malloc thresholds raised")
+    return _row(what, against, ">= 1.5x steps/s")
+
+
+def _pca_row(pca) -> dict:
     what = "IncrementalPCA partial_fit, 100 maps of 64 x 64"
     if pca:
         ratio = pca["modes"]["maps"]["ratio_best"]
-        rows.append(_row(what, "scikit-learn", ">= 3x", ratio, "x", ratio >= 3.0,
-                         f"rows mode (6400 x 64): {pca['modes']['rows']['ratio_best']:.1f}x"))
-    else:
-        rows.append(_row(what, "scikit-learn", ">= 3x"))
-    scaling = parts.get("scaling")
+        return _row(what, "scikit-learn", ">= 3x", ratio, "x", ratio >= 3.0,
+                    f"rows mode (6400 x 64): {pca['modes']['rows']['ratio_best']:.1f}x")
+    return _row(what, "scikit-learn", ">= 3x")
+
+
+def _replay_row(scaling) -> dict:
     what = "replay memory per transition, E-TD3"
     against = "naive (s, a, r, s', done) with full stacks"
     replay = (scaling or {}).get("replay_ratio")
     if replay is not None:
-        rows.append(_row(what, against, "<= 30%", 100.0 * replay, "%", replay <= 0.30,
-                         (scaling or {}).get("replay_note", "")))
-    else:
-        rows.append(_row(what, against, "<= 30%"))
+        return _row(what, against, "<= 30%", 100.0 * replay, "%", replay <= 0.30,
+                    (scaling or {}).get("replay_note", ""))
+    return _row(what, against, "<= 30%")
+
+
+def evaluate(parts: dict) -> list[dict]:
+    rows = []
+    rows += _coverage_rows(parts)
+    rows.append(_env_row(parts.get("env")))
+    rows.append(_python_step_row(parts.get("api")))
+    rows.append(_api_row(parts.get("api")))
+    rows.append(_import_row(parts.get("import")))
+    rows += _etd3_rows(parts.get("etd3"))
+    rows += _paper_rows(parts.get("paper"))
+    rows.append(_train_row(parts.get("train")))
+    rows.append(_pca_row(parts.get("pca")))
+    rows.append(_replay_row(parts.get("scaling")))
     return rows
 
 
