@@ -501,7 +501,7 @@ def tune_summary(out, settings=None):
     return text, sets
 
 
-def main():
+def _parser():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run")
@@ -514,8 +514,7 @@ def main():
                    help="extra overrides for every cell")
     r.add_argument("--workers", type=int, default=2)
     r.add_argument("--out", default="results/study")
-    t = sub.add_parser("table")
-    t.add_argument("folders", nargs="+")
+    sub.add_parser("table").add_argument("folders", nargs="+")
     cv = sub.add_parser("convergence", help="episodes to 90%% of the oracle flight, and ratios")
     cv.add_argument("folder")
     cv.add_argument("--against", metavar="OTHER",
@@ -545,7 +544,11 @@ def main():
     tu.add_argument("--out", default="results/tune")
     sub.add_parser("tune-table", help="tune's table and chosen rates, from its folder or "
                    "archive").add_argument("out")
-    args = p.parse_args()
+    return p
+
+
+def main():
+    args = _parser().parse_args()
     if args.cmd == "tune":
         settings = args.settings.split(",")
         unknown = [k for k in settings if k not in TUNE_GRID]
@@ -565,23 +568,20 @@ def main():
             print(basis_drift(args.config, seed, maps=args.maps))
         return
     if args.cmd == "warmup":
-        print(warmup_reach(args.config, experiment_layout.parse_seeds(args.seeds),
-                           [int(k) for k in args.holds.split(",")]))
-        return
+        return print(warmup_reach(args.config, experiment_layout.parse_seeds(args.seeds),
+                                  [int(k) for k in args.holds.split(",")]))
     if args.cmd == "convergence":
         print(convergence(args.folder))
         if args.against:
             print("\n" + convergence_against(args.folder, args.against))
         return
     if args.cmd == "archive":
-        print(f"archive: {archive(args.src, args.dest)} finished runs of {args.src} in {args.dest}")
-        return
+        return print(f"archive: {archive(args.src, args.dest)} finished runs of {args.src} "
+                     f"in {args.dest}")
     if args.cmd == "table":
-        print(table(args.folders))
-        return
+        return print(table(args.folders))
     if args.cmd == "seeds":
-        print(scan_seeds(args.config, experiment_layout.parse_seeds(args.seeds)))
-        return
+        return print(scan_seeds(args.config, experiment_layout.parse_seeds(args.seeds)))
     for cell in args.cells.split(","):
         if cell not in CELLS:
             sys.exit(f"--cells: unknown cell {cell!r} (known: {', '.join(CELLS)})")
