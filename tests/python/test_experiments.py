@@ -310,9 +310,8 @@ def test_variant_names():
     assert layout.VARIANTS["etd3-no_decay"][1] == {"agent.etd3.noise_decay": 1.0}
 
 
-def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
-    # An existing experiment (no cluster needed: a planned seed without runs yet).
-    out = tmp_path / "exp"
+def _planned_experiment(out, repo_root):
+    """An experiment folder with seed 0 planned and no runs yet (no cluster needed)."""
     os.makedirs(out)
     yaml = uavrelay.load_config(quick_yaml(repo_root), overrides=TINY).to_yaml()
     layout.write_json_atomic(out / "experiment.json",
@@ -320,16 +319,11 @@ def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
                                                    uavrelay.__version__))
     os.makedirs(out / "runs" / "td3" / "seed-0")
     (out / "runs" / "td3" / "seed-0" / "episodes.csv").write_text("episode\n1\n")
-    before = snapshot(out)
-    not_empty = tmp_path / "other"
-    os.makedirs(not_empty)
-    (not_empty / "notes.txt").write_text("keep me")
-    a_file = tmp_path / "file"
-    a_file.write_text("x")
-    monkeypatch.setattr(experiments.runner, "SCHEDULER_TIMEOUT_S", 1)
-    unreachable = f"tcp://127.0.0.1:{free_port()}"
 
-    cases = [
+
+def _bad_sweep_cases(unreachable, not_empty, a_file):
+    """(sweep keyword arguments, exception, part of its message) for bad input."""
+    return [
         (dict(seeds="0-x"), ValueError, "seeds: cannot read '0-x'; expected '0-99'"),
         (dict(seeds="0-2,a"), ValueError, "cannot read 'a' in '0-2,a'"),
         (dict(seeds="5-2"), ValueError, "range '5-2' ends before it starts"),
@@ -357,7 +351,38 @@ def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
         (dict(out=None), ValueError, "out: the experiment folder is required"),
         (dict(progress="fancy"), ValueError, "progress: must be"),
     ]
-    for kwargs, error, message in cases:
+
+
+def _check_cli_bad_input(repo_root, tmp_path, unreachable, capsys):
+    """The CLI: one line on stderr, exit 2 for bad input, 1 for an unreachable scheduler."""
+    base = ["experiment", "--config", quick_yaml(repo_root), *set_args(TINY), "--out",
+            str(tmp_path / "new")]
+    for extra, code, message in [
+            (["--seeds", "0-4,x"], 2, "seeds: cannot read 'x' in '0-4,x'"),
+            (["--algos", "td3,etd4"], 2, "did you mean etd3?"),
+            (["--workers", "2", "--scheduler", unreachable], 2, "not allowed with"),
+            (["--scheduler", unreachable], 1, f"cannot reach the Dask scheduler at "
+                                              f"{unreachable}")]:
+        assert cli.main(base + extra) == code, extra
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and message in lines[0], (extra, lines)
+    assert not (tmp_path / "new").exists()
+
+
+def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
+    # An existing experiment (no cluster needed: a planned seed without runs yet).
+    out = tmp_path / "exp"
+    _planned_experiment(out, repo_root)
+    before = snapshot(out)
+    not_empty = tmp_path / "other"
+    os.makedirs(not_empty)
+    (not_empty / "notes.txt").write_text("keep me")
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    monkeypatch.setattr(experiments.runner, "SCHEDULER_TIMEOUT_S", 1)
+    unreachable = f"tcp://127.0.0.1:{free_port()}"
+
+    for kwargs, error, message in _bad_sweep_cases(unreachable, not_empty, a_file):
         args = dict(out=out, seeds=[0, 1], workers=1, scheduler=None)
         if "scheduler" in kwargs and "workers" not in kwargs:
             args["workers"] = None
@@ -385,19 +410,7 @@ def test_bad_input_changes_nothing(tmp_path, repo_root, monkeypatch, capsys):
         sweep(repo_root, out, workers=1)
     assert (out / "experiment.json").read_text() == "{"
 
-    # The CLI: one line on stderr, exit 2 for bad input, 1 for an unreachable scheduler.
-    base = ["experiment", "--config", quick_yaml(repo_root), *set_args(TINY), "--out",
-            str(tmp_path / "new")]
-    for extra, code, message in [
-            (["--seeds", "0-4,x"], 2, "seeds: cannot read 'x' in '0-4,x'"),
-            (["--algos", "td3,etd4"], 2, "did you mean etd3?"),
-            (["--workers", "2", "--scheduler", unreachable], 2, "not allowed with"),
-            (["--scheduler", unreachable], 1, f"cannot reach the Dask scheduler at "
-                                              f"{unreachable}")]:
-        assert cli.main(base + extra) == code, extra
-        lines = capsys.readouterr().err.strip().splitlines()
-        assert len(lines) == 1 and message in lines[0], (extra, lines)
-    assert not (tmp_path / "new").exists()
+    _check_cli_bad_input(repo_root, tmp_path, unreachable, capsys)
 
 
 def test_reuse_copies_only_identically_trained_runs(tmp_path, repo_root, capsys):
