@@ -13,8 +13,11 @@
 #include <cstdint>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "uavrelay/error.hpp"
 #include "uavrelay/thread_limits.hpp"
