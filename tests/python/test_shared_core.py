@@ -18,8 +18,11 @@ from pathlib import Path
 import pytest
 
 import uavrelay
+import uavrelay.sample_data
 
-PACKAGE = Path(uavrelay.__file__).resolve().parent
+# Not resolved: make test-asan-python runs a tree of symbolic links to the sources
+# beside the instrumented modules.
+PACKAGE = Path(uavrelay.__file__).parent
 # Functions of the core (not inline), as nm -C spells them.
 CORE_FUNCTIONS = ("uavrelay::Terrain::FromFile(", "uavrelay::SimdEnabled()",
                   "uavrelay::Terrain::FromArray(", "uavrelay::SetRasterBackend(")

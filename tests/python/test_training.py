@@ -83,6 +83,14 @@ def _fresh_python(code):
     return out.stdout.strip().splitlines()[-1]
 
 
+def _can_tune():
+    """Whether TuneAllocator can tune this process: not with UAVRELAY_MALLOC=default, and
+    not under AddressSanitizer's allocator (make test-asan-python preloads libasan), where
+    mallopt fails and the library keeps the sanitizer's allocator (rl/runtime.hpp)."""
+    return (os.environ.get("UAVRELAY_MALLOC") != "default"
+            and "libasan" not in os.environ.get("LD_PRELOAD", ""))
+
+
 @pytest.mark.parametrize("tune", [False, True])
 def test_the_trainer_tunes_the_allocator_unless_train_options_say_not(repo_root, tune):
     overrides = {**TINY, "train.tune_allocator": tune}
@@ -93,8 +101,7 @@ def test_the_trainer_tunes_the_allocator_unless_train_options_say_not(repo_root,
                        overrides={overrides!r})
         print(rl().allocator_tuned())
     """)
-    can_tune = os.environ.get("UAVRELAY_MALLOC") != "default"
-    assert tuned == str(tune and can_tune)
+    assert tuned == str(tune and _can_tune())
 
 
 def test_tune_allocator_is_explicit_and_loads_the_agents_lazily():
@@ -105,8 +112,7 @@ def test_tune_allocator_is_explicit_and_loads_the_agents_lazily():
         from uavrelay._rl_loader import rl
         untouched = not rl().allocator_tuned()
         print(before, untouched, uavrelay.tune_allocator(), rl().allocator_tuned())
-    """) == ("False True True True" if os.environ.get("UAVRELAY_MALLOC") != "default"
-             else "False True False False")
+    """) == ("False True True True" if _can_tune() else "False True False False")
 
 
 def test_without_out_nothing_is_written_and_seeds_differ(tmp_path, repo_root, monkeypatch):
