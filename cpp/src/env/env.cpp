@@ -95,6 +95,8 @@ std::pair<int, int> Environment::map_shape() const {
   return {terrain_->cells(), terrain_->cells()};
 }
 
+int Environment::map_channels() const { return 1; }
+
 int Environment::vector_size() const { return 3 * (1 + num_uavs_ + config_.env.users.count); }
 
 const Observation& Environment::Reset(std::optional<std::uint64_t> seed) {

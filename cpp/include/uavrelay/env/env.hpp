@@ -137,6 +137,10 @@ class Environment {
   int action_size() const { return 3 * num_uavs_; }
   std::pair<int, int> map_shape() const;
   int vector_size() const;
+  // Channels stacked along the map's rows: map_shape() is (channels * H, W),
+  // channel c in rows [c * H, (c + 1) * H). 1 for every mode but raw with
+  // env.observation.channels.
+  int map_channels() const;
   int num_uavs() const { return num_uavs_; }
   bool needs_reset() const { return needs_reset_; }
 
