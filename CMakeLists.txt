@@ -82,6 +82,8 @@ add_library(uavrelay SHARED
   cpp/src/config/value_node.cpp
   cpp/src/env/env.cpp
   cpp/src/env/env_scenario.cpp
+  cpp/src/env/env_terrain_pool.cpp
+  cpp/src/env/env_channels.cpp
   cpp/src/env/env_reward.cpp
   cpp/src/env/vector_env.cpp
   cpp/src/env/oracle.cpp
@@ -135,6 +137,7 @@ add_library(uavrelay_gdal MODULE
   cpp/src/terrain/gdal_backend.cpp
   cpp/src/terrain/gdal_support.cpp
   cpp/src/terrain/gdal_terrain_reader.cpp
+  cpp/src/terrain/gdal_raster_bounds.cpp
   cpp/src/terrain/gdal_raster_writer.cpp
 )
 target_link_libraries(uavrelay_gdal PRIVATE uavrelay GDAL::GDAL)

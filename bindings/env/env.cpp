@@ -65,6 +65,11 @@ void RegisterEnvironment(py::module_& m) {
                                const auto [r, c] = e.map_shape();
                                return py::make_tuple(r, c);
                              })
+      .def_property_readonly("map_channels", &Environment::map_channels,
+                             "Channels stacked along the map's rows (env.observation.channels).")
+      .def_property_readonly("terrain_index", &Environment::terrain_index,
+                             "The pool member the current scenario uses (env.terrain.pool_size).")
+      .def_property_readonly("terrain_pool_size", &Environment::terrain_pool_size)
       .def_property_readonly("vector_size", &Environment::vector_size)
       .def_property_readonly("num_uavs", &Environment::num_uavs)
       .def_property_readonly("needs_reset", &Environment::needs_reset)

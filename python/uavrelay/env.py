@@ -9,6 +9,11 @@ cpp/include/uavrelay/env/env.hpp: state, action, rewards of eqs. 10-14). Observa
 ``{"map": float32 image, "vector": float32 positions in [0, 1]}``; actions
 are float arrays of shape ``(3 * n_uavs,)`` (or ``(n_uavs, 3)``) in
 [-1, 1]. Episodes end by time limit: ``truncated``, never ``terminated``.
+With ``env.observation.mode: raw`` the map stacks the channels of
+``env.observation.channels`` along its rows: shape ``(C * H, W)``, channel c
+in rows ``[c * H, (c + 1) * H)`` (``H = W = g``, or ``2g - 1`` with
+``env.observation.centered``), every value in [0, 1]; ``C`` is
+``env.unwrapped.map_channels`` (docs/env.md gives each channel's values).
 ``env.reset(options={"uav_xyz": [[x, y, z]]})`` starts the UAVs at the
 given positions (metres; z above ground, in the configured height band)
 instead of ``env.uavs.start``.
@@ -91,6 +96,11 @@ class UavRelayEnv(spaces.env_base()):
         self._action_size = self._env.action_size
         self._action_shapes = ((self._action_size,), (self._action_size // 3, 3))
         self._last_info = None
+
+    @property
+    def map_channels(self):
+        """Channels stacked along the map's rows (1 unless raw mode has several)."""
+        return self._env.map_channels
 
     # -- Gymnasium contract ---------------------------------------------------
     def reset(self, *, seed=None, options=None):

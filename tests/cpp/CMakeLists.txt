@@ -39,6 +39,10 @@ set(UAVRELAY_CORE_TESTS
   env/oracle_test
   env/baselines_test
   env/env_bad_input_test
+  env/env_scenario_test
+  env/env_channels_test
+  env/env_dem_pool_test
+  config/config_scenario_test
   replay/sum_tree_test
   replay/replay_test
   replay/prioritized_replay_test

@@ -29,6 +29,9 @@ VALUES = {
     "env.terrain.forest_resampling": "nearest",
     "env.terrain.center": [-97.5, 33.25],
     "env.terrain.center_is_lonlat": False,
+    "env.terrain.pool_size": 4,
+    "env.terrain.split": "heldout",
+    "env.terrain.heldout_fraction": 0.25,
     "env.radio.carrier_hz": 3.5e9,
     "env.radio.diffraction": "deygout",
     "env.radio.earth_k": 1.0,
@@ -37,10 +40,17 @@ VALUES = {
     "env.users.count": 3,
     "env.users.height_m": 2.0,
     "env.users.max_spread_m": 5000.0,
+    "env.users.min_count": 5,
+    "env.users.min_spread_m": 2500.0,
+    "env.users.layout": "clustered",
+    "env.users.clusters": 2,
+    "env.users.cluster_radius_m": 300.0,
     "env.users.mobility": "random_walk",
     "env.users.speed_m_per_step": 12.5,
     "env.bs.height_m": 25.0,
     "env.bs.power_dbm": 40.0,
+    "env.bs.placement": "edge",
+    "env.bs.edge_margin_m": 500.0,
     "env.uavs.count": 2,
     "env.uavs.power_dbm": 30.0,
     "env.uavs.min_height_m": 20.0,
@@ -51,6 +61,7 @@ VALUES = {
     "env.movement.max_vertical_m": 10.0,
     "env.episode.steps": 50,
     "env.scenario.redraw": "per_episode",
+    "env.scenario.split": "train",
     "env.reward.c1": 0.5,
     "env.reward.c2": -2.0,
     "env.reward.c3": 3.0,
@@ -63,6 +74,8 @@ VALUES = {
     "env.observation.min_dbm": -120.0,
     "env.observation.max_dbm": -30.0,
     "env.observation.coverage_threshold_dbm": -95.0,
+    "env.observation.channels": ["coverage", "users", "terrain"],
+    "env.observation.centered": True,
     "env.pca.mode": "maps",
     "env.pca.n_components": 5,
     "env.pca.fraction": 0.25,
@@ -72,7 +85,9 @@ VALUES = {
     "env.pca.warmup_maps": 5,
     "env.pca.fit_while_acting": True,
 }
-COMPANIONS = {"env.terrain.source": {"env.terrain.dem_path": "dem.tif"}}
+COMPANIONS = {"env.terrain.source": {"env.terrain.dem_path": "dem.tif"},
+              "env.observation.channels": {"env.observation.mode": "raw"},
+              "env.observation.centered": {"env.observation.mode": "raw"}}
 
 
 def nested(path, value):
@@ -127,7 +142,11 @@ def test_every_key_is_settable_from_yaml_dicts_and_overrides():
         assert by_list == by_override, key
         d = nested(key, value)
         for k, v in extra.items():
-            d.setdefault("env", {}).setdefault("terrain", {})[k.split(".")[-1]] = v
+            *sections, leaf = k.split(".")
+            node = d
+            for part in sections:
+                node = node.setdefault(part, {})
+            node[leaf] = v
         assert uavrelay.config_from_dict(d) == by_override, key
         assert uavrelay.config_from_yaml(yaml.safe_dump(d)) == by_override, key
         # Only the key (and its companion, and the PCA selection) changed.

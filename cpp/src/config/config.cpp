@@ -203,6 +203,78 @@ void ValidateLearningProblem(const EnvConfig& env) {
   IntIn("env.pca.warmup_maps", p.warmup_maps, 0, kMaxMaps);
 }
 
+// The scenario distribution and the splits (docs/env.md).
+void ValidateScenario(const EnvConfig& env) {
+  const UsersConfig& u = env.users;
+  if (u.min_count && *u.min_count < 1) {
+    Fail("env.users.min_count", "must be >= 1, got " + std::to_string(*u.min_count));
+  }
+  if (u.min_count && *u.min_count > u.count) {
+    Fail("env.users.min_count", "must be <= env.users.count (" + std::to_string(u.count) +
+                                    "), got " + std::to_string(*u.min_count));
+  }
+  if (u.min_spread_m) {
+    RealIn("env.users.min_spread_m", *u.min_spread_m, 0.0, kMaxDistanceM);
+    if (*u.min_spread_m > u.max_spread_m) {
+      Fail("env.users.min_spread_m", "must be <= env.users.max_spread_m (" +
+                                         FormatValue(u.max_spread_m) + "), got " +
+                                         FormatValue(*u.min_spread_m));
+    }
+  }
+  OneOf("env.users.layout", u.layout, {"uniform", "clustered"});
+  IntIn("env.users.clusters", u.clusters, 1, kMaxUsers);
+  RealIn("env.users.cluster_radius_m", u.cluster_radius_m, 0.0, kMaxDistanceM);
+  OneOf("env.bs.placement", env.bs.placement, {"anywhere", "edge"});
+  RealIn("env.bs.edge_margin_m", env.bs.edge_margin_m, 0.0, kMaxDistanceM, /*lo_open=*/true);
+  if (env.bs.placement == "edge" && env.bs.edge_margin_m > 0.5 * env.area_m) {
+    Fail("env.bs.edge_margin_m", "must be <= env.area_m / 2 (" + FormatValue(0.5 * env.area_m) +
+                                     ") with env.bs.placement 'edge', got " +
+                                     FormatValue(env.bs.edge_margin_m));
+  }
+  OneOf("env.scenario.split", env.scenario.split, {"none", "train", "heldout"});
+
+  const TerrainConfig& t = env.terrain;
+  IntIn("env.terrain.pool_size", t.pool_size, 0, kHeldoutTerrainSeedBase);
+  OneOf("env.terrain.split", t.split, {"none", "train", "heldout"});
+  RealIn("env.terrain.heldout_fraction", t.heldout_fraction, 0.0, 1.0, /*lo_open=*/true);
+  if (t.heldout_fraction >= 1.0) {
+    Fail("env.terrain.heldout_fraction", "must be < 1, got " + FormatValue(t.heldout_fraction));
+  }
+  if (t.split != "none" && t.source == "synthetic" && t.seed) {
+    Fail("env.terrain.seed", "must be null with env.terrain.split '" + t.split +
+                                 "' (the split fixes the synthetic seeds), got " +
+                                 std::to_string(*t.seed));
+  }
+}
+
+void ValidateChannels(const ObservationConfig& o) {
+  const std::vector<std::string>& known = ObservationChannels();
+  if (o.channels.empty()) Fail("env.observation.channels", "must name at least one channel");
+  std::string list;
+  for (std::size_t i = 0; i < o.channels.size(); ++i) {
+    const std::string path = "env.observation.channels[" + std::to_string(i) + "]";
+    OneOf(path, o.channels[i], known);
+    if (std::find(o.channels.begin(), o.channels.begin() + i, o.channels[i]) !=
+        o.channels.begin() + i) {
+      Fail(path, "'" + o.channels[i] + "' is listed twice");
+    }
+    list += (i ? ", " : "") + o.channels[i];
+  }
+  const bool plain = o.channels == std::vector<std::string>{"coverage"};
+  if (o.mode != "raw" && !plain) {
+    Fail("env.observation.channels",
+         "must be [coverage] unless env.observation.mode is raw (the PCA basis is fitted to "
+         "coverage maps); got [" +
+             list + "] with mode " + o.mode);
+  }
+  if (o.mode != "raw" && o.centered) {
+    Fail("env.observation.centered",
+         "must be false unless env.observation.mode is raw (the PCA basis is fitted to "
+         "coverage maps in the area's frame); got true with mode " +
+             o.mode);
+  }
+}
+
 bool Same(const NullableString<const std::string>& a, const NullableString<const std::string>& b) {
   return a.value == b.value;
 }
@@ -220,6 +292,8 @@ void Config::Validate() const {
   ValidateTerrain(env);
   ValidateRadioAndAgents(env);
   ValidateLearningProblem(env);
+  ValidateScenario(env);
+  ValidateChannels(env.observation);
   const std::vector<std::string>& known = ExtraConfigSections();
   for (const auto& [name, text] : extra_sections) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {
@@ -240,6 +314,15 @@ bool operator==(const Config& a, const Config& b) {
   ForEachField([&](const char*, const auto& x, const auto& y) { equal = equal && Same(x, y); }, a,
                b);
   return equal && a.extra_sections == b.extra_sections;
+}
+
+void RequireTrainable(const Config& config) {
+  if (config.env.scenario.split == "heldout") {
+    throw std::invalid_argument("env.scenario.split: heldout cannot be trained on");
+  }
+  if (config.env.terrain.split == "heldout") {
+    throw std::invalid_argument("env.terrain.split: heldout cannot be trained on");
+  }
 }
 
 Config DefaultConfig(const ConfigOverrides& overrides) {

@@ -197,6 +197,11 @@ void Emit(YAML::Emitter& out, const std::vector<int>& v) {
   for (int x : v) out << x;
   out << YAML::EndSeq;
 }
+void Emit(YAML::Emitter& out, const std::vector<std::string>& v) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (const std::string& x : v) Emit(out, x);
+  out << YAML::EndSeq;
+}
 void Emit(YAML::Emitter& out, const std::array<double, 2>& v) {
   out << YAML::Flow << YAML::BeginSeq << FormatYamlDouble(v[0]) << FormatYamlDouble(v[1])
       << YAML::EndSeq;

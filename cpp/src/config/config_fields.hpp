@@ -43,6 +43,9 @@ void ForEachField(F&& f, C&... c) {
   f("env.terrain.forest_resampling", c.env.terrain.forest_resampling...);
   f("env.terrain.center", c.env.terrain.center...);
   f("env.terrain.center_is_lonlat", c.env.terrain.center_is_lonlat...);
+  f("env.terrain.pool_size", c.env.terrain.pool_size...);
+  f("env.terrain.split", c.env.terrain.split...);
+  f("env.terrain.heldout_fraction", c.env.terrain.heldout_fraction...);
   f("env.radio.carrier_hz", c.env.radio.carrier_hz...);
   f("env.radio.diffraction", c.env.radio.diffraction...);
   f("env.radio.earth_k", c.env.radio.earth_k...);
@@ -51,10 +54,17 @@ void ForEachField(F&& f, C&... c) {
   f("env.users.count", c.env.users.count...);
   f("env.users.height_m", c.env.users.height_m...);
   f("env.users.max_spread_m", c.env.users.max_spread_m...);
+  f("env.users.min_count", c.env.users.min_count...);
+  f("env.users.min_spread_m", c.env.users.min_spread_m...);
+  f("env.users.layout", c.env.users.layout...);
+  f("env.users.clusters", c.env.users.clusters...);
+  f("env.users.cluster_radius_m", c.env.users.cluster_radius_m...);
   f("env.users.mobility", c.env.users.mobility...);
   f("env.users.speed_m_per_step", c.env.users.speed_m_per_step...);
   f("env.bs.height_m", c.env.bs.height_m...);
   f("env.bs.power_dbm", c.env.bs.power_dbm...);
+  f("env.bs.placement", c.env.bs.placement...);
+  f("env.bs.edge_margin_m", c.env.bs.edge_margin_m...);
   f("env.uavs.count", c.env.uavs.count...);
   f("env.uavs.power_dbm", c.env.uavs.power_dbm...);
   f("env.uavs.min_height_m", c.env.uavs.min_height_m...);
@@ -65,6 +75,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.movement.max_vertical_m", c.env.movement.max_vertical_m...);
   f("env.episode.steps", c.env.episode.steps...);
   f("env.scenario.redraw", c.env.scenario.redraw...);
+  f("env.scenario.split", c.env.scenario.split...);
   f("env.reward.c1", c.env.reward.c1...);
   f("env.reward.c2", c.env.reward.c2...);
   f("env.reward.c3", c.env.reward.c3...);
@@ -77,6 +88,8 @@ void ForEachField(F&& f, C&... c) {
   f("env.observation.min_dbm", c.env.observation.min_dbm...);
   f("env.observation.max_dbm", c.env.observation.max_dbm...);
   f("env.observation.coverage_threshold_dbm", c.env.observation.coverage_threshold_dbm...);
+  f("env.observation.channels", c.env.observation.channels...);
+  f("env.observation.centered", c.env.observation.centered...);
   f("env.pca.mode", c.env.pca.mode...);
   f("env.pca.n_components", c.env.pca.n_components...);
   f("env.pca.fraction", c.env.pca.fraction...);

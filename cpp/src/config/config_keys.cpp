@@ -23,6 +23,12 @@ const std::vector<std::string>& ObservationModes() {
   return modes;
 }
 
+const std::vector<std::string>& ObservationChannels() {
+  static const std::vector<std::string> channels = {"coverage", "users",   "bs",
+                                                    "uavs",     "terrain", "user_power"};
+  return channels;
+}
+
 const std::vector<std::string>& ConfigKeyPaths() {
   static const std::vector<std::string> paths = [] {
     std::vector<std::string> out;

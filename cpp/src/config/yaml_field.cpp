@@ -159,6 +159,17 @@ void Read(const Value& v, std::vector<int>& out) {
   out = std::move(values);
 }
 
+void Read(const Value& v, std::vector<std::string>& out) {
+  if (!v.node.IsSequence()) v.Fail("expected a sequence of strings, got " + v.Describe());
+  std::vector<std::string> values;
+  for (std::size_t i = 0; i < v.node.size(); ++i) {
+    std::string x;
+    Read(v.At(v.node[i], v.path + "[" + std::to_string(i) + "]", v.node[i].Mark()), x);
+    values.push_back(std::move(x));
+  }
+  out = std::move(values);
+}
+
 void Read(const Value& v, std::array<double, 2>& out) {
   if (!v.node.IsSequence() || v.node.size() != 2) {
     v.Fail("expected null or a sequence of 2 numbers, got " + v.Describe() +

@@ -60,6 +60,7 @@ void Read(const Value& v, bool& out);
 void Read(const Value& v, std::string& out);
 void Read(const Value& v, NullableString<std::string> out);  // null = ""
 void Read(const Value& v, std::vector<int>& out);
+void Read(const Value& v, std::vector<std::string>& out);
 void Read(const Value& v, std::array<double, 2>& out);
 template <typename T>
 void Read(const Value& v, std::optional<T>& out) {
@@ -102,6 +103,10 @@ std::string EmitValue(const T& v) {
   } else if constexpr (std::is_same_v<T, std::vector<int>>) {
     std::string s = "[";
     for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+    return s + "]";
+  } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + EmitValue(v[i]);
     return s + "]";
   } else {
     return std::to_string(v);

@@ -18,6 +18,23 @@ namespace {
 // Streams of DeriveSeed (stable: changing them changes every trajectory).
 constexpr std::uint64_t kScenarioStream = 1;
 constexpr std::uint64_t kEpisodeStream = 2;
+// The layout streams of the splits (env.scenario.split), per run and per
+// episode; train and heldout never share one, and neither is a stream of
+// split "none".
+constexpr std::uint64_t kTrainRunLayoutStream = 5;
+constexpr std::uint64_t kHeldoutRunLayoutStream = 6;
+constexpr std::uint64_t kTrainEpisodeLayoutStream = 7;
+constexpr std::uint64_t kHeldoutEpisodeLayoutStream = 8;
+
+bool HasSplit(const Config& c) { return c.env.scenario.split != "none"; }
+std::uint64_t RunLayoutStream(const Config& c) {
+  if (!HasSplit(c)) return kScenarioStream;
+  return c.env.scenario.split == "train" ? kTrainRunLayoutStream : kHeldoutRunLayoutStream;
+}
+std::uint64_t EpisodeLayoutStream(const Config& c) {
+  return c.env.scenario.split == "train" ? kTrainEpisodeLayoutStream
+                                         : kHeldoutEpisodeLayoutStream;
+}
 
 double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
@@ -57,8 +74,9 @@ Environment::Environment(const Config& config, std::uint64_t warmup_seed) : conf
   coverage_options_.num_threads = 1;  // VectorEnvironment parallelises
 
   const auto seed = static_cast<std::uint64_t>(config_.seed);
-  scenario_rng_.seed(DeriveSeed(seed, kScenarioStream));
+  scenario_rng_.seed(DeriveSeed(seed, RunLayoutStream(config_)));
   episode_rng_.seed(DeriveSeed(seed, kEpisodeStream));
+  if (HasSplit(config_)) layout_rng_.seed(DeriveSeed(seed, EpisodeLayoutStream(config_)));
   // The per-run scenario; per_episode redraws it at every Reset, but one is
   // drawn here too so that scenario() is valid before the first Reset.
   DrawScenario(scenario_rng_);
@@ -71,10 +89,12 @@ Environment::Environment(const Config& config, std::uint64_t warmup_seed) : conf
   scratch_.heights_m.reserve(2 * g + 2);
   previous_uavs_.resize(num_uavs_);
   distance_before_.resize(num_uavs_);
-  info_.power.user_power_dbm.resize(env.users.count);
-  info_.power.user_server.resize(env.users.count);
+  info_.power.user_power_dbm.resize(scenario_.users.size());
+  info_.power.user_server.resize(scenario_.users.size());
   info_.power.backhaul_power_dbm.resize(num_uavs_);
 
+  const int channels = map_channels();
+  if (!plain_map()) channel_maps_.assign(static_cast<std::size_t>(channels) * g * g, 0.0f);
   if (mode != "raw") {
     compressor_ = std::make_unique<MapCompressor>(g, ToCompressorOptions(env.pca));
     WarmUpCompressor(warmup_seed);
@@ -92,10 +112,15 @@ std::pair<int, int> Environment::map_shape() const {
   const std::string& mode = config_.env.observation.mode;
   if (mode == "pca") return compressor_->image_shape();
   if (mode == "pca_stack") return compressor_->stack_shape();
-  return {terrain_->cells(), terrain_->cells()};
+  const int g = terrain_->cells();
+  const int side = config_.env.observation.centered ? 2 * g - 1 : g;
+  return {map_channels() * side, side};
 }
 
-int Environment::map_channels() const { return 1; }
+int Environment::map_channels() const {
+  const ObservationConfig& o = config_.env.observation;
+  return o.mode == "raw" ? static_cast<int>(o.channels.size()) : 1;
+}
 
 int Environment::vector_size() const { return 3 * (1 + num_uavs_ + config_.env.users.count); }
 
@@ -128,8 +153,9 @@ const Observation& Environment::Reset(std::optional<std::uint64_t> seed,
 const Observation& Environment::StartEpisode(std::optional<std::uint64_t> seed,
                                              const std::vector<Point3>* start) {
   if (seed) episode_rng_.seed(DeriveSeed(*seed, kEpisodeStream));
+  if (seed && HasSplit(config_)) layout_rng_.seed(DeriveSeed(*seed, EpisodeLayoutStream(config_)));
   if (config_.env.scenario.redraw == "per_episode") {
-    DrawScenario(episode_rng_);
+    DrawScenario(HasSplit(config_) ? layout_rng_ : episode_rng_);
   } else {
     scenario_.bs = run_scenario_.bs;
     scenario_.users = run_scenario_.users;  // undoes the users' random walk
@@ -241,7 +267,9 @@ void Environment::Observe() {
   const int g = terrain_->cells();
   const Eigen::Map<const RowMatrixXf> map(map_dbm_.data(), g, g);
   const float scale = static_cast<float>(1.0 / (o.max_dbm - o.min_dbm));
-  if (o.mode == "raw") {
+  if (o.mode == "raw" && !plain_map()) {
+    RenderChannels();
+  } else if (o.mode == "raw") {
     const float lo = static_cast<float>(o.min_dbm);
     obs_.map = ((map.array() - lo) * scale).cwiseMax(0.0f).cwiseMin(1.0f);
   } else if (o.mode == "pca") {
@@ -261,7 +289,9 @@ void Environment::Observe() {
   };
   put(scenario_.bs);
   for (const Point3& p : scenario_.uavs) put(p);
-  for (const Point3& p : scenario_.users) put(p);
+  // users.count slots, filled cyclically by the drawn users.
+  const std::size_t drawn = scenario_.users.size();
+  for (int i = 0; i < config_.env.users.count; ++i) put(scenario_.users[i % drawn]);
 }
 
 // ---- checkpoint state -------------------------------------------------------
@@ -290,6 +320,11 @@ std::string Environment::SaveState() const {
   std::ostringstream rng;
   rng << episode_rng_;
   out.Str(rng.str());
+  if (HasSplit(config_)) {  // the split's layout stream (the config says whether)
+    std::ostringstream layout;
+    layout << layout_rng_;
+    out.Str(layout.str());
+  }
   out.U32(compressor_ ? 1 : 0);
   if (compressor_) compressor_->WriteState(out);  // last: checks the end
   return out.Finish();
@@ -304,6 +339,12 @@ void Environment::LoadState(const std::string& bytes, const std::string& source)
   std::mt19937_64 episode;
   rng >> episode;
   if (rng.fail()) in.Fail("bad episode random state");
+  std::mt19937_64 layout_stream;
+  if (HasSplit(config_)) {
+    std::istringstream layout(in.Str("layout stream"));
+    layout >> layout_stream;
+    if (layout.fail()) in.Fail("bad layout random state");
+  }
   const bool has_compressor = in.U32("compressor") != 0;
   if (has_compressor != (compressor_ != nullptr)) {
     in.Fail("compressor presence differs from this configuration");
@@ -318,6 +359,7 @@ void Environment::LoadState(const std::string& bytes, const std::string& source)
     in.ExpectEnd();
   }
   episode_rng_ = episode;
+  if (HasSplit(config_)) layout_rng_ = layout_stream;
   needs_reset_ = true;
   episode_ended_ = true;
   step_ = 0;

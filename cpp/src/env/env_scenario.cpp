@@ -1,4 +1,4 @@
-// Environment (env.hpp): terrain, scenario draws, UAV start, user mobility
+// Environment (env.hpp): scenario draws, UAV start, user mobility
 // and the PCA warm-up, all from the seeded streams of DeriveSeed.
 //
 // Uniform numbers come from the raw 64-bit output of std::mt19937_64 (the
@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -45,43 +46,75 @@ std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
   return SplitMix64(SplitMix64(seed) + stream);
 }
 
-void Environment::BuildTerrain() {
-  const EnvConfig& env = config_.env;
-  const TerrainConfig& t = env.terrain;
-  if (t.source == "synthetic") {
-    const std::int64_t seed = t.seed ? *t.seed : config_.seed;
-    terrain_ = std::make_unique<Terrain>(Terrain::Synthetic(
-        env.area_m, env.cells, static_cast<std::uint64_t>(seed), t.relief_m, t.forest_fraction));
-  } else if (t.source == "file") {
-    TerrainFileOptions options;
-    options.forest_path = t.forest_path;
-    options.forest_classes = t.forest_classes;
-    options.forest_resampling = t.forest_resampling;
-    options.size_m = env.area_m;
-    options.cells = env.cells;
-    options.center = t.center;
-    options.center_is_lonlat = t.center_is_lonlat;
-    terrain_ = std::make_unique<Terrain>(Terrain::FromFile(t.dem_path, options));
-  } else {
-    throw std::invalid_argument("env.terrain.source: must be synthetic or file, got \"" + t.source +
-                                "\"");
-  }
-}
-
 void Environment::DrawScenario(std::mt19937_64& rng) {
   const EnvConfig& env = config_.env;
   const double a = area_m_;
-  scenario_.bs = {Uniform(rng, 0.0, a), Uniform(rng, 0.0, a), env.bs.height_m};
+  PickTerrain(rng);
+  if (env.bs.placement == "edge") {
+    // The border band as four strips (north and south a x m, west and east
+    // m x (a - 2m)), one chosen with probability proportional to its area.
+    const double m = std::fmin(env.bs.edge_margin_m, 0.5 * a);
+    const double long_strip = a * m, short_strip = m * (a - 2.0 * m);
+    const double pick = Uniform01(rng) * 2.0 * (long_strip + short_strip);
+    const double u = Uniform01(rng), v = Uniform01(rng);
+    double x = 0.0, y = 0.0;
+    if (pick < 2.0 * long_strip) {
+      x = a * u;
+      y = pick < long_strip ? m * v : a - m * v;
+    } else {
+      x = pick < 2.0 * long_strip + short_strip ? m * u : a - m * u;
+      y = m + (a - 2.0 * m) * v;
+    }
+    scenario_.bs = {Clamp(x, 0.0, a), Clamp(y, 0.0, a), env.bs.height_m};
+  } else {
+    scenario_.bs = {Uniform(rng, 0.0, a), Uniform(rng, 0.0, a), env.bs.height_m};
+  }
+  const UsersConfig& users = env.users;
+  int count = users.count;
+  if (users.min_count && *users.min_count < users.count) {
+    const auto range = static_cast<std::uint64_t>(users.count - *users.min_count + 1);
+    count = *users.min_count + static_cast<int>(internal::UniformIndex(rng, range));
+  }
+  double spread = users.max_spread_m;
+  if (users.min_spread_m && *users.min_spread_m < users.max_spread_m) {
+    spread = Uniform(rng, *users.min_spread_m, users.max_spread_m);
+  }
+  DrawUsers(rng, count, spread);
+}
+
+void Environment::DrawUsers(std::mt19937_64& rng, int count, double spread) {
+  const UsersConfig& users = config_.env.users;
+  const double a = area_m_;
   // A cluster centre, then every user uniform in the disc of diameter
-  // max_spread_m around it, so no two users are farther apart than that.
+  // `spread` around it, so no two users are farther apart than that.
   const double cx = Uniform(rng, 0.0, a), cy = Uniform(rng, 0.0, a);
-  const double radius = 0.5 * env.users.max_spread_m;
-  scenario_.users.resize(env.users.count);
-  for (Point3& user : scenario_.users) {
+  const double radius = 0.5 * spread;
+  const auto in_disc = [&](double* x, double* y) {
     const double r = radius * std::sqrt(Uniform01(rng));
     const double theta = kTwoPi * Uniform01(rng);
-    user = {Clamp(cx + r * std::cos(theta), 0.0, a), Clamp(cy + r * std::sin(theta), 0.0, a),
-            env.users.height_m};
+    *x = cx + r * std::cos(theta);
+    *y = cy + r * std::sin(theta);
+  };
+  scenario_.users.resize(count);
+  if (users.layout == "clustered") {
+    // users.clusters centres uniform in that disc; each user Gaussian
+    // (Box-Muller) around a uniformly chosen one.
+    centres_.resize(users.clusters);
+    for (Point3& c : centres_) in_disc(&c.x, &c.y);
+    const double sigma = users.cluster_radius_m;
+    for (Point3& user : scenario_.users) {
+      const Point3& c = centres_[internal::UniformIndex(rng, centres_.size())];
+      const double r = sigma * std::sqrt(-2.0 * std::log(1.0 - Uniform01(rng)));
+      const double theta = kTwoPi * Uniform01(rng);
+      user = {Clamp(c.x + r * std::cos(theta), 0.0, a), Clamp(c.y + r * std::sin(theta), 0.0, a),
+              users.height_m};
+    }
+    return;
+  }
+  for (Point3& user : scenario_.users) {
+    double x = 0.0, y = 0.0;
+    in_disc(&x, &y);
+    user = {Clamp(x, 0.0, a), Clamp(y, 0.0, a), users.height_m};
   }
 }
 
@@ -149,7 +182,9 @@ void Environment::WarmUpCompressor(std::uint64_t warmup_seed) {
         p.y = Uniform(rng, 0.0, area_m_);
         p.z = Uniform(rng, uavs.min_height_m, uavs.max_height_m);
       }
-      const std::vector<float> map = CoverageMap(*terrain_, radio_, positions, options);
+      // With a pool, map m is taken over member m mod K.
+      const Terrain& terrain = terrains_[(done + m) % terrains_.size()];
+      const std::vector<float> map = CoverageMap(terrain, radio_, positions, options);
       maps[m] = Eigen::Map<const RowMatrixXf>(map.data(), g, g);
     }
     compressor_->FitBatch(maps);

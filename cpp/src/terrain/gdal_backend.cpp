@@ -19,6 +19,9 @@ class GdalRasterBackend final : public RasterBackend {
                       const TerrainFileOptions& options) const override {
     return GdalReadTerrain(dem_path, options);
   }
+  RasterBounds ReadBounds(const std::string& dem_path) const override {
+    return GdalReadBounds(dem_path);
+  }
   void WriteGeoTiff(const std::string& path, const std::vector<float>& values,
                     const Terrain& terrain, const std::string& band_description) const override {
     GdalWriteGeoTiff(path, values, terrain, band_description);

@@ -49,4 +49,14 @@ Terrain Terrain::FromFile(const std::string& dem_path, const TerrainFileOptions&
   return ActiveRasterBackend()->ReadTerrain(dem_path, options);
 }
 
+RasterBounds Terrain::FileBounds(const std::string& dem_path) {
+  if (dem_path.empty()) throw std::invalid_argument("dem_path: must not be empty");
+  return ActiveRasterBackend()->ReadBounds(dem_path);
+}
+
+RasterBounds RasterBackend::ReadBounds(const std::string& dem_path) const {
+  throw Error("dem_path: the raster backend '" + Name() + "' cannot report the extent of '" +
+              dem_path + "'");
+}
+
 }  // namespace uavrelay

@@ -46,7 +46,19 @@ struct TerrainConfig {
   std::string forest_resampling = "mode";
   std::optional<std::array<double, 2>> center;
   bool center_is_lonlat = true;
+  // Terrain pool (docs/env.md): 0 = one terrain; K >= 1 = K members built at
+  // construction, one chosen per scenario draw. Synthetic member k has seed
+  // base + k; file member k is a tile cut at a drawn centre.
+  int pool_size = 0;
+  // "none", "train" (synthetic base seed 0, DEM west of the split line) or
+  // "heldout" (base seed kHeldoutTerrainSeedBase, DEM east of it).
+  std::string split = "none";
+  double heldout_fraction = 0.4;  // the DEM's east share, along x
 };
+
+// The first synthetic terrain seed of the held-out split (train's is 0);
+// env.terrain.pool_size is at most this, so the two never share a seed.
+inline constexpr std::int64_t kHeldoutTerrainSeedBase = 1000000;
 
 // RadioModel's fields (radio.hpp), with its defaults.
 struct RadioConfig {
@@ -61,6 +73,17 @@ struct UsersConfig {
   int count = 15;                   // Table 2
   double height_m = 1.5;            // Table 2
   double max_spread_m = 10000;      // Table 2: max distance between users
+  // Scenario distribution (docs/env.md): the drawn user count is uniform in
+  // [min_count, count] (unset: count) and the spread uniform in
+  // [min_spread_m, max_spread_m] (unset: max_spread_m).
+  std::optional<int> min_count;
+  std::optional<double> min_spread_m;
+  // "uniform": uniform in the disc of the spread; "clustered": `clusters`
+  // centres uniform in that disc, each user Gaussian (cluster_radius_m
+  // standard deviation) around one of them, clipped to the area.
+  std::string layout = "uniform";
+  int clusters = 3;
+  double cluster_radius_m = 1000.0;
   std::string mobility = "static";  // "static" or "random_walk"
   double speed_m_per_step = 0.0;    // random walk step length
 };
@@ -68,6 +91,10 @@ struct UsersConfig {
 struct BaseStationConfig {
   double height_m = 10.0;    // Table 2
   double power_dbm = 36.98;  // Table 2
+  // "anywhere": uniform over the area; "edge": uniform over the border band
+  // of width edge_margin_m.
+  std::string placement = "anywhere";
+  double edge_margin_m = 2000.0;
 };
 
 struct UavsConfig {
@@ -92,6 +119,9 @@ struct ScenarioConfig {
   // "per_episode": users and BS redrawn at every reset; "per_run": drawn
   // once from the run's seed (the paper's Fig. 4 uses fixed users).
   std::string redraw = "per_run";
+  // "none", "train" or "heldout": the layouts (BS, users, their count and
+  // spread) come from a stream of that split only (docs/env.md).
+  std::string split = "none";
 };
 
 // The defaults are the formulation that learns (docs/learning.md): r2 off,
@@ -124,6 +154,11 @@ struct ObservationConfig {
   double max_dbm = -40.0;
   // Sensitivity for info's covered fraction of the map.
   double coverage_threshold_dbm = -100.0;
+  // Map channels stacked along rows (ObservationChannels(); raw mode only,
+  // the PCA basis being fitted to coverage maps), and whether every channel
+  // is re-centred on UAV 0 ((2g - 1) x (2g - 1) per channel).
+  std::vector<std::string> channels = {"coverage"};
+  bool centered = false;
 };
 
 struct PcaConfig {
@@ -247,6 +282,15 @@ const std::vector<std::string>& ExtraConfigSections();
 // (the coverage map), "pca" (its PCA coefficients), "pca_stack" (those of
 // the last env.pca.stack_depth maps).
 const std::vector<std::string>& ObservationModes();
+
+// The map channels of env.observation.channels: "coverage", "users", "bs",
+// "uavs", "terrain", "user_power" (docs/env.md gives their values).
+const std::vector<std::string>& ObservationChannels();
+
+// Throws std::invalid_argument "env.scenario.split: heldout cannot be
+// trained on" (or env.terrain.split) when either split is "heldout": the
+// trainer calls it, so held-out scenarios and terrain never reach training.
+void RequireTrainable(const Config& config);
 
 // Every key path of the typed configuration ("seed", "env.area_m",
 // "env.grid.cells", ...), in the order of docs/config.md.

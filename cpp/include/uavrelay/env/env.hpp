@@ -32,9 +32,22 @@
 //             (Reset(seed) restarts it from DeriveSeed(seed, episode), and a
 //             new environment's stream equals Reset(config.seed)'s);
 //   warm-up   the random UAV positions of the PCA warm-up maps.
-// Scenario: the BS uniform over the area at bs.height_m; a cluster centre
-// uniform over the area and each user uniform in the disc of diameter
-// users.max_spread_m around it (clipped to the area), at users.height_m.
+// Scenario (env_scenario.cpp, docs/env.md): the BS uniform over the area
+// (bs.placement "anywhere") or over its border band of width
+// bs.edge_margin_m ("edge"), at bs.height_m; a user count uniform in
+// [users.min_count, users.count] and a spread uniform in
+// [users.min_spread_m, users.max_spread_m] (fixed when unset); a cluster
+// centre uniform over the area and each user uniform in the disc of that
+// diameter around it ("uniform"), or Gaussian around one of users.clusters
+// centres uniform in that disc ("clustered"), clipped to the area, at
+// users.height_m. The observation vector keeps users.count user slots,
+// filled cyclically by the drawn users; reward, oracle and info see the
+// drawn users only. With env.scenario.split "train" or "heldout" the
+// layouts come from streams of that split alone.
+// Terrain pool (env_terrain_pool.cpp): env.terrain.pool_size members built
+// at construction, one chosen at each scenario draw (terrain_index()).
+// Map channels (env_channels.cpp): env.observation.channels stacked along
+// rows, optionally re-centred on UAV 0.
 // UAV start "above_bs": above the BS at start_height_m (several UAVs on a
 // 100 m circle around it); "random": uniform over the area and heights.
 // Single-threaded (the coverage map runs on one thread); VectorEnvironment
@@ -145,7 +158,11 @@ class Environment {
   bool needs_reset() const { return needs_reset_; }
 
   const Config& config() const { return config_; }
+  // The terrain of the current scenario: member terrain_index() of the pool
+  // (env.terrain.pool_size; 0 when there is one terrain).
   const Terrain& terrain() const { return *terrain_; }
+  int terrain_index() const { return terrain_index_; }
+  int terrain_pool_size() const { return static_cast<int>(terrains_.size()); }
   const RadioModel& radio() const { return radio_; }
   const Scenario& scenario() const { return scenario_; }
   const Observation& observation() const { return obs_; }
@@ -170,9 +187,13 @@ class Environment {
   PowerEvaluation EvaluatePower(const std::vector<Point3>& uavs) const;
 
  private:
-  // env_scenario.cpp
+  // env_terrain_pool.cpp
   void BuildTerrain();
+  void BuildTilePool(int members);
+  void PickTerrain(std::mt19937_64& rng);
+  // env_scenario.cpp
   void DrawScenario(std::mt19937_64& rng);
+  void DrawUsers(std::mt19937_64& rng, int count, double spread);
   void PlaceUavs(std::mt19937_64& rng);
   void MoveUsers();
   void WarmUpCompressor(std::uint64_t warmup_seed);
@@ -183,6 +204,10 @@ class Environment {
   void RequireAction(const float* action, int size) const;
   void UpdateCoverage();  // map_dbm_, info_.power, info_.coverage
   void Observe();
+  // env_channels.cpp: the raw map's channels into obs_.map.
+  void RenderChannels();
+  void RenderChannel(const std::string& channel, float* out) const;
+  bool plain_map() const;  // channels [coverage], not centred
   // env_reward.cpp: EvaluatePower without validation or allocation once
   // `out` has its sizes; `scratch` is reused across calls.
   void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
@@ -196,7 +221,9 @@ class Environment {
   Config config_;
   int num_uavs_ = 1;
   double area_m_ = 0.0;  // terrain side; bounds and normalisation
-  std::unique_ptr<Terrain> terrain_;
+  std::vector<Terrain> terrains_;      // the pool (one member without one)
+  const Terrain* terrain_ = nullptr;  // &terrains_[terrain_index_]
+  int terrain_index_ = 0;
   RadioModel radio_;
   double log10_carrier_ = 0.0, wavelength_m_ = 0.0;
   CoverageOptions coverage_options_;
@@ -204,6 +231,11 @@ class Environment {
   Scenario scenario_;
   Scenario run_scenario_;  // the per-run draw (BS, users), restored by Reset
   std::mt19937_64 scenario_rng_, episode_rng_;
+  // With env.scenario.split set: the per-episode layout stream of the split.
+  std::mt19937_64 layout_rng_;
+  // Channel work space: C maps of g x g.
+  std::vector<float> channel_maps_;
+  std::vector<Point3> centres_;  // clustered layout's centres
   std::vector<float> map_dbm_;
   Observation obs_;
   StepInfo info_;

@@ -38,6 +38,11 @@ class RasterBackend {
   virtual Terrain ReadTerrain(const std::string& dem_path,
                               const TerrainFileOptions& options) const = 0;
 
+  // Terrain::FileBounds after validation (dem_path is not empty). The
+  // default throws uavrelay::Error naming the backend: a backend that reads
+  // no extents cannot cut terrain pools from a DEM.
+  virtual RasterBounds ReadBounds(const std::string& dem_path) const;
+
   // WriteGeoTiff after validation (raster_writer.hpp): path is not empty and
   // values holds terrain.rows() * terrain.cols() values. Throws
   // uavrelay::Error when the file cannot be written.

@@ -60,6 +60,18 @@ struct TerrainFileOptions {
   int band = 1;
 };
 
+// Where a DEM has data, as an axis-aligned box in the CRS of the grids
+// Terrain::FromFile cuts from it with a centre given in that CRS
+// (center_is_lonlat false): the raster's own CRS when projected, the UTM
+// zone of the raster's centre when geographic. The box lies inside the
+// raster's footprint (the inner box of its reprojected edges), so a window
+// inside it holds data everywhere. metres_per_unit converts CRS units to
+// metres (1 for UTM).
+struct RasterBounds {
+  double min_x = 0.0, min_y = 0.0, max_x = 0.0, max_y = 0.0;
+  double metres_per_unit = 1.0;
+};
+
 class Terrain {
  public:
   // Seeded fractal (multi-octave value noise) relief spanning [0, relief_m]
@@ -82,6 +94,10 @@ class Terrain {
   // outside the raster or without valid data; std::invalid_argument for bad
   // options.
   static Terrain FromFile(const std::string& dem_path, const TerrainFileOptions& options = {});
+
+  // The data box of dem_path (RasterBounds) through the raster backend;
+  // throws uavrelay::Error for unreadable files or a backend without it.
+  static RasterBounds FileBounds(const std::string& dem_path);
 
   int rows() const { return cells_; }
   int cols() const { return cells_; }
