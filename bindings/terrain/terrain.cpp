@@ -146,6 +146,25 @@ Build with Terrain.synthetic, Terrain.from_array or Terrain.from_file.)doc")
           py::arg("forest_resampling") = TerrainFileOptions{}.forest_resampling,
           py::arg("band") = TerrainFileOptions{}.band,
           "Load a DEM (and optional forest raster) through GDAL onto a cells x cells grid.")
+      .def_static(
+          "file_bounds",
+          [](const std::string& dem_path) {
+            RasterBounds b;
+            {
+              py::gil_scoped_release release;
+              b = Terrain::FileBounds(dem_path);
+            }
+            py::dict d;
+            d["min_x"] = b.min_x;
+            d["min_y"] = b.min_y;
+            d["max_x"] = b.max_x;
+            d["max_y"] = b.max_y;
+            d["metres_per_unit"] = b.metres_per_unit;
+            return d;
+          },
+          py::arg("dem_path"),
+          "A DEM's data box in the CRS of the grids from_file cuts from it with a projected "
+          "centre (dict: min_x, min_y, max_x, max_y, metres_per_unit).")
       .def_property_readonly(
           "elevation",
           [](py::object self) { return ElevationView(self.cast<const Terrain&>(), self); })

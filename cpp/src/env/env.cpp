@@ -32,8 +32,7 @@ std::uint64_t RunLayoutStream(const Config& c) {
   return c.env.scenario.split == "train" ? kTrainRunLayoutStream : kHeldoutRunLayoutStream;
 }
 std::uint64_t EpisodeLayoutStream(const Config& c) {
-  return c.env.scenario.split == "train" ? kTrainEpisodeLayoutStream
-                                         : kHeldoutEpisodeLayoutStream;
+  return c.env.scenario.split == "train" ? kTrainEpisodeLayoutStream : kHeldoutEpisodeLayoutStream;
 }
 
 double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }

@@ -65,15 +65,15 @@ void Environment::BuildTerrain() {
     if (t.split == "heldout") base = static_cast<std::uint64_t>(kHeldoutTerrainSeedBase);
     terrains_.reserve(members);
     for (int k = 0; k < members; ++k) {
-      terrains_.push_back(Terrain::Synthetic(env.area_m, env.cells, base + k, t.relief_m,
-                                             t.forest_fraction));
+      terrains_.push_back(
+          Terrain::Synthetic(env.area_m, env.cells, base + k, t.relief_m, t.forest_fraction));
     }
   } else if (t.source == "file") {
     if (pooled && t.center && t.pool_size > 0) {
       throw std::invalid_argument("env.terrain.center: must be null with env.terrain.pool_size " +
                                   std::to_string(t.pool_size) + " (the tiles are drawn), got [" +
-                                  FormatValue((*t.center)[0]) + ", " +
-                                  FormatValue((*t.center)[1]) + "]");
+                                  FormatValue((*t.center)[0]) + ", " + FormatValue((*t.center)[1]) +
+                                  "]");
     }
     if (pooled && t.center && t.center_is_lonlat) {
       throw std::invalid_argument(
@@ -126,10 +126,9 @@ void Environment::BuildTilePool(int members) {
   if (width < tile || height < tile) {
     throw std::invalid_argument(
         "env.terrain.split: the " + RegionName(t) + " of '" + t.dem_path + "' is " +
-        FormatValue(width * b.metres_per_unit) + " m x " +
-        FormatValue(height * b.metres_per_unit) + " m (x in [" + FormatValue(r.x0) + ", " +
-        FormatValue(r.x1) + "]), too small for one tile of env.area_m " +
-        FormatValue(env.area_m) + " m");
+        FormatValue(width * b.metres_per_unit) + " m x " + FormatValue(height * b.metres_per_unit) +
+        " m (x in [" + FormatValue(r.x0) + ", " + FormatValue(r.x1) +
+        "]), too small for one tile of env.area_m " + FormatValue(env.area_m) + " m");
   }
   const std::int64_t seed = t.seed ? *t.seed : config_.seed;
   std::mt19937_64 rng(DeriveSeed(static_cast<std::uint64_t>(seed), kTileStream));

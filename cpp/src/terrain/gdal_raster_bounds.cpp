@@ -83,10 +83,9 @@ RasterBounds GdalReadBounds(const std::string& dem_path) {
   }
   const double w = dem->GetRasterXSize(), h = dem->GetRasterYSize();
   // Edge k: 0 west (column 0), 1 east, 2 north (row 0), 3 south.
-  double inner[4] = {-std::numeric_limits<double>::infinity(),
-                     std::numeric_limits<double>::infinity(),
-                     std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity()};
+  double inner[4] = {
+      -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (int edge = 0; edge < 4; ++edge) {
     std::vector<double> xs, ys, zs(kEdgeSamples + 1, 0.0);
     for (int s = 0; s <= kEdgeSamples; ++s) {

@@ -24,8 +24,7 @@ TEST(ScenarioKeys, MessagesNameTheFieldAndTheValue) {
   EXPECT_EQ(Message({"env.users.min_count=0"}), "env.users.min_count: must be >= 1, got 0");
   EXPECT_EQ(Message({"env.users.min_spread_m=20000"}),
             "env.users.min_spread_m: must be <= env.users.max_spread_m (10000), got 20000");
-  EXPECT_EQ(Message({"env.users.min_spread_m=-1"}),
-            "env.users.min_spread_m: must be >= 0, got -1");
+  EXPECT_EQ(Message({"env.users.min_spread_m=-1"}), "env.users.min_spread_m: must be >= 0, got -1");
   EXPECT_EQ(Message({"env.users.layout=grid"}),
             "env.users.layout: must be one of uniform, clustered; got 'grid'");
   EXPECT_EQ(Message({"env.users.clusters=0"}), "env.users.clusters: must be >= 1, got 0");
@@ -66,12 +65,11 @@ TEST(ScenarioKeys, MessagesNameTheFieldAndTheValue) {
 }
 
 TEST(ScenarioKeys, RoundTripThroughYaml) {
-  const Config c = DefaultConfig({"env.users.min_count=3", "env.users.min_spread_m=500",
-                                  "env.users.layout=clustered", "env.bs.placement=edge",
-                                  "env.terrain.pool_size=8", "env.terrain.split=train",
-                                  "env.scenario.split=heldout", "env.observation.mode=raw",
-                                  "env.observation.channels=[coverage, user_power]",
-                                  "env.observation.centered=true"});
+  const Config c = DefaultConfig(
+      {"env.users.min_count=3", "env.users.min_spread_m=500", "env.users.layout=clustered",
+       "env.bs.placement=edge", "env.terrain.pool_size=8", "env.terrain.split=train",
+       "env.scenario.split=heldout", "env.observation.mode=raw",
+       "env.observation.channels=[coverage, user_power]", "env.observation.centered=true"});
   const std::string yaml = ConfigToYaml(c);
   EXPECT_NE(yaml.find("channels: [coverage, user_power]"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("min_count: 3"), std::string::npos);

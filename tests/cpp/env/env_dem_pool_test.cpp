@@ -73,8 +73,7 @@ TEST_F(DemPoolTest, TrainTilesLieWestAndHeldoutTilesEastOfTheLine) {
       EXPECT_LE(g.origin_y, kY0 + 12000.0 + 1e-6);
       // The tile's ground is the plane at its cells.
       const auto centre = testing_gdal::CellCentre(env.terrain(), 3, 4);
-      EXPECT_NEAR(env.terrain().ElevationAt(3, 4), testing_gdal::Plane(centre[0], centre[1]),
-                  0.05);
+      EXPECT_NEAR(env.terrain().ElevationAt(3, 4), testing_gdal::Plane(centre[0], centre[1]), 0.05);
       origins.insert(g.origin_x);
     }
     EXPECT_EQ(origins.size(), 5u) << split;  // five different tiles, each reused

@@ -207,8 +207,8 @@ TEST(TerrainPool, MembersDifferAndAreReusedPerEpisode) {
   EXPECT_NE(members[0], members[1]);
   EXPECT_NE(members[1], members[2]);
   // Member k is the synthetic terrain of seed base + k (base: the run seed).
-  const Terrain t1 = Terrain::Synthetic(c.env.area_m, c.env.cells, c.seed + 1, c.env.terrain.relief_m,
-                                        c.env.terrain.forest_fraction);
+  const Terrain t1 = Terrain::Synthetic(c.env.area_m, c.env.cells, c.seed + 1,
+                                        c.env.terrain.relief_m, c.env.terrain.forest_fraction);
   EXPECT_EQ(members[1], t1.elevation());
 }
 
@@ -254,13 +254,12 @@ TEST(Splits, SyntheticSeedsOfTrainAndHeldoutAreDisjoint) {
   heldout.env.terrain.split = "heldout";
   Environment a(train), b(heldout);
   for (int k = 0; k < 3; ++k) {
-    const Terrain t = Terrain::Synthetic(16 * 500.0, 16, static_cast<std::uint64_t>(k),
-                                         train.env.terrain.relief_m,
-                                         train.env.terrain.forest_fraction);
-    const Terrain h = Terrain::Synthetic(16 * 500.0, 16,
-                                         static_cast<std::uint64_t>(kHeldoutTerrainSeedBase + k),
-                                         train.env.terrain.relief_m,
-                                         train.env.terrain.forest_fraction);
+    const Terrain t =
+        Terrain::Synthetic(16 * 500.0, 16, static_cast<std::uint64_t>(k),
+                           train.env.terrain.relief_m, train.env.terrain.forest_fraction);
+    const Terrain h =
+        Terrain::Synthetic(16 * 500.0, 16, static_cast<std::uint64_t>(kHeldoutTerrainSeedBase + k),
+                           train.env.terrain.relief_m, train.env.terrain.forest_fraction);
     EXPECT_NE(t.elevation(), h.elevation());
   }
   // Member k of train is seed k, of heldout seed 1,000,000 + k, whatever

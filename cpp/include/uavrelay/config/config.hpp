@@ -70,9 +70,9 @@ struct RadioConfig {
 };
 
 struct UsersConfig {
-  int count = 15;                   // Table 2
-  double height_m = 1.5;            // Table 2
-  double max_spread_m = 10000;      // Table 2: max distance between users
+  int count = 15;               // Table 2
+  double height_m = 1.5;        // Table 2
+  double max_spread_m = 10000;  // Table 2: max distance between users
   // Scenario distribution (docs/env.md): the drawn user count is uniform in
   // [min_count, count] (unset: count) and the spread uniform in
   // [min_spread_m, max_spread_m] (unset: max_spread_m).

@@ -220,8 +220,8 @@ class Environment {
 
   Config config_;
   int num_uavs_ = 1;
-  double area_m_ = 0.0;  // terrain side; bounds and normalisation
-  std::vector<Terrain> terrains_;      // the pool (one member without one)
+  double area_m_ = 0.0;               // terrain side; bounds and normalisation
+  std::vector<Terrain> terrains_;     // the pool (one member without one)
   const Terrain* terrain_ = nullptr;  // &terrains_[terrain_index_]
   int terrain_index_ = 0;
   RadioModel radio_;
