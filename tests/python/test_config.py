@@ -531,3 +531,12 @@ def test_shipped_configs_load(configs_dir):
         assert uavrelay.config_from_yaml(c.to_yaml()) == c
         assert uavrelay.config_from_dict(c.to_dict()) == c
     assert math.isclose(paper.get("env.radio.earth_k"), 4 / 3)
+
+
+def test_every_key_is_documented_in_docs_config_md_in_order():
+    import re
+
+    doc = (pathlib.Path(__file__).resolve().parents[2] / "docs" / "config.md").read_text()
+    keys = uavrelay.config_keys()
+    rows = [r for r in re.findall(r"^\| `([a-z0-9_.]+)` \|", doc, re.M) if r in keys]
+    assert rows == list(keys)
