@@ -95,4 +95,4 @@ def test_jacksboro_tiles_lie_on_their_side_of_the_split(tmp_path):
             assert box["min_y"] <= y0 - 10000.0 and y0 <= box["max_y"]
         assert len(origins) == 3
     with pytest.raises(ValueError, match="too small for one tile of env.area_m 15000 m"):
-        make(**common, **{"env.terrain.split": "heldout", "env.area_m": 15000.0})
+        make(**{**common, "env.terrain.split": "heldout", "env.area_m": 15000.0})
