@@ -96,3 +96,17 @@ def test_jacksboro_tiles_lie_on_their_side_of_the_split(tmp_path):
         assert len(origins) == 3
     with pytest.raises(ValueError, match="too small for one tile of env.area_m 15000 m"):
         make(**{**common, "env.terrain.split": "heldout", "env.area_m": 15000.0})
+
+
+def test_vector_env_with_channels_pool_and_user_range():
+    venv = uavrelay.VectorUavRelayEnv(num_envs=2, overrides={
+        **SMALL, "env.observation.channels": ["coverage", "uavs"],
+        "env.terrain.pool_size": 2, "env.users.min_count": 3,
+        "env.scenario.redraw": "per_episode"})
+    assert venv.single_observation_space["map"].shape == (16, 8)
+    obs, infos = venv.reset(seed=4)
+    assert obs["map"].shape == (2, 16, 8) and obs["map"].dtype == np.float32
+    for _ in range(5):  # past the episode's end: the auto-reset redraws
+        obs, rewards, term, trunc, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
+        assert (obs["map"][:, 8:].sum(axis=(1, 2)) == 1.0).all()  # one UAV cell each
+        assert obs["vector"].shape == (2, 3 * (1 + 1 + 6))

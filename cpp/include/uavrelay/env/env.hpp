@@ -31,7 +31,12 @@
 //   episode   UAV start, per-episode BS and users, user random walk
 //             (Reset(seed) restarts it from DeriveSeed(seed, episode), and a
 //             new environment's stream equals Reset(config.seed)'s);
-//   warm-up   the random UAV positions of the PCA warm-up maps.
+//   warm-up   the random UAV positions of the PCA warm-up maps (map m over
+//             pool member m mod K);
+//   layout    with env.scenario.split set, the split's own per-run and
+//             per-episode layout streams replace the scenario stream and
+//             the episode stream's layout draws (Reset(seed) re-seeds it);
+//   tiles     the tile centres of a DEM terrain pool.
 // Scenario (env_scenario.cpp, docs/env.md): the BS uniform over the area
 // (bs.placement "anywhere") or over its border band of width
 // bs.edge_margin_m ("edge"), at bs.height_m; a user count uniform in
