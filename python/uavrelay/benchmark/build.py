@@ -1,0 +1,86 @@
+"""``build_suite``: draw a suite's scenarios and store the oracle's answers.
+
+    uavrelay.benchmark.build_suite("layouts", "configs/quick.yaml", count=30,
+                                   first_seed=10_000_000, out="layouts.json")
+
+Scenario i is the configuration's environment (with
+``env.scenario.redraw: per_episode``, so that each reset seed draws its own
+users and BS) on terrain ``terrains[i % len(terrains)]`` (default: the
+configuration's terrain), reset with seed ``first_seed + i``. For each the
+builder stores the draw, the oracle's answer (``best_position``, timed), and
+the final weakest-user power and return of hovering and of the oracle flight.
+"""
+from __future__ import annotations
+
+from .. import _core
+from .episodes import hover_action, oracle, oracle_flight_action, run_policy
+from .scenarios import ScenarioEnvs, split_config
+from .suite import FORMAT, VERSION, drawn, write_suite
+
+ORACLE_DEFAULTS = {"grid_xy": 9, "grid_z": 5, "refinements": 3, "objective": "min_power"}
+
+
+def _config(config, overrides):
+    if config is None:
+        return _core.default_config(overrides=list(_as_set_list(overrides)))
+    if isinstance(config, _core.Config):
+        return config.with_overrides(dict(overrides or {}))
+    if isinstance(config, dict):
+        return _core.Config.from_any(config).with_overrides(dict(overrides or {}))
+    return _core.load_config(str(config), overrides=list(_as_set_list(overrides)))
+
+
+def _as_set_list(overrides):
+    if not overrides:
+        return []
+    if isinstance(overrides, dict):
+        import json
+
+        return [f"{k}={json.dumps(v)}" for k, v in overrides.items()]
+    return list(overrides)
+
+
+def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terrains=None,
+                description="", oracle_settings=None, out=None):
+    """A suite document of ``count`` scenarios (written to ``out`` if given).
+
+    ``config``: a YAML path, a dict, a Config or None (the defaults);
+    ``overrides``: a dict or a list of "KEY=VALUE" strings; ``terrains``: a
+    list of terrain references (dicts of env.terrain keys; a DEM path may be
+    ``<sample:NAME>``); ``oracle_settings``: best_position's grid_xy, grid_z,
+    refinements and objective (defaults 9, 5, 3, min_power).
+    """
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"count: must be an integer >= 1, got {count!r}")
+    if isinstance(first_seed, bool) or not isinstance(first_seed, int) or first_seed < 0:
+        raise ValueError(f"first_seed: must be an integer >= 0, got {first_seed!r}")
+    cfg = _config(config, overrides)
+    if cfg.get("env.scenario.redraw") != "per_episode":
+        cfg = cfg.with_overrides({"env.scenario.redraw": "per_episode"})
+    suite_overrides, own_terrain = split_config(cfg)
+    terrains = [dict(t) for t in (terrains or [own_terrain])]
+    settings = dict(ORACLE_DEFAULTS)
+    unknown = sorted(set(oracle_settings or {}) - set(settings))
+    if unknown:
+        raise ValueError(f"oracle_settings: unknown key {unknown[0]!r} "
+                         f"(known: {', '.join(settings)})")
+    settings.update(oracle_settings or {})
+    doc = {"format": FORMAT, "version": VERSION, "name": str(name),
+           "description": str(description), "overrides": suite_overrides,
+           "oracle": settings, "scenarios": []}
+    envs = ScenarioEnvs(doc, cfg.with_overrides({"env.observation.mode": "raw"}))
+    for i in range(count):
+        scenario = {"index": i, "seed": first_seed + i, "terrain": terrains[i % len(terrains)]}
+        env = envs.for_scenario(scenario)
+        _, info = env.reset(seed=scenario["seed"])
+        scenario["drawn"] = drawn(info)
+        scenario["best_position"] = oracle(env, scenario["seed"], settings)
+        hover = run_policy(env, scenario["seed"], hover_action(env))
+        flight = run_policy(env, scenario["seed"],
+                            oracle_flight_action(env, scenario["best_position"]["uav_xyz"]))
+        scenario["hover"] = {k: hover[k] for k in ("min_user_power_dbm", "return")}
+        scenario["oracle_flight"] = {k: flight[k] for k in ("min_user_power_dbm", "return")}
+        doc["scenarios"].append(scenario)
+    if out is not None:
+        doc["path"] = str(write_suite(doc, out))
+    return doc

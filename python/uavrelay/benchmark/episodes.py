@@ -1,0 +1,65 @@
+"""One episode of a scenario: a policy's greedy flight, hovering, the oracle flight.
+
+Every episode resets the scenario's environment with the scenario's seed and
+runs to the time limit. The result is the weakest user's power at the last
+step (dBm) and the episode return; a policy's episode also times each
+decision (the policy's call only, not the environment's step).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def run_policy(env, seed, act):
+    """A greedy episode of ``act(obs) -> action``: power, return, steps and decision times."""
+    obs, info = env.reset(seed=int(seed))
+    first = info
+    total, steps, seconds = 0.0, 0, []
+    while True:
+        t0 = time.perf_counter()
+        action = act(obs)
+        seconds.append(time.perf_counter() - t0)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        steps += 1
+        if terminated or truncated:
+            break
+    return {"first_info": first, "min_user_power_dbm": float(info["min_user_power_dbm"]),
+            "return": total, "steps": steps, "step_seconds": seconds,
+            "episode_seconds": float(sum(seconds))}
+
+
+def hover_action(env):
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    return lambda obs: zero
+
+
+def oracle_flight_action(env, targets):
+    """The oracle flight (as uavrelay.baseline_returns' ``oracle_flight``): full
+    speed per axis towards ``targets`` (n, 3), then hover."""
+    targets = np.asarray(targets, dtype=float)
+    m = env.config
+    scale = np.array([m.get("env.movement.max_horizontal_m"),
+                      m.get("env.movement.max_horizontal_m"),
+                      m.get("env.movement.max_vertical_m")], dtype=float)
+
+    def act(obs):
+        uavs = np.asarray(env.scenario["uavs"], dtype=float)
+        return np.clip((targets - uavs) / scale, -1.0, 1.0).astype(np.float32).reshape(-1)
+    return act
+
+
+def oracle(env, seed, settings):
+    """The oracle's answer on the scenario of ``seed``, timed (the env is reset)."""
+    from ..env import best_position
+
+    env.reset(seed=int(seed))
+    t0 = time.perf_counter()
+    r = best_position(env, grid_xy=settings["grid_xy"], grid_z=settings["grid_z"],
+                      refinements=settings["refinements"], objective=settings["objective"])
+    seconds = time.perf_counter() - t0
+    return {"uav_xyz": np.asarray(r["uav_xyz"], float).tolist(),
+            "min_user_power_dbm": float(r["min_user_power_dbm"]),
+            "evaluations": int(r["evaluations"]), "seconds": seconds}
