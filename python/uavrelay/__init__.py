@@ -155,8 +155,9 @@ def __getattr__(name):
     # uavrelay.experiments (sweeps of training runs on Dask) is imported on
     # first use: it is not needed to train, evaluate or map, and importing it
     # (logging, socket, hashlib) would add to every `import uavrelay`.
-    if name == "experiments":
+    # uavrelay.benchmark (suites, a policy against the oracle) likewise.
+    if name in ("experiments", "benchmark"):
         import importlib
 
-        return importlib.import_module(".experiments", __name__)
+        return importlib.import_module("." + name, __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -34,16 +34,21 @@ def _uav_list(row, prefix, n):
     return [[json_value(row[f"{prefix}uav{i}_{a}"]) for a in "xyz"] for i in range(n)]
 
 
-def evaluate(run, episodes=10, oracle=True, seed_offset=0):
+def evaluate(run, episodes=10, oracle=True, seed_offset=0, redraw=False):
     """Evaluate the trained policy of ``run`` (a run folder or a checkpoint file).
 
     ``episodes`` greedy episodes (no exploration noise) on the run's
     evaluation seeds (``Agent.evaluate``; ``seed_offset`` shifts them), and
     with ``oracle`` the scenario oracle and the random, hover and
-    oracle-flight baselines on the same episodes. Returns a dict:
+    oracle-flight baselines on the same episodes. A run whose scenario is
+    drawn once (``env.scenario.redraw: per_run``) has one scenario for every
+    seed; ``redraw`` evaluates it with ``per_episode`` instead, so that each
+    seed draws its own users and BS (uavrelay.evaluation_redraw). Returns a
+    dict:
 
     run, checkpoint (the file read), algorithm, seed, episodes_trained,
-    oracle (bool), summary ({mean_return, mean_oracle_fraction,
+    oracle (bool), scenario_redraw (the run's env.scenario.redraw), redraw
+    (bool), uav_start (the run's env.uavs.start), summary ({mean_return, mean_oracle_fraction,
     mean_min_power_gap_db, oracle_flight_fraction, baselines: {random,
     hover, oracle_flight: {return, min_power_dbm}}}; without ``oracle`` the
     oracle values are None and baselines is empty) and episodes (one dict
@@ -56,6 +61,15 @@ def evaluate(run, episodes=10, oracle=True, seed_offset=0):
     a missing or unreadable run.
     """
     agent = Agent.load(run)
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) \
+            or episodes < 1:
+        raise ValueError(f"episodes: must be an integer >= 1, got {episodes!r}")
+    head = {"run": str(run), "checkpoint": agent.source, "algorithm": agent.algorithm,
+            "seed": int(agent.seed), "episodes_trained": int(agent.episodes_trained),
+            "oracle": bool(oracle), "scenario_redraw": agent.config.get("env.scenario.redraw"),
+            "redraw": bool(redraw), "uav_start": agent.config.get("env.uavs.start")}
+    if redraw:
+        return dict(head, **_redrawn(agent, int(episodes), bool(oracle), seed_offset))
     df = agent.evaluate(episodes=episodes, oracle=bool(oracle), baselines=bool(oracle),
                         seed_offset=seed_offset)
     n_uavs = agent.num_uavs
@@ -63,14 +77,30 @@ def evaluate(run, episodes=10, oracle=True, seed_offset=0):
     summary["baselines"] = {k: {kk: json_value(vv) for kk, vv in v.items()}
                             for k, v in df.attrs["baselines"].items()}
     rows = []
-    for _, row in df.iterrows():
+    for i, (_, row) in enumerate(df.iterrows()):
         e = {k: json_value(row[k]) for k in EVALUATION_COLUMNS}
-        e["episode"] = int(row["episode"])
-        e["seed"] = int(row["seed"])
-        e["steps"] = int(row["steps"])
+        # A row of mixed columns is float64: the integer columns are read
+        # from their own (int64 / uint64) columns, or 64-bit seeds would round.
+        e["episode"] = int(df["episode"].iat[i])
+        e["seed"] = int(df["seed"].iat[i])
+        e["steps"] = int(df["steps"].iat[i])
         e["final_uavs"] = _uav_list(row, "", n_uavs)
         e["oracle_uavs"] = _uav_list(row, "oracle_", n_uavs) if oracle else None
         rows.append(e)
-    return {"run": str(run), "checkpoint": agent.source, "algorithm": agent.algorithm,
-            "seed": int(agent.seed), "episodes_trained": int(agent.episodes_trained),
-            "oracle": bool(oracle), "summary": summary, "episodes": rows}
+    return dict(head, summary=summary, episodes=rows)
+
+
+def _redrawn(agent, episodes, oracle, seed_offset):
+    from .evaluation_redraw import evaluate_redrawn
+
+    rows, s = evaluate_redrawn(agent, episodes, oracle=oracle, seed_offset=seed_offset)
+    summary = {k: json_value(s[k]) for k in SUMMARY_KEYS}
+    summary["baselines"] = {k: {kk: json_value(vv) for kk, vv in v.items()}
+                            for k, v in s["baselines"].items()}
+    episodes_out = []
+    for e in rows:
+        out = {k: json_value(e[k]) for k in EVALUATION_COLUMNS}
+        out["final_uavs"] = [[json_value(v) for v in p] for p in e["final_uavs"]]
+        out["oracle_uavs"] = e["oracle_uavs"]
+        episodes_out.append(out)
+    return {"summary": summary, "episodes": episodes_out}

@@ -84,3 +84,21 @@ def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terra
     if out is not None:
         doc["path"] = str(write_suite(doc, out))
     return doc
+
+
+def terrain_refs(config, seeds=(), centers=()):
+    """Terrain references for build_suite: synthetic terrain of each seed in
+    ``seeds``, then a tile of the configuration's DEM at each (x, y) of
+    ``centers`` (in the configuration's center_is_lonlat convention).
+    Empty when neither is given (the configuration's own terrain)."""
+    cfg = _config(config, None) if not isinstance(config, _core.Config) else config
+    refs = [{"env.terrain.source": "synthetic", "env.terrain.seed": int(s)} for s in seeds]
+    if centers:
+        _, own = split_config(cfg)
+        if own["env.terrain.source"] != "file":
+            raise ValueError("dem centres: need env.terrain.source: file and "
+                             "env.terrain.dem_path (a DEM file or <sample:NAME>), got source "
+                             f"{own['env.terrain.source']!r}")
+        for x, y in centers:
+            refs.append(dict(own, **{"env.terrain.center": [float(x), float(y)]}))
+    return refs

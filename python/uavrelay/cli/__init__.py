@@ -7,6 +7,7 @@ Subcommands, one module each in this package (its parser next to its handler):
   oracle     the best relay position for a scenario (grid search)
   train      train TD3, TD3-PCA or E-TD3 into a run folder (Ctrl-C: exit 130)
   evaluate   evaluate a trained run against the scenario oracle
+  benchmark  a trained run on fixed suites of scenarios (or --build-suite one)
   experiment a sweep of (variant, seed) training runs on Dask, or a protocol file
              (exit 1 if a run failed)
   scheduler  a Dask scheduler for sweeps on several machines (until Ctrl-C or SIGTERM)
@@ -26,6 +27,7 @@ import warnings
 
 from . import (
     archive,
+    benchmark,
     config,
     coverage,
     evaluate,
@@ -47,8 +49,8 @@ from .common import (  # noqa: F401  (the helpers scripts and tests use)
 )
 
 # In the order of `uavrelay --help`.
-COMMANDS = (coverage, config, rollout, oracle, train, evaluate, experiment, scheduler, worker,
-            report, archive)
+COMMANDS = (coverage, config, rollout, oracle, train, evaluate, benchmark, experiment, scheduler,
+            worker, report, archive)
 
 
 def build_parser() -> argparse.ArgumentParser:

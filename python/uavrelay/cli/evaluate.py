@@ -15,6 +15,9 @@ def add_parser(sub):
     ev.add_argument("--run", required=True, metavar="DIR|FILE",
                     help="a run folder or a checkpoint file")
     ev.add_argument("--episodes", type=INT, default=10, help="default 10")
+    ev.add_argument("--redraw", action="store_true",
+                    help="draw new users and BS for every episode (env.scenario.redraw: "
+                         "per_episode), for a run trained on one scenario (per_run)")
     ev.add_argument("--no-oracle", action="store_true", help="skip the oracle's grid search")
     ev.add_argument("--json", action="store_true", help="print JSON instead of text")
     ev.set_defaults(func=run)
@@ -46,11 +49,31 @@ def _episode_line(e, oracle):
     return line
 
 
+def scenario_note(doc):
+    """The line that says which scenarios the episodes ran on (None: redrawn per episode)."""
+    n = len(doc["episodes"])
+    if doc["redraw"]:
+        return (f"{n} scenarios redrawn per episode (env.scenario.redraw: per_episode for this "
+                "evaluation; the run trained with per_run)"
+                if doc["scenario_redraw"] == "per_run" else None)
+    if doc["scenario_redraw"] != "per_run":
+        return None
+    if doc["uav_start"] == "above_bs":
+        return (f"the run's one scenario (env.scenario.redraw: per_run) and a start above the BS: "
+                f"the {n} seeds give the same episode; --redraw evaluates {n} different "
+                "scenarios")
+    return (f"the run's one scenario (env.scenario.redraw: per_run): the {n} seeds differ in "
+            f"the UAV start only; --redraw evaluates {n} different scenarios")
+
+
 def print_text(doc):
     """The text form of an evaluation summary (uavrelay.evaluate's dict)."""
     oracle, s = doc["oracle"], doc["summary"]
     print(f"{doc['algorithm']} (seed {doc['seed']}) after {doc['episodes_trained']} episodes, "
           f"from {doc['checkpoint']}")
+    note = scenario_note(doc)
+    if note:
+        print(note)
     for e in doc["episodes"]:
         print(_episode_line(e, oracle))
     line = f"mean return {_num(s['mean_return']):.3f} over {len(doc['episodes'])} episodes"
@@ -77,7 +100,8 @@ def run(args) -> int:
     import uavrelay
 
     check_at_least("--episodes", args.episodes, 1)
-    doc = uavrelay.evaluate(args.run, episodes=args.episodes, oracle=not args.no_oracle)
+    doc = uavrelay.evaluate(args.run, episodes=args.episodes, oracle=not args.no_oracle,
+                            redraw=args.redraw)
     if args.json:
         print(json.dumps(doc, indent=2, allow_nan=False))
     else:
