@@ -152,7 +152,7 @@ def test_bad_suites_and_arguments(tmp_path, suite, run):
 def test_shipped_suites_match_the_environment():
     names = bench.shipped_suites()
     assert {"layouts", "terrain", "dem"} <= set(names)
-    for name in names:
+    for name in sorted(names, key=lambda n: n == "dem"):  # dem last: it may skip
         if name == "dem":  # its DEM is written as a GeoTIFF through GDAL's Python bindings
             pytest.importorskip("osgeo")
         s = bench.load_suite(name)  # every draw checked
