@@ -30,11 +30,12 @@ def test_n_episodes_have_n_distinct_exact_seeds(per_run):
 def test_a_per_run_scenario_is_said_and_redraw_gives_other_scenarios(per_run, capsys):
     assert cli.main(["evaluate", "--run", str(per_run), "--episodes", "3"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert "the 3 seeds give the same episode; --redraw evaluates 3 different scenarios" \
-        in lines[1]
+    assert lines[0].endswith("the 3 seeds give the same episode; --redraw evaluates 3 "
+                             "different scenarios")
+    assert lines[1].startswith("episode 0 (seed ")
     assert cli.main(["evaluate", "--run", str(per_run), "--episodes", "3", "--redraw"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[1].startswith("3 scenarios redrawn per episode")
+    assert "; 3 scenarios redrawn per episode" in lines[0]
     assert cli.main(["evaluate", "--run", str(per_run), "--episodes", "3", "--redraw",
                      "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)

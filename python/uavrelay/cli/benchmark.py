@@ -42,7 +42,8 @@ def _build(args):
     from .common import config_from_args
 
     if args.run or args.suite or args.baseline:
-        raise UsageError("uavrelay benchmark: error: --build-suite takes no RUN, --suite or --baseline")
+        raise UsageError("uavrelay benchmark: error: --build-suite takes no RUN, --suite or "
+                         "--baseline")
     if not args.out:
         raise UsageError("uavrelay benchmark: error: --build-suite needs --out PATH")
     check_at_least("--count", args.count, 1)
@@ -62,8 +63,8 @@ def run(args) -> int:
     if args.build_suite:
         return _build(args)
     if args.config or args.overrides or args.terrain_seed or args.dem_center or args.out:
-        raise UsageError("uavrelay benchmark: error: --config, --set, --terrain-seed, --dem-center and --out "
-                         "apply to --build-suite only")
+        raise UsageError("uavrelay benchmark: error: --config, --set, --terrain-seed, "
+                         "--dem-center and --out apply to --build-suite only")
     if not args.run:
         raise UsageError("uavrelay benchmark: error: give a RUN (or --build-suite NAME)")
     if not args.suite:

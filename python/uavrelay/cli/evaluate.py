@@ -50,7 +50,7 @@ def _episode_line(e, oracle):
 
 
 def scenario_note(doc):
-    """The line that says which scenarios the episodes ran on (None: redrawn per episode)."""
+    """What the header says of the episodes' scenarios (None: the run redraws per episode)."""
     n = len(doc["episodes"])
     if doc["redraw"]:
         return (f"{n} scenarios redrawn per episode (env.scenario.redraw: per_episode for this "
@@ -69,11 +69,9 @@ def scenario_note(doc):
 def print_text(doc):
     """The text form of an evaluation summary (uavrelay.evaluate's dict)."""
     oracle, s = doc["oracle"], doc["summary"]
-    print(f"{doc['algorithm']} (seed {doc['seed']}) after {doc['episodes_trained']} episodes, "
-          f"from {doc['checkpoint']}")
     note = scenario_note(doc)
-    if note:
-        print(note)
+    print(f"{doc['algorithm']} (seed {doc['seed']}) after {doc['episodes_trained']} episodes, "
+          f"from {doc['checkpoint']}" + (f"; {note}" if note else ""))
     for e in doc["episodes"]:
         print(_episode_line(e, oracle))
     line = f"mean return {_num(s['mean_return']):.3f} over {len(doc['episodes'])} episodes"
