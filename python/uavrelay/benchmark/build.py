@@ -17,7 +17,11 @@ from .episodes import hover_action, oracle, oracle_flight_action, run_policy
 from .scenarios import ScenarioEnvs, split_config
 from .suite import FORMAT, VERSION, drawn, write_suite
 
-ORACLE_DEFAULTS = {"grid_xy": 9, "grid_z": 5, "refinements": 3, "objective": "min_power"}
+# The oracle's search on one thread, as a policy decides on one: its time is
+# then comparable with the decision times (on a loaded 2-core machine the
+# search on every core took 10x longer than on one: 68 ms against 6 ms).
+ORACLE_DEFAULTS = {"grid_xy": 9, "grid_z": 5, "refinements": 3, "objective": "min_power",
+                   "num_threads": 1}
 
 
 def _config(config, overrides):
@@ -48,7 +52,7 @@ def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terra
     ``overrides``: a dict or a list of "KEY=VALUE" strings; ``terrains``: a
     list of terrain references (dicts of env.terrain keys; a DEM path may be
     ``<sample:NAME>``); ``oracle_settings``: best_position's grid_xy, grid_z,
-    refinements and objective (defaults 9, 5, 3, min_power).
+    refinements, objective and num_threads (defaults 9, 5, 3, min_power, 1).
     """
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
         raise ValueError(f"count: must be an integer >= 1, got {count!r}")

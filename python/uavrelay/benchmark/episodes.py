@@ -58,7 +58,8 @@ def oracle(env, seed, settings):
     env.reset(seed=int(seed))
     t0 = time.perf_counter()
     r = best_position(env, grid_xy=settings["grid_xy"], grid_z=settings["grid_z"],
-                      refinements=settings["refinements"], objective=settings["objective"])
+                      refinements=settings["refinements"], objective=settings["objective"],
+                      num_threads=settings.get("num_threads", 1))
     seconds = time.perf_counter() - t0
     return {"uav_xyz": np.asarray(r["uav_xyz"], float).tolist(),
             "min_user_power_dbm": float(r["min_user_power_dbm"]),

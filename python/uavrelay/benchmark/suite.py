@@ -5,7 +5,7 @@ A suite is one JSON document (``NAME.json``, or ``NAME.json.gz``), shipped in
 
     {"format": "uavrelay-suite", "version": 1, "name": ..., "description": ...,
      "overrides": {dotted key: value, ...},     # what every scenario fixes
-     "oracle": {"grid_xy", "grid_z", "refinements", "objective"},
+     "oracle": {"grid_xy", "grid_z", "refinements", "objective", "num_threads"},
      "scenarios": [{"index", "seed", "terrain": {dotted key: value},
                     "drawn": {"bs": [x, y, z], "users": [[x, y, z], ...],
                               "uavs": [[x, y, z], ...]},
