@@ -23,6 +23,7 @@ Quick start::
     history = uavrelay.train("configs/quick.yaml", algo="etd3", out="runs/quick")
     agent = uavrelay.Agent.load("runs/quick")
     uavrelay.evaluate("runs/quick", episodes=10)["summary"]   # against the oracle
+    uavrelay.benchmark("runs/quick", "layouts")               # held-out scenarios
 """
 from ._core import (  # noqa: F401
     Config,

@@ -71,6 +71,11 @@ def test_a_stale_suite_is_an_error_naming_the_scenario(suite, tmp_path, run):
     bench.load_suite(path, verify=False)  # reading alone does not draw
     with pytest.raises(ValueError, match=message):
         uavrelay.benchmark(run, path)
+    other = copy.deepcopy(suite)
+    other["scenarios"][2]["drawn"]["terrain_mean_m"] += 0.5
+    with pytest.raises(ValueError, match="suite tiny scenario 2: the environment draws another "
+                                         "scenario \\(terrain differs\\)"):
+        bench.load_suite(bench.write_suite(other, tmp_path / "stale_terrain.json"))
 
 
 def test_a_run_of_another_setting_is_an_error_naming_the_key(suite, run):

@@ -77,7 +77,7 @@ def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terra
         scenario = {"index": i, "seed": first_seed + i, "terrain": terrains[i % len(terrains)]}
         env = envs.for_scenario(scenario)
         _, info = env.reset(seed=scenario["seed"])
-        scenario["drawn"] = drawn(info)
+        scenario["drawn"] = drawn(env, info)
         scenario["best_position"] = oracle(env, scenario["seed"], settings)
         hover = run_policy(env, scenario["seed"], hover_action(env))
         flight = run_policy(env, scenario["seed"],

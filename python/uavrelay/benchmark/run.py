@@ -44,7 +44,7 @@ def _fly(agent, suite):
     for scenario in suite["scenarios"]:
         env = envs.for_scenario(scenario)
         r = run_policy(env, scenario["seed"], agent.act)
-        check_drawn(suite, scenario, r["first_info"])
+        check_drawn(suite, scenario, env, r["first_info"])
         rows.append(r)
     return rows
 

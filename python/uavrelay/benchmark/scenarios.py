@@ -115,6 +115,7 @@ def load_suite(name_or_path, verify=True):
         envs = ScenarioEnvs(suite, _core.default_config(
             overrides=["env.observation.mode=raw"]))
         for scenario in suite["scenarios"]:
-            _, info = envs.for_scenario(scenario).reset(seed=int(scenario["seed"]))
-            check_drawn(suite, scenario, info)
+            env = envs.for_scenario(scenario)
+            _, info = env.reset(seed=int(scenario["seed"]))
+            check_drawn(suite, scenario, env, info)
     return suite

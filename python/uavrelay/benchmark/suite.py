@@ -8,7 +8,7 @@ A suite is one JSON document (``NAME.json``, or ``NAME.json.gz``), shipped in
      "oracle": {"grid_xy", "grid_z", "refinements", "objective", "num_threads"},
      "scenarios": [{"index", "seed", "terrain": {dotted key: value},
                     "drawn": {"bs": [x, y, z], "users": [[x, y, z], ...],
-                              "uavs": [[x, y, z], ...]},
+                              "uavs": [[x, y, z], ...], "terrain_mean_m": m},
                     "best_position": {"uav_xyz", "min_user_power_dbm",
                                       "evaluations", "seconds"},
                     "hover": {"min_user_power_dbm", "return"},
@@ -20,8 +20,9 @@ the terrain (``env.terrain.seed`` for synthetic terrain; ``dem_path``,
 ``center`` and ``center_is_lonlat`` for a DEM tile); a DEM path of the form
 ``<sample:NAME>`` names a DEM of ``uavrelay.sample_data`` so that no
 absolute path is stored. ``drawn`` is what the environment drew (BS, users,
-UAV start, metres, z above ground): a suite whose stored draw differs from
-what the environment draws now is stale and must be rebuilt.
+UAV start, metres, z above ground; the terrain's mean height): a suite whose
+stored draw differs from what the environment draws now is stale and must be
+rebuilt.
 """
 from __future__ import annotations
 
@@ -52,7 +53,7 @@ def shipped_suites():
 def suite_path(name_or_path):
     """The file of a suite given by shipped name or by path (ValueError if none)."""
     p = Path(os.fspath(name_or_path))
-    if p.suffix in (".json", ".gz") or p.exists():
+    if p.suffix in (".json", ".gz") or p.is_file():
         if not p.exists():
             raise ValueError(f"suite: no such file: {p}")
         return p
@@ -127,20 +128,23 @@ def resolve_terrain(terrain_ref):
     return out
 
 
-def drawn(info):
-    """The stored form of a reset's scenario: BS, users and UAV start as lists."""
+def drawn(env, info):
+    """The stored form of a reset's scenario: BS, users and UAV start as lists,
+    and the terrain's mean height (m), a fingerprint of the terrain."""
     s = info["scenario"]
     return {"bs": np.asarray(s["bs"], float).tolist(),
             "users": np.asarray(s["users"], float).tolist(),
-            "uavs": np.asarray(s["uavs"], float).tolist()}
+            "uavs": np.asarray(s["uavs"], float).tolist(),
+            "terrain_mean_m": float(np.mean(np.asarray(env.terrain.elevation, dtype=float)))}
 
 
-def check_drawn(suite, scenario, info):
+def check_drawn(suite, scenario, env, info):
     """ValueError unless the environment drew the scenario the suite stores."""
-    now = drawn(info)
-    for key in ("bs", "users", "uavs"):
+    now = drawn(env, info)
+    for key, label in (("bs", "bs"), ("users", "users"), ("uavs", "uavs"),
+                       ("terrain_mean_m", "terrain")):
         a, b = np.asarray(scenario["drawn"][key], float), np.asarray(now[key], float)
         if a.shape != b.shape or not np.allclose(a, b, rtol=0.0, atol=DRAW_TOLERANCE_M):
             raise ValueError(f"suite {suite['name']} scenario {scenario['index']}: the "
-                             f"environment draws another scenario ({key} differs); rebuild "
+                             f"environment draws another scenario ({label} differs); rebuild "
                              "the suite")
