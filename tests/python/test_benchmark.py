@@ -162,3 +162,11 @@ def test_shipped_suites_match_the_environment():
             pytest.importorskip("osgeo")
         s = bench.load_suite(name)  # every draw checked
         assert s["name"] == name and len(s["scenarios"]) >= 30
+        # The stored answers are a fresh oracle call's.
+        envs = ScenarioEnvs(s, uavrelay.default_config(overrides=["env.observation.mode=raw"]))
+        for sc in s["scenarios"]:
+            env = envs.for_scenario(sc)
+            env.reset(seed=sc["seed"])
+            fresh = uavrelay.best_position(env, **{k: v for k, v in s["oracle"].items()})
+            assert fresh["min_user_power_dbm"] == sc["best_position"]["min_user_power_dbm"]
+            assert fresh["evaluations"] == sc["best_position"]["evaluations"]
