@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-LINES = (("policy", "policy", "C0", "-"), ("baseline", "baseline run", "C1", "-"),
-         ("oracle_flight", "oracle flight", "C2", "--"), ("hover", "hovering", "C7", ":"))
+# Drawn in this order, the policy last (on top), with its line width.
+LINES = (("hover", "hovering", "C7", ":", 1.2), ("oracle_flight", "oracle flight", "C2", "--", 1.2),
+         ("baseline", "baseline run", "C1", "-", 1.2), ("policy", "policy", "C0", "-", 2.0))
 
 
 def cdf_plot(doc, path):
@@ -18,15 +19,15 @@ def cdf_plot(doc, path):
     suites = doc["suites"]
     fig, axes = plt.subplots(1, len(suites), figsize=(4.5 * len(suites), 3.6), squeeze=False)
     for ax, suite in zip(axes[0], suites):
-        for key, label, colour, style in LINES:
+        for key, label, colour, style, width in LINES:
             gaps = [s[key]["gap_db"] for s in suite["scenarios"] if key in s]
             if not gaps:
                 continue
             x = np.sort(np.asarray(gaps, dtype=float))
             y = np.arange(1, x.size + 1) / x.size
             ax.step(np.concatenate([[min(0.0, x[0])], x]), np.concatenate([[0.0], y]),
-                    where="post", color=colour, linestyle=style, label=label)
-        ax.axvline(3.0, color="k", linewidth=0.6, alpha=0.5)
+                    where="post", color=colour, linestyle=style, linewidth=width, label=label)
+        ax.axvline(3.0, color="k", linewidth=0.6, alpha=0.5, label="3 dB")
         ax.set_title(f"{suite['name']} ({len(suite['scenarios'])} scenarios)")
         ax.set_xlabel("gap to the oracle (dB)")
         ax.set_ylabel("share of scenarios")
