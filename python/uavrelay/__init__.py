@@ -23,6 +23,7 @@ Quick start::
     history = uavrelay.train("configs/quick.yaml", algo="etd3", out="runs/quick")
     agent = uavrelay.Agent.load("runs/quick")
     uavrelay.evaluate("runs/quick", episodes=10)["summary"]   # against the oracle
+    uavrelay.benchmark("runs/quick", "layouts")               # held-out scenarios
 """
 from ._core import (  # noqa: F401
     Config,
@@ -155,8 +156,9 @@ def __getattr__(name):
     # uavrelay.experiments (sweeps of training runs on Dask) is imported on
     # first use: it is not needed to train, evaluate or map, and importing it
     # (logging, socket, hashlib) would add to every `import uavrelay`.
-    if name == "experiments":
+    # uavrelay.benchmark (suites, a policy against the oracle) likewise.
+    if name in ("experiments", "benchmark"):
         import importlib
 
-        return importlib.import_module(".experiments", __name__)
+        return importlib.import_module("." + name, __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
