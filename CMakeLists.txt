@@ -84,6 +84,7 @@ add_library(uavrelay SHARED
   cpp/src/env/env_scenario.cpp
   cpp/src/env/env_terrain_pool.cpp
   cpp/src/env/env_channels.cpp
+  cpp/src/env/env_vector.cpp
   cpp/src/env/env_reward.cpp
   cpp/src/env/vector_env.cpp
   cpp/src/env/oracle.cpp

@@ -6,7 +6,8 @@
 
 The work happens in C++ (``uavrelay._core.Environment``,
 cpp/include/uavrelay/env/env.hpp: state, action, rewards of eqs. 10-14). Observations are dicts
-``{"map": float32 image, "vector": float32 positions in [0, 1]}``; actions
+``{"map": float32 image, "vector": float32 positions in [0, 1]}`` (offsets in
+[-1, 1] with ``env.observation.vector: relative``, docs/env.md); actions
 are float arrays of shape ``(3 * n_uavs,)`` (or ``(n_uavs, 3)``) in
 [-1, 1]. Episodes end by time limit: ``truncated``, never ``terminated``.
 With ``env.observation.mode: raw`` the map stacks the channels of
@@ -43,6 +44,11 @@ def _check_action(action, size):
     # Finite values beyond float32's range (1e300) are clipped like any value
     # outside [-1, 1], not turned into inf by the cast.
     return np.ascontiguousarray(_clip_float32(a), dtype=np.float32)
+
+
+def _vector_low(config):
+    """The vector part's lower bound: -1 for relative offsets, else 0."""
+    return -1.0 if config.get("env.observation.vector") == "relative" else 0.0
 
 
 def _clip_float32(a):
@@ -89,7 +95,8 @@ class UavRelayEnv(spaces.env_base()):
         low, high = (0.0, 1.0) if raw else (-np.inf, np.inf)
         self.observation_space = spaces.Dict({
             "map": spaces.Box(low, high, shape=(rows, cols), dtype=np.float32),
-            "vector": spaces.Box(0.0, 1.0, shape=(self._env.vector_size,), dtype=np.float32),
+            "vector": spaces.Box(_vector_low(self.config), 1.0, shape=(self._env.vector_size,),
+                                 dtype=np.float32),
         })
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self._env.action_size,),
                                        dtype=np.float32)
@@ -207,7 +214,8 @@ class VectorUavRelayEnv:
         low, high = (0.0, 1.0) if raw else (-np.inf, np.inf)
         self.single_observation_space = spaces.Dict({
             "map": spaces.Box(low, high, shape=(rows, cols), dtype=np.float32),
-            "vector": spaces.Box(0.0, 1.0, shape=(self._venv.vector_size,), dtype=np.float32),
+            "vector": spaces.Box(_vector_low(self.config), 1.0, shape=(self._venv.vector_size,),
+                                 dtype=np.float32),
         })
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self._venv.action_size,),
                                               dtype=np.float32)

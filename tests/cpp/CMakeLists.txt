@@ -41,6 +41,7 @@ set(UAVRELAY_CORE_TESTS
   env/env_bad_input_test
   env/env_scenario_test
   env/env_channels_test
+  env/env_vector_test
   env/env_dem_pool_test
   config/config_scenario_test
   replay/sum_tree_test

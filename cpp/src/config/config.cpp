@@ -163,6 +163,7 @@ void ValidateLearningProblem(const EnvConfig& env) {
 
   const ObservationConfig& o = env.observation;
   OneOf("env.observation.mode", o.mode, ObservationModes());
+  OneOf("env.observation.vector", o.vector, {"absolute", "relative"});
   RealIn("env.observation.min_dbm", o.min_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.observation.max_dbm", o.max_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.observation.coverage_threshold_dbm", o.coverage_threshold_dbm, -kMaxAbsDb, kMaxAbsDb);

@@ -277,20 +277,7 @@ void Environment::Observe() {
     obs_.map = compressor_->Push(map) * scale;
   }
 
-  // [BS, UAVs, users] x (x / area, y / area, z / max UAV height).
-  const double inv_xy = 1.0 / area_m_;
-  const double inv_z = 1.0 / config_.env.uavs.max_height_m;
-  std::size_t k = 0;
-  auto put = [&](const Point3& p) {
-    obs_.vector[k++] = static_cast<float>(Clamp(p.x * inv_xy, 0.0, 1.0));
-    obs_.vector[k++] = static_cast<float>(Clamp(p.y * inv_xy, 0.0, 1.0));
-    obs_.vector[k++] = static_cast<float>(Clamp(p.z * inv_z, 0.0, 1.0));
-  };
-  put(scenario_.bs);
-  for (const Point3& p : scenario_.uavs) put(p);
-  // users.count slots, filled cyclically by the drawn users.
-  const std::size_t drawn = scenario_.users.size();
-  for (int i = 0; i < config_.env.users.count; ++i) put(scenario_.users[i % drawn]);
+  ObserveVector();
 }
 
 // ---- checkpoint state -------------------------------------------------------

@@ -159,6 +159,12 @@ struct ObservationConfig {
   // is re-centred on UAV 0 ((2g - 1) x (2g - 1) per channel).
   std::vector<std::string> channels = {"coverage"};
   bool centered = false;
+  // The vector part: "absolute" (BS, UAVs and user slots as x / area,
+  // y / area, z / max UAV height, in [0, 1]) or "relative" (UAV 0's own
+  // position, then everything else as offsets from it over the area, the
+  // users ordered by their current power, weakest first, with that power on
+  // the observation scale; env.md gives the layout).
+  std::string vector = "absolute";
 };
 
 struct PcaConfig {

@@ -213,6 +213,8 @@ class Environment {
   void RenderChannels();
   void RenderChannel(const std::string& channel, float* out) const;
   bool plain_map() const;  // channels [coverage], not centred
+  // env_vector.cpp: the vector part into obs_.vector, absolute or relative.
+  void ObserveVector();
   // env_reward.cpp: EvaluatePower without validation or allocation once
   // `out` has its sizes; `scratch` is reused across calls.
   void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
@@ -247,6 +249,7 @@ class Environment {
   // Step work space: UAV positions and mean user distances before the move.
   std::vector<Point3> previous_uavs_;
   std::vector<double> distance_before_;
+  std::vector<int> user_order_;  // relative vector: users by power, weakest first
   PathProfile scratch_;
   int step_ = 0;
   bool needs_reset_ = true;

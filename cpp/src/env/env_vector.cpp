@@ -1,0 +1,74 @@
+// Environment (env.hpp): the observation's vector part, 3 values per slot
+// in the order [BS, UAVs, users.count user slots], in one of two frames
+// (env.observation.vector):
+//   absolute  every slot (x / area, y / area, z / max UAV height), clipped
+//             to [0, 1]; user slots filled cyclically by the drawn users;
+//   relative  UAV 0's slot as in absolute; every other slot relative to
+//             UAV 0, (dx / area, dy / area, value) with dx, dy in [-1, 1]:
+//             the BS's value is UAV 0's backhaul power, another UAV's its
+//             z / max UAV height, a user's its current power (best server),
+//             powers on the observation scale (P - min_dbm) / (max_dbm -
+//             min_dbm) clipped to [0, 1]. The user slots hold the drawn
+//             users ordered by that power, weakest first (ties by index),
+//             filled cyclically, so slot 0 is always the weakest user: the
+//             one the objective (r3, problem P1) depends on.
+// The relative frame is the egocentric one of the map-based anchors
+// (uav_data_harvesting, uavSim) written as a vector: what to do next
+// depends on where the users are from the relay and which one is weakest,
+// not on where the relay is in the area.
+#include <algorithm>
+#include <numeric>
+
+#include "uavrelay/env/env.hpp"
+
+namespace uavrelay {
+namespace {
+
+double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+}  // namespace
+
+void Environment::ObserveVector() {
+  const double inv_xy = 1.0 / area_m_;
+  const double inv_z = 1.0 / config_.env.uavs.max_height_m;
+  const ObservationConfig& o = config_.env.observation;
+  const double inv_db = 1.0 / (o.max_dbm - o.min_dbm);
+  const auto power = [&](double dbm) { return Clamp((dbm - o.min_dbm) * inv_db, 0.0, 1.0); };
+  const int count = config_.env.users.count;
+  const std::size_t drawn = scenario_.users.size();
+  float* out = obs_.vector.data();
+  const auto put = [&](double a, double b, double c) {
+    *out++ = static_cast<float>(a);
+    *out++ = static_cast<float>(b);
+    *out++ = static_cast<float>(c);
+  };
+  const auto put_absolute = [&](const Point3& p) {
+    put(Clamp(p.x * inv_xy, 0.0, 1.0), Clamp(p.y * inv_xy, 0.0, 1.0), Clamp(p.z * inv_z, 0.0, 1.0));
+  };
+  if (o.vector != "relative") {
+    put_absolute(scenario_.bs);
+    for (const Point3& p : scenario_.uavs) put_absolute(p);
+    for (int i = 0; i < count; ++i) put_absolute(scenario_.users[i % drawn]);
+    return;
+  }
+  const Point3& me = scenario_.uavs[0];
+  const auto dx = [&](const Point3& p) { return Clamp((p.x - me.x) * inv_xy, -1.0, 1.0); };
+  const auto dy = [&](const Point3& p) { return Clamp((p.y - me.y) * inv_xy, -1.0, 1.0); };
+  put(dx(scenario_.bs), dy(scenario_.bs), power(info_.power.backhaul_power_dbm[0]));
+  put_absolute(me);
+  for (int u = 1; u < num_uavs_; ++u) {
+    const Point3& p = scenario_.uavs[u];
+    put(dx(p), dy(p), Clamp(p.z * inv_z, 0.0, 1.0));
+  }
+  const std::vector<double>& user_dbm = info_.power.user_power_dbm;
+  user_order_.resize(drawn);
+  std::iota(user_order_.begin(), user_order_.end(), 0);
+  std::stable_sort(user_order_.begin(), user_order_.end(),
+                   [&](int a, int b) { return user_dbm[a] < user_dbm[b]; });
+  for (int i = 0; i < count; ++i) {
+    const int j = user_order_[i % drawn];
+    put(dx(scenario_.users[j]), dy(scenario_.users[j]), power(user_dbm[j]));
+  }
+}
+
+}  // namespace uavrelay

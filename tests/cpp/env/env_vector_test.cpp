@@ -1,0 +1,103 @@
+// Environment (env.hpp, env_vector.cpp): the observation's vector part in
+// the relative frame (env.observation.vector: relative), checked value by
+// value against the scenario and info, and the absolute default unchanged.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "env/env_test_config.hpp"
+#include "uavrelay/env/env.hpp"
+
+namespace uavrelay {
+namespace {
+
+using testing_env::MessageOf;
+using testing_env::SmallConfig;
+
+Config Relative(int users, std::optional<int> min_count = std::nullopt) {
+  Config c = SmallConfig("raw");
+  c.env.users.count = users;
+  c.env.users.min_count = min_count;
+  c.env.observation.vector = "relative";
+  return c;
+}
+
+double Scaled(const Config& c, double dbm) {
+  const ObservationConfig& o = c.env.observation;
+  return std::clamp((dbm - o.min_dbm) / (o.max_dbm - o.min_dbm), 0.0, 1.0);
+}
+
+void ExpectRelative(const Environment& env) {
+  const Config& c = env.config();
+  const Scenario& s = env.scenario();
+  const std::vector<float>& v = env.observation().vector;
+  const double a = c.env.area_m, zmax = c.env.uavs.max_height_m;
+  const Point3& me = s.uavs[0];
+  ASSERT_EQ(static_cast<int>(v.size()), env.vector_size());
+  EXPECT_FLOAT_EQ(v[0], static_cast<float>((s.bs.x - me.x) / a));
+  EXPECT_FLOAT_EQ(v[1], static_cast<float>((s.bs.y - me.y) / a));
+  EXPECT_FLOAT_EQ(v[2], static_cast<float>(Scaled(c, env.info().power.backhaul_power_dbm[0])));
+  EXPECT_FLOAT_EQ(v[3], static_cast<float>(me.x / a));
+  EXPECT_FLOAT_EQ(v[4], static_cast<float>(me.y / a));
+  EXPECT_FLOAT_EQ(v[5], static_cast<float>(me.z / zmax));
+  const std::vector<double>& p = env.info().power.user_power_dbm;
+  const std::size_t n = s.users.size();
+  ASSERT_EQ(p.size(), n);
+  std::vector<double> sorted = p;
+  std::sort(sorted.begin(), sorted.end());
+  const int first = 3 * (1 + env.num_uavs());
+  for (int i = 0; i < c.env.users.count; ++i) {
+    const float* slot = v.data() + first + 3 * i;
+    // Which drawn user this slot holds: the one at its offset.
+    bool found = false;
+    for (std::size_t j = 0; j < n && !found; ++j) {
+      found = slot[0] == static_cast<float>((s.users[j].x - me.x) / a) &&
+              slot[1] == static_cast<float>((s.users[j].y - me.y) / a) &&
+              slot[2] == static_cast<float>(Scaled(c, p[j]));
+    }
+    EXPECT_TRUE(found) << "user slot " << i;
+    // Weakest first, cyclically over the drawn users.
+    EXPECT_FLOAT_EQ(slot[2], static_cast<float>(Scaled(c, sorted[i % n]))) << "user slot " << i;
+  }
+}
+
+TEST(RelativeVector, OffsetsFromTheRelayAndUsersWeakestFirst) {
+  Environment env(Relative(6));
+  env.Reset(std::uint64_t{5});
+  ExpectRelative(env);
+  const std::vector<float> action = {0.7f, -0.4f, 0.2f};
+  for (int t = 0; t < 3; ++t) {
+    env.Step(action.data(), 3);
+    ExpectRelative(env);
+  }
+}
+
+TEST(RelativeVector, FewerDrawnUsersFillTheSlotsCyclically) {
+  Config c = Relative(7, 2);
+  c.env.scenario.redraw = "per_episode";
+  Environment env(c);
+  bool fewer = false;
+  for (std::uint64_t seed = 0; seed < 20 && !fewer; ++seed) {
+    env.Reset(seed);
+    ExpectRelative(env);
+    fewer = env.scenario().users.size() < 7;
+  }
+  EXPECT_TRUE(fewer) << "no draw had fewer users than slots";
+}
+
+TEST(RelativeVector, AbsoluteDefaultIsUnchangedAndValuesAreChecked) {
+  Config c = SmallConfig("raw");
+  EXPECT_EQ(c.env.observation.vector, "absolute");
+  Environment env(c);
+  const Observation& o = env.Reset(std::uint64_t{2});
+  const Scenario& s = env.scenario();
+  EXPECT_FLOAT_EQ(o.vector[0], static_cast<float>(s.bs.x / c.env.area_m));
+  EXPECT_FLOAT_EQ(o.vector[3], static_cast<float>(s.uavs[0].x / c.env.area_m));
+  c.env.observation.vector = "egocentric";
+  EXPECT_NE(MessageOf([&] { c.Validate(); }).find("env.observation.vector"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace uavrelay
