@@ -162,6 +162,8 @@ if(UAVRELAY_BUILD_RL)
     cpp/src/rl/td3_io.cpp
     cpp/src/rl/checkpoint.cpp
     cpp/src/rl/trainer.cpp
+    cpp/src/rl/trainer_init.cpp
+    cpp/src/rl/trainer_round.cpp
     cpp/src/rl/trainer_progress.cpp
     cpp/src/rl/trained_agent.cpp
   )

@@ -248,7 +248,7 @@ def python_loop(options, warmup_episodes, steady_episodes, timed_episodes):
             t3 = clock()
             t_replay, t_update = t3 - t2, 0.0
             if total_steps > warmup and len(replay) >= batch:
-                for _ in range(options["updates_per_step"]):
+                for _ in range(int(options["updates_per_step"])):  # integers only here
                     u0 = clock()
                     b, idx = replay.sample(batch)
                     u1 = clock()
@@ -272,5 +272,5 @@ def python_loop(options, warmup_episodes, steady_episodes, timed_episodes):
             "parameters": parameter_count(agent),
             "map_shape": list(env.observation_space["map"].shape),
             "vector_size": int(env.observation_space["vector"].shape[0]),
-            "batch_size": batch, "updates_per_step": options["updates_per_step"],
+            "batch_size": batch, "updates_per_step": int(options["updates_per_step"]),
             "replay": "prioritized (proportional, NumPy sum tree)"}

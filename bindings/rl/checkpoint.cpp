@@ -32,6 +32,7 @@ void RegisterCheckpoint(py::module_& m) {
         d["seed"] = c.seed;
         d["config_yaml"] = c.config_yaml;
         d["map_shape"] = py::make_tuple(c.shape.map_rows, c.shape.map_cols);
+        d["map_channels"] = c.shape.map_channels;
         d["vector_size"] = c.shape.vector_size;
         d["action_size"] = c.shape.action_size;
         d["episodes_done"] = c.episodes_done;

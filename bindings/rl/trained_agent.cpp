@@ -258,6 +258,9 @@ naming the file for a missing, corrupt, truncated or foreign checkpoint.)doc")
                                                      self.agent.shape().map_cols);
                              })
       .def_property_readonly(
+          "map_channels",
+          [](const PyTrainedAgent& self) { return self.agent.shape().map_channels; })
+      .def_property_readonly(
           "vector_size", [](const PyTrainedAgent& self) { return self.agent.shape().vector_size; })
       .def_property_readonly(
           "action_size", [](const PyTrainedAgent& self) { return self.agent.shape().action_size; });

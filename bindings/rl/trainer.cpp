@@ -146,7 +146,7 @@ std::unique_ptr<PyTrainer> MakeTrainer(const Config& config_in, const std::strin
                                        const std::optional<IntArg>& episodes,
                                        const std::string& out, bool resume,
                                        const std::string& progress, py::object on_episode,
-                                       bool check_signals) {
+                                       bool check_signals, const std::string& init) {
   if (!on_episode.is_none() && !PyCallable_Check(on_episode.ptr())) {
     throw py::type_error("on_episode: must be a callable or None, got " +
                          std::string(py::str(py::type::of(on_episode).attr("__name__"))));
@@ -160,6 +160,7 @@ std::unique_ptr<PyTrainer> MakeTrainer(const Config& config_in, const std::strin
   options.episodes = OptionalAs<std::int64_t>(episodes, "episodes");
   options.out_dir = out;
   options.resume = resume;
+  options.init_from = init;
   options.progress = ParseProgress(progress);
   options.progress_is_terminal = StderrIsTerminal();
   std::shared_ptr<CallbackState> s = state;
@@ -251,15 +252,18 @@ void RegisterTrainer(py::module_& m) {
 The C++ training loop (trainer.hpp): environment, replay memory, TD3 /
 TD3-PCA / E-TD3 updates, evaluation, run folder, checkpoints and resume.
 Trainer(config, algorithm="etd3", seed=None, episodes=None, out="",
-resume=False, progress="auto", on_episode=None, check_signals=True)
+resume=False, progress="auto", on_episode=None, check_signals=True, init="")
 resolves the configuration (ValueError naming the key) and, with resume,
-loads out/checkpoint.bin (uavrelay.Error naming the file). run() trains with
+loads out/checkpoint.bin (uavrelay.Error naming the file); init (a run
+folder or checkpoint) starts a new run from that run's networks
+(RunOptions::init_from). run() trains with
 the GIL released; Ctrl-C stops it at a step boundary and raises
 KeyboardInterrupt, the last checkpoint intact. See uavrelay.train.)doc")
       .def(py::init(&MakeTrainer), py::arg("config"), py::arg("algorithm") = "etd3",
            py::arg("seed") = py::none(), py::arg("episodes") = py::none(), py::arg("out") = "",
            py::arg("resume") = false, py::arg("progress") = "auto",
-           py::arg("on_episode") = py::none(), py::arg("check_signals") = true)
+           py::arg("on_episode") = py::none(), py::arg("check_signals") = true,
+           py::arg("init") = "")
       .def("run", &Run,
            "Train up to train.episodes episodes in all; True when done. Raises "
            "uavrelay.TrainingError on a numerical fault, or the exception of a signal "

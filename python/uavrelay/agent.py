@@ -45,7 +45,8 @@ class Agent:
 
     Attributes: ``config`` (the run's resolved uavrelay.Config),
     ``algorithm``, ``seed``, ``episodes_trained``, ``source`` (the checkpoint
-    path), ``agent_options`` (dict), ``map_shape``, ``vector_size``,
+    path), ``agent_options`` (dict), ``map_shape`` (channels stacked along
+    the rows: (map_channels * H, W)), ``map_channels``, ``vector_size``,
     ``action_size``.
     """
 
@@ -173,6 +174,10 @@ class Agent:
     @property
     def map_shape(self):
         return self._agent.map_shape
+
+    @property
+    def map_channels(self):
+        return self._agent.map_channels
 
     @property
     def vector_size(self):

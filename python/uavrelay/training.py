@@ -199,7 +199,7 @@ def _check_algo(algo):
 
 
 def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=True,
-                 resume=False, overrides=None, callback=None):
+                 resume=False, overrides=None, callback=None, init=None):
     """The ``_rl.Trainer`` of a run, built but not run (train() runs it)."""
     require_rl()
     _check_algo(algo)
@@ -208,10 +208,11 @@ def make_trainer(config=None, algo="etd3", seed=0, episodes=None, out=None, prog
     out = "" if out is None else os.fspath(out)
     if resume and not out:
         raise ValueError("resume: needs out, the run folder to continue")
+    init = "" if init is None else os.fspath(init)
     cfg = _config(config, overrides)
     trainer = rl().Trainer(cfg, algorithm=algo, seed=seed, episodes=episodes, out=out,
                            resume=bool(resume), progress=progress_mode(progress),
-                           on_episode=callback)
+                           on_episode=callback, init=init)
     for note in trainer.warnings:  # a stale lock of the run folder taken over
         warnings.warn(note, FolderLockWarning, stacklevel=3)
     return trainer
@@ -258,7 +259,7 @@ def interruption_message(info, resume_hint):
 
 
 def train(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=True,
-          resume=False, overrides=None, callback=None):
+          resume=False, overrides=None, callback=None, init=None):
     """Train an agent and return its per-episode history (a pandas DataFrame).
 
     config     a uavrelay.Config, a dict, the path of a YAML file, or None for
@@ -281,6 +282,11 @@ def train(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=Tr
                configuration, algorithm and seed; uavrelay.Error otherwise).
     callback   optional ``f(record: dict)`` after every training episode; an
                exception it raises stops training and is re-raised.
+    init       fine-tuning: a run folder (or its checkpoint.bin) whose actor,
+               critics and target networks the new run starts from (not its
+               replay, optimiser state or episode count; docs/training.md).
+               The observation and action shapes must match (ValueError
+               naming both); run.json records it as ``init_from``.
 
     The DataFrame has one row per training episode, columns
     ``uavrelay.episode_columns()`` (those of episodes.csv), and ``attrs``
@@ -297,7 +303,7 @@ def train(config=None, algo="etd3", seed=0, episodes=None, out=None, progress=Tr
     """
     trainer = make_trainer(config, algo=algo, seed=seed, episodes=episodes, out=out,
                            progress=progress, resume=resume, overrides=overrides,
-                           callback=callback)
+                           callback=callback, init=init)
     try:
         trainer.run()
     except KeyboardInterrupt as e:

@@ -68,7 +68,7 @@ endforeach()
 if(TARGET uavrelay_rl)
   foreach(name td3_update_test td3_io_test td3_runtime_test networks_test flat_adam_test
                caching_allocator_test checkpoint_test trainer_test trained_agent_test
-               concurrent_training_test)
+               concurrent_training_test map_channels_test trainer_vector_test)
     add_executable(${name} rl/${name}.cpp)
     target_link_libraries(${name} PRIVATE uavrelay_rl GTest::gtest GTest::gtest_main)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src

@@ -237,7 +237,7 @@ void AgentOptions::Validate() const {
     Fail("agent.replay_capacity", "must be >= batch_size (" + std::to_string(batch_size) +
                                       "), got " + std::to_string(replay_capacity));
   }
-  RequireAtLeast("updates_per_step", updates_per_step, 1);
+  RequireFinitePositive("updates_per_step", updates_per_step);
   RequireAtLeast("threads", threads, 0);
 }
 

@@ -29,6 +29,8 @@ void ForEachTrainField(F&& f, O&... o) {
   f("eval_episodes", o.eval_episodes...);
   f("checkpoint_every", o.checkpoint_every...);
   f("tune_allocator", o.tune_allocator...);
+  f("num_envs", o.num_envs...);
+  f("env_threads", o.env_threads...);
 }
 
 void RequireAtLeast(const char* field, std::int64_t v, std::int64_t lo) {
@@ -74,6 +76,8 @@ void TrainOptions::Validate() const {
   RequireAtLeast("eval_every", eval_every, 0);
   RequireAtLeast("eval_episodes", eval_episodes, 1);
   RequireAtLeast("checkpoint_every", checkpoint_every, 0);
+  RequireAtLeast("num_envs", num_envs, 1);
+  RequireAtLeast("env_threads", env_threads, 1);
 }
 
 bool operator==(const TrainOptions& a, const TrainOptions& b) {

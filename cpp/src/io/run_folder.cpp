@@ -132,6 +132,7 @@ std::string RunJson(const RunDescription& run) {
   j["train"] = YamlTextJson(run.train_yaml, "train options");
   j["config"] = YamlTextJson(run.config_yaml, "configuration");
   j["config_yaml"] = run.config_yaml;
+  if (!run.init_from.empty()) j["init_from"] = run.init_from;
   // Bytes that are not UTF-8 (a path) become U+FFFD rather than an exception.
   return j.dump(2, ' ', /*ensure_ascii=*/false, Json::error_handler_t::replace) + "\n";
 }

@@ -41,6 +41,26 @@ void ForEachRecordField(F&& f, R& r) {
   f(r.eval_min_user_power_dbm);
 }
 
+// The trailing part written when channels, ratio or environments differ
+// from their defaults (checkpoint.hpp).
+void ReadExtension(ByteReader& in, Checkpoint* c) {
+  const std::int64_t channels = in.I64("shape.map_channels");
+  if (channels < 1 || channels > c->shape.map_rows || c->shape.map_rows % channels != 0) {
+    in.Fail("shape.map_channels: must divide shape.map_rows (" +
+            std::to_string(c->shape.map_rows) + "), got " + std::to_string(channels));
+  }
+  c->shape.map_channels = static_cast<int>(channels);
+  c->update_transitions = in.I64("update_transitions");
+  if (c->update_transitions < 0) in.Fail("update_transitions: negative");
+  const std::int64_t n = in.I64("extra_env_states.size");
+  // Each state is at least its 4-byte length.
+  if (n < 0 || static_cast<std::uint64_t>(n) > in.remaining() / 4) {
+    in.Fail("extra_env_states: bad count " + std::to_string(n));
+  }
+  for (std::int64_t i = 0; i < n; ++i) c->extra_env_states.push_back(in.Str("extra_env_states"));
+  c->init_from = in.Str("init_from");
+}
+
 }  // namespace
 
 std::string WriteCheckpointBytes(const Checkpoint& c) {
@@ -72,6 +92,14 @@ std::string WriteCheckpointBytes(const Checkpoint& c) {
           }
         },
         r);
+  }
+  if (c.shape.map_channels != 1 || c.update_transitions != 0 || !c.extra_env_states.empty() ||
+      !c.init_from.empty()) {
+    out.I64(c.shape.map_channels);
+    out.I64(c.update_transitions);
+    out.I64(static_cast<std::int64_t>(c.extra_env_states.size()));
+    for (const std::string& state : c.extra_env_states) out.Str(state);
+    out.Str(c.init_from);
   }
   return out.Finish();
 }
@@ -132,6 +160,7 @@ Checkpoint ReadCheckpointBytes(const std::string& bytes, const std::string& sour
         },
         r);
   }
+  if (in.remaining() > 0) ReadExtension(in, &c);
   in.ExpectEnd();
   return c;
 }

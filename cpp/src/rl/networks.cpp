@@ -23,6 +23,8 @@ ConvMlp::ConvMlp(NetworkSpec spec) : spec_(std::move(spec)) {
   const NetworkSpec& s = spec_;
   Require(s.rows >= 1, "map_rows", "must be >= 1, got " + std::to_string(s.rows));
   Require(s.cols >= 1, "map_cols", "must be >= 1, got " + std::to_string(s.cols));
+  Require(s.in_channels >= 1, "map_channels",
+          "must be >= 1, got " + std::to_string(s.in_channels));
   Require(s.vector_size >= 0, "vector_size", "must be >= 0, got " + std::to_string(s.vector_size));
   Require(s.action_size >= 0, "action_size", "must be >= 0, got " + std::to_string(s.action_size));
   Require(s.output_size >= 1, "output_size", "must be >= 1, got " + std::to_string(s.output_size));
@@ -31,7 +33,7 @@ ConvMlp::ConvMlp(NetworkSpec spec) : spec_(std::move(spec)) {
           "agent.conv_channels",
           "conv_channels, conv_kernels and conv_strides must be "
           "non-empty and of equal length");
-  int h = s.rows, w = s.cols, c = 1;
+  int h = s.rows, w = s.cols, c = s.in_channels;
   for (std::size_t i = 0; i < s.conv_channels.size(); ++i) {
     ConvGeometry g;
     g.in_channels = c;
@@ -80,6 +82,7 @@ ConvMlp::ConvMlp(NetworkSpec spec) : spec_(std::move(spec)) {
 std::string ConvMlp::Describe() const {
   std::ostringstream out;
   out << "map " << spec_.rows << " x " << spec_.cols;
+  if (spec_.in_channels != 1) out << " x " << spec_.in_channels << " channels";
   for (const auto& g : convs_) {
     out << ", conv " << g.in_channels << "->" << g.out_channels << " k" << g.kernel << " s"
         << g.stride << " pad (" << g.pad_h << ", " << g.pad_w << ") -> " << g.out_h << " x "
@@ -110,7 +113,7 @@ std::vector<at::Tensor> ConvMlp::Views(const at::Tensor& flat) const {
 }
 
 at::Tensor ConvMlp::Features(const std::vector<at::Tensor>& params, const at::Tensor& maps) const {
-  at::Tensor x = maps.view({maps.size(0), 1, spec_.rows, spec_.cols});
+  at::Tensor x = maps.view({maps.size(0), spec_.in_channels, spec_.rows, spec_.cols});
   std::size_t layer = 0;
   for (const ConvGeometry& g : convs_) {
     x = at::conv2d(x, params[2 * layer], params[2 * layer + 1], {g.stride, g.stride},

@@ -3,11 +3,16 @@
 // one flat parameter buffer per network.
 //
 // Architecture (actor and critic alike; widths from AgentOptions):
-//   map (B, H, W) -> Conv2d(1, 32, k4, s2) -> LeakyReLU -> Conv2d(32, 64, k2,
+//   map (B, C * H, W), viewed as (B, C, H, W) -> Conv2d(C, 32, k4, s2) -> LeakyReLU -> Conv2d(32, 64, k2,
 //   s1) -> LeakyReLU -> Conv2d(64, 64, k1, s1) -> LeakyReLU -> flatten ->
 //   concat(vector [, action for a critic]) -> Dense 512 -> LeakyReLU -> 256
 //   -> LeakyReLU -> 256 -> LeakyReLU -> Dense out (actor: tanh, action_size
 //   units in [-1, 1]; critic: 1 unit, linear). LeakyReLU slope 0.01.
+//
+// Map channels: C = NetworkSpec::in_channels (1 by default, the paper's
+// one coverage map). The maps arrive with their channels stacked along the
+// rows, as Environment::map_shape() gives them ((C * H, W)); the first
+// convolution takes C input channels.
 //
 // Small maps: Table 1 has no padding; a map dimension n smaller than a
 // layer's kernel k gets ceil((k - n) / 2) zero cells on both sides, the
@@ -40,7 +45,8 @@
 namespace uavrelay::rl::internal {
 
 struct NetworkSpec {
-  int rows = 0, cols = 0;  // map image
+  int rows = 0, cols = 0;  // map image, one channel's rows
+  int in_channels = 1;     // map channels, stacked along the rows of the input
   int vector_size = 0;     // concatenated after the convolutions
   int action_size = 0;     // a critic's action input; 0 for the actor
   int output_size = 1;     // actor: action size; critic: 1
@@ -90,8 +96,8 @@ class ConvMlp {
   std::vector<at::Tensor> Views(const at::Tensor& flat) const;
 
   // The forward pass on the block views `params` (Views of a parameter
-  // buffer; autograd records it when they require grad): maps (B, rows,
-  // cols), vectors (B, vector_size), actions (B, action_size) for a critic
+  // buffer; autograd records it when they require grad): maps (B,
+  // in_channels * rows, cols), vectors (B, vector_size), actions (B, action_size) for a critic
   // or undefined for the actor. Returns (B, output_size); for a tanh output
   // *pre_tanh, when given, receives the output before the tanh.
   at::Tensor Forward(const std::vector<at::Tensor>& params, const at::Tensor& maps,

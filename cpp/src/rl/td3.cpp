@@ -107,7 +107,8 @@ std::unique_ptr<FlatAdam> MakeAdam(at::Tensor& params, const at::Tensor& grads, 
 
 NetworkSpec MakeSpec(const AgentOptions& o, const ObservationShape& s, bool critic) {
   NetworkSpec spec;
-  spec.rows = s.map_rows;
+  spec.rows = s.map_rows / s.map_channels;
+  spec.in_channels = s.map_channels;
   spec.cols = s.map_cols;
   spec.vector_size = s.vector_size;
   spec.action_size = critic ? s.action_size : 0;
@@ -131,6 +132,12 @@ const AgentOptions& Checked(const AgentOptions& options, const ObservationShape&
   };
   require(s.map_rows >= 1, "map_rows", s.map_rows, ">= 1");
   require(s.map_cols >= 1, "map_cols", s.map_cols, ">= 1");
+  require(s.map_channels >= 1, "map_channels", s.map_channels, ">= 1");
+  if (s.map_rows % s.map_channels != 0) {
+    throw std::invalid_argument("shape.map_rows: must be a multiple of shape.map_channels (" +
+                                std::to_string(s.map_channels) + "), got " +
+                                std::to_string(s.map_rows));
+  }
   require(s.vector_size >= 0, "vector_size", s.vector_size, ">= 0");
   require(s.action_size >= 1, "action_size", s.action_size, ">= 1");
   return options;
@@ -261,29 +268,36 @@ std::vector<float> Td3Agent::Act(const float* map, const float* vector, bool exp
 
 void Td3Agent::Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng,
                    float* action) {
+  ActBatch(map, vector, 1, explore, rng, action);
+}
+
+void Td3Agent::ActBatch(const float* maps, const float* vectors, int n, bool explore,
+                        std::mt19937_64& rng, float* actions) {
   Impl& m = *impl_;
-  if (map == nullptr || (m.shape.vector_size > 0 && vector == nullptr) || action == nullptr) {
+  if (maps == nullptr || (m.shape.vector_size > 0 && vectors == nullptr) || actions == nullptr) {
     throw std::invalid_argument("Act: map, vector and action must not be null");
   }
+  if (n < 1) throw std::invalid_argument("Act: n must be >= 1, got " + std::to_string(n));
   at::NoGradGuard no_grad;
   const at::Tensor pi =
-      m.actor_arch.Forward(m.actor_params, Input(map, {1, m.shape.map_rows, m.shape.map_cols}),
-                           Input(vector, {1, m.shape.vector_size}), at::Tensor());
+      m.actor_arch.Forward(m.actor_params, Input(maps, {n, m.shape.map_rows, m.shape.map_cols}),
+                           Input(vectors, {n, m.shape.vector_size}), at::Tensor());
   const float* p = pi.data_ptr<float>();
   const double sigma = explore ? m.sigma() : 0.0;
-  for (int i = 0; i < m.shape.action_size; ++i) {
+  const int na = m.shape.action_size;
+  for (int k = 0; k < n * na; ++k) {
     // Finite parameters can still overflow float32 on the way (a state with
     // weights of 1e29 passes Load's checks); tanh(NaN) is NaN and clamping
     // keeps it, so such an action is an error, not a NaN for the caller.
-    if (!std::isfinite(p[i])) {
-      throw Error("Act: the actor's output " + std::to_string(i) + " is " +
-                  (std::isnan(p[i]) ? "nan" : "inf") +
+    if (!std::isfinite(p[k])) {
+      throw Error("Act: the actor's output " + std::to_string(k % na) + " is " +
+                  (std::isnan(p[k]) ? "nan" : "inf") +
                   " for this observation: its parameters overflow float32 "
                   "(a damaged or hand-edited agent state?)");
     }
-    double a = p[i];
+    double a = p[k];
     if (explore) a += sigma * StandardNormal(rng);
-    action[i] = static_cast<float>(std::clamp(a, -1.0, 1.0));
+    actions[k] = static_cast<float>(std::clamp(a, -1.0, 1.0));
   }
 }
 

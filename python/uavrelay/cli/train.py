@@ -33,6 +33,10 @@ def add_parser(sub):
     tr.add_argument("--out", required=True, metavar="DIR", help="the run folder")
     tr.add_argument("--resume", action="store_true",
                     help="continue the run in --out from its checkpoint")
+    tr.add_argument("--init", default=None, metavar="RUN",
+                    help="fine-tune: start from the actor, critics and targets of RUN (a run "
+                         "folder or its checkpoint.bin); not its replay, optimiser state or "
+                         "episode count")
     tr.add_argument("--progress", default="auto", choices=PROGRESS_CHOICES,
                     help="auto: a bar on a terminal, else plain lines (default)")
     tr.set_defaults(func=run)
@@ -97,7 +101,7 @@ def run(args) -> int:
     config = config_from_args(args)
     trainer = training.make_trainer(config, algo=args.algo, seed=args.seed,
                                     episodes=args.episodes, out=out, progress=args.progress,
-                                    resume=args.resume)
+                                    resume=args.resume, init=args.init)
     try:
         trainer.run()
     except KeyboardInterrupt:  # the trainer ended a progress bar's line

@@ -132,7 +132,13 @@ struct AgentOptions {
   // policy stops on a plateau short of it (docs/learning.md).
   std::string warmup_start = "random";
   std::int64_t replay_capacity = 100000;  // transitions
-  int updates_per_step = 1;
+  // Critic updates per environment transition (the update-to-data ratio),
+  // > 0: an integer k gives k updates after every transition past the
+  // warm-up; a fraction r gives, after the n-th such transition,
+  // floor(n r + 1e-9) - floor((n - 1) r + 1e-9) updates (0.25: one every 4
+  // transitions), so n transitions have had floor(n r) updates exactly
+  // (docs/training.md).
+  double updates_per_step = 1.0;
 
   // Seeds the network initialisation and the target smoothing noise.
   std::uint64_t seed = 0;

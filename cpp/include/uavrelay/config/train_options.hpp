@@ -32,6 +32,16 @@ struct TrainOptions {
   // process-wide setting, once per process: false leaves the heap as it is,
   // unless something else tuned it. Speed only: a run's numbers are the same.
   bool tune_allocator = true;
+  // Environments stepped in lockstep (>= 1; docs/training.md): with N > 1
+  // a round runs one episode on each of N environments (environment i:
+  // seed run seed + i, as VectorEnvironment), with one batched actor pass
+  // per step and every transition in the one replay memory; episodes must
+  // then be a multiple of N (the Trainer checks it, once --episodes has
+  // replaced train.episodes). 1 is the one-environment loop.
+  int num_envs = 1;
+  // OpenMP threads stepping the environments of a round (>= 1; 1 steps them
+  // one after another on the calling thread). The numbers do not depend on it.
+  int env_threads = 1;
 
   void Validate() const;
 };

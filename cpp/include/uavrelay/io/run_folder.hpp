@@ -52,6 +52,8 @@ struct RunDescription {
   std::string agent_yaml;   // a YAML mapping (AgentOptionsToYaml)
   std::string train_yaml;   // a YAML mapping (TrainOptionsToYaml)
   std::string config_yaml;  // ConfigToYaml: as JSON under "config", as text under "config_yaml"
+  // The checkpoint a fine-tuned run started from, as "init_from"; no key when "".
+  std::string init_from;
 };
 
 // The text of run.json (2-space indented, a newline at the end); Error when

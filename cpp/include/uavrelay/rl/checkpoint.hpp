@@ -7,7 +7,13 @@
 //   the agent (Td3Agent::Save: networks, targets, Adam moments, counters,
 //   its RNG), the replay memory (contents, priorities, beta schedule), the
 //   environment state (episode stream, PCA basis and unfitted maps), the
-//   action and replay-sampling RNG states, and the episode history.
+//   action and replay-sampling RNG states, and the episode history;
+//   then, only when one of them differs from its default (so a file of a
+//   one-environment, one-channel, integer-ratio run is as before): the
+//   map channels of the shape, the transitions counted by a fractional
+//   agent.updates_per_step, the states of environments 1 .. N - 1 of a
+//   train.num_envs = N run (environment 0's is env_state), and the
+//   checkpoint a fine-tuned run started from.
 // Read checks magic, version, every length and the checksum, so a corrupt,
 // truncated or foreign file is a uavrelay::Error naming the path, never a
 // crash. No LibTorch in this header.
@@ -37,6 +43,11 @@ struct Checkpoint {
   std::string action_rng;    // std::mt19937_64 as text (operator<<)
   std::string replay_rng;
   std::vector<EpisodeRecord> history;
+  // Transitions past the warm-up counted for a fractional
+  // agent.updates_per_step (0 otherwise).
+  std::int64_t update_transitions = 0;
+  std::vector<std::string> extra_env_states;  // Environment::SaveState, environments 1 .. N - 1
+  std::string init_from;                      // RunOptions::init_from, resolved; "" none
 };
 
 std::string WriteCheckpointBytes(const Checkpoint& checkpoint);

@@ -48,15 +48,19 @@
 namespace uavrelay::rl {
 
 // What the networks see: the map image (map_rows x map_cols, row-major), the
-// position vector and the action.
+// position vector and the action. A map of several channels
+// (Environment::map_channels()) stacks them along the rows: map_rows is
+// map_channels * H, and the networks' first convolution takes map_channels
+// input channels of H x map_cols.
 struct ObservationShape {
   int map_rows = 0;
   int map_cols = 0;
-  int vector_size = 0;  // >= 0
-  int action_size = 0;  // >= 1
+  int vector_size = 0;   // >= 0
+  int action_size = 0;   // >= 1
+  int map_channels = 1;  // >= 1, divides map_rows
   bool operator==(const ObservationShape& o) const {
     return map_rows == o.map_rows && map_cols == o.map_cols && vector_size == o.vector_size &&
-           action_size == o.action_size;
+           action_size == o.action_size && map_channels == o.map_channels;
   }
 };
 
@@ -117,6 +121,13 @@ class Td3Agent {
   std::vector<float> Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng);
   void Act(const float* map, const float* vector, bool explore, std::mt19937_64& rng,
            float* action);  // action_size floats, no allocation
+  // pi(s) for n observations at once (maps: n * map_rows * map_cols floats,
+  // vectors: n * vector_size, actions: n * action_size), one batched actor
+  // pass; with explore, row i gets its own N(0, exploration_sigma()) draws,
+  // taken from `rng` row by row (row 0 first), so n = 1 gives what Act
+  // gives. uavrelay::Error as Act for a non-finite output.
+  void ActBatch(const float* maps, const float* vectors, int n, bool explore,
+                std::mt19937_64& rng, float* actions);
   // Uniform in [-1, 1]^A, for the warm-up (from rng's raw outputs).
   std::vector<float> RandomAction(std::mt19937_64& rng) const;
 

@@ -41,6 +41,13 @@
 //   checkpoint.bin  everything needed to continue (checkpoint.hpp), written
 //                   atomically (temporary file, then rename) every
 //                   train.checkpoint_every episodes and after the last one
+// Many environments (train.num_envs = N > 1): each training "round" runs
+// one episode on each of N environments in lockstep (environment i: seed
+// run seed + i, the terrain and PCA warm-up of environment 0, as
+// VectorEnvironment), with one batched actor pass per step; records,
+// evaluations and checkpoints follow the rounds (trainer_round.cpp,
+// docs/training.md).
+//
 // Resume (RunOptions::resume): loads out_dir/checkpoint.bin, checks that it
 // was written by this library for the same resolved configuration,
 // algorithm and seed (train.episodes may differ: a run can be extended),
@@ -137,6 +144,15 @@ struct RunOptions {
   std::optional<std::int64_t> episodes;  // replaces train.episodes
   std::string out_dir;                   // "" writes nothing
   bool resume = false;                   // needs out_dir/checkpoint.bin
+  // Fine-tuning: a run folder (or its checkpoint.bin) whose actor, critics
+  // and their targets this new run starts from, after checking that the
+  // observation and action shapes and the networks match (errors naming
+  // both). Not taken: its replay memory, optimiser state (Adam moments and
+  // steps), update and episode counts (so E-TD3's noise starts again at
+  // agent.exploration_noise), random streams and environment state. "" =
+  // PyTorch's initialisation. run.json records it ("init_from"). Ignored
+  // on resume (the checkpoint holds the networks; run.json keeps the record).
+  std::string init_from;
   ProgressMode progress = ProgressMode::kAuto;
   // Where progress text goes (without newlines added) and whether it is a
   // terminal; default: standard error, isatty(2).
