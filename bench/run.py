@@ -26,7 +26,10 @@ docs/performance.md between <!-- PART:begin --> and <!-- PART:end -->:
   paper     parts/paper_scale.py (one update of each algorithm at 64 x 64
             against its bounds, short runs of configs/paper.yaml, the cost of
             the paper's experiment);
-  import    parts/import_time.py (`import uavrelay` in fresh interpreters).
+  import    parts/import_time.py (`import uavrelay` in fresh interpreters);
+  vtrain    parts/vector_train.py (training steps per second on the quick
+            preset, one core: train.num_envs 8 with fractional
+            agent.updates_per_step and smaller networks against today's).
 Every block starts with the machine: CPU, cores, the coverage kernel in use
 and the CPU's best, the OpenBLAS core. With UAVRELAY_SIMD forcing a kernel
 other than the CPU's best (make bench runs coverage,env,api again with
@@ -59,7 +62,7 @@ RESULTS_JSON = HERE / "results.json"
 PARTS = {"coverage": "parts.coverage", "env": "parts.env", "pca": "parts.pca_vs_sklearn",
          "etd3": "parts.etd3", "ab": "parts.ab", "train": "parts.train_loop",
          "scaling": "parts.scaling", "api": "parts.api_overhead", "paper": "parts.paper_scale",
-         "import": "parts.import_time"}
+         "import": "parts.import_time", "vtrain": "parts.vector_train"}
 
 
 @dataclass

@@ -46,8 +46,8 @@ void ForEachRecordField(F&& f, R& r) {
 void ReadExtension(ByteReader& in, Checkpoint* c) {
   const std::int64_t channels = in.I64("shape.map_channels");
   if (channels < 1 || channels > c->shape.map_rows || c->shape.map_rows % channels != 0) {
-    in.Fail("shape.map_channels: must divide shape.map_rows (" +
-            std::to_string(c->shape.map_rows) + "), got " + std::to_string(channels));
+    in.Fail("shape.map_channels: must divide shape.map_rows (" + std::to_string(c->shape.map_rows) +
+            "), got " + std::to_string(channels));
   }
   c->shape.map_channels = static_cast<int>(channels);
   c->update_transitions = in.I64("update_transitions");

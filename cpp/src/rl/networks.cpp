@@ -23,8 +23,7 @@ ConvMlp::ConvMlp(NetworkSpec spec) : spec_(std::move(spec)) {
   const NetworkSpec& s = spec_;
   Require(s.rows >= 1, "map_rows", "must be >= 1, got " + std::to_string(s.rows));
   Require(s.cols >= 1, "map_cols", "must be >= 1, got " + std::to_string(s.cols));
-  Require(s.in_channels >= 1, "map_channels",
-          "must be >= 1, got " + std::to_string(s.in_channels));
+  Require(s.in_channels >= 1, "map_channels", "must be >= 1, got " + std::to_string(s.in_channels));
   Require(s.vector_size >= 0, "vector_size", "must be >= 0, got " + std::to_string(s.vector_size));
   Require(s.action_size >= 0, "action_size", "must be >= 0, got " + std::to_string(s.action_size));
   Require(s.output_size >= 1, "output_size", "must be >= 1, got " + std::to_string(s.output_size));

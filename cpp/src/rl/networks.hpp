@@ -3,9 +3,9 @@
 // one flat parameter buffer per network.
 //
 // Architecture (actor and critic alike; widths from AgentOptions):
-//   map (B, C * H, W), viewed as (B, C, H, W) -> Conv2d(C, 32, k4, s2) -> LeakyReLU -> Conv2d(32, 64, k2,
-//   s1) -> LeakyReLU -> Conv2d(64, 64, k1, s1) -> LeakyReLU -> flatten ->
-//   concat(vector [, action for a critic]) -> Dense 512 -> LeakyReLU -> 256
+//   map (B, C * H, W), viewed as (B, C, H, W) -> Conv2d(C, 32, k4, s2) -> LeakyReLU -> Conv2d(32,
+//   64, k2, s1) -> LeakyReLU -> Conv2d(64, 64, k1, s1) -> LeakyReLU -> flatten -> concat(vector [,
+//   action for a critic]) -> Dense 512 -> LeakyReLU -> 256
 //   -> LeakyReLU -> 256 -> LeakyReLU -> Dense out (actor: tanh, action_size
 //   units in [-1, 1]; critic: 1 unit, linear). LeakyReLU slope 0.01.
 //

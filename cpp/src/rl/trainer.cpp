@@ -158,8 +158,7 @@ void Trainer::Impl::Resolve(const Config& requested) {
 void Trainer::Impl::Build() {
   env = std::make_unique<Environment>(config);
   const auto [rows, cols] = env->map_shape();
-  shape = ObservationShape{rows, cols, env->vector_size(), env->action_size(),
-                           env->map_channels()};
+  shape = ObservationShape{rows, cols, env->vector_size(), env->action_size(), env->map_channels()};
   // Environments 1 .. N - 1: seed run seed + i, the terrain and PCA warm-up
   // of environment 0 (as VectorEnvironment builds them).
   for (int i = 1; i < train_options.num_envs; ++i) {
@@ -231,9 +230,8 @@ void Trainer::Impl::Restore(const std::string& path) {
                 ", this run has seed " + std::to_string(seed));
   }
   // train.episodes may differ (extending a run); everything else must not.
-  const Config saved =
-      WithOverrides(ConfigFromYaml(c.config_yaml, path),
-                    {"train.episodes=" + std::to_string(train_options.episodes)});
+  const Config saved = WithOverrides(ConfigFromYaml(c.config_yaml, path),
+                                     {"train.episodes=" + std::to_string(train_options.episodes)});
   const std::string a = ConfigToYaml(saved), b = ConfigToYaml(config);
   if (a != b) {
     throw Error(path + ": written for another configuration: " + FirstDifference(a, b));
@@ -425,8 +423,7 @@ bool Trainer::Impl::Episode(const std::chrono::steady_clock::time_point& session
   const std::string& start = agent_options.warmup_start;
   const bool random_start = total_steps < agent_options.warmup_steps &&
                             (start == "random" || (start == "mixed" && episode % 2 == 0));
-  const Observation* obs =
-      random_start ? &env->Reset(std::nullopt, RandomStart()) : &env->Reset();
+  const Observation* obs = random_start ? &env->Reset(std::nullopt, RandomStart()) : &env->Reset();
   replay->AddFirst(*obs);
   const bool shaped = agent_options.reward_shaping == "potential";
   double potential = shaped ? Potential(env->info().power.r3) : 0.0;
@@ -476,7 +473,6 @@ bool Trainer::Impl::Episode(const std::chrono::steady_clock::time_point& session
   episodes_done = episode;
   return true;
 }
-
 
 Trainer::Trainer(const Config& config, RunOptions options) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;

@@ -18,8 +18,7 @@ namespace {
 std::string ShapeText(const ObservationShape& s) {
   return "map " + std::to_string(s.map_rows) + " x " + std::to_string(s.map_cols) + " (" +
          std::to_string(s.map_channels) + (s.map_channels == 1 ? " channel" : " channels") +
-         "), vector " + std::to_string(s.vector_size) + ", action " +
-         std::to_string(s.action_size);
+         "), vector " + std::to_string(s.vector_size) + ", action " + std::to_string(s.action_size);
 }
 
 }  // namespace

@@ -160,7 +160,8 @@ bool Trainer::Impl::Round(const std::chrono::steady_clock::time_point& session_s
         }
       }
       const Outcome& r = outcomes[i];
-      if (!std::isfinite(r.reward)) Fault(rec.episode, step, "the reward is " + FormatValue(r.reward));
+      if (!std::isfinite(r.reward))
+        Fault(rec.episode, step, "the reward is " + FormatValue(r.reward));
       double learned = r.reward;
       if (shaped) {
         const double next = r.terminated ? 0.0 : Potential(r.info.power.r3);
@@ -184,9 +185,9 @@ bool Trainer::Impl::Round(const std::chrono::steady_clock::time_point& session_s
       ++total_steps;
       Updates(rec.episode, step, &sums);
     }
-    active.erase(std::remove_if(active.begin(), active.end(),
-                                [&](int i) { return !buffers[i].active; }),
-                 active.end());
+    active.erase(
+        std::remove_if(active.begin(), active.end(), [&](int i) { return !buffers[i].active; }),
+        active.end());
   }
   for (const EpisodeBuffer& b : buffers) Store(b, na, replay.get());
   for (int i = 0; i < n; ++i) agent->EndEpisode();

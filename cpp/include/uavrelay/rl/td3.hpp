@@ -126,8 +126,8 @@ class Td3Agent {
   // pass; with explore, row i gets its own N(0, exploration_sigma()) draws,
   // taken from `rng` row by row (row 0 first), so n = 1 gives what Act
   // gives. uavrelay::Error as Act for a non-finite output.
-  void ActBatch(const float* maps, const float* vectors, int n, bool explore,
-                std::mt19937_64& rng, float* actions);
+  void ActBatch(const float* maps, const float* vectors, int n, bool explore, std::mt19937_64& rng,
+                float* actions);
   // Uniform in [-1, 1]^A, for the warm-up (from rng's raw outputs).
   std::vector<float> RandomAction(std::mt19937_64& rng) const;
 
