@@ -81,6 +81,7 @@ def measure(overrides: dict, rounds: int) -> dict:
 
 
 def run(rounds: int = 2) -> dict:
+    load_start = os.getloadavg()[0]
     rows = []
     for name, overrides in settings():
         cmd = [sys.executable, __file__, "--child", json.dumps(overrides),
@@ -95,7 +96,8 @@ def run(rounds: int = 2) -> dict:
     for row in rows:
         row["ratio_to_today"] = row["steps_per_s"] / base
     return {"config": "configs/quick.yaml", "algorithm": "etd3", "rounds": rounds,
-            "warmup_episodes": WARMUP_EPISODES, "rows": rows}
+            "warmup_episodes": WARMUP_EPISODES, "rows": rows,
+            "loadavg": [load_start, os.getloadavg()[0]]}
 
 
 def render(data: dict) -> str:
@@ -103,7 +105,9 @@ def render(data: dict) -> str:
              "OPENBLAS_NUM_THREADS=1, agent.threads=1, train.env_threads=1), no evaluation; "
              f"after a warm-up of {data['warmup_episodes']} episodes (400 transitions) "
              f"{data['rounds']} x 8 episodes timed "
-             "(`python bench/parts/vector_train.py`).", "",
+             f"(`python bench/parts/vector_train.py --rounds {data['rounds']}`); 1-minute "
+             f"load average {data['loadavg'][0]:.1f} at the start, {data['loadavg'][1]:.1f} at "
+             "the end (other work shares the 2 cores: compare rows, not runs).", "",
              "| setting | steps | updates | seconds | steps/s | x today |",
              "|---|---|---|---|---|---|"]
     for r in data["rows"]:

@@ -100,6 +100,25 @@ void StepEnvironments(const std::vector<int>& active, const std::vector<Environm
   }
 }
 
+// One step of an environment into its episode's buffer and record.
+void Append(const Outcome& r, const Observation& next, const float* action, int na, double learned,
+            int step, EpisodeBuffer* b, EpisodeRecord* rec) {
+  b->next.push_back(next);
+  b->actions.insert(b->actions.end(), action, action + na);
+  b->rewards.push_back(static_cast<float>(learned));
+  b->terminals.push_back(r.terminated ? 1 : 0);
+  b->steps = step;
+  b->active = !(r.terminated || r.truncated);
+  rec->episode_return += r.reward;
+  rec->r1 += r.info.reward.r1;
+  rec->r2 += r.info.reward.r2;
+  rec->r3 += r.info.reward.r3;
+  rec->penalty += r.info.reward.penalty;
+  rec->min_user_power_dbm = r.info.power.min_user_power_dbm;
+  rec->mean_user_power_dbm = r.info.power.mean_user_power_dbm;
+  rec->coverage = r.info.coverage.covered_fraction;
+}
+
 // One environment's episode into the replay memory.
 void Store(const EpisodeBuffer& b, int na, ReplayMemory* replay) {
   replay->AddFirst(b.first);
@@ -168,20 +187,8 @@ bool Trainer::Impl::Round(const std::chrono::steady_clock::time_point& session_s
         learned += agent_options.gamma * next - b.potential;
         b.potential = next;
       }
-      b.next.push_back(Env(i).observation());
-      b.actions.insert(b.actions.end(), actions.begin() + i * na, actions.begin() + (i + 1) * na);
-      b.rewards.push_back(static_cast<float>(learned));
-      b.terminals.push_back(r.terminated ? 1 : 0);
-      b.steps = step;
-      b.active = !(r.terminated || r.truncated);
-      rec.episode_return += r.reward;
-      rec.r1 += r.info.reward.r1;
-      rec.r2 += r.info.reward.r2;
-      rec.r3 += r.info.reward.r3;
-      rec.penalty += r.info.reward.penalty;
-      rec.min_user_power_dbm = r.info.power.min_user_power_dbm;
-      rec.mean_user_power_dbm = r.info.power.mean_user_power_dbm;
-      rec.coverage = r.info.coverage.covered_fraction;
+      Append(r, Env(i).observation(), actions.data() + std::int64_t{i} * na, na, learned, step, &b,
+             &rec);
       ++total_steps;
       Updates(rec.episode, step, &sums);
     }

@@ -34,6 +34,7 @@ def fingerprint(config_yaml, algorithm, seed, episodes, overrides=None):
     agent = uavrelay.agent_options(config, algorithm)
     train = dict(uavrelay.train_options(config), episodes=int(episodes))
     train.pop("tune_allocator", None)  # the speed of the process, not the result
+    train.pop("env_threads", None)  # likewise (the numbers do not depend on it)
     env = config.get("env")
     env["observation"]["mode"] = agent["observation"]
     return {"algorithm": algorithm, "seed": int(seed), "agent": agent, "train": train,
