@@ -8,10 +8,12 @@ thread everywhere (OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 in every measuring
 process, agent.threads=1, train.env_threads=1), no evaluation
 (train.eval_every=0) and no run folder. Settings:
 
-  today     train.num_envs 1, agent.updates_per_step 1, Table 1 networks
-  N8 r      train.num_envs 8 with agent.updates_per_step r (0.25, 0.125), and
-            each with smaller networks: agent.dense [256, 256] with
-            agent.conv_channels [16, 32, 32], and [128, 128] with [8, 16, 16].
+  today     train.num_envs 1, agent.updates_per_step 1, the preset's networks
+            (agent.dense [256, 128, 128], agent.conv_channels [16, 32, 32])
+  N8 r      train.num_envs 8 with agent.updates_per_step r (0.25, 0.125), with
+            the preset's networks and with smaller ones: agent.dense [256, 256]
+            (conv [16, 32, 32] as the preset), and [128, 128] with conv
+            [8, 16, 16].
 
 Every setting runs in a fresh process: a warm-up of agent.warmup_steps = 400
 transitions (8 episodes, no updates), then `rounds` x 8 episodes (400 x
@@ -37,11 +39,15 @@ ROOT = BENCH.parent
 CONFIG = ROOT / "configs" / "quick.yaml"
 THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 WARMUP_EPISODES = 8  # agent.warmup_steps = 8 x 50
-NETWORKS = {"Table 1": {},
-            "256-256, conv 16-32-32": {"agent.dense": [256, 256],
-                                       "agent.conv_channels": [16, 32, 32]},
-            "128-128, conv 8-16-16": {"agent.dense": [128, 128],
-                                      "agent.conv_channels": [8, 16, 16]}}
+# The preset's own networks (configs/quick.yaml: Table 1's shape at half
+# the widths, dense [256, 128, 128], conv [16, 32, 32]), then smaller ones.
+NETWORKS = {
+    "preset nets": {},
+    "dense 256-256, conv 16-32-32": {"agent.dense": [256, 256],
+                                     "agent.conv_channels": [16, 32, 32]},
+    "dense 128-128, conv 8-16-16": {"agent.dense": [128, 128],
+                                    "agent.conv_channels": [8, 16, 16]},
+}
 
 TITLE = "## Training throughput: many environments"
 NEEDS_CPP = False
@@ -50,7 +56,7 @@ NEEDS_CPP = False
 def settings():
     """(name, overrides) of every measured setting, today's first."""
     today = {"train.num_envs": 1, "agent.updates_per_step": 1}
-    out = [("today: 1 env, ratio 1, Table 1", today)]
+    out = [("today: 1 env, ratio 1, preset nets", today)]
     for ratio in (0.25, 0.125):
         for net, keys in NETWORKS.items():
             out.append((f"8 envs, ratio {ratio}, {net}",
