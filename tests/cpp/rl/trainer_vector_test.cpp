@@ -31,6 +31,29 @@ std::string ReadText(const std::string& path) {
   return s.str();
 }
 
+// The CSV text with one column (by header name) removed.
+std::string WithoutColumn(const std::string& csv, const std::string& column) {
+  std::istringstream in(csv);
+  std::string line, out;
+  int drop = -1;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (drop < 0) {
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        if (cells[k] == column) drop = static_cast<int>(k);
+      }
+      EXPECT_GE(drop, 0) << column << " not in " << line;
+    }
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      if (static_cast<int>(k) != drop) out += cells[k] + ",";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 std::string Message(const std::function<void()>& f) {
   try {
     f();
@@ -117,7 +140,9 @@ TEST(TrainerVectorTest, ResumedMidRunEqualsUninterrupted) {
     ExpectSameHistory(full.history(), resumed.history());
     EXPECT_EQ(full.agent().Parameters(NetworkRole::kActor),
               resumed.agent().Parameters(NetworkRole::kActor));
-    // episodes.csv: the same rows but for the wall time column.
+    // episodes.csv: the same text but for the wall time column.
+    EXPECT_EQ(WithoutColumn(ReadText(full_dir / kEpisodesFile), "wall_time_s"),
+              WithoutColumn(ReadText(split_dir / kEpisodesFile), "wall_time_s"));
     const Checkpoint c = LoadCheckpointFile(split_dir / kCheckpointFile);
     EXPECT_EQ(c.extra_env_states.size(), 1u);
     EXPECT_GT(c.update_transitions, 0);
