@@ -24,8 +24,10 @@
 //     s' = env.Step(a); replay.Add(a, r, terminated, s')  (a time-limit
 //     truncation is not terminal; with agent.reward_shaping: potential the
 //     stored r is r + gamma Phi(s') - Phi(s), Phi = c3 r3 / (1 - gamma));
-//     once past the warm-up and replay.size() >= batch_size:
-//     agent.updates_per_step times { batch = replay.Sample(batch_size);
+//     once past the warm-up and replay.size() >= batch_size: the updates
+//     agent.updates_per_step makes due (after the n-th such transition
+//     floor(n r) - floor((n - 1) r) of them; r for an integer r; see
+//     rl/update_ratio.hpp) { batch = replay.Sample(batch_size);
 //     stats = agent.Update(batch); PER: replay.UpdatePriorities(|delta|) }
 //   agent.EndEpisode()  (the E-TD3 noise decay)
 // then every train.eval_every episodes, train.eval_episodes episodes
