@@ -24,8 +24,10 @@
 //     s' = env.Step(a); replay.Add(a, r, terminated, s')  (a time-limit
 //     truncation is not terminal; with agent.reward_shaping: potential the
 //     stored r is r + gamma Phi(s') - Phi(s), Phi = c3 r3 / (1 - gamma));
-//     once past the warm-up and replay.size() >= batch_size:
-//     agent.updates_per_step times { batch = replay.Sample(batch_size);
+//     once past the warm-up and replay.size() >= batch_size: the updates
+//     agent.updates_per_step makes due (after the n-th such transition
+//     floor(n r) - floor((n - 1) r) of them; r for an integer r; see
+//     rl/update_ratio.hpp) { batch = replay.Sample(batch_size);
 //     stats = agent.Update(batch); PER: replay.UpdatePriorities(|delta|) }
 //   agent.EndEpisode()  (the E-TD3 noise decay)
 // then every train.eval_every episodes, train.eval_episodes episodes
@@ -41,6 +43,13 @@
 //   checkpoint.bin  everything needed to continue (checkpoint.hpp), written
 //                   atomically (temporary file, then rename) every
 //                   train.checkpoint_every episodes and after the last one
+// Many environments (train.num_envs = N > 1): each training "round" runs
+// one episode on each of N environments in lockstep (environment i: seed
+// run seed + i, the terrain and PCA warm-up of environment 0, as
+// VectorEnvironment), with one batched actor pass per step; records,
+// evaluations and checkpoints follow the rounds (trainer_round.cpp,
+// docs/training.md).
+//
 // Resume (RunOptions::resume): loads out_dir/checkpoint.bin, checks that it
 // was written by this library for the same resolved configuration,
 // algorithm and seed (train.episodes may differ: a run can be extended),
@@ -137,6 +146,15 @@ struct RunOptions {
   std::optional<std::int64_t> episodes;  // replaces train.episodes
   std::string out_dir;                   // "" writes nothing
   bool resume = false;                   // needs out_dir/checkpoint.bin
+  // Fine-tuning: a run folder (or its checkpoint.bin) whose actor, critics
+  // and their targets this new run starts from, after checking that the
+  // observation and action shapes and the networks match (errors naming
+  // both). Not taken: its replay memory, optimiser state (Adam moments and
+  // steps), update and episode counts (so E-TD3's noise starts again at
+  // agent.exploration_noise), random streams and environment state. "" =
+  // PyTorch's initialisation. run.json records it ("init_from"). Ignored
+  // on resume (the checkpoint holds the networks; run.json keeps the record).
+  std::string init_from;
   ProgressMode progress = ProgressMode::kAuto;
   // Where progress text goes (without newlines added) and whether it is a
   // terminal; default: standard error, isatty(2).
