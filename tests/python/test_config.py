@@ -76,6 +76,7 @@ VALUES = {
     "env.observation.coverage_threshold_dbm": -95.0,
     "env.observation.channels": ["coverage", "users", "terrain"],
     "env.observation.centered": True,
+    "env.observation.vector": "relative",
     "env.pca.mode": "maps",
     "env.pca.n_components": 5,
     "env.pca.fraction": 0.25,

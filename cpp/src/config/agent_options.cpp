@@ -217,9 +217,12 @@ void AgentOptions::Validate() const {
   RequireRange("per_beta0", per_beta0, 0.0, 1.0, "[0, 1]");
   RequireAtLeast("per_beta_steps", per_beta_steps, 1);
   RequireFinitePositive("per_eps", per_eps);
-  RequireLayerList("conv_channels", conv_channels);
-  RequireLayerList("conv_kernels", conv_kernels);
-  RequireLayerList("conv_strides", conv_strides);
+  // [] for all three: no convolutions, the map is not an input.
+  if (!(conv_channels.empty() && conv_kernels.empty() && conv_strides.empty())) {
+    RequireLayerList("conv_channels", conv_channels);
+    RequireLayerList("conv_kernels", conv_kernels);
+    RequireLayerList("conv_strides", conv_strides);
+  }
   if (conv_kernels.size() != conv_channels.size() || conv_strides.size() != conv_channels.size()) {
     Fail("agent.conv_kernels",
          "conv_channels, conv_kernels and conv_strides must have the "

@@ -27,11 +27,12 @@ ConvMlp::ConvMlp(NetworkSpec spec) : spec_(std::move(spec)) {
   Require(s.vector_size >= 0, "vector_size", "must be >= 0, got " + std::to_string(s.vector_size));
   Require(s.action_size >= 0, "action_size", "must be >= 0, got " + std::to_string(s.action_size));
   Require(s.output_size >= 1, "output_size", "must be >= 1, got " + std::to_string(s.output_size));
-  Require(!s.conv_channels.empty() && s.conv_channels.size() == s.conv_kernels.size() &&
+  Require(s.conv_channels.size() == s.conv_kernels.size() &&
               s.conv_channels.size() == s.conv_strides.size(),
           "agent.conv_channels",
-          "conv_channels, conv_kernels and conv_strides must be "
-          "non-empty and of equal length");
+          "conv_channels, conv_kernels and conv_strides must be of equal length");
+  Require(!s.conv_channels.empty() || s.vector_size + s.action_size >= 1, "agent.conv_channels",
+          "[] (no map input) needs a vector or an action input");
   int h = s.rows, w = s.cols, c = s.in_channels;
   for (std::size_t i = 0; i < s.conv_channels.size(); ++i) {
     ConvGeometry g;
@@ -52,7 +53,9 @@ ConvMlp::ConvMlp(NetworkSpec spec) : spec_(std::move(spec)) {
     w = g.out_w;
     c = g.out_channels;
   }
-  features_ = std::int64_t{h} * w * c;
+  // Without convolutions the map is not an input: a dense network on the
+  // vector (and the action, for a critic).
+  features_ = convs_.empty() ? 0 : std::int64_t{h} * w * c;
 
   auto add_layer = [&](const std::string& name, std::vector<std::int64_t> shape) {
     const std::int64_t out = shape[0];
@@ -112,6 +115,7 @@ std::vector<at::Tensor> ConvMlp::Views(const at::Tensor& flat) const {
 }
 
 at::Tensor ConvMlp::Features(const std::vector<at::Tensor>& params, const at::Tensor& maps) const {
+  if (convs_.empty()) return at::empty({maps.size(0), 0}, maps.options());
   at::Tensor x = maps.view({maps.size(0), spec_.in_channels, spec_.rows, spec_.cols});
   std::size_t layer = 0;
   for (const ConvGeometry& g : convs_) {

@@ -478,9 +478,9 @@ Trainer::Trainer(const Config& config, RunOptions options) : impl_(std::make_uni
   Impl& m = *impl_;
   m.run = std::move(options);
   m.Resolve(config);
-  // HELD-OUT SPLITS: the env layer's RequireTrainable(m.config) goes here,
-  // on the resolved configuration, before anything is built or written, so
-  // that no run trains on a held-out split.
+  // On the resolved configuration, before anything is built or written:
+  // no run trains on a held-out split.
+  RequireTrainable(m.config);
   // Before the agent's first tensors (rl/runtime.hpp; train.tune_allocator).
   if (m.train_options.tune_allocator) TuneAllocator();
   if (!m.run.out_dir.empty()) {

@@ -21,7 +21,8 @@ AGENT_PREFIXES = ("env.observation.", "env.pca.")
 # The keys of a terrain reference (per scenario).
 TERRAIN_REF_KEYS = ("env.terrain.source", "env.terrain.seed", "env.terrain.dem_path",
                     "env.terrain.forest_path", "env.terrain.center",
-                    "env.terrain.center_is_lonlat")
+                    "env.terrain.center_is_lonlat", "env.terrain.pool_size",
+                    "env.terrain.split", "env.terrain.heldout_fraction")
 # Keys a run must share with the suite (or the suite's answers do not hold).
 ANSWER_KEYS = ("env.area_m", "env.grid.cells", "env.episode.steps",
                "env.movement.max_horizontal_m", "env.movement.max_vertical_m",
@@ -48,12 +49,19 @@ def split_config(config):
 
     The overrides are every ``env`` key but the agent's and the terrain
     reference's; a synthetic terrain without its own seed gets the run's
-    ``seed`` written out, so the reference does not depend on the run."""
+    ``seed`` written out, so the reference does not depend on the run. With a
+    terrain pool or split the reference is the pool's keys (source, split,
+    pool_size, the DEM), and each scenario's seed picks its pool member."""
     flat = flatten(config.to_dict()["env"], "env.")
     overrides = {k: v for k, v in flat.items()
                  if not k.startswith(AGENT_PREFIXES) and k not in TERRAIN_REF_KEYS}
     source = flat["env.terrain.source"]
-    if source == "synthetic":
+    pooled = flat.get("env.terrain.split", "none") != "none" or flat.get("env.terrain.pool_size")
+    if pooled:
+        # A pool or a split: the reference is the pool's keys, and each reset
+        # seed picks its member (the stored draw names the terrain it got).
+        terrain = {k: flat[k] for k in TERRAIN_REF_KEYS if k in flat}
+    elif source == "synthetic":
         seed = flat["env.terrain.seed"]
         terrain = {"env.terrain.source": "synthetic",
                    "env.terrain.seed": int(config.seed if seed is None else seed)}

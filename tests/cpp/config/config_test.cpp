@@ -161,6 +161,8 @@ std::vector<KeyCase> KeyCases() {
       {"env.observation.centered", "true",
        [](Config& c) { c.env.observation.centered = true, c.env.observation.mode = "raw"; },
        "env.observation.mode: raw"},
+      {"env.observation.vector", "relative",
+       [](Config& c) { c.env.observation.vector = "relative"; }},
       {"env.pca.mode", "maps", [](Config& c) { c.env.pca.mode = "maps"; }},
       {"env.pca.n_components", "5",
        [](Config& c) { c.env.pca.n_components = 5, c.env.pca.variance.reset(); }},

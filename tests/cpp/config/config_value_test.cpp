@@ -110,6 +110,7 @@ Config EveryFieldChanged() {
                         "env.observation.coverage_threshold_dbm=-95",
                         "env.observation.channels=[coverage, bs]",
                         "env.observation.centered=true",
+                        "env.observation.vector=relative",
                         "env.pca.mode=maps",
                         "env.pca.n_components=5",
                         "env.pca.stack_depth=2",

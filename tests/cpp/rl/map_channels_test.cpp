@@ -108,3 +108,34 @@ TEST(MapChannelsTest, RowsMustHoldWholeChannels) {
 
 }  // namespace
 }  // namespace uavrelay::rl
+
+namespace uavrelay::rl {
+namespace {
+
+// agent.conv_channels = [] (with kernels and strides []): a dense network on
+// the vector; the map is not an input, so changing it changes nothing.
+TEST(NoConvolutionTest, TheMapIsNotAnInput) {
+  AgentOptions o = DefaultsFor("td3");
+  o.conv_channels = {};
+  o.conv_kernels = {};
+  o.conv_strides = {};
+  o.dense = {16, 16};
+  o.batch_size = 4;
+  o.replay_capacity = 10;
+  o.Validate();
+  Td3Agent agent(o, ObservationShape{6, 6, 5, 3});
+  const std::vector<ParameterInfo> layout = agent.ParameterLayout(NetworkRole::kActor);
+  ASSERT_EQ(layout[0].name, "dense0.weight");
+  EXPECT_EQ(layout[0].shape, (std::vector<std::int64_t>{16, 5}));
+  std::vector<float> map(36, 0.25f), vector = {0.1f, 0.2f, 0.3f, 0.4f, 0.5f};
+  const std::vector<float> a = agent.ActorOutput(map.data(), vector.data(), 1, false);
+  map.assign(36, 0.75f);
+  EXPECT_EQ(agent.ActorOutput(map.data(), vector.data(), 1, false), a);
+  vector[0] = 0.9f;
+  EXPECT_NE(agent.ActorOutput(map.data(), vector.data(), 1, false), a);
+  o.conv_kernels = {4};
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uavrelay::rl

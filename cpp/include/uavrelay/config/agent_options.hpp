@@ -107,6 +107,8 @@ struct AgentOptions {
   // (tanh for the actor, 1 unit for a critic); LeakyReLU(leaky_slope) after
   // every layer but the output. A map dimension smaller than a kernel is
   // zero-padded just enough for an output of 1 (cpp/src/rl/networks.hpp).
+  // All three empty: no convolutions, the map is not an input (a dense
+  // network on the vector, for env.observation.vector: relative).
   std::vector<int> conv_channels = {32, 64, 64};
   std::vector<int> conv_kernels = {4, 2, 1};
   std::vector<int> conv_strides = {2, 1, 1};
