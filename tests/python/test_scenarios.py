@@ -110,3 +110,21 @@ def test_vector_env_with_channels_pool_and_user_range():
         obs, rewards, term, trunc, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
         assert (obs["map"][:, 8:].sum(axis=(1, 2)) == 1.0).all()  # one UAV cell each
         assert obs["vector"].shape == (2, 3 * (1 + 1 + 6))
+
+
+def test_relative_vector_is_offsets_in_its_observation_space():
+    env = make(**{"env.observation.vector": "relative"})
+    assert env.observation_space["vector"].low.min() == -1.0
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    uav = np.asarray(info["scenario"]["uavs"][0], float)
+    users = np.asarray(info["scenario"]["users"], float)
+    power = np.asarray(info["user_power_dbm"], float)
+    weakest = users[np.argmin(power)]
+    v = obs["vector"]
+    # [BS offset, UAV 0 absolute, users weakest first]: slot 2 is the weakest user.
+    np.testing.assert_allclose(v[3:5], uav[:2] / 8000.0, rtol=1e-6)
+    np.testing.assert_allclose(v[6:8], (weakest[:2] - uav[:2]) / 8000.0, rtol=1e-5, atol=1e-7)
+    assert np.all(np.diff(v[8::3]) >= 0)  # powers ascending over the user slots
+    obs, *_ = env.step(np.array([1.0, 1.0, 0.0], dtype=np.float32))
+    assert env.observation_space.contains(obs)

@@ -58,7 +58,11 @@ VectorEnvironment::VectorEnvironment(const Config& config, int num_envs, int num
       // observations have one shape and one encoding across environments.
       Config c = config;
       c.seed = config.seed + i;
-      c.env.terrain.seed = config.env.terrain.seed.value_or(config.seed);
+      // A synthetic split fixes its own seeds; otherwise the shared terrain is
+      // environment 0's.
+      if (!SplitFixesTerrainSeeds(config.env.terrain)) {
+        c.env.terrain.seed = config.env.terrain.seed.value_or(config.seed);
+      }
       built[i].emplace(c, static_cast<std::uint64_t>(config.seed));
     } catch (...) {
       errors[i] = std::current_exception();

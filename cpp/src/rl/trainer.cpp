@@ -164,7 +164,11 @@ void Trainer::Impl::Build() {
   for (int i = 1; i < train_options.num_envs; ++i) {
     Config c = config;
     c.seed = config.seed + i;
-    c.env.terrain.seed = config.env.terrain.seed.value_or(config.seed);
+    // A synthetic split fixes its own seeds; otherwise the shared terrain is
+    // environment 0's.
+    if (!SplitFixesTerrainSeeds(config.env.terrain)) {
+      c.env.terrain.seed = config.env.terrain.seed.value_or(config.seed);
+    }
     extra_envs.push_back(std::make_unique<Environment>(c, static_cast<std::uint64_t>(config.seed)));
   }
   ReplayOptions ro;

@@ -298,6 +298,12 @@ const std::vector<std::string>& ObservationChannels();
 // trainer calls it, so held-out scenarios and terrain never reach training.
 void RequireTrainable(const Config& config);
 
+// Whether the terrain split fixes the synthetic terrain seeds (a split other
+// than none on synthetic terrain: env.terrain.seed must then be null).
+inline bool SplitFixesTerrainSeeds(const TerrainConfig& t) {
+  return t.split != "none" && t.source == "synthetic";
+}
+
 // Every key path of the typed configuration ("seed", "env.area_m",
 // "env.grid.cells", ...), in the order of docs/config.md.
 const std::vector<std::string>& ConfigKeyPaths();
