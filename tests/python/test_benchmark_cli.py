@@ -44,6 +44,18 @@ def test_build_then_benchmark(tmp_path, repo_root, capsys):
     assert len(s["scenarios"]) == 3 and all("baseline" in e for e in s["scenarios"])
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
+    # Several runs: each one's table, then the mean and interval over runs.
+    assert cli.main(["benchmark", str(run), str(specialist), "--suite", str(suite),
+                     "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert f"run {run}" in text and f"run {specialist}" in text
+    assert "over 2 training run(s)" in text and "| mini | 3 |" in text
+    result = json.loads(out.read_text())
+    assert [d["agent"]["seed"] for d in result["runs"]] == [3, 4]
+    within = result["across_runs"]["suites"][0]["measures"]["within_3db"]
+    assert within["values"] == [d["suites"][0]["summary"]["policy"]["within_3db"]["share"]
+                                for d in result["runs"]]
+
 
 @pytest.mark.parametrize("args, message", [
     (["benchmark"], "give a RUN"),

@@ -59,3 +59,27 @@ def test_a_non_positive_flight_return_has_no_ratio_and_bad_shapes_name_the_field
         summarize([1.0, 2.0], [-81.0, -82.0], [-90.0], [1.0, 1.0], [2.0, 2.0])
     with pytest.raises(ValueError, match="gaps_db: must be a non-empty 1-D array"):
         summarize([], [], [], [], [])
+
+
+def test_across_runs_gives_the_mean_and_t_interval_over_runs():
+    from uavrelay.benchmark import across_runs, format_seed_table
+
+    def doc(seed, within, median):
+        summary = {"within_3db": {"share": within}, "median_gap_db": median, "p90_gap_db": 2.0,
+                   "worse_than_hovering": {"share": 0.0}, "return_over_oracle_flight": None}
+        return {"agent": {"seed": seed},
+                "suites": [{"name": "s", "scenarios": [{}] * 10,
+                            "summary": {"policy": summary}}]}
+
+    out = across_runs([doc(0, 0.8, 1.0), doc(1, 0.9, 2.0), doc(2, 1.0, 3.0)])
+    m = out["suites"][0]["measures"]
+    assert m["within_3db"]["values"] == [0.8, 0.9, 1.0]
+    assert m["within_3db"]["mean"] == pytest.approx(0.9)
+    # t(0.975, 2) = 4.3027; sd 0.1; half width 4.3027 * 0.1 / sqrt(3)
+    half = 4.302652729911275 * 0.1 / np.sqrt(3)
+    assert m["within_3db"]["ci95"] == pytest.approx([0.9 - half, 0.9 + half])
+    assert m["return_over_oracle_flight"]["mean"] is None
+    text = format_seed_table(out)
+    assert "| s | 10 | 90.0% [" in text and "n/a" in text
+    with pytest.raises(ValueError, match="same suites"):
+        across_runs([doc(0, 0.8, 1.0), {"agent": {}, "suites": []}])

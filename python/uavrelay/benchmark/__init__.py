@@ -9,7 +9,8 @@ The module is callable: ``uavrelay.benchmark(agent, suites, baseline=None)``
 is ``uavrelay.benchmark.run.benchmark``. Suites (``suite``), their building
 (``build``), the scenarios' configuration (``scenarios``), the episodes
 (``episodes``), the measures (``metrics``), the table (``table``) and the CDF
-plot (``plot``) are one module each; docs/generalisation.md describes them.
+plot (``plot``) are one module each, and ``seeds`` summarises several
+training runs (``across_runs``, ``format_seed_table``); docs/generalisation.md describes them.
 """
 from __future__ import annotations
 
@@ -19,10 +20,12 @@ import types
 from .build import build_suite
 from .run import benchmark, benchmark_suite
 from .scenarios import load_suite
+from .seeds import across_runs, format_seed_table
 from .suite import read_suite, shipped_suites, write_suite
 
 __all__ = ["benchmark", "benchmark_suite", "build_suite", "load_suite", "read_suite",
-           "shipped_suites", "write_suite", "cdf_plot", "format_table"]
+           "shipped_suites", "write_suite", "cdf_plot", "format_table", "across_runs",
+           "format_seed_table"]
 
 
 def cdf_plot(doc, path):

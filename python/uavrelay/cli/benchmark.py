@@ -14,7 +14,9 @@ def add_parser(sub):
                                    "flight's and the decision time (docs/generalisation.md). "
                                    "With --build-suite, draw a suite and store the oracle's "
                                    "answers instead.")
-    b.add_argument("run", nargs="?", metavar="RUN", help="a run folder or a checkpoint file")
+    b.add_argument("run", nargs="*", metavar="RUN",
+                   help="a run folder or a checkpoint file; several (e.g. one per training "
+                        "seed) add a table of the mean and 95%% t-interval over runs")
     b.add_argument("--suite", action="append", default=[], metavar="NAME|PATH",
                    help="a shipped suite's name or a suite file (repeatable)")
     b.add_argument("--baseline", metavar="RUN", help="another run flown on the same scenarios "
@@ -71,13 +73,22 @@ def run(args) -> int:
         raise UsageError("uavrelay benchmark: error: give at least one --suite NAME|PATH")
     from .. import benchmark as bench
 
-    doc = bench.benchmark(args.run, args.suite, baseline=args.baseline)
-    print(bench.format_table(doc), end="")
+    docs = [bench.benchmark(run, args.suite, baseline=args.baseline) for run in args.run]
+    for run, doc in zip(args.run, docs):
+        if len(docs) > 1:
+            print(f"run {run}")
+        print(bench.format_table(doc), end="")
+    out = docs[0]
+    if len(docs) > 1:
+        out = {"format": "uavrelay-benchmark-runs", "version": 1, "runs": docs,
+               "across_runs": bench.across_runs(docs)}
+        print()
+        print(bench.format_seed_table(out["across_runs"]), end="")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
-            json.dump(doc, f, indent=1, allow_nan=False)
+            json.dump(out, f, indent=1, allow_nan=False)
         print(f"results: {args.json}")
     if args.plot:
-        bench.cdf_plot(doc, args.plot)
-        print(f"CDF plot: {args.plot}")
+        bench.cdf_plot(docs[0], args.plot)
+        print(f"CDF plot: {args.plot}" + (f" (of {args.run[0]})" if len(docs) > 1 else ""))
     return 0
