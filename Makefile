@@ -3,6 +3,8 @@
 #               quick preset (3 seeds each) and write the report with its
 #               learning curves (results/demo/report/)
 #   make test   install what is missing, build, run every C++ and Python test
+#   make pretrain  train the generalist of docs/generalisation.md (5 seeds) and
+#               benchmark it on the shipped suites (results/generalist/)
 #   make reproduce PART=accept|compare|table3|ablate|printed|tune|tuned|medium|all  the
 #               sweeps of docs/reproduction.md (long; each part resumable)
 #   make lint   flake8 over the Python code (.flake8), clang-format over the C++
@@ -25,7 +27,7 @@ JOBS ?= 2
 SYSTEM_PYTHON := /usr/bin/python3
 STAMP := $(BUILD)/.stamps
 
-.PHONY: all deps venv build install demo reproduce test test-layers test-cpp test-python test-package lint format bench clean \
+.PHONY: all deps venv build install demo pretrain reproduce test test-layers test-cpp test-python test-package lint format bench clean \
   asan-build test-asan test-asan-python tsan-build test-tsan fuzz fuzz-build fuzz-corpus
 
 all: build
@@ -59,6 +61,18 @@ demo: install
 	$(VENV)/bin/uavrelay report $(DEMO_OUT) --oracle-episodes 1
 	@echo "demo: learning curves in $(abspath $(DEMO_OUT))/report/learning_curves.png," \
 	  "report in $(abspath $(DEMO_OUT))/report/report.md"
+
+# The generalist of docs/generalisation.md: TD3 on configs/generalist.yaml
+# (a new scenario every episode, training splits), 5 training seeds on 2
+# worker processes, then the shipped benchmark suites over the 5 runs.
+PRETRAIN_OUT ?= results/generalist
+PRETRAIN_SEEDS ?= 0 1 2 3 4
+pretrain: install
+	$(VENV)/bin/uavrelay experiment --config configs/generalist.yaml --algos td3 \
+	  --seeds $(shell echo $(PRETRAIN_SEEDS) | tr ' ' ',') --out $(PRETRAIN_OUT) --workers $(JOBS)
+	$(VENV)/bin/uavrelay benchmark $(foreach s,$(PRETRAIN_SEEDS),$(PRETRAIN_OUT)/runs/td3/seed-$(s)) \
+	  --suite layouts --suite terrain --suite dem \
+	  --json $(PRETRAIN_OUT)/benchmark.json --plot $(PRETRAIN_OUT)/benchmark.png
 
 # The measurements of docs/reproduction.md, in parts that can be run
 # separately: one protocol file each, configs/protocols/PART.yaml (config,

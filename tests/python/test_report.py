@@ -107,3 +107,31 @@ def test_each_ratio_is_set_beside_the_papers_own_ratio():
     text = "\n".join(report_text._against_baselines(r, report.PAPER_EPISODES))
     assert "td3 / etd3: 1.00 [0.80, 1.20] (95% bootstrap; exact; paper: 3.75)" in text
     assert "td3_pca / etd3: 1.00 [0.80, 1.20] (95% bootstrap; exact; paper: 2.50)" in text
+
+
+def test_report_flies_the_runs_on_a_suite_of_their_setting(experiment, tmp_path):
+    """The benchmark section: a suite built for the experiment's own setting is
+    flown by every finished run; without one the section says why."""
+    import json
+
+    from uavrelay import report
+    from uavrelay.benchmark import build_suite
+
+    from pathlib import Path
+
+    doc = json.loads((Path(experiment) / "experiment.json").read_text())
+    config = uavrelay.config_from_yaml(doc["config_yaml"])
+    suite = build_suite("mine", config, count=3, first_seed=900,
+                        overrides={"env.scenario.split": "heldout"}, out=tmp_path / "mine.json")
+    path = report.write_report(experiment, out=tmp_path / "r", oracle_episodes=0, pca_maps=30,
+                               suites=[suite["path"]])
+    text = path.read_text()
+    assert "## Benchmark on scenarios never trained on" in text
+    assert "![benchmark CDF](benchmark_cdf.png)" in text
+    rows = [line for line in text.splitlines() if line.startswith("| td3 | mine |")]
+    assert len(rows) == 1 and "%" in rows[0]
+    assert (tmp_path / "r" / "benchmark_cdf.png").read_bytes()[:4] == b"\x89PNG"
+    # The shipped suites do not hold for the tiny setting: the section says so.
+    text = report.write_report(experiment, out=tmp_path / "s", oracle_episodes=0,
+                               pca_maps=30).read_text()
+    assert "Not run: no shipped suite holds for this setting" in text

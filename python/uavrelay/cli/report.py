@@ -21,15 +21,17 @@ def add_parser(sub):
                          "(default 5; 0 skips)")
     rp.add_argument("--pca-maps", type=INT, default=300,
                     help="coverage maps for the Fig. 3 / Fig. 5 analogues (default 300)")
+    rp.add_argument("--no-benchmark", action="store_true",
+                    help="skip flying the runs on the shipped benchmark suites")
     rp.set_defaults(func=run)
 
 
-def write(experiment, out, oracle_episodes, pca_maps, command):
+def write(experiment, out, oracle_episodes, pca_maps, command, benchmark=True):
     """report.write_report, then the line naming what it wrote."""
     from .. import report
 
     path = report.write_report(experiment, out=out, oracle_episodes=oracle_episodes,
-                               pca_maps=pca_maps, command=command)
+                               pca_maps=pca_maps, command=command, benchmark=benchmark)
     print(f"wrote {path.resolve()} and its figures in {path.parent.resolve()}")
     return path
 
@@ -38,5 +40,5 @@ def run(args) -> int:
     check_at_least("--oracle-episodes", args.oracle_episodes, 0)
     check_at_least("--pca-maps", args.pca_maps, 6)
     write(args.experiment, args.out, args.oracle_episodes, args.pca_maps,
-          command_line(args.argv))
+          command_line(args.argv), benchmark=not args.no_benchmark)
     return 0

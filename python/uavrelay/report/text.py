@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import _core
 from ..analysis import t_interval
+from .benchmark_section import markdown as benchmark_markdown
 
 PAPER_VARIANCE = {0.96: 0.07, 0.98: 0.11, 0.995: 0.22}
 PAPER_MAE_DB = 3.0
@@ -332,6 +333,7 @@ def render_markdown(r, paper_episodes):
     lines += _convergence(r, paper_episodes)
     lines += _final(r)
     lines += _oracle(r)
+    lines += benchmark_markdown(r.get("benchmark"), r.get("benchmark_skipped"))
     lines += _ablation(r)
     lines += _pca(r)
     lines += _paths(r)

@@ -132,7 +132,7 @@ def default_out(path):
 
 
 def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, command=None,
-                 n_boot=10000, seed=0):
+                 n_boot=10000, seed=0, benchmark=True, suites=None):
     """Write report.md and the PNG figures for the experiment in ``path``.
 
     path             an experiment folder, or an archived one (NAME.csv.gz, NAME.csv.gz/SUB)
@@ -142,6 +142,9 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     smooth           moving-average window of the learning-curve figure
     command          the command line that made the report (for the report)
     n_boot, seed     bootstrap resamples and seed of the ratio intervals
+    benchmark        fly every finished run on the shipped benchmark suites that
+                     hold for its setting (benchmark_section.py)
+    suites           the suites for that (names or files; default: the shipped ones)
 
     Returns the path of report.md. uavrelay.Error for a folder that is not an
     experiment or has no finished run; ValueError for a bad argument.
@@ -168,6 +171,7 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     _tables(r, df, n_boot, seed)
     _learning_figures(r)
     r["oracle"], r["oracle_skipped"] = _oracle(r, oracle_episodes)
+    _benchmark(r, benchmark, suites)
     _pca_figures(r, int(pca_maps), seed)
     _path_figures(r)
 
@@ -241,6 +245,29 @@ def _oracle(r, oracle_episodes):
                "the run folders hold no checkpoint, an archive of the histories"
                if not agents else None)
     return table, skipped
+
+
+def _benchmark(r, enabled, suites):
+    """The benchmark section's data and CDF figure (none without a matching suite)."""
+    from ..training import CHECKPOINT_FILE
+    from .benchmark_section import benchmark_runs, matching_suites, plot_cdf
+
+    done = r["runs"][r["runs"]["status"] == "done"]
+    agents = [(v, int(k), folder) for v, k, folder in
+              zip(done["variant"], done["seed"], done["folder"])
+              if os.path.exists(os.path.join(folder, CHECKPOINT_FILE))]
+    r["benchmark"], r["benchmark_skipped"] = None, None
+    if not enabled:
+        r["benchmark_skipped"] = "--no-benchmark"
+    elif not agents:
+        r["benchmark_skipped"] = "the run folders hold no checkpoint"
+    elif not matching_suites(r["config"], suites):
+        r["benchmark_skipped"] = ("no shipped suite holds for this setting (area, grid, radio, "
+                                  "episode, movement and counts must be a suite's)")
+    else:
+        r["benchmark"] = benchmark_runs(agents, r["config"], suites)
+        _save_figure(r["out"] / "benchmark_cdf.png", lambda p: plot_cdf(r["benchmark"], p))
+        r["figures"]["benchmark_cdf"] = "benchmark_cdf.png"
 
 
 def _pca_figures(r, pca_maps, seed):
