@@ -77,6 +77,7 @@ VALUES = {
     "env.observation.channels": ["coverage", "users", "terrain"],
     "env.observation.centered": True,
     "env.observation.vector": "relative",
+    "env.observation.vector_history": 2,
     "env.pca.mode": "maps",
     "env.pca.n_components": 5,
     "env.pca.fraction": 0.25,

@@ -91,6 +91,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.observation.channels", c.env.observation.channels...);
   f("env.observation.centered", c.env.observation.centered...);
   f("env.observation.vector", c.env.observation.vector...);
+  f("env.observation.vector_history", c.env.observation.vector_history...);
   f("env.pca.mode", c.env.pca.mode...);
   f("env.pca.n_components", c.env.pca.n_components...);
   f("env.pca.fraction", c.env.pca.fraction...);

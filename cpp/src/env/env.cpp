@@ -121,7 +121,10 @@ int Environment::map_channels() const {
   return o.mode == "raw" ? static_cast<int>(o.channels.size()) : 1;
 }
 
-int Environment::vector_size() const { return 3 * (1 + num_uavs_ + config_.env.users.count); }
+int Environment::vector_size() const {
+  return 3 * (1 + num_uavs_ + config_.env.users.count) *
+         (1 + config_.env.observation.vector_history);
+}
 
 const Observation& Environment::Reset(std::optional<std::uint64_t> seed) {
   return StartEpisode(seed, nullptr);

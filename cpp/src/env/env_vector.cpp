@@ -12,11 +12,15 @@
 //             users ordered by that power, weakest first (ties by index),
 //             filled cyclically, so slot 0 is always the weakest user: the
 //             one the objective (r3, problem P1) depends on.
+// With env.observation.vector_history h the vector holds h + 1 such frames,
+// the current one first, then the previous steps' (newest first); a reset
+// fills every frame with its own.
 // The relative frame is the egocentric one of the map-based anchors
 // (uav_data_harvesting, uavSim) written as a vector: what to do next
 // depends on where the users are from the relay and which one is weakest,
 // not on where the relay is in the area.
 #include <algorithm>
+#include <cstring>
 #include <numeric>
 
 #include "uavrelay/env/env.hpp"
@@ -29,6 +33,22 @@ double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi
 }  // namespace
 
 void Environment::ObserveVector() {
+  const int count = config_.env.users.count;
+  const std::size_t frame = 3 * static_cast<std::size_t>(1 + num_uavs_ + count);
+  const int history = config_.env.observation.vector_history;
+  if (history > 0 && step_ > 0) {  // every frame one step older; the oldest drops out
+    std::memmove(obs_.vector.data() + frame, obs_.vector.data(),
+                 history * frame * sizeof(float));
+  }
+  WriteVectorFrame(obs_.vector.data());
+  if (history > 0 && step_ == 0) {
+    for (int h = 1; h <= history; ++h) {
+      std::memcpy(obs_.vector.data() + h * frame, obs_.vector.data(), frame * sizeof(float));
+    }
+  }
+}
+
+void Environment::WriteVectorFrame(float* out) {
   const double inv_xy = 1.0 / area_m_;
   const double inv_z = 1.0 / config_.env.uavs.max_height_m;
   const ObservationConfig& o = config_.env.observation;
@@ -36,7 +56,6 @@ void Environment::ObserveVector() {
   const auto power = [&](double dbm) { return Clamp((dbm - o.min_dbm) * inv_db, 0.0, 1.0); };
   const int count = config_.env.users.count;
   const std::size_t drawn = scenario_.users.size();
-  float* out = obs_.vector.data();
   const auto put = [&](double a, double b, double c) {
     *out++ = static_cast<float>(a);
     *out++ = static_cast<float>(b);

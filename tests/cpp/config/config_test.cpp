@@ -163,6 +163,8 @@ std::vector<KeyCase> KeyCases() {
        "env.observation.mode: raw"},
       {"env.observation.vector", "relative",
        [](Config& c) { c.env.observation.vector = "relative"; }},
+      {"env.observation.vector_history", "2",
+       [](Config& c) { c.env.observation.vector_history = 2; }},
       {"env.pca.mode", "maps", [](Config& c) { c.env.pca.mode = "maps"; }},
       {"env.pca.n_components", "5",
        [](Config& c) { c.env.pca.n_components = 5, c.env.pca.variance.reset(); }},

@@ -111,6 +111,7 @@ Config EveryFieldChanged() {
                         "env.observation.channels=[coverage, bs]",
                         "env.observation.centered=true",
                         "env.observation.vector=relative",
+                        "env.observation.vector_history=2",
                         "env.pca.mode=maps",
                         "env.pca.n_components=5",
                         "env.pca.stack_depth=2",

@@ -101,3 +101,41 @@ TEST(RelativeVector, AbsoluteDefaultIsUnchangedAndValuesAreChecked) {
 
 }  // namespace
 }  // namespace uavrelay
+
+namespace uavrelay {
+namespace {
+
+// env.observation.vector_history: previous frames after the current one,
+// newest first; a reset fills them with its own frame.
+TEST(VectorHistory, PreviousFramesFollowTheCurrentNewestFirst) {
+  Config c = testing_env::SmallConfig("raw");
+  c.env.observation.vector = "relative";
+  Config plain_config = c;
+  c.env.observation.vector_history = 2;
+  Environment env(c), plain(plain_config);
+  const int frame = plain.vector_size();
+  ASSERT_EQ(env.vector_size(), 3 * frame);
+  std::vector<std::vector<float>> frames;  // plain's vector after reset and each step
+  frames.push_back(plain.Reset(std::uint64_t{4}).vector);
+  const std::vector<float>& v0 = env.Reset(std::uint64_t{4}).vector;
+  for (int h = 0; h < 3; ++h) {
+    EXPECT_EQ(std::vector<float>(v0.begin() + h * frame, v0.begin() + (h + 1) * frame),
+              frames[0]);
+  }
+  const std::vector<float> action = {0.5f, -0.3f, 0.4f};
+  for (int t = 1; t <= 3; ++t) {
+    frames.push_back(plain.Step(action.data(), 3).observation.vector);
+    const std::vector<float>& v = env.Step(action.data(), 3).observation.vector;
+    for (int h = 0; h < 3; ++h) {
+      const std::vector<float>& want = frames[std::max(0, t - h)];
+      EXPECT_EQ(std::vector<float>(v.begin() + h * frame, v.begin() + (h + 1) * frame), want)
+          << "step " << t << " frame " << h;
+    }
+  }
+  c.env.observation.vector_history = 17;
+  EXPECT_NE(testing_env::MessageOf([&] { c.Validate(); }).find("env.observation.vector_history"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace uavrelay

@@ -165,6 +165,12 @@ struct ObservationConfig {
   // users ordered by their current power, weakest first, with that power on
   // the observation scale; env.md gives the layout).
   std::string vector = "absolute";
+  // Previous steps' vectors appended after the current one, newest first
+  // (a frame stack of the vector, as E-TD3 stacks maps): the change from
+  // one step to the next (did the last move raise the weakest user's
+  // power?) becomes observable. At a reset every slot holds the first
+  // vector.
+  int vector_history = 0;
 };
 
 struct PcaConfig {

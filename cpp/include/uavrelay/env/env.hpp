@@ -213,8 +213,10 @@ class Environment {
   void RenderChannels();
   void RenderChannel(const std::string& channel, float* out) const;
   bool plain_map() const;  // channels [coverage], not centred
-  // env_vector.cpp: the vector part into obs_.vector, absolute or relative.
+  // env_vector.cpp: the vector part into obs_.vector, absolute or relative,
+  // with env.observation.vector_history previous frames; one frame at `out`.
   void ObserveVector();
+  void WriteVectorFrame(float* out);
   // env_reward.cpp: EvaluatePower without validation or allocation once
   // `out` has its sizes; `scratch` is reused across calls.
   void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
