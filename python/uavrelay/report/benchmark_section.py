@@ -16,6 +16,8 @@ from ..benchmark import across_runs, benchmark, read_suite, shipped_suites
 from ..benchmark.scenarios import check_run_matches
 
 TUNING_SUITES = ("validation",)
+# The variants' lines; hovering and the oracle flight are C7 and C2.
+VARIANT_COLOURS = ("C0", "C1", "C3", "C4", "C5", "C6", "C8", "C9")
 
 
 def matching_suites(config, suites=None):
@@ -67,14 +69,14 @@ def plot_cdf(bench, path):
                  ("oracle flight", first["suites"][i], "oracle_flight", "C2", "--")]
         for k, (variant, v) in enumerate(bench["variants"].items()):
             lines.append((f"{variant} ({len(v['docs'])} runs)",
-                          [d["suites"][i] for d in v["docs"]], "policy", f"C{k % 2 * 3}", "-"))
+                          [d["suites"][i] for d in v["docs"]], "policy",
+                          VARIANT_COLOURS[k % len(VARIANT_COLOURS)], "-"))
         for label, blocks, key, colour, style in lines:
             blocks = blocks if isinstance(blocks, list) else [blocks]
             gaps = np.sort([s[key]["gap_db"] for b in blocks for s in b["scenarios"]])
             y = np.arange(1, gaps.size + 1) / gaps.size
             ax.step(np.concatenate([[min(0.0, gaps[0])], gaps]), np.concatenate([[0.0], y]),
-                    where="post", color=colour if key != "policy" else None, linestyle=style,
-                    label=label)
+                    where="post", color=colour, linestyle=style, label=label)
         ax.axvline(3.0, color="k", linewidth=0.6, alpha=0.5)
         ax.set_title(f"{name} ({len(first['suites'][i]['scenarios'])} scenarios)")
         ax.set_xlabel("gap to the oracle (dB)")
