@@ -5,7 +5,7 @@ against TD3 and E-TD3 trained from scratch on the same scenario.
 
     .venv/bin/python bench/studies/fine_tune.py run --init runs/generalist \
         --seeds 5000-5009 --episodes 30 --out results/fine-tune
-    .venv/bin/python bench/studies/fine_tune.py table results/fine-tune
+    .venv/bin/python bench/studies/fine_tune.py table results/fine-tune [more folders]
 
 Scenario k is configs/generalist.yaml with one scenario drawn once from run
 seed k (env.scenario.redraw per_run, splits none, terrain the synthetic seed
@@ -104,7 +104,7 @@ def cmd_run(args):
 
 
 def cmd_table(args):
-    rows = json.loads((Path(args.out) / "fine_tune.json").read_text())
+    rows = [r for out in args.out for r in json.loads((Path(out) / "fine_tune.json").read_text())]
     print("| arm | runs | converged (90% of the oracle flight) | episodes to it, median [min-max]"
           " | within 10 episodes | first evaluation / oracle flight | train s per run |")
     print("|---|---|---|---|---|---|---|")
@@ -132,7 +132,7 @@ def main(argv=None):
     r.add_argument("--arms", default="init,td3,etd3")
     r.add_argument("--out", required=True)
     t = sub.add_parser("table")
-    t.add_argument("out")
+    t.add_argument("out", nargs="+", help="the folders of one or more `run`s")
     args = p.parse_args(argv)
     return cmd_run(args) if args.cmd == "run" else cmd_table(args)
 
