@@ -170,3 +170,19 @@ def test_shipped_suites_match_the_environment():
             fresh = uavrelay.best_position(env, **{k: v for k, v in s["oracle"].items()})
             assert fresh["min_user_power_dbm"] == sc["best_position"]["min_user_power_dbm"]
             assert fresh["evaluations"] == sc["best_position"]["evaluations"]
+
+
+def test_a_pooled_terrain_reference_does_not_depend_on_the_run_seed():
+    """A DEM pool draws its tiles from env.terrain.seed or the run's seed: the
+    reference writes the seed out; a synthetic split fixes its own seeds."""
+    from uavrelay.benchmark.scenarios import split_config
+
+    cfg = uavrelay.default_config(overrides=[
+        "seed=7", "env.terrain.source=file", "env.terrain.dem_path=x.tif",
+        "env.terrain.pool_size=4", "env.terrain.split=heldout"])
+    _, ref = split_config(cfg)
+    assert ref["env.terrain.seed"] == 7 and ref["env.terrain.pool_size"] == 4
+    cfg = uavrelay.default_config(overrides=["seed=7", "env.terrain.pool_size=4",
+                                             "env.terrain.split=train"])
+    _, ref = split_config(cfg)
+    assert ref["env.terrain.seed"] is None and ref["env.terrain.split"] == "train"

@@ -61,6 +61,12 @@ def split_config(config):
         # A pool or a split: the reference is the pool's keys, and each reset
         # seed picks its member (the stored draw names the terrain it got).
         terrain = {k: flat[k] for k in TERRAIN_REF_KEYS if k in flat}
+        # The members are drawn from env.terrain.seed or the run's seed unless
+        # a synthetic split fixes them: written out, so that the reference
+        # does not depend on the run's seed.
+        fixed = source == "synthetic" and flat.get("env.terrain.split", "none") != "none"
+        if not fixed and terrain.get("env.terrain.seed") is None:
+            terrain["env.terrain.seed"] = int(config.seed)
     elif source == "synthetic":
         seed = flat["env.terrain.seed"]
         terrain = {"env.terrain.source": "synthetic",
