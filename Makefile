@@ -68,11 +68,12 @@ demo: install
 PRETRAIN_OUT ?= results/generalist
 PRETRAIN_SEEDS ?= 0 1 2 3 4
 pretrain: install
+	mkdir -p $(PRETRAIN_OUT)/benchmark
 	$(VENV)/bin/uavrelay experiment --config configs/generalist.yaml --algos td3 \
 	  --seeds $(shell echo $(PRETRAIN_SEEDS) | tr ' ' ',') --out $(PRETRAIN_OUT) --workers $(JOBS)
 	$(VENV)/bin/uavrelay benchmark $(foreach s,$(PRETRAIN_SEEDS),$(PRETRAIN_OUT)/runs/td3/seed-$(s)) \
 	  --suite layouts --suite terrain --suite dem \
-	  --json $(PRETRAIN_OUT)/benchmark.json --plot $(PRETRAIN_OUT)/benchmark.png
+	  --json $(PRETRAIN_OUT)/benchmark/benchmark.json --plot $(PRETRAIN_OUT)/benchmark/benchmark.png
 
 # The measurements of docs/reproduction.md, in parts that can be run
 # separately: one protocol file each, configs/protocols/PART.yaml (config,
