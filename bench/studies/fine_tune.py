@@ -72,10 +72,23 @@ def oracle_flight_return(run):
     return float(b["oracle_flight"]), float(b["hover"])
 
 
-def run_arm(arm, seed, episodes, init, out):
+def parse_sets(items):
+    """--set KEY=VALUE strings as a dict, each value read as YAML."""
+    import yaml
+
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise SystemExit(f"--set {item!r}: expected KEY=VALUE")
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def run_arm(arm, seed, episodes, init, out, sets=None):
     algo, extra = ARMS[arm]
     folder = Path(out) / arm / f"seed-{seed}"
-    overrides = dict(SCENARIO, **extra)
+    overrides = dict(SCENARIO, **extra, **(sets or {}))
     t0 = time.perf_counter()
     df = uavrelay.train(str(CONFIG), algo=algo, seed=seed, episodes=episodes, out=folder,
                         progress=False, overrides=overrides,
@@ -97,7 +110,8 @@ def cmd_run(args):
     out.mkdir(parents=True, exist_ok=True)
     for seed in parse_seeds(args.seeds):
         for arm in args.arms.split(","):
-            row = run_arm(arm, seed, args.episodes, os.path.abspath(args.init), out)
+            row = run_arm(arm, seed, args.episodes, os.path.abspath(args.init), out,
+                          parse_sets(args.set))
             rows.append(row)
             print(json.dumps(row), flush=True)
     (out / "fine_tune.json").write_text(json.dumps(rows, indent=1))
@@ -131,6 +145,8 @@ def main(argv=None):
     r.add_argument("--episodes", type=int, default=30)
     r.add_argument("--arms", default="init,td3,etd3")
     r.add_argument("--out", required=True)
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="an override for every arm (repeatable)")
     t = sub.add_parser("table")
     t.add_argument("out", nargs="+", help="the folders of one or more `run`s")
     args = p.parse_args(argv)

@@ -37,8 +37,7 @@ void Environment::ObserveVector() {
   const std::size_t frame = 3 * static_cast<std::size_t>(1 + num_uavs_ + count);
   const int history = config_.env.observation.vector_history;
   if (history > 0 && step_ > 0) {  // every frame one step older; the oldest drops out
-    std::memmove(obs_.vector.data() + frame, obs_.vector.data(),
-                 history * frame * sizeof(float));
+    std::memmove(obs_.vector.data() + frame, obs_.vector.data(), history * frame * sizeof(float));
   }
   WriteVectorFrame(obs_.vector.data());
   if (history > 0 && step_ == 0) {

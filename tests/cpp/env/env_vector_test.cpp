@@ -119,8 +119,7 @@ TEST(VectorHistory, PreviousFramesFollowTheCurrentNewestFirst) {
   frames.push_back(plain.Reset(std::uint64_t{4}).vector);
   const std::vector<float>& v0 = env.Reset(std::uint64_t{4}).vector;
   for (int h = 0; h < 3; ++h) {
-    EXPECT_EQ(std::vector<float>(v0.begin() + h * frame, v0.begin() + (h + 1) * frame),
-              frames[0]);
+    EXPECT_EQ(std::vector<float>(v0.begin() + h * frame, v0.begin() + (h + 1) * frame), frames[0]);
   }
   const std::vector<float> action = {0.5f, -0.3f, 0.4f};
   for (int t = 1; t <= 3; ++t) {
