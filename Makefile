@@ -64,13 +64,16 @@ demo: install
 
 # The generalist of docs/generalisation.md: TD3 on configs/generalist.yaml
 # (a new scenario every episode, training splits), 5 training seeds on 2
-# worker processes, then the shipped benchmark suites over the 5 runs.
+# worker processes, then the shipped benchmark suites over the 5 runs
+# (PRETRAIN_ARGS: more `uavrelay experiment` options, e.g. --episodes 8).
 PRETRAIN_OUT ?= results/generalist
 PRETRAIN_SEEDS ?= 0 1 2 3 4
+PRETRAIN_ARGS ?=
 pretrain: install
-	mkdir -p $(PRETRAIN_OUT)/benchmark
 	$(VENV)/bin/uavrelay experiment --config configs/generalist.yaml --algos td3 \
-	  --seeds $(shell echo $(PRETRAIN_SEEDS) | tr ' ' ',') --out $(PRETRAIN_OUT) --workers $(JOBS)
+	  --seeds $(shell echo $(PRETRAIN_SEEDS) | tr ' ' ',') --out $(PRETRAIN_OUT) --workers $(JOBS) \
+	  $(PRETRAIN_ARGS)
+	mkdir -p $(PRETRAIN_OUT)/benchmark
 	$(VENV)/bin/uavrelay benchmark $(foreach s,$(PRETRAIN_SEEDS),$(PRETRAIN_OUT)/runs/td3/seed-$(s)) \
 	  --suite layouts --suite terrain --suite dem \
 	  --json $(PRETRAIN_OUT)/benchmark/benchmark.json --plot $(PRETRAIN_OUT)/benchmark/benchmark.png
