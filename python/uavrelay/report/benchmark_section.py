@@ -10,9 +10,8 @@ scenarios they never saw, which is what such a policy serves.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from ..benchmark import across_runs, benchmark, read_suite, shipped_suites
+from ..benchmark.plot import step_cdf, style_panel
 from ..benchmark.scenarios import check_run_matches
 
 TUNING_SUITES = ("validation",)
@@ -73,16 +72,9 @@ def plot_cdf(bench, path):
                           VARIANT_COLOURS[k % len(VARIANT_COLOURS)], "-"))
         for label, blocks, key, colour, style in lines:
             blocks = blocks if isinstance(blocks, list) else [blocks]
-            gaps = np.sort([s[key]["gap_db"] for b in blocks for s in b["scenarios"]])
-            y = np.arange(1, gaps.size + 1) / gaps.size
-            ax.step(np.concatenate([[min(0.0, gaps[0])], gaps]), np.concatenate([[0.0], y]),
-                    where="post", color=colour, linestyle=style, label=label)
-        ax.axvline(3.0, color="k", linewidth=0.6, alpha=0.5)
-        ax.set_title(f"{name} ({len(first['suites'][i]['scenarios'])} scenarios)")
-        ax.set_xlabel("gap to the oracle (dB)")
-        ax.set_ylabel("share of scenarios")
-        ax.set_ylim(0, 1.02)
-        ax.grid(alpha=0.3)
+            gaps = [s[key]["gap_db"] for b in blocks for s in b["scenarios"]]
+            step_cdf(ax, gaps, color=colour, linestyle=style, label=label)
+        style_panel(ax, f"{name} ({len(first['suites'][i]['scenarios'])} scenarios)")
     axes[0][0].legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
