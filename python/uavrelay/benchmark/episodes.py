@@ -3,7 +3,11 @@
 Every episode resets the scenario's environment with the scenario's seed and
 runs to the time limit. The result is the weakest user's power at the last
 step (dBm) and the episode return; a policy's episode also times each
-decision (the policy's call only, not the environment's step).
+decision (the policy's call only, not the environment's step). The trace of
+the episode is kept too: the weakest user's power after every step, the
+users' positions at the reset and after every step, the steps on which the
+environment held a UAV to keep the relays' minimum separation, and the UAVs'
+final positions.
 """
 from __future__ import annotations
 
@@ -17,6 +21,8 @@ def run_policy(env, seed, act):
     obs, info = env.reset(seed=int(seed))
     first = info
     total, steps, seconds = 0.0, 0, []
+    powers, blocked = [], 0
+    users = [np.asarray(env.scenario["users"], float).tolist()]
     while True:
         t0 = time.perf_counter()
         action = act(obs)
@@ -24,11 +30,16 @@ def run_policy(env, seed, act):
         obs, reward, terminated, truncated, info = env.step(action)
         total += float(reward)
         steps += 1
+        powers.append(float(info["min_user_power_dbm"]))
+        blocked += int(bool(info.get("separation_blocked", False)))
+        users.append(np.asarray(env.scenario["users"], float).tolist())
         if terminated or truncated:
             break
     return {"first_info": first, "min_user_power_dbm": float(info["min_user_power_dbm"]),
             "return": total, "steps": steps, "step_seconds": seconds,
-            "episode_seconds": float(sum(seconds))}
+            "episode_seconds": float(sum(seconds)), "step_powers_dbm": powers,
+            "users": users, "separation_blocked_steps": blocked,
+            "final_uav_xyz": np.asarray(env.scenario["uavs"], float).tolist()}
 
 
 def hover_action(env):
@@ -51,15 +62,24 @@ def oracle_flight_action(env, targets):
     return act
 
 
-def oracle(env, seed, settings):
-    """The oracle's answer on the scenario of ``seed``, timed (the env is reset)."""
+def oracle(env, seed, settings, users=None, reset=True):
+    """The oracle's answer on the scenario of ``seed``, timed (the env is reset
+    unless ``reset`` is False). ``settings["method"]``, when present, is
+    best_position's method; ``users`` ((m, 3)) searches for those user
+    positions instead of the scenario's (the powers are then for those)."""
     from ..env import best_position
 
-    env.reset(seed=int(seed))
+    if reset:
+        env.reset(seed=int(seed))
+    kwargs = {}
+    if "method" in settings:
+        kwargs["method"] = settings["method"]
+    if users is not None:
+        kwargs["users"] = np.asarray(users, dtype=float)
     t0 = time.perf_counter()
     r = best_position(env, grid_xy=settings["grid_xy"], grid_z=settings["grid_z"],
                       refinements=settings["refinements"], objective=settings["objective"],
-                      num_threads=settings.get("num_threads", 1))
+                      num_threads=settings.get("num_threads", 1), **kwargs)
     seconds = time.perf_counter() - t0
     return {"uav_xyz": np.asarray(r["uav_xyz"], float).tolist(),
             "min_user_power_dbm": float(r["min_user_power_dbm"]),

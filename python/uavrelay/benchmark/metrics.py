@@ -7,6 +7,8 @@ the share of scenarios within 3 dB of the oracle, the median and
 over the oracle flight's, and the decision times. Each share comes with its
 count and a 95% Wilson score interval (Wilson 1927; it stays inside [0, 1]
 and is not degenerate at 0 or n successes, unlike the normal approximation).
+A mean over scenarios (the measures of moving users and of noisy positions)
+comes with its 95% Student t interval over scenarios (``mean_interval``).
 """
 from __future__ import annotations
 
@@ -37,6 +39,22 @@ def share(mask):
     n, k = int(mask.size), int(mask.sum())
     low, high = wilson_interval(k, n)
     return {"share": k / n, "count": k, "n": n, "ci95": [low, high]}
+
+
+def _finite(v):
+    return float(v) if math.isfinite(v) else None
+
+
+def mean_interval(values):
+    """{"mean", "ci95": [low, high], "n", "interval": "student_t"} of per-scenario
+    values: the 95% Student t interval of the mean over scenarios (bounds None
+    with fewer than 2 values)."""
+    from ..analysis.runs import t_interval
+
+    v = np.asarray(values, dtype=float)
+    mean, low, high = t_interval(v)
+    return {"mean": _finite(mean), "ci95": [_finite(low), _finite(high)], "n": int(v.size),
+            "interval": "student_t"}
 
 
 def _median(values):

@@ -8,7 +8,10 @@ the scenario's terrain, the environment is reset with the scenario's seed
 (its draw is checked against the stored one), and the policy flies one
 greedy episode. The oracle's answer, hovering and the oracle flight are read
 from the suite, so no search is redone. A ``baseline`` (another run, e.g. a
-policy trained on one scenario) flies the same scenarios.
+policy trained on one scenario) flies the same scenarios. A suite of moving
+users, several relays or noisy positions adds its stored baselines
+(``tracking``, ``noisy_oracle_flight``) and its measures
+(benchmark/setting_measures.py).
 """
 from __future__ import annotations
 
@@ -16,9 +19,11 @@ import os
 
 import numpy as np
 
+from . import mobility, setting
 from .episodes import run_policy
 from .metrics import summarize
 from .scenarios import ScenarioEnvs, check_run_matches
+from .setting_measures import add_setting_measures, stored_baselines
 from .suite import check_drawn, read_suite
 
 FORMAT = "uavrelay-benchmark"
@@ -45,23 +50,26 @@ def _fly(agent, suite):
         env = envs.for_scenario(scenario)
         r = run_policy(env, scenario["seed"], agent.act)
         check_drawn(suite, scenario, env, r["first_info"])
+        if setting.has(suite, "mobility"):
+            mobility.check_trajectory(suite, scenario, r["users"])
         rows.append(r)
     return rows
 
 
-def _policy_entry(scenario, r):
-    best = scenario["best_position"]["min_user_power_dbm"]
+def _policy_entry(suite, scenario, r):
+    best = setting.final_reference_dbm(suite, scenario)
     return {"min_user_power_dbm": r["min_user_power_dbm"],
             "gap_db": best - r["min_user_power_dbm"], "return": r["return"],
             "steps": r["steps"], "decision_seconds_per_step": float(np.median(r["step_seconds"])),
-            "decision_seconds_per_episode": r["episode_seconds"]}
+            "decision_seconds_per_episode": r["episode_seconds"],
+            **setting.record_extras(suite, r)}
 
 
 def _summary(suite, entries, timed):
     sc = suite["scenarios"]
     hover = np.array([s["hover"]["min_user_power_dbm"] for s in sc])
     flight_returns = np.array([s["oracle_flight"]["return"] for s in sc])
-    best = np.array([s["best_position"]["min_user_power_dbm"] for s in sc])
+    best = np.array([setting.final_reference_dbm(suite, s) for s in sc])
     power = np.array([e["min_user_power_dbm"] for e in entries])
     kwargs = {}
     if timed:
@@ -73,19 +81,20 @@ def _summary(suite, entries, timed):
 
 
 def _stored_policy(suite, key):
-    """Entries of a stored baseline (hover or oracle_flight) of the suite."""
+    """Entries of a stored baseline (hover, oracle_flight, ...) of the suite."""
     out = []
     for s in suite["scenarios"]:
         p = s[key]["min_user_power_dbm"]
         out.append({"min_user_power_dbm": p, "return": s[key]["return"],
-                    "gap_db": s["best_position"]["min_user_power_dbm"] - p})
+                    "gap_db": setting.final_reference_dbm(suite, s) - p,
+                    **setting.record_extras(suite, s[key])})
     return out
 
 
 def _policy_block(agent, suite):
     entries = []
     for scenario, r in zip(suite["scenarios"], _fly(agent, suite)):
-        e = _policy_entry(scenario, r)
+        e = _policy_entry(suite, scenario, r)
         e["_step_seconds"] = r["step_seconds"]
         entries.append(e)
     summary = _summary(suite, entries, timed=True)
@@ -98,8 +107,7 @@ def benchmark_suite(agent, suite, baseline=None):
     suite = suite if isinstance(suite, dict) else read_suite(suite)
     entries, summary = _policy_block(agent, suite)
     summaries = {"policy": summary}
-    policies = {"hover": _stored_policy(suite, "hover"),
-                "oracle_flight": _stored_policy(suite, "oracle_flight")}
+    policies = {key: _stored_policy(suite, key) for key in stored_baselines(suite)}
     for key, rows in policies.items():
         summaries[key] = _summary(suite, rows, timed=False)
     base_entries = None
@@ -111,13 +119,15 @@ def benchmark_suite(agent, suite, baseline=None):
                "oracle_min_user_power_dbm": s["best_position"]["min_user_power_dbm"],
                "oracle_uav_xyz": s["best_position"]["uav_xyz"],
                "oracle_seconds": s["best_position"]["seconds"],
-               "policy": entries[i], "hover": policies["hover"][i],
-               "oracle_flight": policies["oracle_flight"][i]}
+               "policy": entries[i], **{k: rows[i] for k, rows in policies.items()}}
         if base_entries is not None:
             row["baseline"] = base_entries[i]
         scenarios.append(row)
-    return {"name": suite["name"], "description": suite.get("description", ""),
-            "path": suite.get("path"), "scenarios": scenarios, "summary": summaries}
+    block = {"name": suite["name"], "description": suite.get("description", ""),
+             "path": suite.get("path"), "scenarios": scenarios, "summary": summaries}
+    if "setting" in suite:
+        add_setting_measures(suite, block)
+    return block
 
 
 def _describe(agent):

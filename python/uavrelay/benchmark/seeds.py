@@ -7,7 +7,9 @@ run, then their mean and 95% t-interval over runs.
 A run's share within 3 dB is one value per training seed; the interval is
 over seeds (Student t, uavrelay.analysis.t_interval), so it says how much
 the result depends on the training seed, which the per-scenario Wilson
-interval of one run does not.
+interval of one run does not. The measures of a suite's setting (moving
+users, several relays, noisy positions; SETTING_MEASURES) are summarised
+the same way when every run's results hold them, in a second table.
 """
 from __future__ import annotations
 
@@ -17,6 +19,44 @@ MEASURES = (("within_3db", "within 3 dB", True), ("median_gap_db", "median gap d
             ("p90_gap_db", "p90 gap dB", False),
             ("worse_than_hovering", "worse than hovering", True),
             ("return_over_oracle_flight", "return / oracle flight", False))
+
+
+# (path in the policy's summary, label, is a share): the setting's headline measures.
+SETTING_MEASURES = (
+    (("mobility", "within_3db", "mean"), "moving: steps within 3 dB", True),
+    (("mobility", "mean_gap_db", "mean"), "moving: mean gap dB", False),
+    (("mobility", "below_threshold_share", "mean"), "moving: share below threshold", True),
+    (("mobility", "below_threshold_seconds", "mean"), "moving: time below threshold s", False),
+    (("noise", "mean_gap_db", "mean"), "noise: mean gap dB", False),
+    (("noise", "gap_minus_noisy_oracle_db", "mean"), "noise: gap minus noisy-input oracle's dB",
+     False),
+    (("separation", "final_too_close"), "relays: final pairs too close", False),
+    (("separation", "blocked_steps"), "relays: held steps", False))
+
+
+def _path_value(summary, path):
+    v = summary
+    for k in path:
+        if not isinstance(v, dict) or k not in v:
+            return None
+        v = v[k]
+    return None if v is None else float(v)
+
+
+def _setting_measures(policies):
+    """{label: measure} of the setting measures every run's policy summary holds."""
+    from ..analysis.runs import t_interval
+
+    out = {}
+    for path, label, is_share in SETTING_MEASURES:
+        values = [_path_value(p, path) for p in policies]
+        if any(v is None for v in values):
+            continue
+        mean, low, high = t_interval(values)
+        out[".".join(path[:2])] = {"label": label, "is_share": is_share,
+                                   "values": [_json(v) for v in values], "mean": _json(mean),
+                                   "ci95": [_json(low), _json(high)]}
+    return out
 
 
 def _value(summary, key, is_share):
@@ -53,8 +93,12 @@ def across_runs(docs):
             mean, low, high = t_interval(values)
             measures[key] = {"values": [_json(v) for v in values], "mean": _json(mean),
                              "ci95": [_json(low), _json(high)]}
-        out["suites"].append({"name": name, "scenarios": len(docs[0]["suites"][i]["scenarios"]),
-                              "measures": measures})
+        entry = {"name": name, "scenarios": len(docs[0]["suites"][i]["scenarios"]),
+                 "measures": measures}
+        extra = _setting_measures([d["suites"][i]["summary"]["policy"] for d in docs])
+        if extra:
+            entry["setting_measures"] = extra
+        out["suites"].append(entry)
     return out
 
 
@@ -79,4 +123,10 @@ def format_seed_table(summary):
     for s in summary["suites"]:
         cells = " | ".join(_cell(s["measures"][k], sh) for k, _, sh in MEASURES)
         lines.append(f"| {s['name']} | {s['scenarios']} | {cells} |")
+    extra = [(s["name"], m) for s in summary["suites"]
+             for m in s.get("setting_measures", {}).values()]
+    if extra:
+        lines += ["", "the settings' measures over runs: mean [95% t-interval over runs]",
+                  "| suite | measure | over runs |", "|---|---|---|"]
+        lines += [f"| {name} | {m['label']} | {_cell(m, m['is_share'])} |" for name, m in extra]
     return "\n".join(lines) + "\n"

@@ -1,7 +1,11 @@
-"""The printed table of a benchmark document: one block per suite, a row per policy."""
+"""The printed table of a benchmark document: one block per suite, a row per policy,
+then the tables of the suite's setting (benchmark/table_settings.py)."""
 from __future__ import annotations
 
-ROWS = (("policy", "policy"), ("baseline", "baseline run"), ("oracle_flight", "oracle flight"),
+from .table_settings import setting_lines
+
+ROWS = (("policy", "policy"), ("baseline", "baseline run"), ("tracking", "tracking"),
+        ("noisy_oracle_flight", "noisy-input oracle flight"), ("oracle_flight", "oracle flight"),
         ("hover", "hovering"))
 
 
@@ -40,4 +44,5 @@ def format_table(doc):
                          f"{s['p90_gap_db']:.1f} | {worse} | "
                          f"{_ratio(s['return_over_oracle_flight'])} | {_times(s)} |")
         lines.append("")
+        lines += setting_lines(suite, ROWS)
     return "\n".join(lines).rstrip() + "\n"
