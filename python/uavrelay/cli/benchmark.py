@@ -13,7 +13,9 @@ def add_parser(sub):
                                    "the share worse than hovering, the return over the oracle "
                                    "flight's and the decision time (docs/generalisation.md). "
                                    "With --build-suite, draw a suite and store the oracle's "
-                                   "answers instead.")
+                                   "answers instead; a configuration with moving users, "
+                                   "several relays or noisy user positions builds a suite of "
+                                   "that setting, with its baselines.")
     b.add_argument("run", nargs="*", metavar="RUN",
                    help="a run folder or a checkpoint file; several (e.g. one per training "
                         "seed) add a table of the mean and 95%% t-interval over runs")
@@ -55,7 +57,8 @@ def _build(args):
     doc = build_suite(args.build_suite, cfg, count=args.count, first_seed=args.first_seed,
                       terrains=terrain_refs(cfg, args.terrain_seed, centers) or None,
                       description=args.description, out=args.out)
-    print(f"suite {doc['name']}: {len(doc['scenarios'])} scenarios written to {doc['path']}")
+    print(f"suite {doc['name']}: {len(doc['scenarios'])} scenarios written to {doc['path']} "
+          f"(setting {doc['setting']})")
     return 0
 
 
