@@ -45,6 +45,14 @@ def test_the_noisy_input_oracle_is_never_better_than_the_true_one(suite):
         assert "min_user_power_dbm" in s["noisy_oracle_flight"]
 
 
+def test_noise_with_moving_users_is_an_error_naming_the_key(repo_root):
+    with pytest.raises(ValueError, match="env.observation.user_noise_m: a suite of moving users "
+                                         "\\(env.users.mobility: random_walk\\) takes no "
+                                         "observation noise, got 300.0"):
+        build_setting_suite(repo_root, {**NOISY, "env.users.mobility": "random_walk",
+                                        "env.users.speed_m_per_step": 100.0}, "x", count=1)
+
+
 def test_zero_noise_gives_a_zero_difference(suite):
     doc = {"name": "zero", "oracle": dict(ORACLE_DEFAULTS), "setting": "noise",
            "noise": {"user_noise_m": 0.0}, "scenarios": []}

@@ -64,6 +64,11 @@ def _oracle_settings(oracle_settings):
 def _setting_blocks(doc, cfg, parts, settle_steps):
     """The setting's fields of the suite document (the oracle's method for relays)."""
     doc["setting"] = setting.name_of(parts)
+    if "mobility" in parts and "noise" in parts:
+        raise ValueError(f"{setting.NOISE_KEY}: a suite of moving users "
+                         f"(env.users.mobility: {cfg.get('env.users.mobility')}) takes no "
+                         f"observation noise, got {cfg.get(setting.NOISE_KEY)!r} (the noisy-input "
+                         "oracle is stored for the reset's users only)")
     if "mobility" in parts:
         doc["mobility"] = mobility.suite_block(cfg, settle_steps)
     elif settle_steps is not None:
