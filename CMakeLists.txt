@@ -81,6 +81,7 @@ add_library(uavrelay SHARED
   cpp/src/config/config_to_value.cpp
   cpp/src/config/value_node.cpp
   cpp/src/env/env.cpp
+  cpp/src/env/env_mobility.cpp
   cpp/src/env/env_scenario.cpp
   cpp/src/env/env_terrain_pool.cpp
   cpp/src/env/env_channels.cpp
@@ -88,6 +89,7 @@ add_library(uavrelay SHARED
   cpp/src/env/env_reward.cpp
   cpp/src/env/vector_env.cpp
   cpp/src/env/oracle.cpp
+  cpp/src/env/oracle_joint.cpp
   cpp/src/env/baselines.cpp
   cpp/src/replay/sum_tree.cpp
   cpp/src/replay/replay.cpp

@@ -91,10 +91,14 @@ void RegisterEnvironment(py::module_& m) {
                              })
       .def(
           "evaluate_power",
-          [](const Environment& e, py::handle uavs) {
-            return PowerDict(e.EvaluatePower(ToPoints(uavs, "uav_xyz", /*allow_many=*/true)));
+          [](const Environment& e, py::handle uavs, py::object users) {
+            const std::vector<Point3> at = ToPoints(uavs, "uav_xyz", /*allow_many=*/true);
+            if (users.is_none()) return PowerDict(e.EvaluatePower(at));
+            return PowerDict(e.EvaluatePower(at, ToPoints(users, "users", /*allow_many=*/true)));
           },
-          py::arg("uav_xyz"), "Power terms for UAVs at uav_xyz ((3,) or (n, 3)), no state change.");
+          py::arg("uav_xyz"), py::arg("users") = py::none(),
+          "Power terms for UAVs at uav_xyz ((3,) or (n, 3)), no state change; users ((m, 3)) "
+          "replaces the scenario's users.");
 }
 
 void RegisterEnv(py::module_& m) {

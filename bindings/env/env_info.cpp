@@ -20,7 +20,7 @@ namespace {
 struct InfoKeys {
   py::handle step, reward, r1, r2, r3, penalty, total, user_power_dbm, user_server,
       backhaul_power_dbm, min_user_power_dbm, mean_user_power_dbm, coverage, out_of_bounds,
-      scenario, bs, users, uavs;
+      scenario, bs, users, uavs, observed_users, separation_blocked;
 };
 
 const InfoKeys& Keys() {
@@ -41,7 +41,9 @@ const InfoKeys& Keys() {
                              InternKey("scenario"),
                              InternKey("bs"),
                              InternKey("users"),
-                             InternKey("uavs")};
+                             InternKey("uavs"),
+                             InternKey("observed_users"),
+                             InternKey("separation_blocked")};
   return keys;
 }
 
@@ -83,6 +85,7 @@ py::dict ScenarioDict(const Scenario& s) {
   SetKey(d, k.bs, PointArray(s.bs));
   SetKey(d, k.users, PointsArray(s.users));
   SetKey(d, k.uavs, PointsArray(s.uavs));
+  SetKey(d, k.observed_users, PointsArray(s.observed_users));
   return d;
 }
 
@@ -100,6 +103,7 @@ py::dict InfoDict(const StepInfo& info) {
   PowerDict(info.power, d);
   SetKey(d, k.coverage, CoverageSummaryDict(info.coverage));
   SetKey(d, k.out_of_bounds, py::bool_(info.out_of_bounds));
+  SetKey(d, k.separation_blocked, py::bool_(info.separation_blocked));
   SetKey(d, k.scenario, ScenarioDict(info.scenario));
   return d;
 }

@@ -25,8 +25,10 @@ void RegisterOracle(py::module_& m) {
       "best_position",
       [](const Environment& env, const IntArg& grid_xy, const IntArg& grid_z,
          const IntArg& refinements, const IntArg& sweeps, const std::string& objective,
-         const IntArg& num_threads) {
+         const IntArg& num_threads, const std::string& method, py::object users) {
         OracleOptions o;
+        o.method = method;
+        if (!users.is_none()) o.users = ToPoints(users, "users", /*allow_many=*/true);
         o.grid_xy = grid_xy.As<int>("grid_xy");
         o.grid_z = grid_z.As<int>("grid_z");
         o.refinements = refinements.As<int>("refinements");
@@ -48,7 +50,10 @@ void RegisterOracle(py::module_& m) {
       },
       py::arg("env"), py::arg("grid_xy") = 9, py::arg("grid_z") = 5, py::arg("refinements") = 3,
       py::arg("sweeps") = 2, py::arg("objective") = "min_power", py::arg("num_threads") = 0,
-      "Grid search (coarse then refined) for the best relay position(s) of env's scenario.");
+      py::arg("method") = "sweep", py::arg("users") = py::none(),
+      "Grid search (coarse then refined) for the best relay position(s) of env's scenario; "
+      "method 'joint' searches pairs of positions for 2 UAVs exhaustively; users ((m, 3)) "
+      "replaces the scenario's users.");
 }
 
 }  // namespace uavrelay::bindings

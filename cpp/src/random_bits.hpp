@@ -4,6 +4,7 @@
 // exploration and replay batches everywhere.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -21,6 +22,12 @@ inline std::uint64_t UniformIndex(std::mt19937_64& rng, std::uint64_t n) {
     const std::uint64_t r = rng();
     if (r >= threshold) return r % n;
   }
+}
+
+// Standard normal by Box-Muller from two uniforms (one value per call).
+inline double StandardNormal(std::mt19937_64& rng) {
+  const double r = std::sqrt(-2.0 * std::log(1.0 - Uniform01(rng)));
+  return r * std::cos(6.283185307179586476925286766559 * Uniform01(rng));
 }
 
 }  // namespace uavrelay::internal

@@ -181,9 +181,13 @@ class UavRelayEnv(spaces.env_base()):
     def scenario(self):
         return self._env.scenario
 
-    def evaluate_power(self, uav_xyz):
-        """Power terms (user powers, backhaul, r3) for UAVs at ``uav_xyz``."""
-        return self._env.evaluate_power(np.atleast_2d(np.asarray(uav_xyz, dtype=float)))
+    def evaluate_power(self, uav_xyz, users=None):
+        """Power terms (user powers, backhaul, r3) for UAVs at ``uav_xyz``;
+        ``users`` ((m, 3)) replaces the scenario's users (a what-if)."""
+        if users is not None:
+            users = np.atleast_2d(np.asarray(users, dtype=float))
+        return self._env.evaluate_power(np.atleast_2d(np.asarray(uav_xyz, dtype=float)),
+                                        users=users)
 
     def __repr__(self):
         return (f"<UavRelayEnv {self._env.map_shape} map, {self._env.num_uavs} UAV(s), "
@@ -243,7 +247,7 @@ class VectorUavRelayEnv:
 
 
 def best_position(env, grid_xy=9, grid_z=5, refinements=3, sweeps=2, objective="min_power",
-                  num_threads=0):
+                  num_threads=0, method="sweep", users=None):
     """The scenario oracle: the best relay position(s) for env's scenario.
 
     Grid search (coarse, then ``refinements`` finer grids) for the best
@@ -251,10 +255,20 @@ def best_position(env, grid_xy=9, grid_z=5, refinements=3, sweeps=2, objective="
     the reward's power term; or "mean_power"); returns a dict with
     ``uav_xyz`` (n, 3), ``objective``, ``hover_reward`` (what hovering there
     earns per step), the power terms and the number of evaluations.
+
+    ``method``: "sweep" (each UAV in turn, ``sweeps`` rounds) or "joint"
+    (two UAVs: every pair of coarse-grid positions, exact on that grid,
+    then the refinements). ``users`` ((m, 3)) searches for those user
+    positions instead of the scenario's (e.g. ``env.scenario["observed_users"]``,
+    the oracle given noisy positions); the returned powers are then for
+    them: ``env.evaluate_power(r["uav_xyz"])`` gives the true ones.
     """
     core = env.core if isinstance(env, UavRelayEnv) else env
+    if users is not None:
+        users = np.atleast_2d(np.asarray(users, dtype=float))
     return _core.best_position(core, grid_xy=grid_xy, grid_z=grid_z, refinements=refinements,
-                               sweeps=sweeps, objective=objective, num_threads=num_threads)
+                               sweeps=sweeps, objective=objective, num_threads=num_threads,
+                               method=method, users=users)
 
 
 BASELINE_POLICIES = tuple(_core.baseline_policies)

@@ -32,6 +32,8 @@ constexpr double kMaxAbsDb = 1000.0;  // powers and losses, dB(m)
 constexpr double kMaxCarrierHz = 1.0e12;
 constexpr double kMaxEarthK = 1.0e6;
 constexpr double kMaxAbsWeight = 1.0e6;  // reward weights and penalty
+constexpr double kMaxSpeedMs = 1.0e4;     // user speeds
+constexpr double kMaxDurationS = 1.0e7;  // step duration, pauses
 constexpr int kMaxUsers = 10000;
 constexpr int kMaxUavs = 100;
 constexpr int kMaxSteps = 10000000;
@@ -117,8 +119,6 @@ void ValidateRadioAndAgents(const EnvConfig& env) {
   IntIn("env.users.count", u.count, 1, kMaxUsers);
   RealIn("env.users.height_m", u.height_m, 0.0, kMaxHeightM);
   RealIn("env.users.max_spread_m", u.max_spread_m, 0.0, kMaxDistanceM, /*lo_open=*/true);
-  OneOf("env.users.mobility", u.mobility, {"static", "random_walk"});
-  RealIn("env.users.speed_m_per_step", u.speed_m_per_step, 0.0, kMaxDistanceM);
 
   RealIn("env.bs.height_m", env.bs.height_m, 0.0, kMaxHeightM);
   RealIn("env.bs.power_dbm", env.bs.power_dbm, -kMaxAbsDb, kMaxAbsDb);
@@ -277,6 +277,39 @@ void ValidateChannels(const ObservationConfig& o) {
   }
 }
 
+// User mobility, users known roughly, UAV separation (docs/env.md).
+void ValidateMotion(const EnvConfig& env) {
+  const UsersConfig& u = env.users;
+  OneOf("env.users.mobility", u.mobility,
+        {"static", "random_walk", "random_waypoint", "gauss_markov"});
+  RealIn("env.users.speed_m_per_step", u.speed_m_per_step, 0.0, kMaxDistanceM);
+  RealIn("env.users.min_speed_m_s", u.min_speed_m_s, 0.0, kMaxSpeedMs);
+  RealIn("env.users.max_speed_m_s", u.max_speed_m_s, 0.0, kMaxSpeedMs);
+  if (u.min_speed_m_s > u.max_speed_m_s) {
+    Fail("env.users.min_speed_m_s", "must be <= env.users.max_speed_m_s (" +
+                                        FormatValue(u.max_speed_m_s) + "), got " +
+                                        FormatValue(u.min_speed_m_s));
+  }
+  if (u.mobility == "random_waypoint" && !(u.min_speed_m_s > 0.0)) {
+    // Legs at speeds near 0 never end: the model's mean speed decays to 0
+    // (Yoon, Liu and Noble 2003).
+    Fail("env.users.min_speed_m_s",
+         "must be > 0 with env.users.mobility 'random_waypoint', got " +
+             FormatValue(u.min_speed_m_s));
+  }
+  RealIn("env.users.pause_s", u.pause_s, 0.0, kMaxDurationS);
+  RealIn("env.users.gauss_markov_alpha", u.gauss_markov_alpha, 0.0, 1.0);
+  RealIn("env.users.gauss_markov_speed_std_m_s", u.gauss_markov_speed_std_m_s, 0.0, kMaxSpeedMs);
+  RealIn("env.users.gauss_markov_direction_std_rad", u.gauss_markov_direction_std_rad, 0.0, 100.0);
+  RealIn("env.episode.step_duration_s", env.episode.step_duration_s, 0.0, kMaxDurationS,
+         /*lo_open=*/true);
+  RealIn("env.uavs.min_separation_m", env.uavs.min_separation_m, 0.0, kMaxDistanceM);
+  RealIn("env.reward.separation_penalty", env.reward.separation_penalty, 0.0, kMaxAbsWeight);
+  RealIn("env.observation.user_noise_m", env.observation.user_noise_m, 0.0, kMaxDistanceM);
+  OneOf("env.observation.user_noise_redraw", env.observation.user_noise_redraw,
+        {"per_episode", "per_step"});
+}
+
 bool Same(const NullableString<const std::string>& a, const NullableString<const std::string>& b) {
   return a.value == b.value;
 }
@@ -296,6 +329,7 @@ void Config::Validate() const {
   ValidateLearningProblem(env);
   ValidateScenario(env);
   ValidateChannels(env.observation);
+  ValidateMotion(env);
   const std::vector<std::string>& known = ExtraConfigSections();
   for (const auto& [name, text] : extra_sections) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {

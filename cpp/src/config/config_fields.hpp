@@ -61,6 +61,12 @@ void ForEachField(F&& f, C&... c) {
   f("env.users.cluster_radius_m", c.env.users.cluster_radius_m...);
   f("env.users.mobility", c.env.users.mobility...);
   f("env.users.speed_m_per_step", c.env.users.speed_m_per_step...);
+  f("env.users.min_speed_m_s", c.env.users.min_speed_m_s...);
+  f("env.users.max_speed_m_s", c.env.users.max_speed_m_s...);
+  f("env.users.pause_s", c.env.users.pause_s...);
+  f("env.users.gauss_markov_alpha", c.env.users.gauss_markov_alpha...);
+  f("env.users.gauss_markov_speed_std_m_s", c.env.users.gauss_markov_speed_std_m_s...);
+  f("env.users.gauss_markov_direction_std_rad", c.env.users.gauss_markov_direction_std_rad...);
   f("env.bs.height_m", c.env.bs.height_m...);
   f("env.bs.power_dbm", c.env.bs.power_dbm...);
   f("env.bs.placement", c.env.bs.placement...);
@@ -71,9 +77,11 @@ void ForEachField(F&& f, C&... c) {
   f("env.uavs.max_height_m", c.env.uavs.max_height_m...);
   f("env.uavs.start", c.env.uavs.start...);
   f("env.uavs.start_height_m", c.env.uavs.start_height_m...);
+  f("env.uavs.min_separation_m", c.env.uavs.min_separation_m...);
   f("env.movement.max_horizontal_m", c.env.movement.max_horizontal_m...);
   f("env.movement.max_vertical_m", c.env.movement.max_vertical_m...);
   f("env.episode.steps", c.env.episode.steps...);
+  f("env.episode.step_duration_s", c.env.episode.step_duration_s...);
   f("env.scenario.redraw", c.env.scenario.redraw...);
   f("env.scenario.split", c.env.scenario.split...);
   f("env.reward.c1", c.env.reward.c1...);
@@ -84,6 +92,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.reward.r3", c.env.reward.r3...);
   f("env.reward.backhaul_min_dbm", c.env.reward.backhaul_min_dbm...);
   f("env.reward.backhaul_penalty", c.env.reward.backhaul_penalty...);
+  f("env.reward.separation_penalty", c.env.reward.separation_penalty...);
   f("env.observation.mode", c.env.observation.mode...);
   f("env.observation.min_dbm", c.env.observation.min_dbm...);
   f("env.observation.max_dbm", c.env.observation.max_dbm...);
@@ -92,6 +101,8 @@ void ForEachField(F&& f, C&... c) {
   f("env.observation.centered", c.env.observation.centered...);
   f("env.observation.vector", c.env.observation.vector...);
   f("env.observation.vector_history", c.env.observation.vector_history...);
+  f("env.observation.user_noise_m", c.env.observation.user_noise_m...);
+  f("env.observation.user_noise_redraw", c.env.observation.user_noise_redraw...);
   f("env.pca.mode", c.env.pca.mode...);
   f("env.pca.n_components", c.env.pca.n_components...);
   f("env.pca.fraction", c.env.pca.fraction...);

@@ -25,6 +25,10 @@ constexpr std::uint64_t kTrainRunLayoutStream = 5;
 constexpr std::uint64_t kHeldoutRunLayoutStream = 6;
 constexpr std::uint64_t kTrainEpisodeLayoutStream = 7;
 constexpr std::uint64_t kHeldoutEpisodeLayoutStream = 8;
+// The observation's error on the users' positions (env_mobility.cpp).
+constexpr std::uint64_t kUserNoiseStream = 9;
+
+bool HasUserNoise(const Config& c) { return c.env.observation.user_noise_m > 0.0; }
 
 bool HasSplit(const Config& c) { return c.env.scenario.split != "none"; }
 std::uint64_t RunLayoutStream(const Config& c) {
@@ -76,11 +80,13 @@ Environment::Environment(const Config& config, std::uint64_t warmup_seed) : conf
   scenario_rng_.seed(DeriveSeed(seed, RunLayoutStream(config_)));
   episode_rng_.seed(DeriveSeed(seed, kEpisodeStream));
   if (HasSplit(config_)) layout_rng_.seed(DeriveSeed(seed, EpisodeLayoutStream(config_)));
+  noise_rng_.seed(DeriveSeed(seed, kUserNoiseStream));
   // The per-run scenario; per_episode redraws it at every Reset, but one is
   // drawn here too so that scenario() is valid before the first Reset.
   DrawScenario(scenario_rng_);
   run_scenario_ = scenario_;
   PlaceUavs(scenario_rng_);
+  scenario_.observed_users = scenario_.users;
 
   const int g = terrain_->cells();
   map_dbm_.assign(static_cast<std::size_t>(g) * g, 0.0f);
@@ -156,6 +162,7 @@ const Observation& Environment::StartEpisode(std::optional<std::uint64_t> seed,
                                              const std::vector<Point3>* start) {
   if (seed) episode_rng_.seed(DeriveSeed(*seed, kEpisodeStream));
   if (seed && HasSplit(config_)) layout_rng_.seed(DeriveSeed(*seed, EpisodeLayoutStream(config_)));
+  if (seed) noise_rng_.seed(DeriveSeed(*seed, kUserNoiseStream));
   if (config_.env.scenario.redraw == "per_episode") {
     DrawScenario(HasSplit(config_) ? layout_rng_ : episode_rng_);
   } else {
@@ -164,6 +171,7 @@ const Observation& Environment::StartEpisode(std::optional<std::uint64_t> seed,
   }
   PlaceUavs(episode_rng_);  // drawn even under `start`, so the stream advances alike
   if (start) scenario_.uavs = *start;
+  StartMotion();  // after the UAVs, so that their draws are those of static users
   step_ = 0;
   needs_reset_ = false;
   episode_ended_ = false;
@@ -171,6 +179,7 @@ const Observation& Environment::StartEpisode(std::optional<std::uint64_t> seed,
   info_.step = 0;
   info_.reward = RewardTerms{};
   info_.out_of_bounds = false;
+  info_.separation_blocked = false;
   info_.scenario = scenario_;
   if (compressor_) compressor_->ResetHistory();
   Observe();
@@ -233,15 +242,22 @@ Environment::StepResult Environment::Step(const float* action, int size) {
     distance_before_[u] = MeanUserDistance(p);
     p = {Clamp(x, 0.0, area_m_), Clamp(y, 0.0, area_m_), Clamp(z, zmin, zmax)};
   }
+  const bool held = HoldSeparated();
 
   UpdateCoverage();
   ++step_;
   info_.step = step_;
   info_.out_of_bounds = out_of_bounds;
+  info_.separation_blocked = held;
   info_.reward = ScoreStep(out_of_bounds, overshoot);
+  if (held) {
+    info_.reward.penalty += env.reward.separation_penalty;
+    info_.reward.total -= env.reward.separation_penalty;
+  }
   info_.scenario.bs = scenario_.bs;
   info_.scenario.users = scenario_.users;  // same sizes: no allocation
   info_.scenario.uavs = scenario_.uavs;
+  info_.scenario.observed_users = scenario_.observed_users;
 
   if (compressor_ && env.pca.fit_while_acting) {
     // Before Push, so that a partial fit here (which recompresses the
@@ -314,6 +330,11 @@ std::string Environment::SaveState() const {
     layout << layout_rng_;
     out.Str(layout.str());
   }
+  if (HasUserNoise(config_)) {  // the observation error's stream (likewise)
+    std::ostringstream noise;
+    noise << noise_rng_;
+    out.Str(noise.str());
+  }
   out.U32(compressor_ ? 1 : 0);
   if (compressor_) compressor_->WriteState(out);  // last: checks the end
   return out.Finish();
@@ -334,6 +355,12 @@ void Environment::LoadState(const std::string& bytes, const std::string& source)
     layout >> layout_stream;
     if (layout.fail()) in.Fail("bad layout random state");
   }
+  std::mt19937_64 noise_stream;
+  if (HasUserNoise(config_)) {
+    std::istringstream noise(in.Str("user noise stream"));
+    noise >> noise_stream;
+    if (noise.fail()) in.Fail("bad user noise random state");
+  }
   const bool has_compressor = in.U32("compressor") != 0;
   if (has_compressor != (compressor_ != nullptr)) {
     in.Fail("compressor presence differs from this configuration");
@@ -349,6 +376,7 @@ void Environment::LoadState(const std::string& bytes, const std::string& source)
   }
   episode_rng_ = episode;
   if (HasSplit(config_)) layout_rng_ = layout_stream;
+  if (HasUserNoise(config_)) noise_rng_ = noise_stream;
   needs_reset_ = true;
   episode_ended_ = true;
   step_ = 0;

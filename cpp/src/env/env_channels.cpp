@@ -77,7 +77,7 @@ void Environment::RenderChannel(const std::string& channel, float* out) const {
   std::fill(out, out + n, 0.0f);
   if (channel == "users") {
     const float share = 1.0f / static_cast<float>(scenario_.users.size());
-    for (const Point3& user : scenario_.users) at(user) += share;
+    for (const Point3& user : scenario_.observed_users) at(user) += share;
   } else if (channel == "bs") {
     at(scenario_.bs) = 1.0f;
   } else if (channel == "uavs") {
@@ -87,7 +87,7 @@ void Environment::RenderChannel(const std::string& channel, float* out) const {
     std::fill(out, out + n, -1.0f);
     const std::vector<double>& power = info_.power.user_power_dbm;
     for (std::size_t j = 0; j < scenario_.users.size(); ++j) {
-      float& cell = at(scenario_.users[j]);
+      float& cell = at(scenario_.observed_users[j]);
       const float v = scaled(power[j]);
       cell = cell < 0.0f ? v : std::min(cell, v);
     }

@@ -12,23 +12,40 @@
 namespace uavrelay {
 
 PowerEvaluation Environment::EvaluatePower(const std::vector<Point3>& uavs) const {
+  return EvaluatePower(uavs, scenario_.users);
+}
+
+PowerEvaluation Environment::EvaluatePower(const std::vector<Point3>& uavs,
+                                           const std::vector<Point3>& users) const {
   if (uavs.empty()) {
     throw std::invalid_argument("uavs: needs at least one UAV, got none");
   }
   for (std::size_t u = 0; u < uavs.size(); ++u) {
     ValidateTerminal(*terrain_, "uavs[" + std::to_string(u) + "]", uavs[u]);
   }
+  if (&users != &scenario_.users) {
+    if (users.empty()) throw std::invalid_argument("users: needs at least one user, got none");
+    for (std::size_t j = 0; j < users.size(); ++j) {
+      ValidateTerminal(*terrain_, "users[" + std::to_string(j) + "]", users[j]);
+    }
+  }
   PathProfile scratch;
   PowerEvaluation out;
-  EvaluatePowerInto(uavs, &scratch, &out);
+  EvaluatePowerInto(uavs, users, &scratch, &out);
   return out;
 }
 
 void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
                                     PowerEvaluation* out) const {
+  EvaluatePowerInto(uavs, scenario_.users, scratch, out);
+}
+
+void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
+                                    const std::vector<Point3>& users, PathProfile* scratch,
+                                    PowerEvaluation* out) const {
   const EnvConfig& env = config_.env;
   const Terrain& terrain = *terrain_;
-  const std::size_t n_users = scenario_.users.size();
+  const std::size_t n_users = users.size();
   const std::size_t n_uavs = uavs.size();
   out->user_power_dbm.resize(n_users);
   out->user_server.resize(n_users);
@@ -38,7 +55,7 @@ void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile
   double min_p = std::numeric_limits<double>::infinity();
   double sum_p = 0.0, sum_abs = 0.0;
   for (std::size_t j = 0; j < n_users; ++j) {
-    const Point3& user = scenario_.users[j];
+    const Point3& user = users[j];
     double best = -std::numeric_limits<double>::infinity();
     int server = 0;
     for (std::size_t u = 0; u < n_uavs; ++u) {

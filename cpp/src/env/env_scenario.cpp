@@ -1,5 +1,4 @@
-// Environment (env.hpp): scenario draws, UAV start, user mobility
-// and the PCA warm-up, all from the seeded streams of DeriveSeed.
+// Environment (env.hpp): scenario draws, UAV start and the PCA warm-up, all from the seeded streams of DeriveSeed.
 //
 // Uniform numbers come from the raw 64-bit output of std::mt19937_64 (the
 // top 53 bits), not from std::uniform_real_distribution, whose algorithm is
@@ -24,6 +23,11 @@ constexpr std::uint64_t kWarmupStream = 3;
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 // UAVs starting above the BS sit on a circle of this radius around it.
 constexpr double kStartCircleM = 100.0;
+// With env.uavs.min_separation_m: the start circle's chord is this much
+// longer than the separation, and random starts are redrawn at most this
+// often per UAV.
+constexpr double kSeparationMargin = 1.01;
+constexpr int kMaxStartAttempts = 10000;
 
 std::uint64_t SplitMix64(std::uint64_t z) {
   z += 0x9E3779B97F4A7C15ull;
@@ -124,35 +128,54 @@ void Environment::PlaceUavs(std::mt19937_64& rng) {
   scenario_.uavs.resize(num_uavs_);
   if (uavs.start == "above_bs") {
     const double z = Clamp(uavs.start_height_m, uavs.min_height_m, uavs.max_height_m);
+    // With a minimum separation the circle is wide enough for it (chord
+    // 2 r sin(pi / n) > min_separation_m) and its centre moved inside the
+    // area so that no point is clipped.
+    double radius = kStartCircleM;
+    double cx = scenario_.bs.x, cy = scenario_.bs.y;
+    if (uavs.min_separation_m > 0.0 && num_uavs_ > 1) {
+      radius = std::fmax(radius, kSeparationMargin * uavs.min_separation_m /
+                                     (2.0 * std::sin(0.5 * kTwoPi / num_uavs_)));
+      if (2.0 * radius < a) {
+        cx = Clamp(cx, radius, a - radius);
+        cy = Clamp(cy, radius, a - radius);
+      }
+    }
     for (int u = 0; u < num_uavs_; ++u) {
-      double x = scenario_.bs.x, y = scenario_.bs.y;
+      double x = cx, y = cy;
       if (num_uavs_ > 1) {
         const double theta = kTwoPi * u / num_uavs_;
-        x += kStartCircleM * std::cos(theta);
-        y += kStartCircleM * std::sin(theta);
+        x += radius * std::cos(theta);
+        y += radius * std::sin(theta);
       }
       scenario_.uavs[u] = {Clamp(x, 0.0, a), Clamp(y, 0.0, a), z};
     }
   } else if (uavs.start == "random") {
-    for (Point3& p : scenario_.uavs) {
-      p.x = Uniform(rng, 0.0, a);
-      p.y = Uniform(rng, 0.0, a);
-      p.z = Uniform(rng, uavs.min_height_m, uavs.max_height_m);
+    for (int u = 0; u < num_uavs_; ++u) {
+      Point3& p = scenario_.uavs[u];
+      // Redrawn while closer than env.uavs.min_separation_m to an earlier
+      // UAV (never with the default 0).
+      for (int attempt = 0;; ++attempt) {
+        p.x = Uniform(rng, 0.0, a);
+        p.y = Uniform(rng, 0.0, a);
+        p.z = Uniform(rng, uavs.min_height_m, uavs.max_height_m);
+        bool apart = true;
+        for (int v = 0; v < u && apart; ++v) {
+          const double dx = p.x - scenario_.uavs[v].x, dy = p.y - scenario_.uavs[v].y;
+          apart = dx * dx + dy * dy >= uavs.min_separation_m * uavs.min_separation_m;
+        }
+        if (apart) break;
+        if (attempt >= kMaxStartAttempts) {
+          throw std::invalid_argument(
+              "env.uavs.min_separation_m: no start for UAV " + std::to_string(u) + " at least " +
+              FormatValue(uavs.min_separation_m) + " m from the others in " +
+              std::to_string(kMaxStartAttempts) + " draws over the area");
+        }
+      }
     }
   } else {
     throw std::invalid_argument("env.uavs.start: must be above_bs or random, got \"" + uavs.start +
                                 "\"");
-  }
-}
-
-void Environment::MoveUsers() {
-  const UsersConfig& users = config_.env.users;
-  if (users.mobility != "random_walk") return;
-  const double a = area_m_, step = users.speed_m_per_step;
-  for (Point3& user : scenario_.users) {
-    const double theta = kTwoPi * Uniform01(episode_rng_);
-    user.x = Clamp(user.x + step * std::cos(theta), 0.0, a);
-    user.y = Clamp(user.y + step * std::sin(theta), 0.0, a);
   }
 }
 

@@ -12,6 +12,9 @@
 //             users ordered by that power, weakest first (ties by index),
 //             filled cyclically, so slot 0 is always the weakest user: the
 //             one the objective (r3, problem P1) depends on.
+// The user slots show Scenario::observed_users (the positions with
+// env.observation.user_noise_m's error) and the users' true powers (what
+// the users report).
 // With env.observation.vector_history h the vector holds h + 1 such frames,
 // the current one first, then the previous steps' (newest first); a reset
 // fills every frame with its own.
@@ -55,6 +58,7 @@ void Environment::WriteVectorFrame(float* out) {
   const auto power = [&](double dbm) { return Clamp((dbm - o.min_dbm) * inv_db, 0.0, 1.0); };
   const int count = config_.env.users.count;
   const std::size_t drawn = scenario_.users.size();
+  const std::vector<Point3>& users = scenario_.observed_users;
   const auto put = [&](double a, double b, double c) {
     *out++ = static_cast<float>(a);
     *out++ = static_cast<float>(b);
@@ -66,7 +70,7 @@ void Environment::WriteVectorFrame(float* out) {
   if (o.vector != "relative") {
     put_absolute(scenario_.bs);
     for (const Point3& p : scenario_.uavs) put_absolute(p);
-    for (int i = 0; i < count; ++i) put_absolute(scenario_.users[i % drawn]);
+    for (int i = 0; i < count; ++i) put_absolute(users[i % drawn]);
     return;
   }
   const Point3& me = scenario_.uavs[0];
@@ -85,7 +89,7 @@ void Environment::WriteVectorFrame(float* out) {
                    [&](int a, int b) { return user_dbm[a] < user_dbm[b]; });
   for (int i = 0; i < count; ++i) {
     const int j = user_order_[i % drawn];
-    put(dx(scenario_.users[j]), dy(scenario_.users[j]), power(user_dbm[j]));
+    put(dx(users[j]), dy(users[j]), power(user_dbm[j]));
   }
 }
 

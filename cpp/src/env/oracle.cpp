@@ -1,6 +1,6 @@
 // BestPosition (oracle.hpp): coarse-to-fine grid search of relay positions,
-// coordinate ascent over several UAVs, candidates evaluated on OpenMP
-// threads. The incumbent is kept unless a candidate is strictly better, so
+// coordinate ascent over several UAVs or the joint pair search for two
+// (oracle_joint.cpp), candidates evaluated on OpenMP threads. The incumbent is kept unless a candidate is strictly better, so
 // no refinement or sweep can worsen the objective, and the choice (ties go
 // to the incumbent, then to the lowest candidate index) does not depend on
 // the thread count.
@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "env/oracle_search.hpp"
 #include "uavrelay/error.hpp"
 #include "uavrelay/thread_limits.hpp"
 
@@ -26,15 +27,12 @@ namespace uavrelay {
 
 namespace {
 
-enum class Objective { kR3, kMinPower, kMeanPower };
-
-Objective ParseObjective(const std::string& name) {
-  if (name == "r3") return Objective::kR3;
-  if (name == "min_power") return Objective::kMinPower;
-  if (name == "mean_power") return Objective::kMeanPower;
-  throw std::invalid_argument("objective: must be r3, min_power or mean_power, got \"" + name +
-                              "\"");
-}
+using oracle_internal::Better;
+using oracle_internal::Objective;
+using oracle_internal::ParseObjective;
+using oracle_internal::Score;
+using oracle_internal::ScoreOf;
+using oracle_internal::Separated;
 
 void RequireAtLeast(const char* name, int value, int minimum) {
   if (value < minimum) {
@@ -48,43 +46,6 @@ void RequireAtMost(const char* name, int value, int maximum) {
     throw std::invalid_argument(std::string(name) + ": must be <= " + std::to_string(maximum) +
                                 ", got " + std::to_string(value));
   }
-}
-
-// What a candidate scores: eligibility first, then the objective; among
-// ineligible candidates, the smallest backhaul shortfall.
-struct Score {
-  bool feasible = true;
-  double objective = -std::numeric_limits<double>::infinity();
-  double margin = 0.0;  // min over UAVs of backhaul - backhaul_min_dbm
-};
-
-bool Better(const Score& a, const Score& b) {
-  if (a.feasible != b.feasible) return a.feasible;
-  if (!a.feasible && a.margin != b.margin) return a.margin > b.margin;
-  return a.objective > b.objective;
-}
-
-Score ScoreOf(const PowerEvaluation& p, Objective objective,
-              const std::optional<double>& backhaul_min_dbm) {
-  Score s;
-  switch (objective) {
-    case Objective::kR3:
-      s.objective = p.r3;
-      break;
-    case Objective::kMinPower:
-      s.objective = p.min_user_power_dbm;
-      break;
-    case Objective::kMeanPower:
-      s.objective = p.mean_user_power_dbm;
-      break;
-  }
-  if (backhaul_min_dbm) {
-    double worst = std::numeric_limits<double>::infinity();
-    for (double b : p.backhaul_power_dbm) worst = std::min(worst, b);
-    s.margin = worst - *backhaul_min_dbm;
-    s.feasible = s.margin >= 0.0;
-  }
-  return s;
 }
 
 // n points spanning [lo, hi] (n >= 2), the window first shifted to lie
@@ -129,6 +90,9 @@ void ValidateOptions(const OracleOptions& options) {
         std::to_string(points));
   }
   RequireThreadCount("num_threads", options.num_threads);
+  if (options.method != "sweep" && options.method != "joint") {
+    throw std::invalid_argument("method: must be sweep or joint, got \"" + options.method + "\"");
+  }
 }
 
 // What one search reads: the env, the options, and the box searched.
@@ -139,6 +103,7 @@ struct Search {
   int threads;
   const std::optional<double>& backhaul_min;
   double area, zmin, zmax;
+  const std::vector<Point3>& users;  // the scenario's, or options.users
 };
 
 // A window of the search: the centre and the half-widths of the box.
@@ -173,12 +138,14 @@ void GridCandidates(const Search& search, const Window& w, double kept_z,
 
 // The powers of `incumbent` with UAV u moved to each candidate, on the
 // search's threads; the first candidate's error (in candidate order) is
-// rethrown.
+// rethrown. A candidate closer than the minimum separation to another UAV
+// is not evaluated (*allowed false).
 void EvaluateCandidates(const Search& search, const std::vector<Point3>& incumbent, int u,
                         const std::vector<Point3>& candidates,
-                        std::vector<PowerEvaluation>* powers) {
+                        std::vector<PowerEvaluation>* powers, std::vector<char>* allowed) {
   const int n = static_cast<int>(candidates.size());
   powers->assign(n, PowerEvaluation{});
+  allowed->assign(n, 1);
   std::vector<std::exception_ptr> errors(n, nullptr);
 #pragma omp parallel num_threads(search.threads)
   {
@@ -187,7 +154,13 @@ void EvaluateCandidates(const Search& search, const std::vector<Point3>& incumbe
     for (int k = 0; k < n; ++k) {
       try {
         trial[u] = candidates[k];
-        (*powers)[k] = search.env.EvaluatePower(trial);
+        for (std::size_t v = 0; v < trial.size(); ++v) {
+          if (static_cast<int>(v) != u && !Separated(search.env, trial[u], trial[v])) {
+            (*allowed)[k] = 0;
+          }
+        }
+        if (!(*allowed)[k]) continue;
+        (*powers)[k] = search.env.EvaluatePower(trial, search.users);
       } catch (...) {
         errors[k] = std::current_exception();
       }
@@ -198,22 +171,44 @@ void EvaluateCandidates(const Search& search, const std::vector<Point3>& incumbe
   }
 }
 
-// Coarse-to-fine search of UAV u with the others fixed: the coarse grid
-// over the whole box, then `refinements` finer windows around the best.
-// Updates *result and *best when a candidate is strictly better.
-void SearchUav(const Search& search, int u, OracleResult* result, Score* best) {
+// The coarse grid's window: the whole box.
+Window CoarseWindow(const Search& search) {
+  return {{0.5 * search.area, 0.5 * search.area, 0.5 * (search.zmin + search.zmax)},
+          0.5 * search.area,
+          0.5 * (search.zmax - search.zmin)};
+}
+
+// The window of refinement `level` (>= 1) around `centre`: each level spans
+// twice the previous grid's spacing per axis.
+Window RefinedWindow(const Search& search, int level, const Point3& centre) {
   const OracleOptions& o = search.options;
-  Window w{{0.5 * search.area, 0.5 * search.area, 0.5 * (search.zmin + search.zmax)},
-           0.5 * search.area,
-           0.5 * (search.zmax - search.zmin)};
+  Window w = CoarseWindow(search);
+  for (int l = 0; l < level; ++l) {
+    w.half_x = 2.0 * w.half_x / (o.grid_xy - 1);
+    if (o.grid_z > 1) w.half_z = 2.0 * w.half_z / (o.grid_z - 1);
+  }
+  w.centre = centre;
+  return w;
+}
+
+// Coarse-to-fine search of UAV u with the others fixed, from level
+// `first_level`: 0 is the coarse grid over the whole box, then
+// `refinements` finer windows around the best. Updates *result and *best
+// when a candidate is strictly better.
+void SearchUav(const Search& search, int u, int first_level, OracleResult* result, Score* best) {
+  const OracleOptions& o = search.options;
+  Window w = first_level == 0 ? CoarseWindow(search)
+                              : RefinedWindow(search, first_level, result->uavs[u]);
   std::vector<Point3> candidates;
   std::vector<PowerEvaluation> powers;
-  for (int level = 0; level <= o.refinements; ++level) {
+  std::vector<char> allowed;
+  for (int level = first_level; level <= o.refinements; ++level) {
     GridCandidates(search, w, result->uavs[u].z, &candidates);
     const int n = static_cast<int>(candidates.size());
-    EvaluateCandidates(search, result->uavs, u, candidates, &powers);
+    EvaluateCandidates(search, result->uavs, u, candidates, &powers, &allowed);
     result->evaluations += n;
     for (int k = 0; k < n; ++k) {
+      if (!allowed[k]) continue;
       const Score s = ScoreOf(powers[k], search.objective, search.backhaul_min);
       if (Better(s, *best)) {
         *best = s;
@@ -229,11 +224,39 @@ void SearchUav(const Search& search, int u, OracleResult* result, Score* best) {
   }
 }
 
+// The joint search of two UAVs over pairs of coarse-grid positions, each
+// UAV's list with its current position added (so the answer is never worse
+// than a sweep's on the same grid, which may keep a UAV there); takes the
+// pair when it is strictly better than *best.
+void SearchPair(const Search& search, OracleResult* result, Score* best) {
+  std::vector<Point3> grid0, grid1;
+  GridCandidates(search, CoarseWindow(search), result->uavs[0].z, &grid0);
+  GridCandidates(search, CoarseWindow(search), result->uavs[1].z, &grid1);
+  grid0.push_back(result->uavs[0]);
+  grid1.push_back(result->uavs[1]);
+  const oracle_internal::PairChoice pair =
+      oracle_internal::BestPair(search.env, search.users, grid0, grid1, search.objective,
+                                search.backhaul_min, search.threads);
+  result->evaluations += static_cast<int>(grid0.size() + grid1.size());
+  if (pair.second < 0 || !Better(pair.score, *best)) return;
+  *best = pair.score;
+  result->uavs[0] = grid0[pair.first];
+  result->uavs[1] = grid1[pair.second];
+  result->power = search.env.EvaluatePower(result->uavs, search.users);
+}
+
 }  // namespace
 
 OracleResult BestPosition(const Environment& env, const OracleOptions& options) {
   ValidateOptions(options);
   const EnvConfig& cfg = env.config().env;
+  const int n_uavs = env.num_uavs();
+  if (options.method == "joint" && n_uavs > 2) {
+    throw std::invalid_argument(
+        "method: joint searches pairs of positions, for at most 2 UAVs; this environment has " +
+        std::to_string(n_uavs) + " (use sweep)");
+  }
+  const std::vector<Point3>& users = options.users ? *options.users : env.scenario().users;
   const Search search{env,
                       options,
                       ParseObjective(options.objective),
@@ -241,17 +264,25 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
                       cfg.reward.backhaul_min_dbm,
                       env.terrain().size_m(),
                       cfg.uavs.min_height_m,
-                      cfg.uavs.max_height_m};
-  const int n_uavs = env.num_uavs();
+                      cfg.uavs.max_height_m,
+                      users};
 
   OracleResult result;
   result.uavs = env.scenario().uavs;
-  result.power = env.EvaluatePower(result.uavs);
+  result.power = env.EvaluatePower(result.uavs, users);
   Score best = ScoreOf(result.power, search.objective, search.backhaul_min);
   result.evaluations = 1;
-  const int sweeps = n_uavs > 1 ? options.sweeps : 1;
-  for (int sweep = 0; sweep < sweeps; ++sweep) {
-    for (int u = 0; u < n_uavs; ++u) SearchUav(search, u, &result, &best);
+  if (options.method == "joint" && n_uavs == 2) {
+    // Exact over pairs of the coarse grid, then each UAV's refinements.
+    SearchPair(search, &result, &best);
+    for (int sweep = 0; sweep < options.sweeps; ++sweep) {
+      for (int u = 0; u < n_uavs; ++u) SearchUav(search, u, 1, &result, &best);
+    }
+  } else {
+    const int sweeps = n_uavs > 1 ? options.sweeps : 1;
+    for (int sweep = 0; sweep < sweeps; ++sweep) {
+      for (int u = 0; u < n_uavs; ++u) SearchUav(search, u, 0, &result, &best);
+    }
   }
 
   result.objective = best.objective;

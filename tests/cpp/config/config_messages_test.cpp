@@ -180,6 +180,13 @@ TEST(ConfigTest, ImpossibleValuesAreErrors) {
   EXPECT_EQ(OverrideError("env.radio.forest_loss_db=-1"),
             "env.radio.forest_loss_db: must be >= 0, got -1");
   EXPECT_EQ(OverrideError("env.episode.steps=0"), "env.episode.steps: must be >= 1, got 0");
+  EXPECT_EQ(OverrideError("env.users.min_speed_m_s=3"),
+            "env.users.min_speed_m_s: must be <= env.users.max_speed_m_s (2), got 3");
+  EXPECT_EQ(test::MessageOf([] {
+              DefaultConfig({"env.users.min_speed_m_s=0", "env.users.mobility=random_waypoint"});
+            }),
+            "env.users.min_speed_m_s: must be > 0 with env.users.mobility 'random_waypoint', "
+            "got 0");
   EXPECT_EQ(OverrideError("env.users.max_spread_m=0"),
             "env.users.max_spread_m: must be > 0, got 0");
   EXPECT_EQ(OverrideError("env.movement.max_vertical_m=-1"),
@@ -207,7 +214,11 @@ TEST(ConfigTest, EnumsAreChecked) {
   EXPECT_EQ(OverrideError("env.reward.r2=both"),
             "env.reward.r2: must be one of signed, printed; got 'both'");
   EXPECT_EQ(OverrideError("env.users.mobility=walk"),
-            "env.users.mobility: must be one of static, random_walk; got 'walk'");
+            "env.users.mobility: must be one of static, random_walk, random_waypoint, "
+            "gauss_markov; got 'walk'");
+  EXPECT_EQ(OverrideError("env.observation.user_noise_redraw=always"),
+            "env.observation.user_noise_redraw: must be one of per_episode, per_step; got "
+            "'always'");
   EXPECT_EQ(OverrideError("env.uavs.start=above"),
             "env.uavs.start: must be one of above_bs, random; got 'above'");
   EXPECT_EQ(OverrideError("env.scenario.redraw=never"),

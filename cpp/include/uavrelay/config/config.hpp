@@ -84,8 +84,20 @@ struct UsersConfig {
   std::string layout = "uniform";
   int clusters = 3;
   double cluster_radius_m = 1000.0;
-  std::string mobility = "static";  // "static" or "random_walk"
-  double speed_m_per_step = 0.0;    // random walk step length
+  // "static", "random_walk" (a step of speed_m_per_step in a uniform
+  // direction), "random_waypoint" (straight legs at a speed uniform in
+  // [min_speed_m_s, max_speed_m_s] to waypoints uniform over the area, then
+  // pause_s) or "gauss_markov" (speed and direction as first-order
+  // Gauss-Markov processes of memory gauss_markov_alpha around a per-user
+  // mean speed uniform in [min_speed_m_s, max_speed_m_s]); docs/env.md.
+  std::string mobility = "static";
+  double speed_m_per_step = 0.0;  // random walk step length
+  double min_speed_m_s = 1.0;     // walking 1-2 m/s, vehicles 10-20 m/s
+  double max_speed_m_s = 2.0;
+  double pause_s = 0.0;                          // random waypoint
+  double gauss_markov_alpha = 0.75;              // 0: memoryless, 1: straight line
+  double gauss_markov_speed_std_m_s = 0.5;       // stationary speed deviation
+  double gauss_markov_direction_std_rad = 0.5;   // stationary direction deviation
 };
 
 struct BaseStationConfig {
@@ -104,6 +116,10 @@ struct UavsConfig {
   double max_height_m = 300.0;
   std::string start = "above_bs";  // "above_bs" or "random"
   double start_height_m = 100.0;
+  // Minimum distance between two UAVs (3-D, heights above sea level; 0:
+  // off). A move that would end closer is held (the UAV stays where it
+  // was) and the step pays reward.separation_penalty.
+  double min_separation_m = 0.0;
 };
 
 struct MovementConfig {
@@ -113,6 +129,9 @@ struct MovementConfig {
 
 struct EpisodeConfig {
   int steps = 100;
+  // The time one step stands for: the users' speeds in m/s become metres
+  // per step through it (the UAVs' moves are env.movement's per step).
+  double step_duration_s = 10.0;
 };
 
 struct ScenarioConfig {
@@ -146,6 +165,8 @@ struct RewardConfig {
   std::string r3 = "normalised_min";
   std::optional<double> backhaul_min_dbm;  // constraint on the BS-UAV link
   double backhaul_penalty = 1.0;           // subtracted when it is violated
+  // Subtracted on a step where env.uavs.min_separation_m held a move.
+  double separation_penalty = 1.0;
 };
 
 struct ObservationConfig {
@@ -171,6 +192,14 @@ struct ObservationConfig {
   // power?) becomes observable. At a reset every slot holds the first
   // vector.
   int vector_history = 0;
+  // Users known only roughly: Gaussian error of this standard deviation
+  // (metres, per horizontal axis) on the users' positions in the
+  // observation (vector and map channels) only; reward, info powers and
+  // the oracle use the true positions. "per_episode": one error per user
+  // and episode (a bias that moves with the user); "per_step": redrawn
+  // every step.
+  double user_noise_m = 0.0;
+  std::string user_noise_redraw = "per_episode";
 };
 
 struct PcaConfig {

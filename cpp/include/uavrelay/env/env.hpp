@@ -36,7 +36,15 @@
 //   layout    with env.scenario.split set, the split's own per-run and
 //             per-episode layout streams replace the scenario stream and
 //             the episode stream's layout draws (Reset(seed) re-seeds it);
-//   tiles     the tile centres of a DEM terrain pool.
+//   tiles     the tile centres of a DEM terrain pool;
+//   noise     the observation's error on the users' positions
+//             (env.observation.user_noise_m; Reset(seed) re-seeds it).
+// Moving users (env_mobility.cpp, docs/env.md): random walk, random
+// waypoint or Gauss-Markov with speeds in m/s over
+// env.episode.step_duration_s per step, drawn from the episode stream at
+// the start of each Step, so a Reset seed's trajectories do not depend on
+// the actions. Several UAVs keep env.uavs.min_separation_m: a move that
+// would end closer is held and pays reward.separation_penalty.
 // Scenario (env_scenario.cpp, docs/env.md): the BS uniform over the area
 // (bs.placement "anywhere") or over its border band of width
 // bs.edge_margin_m ("edge"), at bs.height_m; a user count uniform in
@@ -78,11 +86,14 @@ struct Scenario {
   Point3 bs;
   std::vector<Point3> users;
   std::vector<Point3> uavs;
+  // The users as the observation shows them: `users` plus the error of
+  // env.observation.user_noise_m (equal to `users` without it).
+  std::vector<Point3> observed_users;
 };
 
 struct RewardTerms {
   double r1 = 0.0, r2 = 0.0, r3 = 0.0;
-  double penalty = 0.0;  // backhaul constraint
+  double penalty = 0.0;  // backhaul constraint and separation hold
   double total = 0.0;
 };
 
@@ -102,6 +113,8 @@ struct StepInfo {
   PowerEvaluation power;
   CoverageSummary coverage;  // of the raw map, observation.coverage_threshold_dbm
   bool out_of_bounds = false;
+  // A move was held by env.uavs.min_separation_m on this step.
+  bool separation_blocked = false;
   Scenario scenario;  // positions after the step
 };
 
@@ -190,6 +203,11 @@ class Environment {
   // The power terms for UAVs at the given positions over the current
   // scenario (no state change); the scenario oracle calls this.
   PowerEvaluation EvaluatePower(const std::vector<Point3>& uavs) const;
+  // The same for users at `users` instead of the scenario's (a what-if:
+  // e.g. the positions the observation shows); std::invalid_argument names
+  // users[j] for a point off the terrain.
+  PowerEvaluation EvaluatePower(const std::vector<Point3>& uavs,
+                                const std::vector<Point3>& users) const;
 
  private:
   // env_terrain_pool.cpp
@@ -200,8 +218,22 @@ class Environment {
   void DrawScenario(std::mt19937_64& rng);
   void DrawUsers(std::mt19937_64& rng, int count, double spread);
   void PlaceUavs(std::mt19937_64& rng);
-  void MoveUsers();
   void WarmUpCompressor(std::uint64_t warmup_seed);
+  // env_mobility.cpp: per-user motion state at a reset, the users' moves
+  // of a step, the observation's error on their positions, and the hold of
+  // moves that break env.uavs.min_separation_m (true when one was held).
+  struct UserMotion {
+    double speed = 0.0, direction = 0.0;            // m/s, rad
+    double mean_speed = 0.0, mean_direction = 0.0;  // Gauss-Markov
+    double waypoint_x = 0.0, waypoint_y = 0.0, pause_left = 0.0;
+  };
+  void StartMotion();
+  void MoveUsers();
+  void MoveWaypoint(Point3* user, UserMotion* m);
+  void MoveGaussMarkov(Point3* user, UserMotion* m);
+  void DrawUserNoise();
+  void ObserveUsers();
+  bool HoldSeparated();
   // env.cpp
   // Both Resets; `start` (validated) replaces the drawn UAV positions.
   const Observation& StartEpisode(std::optional<std::uint64_t> seed,
@@ -221,6 +253,8 @@ class Environment {
   // `out` has its sizes; `scratch` is reused across calls.
   void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
                          PowerEvaluation* out) const;
+  void EvaluatePowerInto(const std::vector<Point3>& uavs, const std::vector<Point3>& users,
+                         PathProfile* scratch, PowerEvaluation* out) const;
   // Mean 3-D distance (heights above sea level) from a UAV to the users.
   double MeanUserDistance(const Point3& uav) const;
   // overshoot: the largest attempted move past a bound over UAVs and axes,
@@ -242,6 +276,11 @@ class Environment {
   std::mt19937_64 scenario_rng_, episode_rng_;
   // With env.scenario.split set: the per-episode layout stream of the split.
   std::mt19937_64 layout_rng_;
+  // The observation error's stream (env.observation.user_noise_m) and the
+  // per-user motion state and offsets.
+  std::mt19937_64 noise_rng_;
+  std::vector<UserMotion> motion_;
+  std::vector<Point3> noise_offsets_;
   // Channel work space: C maps of g x g.
   std::vector<float> channel_maps_;
   std::vector<Point3> centres_;  // clustered layout's centres

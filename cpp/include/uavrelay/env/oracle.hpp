@@ -15,11 +15,20 @@
 // positions that violate it ineligible. The search starts from the env's
 // current UAV positions and keeps them unless a candidate is strictly
 // better, so the result is never worse than the start, and a refinement
-// never worsens it. With several UAVs, each UAV is
-// searched in turn with the others fixed (coordinate ascent, `sweeps`
-// rounds).
+// never worsens it. With several UAVs, method "sweep" searches each UAV in
+// turn with the others fixed (coordinate ascent, `sweeps` rounds: fast,
+// but it can stop short of the joint optimum); method "joint" (two UAVs)
+// searches every pair of coarse-grid positions exhaustively, which is
+// exact on that grid (each position is evaluated alone once and a pair's
+// user powers are the per-user maxima, the best server; each UAV's current
+// position joins its candidates, so no sweep on the same grid does better),
+// then refines each UAV as the sweep does. Positions closer than env.uavs.min_separation_m
+// to another UAV are never chosen. `users` replaces the scenario's users
+// for a what-if search (e.g. the positions the observation shows); the
+// result's powers are then for those users.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,7 +44,9 @@ struct OracleOptions {
   int refinements = 3;  // finer grids after the coarse one (in [0, 64])
   int sweeps = 2;       // coordinate-ascent rounds for several UAVs (in [1, 1000])
   std::string objective = "min_power";
-  int num_threads = 0;  // 0 = OpenMP's default
+  int num_threads = 0;           // 0 = OpenMP's default
+  std::string method = "sweep";  // "sweep" or "joint" (at most 2 UAVs)
+  std::optional<std::vector<Point3>> users;
 };
 
 struct OracleResult {
@@ -49,7 +60,7 @@ struct OracleResult {
   // What a policy hovering there earns per step: c1 * InBoundsR1 + c3 * r3
   // (r2 = 0 without motion), minus the backhaul penalty if it applies.
   double hover_reward = 0.0;
-  int evaluations = 0;
+  int evaluations = 0;  // single-position evaluations (the joint search's pairs are not counted)
 };
 
 // Searches over env's current scenario (its users and BS). Throws
