@@ -29,8 +29,10 @@ def run(tmp_path_factory, repo_root):
 
 
 def test_the_noisy_input_oracle_is_never_better_than_the_true_one(suite):
-    assert suite["setting"] == "noise" and suite["noise"] == {"user_noise_m": NOISE_M}
+    assert suite["setting"] == "noise"
+    assert suite["noise"] == {"user_noise_m": NOISE_M, "user_noise_redraw": "per_episode"}
     assert suite["overrides"]["env.observation.user_noise_m"] == NOISE_M
+    assert suite["overrides"]["env.observation.user_noise_redraw"] == "per_episode"
     assert bench.load_suite(suite["path"])["scenarios"] == suite["scenarios"]  # round trip
     envs = raw_envs(suite)
     for s in suite["scenarios"]:
@@ -55,7 +57,7 @@ def test_noise_with_moving_users_is_an_error_naming_the_key(repo_root):
 
 def test_zero_noise_gives_a_zero_difference(suite):
     doc = {"name": "zero", "oracle": dict(ORACLE_DEFAULTS), "setting": "noise",
-           "noise": {"user_noise_m": 0.0}, "scenarios": []}
+           "noise": {"user_noise_m": 0.0, "user_noise_redraw": "per_episode"}, "scenarios": []}
     envs = raw_envs({"overrides": {**suite["overrides"], "env.observation.user_noise_m": 0.0}})
     for s in suite["scenarios"][:2]:
         env = envs.for_scenario(s)

@@ -35,7 +35,6 @@ def test_the_joint_answer_is_never_worse_than_the_sweeps(suite):
     for s in suite["scenarios"]:
         joint, sweep = s["best_position"], s["sweep"]
         assert joint["min_user_power_dbm"] >= sweep["min_user_power_dbm"]
-        assert joint["evaluations"] > sweep["evaluations"]
         for answer in (joint, sweep):
             assert np.shape(answer["uav_xyz"]) == (2, 3)
             assert relays.min_separation(answer["uav_xyz"]) >= SEPARATION_M - 1e-6

@@ -68,6 +68,10 @@ def test_the_mobility_summary_is_a_mean_over_scenarios_with_a_t_interval():
     low, high = s["mean_gap_db"]["ci95"]
     assert low == pytest.approx(2 - 12.7062, abs=1e-3)
     assert high == pytest.approx(2 + 12.7062, abs=1e-3)
+    # A share's interval is clipped to [0, 1]: 0.75 +- 12.706 * 0.3536.
+    assert s["within_3db"]["ci95"] == [0.0, 1.0]
+    clipped = mean_interval([1.0, 3.0], low=0.0)["ci95"]
+    assert clipped == [0.0, pytest.approx(2 + 12.7062, abs=1e-3)]
     one = mean_interval([4.0])
     assert one == {"mean": 4.0, "ci95": [None, None], "n": 1, "interval": "student_t"}
     with pytest.raises(ValueError, match="settle_steps: must be an integer >= 0 or None, got -1"):

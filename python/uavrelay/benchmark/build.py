@@ -81,6 +81,7 @@ def _setting_blocks(doc, cfg, parts, settle_steps):
     if "noise" in parts:
         doc["noise"] = noise.suite_block(cfg)
         doc["overrides"][setting.NOISE_KEY] = doc["noise"]["user_noise_m"]
+        doc["overrides"][setting.NOISE_REDRAW_KEY] = doc["noise"]["user_noise_redraw"]
 
 
 def _scenario(doc, envs, index, seed, terrain, parts):

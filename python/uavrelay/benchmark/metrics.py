@@ -45,15 +45,19 @@ def _finite(v):
     return float(v) if math.isfinite(v) else None
 
 
-def mean_interval(values):
+def mean_interval(values, low=None, high=None):
     """{"mean", "ci95": [low, high], "n", "interval": "student_t"} of per-scenario
     values: the 95% Student t interval of the mean over scenarios (bounds None
-    with fewer than 2 values)."""
+    with fewer than 2 values), clipped to [``low``, ``high``] when given (the
+    range of the measure, e.g. [0, 1] for a share)."""
     from ..analysis.runs import t_interval
 
     v = np.asarray(values, dtype=float)
-    mean, low, high = t_interval(v)
-    return {"mean": _finite(mean), "ci95": [_finite(low), _finite(high)], "n": int(v.size),
+    mean, lo, hi = t_interval(v)
+    if math.isfinite(lo):
+        lo = lo if low is None else max(lo, low)
+        hi = hi if high is None else min(hi, high)
+    return {"mean": _finite(mean), "ci95": [_finite(lo), _finite(hi)], "n": int(v.size),
             "interval": "student_t"}
 
 

@@ -19,7 +19,9 @@ oracle flight needs to reach answer 0 from the start, ceil(max over axes of
 distance / largest move), capped at T. Per scenario and policy: the share of
 scored steps within 3 dB of the per-step oracle, their mean gap (dB) and the
 time the weakest user spends below the coverage threshold (seconds = steps x
-step duration, and as a share of the scored steps).
+step duration, and as a share of the scored steps). Over a suite each is the
+mean over scenarios with a 95% Student t interval over scenarios, clipped to
+the measure's range ([0, 1] for the shares, >= 0 for the time).
 """
 from __future__ import annotations
 
@@ -118,11 +120,15 @@ def step_measures(suite, scenario, powers):
             "below_threshold_share": below / gaps.size}
 
 
-MEASURES = ("within_3db", "mean_gap_db", "below_threshold_seconds", "below_threshold_share")
+# The measures and their ranges (a t-interval is clipped to them).
+MEASURES = {"within_3db": (0.0, 1.0), "mean_gap_db": (None, None),
+            "below_threshold_seconds": (0.0, None), "below_threshold_share": (0.0, 1.0)}
 
 
 def summary(per_scenario):
-    """Mean over scenarios with a 95% t-interval of each measure, and the step count."""
-    out = {k: mean_interval([m[k] for m in per_scenario]) for k in MEASURES}
+    """Mean over scenarios with a 95% t-interval of each measure (clipped to the
+    measure's range), and the step count."""
+    out = {k: mean_interval([m[k] for m in per_scenario], *limits)
+           for k, limits in MEASURES.items()}
     out["scored_steps"] = int(sum(m["scored_steps"] for m in per_scenario))
     return out

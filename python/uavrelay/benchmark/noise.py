@@ -2,7 +2,8 @@
 
 A noise suite fixes ``env.observation.user_noise_m`` (the standard deviation
 of the error on each horizontal axis of the observed users' positions,
-metres) for every policy it scores. Each scenario stores, beside the oracle
+metres) and ``env.observation.user_noise_redraw`` (one error per episode or
+a new one every step) for every policy it scores. Each scenario stores, beside the oracle
 given the true positions (``best_position``), the noisy-input oracle
 (``noisy_oracle``): best_position searched for the users the observation
 shows at the reset, and the TRUE weakest-user power at its answer
@@ -22,11 +23,12 @@ import numpy as np
 
 from .episodes import oracle, oracle_flight_action, run_policy
 from .metrics import mean_interval
-from .setting import NOISE_KEY, episode_record
+from .setting import NOISE_KEY, NOISE_REDRAW_KEY, episode_record
 
 
 def suite_block(config):
-    return {"user_noise_m": float(config.get(NOISE_KEY))}
+    return {"user_noise_m": float(config.get(NOISE_KEY)),
+            "user_noise_redraw": config.get(NOISE_REDRAW_KEY)}
 
 
 def build_scenario(suite, env, scenario):

@@ -13,8 +13,9 @@ and a suite without a ``setting`` field is static.
 from __future__ import annotations
 
 PARTS = ("mobility", "relays", "noise")
-# The observation noise key: an agent key that a noise suite fixes.
+# The observation noise keys: agent keys that a noise suite fixes.
 NOISE_KEY = "env.observation.user_noise_m"
+NOISE_REDRAW_KEY = "env.observation.user_noise_redraw"
 
 
 def config_value(config, key, default):
