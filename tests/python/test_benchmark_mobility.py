@@ -70,6 +70,20 @@ def test_the_trajectory_does_not_depend_on_the_actions(suite):
         mobility.check_trajectory(suite, s, r["users"])
 
 
+@pytest.mark.parametrize("model", [
+    {"env.users.mobility": "gauss_markov", "env.users.min_speed_m_s": 1.0,
+     "env.users.max_speed_m_s": 2.0},
+    {"env.users.mobility": "random_walk", "env.users.speed_m_per_step": 150.0}])
+def test_every_mobility_model_makes_an_action_independent_suite(model, repo_root):
+    one = build_setting_suite(repo_root, model, "model", count=1)
+    (s,) = one["scenarios"]
+    assert one["mobility"]["model"] == model["env.users.mobility"]
+    env = raw_envs(one).for_scenario(s)
+    r = run_policy(env, s["seed"], lambda obs: np.ones(env.action_space.shape, np.float32))
+    mobility.check_trajectory(one, s, r["users"])
+    assert not np.allclose(s["trajectory"][0], s["trajectory"][-1])
+
+
 def test_the_settle_steps_are_the_oracle_flights_approach(suite, repo_root):
     envs = raw_envs(suite)
     for s in suite["scenarios"]:

@@ -10,7 +10,10 @@ is ``uavrelay.benchmark.run.benchmark``. Suites (``suite``), their building
 (``build``), the scenarios' configuration (``scenarios``), the episodes
 (``episodes``), the measures (``metrics``), the table (``table``) and the CDF
 plot (``plot``) are one module each, and ``seeds`` summarises several
-training runs (``across_runs``, ``format_seed_table``); docs/generalisation.md describes them.
+training runs (``across_runs``, ``format_seed_table``). Suites of moving
+users, several relays or noisy user positions (``setting``) add their answers,
+baselines and measures (``mobility``, ``relays``, ``noise``,
+``setting_measures``, ``table_settings``); docs/generalisation.md describes them.
 """
 from __future__ import annotations
 
