@@ -84,6 +84,7 @@ from .training import (  # noqa: E402
     tune_allocator,
 )
 from .agent import Agent  # noqa: E402
+from .per_relay import PerRelayPolicy  # noqa: E402
 from .evaluation import evaluate  # noqa: E402
 from . import _core as _core_module  # noqa: E402
 
@@ -106,6 +107,7 @@ __all__ = [
     "MapCompressor",
     "OBSERVATION_MODES",
     "NotFittedError",
+    "PerRelayPolicy",
     "RadioModel",
     "RunFolderError",
     "Terrain",

@@ -48,7 +48,7 @@ def _check_action(action, size):
 
 def _vector_low(config):
     """The vector part's lower bound: -1 for relative offsets, else 0."""
-    return -1.0 if config.get("env.observation.vector") == "relative" else 0.0
+    return -1.0 if config.get("env.observation.vector") != "absolute" else 0.0
 
 
 def _clip_float32(a):

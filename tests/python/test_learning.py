@@ -38,10 +38,13 @@ EPISODES = 40
 
 
 @functools.lru_cache(maxsize=None)
-def learnable_seeds(config, count=3):
+def learnable_seeds(config, count=3, setting=()):
+    """The first ``count`` seeds whose scenario has something to learn
+    (``setting``: (key, value) pairs on top of the tiny preset)."""
     seeds = []
     for seed in range(100):
-        env = uavrelay.UavRelayEnv(config, overrides={**TINY_LEARNING, "seed": seed,
+        env = uavrelay.UavRelayEnv(config, overrides={**TINY_LEARNING, **dict(setting),
+                                                      "seed": seed,
                                                       "env.observation.mode": "raw"})
         b = uavrelay.baseline_returns(env, policies=["hover", "oracle_flight"])
         if b["hover"]["return"] < 0.7 * b["oracle_flight"]["return"]:
@@ -51,11 +54,11 @@ def learnable_seeds(config, count=3):
     raise AssertionError("fewer than 3 of 100 seeds have something to learn")
 
 
-def share_of_the_way(config, seed, tmp_path):
+def share_of_the_way(config, seed, tmp_path, setting=()):
     """(greedy - hover) / (oracle flight - hover) of E-TD3 after EPISODES."""
     out = tmp_path / f"etd3-{seed}"
     uavrelay.train(config, algo="etd3", seed=seed, episodes=EPISODES, out=out, progress=False,
-                   overrides=TINY_LEARNING)
+                   overrides={**TINY_LEARNING, **dict(setting)})
     ev = uavrelay.Agent.load(out).evaluate(episodes=1)
     b = ev.attrs["baselines"]
     hover, flight = b["hover"]["return"], b["oracle_flight"]["return"]

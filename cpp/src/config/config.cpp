@@ -163,7 +163,7 @@ void ValidateLearningProblem(const EnvConfig& env) {
 
   const ObservationConfig& o = env.observation;
   OneOf("env.observation.mode", o.mode, ObservationModes());
-  OneOf("env.observation.vector", o.vector, {"absolute", "relative"});
+  OneOf("env.observation.vector", o.vector, {"absolute", "relative", "relative_per_uav"});
   IntIn("env.observation.vector_history", o.vector_history, 0, 16);
   RealIn("env.observation.min_dbm", o.min_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.observation.max_dbm", o.max_dbm, -kMaxAbsDb, kMaxAbsDb);

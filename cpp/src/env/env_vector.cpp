@@ -15,6 +15,12 @@
 // The user slots show Scenario::observed_users (the positions with
 // env.observation.user_noise_m's error) and the users' true powers (what
 // the users report).
+//   relative_per_uav  one relative frame per UAV, UAV u's first, each
+//             written from that UAV as relative writes UAV 0's (the other
+//             UAVs in index order, the users in the same weakest-first
+//             order): every relay sees the scene from where it is (the
+//             per-agent view of parameter-shared multi-agent policies, here
+//             concatenated for one joint actor). With one UAV it is relative.
 // With env.observation.vector_history h the vector holds h + 1 such frames,
 // the current one first, then the previous steps' (newest first); a reset
 // fills every frame with its own.
@@ -37,7 +43,8 @@ double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi
 
 void Environment::ObserveVector() {
   const int count = config_.env.users.count;
-  const std::size_t frame = 3 * static_cast<std::size_t>(1 + num_uavs_ + count);
+  const int views = config_.env.observation.vector == "relative_per_uav" ? num_uavs_ : 1;
+  const std::size_t frame = 3 * static_cast<std::size_t>(1 + num_uavs_ + count) * views;
   const int history = config_.env.observation.vector_history;
   if (history > 0 && step_ > 0) {  // every frame one step older; the oldest drops out
     std::memmove(obs_.vector.data() + frame, obs_.vector.data(), history * frame * sizeof(float));
@@ -67,29 +74,33 @@ void Environment::WriteVectorFrame(float* out) {
   const auto put_absolute = [&](const Point3& p) {
     put(Clamp(p.x * inv_xy, 0.0, 1.0), Clamp(p.y * inv_xy, 0.0, 1.0), Clamp(p.z * inv_z, 0.0, 1.0));
   };
-  if (o.vector != "relative") {
+  if (o.vector == "absolute") {
     put_absolute(scenario_.bs);
     for (const Point3& p : scenario_.uavs) put_absolute(p);
     for (int i = 0; i < count; ++i) put_absolute(users[i % drawn]);
     return;
-  }
-  const Point3& me = scenario_.uavs[0];
-  const auto dx = [&](const Point3& p) { return Clamp((p.x - me.x) * inv_xy, -1.0, 1.0); };
-  const auto dy = [&](const Point3& p) { return Clamp((p.y - me.y) * inv_xy, -1.0, 1.0); };
-  put(dx(scenario_.bs), dy(scenario_.bs), power(info_.power.backhaul_power_dbm[0]));
-  put_absolute(me);
-  for (int u = 1; u < num_uavs_; ++u) {
-    const Point3& p = scenario_.uavs[u];
-    put(dx(p), dy(p), Clamp(p.z * inv_z, 0.0, 1.0));
   }
   const std::vector<double>& user_dbm = info_.power.user_power_dbm;
   user_order_.resize(drawn);
   std::iota(user_order_.begin(), user_order_.end(), 0);
   std::stable_sort(user_order_.begin(), user_order_.end(),
                    [&](int a, int b) { return user_dbm[a] < user_dbm[b]; });
-  for (int i = 0; i < count; ++i) {
-    const int j = user_order_[i % drawn];
-    put(dx(users[j]), dy(users[j]), power(user_dbm[j]));
+  const int views = o.vector == "relative_per_uav" ? num_uavs_ : 1;
+  for (int v = 0; v < views; ++v) {
+    const Point3& me = scenario_.uavs[v];
+    const auto dx = [&](const Point3& p) { return Clamp((p.x - me.x) * inv_xy, -1.0, 1.0); };
+    const auto dy = [&](const Point3& p) { return Clamp((p.y - me.y) * inv_xy, -1.0, 1.0); };
+    put(dx(scenario_.bs), dy(scenario_.bs), power(info_.power.backhaul_power_dbm[v]));
+    put_absolute(me);
+    for (int u = 0; u < num_uavs_; ++u) {
+      if (u == v) continue;
+      const Point3& p = scenario_.uavs[u];
+      put(dx(p), dy(p), Clamp(p.z * inv_z, 0.0, 1.0));
+    }
+    for (int i = 0; i < count; ++i) {
+      const int j = user_order_[i % drawn];
+      put(dx(users[j]), dy(users[j]), power(user_dbm[j]));
+    }
   }
 }
 

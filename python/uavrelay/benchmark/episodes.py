@@ -39,7 +39,14 @@ def run_policy(env, seed, act):
             "return": total, "steps": steps, "step_seconds": seconds,
             "episode_seconds": float(sum(seconds)), "step_powers_dbm": powers,
             "users": users, "separation_blocked_steps": blocked,
-            "final_uav_xyz": np.asarray(env.scenario["uavs"], float).tolist()}
+            "final_uav_xyz": np.asarray(env.scenario["uavs"], float).tolist(),
+            "final_uav_ground_m": _ground(env, env.scenario["uavs"])}
+
+
+def _ground(env, uav_xyz):
+    """The terrain's height under each UAV (m above sea level)."""
+    terrain = env.core.terrain
+    return [float(terrain.ground_at(float(x), float(y))) for x, y, _ in np.asarray(uav_xyz)]
 
 
 def hover_action(env):

@@ -30,9 +30,13 @@ def suite_block(config):
             "min_separation_m": float(config_value(config, "env.uavs.min_separation_m", 0.0))}
 
 
-def min_separation(uav_xyz):
-    """The smallest 3-D distance between two of the UAVs (m); inf for one UAV."""
-    p = np.asarray(uav_xyz, dtype=float)
+def min_separation(uav_xyz, ground_m=None):
+    """The smallest 3-D distance between two of the UAVs (m); inf for one UAV.
+    With ``ground_m`` (the terrain under each UAV) heights are above sea level,
+    as the environment's hold measures them; else above ground."""
+    p = np.array(uav_xyz, dtype=float)
+    if ground_m is not None:
+        p[:, 2] += np.asarray(ground_m, dtype=float)
     if len(p) < 2:
         return float("inf")
     d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=-1)
@@ -72,7 +76,8 @@ def separation(suite, entries):
     """A policy's separation record over the suite's episodes."""
     limit = suite["relays"]["min_separation_m"]
     blocked = np.array([e["separation_blocked_steps"] for e in entries], dtype=int)
-    final = np.array([min_separation(e["final_uav_xyz"]) for e in entries])
+    final = np.array([min_separation(e["final_uav_xyz"], e.get("final_uav_ground_m"))
+                      for e in entries])
     return {"min_separation_m": limit, "blocked_steps": int(blocked.sum()),
             "episodes_with_blocked_steps": int(np.sum(blocked > 0)),
             "final_too_close": int(np.sum(final < limit)),

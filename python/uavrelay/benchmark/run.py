@@ -32,23 +32,32 @@ VERSION = 1
 
 def _agent(agent):
     from ..agent import Agent
+    from ..per_relay import PerRelayPolicy
 
-    if isinstance(agent, Agent):
+    if isinstance(agent, (Agent, PerRelayPolicy)):
         return agent
     if isinstance(agent, (str, os.PathLike)):
         return Agent.load(agent)
-    raise TypeError(f"agent: expected a uavrelay.Agent or a run folder, "
+    raise TypeError(f"agent: expected a uavrelay.Agent, a PerRelayPolicy or a run folder, "
                     f"got {type(agent).__name__}")
+
+
+def _config(agent, suite):
+    """The configuration ``agent`` flies ``suite`` with (a team policy takes the
+    suite's relay count)."""
+    return agent.config_for(suite) if hasattr(agent, "config_for") else agent.config
 
 
 def _fly(agent, suite):
     """Per-scenario results of ``agent`` on ``suite`` (draws checked)."""
-    check_run_matches(suite, agent.config)
-    envs = ScenarioEnvs(suite, agent.config)
+    config = _config(agent, suite)
+    check_run_matches(suite, config)
+    envs = ScenarioEnvs(suite, config)
     rows = []
     for scenario in suite["scenarios"]:
         env = envs.for_scenario(scenario)
-        r = run_policy(env, scenario["seed"], agent.act)
+        act = agent.bind(env) if hasattr(agent, "bind") else agent.act
+        r = run_policy(env, scenario["seed"], act)
         check_drawn(suite, scenario, env, r["first_info"])
         if setting.has(suite, "mobility"):
             mobility.check_trajectory(suite, scenario, r["users"])
@@ -157,9 +166,9 @@ def benchmark(agent, suites, baseline=None):
         raise ValueError("suites: give at least one suite")
     loaded = [s if isinstance(s, dict) else read_suite(s) for s in names]
     for s in loaded:  # every mismatch before any episode
-        check_run_matches(s, agent.config)
+        check_run_matches(s, _config(agent, s))
         if base is not None:
-            check_run_matches(s, base.config)
+            check_run_matches(s, _config(base, s))
     return {"format": FORMAT, "version": VERSION, "agent": _describe(agent),
             "baseline": None if base is None else _describe(base),
             "suites": [benchmark_suite(agent, s, base) for s in loaded]}

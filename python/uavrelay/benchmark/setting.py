@@ -55,13 +55,15 @@ def has(suite, part):
 def episode_record(suite, r):
     """The stored form of an episode ``r`` of run_policy: the final weakest-user
     power and the return, plus the weakest user's power after every step
-    (mobility) and the separation holds and final UAV positions (relays)."""
+    (mobility) and the separation holds, final UAV positions and the ground
+    under them (relays)."""
     out = {"min_user_power_dbm": r["min_user_power_dbm"], "return": r["return"]}
     if has(suite, "mobility"):
         out["step_powers_dbm"] = list(r["step_powers_dbm"])
     if has(suite, "relays"):
         out["separation_blocked_steps"] = int(r["separation_blocked_steps"])
         out["final_uav_xyz"] = r["final_uav_xyz"]
+        out["final_uav_ground_m"] = r["final_uav_ground_m"]
     return out
 
 
@@ -71,8 +73,8 @@ def record_extras(suite, record):
     if has(suite, "mobility"):
         keys.append("step_powers_dbm")
     if has(suite, "relays"):
-        keys += ["separation_blocked_steps", "final_uav_xyz"]
-    return {k: record[k] for k in keys}
+        keys += ["separation_blocked_steps", "final_uav_xyz", "final_uav_ground_m"]
+    return {k: record[k] for k in keys if k in record}
 
 
 def final_reference_dbm(suite, scenario):

@@ -23,6 +23,10 @@ def add_parser(sub):
                    help="a shipped suite's name or a suite file (repeatable)")
     b.add_argument("--baseline", metavar="RUN", help="another run flown on the same scenarios "
                                                      "(e.g. a policy trained on one scenario)")
+    b.add_argument("--per-relay", choices=("team", "cell"), metavar="VIEW",
+                   help="fly each RUN (trained with one relay) on every relay of the suite's "
+                        "team, from each relay's own view: 'team' (every user, the team's "
+                        "power) or 'cell' (the users nearest the relay); uavrelay.PerRelayPolicy")
     b.add_argument("--json", metavar="PATH", help="write the results (JSON) to PATH")
     b.add_argument("--plot", metavar="PATH", help="write the CDF plot of the gaps (PNG)")
     g = b.add_argument_group("building a suite")
@@ -76,7 +80,12 @@ def run(args) -> int:
         raise UsageError("uavrelay benchmark: error: give at least one --suite NAME|PATH")
     from .. import benchmark as bench
 
-    docs = [bench.benchmark(run, args.suite, baseline=args.baseline) for run in args.run]
+    policies = list(args.run)
+    if args.per_relay:
+        from ..per_relay import PerRelayPolicy
+
+        policies = [PerRelayPolicy(run, view=args.per_relay) for run in args.run]
+    docs = [bench.benchmark(p, args.suite, baseline=args.baseline) for p in policies]
     for run, doc in zip(args.run, docs):
         if len(docs) > 1:
             print(f"run {run}")

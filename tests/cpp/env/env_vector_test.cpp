@@ -107,6 +107,37 @@ namespace {
 
 // env.observation.vector_history: previous frames after the current one,
 // newest first; a reset fills them with its own frame.
+TEST(RelativeVector, PerUavWritesTheFrameFromEveryUav) {
+  Config c = Relative(5);
+  c.env.uavs.count = 3;
+  c.env.observation.vector = "relative_per_uav";
+  Config first = c;
+  first.env.observation.vector = "relative";
+  Environment each(c), one(first);
+  each.Reset(std::uint64_t{2});
+  one.Reset(std::uint64_t{2});
+  const int frame = 3 * (1 + 3 + 5);
+  ASSERT_EQ(each.vector_size(), 3 * frame);
+  const std::vector<float>& v = each.observation().vector;
+  // UAV 0's frame is the relative vector.
+  const std::vector<float>& r = one.observation().vector;
+  EXPECT_EQ(std::vector<float>(v.begin(), v.begin() + frame), r);
+  // UAV 2's frame: its backhaul, its own position, then UAVs 0 and 1 as
+  // offsets from it, then the users in the same order, from it.
+  const Scenario& s = each.scenario();
+  const double a = c.env.area_m;
+  const float* f = v.data() + 2 * frame;
+  const Point3& me = s.uavs[2];
+  EXPECT_FLOAT_EQ(f[0], static_cast<float>((s.bs.x - me.x) / a));
+  EXPECT_FLOAT_EQ(f[2], static_cast<float>(Scaled(c, each.info().power.backhaul_power_dbm[2])));
+  EXPECT_FLOAT_EQ(f[3], static_cast<float>(me.x / a));
+  EXPECT_FLOAT_EQ(f[6], static_cast<float>((s.uavs[0].x - me.x) / a));
+  EXPECT_FLOAT_EQ(f[10], static_cast<float>((s.uavs[1].y - me.y) / a));
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_FLOAT_EQ(f[12 + 3 * i + 2], r[12 + 3 * i + 2]);  // the same users' powers
+  }
+}
+
 TEST(VectorHistory, PreviousFramesFollowTheCurrentNewestFirst) {
   Config c = testing_env::SmallConfig("raw");
   c.env.observation.vector = "relative";

@@ -95,7 +95,7 @@ struct UsersConfig {
   double min_speed_m_s = 1.0;     // walking 1-2 m/s, vehicles 10-20 m/s
   double max_speed_m_s = 2.0;
   double pause_s = 0.0;                          // random waypoint
-  double gauss_markov_alpha = 0.75;              // 0: memoryless, 1: straight line
+  double gauss_markov_alpha = 0.95;  // per second; memory time -1 / ln(alpha), 20 s
   double gauss_markov_speed_std_m_s = 0.5;       // stationary speed deviation
   double gauss_markov_direction_std_rad = 0.5;   // stationary direction deviation
 };
@@ -184,7 +184,8 @@ struct ObservationConfig {
   // y / area, z / max UAV height, in [0, 1]) or "relative" (UAV 0's own
   // position, then everything else as offsets from it over the area, the
   // users ordered by their current power, weakest first, with that power on
-  // the observation scale; env.md gives the layout).
+  // the observation scale; env.md gives the layout), or "relative_per_uav"
+  // (that frame once from each UAV, UAV 0's first).
   std::string vector = "absolute";
   // Previous steps' vectors appended after the current one, newest first
   // (a frame stack of the vector, as E-TD3 stacks maps): the change from
