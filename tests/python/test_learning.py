@@ -54,10 +54,10 @@ def learnable_seeds(config, count=3, setting=()):
     raise AssertionError("fewer than 3 of 100 seeds have something to learn")
 
 
-def share_of_the_way(config, seed, tmp_path, setting=()):
-    """(greedy - hover) / (oracle flight - hover) of E-TD3 after EPISODES."""
+def share_of_the_way(config, seed, tmp_path, setting=(), episodes=EPISODES):
+    """(greedy - hover) / (oracle flight - hover) of E-TD3 after ``episodes``."""
     out = tmp_path / f"etd3-{seed}"
-    uavrelay.train(config, algo="etd3", seed=seed, episodes=EPISODES, out=out, progress=False,
+    uavrelay.train(config, algo="etd3", seed=seed, episodes=episodes, out=out, progress=False,
                    overrides={**TINY_LEARNING, **dict(setting)})
     ev = uavrelay.Agent.load(out).evaluate(episodes=1)
     b = ev.attrs["baselines"]
