@@ -150,7 +150,8 @@ def test_bad_suites_and_arguments(tmp_path, suite, run):
         bench.build_suite("x", overrides=ENV_SETTING, count=0)
     with pytest.raises(ValueError, match="suites: give at least one suite"):
         uavrelay.benchmark(run, [])
-    with pytest.raises(TypeError, match="agent: expected a uavrelay.Agent, a PerRelayPolicy or a run folder"):
+    with pytest.raises(TypeError, match="agent: expected a uavrelay.Agent, a PerRelayPolicy "
+                                        "or a run folder"):
         uavrelay.benchmark(3, suite)
 
 

@@ -111,6 +111,15 @@ def test_rollout_and_oracle(tmp_path):
     r = run("oracle", *QUICK_SMALL, "--grid-xy", "4", "--grid-z", "2", "--refinements", "1")
     assert r.returncode == 0, r.stderr
     assert "UAV 0:" in r.stdout and "min_power =" in r.stdout
+    r = run("oracle", *QUICK_SMALL, "--grid-xy", "4", "--grid-z", "2", "--refinements", "0",
+            "--set", "env.uavs.count=2", "--method", "joint")
+    assert r.returncode == 0, r.stderr
+    # the start, then each UAV's 4 x 4 x 2 grid and its own start: 1 + 2 x 33
+    assert "UAV 1:" in r.stdout and "(67 evaluations)" in r.stdout
+    r = run("oracle", *QUICK_SMALL, "--set", "env.observation.user_noise_m=300",
+            "--observed-users", "--refinements", "0")
+    assert r.returncode == 0, r.stderr
+    assert "min_power for the observed users =" in r.stdout
 
 
 @pytest.mark.parametrize("args, message", [
