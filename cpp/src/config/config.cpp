@@ -78,6 +78,15 @@ void ParsedBy(const std::string& section, F&& parse) {
   }
 }
 
+// The lower end of a range: `name` must not exceed `bound_name`'s value.
+void NotAbove(const std::string& name, double value, const std::string& bound_name,
+              double bound) {
+  if (value > bound) {
+    Fail(name, "must be <= " + bound_name + " (" + FormatValue(bound) + "), got " +
+                   FormatValue(value));
+  }
+}
+
 void ValidateTerrain(const EnvConfig& env) {
   const TerrainConfig& t = env.terrain;
   OneOf("env.terrain.source", t.source, {"synthetic", "file"});
@@ -128,11 +137,7 @@ void ValidateRadioAndAgents(const EnvConfig& env) {
   RealIn("env.uavs.power_dbm", a.power_dbm, -kMaxAbsDb, kMaxAbsDb);
   RealIn("env.uavs.min_height_m", a.min_height_m, 0.0, kMaxHeightM);
   RealIn("env.uavs.max_height_m", a.max_height_m, 0.0, kMaxHeightM);
-  if (a.min_height_m > a.max_height_m) {
-    Fail("env.uavs.min_height_m", "must be <= env.uavs.max_height_m (" +
-                                      FormatValue(a.max_height_m) + "), got " +
-                                      FormatValue(a.min_height_m));
-  }
+  NotAbove("env.uavs.min_height_m", a.min_height_m, "env.uavs.max_height_m", a.max_height_m);
   OneOf("env.uavs.start", a.start, {"above_bs", "random"});
   RealIn("env.uavs.start_height_m", a.start_height_m, 0.0, kMaxHeightM);
   if (a.start_height_m < a.min_height_m || a.start_height_m > a.max_height_m) {
@@ -217,11 +222,8 @@ void ValidateScenario(const EnvConfig& env) {
   }
   if (u.min_spread_m) {
     RealIn("env.users.min_spread_m", *u.min_spread_m, 0.0, kMaxDistanceM);
-    if (*u.min_spread_m > u.max_spread_m) {
-      Fail("env.users.min_spread_m", "must be <= env.users.max_spread_m (" +
-                                         FormatValue(u.max_spread_m) + "), got " +
-                                         FormatValue(*u.min_spread_m));
-    }
+    NotAbove("env.users.min_spread_m", *u.min_spread_m, "env.users.max_spread_m",
+             u.max_spread_m);
   }
   OneOf("env.users.layout", u.layout, {"uniform", "clustered"});
   IntIn("env.users.clusters", u.clusters, 1, kMaxUsers);
@@ -285,11 +287,8 @@ void ValidateMotion(const EnvConfig& env) {
   RealIn("env.users.speed_m_per_step", u.speed_m_per_step, 0.0, kMaxDistanceM);
   RealIn("env.users.min_speed_m_s", u.min_speed_m_s, 0.0, kMaxSpeedMs);
   RealIn("env.users.max_speed_m_s", u.max_speed_m_s, 0.0, kMaxSpeedMs);
-  if (u.min_speed_m_s > u.max_speed_m_s) {
-    Fail("env.users.min_speed_m_s", "must be <= env.users.max_speed_m_s (" +
-                                        FormatValue(u.max_speed_m_s) + "), got " +
-                                        FormatValue(u.min_speed_m_s));
-  }
+  NotAbove("env.users.min_speed_m_s", u.min_speed_m_s, "env.users.max_speed_m_s",
+           u.max_speed_m_s);
   if (u.mobility == "random_waypoint" && !(u.min_speed_m_s > 0.0)) {
     // Legs at speeds near 0 never end: the model's mean speed decays to 0
     // (Yoon, Liu and Noble 2003).
