@@ -61,7 +61,13 @@ def cdf_plot(doc, path):
             style_panel(ax, title, "gap to the per-step oracle (dB)", "share of scored steps")
         else:
             style_panel(ax, title)
-    axes[0][0].legend(loc="lower right", fontsize=8)
+    # A legend on the first panel, and on any other that draws a line it lacks.
+    shown = set()
+    for i, ax in enumerate(axes[0]):
+        labels = set(ax.get_legend_handles_labels()[1])
+        if i == 0 or labels - shown:
+            ax.legend(loc="lower right", fontsize=8)
+        shown |= labels
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
