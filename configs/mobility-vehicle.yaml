@@ -1,11 +1,10 @@
 # Users in vehicles (docs/generalisation.md, "Moving users"): the
 # generalist's scenarios with every user on a Gauss-Markov course at a mean
 # speed of 10-20 m/s, one step standing for 25 s (250-500 m per step, as
-# far as the relay's 500 m per step and axis). Trained by fine-tuning the
-# static generalist:
+# far as the relay's 500 m per step and axis). The observation adds the
+# last step's vector to the current one (vector_history: 1).
 #
-# Use:  uavrelay train --config configs/mobility-vehicle.yaml --algo td3 \
-#           --init runs/generalist --episodes 1000 --out runs/vehicle
+# Use:  uavrelay train --config configs/mobility-vehicle.yaml --algo td3 --out runs/vehicle
 #       uavrelay benchmark runs/vehicle --suite vehicles --baseline runs/generalist
 
 seed: 0
@@ -56,6 +55,7 @@ env:
     # networks below (agent.conv_channels: []).
     mode: raw
     vector: relative
+    vector_history: 1      # the last step's vector too: the users' motion
 
 agent:
   conv_channels: []

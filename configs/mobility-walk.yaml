@@ -1,11 +1,10 @@
 # Walking users (docs/generalisation.md, "Moving users"): the generalist's
 # scenarios with every user on a random-waypoint course at 1-2 m/s, one
 # step standing for 25 s (the relay's 500 m per step and axis is 20 m/s).
-# Trained by fine-tuning the static generalist (its networks fit: the
-# observation is the same):
+# The observation adds the last step's vector to the current one
+# (vector_history: 1), so the users' motion is observable.
 #
-# Use:  uavrelay train --config configs/mobility-walk.yaml --algo td3 \
-#           --init runs/generalist --episodes 1000 --out runs/walk
+# Use:  uavrelay train --config configs/mobility-walk.yaml --algo td3 --out runs/walk
 #       uavrelay benchmark runs/walk --suite walking --baseline runs/generalist
 
 seed: 0
@@ -55,6 +54,7 @@ env:
     # networks below (agent.conv_channels: []).
     mode: raw
     vector: relative
+    vector_history: 1      # the last step's vector too: the users' motion
 
 agent:
   conv_channels: []

@@ -1,6 +1,7 @@
 # Two relays (docs/generalisation.md, "Several relays"): the generalist's
 # scenarios with users spread wider (3-8 km), two UAVs that keep 500 m
-# apart, and one joint actor for both (6 action values). The benchmark's
+# apart, and one joint actor for both (6 action values) that sees the scene
+# from each relay (vector: relative_per_uav). The benchmark's
 # reference is the joint oracle (best_position(method="joint"), exact on
 # its grid).
 #
@@ -53,7 +54,7 @@ env:
     # with their powers (docs/env.md); the map is not an input of the
     # networks below (agent.conv_channels: []).
     mode: raw
-    vector: relative
+    vector: relative_per_uav   # the relative frame from each relay, concatenated
 
 agent:
   conv_channels: []
