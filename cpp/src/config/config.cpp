@@ -32,7 +32,7 @@ constexpr double kMaxAbsDb = 1000.0;  // powers and losses, dB(m)
 constexpr double kMaxCarrierHz = 1.0e12;
 constexpr double kMaxEarthK = 1.0e6;
 constexpr double kMaxAbsWeight = 1.0e6;  // reward weights and penalty
-constexpr double kMaxSpeedMs = 1.0e4;     // user speeds
+constexpr double kMaxSpeedMs = 1.0e4;    // user speeds
 constexpr double kMaxDurationS = 1.0e7;  // step duration, pauses
 constexpr int kMaxUsers = 10000;
 constexpr int kMaxUavs = 100;
@@ -79,11 +79,10 @@ void ParsedBy(const std::string& section, F&& parse) {
 }
 
 // The lower end of a range: `name` must not exceed `bound_name`'s value.
-void NotAbove(const std::string& name, double value, const std::string& bound_name,
-              double bound) {
+void NotAbove(const std::string& name, double value, const std::string& bound_name, double bound) {
   if (value > bound) {
-    Fail(name, "must be <= " + bound_name + " (" + FormatValue(bound) + "), got " +
-                   FormatValue(value));
+    Fail(name,
+         "must be <= " + bound_name + " (" + FormatValue(bound) + "), got " + FormatValue(value));
   }
 }
 
@@ -222,8 +221,7 @@ void ValidateScenario(const EnvConfig& env) {
   }
   if (u.min_spread_m) {
     RealIn("env.users.min_spread_m", *u.min_spread_m, 0.0, kMaxDistanceM);
-    NotAbove("env.users.min_spread_m", *u.min_spread_m, "env.users.max_spread_m",
-             u.max_spread_m);
+    NotAbove("env.users.min_spread_m", *u.min_spread_m, "env.users.max_spread_m", u.max_spread_m);
   }
   OneOf("env.users.layout", u.layout, {"uniform", "clustered"});
   IntIn("env.users.clusters", u.clusters, 1, kMaxUsers);
@@ -287,14 +285,12 @@ void ValidateMotion(const EnvConfig& env) {
   RealIn("env.users.speed_m_per_step", u.speed_m_per_step, 0.0, kMaxDistanceM);
   RealIn("env.users.min_speed_m_s", u.min_speed_m_s, 0.0, kMaxSpeedMs);
   RealIn("env.users.max_speed_m_s", u.max_speed_m_s, 0.0, kMaxSpeedMs);
-  NotAbove("env.users.min_speed_m_s", u.min_speed_m_s, "env.users.max_speed_m_s",
-           u.max_speed_m_s);
+  NotAbove("env.users.min_speed_m_s", u.min_speed_m_s, "env.users.max_speed_m_s", u.max_speed_m_s);
   if (u.mobility == "random_waypoint" && !(u.min_speed_m_s > 0.0)) {
     // Legs at speeds near 0 never end: the model's mean speed decays to 0
     // (Yoon, Liu and Noble 2003).
-    Fail("env.users.min_speed_m_s",
-         "must be > 0 with env.users.mobility 'random_waypoint', got " +
-             FormatValue(u.min_speed_m_s));
+    Fail("env.users.min_speed_m_s", "must be > 0 with env.users.mobility 'random_waypoint', got " +
+                                        FormatValue(u.min_speed_m_s));
   }
   RealIn("env.users.pause_s", u.pause_s, 0.0, kMaxDurationS);
   RealIn("env.users.gauss_markov_alpha", u.gauss_markov_alpha, 0.0, 1.0);

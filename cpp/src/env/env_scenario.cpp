@@ -1,4 +1,5 @@
-// Environment (env.hpp): scenario draws, UAV start and the PCA warm-up, all from the seeded streams of DeriveSeed.
+// Environment (env.hpp): scenario draws, UAV start and the PCA warm-up, all from the seeded streams
+// of DeriveSeed.
 //
 // Uniform numbers come from the raw 64-bit output of std::mt19937_64 (the
 // top 53 bits), not from std::uniform_real_distribution, whose algorithm is

@@ -1,9 +1,9 @@
 // BestPosition (oracle.hpp): coarse-to-fine grid search of relay positions,
 // coordinate ascent over several UAVs or the joint pair search for two
-// (oracle_joint.cpp), candidates evaluated on OpenMP threads. The incumbent is kept unless a candidate is strictly better, so
-// no refinement or sweep can worsen the objective, and the choice (ties go
-// to the incumbent, then to the lowest candidate index) does not depend on
-// the thread count.
+// (oracle_joint.cpp), candidates evaluated on OpenMP threads. The incumbent is kept unless a
+// candidate is strictly better, so no refinement or sweep can worsen the objective, and the choice
+// (ties go to the incumbent, then to the lowest candidate index) does not depend on the thread
+// count.
 #include "uavrelay/env/oracle.hpp"
 
 #include <omp.h>
@@ -141,8 +141,8 @@ void GridCandidates(const Search& search, const Window& w, double kept_z,
 // rethrown. A candidate closer than the minimum separation to another UAV
 // is not evaluated (*allowed false).
 void EvaluateCandidates(const Search& search, const std::vector<Point3>& incumbent, int u,
-                        const std::vector<Point3>& candidates,
-                        std::vector<PowerEvaluation>* powers, std::vector<char>* allowed) {
+                        const std::vector<Point3>& candidates, std::vector<PowerEvaluation>* powers,
+                        std::vector<char>* allowed) {
   const int n = static_cast<int>(candidates.size());
   powers->assign(n, PowerEvaluation{});
   allowed->assign(n, 1);
@@ -197,8 +197,8 @@ Window RefinedWindow(const Search& search, int level, const Point3& centre) {
 // when a candidate is strictly better.
 void SearchUav(const Search& search, int u, int first_level, OracleResult* result, Score* best) {
   const OracleOptions& o = search.options;
-  Window w = first_level == 0 ? CoarseWindow(search)
-                              : RefinedWindow(search, first_level, result->uavs[u]);
+  Window w =
+      first_level == 0 ? CoarseWindow(search) : RefinedWindow(search, first_level, result->uavs[u]);
   std::vector<Point3> candidates;
   std::vector<PowerEvaluation> powers;
   std::vector<char> allowed;

@@ -130,18 +130,15 @@ struct PairScorer {
 }  // namespace
 
 PairChoice BestPair(const Environment& env, const std::vector<Point3>& users,
-                    const std::vector<Point3>& candidates0,
-                    const std::vector<Point3>& candidates1, Objective objective,
-                    const std::optional<double>& backhaul_min_dbm, int threads) {
+                    const std::vector<Point3>& candidates0, const std::vector<Point3>& candidates1,
+                    Objective objective, const std::optional<double>& backhaul_min_dbm,
+                    int threads) {
   const Alone first = EvaluateAlone(env, users, candidates0, threads);
   const Alone second = EvaluateAlone(env, users, candidates1, threads);
   const ObservationConfig& scale = env.config().env.observation;
-  const PairScorer score{objective,
-                         backhaul_min_dbm,
-                         users.size(),
-                         env.config().env.reward.r3 == "normalised_min",
-                         scale.min_dbm,
-                         1.0 / (scale.max_dbm - scale.min_dbm)};
+  const PairScorer score{objective,     backhaul_min_dbm,
+                         users.size(),  env.config().env.reward.r3 == "normalised_min",
+                         scale.min_dbm, 1.0 / (scale.max_dbm - scale.min_dbm)};
   const int n0 = static_cast<int>(candidates0.size());
   const int n1 = static_cast<int>(candidates1.size());
   const std::size_t m = users.size();
@@ -153,8 +150,8 @@ PairChoice BestPair(const Environment& env, const std::vector<Point3>& users,
     PairChoice best;
     for (int b = 0; b < n1; ++b) {
       if (!Separated(env, candidates0[a], candidates1[b])) continue;
-      const Score s = score(&first.user_dbm[a * m], &second.user_dbm[b * m],
-                            first.backhaul_dbm[a], second.backhaul_dbm[b]);
+      const Score s = score(&first.user_dbm[a * m], &second.user_dbm[b * m], first.backhaul_dbm[a],
+                            second.backhaul_dbm[b]);
       if (best.second < 0 || Better(s, best.score)) best = {a, b, s};
     }
     rows[a] = best;

@@ -42,8 +42,8 @@ struct PairChoice {
 // separation are skipped; ties go to the lowest (first, second) in
 // row-major order, whatever the thread count.
 PairChoice BestPair(const Environment& env, const std::vector<Point3>& users,
-                    const std::vector<Point3>& candidates0,
-                    const std::vector<Point3>& candidates1, Objective objective,
-                    const std::optional<double>& backhaul_min_dbm, int threads);
+                    const std::vector<Point3>& candidates0, const std::vector<Point3>& candidates1,
+                    Objective objective, const std::optional<double>& backhaul_min_dbm,
+                    int threads);
 
 }  // namespace uavrelay::oracle_internal

@@ -45,8 +45,9 @@ std::vector<Point3> Grid(const Environment& env, int gxy, int gz) {
   for (int k = 0; k < gz; ++k) {
     for (int j = 0; j < gxy; ++j) {
       for (int i = 0; i < gxy; ++i) {
-        const double z = k + 1 == gz ? u.max_height_m
-                                     : u.min_height_m + (u.max_height_m - u.min_height_m) * k / (gz - 1);
+        const double z = k + 1 == gz
+                             ? u.max_height_m
+                             : u.min_height_m + (u.max_height_m - u.min_height_m) * k / (gz - 1);
         const double y = j + 1 == gxy ? a : a * j / (gxy - 1);
         const double x = i + 1 == gxy ? a : a * i / (gxy - 1);
         out.push_back({x, y, z});

@@ -94,10 +94,10 @@ struct UsersConfig {
   double speed_m_per_step = 0.0;  // random walk step length
   double min_speed_m_s = 1.0;     // walking 1-2 m/s, vehicles 10-20 m/s
   double max_speed_m_s = 2.0;
-  double pause_s = 0.0;                          // random waypoint
-  double gauss_markov_alpha = 0.95;  // per second; memory time -1 / ln(alpha), 20 s
-  double gauss_markov_speed_std_m_s = 0.5;       // stationary speed deviation
-  double gauss_markov_direction_std_rad = 0.5;   // stationary direction deviation
+  double pause_s = 0.0;                         // random waypoint
+  double gauss_markov_alpha = 0.95;             // per second; memory time -1 / ln(alpha), 20 s
+  double gauss_markov_speed_std_m_s = 0.5;      // stationary speed deviation
+  double gauss_markov_direction_std_rad = 0.5;  // stationary direction deviation
 };
 
 struct BaseStationConfig {
