@@ -11,6 +11,22 @@
 
 namespace uavrelay {
 
+double CellMinR3(const std::vector<double>& user_dbm, const std::vector<int>& server,
+                 std::size_t n_uavs, double min_dbm, double inv_span) {
+  double sum = 0.0;
+  int cells = 0;
+  for (std::size_t u = 0; u < n_uavs; ++u) {
+    double lo = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < user_dbm.size(); ++j) {
+      if (server[j] == static_cast<int>(u)) lo = std::fmin(lo, user_dbm[j]);
+    }
+    if (lo == std::numeric_limits<double>::infinity()) continue;  // serves no one
+    sum += (lo - min_dbm) * inv_span;
+    ++cells;
+  }
+  return cells > 0 ? sum / cells : 0.0;
+}
+
 PowerEvaluation Environment::EvaluatePower(const std::vector<Point3>& uavs) const {
   return EvaluatePower(uavs, scenario_.users);
 }
@@ -82,9 +98,15 @@ void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
   // "normalised_min": the weakest user's power on the observation scale.
   const double mean_abs = n_users > 0 ? sum_abs / n : 0.0;
   const ObservationConfig& scale = config_.env.observation;
-  out->r3 = config_.env.reward.r3 == "normalised_min"
-                ? (out->min_user_power_dbm - scale.min_dbm) / (scale.max_dbm - scale.min_dbm)
-                : (mean_abs > 0.0 ? out->min_user_power_dbm / mean_abs : 0.0);
+  const std::string& r3 = config_.env.reward.r3;
+  const double inv_span = 1.0 / (scale.max_dbm - scale.min_dbm);
+  if (r3 == "normalised_min") {
+    out->r3 = (out->min_user_power_dbm - scale.min_dbm) * inv_span;
+  } else if (r3 == "normalised_cell_min") {
+    out->r3 = CellMinR3(out->user_power_dbm, out->user_server, n_uavs, scale.min_dbm, inv_span);
+  } else {
+    out->r3 = mean_abs > 0.0 ? out->min_user_power_dbm / mean_abs : 0.0;
+  }
 
   // BS -> UAV backhaul (eq. 1, path loss eq. 3).
   const Point3& bs = scenario_.bs;

@@ -97,14 +97,20 @@ struct PairScorer {
   Objective objective;
   const std::optional<double>& backhaul_min;
   std::size_t users;
-  bool normalised_min;
+  bool normalised_min, cell_min;
   double min_dbm, inv_span;
 
   Score operator()(const double* a, const double* b, double backhaul_a, double backhaul_b) const {
-    double lo = std::numeric_limits<double>::infinity(), sum = 0.0, sum_abs = 0.0;
+    const double inf = std::numeric_limits<double>::infinity();
+    double lo = inf, sum = 0.0, sum_abs = 0.0, lo_a = inf, lo_b = inf;
     for (std::size_t j = 0; j < users; ++j) {
       const double p = std::fmax(a[j], b[j]);
       lo = std::fmin(lo, p);
+      if (b[j] > a[j]) {  // the best server, ties to the first UAV (EvaluatePowerInto)
+        lo_b = std::fmin(lo_b, p);
+      } else {
+        lo_a = std::fmin(lo_a, p);
+      }
       sum += p;
       sum_abs += std::fabs(p);
     }
@@ -116,6 +122,11 @@ struct PairScorer {
       s.objective = sum / n;
     } else if (normalised_min) {
       s.objective = (lo - min_dbm) * inv_span;
+    } else if (cell_min) {
+      const int cells = (lo_a < inf) + (lo_b < inf);
+      const double total =
+          (lo_a < inf ? lo_a - min_dbm : 0.0) + (lo_b < inf ? lo_b - min_dbm : 0.0);
+      s.objective = cells > 0 ? total * inv_span / cells : 0.0;
     } else {
       s.objective = sum_abs > 0.0 ? lo / (sum_abs / n) : 0.0;
     }
@@ -136,9 +147,13 @@ PairChoice BestPair(const Environment& env, const std::vector<Point3>& users,
   const Alone first = EvaluateAlone(env, users, candidates0, threads);
   const Alone second = EvaluateAlone(env, users, candidates1, threads);
   const ObservationConfig& scale = env.config().env.observation;
-  const PairScorer score{objective,     backhaul_min_dbm,
-                         users.size(),  env.config().env.reward.r3 == "normalised_min",
-                         scale.min_dbm, 1.0 / (scale.max_dbm - scale.min_dbm)};
+  const PairScorer score{objective,
+                         backhaul_min_dbm,
+                         users.size(),
+                         env.config().env.reward.r3 == "normalised_min",
+                         env.config().env.reward.r3 == "normalised_cell_min",
+                         scale.min_dbm,
+                         1.0 / (scale.max_dbm - scale.min_dbm)};
   const int n0 = static_cast<int>(candidates0.size());
   const int n1 = static_cast<int>(candidates1.size());
   const std::size_t m = users.size();

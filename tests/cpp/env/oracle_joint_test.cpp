@@ -80,6 +80,40 @@ TEST(OracleJoint, ExactOverEveryPairOfItsGrid) {
   }
 }
 
+TEST(OracleJoint, CellMinR3IsScoredAsTheEnvironmentScoresIt) {
+  Config c = TwoRelays(2);
+  c.env.reward.r3 = "normalised_cell_min";
+  Environment env(c);
+  env.Reset();
+  OracleOptions o = Tiny("joint");
+  o.objective = "r3";
+  const OracleResult r = BestPosition(env, o);
+  EXPECT_DOUBLE_EQ(r.objective, env.EvaluatePower(r.uavs).r3);
+  double brute = env.EvaluatePower(env.scenario().uavs).r3;
+  std::vector<Point3> first = Grid(env, 4, 2), second = first;
+  first.push_back(env.scenario().uavs[0]);
+  second.push_back(env.scenario().uavs[1]);
+  for (const Point3& p : first) {
+    for (const Point3& q : second) brute = std::fmax(brute, env.EvaluatePower({p, q}).r3);
+  }
+  EXPECT_DOUBLE_EQ(r.objective, brute);
+  // Its definition: the mean over serving UAVs of the weakest served user.
+  const PowerEvaluation p = env.EvaluatePower(r.uavs);
+  double lo[2] = {1e9, 1e9};
+  for (std::size_t j = 0; j < p.user_power_dbm.size(); ++j) {
+    lo[p.user_server[j]] = std::fmin(lo[p.user_server[j]], p.user_power_dbm[j]);
+  }
+  double sum = 0.0;
+  int cells = 0;
+  for (double v : lo) {
+    if (v < 1e9)
+      sum +=
+          (v - c.env.observation.min_dbm) / (c.env.observation.max_dbm - c.env.observation.min_dbm),
+          ++cells;
+  }
+  EXPECT_NEAR(p.r3, sum / cells, 1e-12);
+}
+
 TEST(OracleJoint, RefinementsAndSweepsNeverWorsenIt) {
   Environment env(TwoRelays(4));
   env.Reset();

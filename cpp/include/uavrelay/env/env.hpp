@@ -297,6 +297,13 @@ class Environment {
   bool episode_ended_ = false;
 };
 
+// r3 "normalised_cell_min": over the UAVs that serve at least one user,
+// the mean of the weakest served user's power on the observation scale
+// ((P - min_dbm) * inv_span); 0 when no UAV serves anyone. With one UAV it
+// is "normalised_min".
+double CellMinR3(const std::vector<double>& user_dbm, const std::vector<int>& server,
+                 std::size_t n_uavs, double min_dbm, double inv_span);
+
 // r1 on a step that stays inside the bounds: 1 (step, graded) or 0
 // (overshoot); what hovering earns from r1.
 double InBoundsR1(const RewardConfig& reward);
