@@ -161,7 +161,9 @@ struct RewardConfig {
   std::string r2 = "signed";  // "signed" or "printed"
   // "printed": r3 = min P / mean |P| in dBm (eq. 13); "normalised_min":
   // (min P - observation.min_dbm) / (observation.max_dbm - min_dbm), which
-  // grows with the weakest user's power (docs/env.md explains why).
+  // grows with the weakest user's power (docs/env.md explains why);
+  // "normalised_cell_min": that of each UAV's weakest served user, averaged
+  // over the UAVs that serve one (a credit per relay).
   std::string r3 = "normalised_min";
   std::optional<double> backhaul_min_dbm;  // constraint on the BS-UAV link
   double backhaul_penalty = 1.0;           // subtracted when it is violated
