@@ -1,8 +1,8 @@
 # Walking users (docs/generalisation.md, "Moving users"): the generalist's
 # scenarios with every user on a random-waypoint course at 1-2 m/s, one
 # step standing for 25 s (the relay's 500 m per step and axis is 20 m/s).
-# The observation adds the last step's vector to the current one
-# (vector_history: 1), so the users' motion is observable.
+# The observation adds the last 3 steps' vectors to the current one
+# (vector_history: 3), so the users' motion is observable.
 #
 # Use:  uavrelay train --config configs/mobility-walk.yaml --algo td3 --out runs/walk
 #       uavrelay benchmark runs/walk --suite walking --baseline runs/generalist
@@ -54,7 +54,7 @@ env:
     # networks below (agent.conv_channels: []).
     mode: raw
     vector: relative
-    vector_history: 1      # the last step's vector too: the users' motion
+    vector_history: 3      # the last 3 steps' vectors too: the users' motion
 
 agent:
   conv_channels: []
