@@ -123,7 +123,8 @@ struct Observation {
   // pca / pca_stack: the compressor's image / stack (dB scores) divided by
   // (max_dbm - min_dbm), not clipped.
   RowMatrixXf map;
-  std::vector<float> vector;  // 3 * (1 + n_uavs + n_users), in [0, 1]
+  // vector_size() values: absolute in [0, 1], relative frames in [-1, 1]
+  std::vector<float> vector;
 };
 
 class Environment {
@@ -149,6 +150,9 @@ class Environment {
   // [0, area], z in [env.uavs.min_height_m, max_height_m]) instead of
   // env.uavs.start's draw; the episode streams advance as Reset's do, so a
   // later Reset continues as it would have. Exploring starts for a trainer.
+  // The points are taken as given: env.uavs.min_separation_m is not checked
+  // here, and the hold keeps a pair that starts too close from moving
+  // closer, not apart.
   // Throws std::invalid_argument naming start[i] for a wrong count or an
   // out-of-bounds point.
   const Observation& Reset(std::optional<std::uint64_t> seed, const std::vector<Point3>& start);
