@@ -85,6 +85,7 @@ from .training import (  # noqa: E402
 )
 from .agent import Agent  # noqa: E402
 from .per_relay import PerRelayPolicy  # noqa: E402
+from . import partition  # noqa: E402,F401
 from .evaluation import evaluate  # noqa: E402
 from . import _core as _core_module  # noqa: E402
 

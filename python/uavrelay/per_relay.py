@@ -15,7 +15,12 @@ serves any number of relays (zero-shot to team sizes never trained on):
 - ``view="cell"``: the users nearest to u (horizontal distance, the
   positions the observation shows; all users when none is), with the power
   u alone gives them: each relay serves its own cell, as in Voronoi-based
-  coverage control.
+  coverage control;
+- ``view="group"``: the users split into one group per relay by k-means on
+  their positions (``uavrelay.partition``), each group matched to the
+  relay nearest its centre at the episode's first step and to its previous
+  centre after, with the power u alone gives them: the joint problem split
+  into one single-relay problem per group (docs/generalisation.md).
 
 The map is passed through unchanged, so the wrapped network must not read
 it (``agent.conv_channels: []``), and it must not stack previous vectors
@@ -27,7 +32,9 @@ import os
 
 import numpy as np
 
-VIEWS = ("team", "cell")
+from .shield import separate
+
+VIEWS = ("team", "cell", "group")
 # The suite keys a team policy takes from the suite (the wrapped run has one relay).
 TEAM_KEYS = ("env.uavs.count", "env.uavs.min_separation_m")
 
@@ -46,7 +53,7 @@ def _load(agent):
 class PerRelayPolicy:
     """A single-relay Agent applied to each relay of a team (see the module)."""
 
-    def __init__(self, agent, view="team"):
+    def __init__(self, agent, view="team", shield=True):
         if view not in VIEWS:
             raise ValueError(f"view: must be one of {', '.join(VIEWS)}, got {view!r}")
         self.agent = _load(agent)
@@ -65,6 +72,7 @@ class PerRelayPolicy:
         if problems:
             raise ValueError(f"PerRelayPolicy: {self.agent.source}: " + "; ".join(problems))
         self.view = view
+        self.shield = bool(shield)
 
     # The attributes uavrelay.benchmark describes a policy by.
     @property
@@ -73,7 +81,8 @@ class PerRelayPolicy:
 
     @property
     def algorithm(self):
-        return f"{self.agent.algorithm} per relay ({self.view} view)"
+        shield = "" if self.shield else ", no shield"
+        return f"{self.agent.algorithm} per relay ({self.view} view{shield})"
 
     @property
     def seed(self):
@@ -97,14 +106,19 @@ class PerRelayPolicy:
         core = env.core
         cfg = env.config
 
+        groups = _Groups()
+
         def act(obs):
             info = core.info
             scenario = core.scenario
+            members = groups.update(scenario, info) if self.view == "group" else None
             out = []
             for u in range(core.num_uavs):
-                vector = relay_vector(cfg, core, scenario, info, u, self.view)
+                vector = relay_vector(cfg, core, scenario, info, u, self.view,
+                                      None if members is None else members[u])
                 out.append(self.agent.act({"map": obs["map"], "vector": vector}))
-            return np.concatenate(out).astype(np.float32)
+            action = np.concatenate(out).astype(np.float32)
+            return separate(env, action) if self.shield else action
         return act
 
 
@@ -122,8 +136,40 @@ def _cell(scenario, u):
     return mine if mine.size else np.arange(users.shape[0])
 
 
-def relay_vector(cfg, core, scenario, info, u, view):
-    """The single-relay relative vector (docs/env.md) written from relay u."""
+class _Groups:
+    """The group view's split of one environment's episode, kept consistent
+    from step to step: each relay keeps the group whose centre is nearest
+    its group's previous centre."""
+
+    def __init__(self):
+        self._users = None
+        self._centres = None   # (n_uavs, 2): relay u's group centre
+        self._members = None
+
+    def update(self, scenario, info):
+        """The users' indices of each relay's group (a list of arrays)."""
+        from .partition import kmeans, match
+
+        users = np.asarray(scenario["observed_users"], float)[:, :2]
+        uavs = np.asarray(scenario["uavs"], float)[:, :2]
+        first = int(info["step"]) == 0 or self._centres is None
+        if not first and self._users is not None and np.array_equal(users, self._users):
+            return self._members
+        labels, centres = kmeans(users, len(uavs))
+        owner = match(centres, uavs if first else self._centres)
+        relay_centres = np.empty_like(centres)
+        members = [np.arange(users.shape[0])] * len(uavs)
+        for j, u in enumerate(owner):
+            relay_centres[u] = centres[j]
+            mine = np.flatnonzero(labels == j)
+            members[u] = mine if mine.size else np.arange(users.shape[0])
+        self._users, self._centres, self._members = users, relay_centres, members
+        return members
+
+
+def relay_vector(cfg, core, scenario, info, u, view, group=None):
+    """The single-relay relative vector (docs/env.md) written from relay u
+    (``group``: relay u's users, for the group view)."""
     area = core.terrain.size_m
     zmax = cfg.get("env.uavs.max_height_m")
     me = np.asarray(scenario["uavs"], float)[u]
@@ -133,7 +179,7 @@ def relay_vector(cfg, core, scenario, info, u, view):
         chosen = np.arange(seen.shape[0])
         power = np.asarray(info["user_power_dbm"], float)
     else:
-        chosen = _cell(scenario, u)
+        chosen = _cell(scenario, u) if group is None else np.asarray(group, int)
         power = np.asarray(core.evaluate_power(me[None, :])["user_power_dbm"], float)
     # Weakest first, ties by index (a stable sort, as the environment's).
     order = chosen[np.argsort(power[chosen], kind="stable")]

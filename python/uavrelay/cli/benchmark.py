@@ -23,10 +23,15 @@ def add_parser(sub):
                    help="a shipped suite's name or a suite file (repeatable)")
     b.add_argument("--baseline", metavar="RUN", help="another run flown on the same scenarios "
                                                      "(e.g. a policy trained on one scenario)")
-    b.add_argument("--per-relay", choices=("team", "cell"), metavar="VIEW",
+    b.add_argument("--per-relay", choices=("team", "cell", "group"), metavar="VIEW",
                    help="fly each RUN (trained with one relay) on every relay of the suite's "
                         "team, from each relay's own view: 'team' (every user, the team's "
-                        "power) or 'cell' (the users nearest the relay); uavrelay.PerRelayPolicy")
+                        "power), 'cell' (the users nearest the relay) or 'group' (the relay's "
+                        "group of a k-means split of the users); uavrelay.PerRelayPolicy")
+    b.add_argument("--no-shield", action="store_true",
+                   help="with --per-relay: fly the relays' actions as they are, without the "
+                        "separation shield (uavrelay.shield), so the environment holds moves "
+                        "that would break env.uavs.min_separation_m")
     b.add_argument("--json", metavar="PATH", help="write the results (JSON) to PATH")
     b.add_argument("--plot", metavar="PATH", help="write the CDF plot of the gaps (PNG)")
     g = b.add_argument_group("building a suite")
@@ -84,7 +89,10 @@ def run(args) -> int:
     if args.per_relay:
         from ..per_relay import PerRelayPolicy
 
-        policies = [PerRelayPolicy(run, view=args.per_relay) for run in args.run]
+        policies = [PerRelayPolicy(run, view=args.per_relay, shield=not args.no_shield)
+                    for run in args.run]
+    elif args.no_shield:
+        raise UsageError("uavrelay benchmark: error: --no-shield needs --per-relay VIEW")
     docs = [bench.benchmark(p, args.suite, baseline=args.baseline) for p in policies]
     for run, doc in zip(args.run, docs):
         if len(docs) > 1:
