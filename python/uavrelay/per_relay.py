@@ -32,7 +32,7 @@ import os
 
 import numpy as np
 
-from .shield import separate
+from .shield import Shield
 
 VIEWS = ("team", "cell", "group")
 # The suite keys a team policy takes from the suite (the wrapped run has one relay).
@@ -104,8 +104,8 @@ class PerRelayPolicy:
     def bind(self, env):
         """``act(obs) -> action`` for every relay of ``env`` (a UavRelayEnv)."""
         core = env.core
-        cfg = env.config
-
+        params = ViewParams(env.config)
+        shield = Shield(env) if self.shield else None
         groups = _Groups()
 
         def act(obs):
@@ -114,17 +114,27 @@ class PerRelayPolicy:
             members = groups.update(scenario, info) if self.view == "group" else None
             out = []
             for u in range(core.num_uavs):
-                vector = relay_vector(cfg, core, scenario, info, u, self.view,
+                vector = relay_vector(params, core, scenario, info, u, self.view,
                                       None if members is None else members[u])
                 out.append(self.agent.act({"map": obs["map"], "vector": vector}))
             action = np.concatenate(out).astype(np.float32)
-            return separate(env, action) if self.shield else action
+            return action if shield is None else shield(action)
         return act
 
 
-def _scaled(cfg, dbm):
-    lo, hi = cfg.get("env.observation.min_dbm"), cfg.get("env.observation.max_dbm")
-    return np.clip((np.asarray(dbm, float) - lo) / (hi - lo), 0.0, 1.0)
+class ViewParams:
+    """The configuration values a relay's view reads (read once: a Config
+    lookup costs more than the view)."""
+
+    def __init__(self, cfg):
+        self.min_dbm = float(cfg.get("env.observation.min_dbm"))
+        self.max_dbm = float(cfg.get("env.observation.max_dbm"))
+        self.max_height_m = float(cfg.get("env.uavs.max_height_m"))
+        self.user_slots = int(cfg.get("env.users.count"))
+
+    def scaled(self, dbm):
+        span = self.max_dbm - self.min_dbm
+        return np.clip((np.asarray(dbm, float) - self.min_dbm) / span, 0.0, 1.0)
 
 
 def _cell(scenario, u):
@@ -167,11 +177,12 @@ class _Groups:
         return members
 
 
-def relay_vector(cfg, core, scenario, info, u, view, group=None):
+def relay_vector(params, core, scenario, info, u, view, group=None):
     """The single-relay relative vector (docs/env.md) written from relay u
-    (``group``: relay u's users, for the group view)."""
+    (``params``: the env's ViewParams; ``group``: relay u's users, for the
+    group view)."""
     area = core.terrain.size_m
-    zmax = cfg.get("env.uavs.max_height_m")
+    zmax = params.max_height_m
     me = np.asarray(scenario["uavs"], float)[u]
     bs = np.asarray(scenario["bs"], float)
     seen = np.asarray(scenario["observed_users"], float)
@@ -183,7 +194,7 @@ def relay_vector(cfg, core, scenario, info, u, view, group=None):
         power = np.asarray(core.evaluate_power(me[None, :])["user_power_dbm"], float)
     # Weakest first, ties by index (a stable sort, as the environment's).
     order = chosen[np.argsort(power[chosen], kind="stable")]
-    count = cfg.get("env.users.count")
+    count = params.user_slots
     slots = order[np.arange(count) % order.size]
 
     def offset(p):
@@ -191,8 +202,8 @@ def relay_vector(cfg, core, scenario, info, u, view, group=None):
 
     v = np.empty((2 + count, 3))
     v[0, :2] = offset(bs)
-    v[0, 2] = _scaled(cfg, info["backhaul_power_dbm"][u])
+    v[0, 2] = params.scaled(info["backhaul_power_dbm"][u])
     v[1] = np.clip([me[0] / area, me[1] / area, me[2] / zmax], 0.0, 1.0)
     v[2:, :2] = offset(seen[slots])
-    v[2:, 2] = _scaled(cfg, power[slots])
+    v[2:, 2] = params.scaled(power[slots])
     return v.reshape(-1).astype(np.float32)

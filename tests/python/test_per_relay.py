@@ -6,7 +6,7 @@ import pytest
 
 import uavrelay
 from benchmark_setup import build_setting_suite, train_tiny
-from uavrelay.per_relay import relay_vector
+from uavrelay.per_relay import ViewParams, relay_vector
 
 RELATIVE = {"env.observation.vector": "relative", "agent.conv_channels": [],
             "agent.conv_kernels": [], "agent.conv_strides": [], "env.observation.mode": "raw"}
@@ -26,7 +26,8 @@ def test_with_one_relay_its_view_is_the_environments_vector(run):
         act = policy.bind(env)
         obs, info = env.reset(seed=4)
         for step in range(4):
-            mine = relay_vector(env.config, env.core, env.core.scenario, env.core.info, 0, view)
+            mine = relay_vector(ViewParams(env.config), env.core, env.core.scenario,
+                                env.core.info, 0, view)
             np.testing.assert_allclose(mine, obs["vector"], rtol=0, atol=1e-6)
             np.testing.assert_allclose(act(obs), policy.agent.act(obs), rtol=0, atol=1e-6)
             obs, *_ = env.step(act(obs))
@@ -55,7 +56,7 @@ def test_the_group_view_shows_each_relay_its_own_group(run):
     shown = []
     for u in range(2):
         me = np.asarray(env.scenario["uavs"], float)[u]
-        v = relay_vector(env.config, env.core, env.scenario, info, u, "group",
+        v = relay_vector(ViewParams(env.config), env.core, env.scenario, info, u, "group",
                          np.flatnonzero(labels == u))
         users = v.reshape(-1, 3)[2:, :2] * area + me[:2]
         shown.append({int(np.argmin(np.linalg.norm(seen[:, :2] - p, axis=1))) for p in users})
