@@ -1,0 +1,43 @@
+"""bench/studies/clairvoyant.py: the dynamic programme finds the path with
+the most hits, as enumerating every path does on a tiny grid."""
+import importlib.util
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+
+def study(repo_root):
+    path = Path(repo_root) / "bench" / "studies" / "clairvoyant.py"
+    spec = importlib.util.spec_from_file_location("clairvoyant", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def brute_force(hits, r, start_mask):
+    steps = hits.shape[0] - 1
+    cells = list(itertools.product(*(range(n) for n in hits.shape[1:])))
+
+    def near(a, b):
+        return abs(a[0] - b[0]) <= 1 and abs(a[1] - b[1]) <= r and abs(a[2] - b[2]) <= r
+
+    best = 0
+    for path in itertools.product(cells, repeat=steps):
+        if not start_mask[path[0]]:
+            continue
+        if all(near(path[i], path[i + 1]) for i in range(steps - 1)):
+            best = max(best, sum(int(hits[j + 1][path[j]]) for j in range(steps)))
+    return best
+
+
+def test_the_dynamic_programme_matches_enumeration(repo_root):
+    dp = study(repo_root).best_path_hits
+    rng = np.random.default_rng(3)
+    for trial in range(6):
+        hits = (rng.random((4, 2, 3, 3)) < 0.35).astype(np.int32)
+        hits[0] = 0
+        start = np.zeros((2, 3, 3), bool)
+        start[0, 0, :2] = True
+        r = trial % 2
+        assert dp(hits, r, start) == brute_force(hits, r, start)
