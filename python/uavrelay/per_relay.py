@@ -22,6 +22,11 @@ serves any number of relays (zero-shot to team sizes never trained on):
   centre after, with the power u alone gives them: the joint problem split
   into one single-relay problem per group (docs/generalisation.md).
 
+The joint action goes through the separation shield (``uavrelay.shield``;
+``shield=False`` to fly it as it is): relays that would end a step closer
+than ``env.uavs.min_separation_m`` turn or shorten their move instead of
+being held by the environment.
+
 The map is passed through unchanged, so the wrapped network must not read
 it (``agent.conv_channels: []``), and it must not stack previous vectors
 (``env.observation.vector_history: 0``).
