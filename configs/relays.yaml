@@ -1,9 +1,11 @@
 # Two relays (docs/generalisation.md, "Several relays"): the generalist's
-# scenarios with users spread wider (3-8 km), two UAVs that keep 500 m
-# apart, and one joint actor for both (6 action values) that sees the scene
-# from each relay (vector: relative_per_uav). The benchmark's
-# reference is the joint oracle (best_position(method="joint"), exact on
-# its grid).
+# scenarios with users spread wider (3-8 km) and two UAVs that keep 500 m
+# apart: the setting of the relays suites. Trained as is, it is one joint
+# actor for both relays (6 action values) that sees the scene from each
+# relay (vector: relative_per_uav); the reported team policy is instead a
+# one-relay policy per group of users (configs/relay-groups.yaml,
+# --per-relay group). The benchmark's reference is the joint oracle
+# (best_position(method="joint"), exact on its grid).
 #
 # Use:  uavrelay train --config configs/relays.yaml --algo td3 --out runs/relays
 #       uavrelay benchmark runs/relays --suite relays
