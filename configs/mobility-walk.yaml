@@ -72,7 +72,7 @@ agent:
   updates_per_step: 0.25
 
 train:
-  episodes: 4000
+  episodes: 8000         # 87.1% on walking-validation against 85.5% at 4000 (docs/generalisation.md)
   num_envs: 8
   eval_every: 200
   eval_episodes: 8
