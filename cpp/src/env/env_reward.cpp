@@ -39,6 +39,9 @@ PowerEvaluation Environment::EvaluatePower(const std::vector<Point3>& uavs,
   for (std::size_t u = 0; u < uavs.size(); ++u) {
     ValidateTerminal(*terrain_, "uavs[" + std::to_string(u) + "]", uavs[u]);
   }
+  // The scenario's own users were validated when they were drawn or moved;
+  // any other list (a what-if, e.g. the observed or predicted positions) is
+  // told apart by its address and checked here.
   if (&users != &scenario_.users) {
     if (users.empty()) throw std::invalid_argument("users: needs at least one user, got none");
     for (std::size_t j = 0; j < users.size(); ++j) {
