@@ -11,7 +11,8 @@ proposed move when it ends separated from the moves already kept and from
 the positions of the relays still to decide (which may stay), else take
 the nearest separated alternative: the horizontal move turned by 30, 60,
 ..., 180 degrees, at full then half length; else they stay, which is then
-separated.
+separated (unless two relays already stand too close, e.g. after exploring
+starts that ignore the separation: the environment then holds them).
 
     shield = uavrelay.shield.Shield(env)      # per environment
     safe = shield(action)                     # or uavrelay.shield.separate(env, action)
@@ -70,7 +71,10 @@ class Shield:
                 if all(np.linalg.norm(end - q) >= self.limit for q in others):
                     out[u], ends[u] = b, end
                     break
-            else:   # staying is separated from every kept move (each was checked against it)
+            else:
+                # Stay: separated from every kept move (each was checked against
+                # it), unless two relays already stand too close, which the
+                # environment then holds as it does without the shield.
                 out[u], ends[u] = 0.0, self._asl(now[u])
         return out.reshape(-1).astype(np.float32)
 
