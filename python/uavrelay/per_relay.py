@@ -29,7 +29,8 @@ being held by the environment.
 
 The map is passed through unchanged, so the wrapped network must not read
 it (``agent.conv_channels: []``), and it must not stack previous vectors
-(``env.observation.vector_history: 0``).
+(``env.observation.vector_history: 0``) nor read the oracle's hint
+(``env.observation.oracle_hint: false``).
 """
 from __future__ import annotations
 
@@ -72,6 +73,8 @@ class PerRelayPolicy:
         if c.get("env.observation.vector_history") != 0:
             problems.append("env.observation.vector_history is "
                             f"{c.get('env.observation.vector_history')} (need 0)")
+        if c.get("env.observation.oracle_hint"):
+            problems.append("env.observation.oracle_hint is on (need off: a view has no hint)")
         if list(self.agent.agent_options.get("conv_channels", [])):
             problems.append("agent.conv_channels is not [] (the network reads the map)")
         if problems:

@@ -89,6 +89,7 @@ VALUES = {
     "env.observation.vector_history": 2,
     "env.observation.user_noise_m": 200.0,
     "env.observation.user_noise_redraw": "per_step",
+    "env.observation.oracle_hint": True,
     "env.pca.mode": "maps",
     "env.pca.n_components": 5,
     "env.pca.fraction": 0.25,

@@ -303,6 +303,11 @@ void ValidateMotion(const EnvConfig& env) {
   RealIn("env.observation.user_noise_m", env.observation.user_noise_m, 0.0, kMaxDistanceM);
   OneOf("env.observation.user_noise_redraw", env.observation.user_noise_redraw,
         {"per_episode", "per_step"});
+  if (env.observation.oracle_hint && env.uavs.count != 1) {
+    Fail("env.observation.oracle_hint",
+         "needs env.uavs.count 1 (the hint is one UAV's oracle position), got " +
+             std::to_string(env.uavs.count));
+  }
 }
 
 bool Same(const NullableString<const std::string>& a, const NullableString<const std::string>& b) {

@@ -103,6 +103,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.observation.vector_history", c.env.observation.vector_history...);
   f("env.observation.user_noise_m", c.env.observation.user_noise_m...);
   f("env.observation.user_noise_redraw", c.env.observation.user_noise_redraw...);
+  f("env.observation.oracle_hint", c.env.observation.oracle_hint...);
   f("env.pca.mode", c.env.pca.mode...);
   f("env.pca.n_components", c.env.pca.n_components...);
   f("env.pca.fraction", c.env.pca.fraction...);

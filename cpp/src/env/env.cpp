@@ -129,7 +129,8 @@ int Environment::map_channels() const {
 
 int Environment::vector_size() const {
   const int frames = config_.env.observation.vector == "relative_per_uav" ? num_uavs_ : 1;
-  return 3 * (1 + num_uavs_ + config_.env.users.count) * frames *
+  const int hint = config_.env.observation.oracle_hint ? 1 : 0;
+  return 3 * (1 + num_uavs_ + config_.env.users.count + hint) * frames *
          (1 + config_.env.observation.vector_history);
 }
 

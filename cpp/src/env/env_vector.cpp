@@ -21,6 +21,9 @@
 //             order): every relay sees the scene from where it is (the
 //             per-agent view of parameter-shared multi-agent policies, here
 //             concatenated for one joint actor). With one UAV it is relative.
+// With env.observation.oracle_hint one more slot ends each frame: the
+// per-step oracle's position for the observed users (absolute: as a UAV's
+// slot; relative: the offset from UAV 0, dz / max UAV height in [-1, 1]).
 // With env.observation.vector_history h the vector holds h + 1 such frames,
 // the current one first, then the previous steps' (newest first); a reset
 // fills every frame with its own.
@@ -33,6 +36,7 @@
 #include <numeric>
 
 #include "uavrelay/env/env.hpp"
+#include "uavrelay/env/oracle.hpp"
 
 namespace uavrelay {
 namespace {
@@ -44,7 +48,8 @@ double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi
 void Environment::ObserveVector() {
   const int count = config_.env.users.count;
   const int views = config_.env.observation.vector == "relative_per_uav" ? num_uavs_ : 1;
-  const std::size_t frame = 3 * static_cast<std::size_t>(1 + num_uavs_ + count) * views;
+  const int hint = config_.env.observation.oracle_hint ? 1 : 0;
+  const std::size_t frame = 3 * static_cast<std::size_t>(1 + num_uavs_ + count + hint) * views;
   const int history = config_.env.observation.vector_history;
   if (history > 0 && step_ > 0) {  // every frame one step older; the oldest drops out
     std::memmove(obs_.vector.data() + frame, obs_.vector.data(), history * frame * sizeof(float));
@@ -78,6 +83,7 @@ void Environment::WriteVectorFrame(float* out) {
     put_absolute(scenario_.bs);
     for (const Point3& p : scenario_.uavs) put_absolute(p);
     for (int i = 0; i < count; ++i) put_absolute(users[i % drawn]);
+    if (o.oracle_hint) put_absolute(OracleHint());
     return;
   }
   const std::vector<double>& user_dbm = info_.power.user_power_dbm;
@@ -101,7 +107,18 @@ void Environment::WriteVectorFrame(float* out) {
       const int j = user_order_[i % drawn];
       put(dx(users[j]), dy(users[j]), power(user_dbm[j]));
     }
+    if (o.oracle_hint) {  // one UAV (config validation): v is 0
+      const Point3 h = OracleHint();
+      put(dx(h), dy(h), Clamp((h.z - me.z) * inv_z, -1.0, 1.0));
+    }
   }
+}
+
+Point3 Environment::OracleHint() const {
+  OracleOptions options;
+  options.num_threads = 1;  // vector envs already step in parallel
+  options.users = scenario_.observed_users;
+  return BestPosition(*this, options).uavs[0];
 }
 
 }  // namespace uavrelay

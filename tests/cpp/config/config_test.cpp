@@ -182,6 +182,8 @@ std::vector<KeyCase> KeyCases() {
        [](Config& c) { c.env.observation.user_noise_m = 200; }},
       {"env.observation.user_noise_redraw", "per_step",
        [](Config& c) { c.env.observation.user_noise_redraw = "per_step"; }},
+      {"env.observation.oracle_hint", "true",
+       [](Config& c) { c.env.observation.oracle_hint = true; }},
       {"env.pca.mode", "maps", [](Config& c) { c.env.pca.mode = "maps"; }},
       {"env.pca.n_components", "5",
        [](Config& c) { c.env.pca.n_components = 5, c.env.pca.variance.reset(); }},

@@ -170,10 +170,10 @@ TEST(ConfigValueTest, ConfigToValueCoversEveryKeyInOrder) {
   EXPECT_EQ(v.FindPath("env.terrain.dem_path")->AsString(), "");
   EXPECT_EQ(v.FindPath("env.pca.variance")->AsDouble(), 0.995);
   // Every field changed gives a different value at every key but the one
-  // left null.
+  // left null and the oracle hint (one UAV only; every field changed has 2).
   const ConfigValue changed = ConfigToValue(EveryFieldChanged());
   for (const std::string& path : ConfigKeyPaths()) {
-    if (path == "env.pca.fraction") continue;
+    if (path == "env.pca.fraction" || path == "env.observation.oracle_hint") continue;
     EXPECT_NE(*changed.FindPath(path), *v.FindPath(path)) << path;
   }
   EXPECT_EQ(Keys(changed).back(), "train");

@@ -9,6 +9,7 @@
 
 #include "env/env_test_config.hpp"
 #include "uavrelay/env/env.hpp"
+#include "uavrelay/env/oracle.hpp"
 
 namespace uavrelay {
 namespace {
@@ -165,6 +166,75 @@ TEST(VectorHistory, PreviousFramesFollowTheCurrentNewestFirst) {
   c.env.observation.vector_history = 17;
   EXPECT_NE(testing_env::MessageOf([&] { c.Validate(); }).find("env.observation.vector_history"),
             std::string::npos);
+}
+
+}  // namespace
+}  // namespace uavrelay
+
+namespace uavrelay {
+namespace {
+
+// env.observation.oracle_hint: one more slot ends each frame, the oracle's
+// position for the users the observation shows.
+Point3 HintFor(const Environment& env) {
+  OracleOptions options;
+  options.num_threads = 1;
+  options.users = env.scenario().observed_users;
+  return BestPosition(env, options).uavs[0];
+}
+
+TEST(OracleHint, RelativeSlotIsTheOracleForTheObservedUsers) {
+  Config c = Relative(4);
+  c.env.users.mobility = "random_waypoint";
+  c.env.users.min_speed_m_s = 5.0;
+  c.env.users.max_speed_m_s = 10.0;
+  c.env.observation.user_noise_m = 300.0;
+  c.env.observation.vector_history = 1;
+  Config plain_config = c;
+  c.env.observation.oracle_hint = true;
+  Environment env(c), plain(plain_config);
+  const int frame = plain.vector_size() / 2 + 3;
+  ASSERT_EQ(env.vector_size(), plain.vector_size() + 6);
+  env.Reset(std::uint64_t{3});
+  plain.Reset(std::uint64_t{3});
+  const std::vector<float> action = {0.6f, 0.2f, -0.5f};
+  std::vector<float> previous;
+  for (int t = 0; t < 3; ++t) {
+    const std::vector<float>& v = env.observation().vector;
+    const std::vector<float>& p = plain.observation().vector;
+    // The plain frame, then the hint; the previous frame after it.
+    EXPECT_EQ(std::vector<float>(v.begin(), v.begin() + frame - 3),
+              std::vector<float>(p.begin(), p.begin() + frame - 3));
+    const Point3 h = HintFor(env);
+    const Point3& me = env.scenario().uavs[0];
+    const double a = c.env.area_m, zmax = c.env.uavs.max_height_m;
+    EXPECT_FLOAT_EQ(v[frame - 3], static_cast<float>(std::clamp((h.x - me.x) / a, -1.0, 1.0)));
+    EXPECT_FLOAT_EQ(v[frame - 2], static_cast<float>(std::clamp((h.y - me.y) / a, -1.0, 1.0)));
+    EXPECT_FLOAT_EQ(v[frame - 1], static_cast<float>(std::clamp((h.z - me.z) / zmax, -1.0, 1.0)));
+    if (t > 0) EXPECT_EQ(std::vector<float>(v.begin() + frame, v.end()), previous);
+    previous.assign(v.begin(), v.begin() + frame);
+    env.Step(action.data(), 3);
+    plain.Step(action.data(), 3);
+  }
+  // The noisy positions, not the true ones, are what the hint searched for.
+  OracleOptions truth;
+  truth.num_threads = 1;
+  EXPECT_NE(BestPosition(env, truth).uavs[0].x, HintFor(env).x);
+}
+
+TEST(OracleHint, AbsoluteSlotAndOneUavOnly) {
+  Config c = SmallConfig("raw");
+  c.env.observation.oracle_hint = true;
+  Environment env(c);
+  const std::vector<float>& v = env.Reset(std::uint64_t{2}).vector;
+  const Point3 h = HintFor(env);
+  ASSERT_EQ(static_cast<int>(v.size()), 3 * (1 + 1 + c.env.users.count + 1));
+  EXPECT_FLOAT_EQ(v[v.size() - 3], static_cast<float>(h.x / c.env.area_m));
+  EXPECT_FLOAT_EQ(v[v.size() - 1], static_cast<float>(h.z / c.env.uavs.max_height_m));
+  c.env.uavs.count = 2;
+  const std::string message = MessageOf([&] { c.Validate(); });
+  EXPECT_NE(message.find("env.observation.oracle_hint"), std::string::npos) << message;
+  EXPECT_NE(message.find("got 2"), std::string::npos) << message;
 }
 
 }  // namespace

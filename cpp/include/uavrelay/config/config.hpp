@@ -203,6 +203,14 @@ struct ObservationConfig {
   // every step.
   double user_noise_m = 0.0;
   std::string user_noise_redraw = "per_episode";
+  // The per-step oracle's answer as an input (one UAV only): one more slot
+  // at the end of every frame holding BestPosition's position (default
+  // options, one thread) for the users the observation shows, in the
+  // frame's coordinates (absolute: x / area, y / area, z / max UAV height;
+  // relative: dx / area, dy / area, dz / max UAV height, all clipped to
+  // [-1, 1]). About 1.6 ms per step; the policy then learns what the
+  // present-moment search cannot: where to be when the users have moved.
+  bool oracle_hint = false;
 };
 
 struct PcaConfig {

@@ -253,6 +253,7 @@ class Environment {
   // with env.observation.vector_history previous frames; one frame at `out`.
   void ObserveVector();
   void WriteVectorFrame(float* out);
+  Point3 OracleHint() const;  // BestPosition for the observed users (oracle_hint)
   // env_reward.cpp: EvaluatePower without validation or allocation once
   // `out` has its sizes; `scratch` is reused across calls.
   void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
