@@ -47,11 +47,11 @@ def test_a_curve_that_never_settles_has_not_converged():
     assert ua.convergence_episode(np.ones(11)) is None  # shorter than window 10 + plateau 2
     assert ua.convergence_episode(np.ones(30)) == 10  # flat from the start: the first full window
     df = frame({("td3", 0): ramp, ("td3", 1): step_curve(20)})
-    runs = ua.episodes_to_convergence(df)
+    runs = ua.episodes_to_convergence(df, definition="plateau")
     assert list(runs["converged"]) == [False, True]
     assert np.isnan(runs["convergence_episode"].iloc[0])
     assert runs["convergence_episode"].iloc[1] == 30
-    v = ua.episodes_to_convergence(df, per="variant").iloc[0]
+    v = ua.episodes_to_convergence(df, definition="plateau", per="variant").iloc[0]
     assert (v["runs"], v["converged"], v["mean"]) == (2, 1, 30)
     assert v["mean_censored"] == (N + 30) / 2  # the run that did not converge counts at N
 
@@ -78,31 +78,32 @@ def test_learning_curve_band_is_the_t_interval():
 def test_convergence_ratio_and_its_bootstrap_are_reproducible():
     df = frame({**{("td3", s): step_curve(a) for s, a in enumerate((40, 50, 60))},
                 **{("etd3", s): step_curve(20) for s in range(3)}})
-    r = ua.convergence_ratio(df, "td3", "etd3", n_boot=2000, seed=7)
+    r = ua.convergence_ratio(df, "td3", "etd3", definition="plateau", n_boot=2000, seed=7)
     assert r["ratio"] == pytest.approx(60 / 30)  # conv 50, 60, 70 over 30, 30, 30
     assert r["paired"] and r["bound"] == "exact"
     assert 50 / 30 <= r["lower"] < r["ratio"] < r["upper"] <= 70 / 30
-    again = ua.convergence_ratio(df, "td3", "etd3", n_boot=2000, seed=7)
+    again = ua.convergence_ratio(df, "td3", "etd3", definition="plateau", n_boot=2000, seed=7)
     assert (again["lower"], again["upper"]) == (r["lower"], r["upper"])
     # Another bootstrap seed gives another interval (six distinct seeds' values).
     six = frame({**{("td3", s): step_curve(a) for s, a in enumerate((31, 40, 47, 52, 66, 70))},
                  **{("etd3", s): step_curve(a) for s, a in enumerate((20, 22, 25, 29, 33, 38))}})
-    a = ua.convergence_ratio(six, n_boot=2000, seed=7)
-    b = ua.convergence_ratio(six, n_boot=2000, seed=8)
+    a = ua.convergence_ratio(six, definition="plateau", n_boot=2000, seed=7)
+    b = ua.convergence_ratio(six, definition="plateau", n_boot=2000, seed=8)
     assert (a["lower"], a["upper"]) != (b["lower"], b["upper"])
     assert a["lower"] < a["ratio"] < a["upper"]
     # Identical seeds: a zero-width interval.
     same = frame({**{("td3", s): step_curve(50) for s in range(3)},
                   **{("etd3", s): step_curve(20) for s in range(3)}})
-    r = ua.convergence_ratio(same, n_boot=500)
+    r = ua.convergence_ratio(same, definition="plateau", n_boot=500)
     assert r["ratio"] == r["lower"] == r["upper"] == pytest.approx(2.0)
     # A numerator run that never converges: counted at its length, a lower bound.
     df = frame({("td3", 0): np.linspace(0, 1, N), ("etd3", 0): step_curve(20)})
-    r = ua.convergence_ratio(df, n_boot=200)
+    r = ua.convergence_ratio(df, definition="plateau", n_boot=200)
     assert r["bound"] == "lower" and r["ratio"] == pytest.approx(N / 30)
-    assert np.isnan(ua.convergence_ratio(df, n_boot=200, not_converged="drop")["ratio"])
+    assert np.isnan(ua.convergence_ratio(df, definition="plateau", n_boot=200,
+                                         not_converged="drop")["ratio"])
     with pytest.raises(ValueError, match="variant 'td3_pca': not in"):
-        ua.convergence_ratio(df, "td3_pca", "etd3")
+        ua.convergence_ratio(df, "td3_pca", "etd3", definition="plateau")
 
 
 def test_final_reward_and_ablation_table():
@@ -114,14 +115,14 @@ def test_final_reward_and_ablation_table():
     assert (final["last_eval_episode"] == 100).all()
     v = ua.final_reward(df, per="variant").set_index("variant")
     assert v.loc["etd3", "mean"] == v.loc["etd3", "lower"] == 2.0
-    t = ua.ablation_table(df, n_boot=500).set_index("variant")
+    t = ua.ablation_table(df, n_boot=500, definition="plateau").set_index("variant")
     assert t.loc["etd3-no_per", "delta_convergence"] == 30  # 60 against 30
     assert t.loc["etd3-no_per", "verdict"].startswith("buys speed-up")
     assert t.loc["etd3-no_per", "delta_final"] == -1.0
     assert t.loc["etd3-no_huber", "delta_convergence"] == 0
     assert t.loc["etd3-no_huber", "verdict"].startswith("no clear effect")
     assert "prioritized replay" in t.loc["etd3-no_per", "element"]
-    assert ua.ablation_table(frame({("td3", 0): step_curve(20)})).empty
+    assert ua.ablation_table(frame({("td3", 0): step_curve(20)}), definition="plateau").empty
 
 
 def test_bad_arguments():
@@ -131,9 +132,58 @@ def test_bad_arguments():
     with pytest.raises(ValueError, match="smooth: must be an integer >= 1, got 0"):
         ua.learning_curves(df, smooth=0)
     with pytest.raises(ValueError, match="per: must be 'run' or 'variant', got 'seed'"):
-        ua.episodes_to_convergence(df, per="seed")
+        ua.episodes_to_convergence(df, definition="plateau", per="seed")
     with pytest.raises(ValueError, match="relative_to"):
         ua.convergence_episode(step_curve(20), relative_to="max")
+
+
+def baselines_of(df, flight=1.0, hover=0.0):
+    """A run_baselines frame by hand: every run's oracle flight earns ``flight``."""
+    keys = df[["variant", "seed"]].drop_duplicates()
+    return keys.assign(random=-1.0, hover=hover, oracle_flight=flight, oracle_min_power_dbm=-80.0,
+                       oracle_flight_min_power_dbm=-81.0).reset_index(drop=True)
+
+
+def test_oracle_flight_is_the_default_definition_and_plateau_a_named_option():
+    # Evaluations every 10 episodes (frame): 0 at 10 and 20, 1 from 30 on; the
+    # moving average of 3 reaches 0.9 x 1 at episode 50 (30, 40, 50) and stays.
+    df = frame({("td3", 0): step_curve(20), ("td3", 1): np.linspace(0, 0.5, N)})
+    b = baselines_of(df)
+    runs = ua.episodes_to_convergence(df, baselines=b)
+    assert runs.attrs["definition"] == "oracle_flight"
+    assert list(runs["converged"]) == [True, False]
+    assert runs["convergence_episode"].iloc[0] == 50
+    pd.testing.assert_frame_equal(runs, ua.oracle_convergence(df, b))
+    plateau = ua.episodes_to_convergence(df, definition="plateau")
+    assert plateau.attrs["definition"] == "plateau"
+    assert plateau["convergence_episode"].iloc[0] == 30
+    v = ua.episodes_to_convergence(df, baselines=b, per="variant").iloc[0]
+    assert (v["runs"], v["converged"], v["mean"], v["mean_censored"]) == (2, 1, 50, (50 + N) / 2)
+    with pytest.raises(ValueError, match=r"baselines: .*df.attrs\['path'\]"):
+        ua.episodes_to_convergence(df)
+    with pytest.raises(ValueError, match="definition: must be one of oracle_flight, plateau, "
+                                         "got 'plateaux'"):
+        ua.episodes_to_convergence(df, definition="plateaux")
+    with pytest.raises(ValueError, match="tolerance: options of definition='plateau'"):
+        ua.episodes_to_convergence(df, baselines=b, tolerance=0.1)
+
+
+def test_ratio_and_ablations_under_the_oracle_flight_definition():
+    df = frame({**{("etd3", s): step_curve(20) for s in range(3)},
+                **{("td3", s): step_curve(40) for s in range(3)},
+                **{("etd3-no_per", s): step_curve(60) for s in range(3)}})
+    b = baselines_of(df)
+    r = ua.convergence_ratio(df, "td3", "etd3", baselines=b, n_boot=500)
+    assert r["definition"] == "oracle_flight" and r["bound"] == "exact"
+    assert r["ratio"] == pytest.approx(70 / 50)  # evaluations at 1 from 50 and 30 on
+    legacy = ua.oracle_convergence_ratio(df, b, "td3", "etd3", n_boot=500)
+    assert (legacy["ratio"], legacy["lower"], legacy["upper"]) == (r["ratio"], r["lower"],
+                                                                   r["upper"])
+    t = ua.ablation_table(df, baselines=b, n_boot=500)
+    assert t.attrs["definition"] == "oracle_flight"
+    assert t.set_index("variant").loc["etd3-no_per", "delta_convergence"] == 90 - 50
+    # A flight the runs never reach: nothing converges, every run at its length.
+    assert not ua.episodes_to_convergence(df, baselines=baselines_of(df, 2.0))["converged"].any()
 
 
 # -- a real experiment folder ------------------------------------------------------------

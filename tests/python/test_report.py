@@ -56,7 +56,9 @@ def test_report_contents(report_dir, experiment):
     # Six-episode runs cannot converge: the report says so instead of a number.
     assert "2 of 2 runs did not converge" in text
     assert "runs of 6 episodes cannot show convergence at 450" in text
-    assert re.search(r"TD3 / E-TD3 episodes \| 3.75 \| .* \| not measured", text)
+    assert re.search(r"\| episodes to convergence, td3 / etd3 \(\[oracle-flight convergence\]"
+                     r"\(\S+#convergence\)\) \| 3.75 \| .* \| not measured", text)
+    assert "for 1 evaluation episode (" in text
     # Failed and unfinished runs are listed and skipped.
     assert "| etd3-no_per | etd3 | 0 | failed |" in text
     assert "skipping etd3-no_per seed 1 (unfinished)" in text
@@ -100,13 +102,19 @@ def test_each_ratio_is_set_beside_the_papers_own_ratio():
 
     conv = pd.DataFrame(columns=["variant", "final_fraction", "final_return", "hover",
                                  "converged", "convergence_episode"])
+    summary = pd.DataFrame(columns=["variant"])
+    summary.attrs.update({"definition": "oracle_flight", "fraction": 0.9, "eval_window": 3})
     ratio = {"ratio": 1.0, "lower": 0.8, "upper": 1.2, "bound": "exact", "denominator": "etd3"}
     r = {"baseline_means": {"oracle_flight": 30.0, "hover": 14.0, "random": 10.0},
-         "oracle_conv": conv, "variants": [],
-         "oracle_ratios": [{**ratio, "numerator": "td3"}, {**ratio, "numerator": "td3_pca"}]}
+         "conv_runs": conv, "conv": summary, "variants": [], "definition_link": "a.md#convergence",
+         "ratios": [{**ratio, "numerator": "td3"}, {**ratio, "numerator": "td3_pca"}]}
     text = "\n".join(report_text._against_baselines(r, report.PAPER_EPISODES))
-    assert "td3 / etd3: 1.00 [0.80, 1.20] (95% bootstrap; exact; paper: 3.75)" in text
-    assert "td3_pca / etd3: 1.00 [0.80, 1.20] (95% bootstrap; exact; paper: 2.50)" in text
+    assert ("episodes to convergence, td3 / etd3: **1.00 [0.80, 1.20]** (95% bootstrap over "
+            "seeds; every run converged; paper: 3.75)") in text
+    assert "td3_pca / etd3: **1.00 [0.80, 1.20]** (95% bootstrap over seeds; every run " \
+           "converged; paper: 2.50)" in text
+    assert "at or above 90% of its scenario's oracle-flight return" in text
+    assert "[oracle-flight convergence](a.md#convergence)" in text
 
 
 def test_report_flies_the_runs_on_a_suite_of_their_setting(experiment, tmp_path):

@@ -3,8 +3,9 @@
     import uavrelay.analysis as ua
     df = ua.load_experiment("results/quick")          # long: one row per (run, episode)
     curves = ua.learning_curves(df, smooth=10)         # mean and 95% t-band per variant
-    conv = ua.episodes_to_convergence(df)              # one row per run
+    conv = ua.episodes_to_convergence(df)              # one row per run (oracle flight)
     ua.episodes_to_convergence(df, per="variant")      # mean, median, converged count
+    ua.episodes_to_convergence(df, definition="plateau")  # the named alternative
     ua.convergence_ratio(df, "td3", "etd3")           # ratio of means, bootstrap CI
     ua.final_reward(df), ua.ablation_table(df)
     ua.oracle_fraction("results/quick", "etd3", seed=0, episodes=5)
@@ -26,19 +27,26 @@ from .runs import (  # noqa: F401  (reading runs, learning curves, convergence)
     STATUS_FILE,
     ExperimentWarning,
     convergence_episode,
-    episodes_to_convergence,
     learning_curves,
     list_runs,
     load_experiment,
     moving_average,
+    plateau_convergence,
     read_experiment,
     t_interval,
+)
+from .convergence import (  # noqa: F401  (one named definition of convergence)
+    DEFINITION_DOC,
+    DEFINITIONS,
+    convergence_runs,
+    episodes_to_convergence,
 )
 from .compare import (  # noqa: F401  (ratio, final reward, ablations, oracle)
     ablation_table,
     bootstrap_ratio,
     convergence_ratio,
     final_reward,
+    oracle_convergence_ratio,
     oracle_fraction,
     oracle_table,
 )
@@ -46,15 +54,15 @@ from .baselines import (  # noqa: F401  (baselines, convergence to the oracle fl
     BASELINES_FILE,
     oracle_convergence,
     oracle_convergence_episode,
-    oracle_convergence_ratio,
     run_baselines,
 )
 
 __all__ = [
-    "ABLATIONS", "BASELINES_FILE", "EXPERIMENT_FILE", "REFERENCE", "RUN_KEYS", "RUNS_DIR",
-    "STATUS_FILE", "ExperimentWarning", "ablation_table", "bootstrap_ratio",
-    "convergence_episode", "convergence_ratio", "episodes_to_convergence", "final_reward",
-    "learning_curves", "list_runs", "load_experiment", "moving_average", "oracle_convergence",
-    "oracle_convergence_episode", "oracle_convergence_ratio", "oracle_fraction", "oracle_table",
+    "ABLATIONS", "BASELINES_FILE", "DEFINITIONS", "DEFINITION_DOC", "EXPERIMENT_FILE",
+    "REFERENCE", "RUN_KEYS", "RUNS_DIR", "STATUS_FILE", "ExperimentWarning", "ablation_table",
+    "bootstrap_ratio", "convergence_episode", "convergence_runs", "convergence_ratio",
+    "episodes_to_convergence", "final_reward", "learning_curves", "list_runs", "load_experiment",
+    "moving_average", "oracle_convergence", "oracle_convergence_episode",
+    "oracle_convergence_ratio", "oracle_fraction", "oracle_table", "plateau_convergence",
     "read_experiment", "run_baselines", "t_interval",
 ]

@@ -4,7 +4,7 @@ against them (part of ``uavrelay.analysis``; definitions in docs/analysis.md).
     import uavrelay.analysis as ua
     b = ua.run_baselines("results/quick")              # random, hover, oracle flight per run
     conv = ua.oracle_convergence(df, b)                 # first episode at 90% of the flight
-    ua.oracle_convergence_ratio(df, b, "td3", "etd3")   # with a bootstrap interval
+    ua.convergence_ratio(df, "td3", "etd3", baselines=b)  # with a bootstrap interval
 
 A run's baselines are those of its own scenario: ``uavrelay.baseline_returns``
 on the environment of the run's resolved configuration (run.json), over the
@@ -19,7 +19,6 @@ import math
 import numpy as np
 
 from .. import _core
-from .compare import bootstrap_ratio
 from .._validate import check_columns, check_int
 from .runs import list_runs_of
 from .sources import open_source
@@ -124,36 +123,3 @@ def oracle_convergence(df, baselines, fraction=0.9, window=3):
                      "hover": hover.get((variant, int(seed)), math.nan), "oracle_flight": f,
                      "final_fraction": last / f if f > 0 else math.nan})
     return pd.DataFrame(rows)
-
-
-def oracle_convergence_ratio(df, baselines, numerator="td3", denominator="etd3", n_boot=10000,
-                             seed=0, confidence=0.95, fraction=0.9, window=3):
-    """Ratio of mean episodes to oracle convergence (numerator over
-    denominator) with a percentile bootstrap interval over seeds, paired
-    when both have the same seeds. Runs that never converge count at their
-    length (``bound`` says which side that makes the ratio a bound of).
-    Returns a dict as convergence_ratio's."""
-
-    runs = oracle_convergence(df, baselines, fraction=fraction, window=window)
-    out = {"numerator": numerator, "denominator": denominator, "fraction": fraction,
-           "window": window, "confidence": confidence, "n_boot": n_boot, "seed": seed}
-    vals, seeds, nc = {}, {}, {}
-    for name in (numerator, denominator):
-        g = runs[runs["variant"] == name].sort_values("seed")
-        if g.empty:
-            raise ValueError(f"variant {name!r}: not in the experiment's finished runs")
-        vals[name] = np.where(g["converged"], g["convergence_episode"], g["episodes"]).astype(float)
-        seeds[name] = list(g["seed"])
-        nc[name] = int((~g["converged"]).sum())
-    paired = seeds[numerator] == seeds[denominator]
-    ratio, lo, hi = bootstrap_ratio(vals[numerator], vals[denominator], n_boot, seed, confidence,
-                                    paired)
-    a, b = nc[numerator], nc[denominator]
-    out.update({"ratio": ratio, "lower": lo, "upper": hi, "paired": paired,
-                "n_numerator": len(vals[numerator]), "n_denominator": len(vals[denominator]),
-                "not_converged_numerator": a, "not_converged_denominator": b,
-                "mean_numerator": float(vals[numerator].mean()),
-                "mean_denominator": float(vals[denominator].mean()),
-                "bound": "exact" if not (a or b) else "lower" if not b else
-                         "upper" if not a else "none"})
-    return out

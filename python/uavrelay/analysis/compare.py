@@ -15,14 +15,8 @@ from .. import _core
 from .._validate import check_columns, check_confidence, check_int
 from ..experiments import layout
 from ..experiments.archive_reader import is_archive_path
-from .runs import (
-    ABLATIONS,
-    REFERENCE,
-    RUNS_DIR,
-    episodes_to_convergence,
-    list_runs,
-    t_interval,
-)
+from .convergence import check_definition, convergence_runs
+from .runs import ABLATIONS, REFERENCE, RUNS_DIR, list_runs, t_interval
 
 
 def _variant_values(runs, variant, not_converged):
@@ -74,11 +68,13 @@ def bootstrap_ratio(a, b, n_boot=10000, seed=0, confidence=0.95, paired=False):
 
 
 def convergence_ratio(df, numerator="td3", denominator="etd3", n_boot=10000, seed=0,
-                      confidence=0.95, not_converged="length", **convergence):
+                      confidence=0.95, not_converged="length", definition="oracle_flight",
+                      baselines=None, **convergence):
     """Ratio of mean episodes to convergence, numerator over denominator variant.
 
-    The per-run episodes come from episodes_to_convergence(df, **convergence).
-    A run that did not converge counts at its length with
+    The per-run episodes come from convergence_runs(df, definition,
+    baselines, **convergence) (convergence.py: "oracle_flight" by default,
+    or "plateau"). A run that did not converge counts at its length with
     ``not_converged="length"`` (default: the ratio is then a lower bound when
     numerator runs did not converge, an upper bound when denominator runs
     did not) or is left out with ``"drop"``. The interval is the percentile
@@ -87,16 +83,18 @@ def convergence_ratio(df, numerator="td3", denominator="etd3", n_boot=10000, see
     have the same seeds. Returns a dict: ratio, lower, upper, confidence,
     n_boot, seed, paired, numerator, denominator, n_numerator,
     n_denominator, not_converged_numerator, not_converged_denominator,
-    mean_numerator, mean_denominator, method, and bound: "exact" (every run
-    counted converged, or "drop"), "lower" (only numerator runs did not
-    converge: the true ratio is at least this), "upper" (only denominator
-    runs did not), "none" (both: the number says nothing).
+    mean_numerator, mean_denominator, method, definition, and bound:
+    "exact" (every run counted converged, or "drop"), "lower" (only
+    numerator runs did not converge: the true ratio is at least this),
+    "upper" (only denominator runs did not), "none" (both: the number says
+    nothing).
     """
     confidence = check_confidence(confidence)
     n_boot = check_int("n_boot", n_boot, 100)
+    check_definition(definition)
     if not_converged not in ("length", "drop"):
         raise ValueError(f"not_converged: must be 'length' or 'drop', got {not_converged!r}")
-    runs = episodes_to_convergence(df, per="run", **convergence)
+    runs = convergence_runs(df, definition, baselines, **convergence)
     a, seeds_a, nc_a = _variant_values(runs, numerator, not_converged)
     b, seeds_b, nc_b = _variant_values(runs, denominator, not_converged)
     paired = len(a) > 0 and list(seeds_a) == list(seeds_b)
@@ -110,7 +108,19 @@ def convergence_ratio(df, numerator="td3", denominator="etd3", n_boot=10000, see
             "not_converged_numerator": nc_a, "not_converged_denominator": nc_b,
             "mean_numerator": float(a.mean()) if len(a) else math.nan,
             "mean_denominator": float(b.mean()) if len(b) else math.nan,
-            "not_converged": not_converged, "method": "percentile bootstrap over seeds"}
+            "not_converged": not_converged, "definition": definition,
+            "method": "percentile bootstrap over seeds", **convergence}
+
+
+def oracle_convergence_ratio(df, baselines, numerator="td3", denominator="etd3", n_boot=10000,
+                             seed=0, confidence=0.95, fraction=0.9, window=3):
+    """convergence_ratio under the oracle-flight definition with these
+    baselines (``window``: evaluations in the moving average)."""
+    r = convergence_ratio(df, numerator, denominator, n_boot=n_boot, seed=seed,
+                          confidence=confidence, baselines=baselines, fraction=fraction,
+                          eval_window=window)
+    r["window"] = window
+    return r
 
 
 def final_reward(df, column="return", last=10, per="run", confidence=0.95):
@@ -163,10 +173,12 @@ def final_reward(df, column="return", last=10, per="run", confidence=0.95):
 
 
 def ablation_table(df, reference=REFERENCE, n_boot=2000, seed=0, confidence=0.95, last=10,
-                   **convergence):
+                   definition="oracle_flight", baselines=None, **convergence):
     """E-TD3 with one element removed (variants etd3-no_*) against full E-TD3.
 
-    One row per ablation variant present: element (what it removes), runs,
+    Convergence under ``definition`` (convergence_runs: "oracle_flight" by
+    default, with ``baselines``; or "plateau"). One row per ablation variant
+    present: element (what it removes), runs,
     converged, convergence (mean episodes to convergence, not-converged runs
     counted at their length), delta_convergence (ablation minus reference:
     positive means removing the element slows convergence, i.e. the element
@@ -177,14 +189,15 @@ def ablation_table(df, reference=REFERENCE, n_boot=2000, seed=0, confidence=0.95
     import pandas as pd
 
     confidence = check_confidence(confidence)
-    runs = episodes_to_convergence(df, per="run", **convergence)
-    finals = final_reward(df, last=last)
-    variants = sorted(set(runs["variant"]))
-    ablations = [v for v in variants if v.startswith(f"{reference}-no_")]
+    check_definition(definition)
+    variants = sorted(set(df["variant"]))
     columns = ["variant", "element", "runs", "converged", "convergence", "delta_convergence",
                "delta_lower", "delta_upper", "final", "delta_final", "verdict"]
-    if not ablations:
+    if not any(v.startswith(f"{reference}-no_") for v in variants):
         return pd.DataFrame(columns=columns)
+    runs = convergence_runs(df, definition, baselines, **convergence)
+    finals = final_reward(df, last=last)
+    ablations = [v for v in variants if v.startswith(f"{reference}-no_")]
     ref, ref_seeds, _ = _variant_values(runs, reference, "length")
     ref_final = float(finals.loc[finals["variant"] == reference, "final"].mean())
     rows = []
@@ -207,7 +220,8 @@ def ablation_table(df, reference=REFERENCE, n_boot=2000, seed=0, confidence=0.95
                      "final": final, "delta_final": final - ref_final, "verdict": verdict})
     out = pd.DataFrame(rows, columns=columns)
     out.attrs.update({"reference": reference, "reference_convergence": float(ref.mean()),
-                      "reference_final": ref_final, "confidence": confidence})
+                      "reference_final": ref_final, "confidence": confidence,
+                      "definition": definition})
     return out
 
 

@@ -254,23 +254,15 @@ def convergence_episode(values, window=10, tolerance=0.05, plateau_fraction=0.1,
     return episode if episode <= n - tail else None
 
 
-def episodes_to_convergence(df, column="return", window=10, tolerance=0.05,
-                            plateau_fraction=0.1, relative_to="range", per="run",
-                            confidence=0.95):
-    """Episodes to convergence (convergence_episode) per run or per variant.
-
-    per="run": one row per run: variant, algorithm, seed, episodes,
-    converged (bool), convergence_episode (NaN when not converged), plateau.
-    per="variant": one row per variant: runs, converged (count), mean,
-    median, std, lower, upper (t interval of the mean) of the converged
-    runs' episodes, and mean_censored (not-converged runs counted at their
-    length: a lower bound of the mean).
-    """
+def plateau_convergence(df, column="return", window=10, tolerance=0.05, plateau_fraction=0.1,
+                        relative_to="range"):
+    """The plateau definition of convergence (convergence_episode), one row
+    per run: variant, algorithm, seed, episodes, converged (bool),
+    convergence_episode (NaN when not converged), plateau. Named option
+    ``definition="plateau"`` of episodes_to_convergence (convergence.py)."""
     import pandas as pd
 
     check_columns(df, "variant", "seed", "episode", column)
-    if per not in ("run", "variant"):
-        raise ValueError(f"per: must be 'run' or 'variant', got {per!r}")
     window = check_int("window", window)
     if not 0 < plateau_fraction < 1:
         raise ValueError(f"plateau_fraction: must be in (0, 1), got {plateau_fraction!r}")
@@ -289,21 +281,7 @@ def episodes_to_convergence(df, column="return", window=10, tolerance=0.05,
                      "plateau": float(np.mean(y[-tail:]))})
     runs = pd.DataFrame(rows, columns=["variant", "algorithm", "seed", "episodes", "converged",
                                        "convergence_episode", "plateau"])
-    runs.attrs.update({"column": column, "window": window, "tolerance": tolerance,
-                       "plateau_fraction": plateau_fraction, "relative_to": relative_to})
-    if per == "run":
-        return runs
-    out = []
-    for variant, g in runs.groupby("variant", sort=True):
-        conv = g.loc[g["converged"], "convergence_episode"].to_numpy()
-        mean, lo, hi = t_interval(conv, check_confidence(confidence))
-        censored = np.where(g["converged"], g["convergence_episode"], g["episodes"])
-        out.append({"variant": variant, "algorithm": g["algorithm"].iloc[0], "runs": len(g),
-                    "converged": int(g["converged"].sum()), "mean": mean,
-                    "median": float(np.median(conv)) if len(conv) else math.nan,
-                    "std": float(np.std(conv, ddof=1)) if len(conv) > 1 else math.nan,
-                    "lower": lo, "upper": hi, "mean_censored": float(np.mean(censored))})
-    res = pd.DataFrame(out, columns=["variant", "algorithm", "runs", "converged", "mean",
-                                     "median", "std", "lower", "upper", "mean_censored"])
-    res.attrs.update(runs.attrs)
-    return res
+    runs.attrs.update({"definition": "plateau", "column": column, "window": window,
+                       "tolerance": tolerance, "plateau_fraction": plateau_fraction,
+                       "relative_to": relative_to})
+    return runs

@@ -29,11 +29,12 @@ BASELINE_STYLES = {"random": ("random policy", "0.55", ":"),
 
 
 def plot_learning_curves(curves, path, convergence=None, title=None, variants=None,
-                         baselines=None):
+                         baselines=None, convergence_label="mean episode of convergence"):
     """Mean return per episode and its band per variant (learning_curves output).
 
     ``convergence``: optional {variant: mean episodes to convergence}, drawn
-    as dotted vertical lines in the variant's colour. ``baselines``: optional
+    as dotted vertical lines in the variant's colour, named in the legend by
+    ``convergence_label`` (the definition used). ``baselines``: optional
     {"random" | "hover" | "oracle_flight": mean return}, drawn as labelled
     horizontal lines.
     """
@@ -53,6 +54,9 @@ def plot_learning_curves(curves, path, convergence=None, title=None, variants=No
                                 alpha=0.2, linewidth=0)
             if convergence and np.isfinite(convergence.get(name, np.nan)):
                 ax.axvline(convergence[name], color=color, linestyle=":", linewidth=1)
+        if convergence and any(np.isfinite(v) for v in convergence.values()):
+            ax.plot([], [], color="0.3", linestyle=":", linewidth=1,
+                    label=f"dotted: {convergence_label}")
         for key, value in (baselines or {}).items():
             if not np.isfinite(value):
                 continue

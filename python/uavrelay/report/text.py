@@ -15,6 +15,7 @@ import numpy as np
 from .. import _core
 from ..analysis import t_interval
 from .benchmark_section import markdown as benchmark_markdown
+from .config_table import agent_rows, env_rows
 
 PAPER_VARIANCE = {0.96: 0.07, 0.98: 0.11, 0.995: 0.22}
 PAPER_MAE_DB = 3.0
@@ -65,30 +66,28 @@ def _commands(r):
            f"--episodes {doc.get('episodes')} --out {shlex.quote(str(r['path']))}")
     rep = r["command"] or f"uavrelay report {shlex.quote(str(r['path']))}"
     return ["## Commands", "",
-            "The sweep (reconstructed from experiment.json; CONFIG.yaml is the configuration "
-            "whose resolved form is at the end of this report):", "", "```", exp, "```", "",
+            "The sweep (reconstructed from experiment.json; CONFIG.yaml is experiment.json's "
+            "configuration, at the end of this report; `--episodes` and each variant's "
+            "overrides apply on top of it, and the section Configuration shows the runs as "
+            "they trained):", "", "```", exp, "```", "",
             "This report:", "", "```", rep, "```", ""]
 
 
 def _config_summary(r):
-    c = r["config"]
-    keys = ["seed", "env.area_m", "env.grid.cells", "env.episode.steps", "env.users.count",
-            "env.uavs.count", "env.terrain.source", "env.radio.diffraction", "env.reward.r3",
-            "env.reward.r2", "env.scenario.redraw", "env.pca.mode", "env.pca.n_components",
-            "env.pca.fraction", "env.pca.variance", "train.episodes", "train.eval_every",
-            "agent.conv_channels", "agent.dense", "agent.warmup_steps"]
-    rows = []
-    for k in keys:
-        try:
-            rows.append((f"`{k}`", c.get(k)))
-        except (ValueError, KeyError, IndexError):
-            continue
-    doc = r["doc"]
-    variants = [(f"`{n}`", s.get("algorithm"), s.get("overrides") or "")
-                for n, s in doc["variants"].items()]
-    return ["## Configuration", "", f"Episodes per run: {doc.get('episodes')}; seeds: "
-            f"{doc.get('seeds')}; experiment written by uavrelay {doc.get('library_version')}.",
-            "", table(["key", "value"], rows), "",
+    docs = r["run_docs"]
+    episodes = sorted({int(d["train"]["episodes"]) for d in docs.values()})
+    variants = [(f"`{n}`", v.get("algorithm"), v.get("overrides") or "")
+                for n, v in r["doc"]["variants"].items()]
+    return ["## Configuration", "",
+            f"As the finished runs trained (each run's run.json, after every override: "
+            f"{', '.join(map(str, episodes))} episodes per run), beside the paper's "
+            f"(configs/paper.yaml: Tables 2 and 3, and our choices where the paper gives "
+            f"none). A reward term whose weight is 0 is off. Experiment written by uavrelay "
+            f"{r['doc'].get('library_version')}.", "",
+            table(["key", "as run", "paper"], env_rows(docs)), "",
+            "Agents: Table 3's keys for every variant, and every other option that differs "
+            "from the paper's for the variant's algorithm.", "",
+            table(["variant", "key", "as run", "paper"], agent_rows(docs)), "",
             table(["variant", "algorithm", "overrides"], variants), ""]
 
 
@@ -115,8 +114,39 @@ def _runs(r):
     return lines
 
 
+def ratio_name(q):
+    """The one name every ratio of the report goes by."""
+    return f"episodes to convergence, {q['numerator']} / {q['denominator']}"
+
+
+def ratio_text(q):
+    """The one way every ratio of the report is printed: ratio [lower, upper]."""
+    return f"{f(q['ratio'], '.2f')} [{f(q['lower'], '.2f')}, {f(q['upper'], '.2f')}]"
+
+
+def _bound_text(q):
+    return {"exact": "every run converged", "lower": "a lower bound: numerator runs did not "
+            "converge and count at their length", "upper": "an upper bound: denominator runs "
+            "did not converge and count at their length", "none": "not a measurement: runs of "
+            "both variants did not converge and count at their length"}[q["bound"]]
+
+
+def definition(r):
+    """The convergence definition, stated once, with its link."""
+    a = r["conv"].attrs
+    return (f"a run converges at the first evaluation after which the moving average of "
+            f"{a['eval_window']} consecutive greedy evaluations stays at or above "
+            f"{100 * a['fraction']:g}% of its scenario's oracle-flight return to the end of "
+            f"the run ([oracle-flight convergence]({r['definition_link']})); a run that never "
+            f"gets there, or falls back below, has not converged.")
+
+
+def _link(r):
+    return f"[oracle-flight convergence]({r['definition_link']})"
+
+
 def _convergence(r, paper_episodes):
-    conv, a = r["conv"], r["conv"].attrs
+    conv = r["conv"]
     rows = []
     for _, x in conv.iterrows():
         note = "" if x["converged"] == x["runs"] else \
@@ -124,28 +154,17 @@ def _convergence(r, paper_episodes):
         rows.append((x["variant"], x["runs"], x["converged"],
                      ci(x["mean"], x["lower"], x["upper"]), f(x["median"]),
                      f(x["mean_censored"]), paper_episodes.get(x["variant"], ""), note))
-    lines = ["## Episodes to convergence", "",
-             f"Definition (docs/analysis.md), the same for every variant: the first episode "
-             f"after which the {a['window']}-episode trailing moving average of the return "
-             f"stays within {100 * a['tolerance']:g}% of the curve's range (max - min of the "
-             f"moving average) of the plateau, the mean of the last "
-             f"{100 * a['plateau_fraction']:g}% of the episodes. A run that only gets there "
-             f"inside its plateau window has not converged.", "",
+    text = definition(r)
+    lines = ["## Episodes to convergence", "", text[0].upper() + text[1:], "",
              table(["variant", "runs", "converged", "mean episodes [95% t-interval] "
                     "(converged runs)", "median", "mean, not-converged at run length",
                     "paper", "note"], rows), ""]
     for q in r["ratios"]:
-        bound = {"exact": "", "lower": " (a lower bound: some numerator runs did not converge "
-                 "and count at their length)", "upper": " (an upper bound: some denominator "
-                 "runs did not converge and count at their length)",
-                 "none": " (not a measurement: runs of both variants did not converge and "
-                 "count at their length)"}[q["bound"]]
-        bound += (f"; not converged: {q['not_converged_numerator']} {q['numerator']}, "
-                  f"{q['not_converged_denominator']} {q['denominator']}")
-        lines += [f"Ratio {q['numerator']} / {q['denominator']} of mean episodes to "
-                  f"convergence: **{f(q['ratio'], '.2f')}**, 95% {q['method']} "
-                  f"[{f(q['lower'], '.2f')}, {f(q['upper'], '.2f')}] ({q['n_boot']} resamples, "
-                  f"seed {q['seed']}, {'paired' if q['paired'] else 'unpaired'}){bound}.", ""]
+        lines += [f"Ratio of mean {ratio_name(q)}: **{ratio_text(q)}**, 95% {q['method']} "
+                  f"({q['n_boot']} resamples, seed {q['seed']}, "
+                  f"{'paired' if q['paired'] else 'unpaired'}; {_bound_text(q)}; not "
+                  f"converged: {q['not_converged_numerator']} {q['numerator']}, "
+                  f"{q['not_converged_denominator']} {q['denominator']}).", ""]
     return lines
 
 
@@ -172,10 +191,11 @@ def _oracle(r):
                      "n/a (oracle hover reward <= 0)", f(g["min_power_gap_db"].mean()),
                      f(g["min_user_power_dbm"].mean()), f(g["oracle_min_user_power_dbm"].mean())))
     return ["## Against the scenario oracle", "",
-            f"Each finished run's final policy, greedy, for {int(o['episodes'].iloc[0])} "
-            f"evaluation episodes (uavrelay.Agent.evaluate). Fraction = final hover reward / the "
-            f"oracle's (undefined with the printed r3, whose hover reward is negative); gap = "
-            f"the oracle's best weakest-user power minus the policy's.", "",
+            f"Each finished run's final policy, greedy, for "
+            f"{_count(o['episodes'].iloc[0], 'evaluation episode')} (uavrelay.Agent.evaluate). "
+            f"Fraction = final hover reward / the oracle's (undefined with the printed r3, "
+            f"whose hover reward is negative); gap = the oracle's best weakest-user power "
+            f"minus the policy's.", "",
             table(["variant", "runs", "oracle fraction", "min-power gap (dB)",
                    "weakest user (dBm)", "oracle's weakest user (dBm)"], rows), ""]
 
@@ -189,7 +209,8 @@ def _ablation(r):
              f(x["final"], ".3f"), f(x["delta_final"], "+.3f"), x["verdict"])
             for _, x in t.iterrows()]
     return ["## Ablations", "", f"E-TD3 with one element removed against full E-TD3 "
-            f"({f(t.attrs['reference_convergence'])} episodes to convergence, final return "
+            f"({f(t.attrs['reference_convergence'])} episodes to convergence ({_link(r)}), "
+            f"final return "
             f"{f(t.attrs['reference_final'], '.3f')}); not-converged runs count at their length; "
             f"delta = ablation - E-TD3 with a 95% bootstrap interval over seeds. A positive delta "
             f"whose interval excludes 0 means the element buys speed-up.", "",
@@ -234,30 +255,30 @@ def _paths(r):
 
 def _paper(r, paper_episodes):
     conv = r["conv"].set_index("variant")
-    episodes = int(r["doc"].get("episodes", 0))
+    episodes = sorted({int(d["train"]["episodes"]) for d in r["run_docs"].values()})
     rows = []
     for v, paper in paper_episodes.items():
+        name = f"{v}: episodes to convergence ({_link(r)})"
         if v not in conv.index:
-            rows.append((f"{v}: episodes to converge", paper, "not run", "not measured"))
+            rows.append((name, paper, "not run", "not measured"))
             continue
         x = conv.loc[v]
         ours = ci(x["mean"], x["lower"], x["upper"])
         text = verdict(x["mean"], paper, x["lower"], x["upper"])
         if x["converged"] < x["runs"]:
             text += f"; {x['runs'] - x['converged']} of {x['runs']} runs did not converge"
-        if episodes < paper:
-            text += f"; runs of {episodes} episodes cannot show convergence at {paper}"
-        rows.append((f"{v}: episodes to converge", paper, ours, text))
-    paper_ratio = paper_episodes["td3"] / paper_episodes["etd3"]
+        if max(episodes) < paper:
+            text += f"; runs of {max(episodes)} episodes cannot show convergence at {paper}"
+        rows.append((name, paper, ours, text))
     for q in r["ratios"]:
-        if (q["numerator"], q["denominator"]) == ("td3", "etd3"):
-            rows.append(("TD3 / E-TD3 episodes", f"{paper_ratio:.2f}",
-                         f"{f(q['ratio'], '.2f')} [{f(q['lower'], '.2f')}, "
-                         f"{f(q['upper'], '.2f')}]",
-                         verdict(q["ratio"], paper_ratio, q["lower"], q["upper"])
-                         if q["bound"] == "exact" else
-                         f"not measured: the ratio is a bound ({q['bound']}), since runs did "
-                         f"not converge"))
+        num, den = q["numerator"], q["denominator"]
+        if num not in paper_episodes or den not in paper_episodes:
+            continue
+        paper_ratio = paper_episodes[num] / paper_episodes[den]
+        rows.append((f"{ratio_name(q)} ({_link(r)})", f"{paper_ratio:.2f}", ratio_text(q),
+                     verdict(q["ratio"], paper_ratio, q["lower"], q["upper"])
+                     if q["bound"] == "exact" else
+                     f"not measured: the ratio is a bound ({_bound_text(q)})"))
     p = r["pca"]
     for t, share in PAPER_VARIANCE.items():
         ours = 100 * p["fraction_at"][t]
@@ -274,7 +295,7 @@ def _paper(r, paper_episodes):
 def _against_baselines(r, paper_episodes):
     """The first lines: each variant's greedy return against the baselines."""
     b = r["baseline_means"]
-    conv = r["oracle_conv"]
+    conv = r["conv_runs"]
     lines = [f"Greedy evaluation at the end of training, as a fraction of the oracle flight "
              f"(fly to the scenario oracle's position at full speed, then hover; mean return "
              f"{f(b['oracle_flight'])}; hovering at the start {f(b['hover'])}, the random "
@@ -288,17 +309,21 @@ def _against_baselines(r, paper_episodes):
         conv_n = int(g["converged"].sum())
         lines.append(f"- **{v}**: {ci(100 * m, 100 * lo, 100 * hi)}% of the oracle flight over "
                      f"{len(g)} seeds (95% t-interval); {below} below hovering; "
-                     f"{conv_n} of {len(g)} reached 90% of the flight to stay"
+                     f"{conv_n} of {len(g)} converged"
                      + (f" (mean episode {f(g['convergence_episode'].mean())})" if conv_n else "")
                      + ".")
-    for ratio in r.get("oracle_ratios", []):
-        num, den = ratio["numerator"], ratio["denominator"]
+    for q in r["ratios"]:
+        num, den = q["numerator"], q["denominator"]
         paper = (f"; paper: {paper_episodes[num] / paper_episodes[den]:.2f}"
                  if num in paper_episodes and den in paper_episodes else "")
-        lines.append(f"- episodes to 90% of the oracle flight, {num} / {den}: "
-                     f"{ci(ratio['ratio'], ratio['lower'], ratio['upper'], '.2f')}"
-                     f" (95% bootstrap; {ratio['bound']}{paper})")
-    return lines + [""]
+        lines.append(f"- {ratio_name(q)}: **{ratio_text(q)}** (95% bootstrap over seeds; "
+                     f"{_bound_text(q)}{paper})")
+    return lines + ["", f"Convergence, here and in every table below: {definition(r)}", ""]
+
+
+def _count(n, noun):
+    n = int(n)
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def _t(values):
@@ -328,7 +353,8 @@ def render_markdown(r, paper_episodes):
     lines += ["## Learning curves (Fig. 4 analogue)", "",
               f"Mean return per episode over seeds, each run smoothed by a {r['smooth']}-episode "
               f"trailing moving average; the band is the 95% Student t interval of the mean "
-              f"over seeds (none with one seed). Dotted lines: mean episodes to convergence.", "",
+              f"over seeds (none with one seed). Dotted lines: each variant's mean episode of "
+              f"convergence over its converged runs ({_link(r)}).", "",
               "![Fig. 4 analogue](learning_curves.png)", ""]
     lines += _convergence(r, paper_episodes)
     lines += _final(r)
@@ -338,6 +364,7 @@ def render_markdown(r, paper_episodes):
     lines += _pca(r)
     lines += _paths(r)
     lines += ["## Resolved configuration", "", "<details><summary>config_yaml of "
-              "experiment.json</summary>", "", "```yaml", r["doc"]["config_yaml"].rstrip(), "```",
+              "experiment.json (CONFIG.yaml of the sweep, before `--episodes` and the "
+              "variants' overrides)</summary>", "", "```yaml", r["doc"]["config_yaml"].rstrip(), "```",
               "", "</details>", ""]
     return "\n".join(lines)

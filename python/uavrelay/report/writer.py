@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import _core
 from .. import analysis as ua
+from ..analysis.sources import open_source
 from ..experiments.archive_reader import SUFFIX, split_path
 from ..experiments.layout import write_file_atomic
 from ..machine import describe
@@ -166,7 +167,8 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     variants = figs.variant_order(df["variant"].unique())
     r = {"path": root, "name": df.attrs["name"], "out": out, "doc": doc, "config": config,
          "variants": variants, "skipped": skipped, "runs": df.attrs["runs"], "machine": describe(),
-         "command": command, "smooth": smooth, "figures": {}}
+         "command": command, "smooth": smooth, "figures": {}, "run_docs": _run_docs(root, df),
+         "definition_link": definition_link(out)}
 
     _tables(r, df, n_boot, seed)
     _learning_figures(r)
@@ -178,6 +180,29 @@ def write_report(path, out=None, oracle_episodes=5, pca_maps=300, smooth=10, com
     report = out / "report.md"
     write_file_atomic(report, render_markdown(r, PAPER_EPISODES))
     return report
+
+
+def _run_docs(root, df):
+    """{(variant, seed): run.json} of the finished runs: what they trained with."""
+    source = open_source(root)
+    docs = {}
+    for variant, seed in df[["variant", "seed"]].drop_duplicates().itertuples(index=False):
+        doc = source.run_json(variant, int(seed))
+        if doc is None:
+            raise _core.Error(f"{root}: {variant} seed {seed}: no readable run.json")
+        docs[(variant, int(seed))] = doc
+    return docs
+
+
+def definition_link(out):
+    """The link to the convergence definition (docs/analysis.md#convergence)
+    from ``out``: relative to the checkout ``out`` lies in when there is one,
+    else the path from a checkout's root."""
+    doc, anchor = ua.DEFINITION_DOC.split("#")
+    for parent in [Path(out).resolve(), *Path(out).resolve().parents]:
+        if (parent / doc).is_file():
+            return f"{os.path.relpath(parent / doc, Path(out).resolve())}#{anchor}"
+    return ua.DEFINITION_DOC
 
 
 def _save_figure(path, draw):
@@ -196,37 +221,34 @@ def _save_figure(path, draw):
 
 
 def _tables(r, df, n_boot, seed):
-    """Convergence, final reward, ratios, ablations and baselines into ``r``."""
+    """Convergence (one definition: the oracle flight's), final reward,
+    ratios, ablations and baselines into ``r``."""
     variants, root = r["variants"], r["path"]
     r["curves"] = ua.learning_curves(df, smooth=r["smooth"])
-    r["conv_runs"] = ua.episodes_to_convergence(df)
-    r["conv"] = ua.episodes_to_convergence(df, per="variant")
+    r["baselines"] = b = ua.run_baselines(root)
+    r["baseline_means"] = {k: float(b[k].mean()) for k in ("random", "hover", "oracle_flight")}
+    r["conv_runs"] = ua.episodes_to_convergence(df, baselines=b)
+    r["conv"] = ua.episodes_to_convergence(df, baselines=b, per="variant")
     r["final"] = ua.final_reward(df, per="variant")
     r["wall"] = df.groupby(["variant", "seed"])["wall_time_s"].max()
-    r["ratios"] = [ua.convergence_ratio(df, num, "etd3", n_boot=n_boot, seed=seed)
+    r["ratios"] = [ua.convergence_ratio(df, num, "etd3", baselines=b, n_boot=n_boot, seed=seed)
                    for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
-    r["ablation"] = ua.ablation_table(df, seed=seed)
-    r["baselines"] = ua.run_baselines(root)
-    r["baseline_means"] = {k: float(r["baselines"][k].mean())
-                           for k in ("random", "hover", "oracle_flight")}
-    r["oracle_conv"] = ua.oracle_convergence(df, r["baselines"])
-    r["oracle_ratios"] = [ua.oracle_convergence_ratio(df, r["baselines"], num, "etd3",
-                                                      n_boot=n_boot, seed=seed)
-                          for num in ("td3", "td3_pca") if num in variants and "etd3" in variants]
+    r["ablation"] = ua.ablation_table(df, baselines=b, seed=seed)
 
 
 def _learning_figures(r):
     """The Fig. 4 analogue, and the same for the ablations when there are any."""
     out, variants, lines = r["out"], r["variants"], r["baseline_means"]
-    mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))
+    mean_conv = dict(zip(r["conv"]["variant"], r["conv"]["mean"]))  # oracle-flight definition
     main = [v for v in variants if not v.startswith("etd3-no_")]
+    label = "mean episode of oracle-flight convergence"
     _save_figure(out / "learning_curves.png", lambda p: figs.plot_learning_curves(
-        r["curves"], p, mean_conv, variants=main, baselines=lines))
+        r["curves"], p, mean_conv, variants=main, baselines=lines, convergence_label=label))
     r["figures"]["learning_curves"] = "learning_curves.png"
     if len(r["ablation"]):
         abl = [v for v in variants if v == "etd3" or v.startswith("etd3-no_")]
         _save_figure(out / "ablation_curves.png", lambda p: figs.plot_learning_curves(
-            r["curves"], p, mean_conv, variants=abl, baselines=lines,
+            r["curves"], p, mean_conv, variants=abl, baselines=lines, convergence_label=label,
             title="E-TD3 ablations: mean return per episode and 95% t-interval"))
         r["figures"]["ablation_curves"] = "ablation_curves.png"
 
