@@ -45,6 +45,7 @@ set(UAVRELAY_CORE_TESTS
   env/env_dem_pool_test
   env/env_mobility_test
   env/oracle_joint_test
+  env/env_action_test
   config/config_scenario_test
   replay/sum_tree_test
   replay/replay_test

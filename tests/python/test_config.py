@@ -66,6 +66,7 @@ VALUES = {
     "env.uavs.min_separation_m": 250.0,
     "env.movement.max_horizontal_m": 800.0,
     "env.movement.max_vertical_m": 10.0,
+    "env.action.base": "oracle_hint",
     "env.episode.steps": 50,
     "env.episode.step_duration_s": 25.0,
     "env.scenario.redraw": "per_episode",
@@ -101,7 +102,8 @@ VALUES = {
 }
 COMPANIONS = {"env.terrain.source": {"env.terrain.dem_path": "dem.tif"},
               "env.observation.channels": {"env.observation.mode": "raw"},
-              "env.observation.centered": {"env.observation.mode": "raw"}}
+              "env.observation.centered": {"env.observation.mode": "raw"},
+              "env.action.base": {"env.observation.oracle_hint": True}}
 
 
 def nested(path, value):

@@ -303,6 +303,12 @@ void ValidateMotion(const EnvConfig& env) {
   RealIn("env.observation.user_noise_m", env.observation.user_noise_m, 0.0, kMaxDistanceM);
   OneOf("env.observation.user_noise_redraw", env.observation.user_noise_redraw,
         {"per_episode", "per_step"});
+  OneOf("env.action.base", env.action.base, {"none", "oracle_hint"});
+  if (env.action.base == "oracle_hint" && !env.observation.oracle_hint) {
+    Fail("env.action.base",
+         "'oracle_hint' needs env.observation.oracle_hint: true (the policy sees the move "
+         "it corrects)");
+  }
   if (env.observation.oracle_hint && env.uavs.count != 1) {
     Fail("env.observation.oracle_hint",
          "needs env.uavs.count 1 (the hint is one UAV's oracle position), got " +

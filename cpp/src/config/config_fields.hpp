@@ -80,6 +80,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.uavs.min_separation_m", c.env.uavs.min_separation_m...);
   f("env.movement.max_horizontal_m", c.env.movement.max_horizontal_m...);
   f("env.movement.max_vertical_m", c.env.movement.max_vertical_m...);
+  f("env.action.base", c.env.action.base...);
   f("env.episode.steps", c.env.episode.steps...);
   f("env.episode.step_duration_s", c.env.episode.step_duration_s...);
   f("env.scenario.redraw", c.env.scenario.redraw...);

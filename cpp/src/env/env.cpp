@@ -41,6 +41,12 @@ std::uint64_t EpisodeLayoutStream(const Config& c) {
 
 double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
+// The action that moves `offset` metres along an axis at full speed `max`
+// per step (env.action.base): the tracking baseline's move, in [-1, 1].
+double BaseMove(double offset, double max) {
+  return max > 0.0 ? Clamp(offset / max, -1.0, 1.0) : 0.0;
+}
+
 }  // namespace
 
 Environment::Environment(const Config& config)
@@ -222,9 +228,14 @@ Environment::StepResult Environment::Step(const float* action, int size) {
   for (int u = 0; u < num_uavs_; ++u) {
     Point3& p = scenario_.uavs[u];
     previous_uavs_[u] = p;
-    const double ax = Clamp(action[3 * u], -1.0, 1.0);
-    const double ay = Clamp(action[3 * u + 1], -1.0, 1.0);
-    const double az = Clamp(action[3 * u + 2], -1.0, 1.0);
+    double ax = Clamp(action[3 * u], -1.0, 1.0);
+    double ay = Clamp(action[3 * u + 1], -1.0, 1.0);
+    double az = Clamp(action[3 * u + 2], -1.0, 1.0);
+    if (env.action.base == "oracle_hint") {  // one UAV (config validation)
+      ax = Clamp(ax + BaseMove(hint_.x - p.x, env.movement.max_horizontal_m), -1.0, 1.0);
+      ay = Clamp(ay + BaseMove(hint_.y - p.y, env.movement.max_horizontal_m), -1.0, 1.0);
+      az = Clamp(az + BaseMove(hint_.z - p.z, env.movement.max_vertical_m), -1.0, 1.0);
+    }
     const double x = p.x + ax * env.movement.max_horizontal_m;
     const double y = p.y + ay * env.movement.max_horizontal_m;
     const double z = p.z + az * env.movement.max_vertical_m;

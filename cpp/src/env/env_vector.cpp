@@ -108,17 +108,18 @@ void Environment::WriteVectorFrame(float* out) {
       put(dx(users[j]), dy(users[j]), power(user_dbm[j]));
     }
     if (o.oracle_hint) {  // one UAV (config validation): v is 0
-      const Point3 h = OracleHint();
+      const Point3& h = OracleHint();
       put(dx(h), dy(h), Clamp((h.z - me.z) * inv_z, -1.0, 1.0));
     }
   }
 }
 
-Point3 Environment::OracleHint() const {
+const Point3& Environment::OracleHint() {
   OracleOptions options;
   options.num_threads = 1;  // vector envs already step in parallel
   options.users = scenario_.observed_users;
-  return BestPosition(*this, options).uavs[0];
+  hint_ = BestPosition(*this, options).uavs[0];
+  return hint_;
 }
 
 }  // namespace uavrelay

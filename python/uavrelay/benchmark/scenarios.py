@@ -17,7 +17,7 @@ from .. import _core
 from .suite import resolve_terrain
 
 # The agent's keys: never fixed by a suite.
-AGENT_PREFIXES = ("env.observation.", "env.pca.")
+AGENT_PREFIXES = ("env.observation.", "env.pca.", "env.action.")
 # The keys of a terrain reference (per scenario).
 TERRAIN_REF_KEYS = ("env.terrain.source", "env.terrain.seed", "env.terrain.dem_path",
                     "env.terrain.forest_path", "env.terrain.center",

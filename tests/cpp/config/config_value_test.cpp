@@ -170,10 +170,14 @@ TEST(ConfigValueTest, ConfigToValueCoversEveryKeyInOrder) {
   EXPECT_EQ(v.FindPath("env.terrain.dem_path")->AsString(), "");
   EXPECT_EQ(v.FindPath("env.pca.variance")->AsDouble(), 0.995);
   // Every field changed gives a different value at every key but the one
-  // left null and the oracle hint (one UAV only; every field changed has 2).
+  // left null and the oracle hint and its action base (one UAV only; every
+  // field changed has 2).
   const ConfigValue changed = ConfigToValue(EveryFieldChanged());
   for (const std::string& path : ConfigKeyPaths()) {
-    if (path == "env.pca.fraction" || path == "env.observation.oracle_hint") continue;
+    if (path == "env.pca.fraction" || path == "env.observation.oracle_hint" ||
+        path == "env.action.base") {
+      continue;
+    }
     EXPECT_NE(*changed.FindPath(path), *v.FindPath(path)) << path;
   }
   EXPECT_EQ(Keys(changed).back(), "train");

@@ -127,6 +127,17 @@ struct MovementConfig {
   double max_vertical_m = 30.0;
 };
 
+// What the action is added to. "none": the action is the move (per axis,
+// times env.movement's maximum). "oracle_hint": the action corrects the move
+// toward env.observation.oracle_hint's position at full speed per axis (the
+// tracking baseline's move, clipped to [-1, 1] per axis); the sum is clipped
+// to [-1, 1]. A residual policy (Johannink et al. 2019; Silver et al. 2018):
+// a zero action tracks the present-moment oracle, and what is learned is the
+// correction, e.g. leading moving users. Needs env.observation.oracle_hint.
+struct ActionConfig {
+  std::string base = "none";
+};
+
 struct EpisodeConfig {
   int steps = 100;
   // The time one step stands for: the users' speeds in m/s become metres
@@ -236,6 +247,7 @@ struct EnvConfig {
   BaseStationConfig bs;
   UavsConfig uavs;
   MovementConfig movement;
+  ActionConfig action;
   EpisodeConfig episode;
   ScenarioConfig scenario;
   RewardConfig reward;

@@ -253,7 +253,9 @@ class Environment {
   // with env.observation.vector_history previous frames; one frame at `out`.
   void ObserveVector();
   void WriteVectorFrame(float* out);
-  Point3 OracleHint() const;  // BestPosition for the observed users (oracle_hint)
+  // BestPosition for the observed users (oracle_hint), kept in hint_ for
+  // the next Step's env.action.base.
+  const Point3& OracleHint();
   // env_reward.cpp: EvaluatePower without validation or allocation once
   // `out` has its sizes; `scratch` is reused across calls.
   void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
@@ -294,6 +296,7 @@ class Environment {
   StepInfo info_;
   // Step work space: UAV positions and mean user distances before the move.
   std::vector<Point3> previous_uavs_;
+  Point3 hint_{};  // the last observation's oracle hint (env.observation.oracle_hint)
   std::vector<double> distance_before_;
   std::vector<int> user_order_;  // relative vector: users by power, weakest first
   PathProfile scratch_;
