@@ -72,9 +72,12 @@ def env_value(config, key):
 
 def run_value(doc, key, cache):
     """What one run (its run.json) trained with at ``key``: train.* from the
-    resolved schedule, everything else from the resolved configuration."""
+    resolved schedule ("not recorded" for an option younger than the run),
+    everything else from the resolved configuration."""
     if key.startswith("train."):
-        return fmt(doc["train"][key.split(".", 1)[1]])
+        train = doc.get("train") or {}
+        name = key.split(".", 1)[1]
+        return fmt(train[name]) if name in train else "not recorded"
     return env_value(_config_of(doc, cache), key)
 
 
@@ -112,7 +115,11 @@ def env_rows(docs, paper=None):
                     and _differs_from_paper(docs, k, paper, cache)]
     for key in SUMMARY_KEYS + TRAIN_KEYS + REWARD_KEYS + tuple(other_reward):
         values = {k: run_value(d, key, cache) for k, d in docs.items()}
-        paper_value = "-" if key.startswith("train.") else env_value(paper, key)
+        if key == "env.observation.mode":  # each algorithm's own (agent_options' observation)
+            paper_value = _joined({k: fmt(_core.agent_options(paper, d["algorithm"])
+                                          ["observation"]) for k, d in docs.items()})
+        else:
+            paper_value = "-" if key.startswith("train.") else env_value(paper, key)
         rows.append((f"`{key}`", _joined(values), paper_value))
     return rows
 

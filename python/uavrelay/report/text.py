@@ -75,7 +75,7 @@ def _commands(r):
 
 def _config_summary(r):
     docs = r["run_docs"]
-    episodes = sorted({int(d["train"]["episodes"]) for d in docs.values()})
+    episodes = sorted({int(d["episodes"]) for d in docs.values()})
     variants = [(f"`{n}`", v.get("algorithm"), v.get("overrides") or "")
                 for n, v in r["doc"]["variants"].items()]
     return ["## Configuration", "",
@@ -255,7 +255,7 @@ def _paths(r):
 
 def _paper(r, paper_episodes):
     conv = r["conv"].set_index("variant")
-    episodes = sorted({int(d["train"]["episodes"]) for d in r["run_docs"].values()})
+    episodes = sorted({int(d["episodes"]) for d in r["run_docs"].values()})
     rows = []
     for v, paper in paper_episodes.items():
         name = f"{v}: episodes to convergence ({_link(r)})"
