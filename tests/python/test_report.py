@@ -109,10 +109,11 @@ def test_each_ratio_is_set_beside_the_papers_own_ratio():
          "conv_runs": conv, "conv": summary, "variants": [], "definition_link": "a.md#convergence",
          "ratios": [{**ratio, "numerator": "td3"}, {**ratio, "numerator": "td3_pca"}]}
     text = "\n".join(report_text._against_baselines(r, report.PAPER_EPISODES))
-    assert ("episodes to convergence, td3 / etd3: **1.00 [0.80, 1.20]** (95% bootstrap over "
-            "seeds; every run converged; paper: 3.75)") in text
-    assert "td3_pca / etd3: **1.00 [0.80, 1.20]** (95% bootstrap over seeds; every run " \
-           "converged; paper: 2.50)" in text
+    link = "([oracle-flight convergence](a.md#convergence))"
+    assert (f"episodes to convergence, td3 / etd3 {link}: **1.00 [0.80, 1.20]** (95% bootstrap "
+            f"over seeds; every run converged; paper: 3.75)") in text
+    assert (f"td3_pca / etd3 {link}: **1.00 [0.80, 1.20]** (95% bootstrap over seeds; every run "
+            f"converged; paper: 2.50)") in text
     assert "at or above 90% of its scenario's oracle-flight return" in text
     assert "[oracle-flight convergence](a.md#convergence)" in text
 

@@ -80,8 +80,8 @@ def test_the_definitions_differ_on_this_experiment(doctored):
     assert plateau["bound"] == "exact" and plateau["ratio"] != pytest.approx(oracle["ratio"])
 
 
-def test_every_ratio_under_one_name_agrees_with_the_oracle_flight_definition(doctored,
-                                                                            report_text):
+def test_every_ratio_under_one_name_agrees_with_the_oracle_flight_definition(
+        doctored, report_text):
     df = ua.load_experiment(doctored)
     want = ua.convergence_ratio(df, "td3", "etd3", n_boot=500)
     printed = re.findall(r"episodes to convergence, td3 / etd3\b[^\n]*?"
@@ -132,8 +132,8 @@ def test_the_configuration_tables_are_the_runs_run_json(doctored, report_text):
     for (variant, seed), run in runs.items():
         reference = uavrelay.agent_options(paper_config(), run["algorithm"])
         for key in ("actor_lr", "critic_lr", "gamma", "batch_size"):
-            assert agents[(variant, f"`agent.{key}`")] == [fmt(run["agent"][key]),
-                                                          fmt(reference[key])]
+            want = [fmt(run["agent"][key]), fmt(reference[key])]
+            assert agents[(variant, f"`agent.{key}`")] == want
         for key, value in run["agent"].items():
             shown = (variant, f"`agent.{key}`")
             if key in ("seed", "threads"):

@@ -160,7 +160,8 @@ def _convergence(r, paper_episodes):
                     "(converged runs)", "median", "mean, not-converged at run length",
                     "paper", "note"], rows), ""]
     for q in r["ratios"]:
-        lines += [f"Ratio of mean {ratio_name(q)}: **{ratio_text(q)}**, 95% {q['method']} "
+        lines += [f"Ratio of mean {ratio_name(q)} ({_link(r)}): **{ratio_text(q)}**, 95% "
+                  f"{q['method']} "
                   f"({q['n_boot']} resamples, seed {q['seed']}, "
                   f"{'paired' if q['paired'] else 'unpaired'}; {_bound_text(q)}; not "
                   f"converged: {q['not_converged_numerator']} {q['numerator']}, "
@@ -316,8 +317,8 @@ def _against_baselines(r, paper_episodes):
         num, den = q["numerator"], q["denominator"]
         paper = (f"; paper: {paper_episodes[num] / paper_episodes[den]:.2f}"
                  if num in paper_episodes and den in paper_episodes else "")
-        lines.append(f"- {ratio_name(q)}: **{ratio_text(q)}** (95% bootstrap over seeds; "
-                     f"{_bound_text(q)}{paper})")
+        lines.append(f"- {ratio_name(q)} ({_link(r)}): **{ratio_text(q)}** (95% bootstrap "
+                     f"over seeds; {_bound_text(q)}{paper})")
     return lines + ["", f"Convergence, here and in every table below: {definition(r)}", ""]
 
 
@@ -365,6 +366,6 @@ def render_markdown(r, paper_episodes):
     lines += _paths(r)
     lines += ["## Resolved configuration", "", "<details><summary>config_yaml of "
               "experiment.json (CONFIG.yaml of the sweep, before `--episodes` and the "
-              "variants' overrides)</summary>", "", "```yaml", r["doc"]["config_yaml"].rstrip(), "```",
-              "", "</details>", ""]
+              "variants' overrides)</summary>", "", "```yaml",
+              r["doc"]["config_yaml"].rstrip(), "```", "", "</details>", ""]
     return "\n".join(lines)
