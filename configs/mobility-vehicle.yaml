@@ -2,7 +2,9 @@
 # generalist's scenarios with every user on a Gauss-Markov course at a mean
 # speed of 10-20 m/s, one step standing for 25 s (250-500 m per step, as
 # far as the relay's 500 m per step and axis). The observation adds the
-# last step's vector to the current one (vector_history: 1).
+# last step's vector to the current one (vector_history: 1) and the per-step
+# oracle's answer for the present users, which the action corrects (a
+# residual policy: a zero action is the tracking baseline).
 #
 # Use:  uavrelay train --config configs/mobility-vehicle.yaml --algo td3 --out runs/vehicle
 #       uavrelay benchmark runs/vehicle --suite vehicles --baseline runs/generalist
@@ -56,6 +58,11 @@ env:
     mode: raw
     vector: relative
     vector_history: 1      # the last step's vector too: the users' motion
+    oracle_hint: true      # the per-step oracle's answer for the present users
+                           # (1.6-3 ms per step), the move the action corrects:
+
+  action:
+    base: oracle_hint      # a zero action tracks it; the policy learns the correction
 
 agent:
   conv_channels: []

@@ -2,7 +2,9 @@
 # scenarios with every user on a random-waypoint course at 1-2 m/s, one
 # step standing for 25 s (the relay's 500 m per step and axis is 20 m/s).
 # The observation adds the last 3 steps' vectors to the current one
-# (vector_history: 3), so the users' motion is observable.
+# (vector_history: 3), so the users' motion is observable, and the per-step
+# oracle's answer for the present users, which the action corrects (a
+# residual policy: a zero action is the tracking baseline).
 #
 # Use:  uavrelay train --config configs/mobility-walk.yaml --algo td3 --out runs/walk
 #       uavrelay benchmark runs/walk --suite walking --baseline runs/generalist
@@ -55,6 +57,11 @@ env:
     mode: raw
     vector: relative
     vector_history: 3      # the last 3 steps' vectors too: the users' motion
+    oracle_hint: true      # the per-step oracle's answer for the present users
+                           # (1.6-3 ms per step), the move the action corrects:
+
+  action:
+    base: oracle_hint      # a zero action tracks it; the policy learns the correction
 
 agent:
   conv_channels: []
@@ -72,7 +79,7 @@ agent:
   updates_per_step: 0.25
 
 train:
-  episodes: 8000         # 87.1% on walking-validation against 85.5% at 4000 (docs/generalisation.md)
+  episodes: 4000
   num_envs: 8
   eval_every: 200
   eval_episodes: 8
