@@ -23,10 +23,6 @@ from .runs import plateau_convergence, t_interval
 DEFINITIONS = ("oracle_flight", "plateau")
 # Where the definitions are stated (the report links it beside every number).
 DEFINITION_DOC = "docs/analysis.md#convergence"
-DEFINITION_NAMES = {"oracle_flight": "oracle-flight convergence: 90% of the oracle flight's "
-                                     "greedy return, to stay",
-                    "plateau": "plateau convergence: within 5% of the curve's range of the "
-                               "final plateau, to stay"}
 
 
 def check_definition(definition):
