@@ -143,3 +143,16 @@ def test_the_command_line_builds_a_moving_suite(tmp_path, repo_root, capsys):
                      "--out", str(out)]) == 0
     assert "setting mobility" in capsys.readouterr().out
     assert bench.read_suite(out)["setting"] == "mobility"
+
+
+def test_a_residual_policys_configuration_builds_the_same_suite(suite, repo_root):
+    """The stored flights (hovering, the oracle flight, tracking) are moves:
+    a configuration whose action corrects the oracle hint's move builds the
+    suite a plain one does, and a residual run is flown on it as it trained."""
+    residual = {**MOVING, "env.observation.vector": "relative",
+                "env.observation.oracle_hint": True, "env.action.base": "oracle_hint"}
+    other = build_setting_suite(repo_root, residual, "moving")
+    assert "env.action.base" not in other["overrides"]
+    for a, b in zip(suite["scenarios"], other["scenarios"]):
+        for key in ("hover", "oracle_flight", "tracking"):
+            assert a[key] == b[key], key

@@ -92,6 +92,13 @@ BaselineResult RunBaseline(Environment& env, const std::string& policy,
 }
 
 Baselines RunBaselines(Environment& env, const BaselineOptions& options) {
+  // The baselines' actions are moves, not corrections of env.action.base's.
+  struct PlainActions {
+    Environment& env;
+    const std::string base;
+    ~PlainActions() { env.set_action_base(base); }
+  } plain{env, env.config().env.action.base};
+  env.set_action_base("none");
   Baselines b;
   b.random = RunBaseline(env, "random", options);
   b.hover = RunBaseline(env, "hover", options);

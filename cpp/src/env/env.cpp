@@ -217,6 +217,13 @@ void Environment::RequireAction(const float* action, int size) const {
   }
 }
 
+void Environment::set_action_base(const std::string& base) {
+  Config c = config_;
+  c.env.action.base = base;
+  c.Validate();  // the value, and the hint "oracle_hint" needs
+  config_.env.action.base = base;
+}
+
 Environment::StepResult Environment::Step(const float* action, int size) {
   RequireAction(action, size);  // nothing changes before this passes
   const EnvConfig& env = config_.env;

@@ -128,7 +128,10 @@ def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terra
            "oracle": settings, "scenarios": []}
     parts = setting.parts_of(cfg)
     _setting_blocks(doc, cfg, parts, settle_steps)
-    envs = ScenarioEnvs(doc, cfg.with_overrides({"env.observation.mode": "raw"}))
+    # The stored flights' actions are moves: no agent's observation or action base.
+    envs = ScenarioEnvs(doc, cfg.with_overrides({"env.observation.mode": "raw",
+                                                 "env.observation.oracle_hint": False,
+                                                 "env.action.base": "none"}))
     for i in range(count):
         doc["scenarios"].append(_scenario(doc, envs, i, first_seed + i,
                                           terrains[i % len(terrains)], parts))

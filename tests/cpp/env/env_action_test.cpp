@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "env/env_test_config.hpp"
+#include "uavrelay/env/baselines.hpp"
 #include "uavrelay/env/env.hpp"
 #include "uavrelay/env/oracle.hpp"
 
@@ -85,6 +86,23 @@ TEST(ActionBase, ValuesAndTheHintItNeedsAreChecked) {
   message = MessageOf([&] { c.Validate(); });
   EXPECT_NE(message.find("env.action.base"), std::string::npos) << message;
   EXPECT_NE(message.find("tracking"), std::string::npos) << message;
+}
+
+TEST(ActionBase, BaselinesFlyMovesAndGiveTheBaseBack) {
+  Config plain_config = Residual();
+  plain_config.env.action.base = "none";
+  Environment residual(Residual()), plain(plain_config);
+  BaselineOptions options;
+  options.episodes = 2;
+  const Baselines a = RunBaselines(residual, options);
+  const Baselines b = RunBaselines(plain, options);
+  EXPECT_EQ(a.hover.mean_return, b.hover.mean_return);  // hovering, not tracking
+  EXPECT_EQ(a.oracle_flight.mean_return, b.oracle_flight.mean_return);
+  EXPECT_EQ(a.random.mean_return, b.random.mean_return);
+  EXPECT_EQ(residual.config().env.action.base, "oracle_hint");
+  EXPECT_NE(MessageOf([&] { residual.set_action_base("tracking"); }).find("env.action.base"),
+            std::string::npos);
+  EXPECT_EQ(residual.config().env.action.base, "oracle_hint");
 }
 
 }  // namespace

@@ -12,6 +12,9 @@
 // objective "min_power" (the paper's problem P1) unless options say
 // otherwise.
 //
+// The baselines fly moves: an env with env.action.base "oracle_hint" runs
+// them with the base off, and gets it back after.
+//
 // Oracle flight action per UAV and axis: clamp((target - position) /
 // max step, -1, 1), with max step env.movement.max_horizontal_m for x, y and
 // max_vertical_m for z: full speed until the last partial step, then 0.

@@ -180,6 +180,11 @@ class Environment {
   bool needs_reset() const { return needs_reset_; }
 
   const Config& config() const { return config_; }
+  // env.action.base for the following steps: "none" (the action is the
+  // move) or "oracle_hint" (needs env.observation.oracle_hint). The
+  // baselines (baselines.hpp) fly moves, so they switch it off while they
+  // run. std::invalid_argument naming env.action.base for another value.
+  void set_action_base(const std::string& base);
   // The terrain of the current scenario: member terrain_index() of the pool
   // (env.terrain.pool_size; 0 when there is one terrain).
   const Terrain& terrain() const { return *terrain_; }
