@@ -150,7 +150,7 @@ def _convergence(r, paper_episodes):
     rows = []
     for _, x in conv.iterrows():
         note = "" if x["converged"] == x["runs"] else \
-            f"{x['runs'] - x['converged']} of {x['runs']} runs did not converge"
+            f"{x['runs'] - x['converged']} of {_count(x['runs'], 'run')} did not converge"
         rows.append((x["variant"], x["runs"], x["converged"],
                      ci(x["mean"], x["lower"], x["upper"]), f(x["median"]),
                      f(x["mean_censored"]), paper_episodes.get(x["variant"], ""), note))
@@ -267,7 +267,8 @@ def _paper(r, paper_episodes):
         ours = ci(x["mean"], x["lower"], x["upper"])
         text = verdict(x["mean"], paper, x["lower"], x["upper"])
         if x["converged"] < x["runs"]:
-            text += f"; {x['runs'] - x['converged']} of {x['runs']} runs did not converge"
+            text += (f"; {x['runs'] - x['converged']} of {_count(x['runs'], 'run')} did not "
+                     f"converge")
         if max(episodes) < paper:
             text += f"; runs of {max(episodes)} episodes cannot show convergence at {paper}"
         rows.append((name, paper, ours, text))
@@ -308,8 +309,10 @@ def _against_baselines(r, paper_episodes):
         m, lo, hi = _t(g["final_fraction"])
         below = int((g["final_return"] < g["hover"]).sum())
         conv_n = int(g["converged"].sum())
-        lines.append(f"- **{v}**: {ci(100 * m, 100 * lo, 100 * hi)}% of the oracle flight over "
-                     f"{len(g)} seeds (95% t-interval); {below} below hovering; "
+        share = (f"{ci(100 * m, 100 * lo, 100 * hi)}% of the oracle flight (95% t-interval)"
+                 if np.isfinite(m) else
+                 "no greedy evaluation (train.eval_every is longer than the runs)")
+        lines.append(f"- **{v}** ({_count(len(g), 'seed')}): {share}; {below} below hovering; "
                      f"{conv_n} of {len(g)} converged"
                      + (f" (mean episode {f(g['convergence_episode'].mean())})" if conv_n else "")
                      + ".")
