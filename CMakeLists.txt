@@ -86,6 +86,7 @@ add_library(uavrelay SHARED
   cpp/src/env/env_terrain_pool.cpp
   cpp/src/env/env_channels.cpp
   cpp/src/env/env_vector.cpp
+  cpp/src/env/env_hint.cpp
   cpp/src/env/env_reward.cpp
   cpp/src/env/vector_env.cpp
   cpp/src/env/oracle.cpp

@@ -2,9 +2,10 @@
 # generalist's scenarios with every user on a Gauss-Markov course at a mean
 # speed of 10-20 m/s, one step standing for 25 s (250-500 m per step, as
 # far as the relay's 500 m per step and axis). The observation adds the
-# last step's vector to the current one (vector_history: 1) and the per-step
-# oracle's answer for the present users, which the action corrects (a
-# residual policy: a zero action is the tracking baseline).
+# last step's vector to the current one (vector_history: 1) and a hint, the
+# one-step move that best keeps the weakest user within 3 dB for the users
+# predicted one step ahead, which the action corrects (a residual policy: a
+# zero action flies the hint's lookahead planner).
 #
 # Use:  uavrelay train --config configs/mobility-vehicle.yaml --algo td3 --out runs/vehicle
 #       uavrelay benchmark runs/vehicle --suite vehicles --baseline runs/generalist
@@ -58,8 +59,11 @@ env:
     mode: raw
     vector: relative
     vector_history: 1      # the last step's vector too: the users' motion
-    oracle_hint: true      # the per-step oracle's answer for the present users
-                           # (1.6-3 ms per step), the move the action corrects:
+    oracle_hint: true      # the hint, the move the action corrects: a one-step
+    oracle_hint_lead: 1.0  # lookahead for the users led one step at their last
+    oracle_hint_search: reachable  # step's velocity, robust to that prediction's
+    oracle_hint_samples: 32        # error (32 futures, 90 m per axis around it;
+    oracle_hint_spread_m: 90.0     # docs/env.md; about 4.5 ms per step):
 
   action:
     base: oracle_hint      # a zero action tracks it; the policy learns the correction

@@ -13,7 +13,7 @@ from the scenario's start. Scores as the benchmark does (uavrelay.benchmark.
 mobility.step_measures): step j >= settle_steps counts when the weakest
 user's power after it is at most 3 dB below the per-step oracle's.
 
-    .venv/bin/python bench/studies/clairvoyant.py --suite vehicles-validation
+    .venv/bin/python bench/studies/clairvoyant.py --suite vehicles-validation --horizon 1 2 4 8
 """
 from __future__ import annotations
 
@@ -66,13 +66,46 @@ def _reach_max(v, r):
     return out
 
 
-def best_shares(env, suite, scenario, spacing, slacks):
-    """The clairvoyant flight's share of scored steps within 3 dB, per slack."""
+def best_shares(env, suite, scenario, spacing, slacks, horizons=()):
+    """The clairvoyant flight's share of scored steps within 3 dB, per slack,
+    then the receding-horizon flight's, per horizon (no slack)."""
     xy, z = _grid(env, spacing)
     steps = len(scenario["trajectory"]) - 1
     first = min(max(int(scenario["settle_steps"]), 1), steps)
     hits = _hits(env, suite, scenario, xy, z, first)
-    return [_flight(env, scenario, hits, xy, z, first, spacing, s) for s in slacks]
+    return ([_flight(env, scenario, hits, xy, z, first, spacing, s) for s in slacks] +
+            [_receding(env, scenario, hits, xy, z, first, spacing, h) for h in horizons])
+
+
+def _receding(env, scenario, hits, xy, z, first, spacing, horizon):
+    """Foresight of ``horizon`` steps: before every step, the first move of the
+    path that keeps the most of the next ``horizon`` steps within 3 dB (ties:
+    the position nearest the next step's per-step oracle answer); what a
+    flight knowing the users' next ``horizon`` positions, and no further, keeps."""
+    steps = hits.shape[0] - 1
+    c = env.config
+    h, dzmax = c.get("env.movement.max_horizontal_m"), c.get("env.movement.max_vertical_m")
+    r = int(math.floor(h / spacing + 1e-9))
+    start = np.asarray(scenario["drawn"]["uavs"], float)[0]
+    ok_z = np.abs(z - start[2]) <= max(dzmax, 0.5 * (z[1] - z[0]) if len(z) > 1 else 0.0) + 1e-9
+    mask = ok_z[:, None, None] & (np.abs(xy - start[0]) <= h + 1e-9)[None, :, None] & \
+        (np.abs(xy - start[1]) <= h + 1e-9)[None, None, :]
+    zz, xx, yy = np.meshgrid(z, xy, xy, indexing="ij")
+    kept = 0
+    for j in range(1, steps + 1):
+        last = min(j + horizon - 1, steps)
+        value = np.array(hits[last], dtype=np.int64)
+        for i in range(last - 1, j - 1, -1):
+            value = hits[i] + _reach_max(value, r)
+        target = np.asarray(scenario["per_step_oracle"][j]["uav_xyz"], float)[0]
+        far = (xx - target[0]) ** 2 + (yy - target[1]) ** 2 + (zz - target[2]) ** 2
+        score = np.where(mask, value * 1e12 - far, -np.inf)
+        at = np.unravel_index(int(np.argmax(score)), score.shape)
+        kept += int(hits[j][at]) if j >= first else 0
+        mask = np.zeros_like(mask)
+        mask[max(at[0] - 1, 0):at[0] + 2, max(at[1] - r, 0):at[1] + r + 1,
+             max(at[2] - r, 0):at[2] + r + 1] = True
+    return kept / (steps - first + 1)
 
 
 def best_path_hits(hits, r, start_mask):
@@ -107,23 +140,32 @@ def main():
     p.add_argument("--spacing", type=float, default=250.0, help="horizontal grid spacing, m")
     p.add_argument("--slack", type=int, nargs="+", default=[0, 1],
                    help="extra cells a step may reach (relaxations; one result each)")
+    p.add_argument("--horizon", type=int, nargs="*", default=[],
+                   help="also the receding-horizon flight that knows only the next H steps")
     args = p.parse_args()
     suite = load_suite(args.suite, verify=False)
     envs = ScenarioEnvs(suite, uavrelay.default_config(overrides=["env.observation.mode=raw"]))
     t0 = time.perf_counter()
     shares = {s: [] for s in args.slack}
+    receding = {h: [] for h in args.horizon}
     for scenario in suite["scenarios"]:
         env = envs.for_scenario(scenario)
         env.reset(seed=int(scenario["seed"]))
-        found = best_shares(env, suite, scenario, args.spacing, args.slack)
+        found = best_shares(env, suite, scenario, args.spacing, args.slack, args.horizon)
         for s, share in zip(args.slack, found):
             shares[s].append(share)
+        for h, share in zip(args.horizon, found[len(args.slack):]):
+            receding[h].append(share)
     print(f"suite {suite['name']}: the clairvoyant flight on a {args.spacing:g} m grid, share of "
           "scored steps within 3 dB (mean over scenarios [95% t-interval])")
     for s in args.slack:
         m = mean_interval(shares[s], 0.0, 1.0)
         lo, hi = m["ci95"]
         print(f"slack {s} cell(s): {m['mean']:.1%} [{lo:.1%}, {hi:.1%}]")
+    for h in args.horizon:
+        m = mean_interval(receding[h], 0.0, 1.0)
+        lo, hi = m["ci95"]
+        print(f"foresight of {h} step(s), receding: {m['mean']:.1%} [{lo:.1%}, {hi:.1%}]")
     print(f"{time.perf_counter() - t0:.0f} s")
 
 

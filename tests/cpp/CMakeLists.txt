@@ -42,6 +42,7 @@ set(UAVRELAY_CORE_TESTS
   env/env_scenario_test
   env/env_channels_test
   env/env_vector_test
+  env/env_hint_test
   env/env_dem_pool_test
   env/env_mobility_test
   env/oracle_joint_test

@@ -32,6 +32,9 @@ constexpr double kMaxAbsDb = 1000.0;  // powers and losses, dB(m)
 constexpr double kMaxCarrierHz = 1.0e12;
 constexpr double kMaxEarthK = 1.0e6;
 constexpr double kMaxAbsWeight = 1.0e6;  // reward weights and penalty
+constexpr double kMaxHintLeadSteps = 100.0;  // env.observation.oracle_hint_lead
+constexpr int kMaxHintMoves = 101;            // ... _moves (points per axis)
+constexpr int kMaxHintSamples = 1000;         // ... _samples
 constexpr double kMaxSpeedMs = 1.0e4;    // user speeds
 constexpr double kMaxDurationS = 1.0e7;  // step duration, pauses
 constexpr int kMaxUsers = 10000;
@@ -308,6 +311,26 @@ void ValidateMotion(const EnvConfig& env) {
     Fail("env.action.base",
          "'oracle_hint' needs env.observation.oracle_hint: true (the policy sees the move "
          "it corrects)");
+  }
+  RealIn("env.observation.oracle_hint_lead", env.observation.oracle_hint_lead, 0.0,
+         kMaxHintLeadSteps);
+  OneOf("env.observation.oracle_hint_search", env.observation.oracle_hint_search,
+        {"global", "reachable"});
+  IntIn("env.observation.oracle_hint_moves", env.observation.oracle_hint_moves, 2, kMaxHintMoves);
+  IntIn("env.observation.oracle_hint_samples", env.observation.oracle_hint_samples, 1,
+        kMaxHintSamples);
+  RealIn("env.observation.oracle_hint_spread_m", env.observation.oracle_hint_spread_m, 0.0,
+         kMaxDistanceM);
+  RealIn("env.observation.oracle_hint_margin_db", env.observation.oracle_hint_margin_db, 0.0,
+         kMaxAbsDb);
+  if (env.observation.oracle_hint_search == "reachable" && !env.observation.oracle_hint) {
+    Fail("env.observation.oracle_hint_search",
+         "'reachable' needs env.observation.oracle_hint: true (it is the hint's search)");
+  }
+  if (env.observation.oracle_hint_lead > 0.0 && !env.observation.oracle_hint) {
+    Fail("env.observation.oracle_hint_lead",
+         "needs env.observation.oracle_hint: true (it moves the hint's users), got " +
+             std::to_string(env.observation.oracle_hint_lead) + " without it");
   }
   if (env.observation.oracle_hint && env.uavs.count != 1) {
     Fail("env.observation.oracle_hint",

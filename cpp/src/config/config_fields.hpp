@@ -105,6 +105,12 @@ void ForEachField(F&& f, C&... c) {
   f("env.observation.user_noise_m", c.env.observation.user_noise_m...);
   f("env.observation.user_noise_redraw", c.env.observation.user_noise_redraw...);
   f("env.observation.oracle_hint", c.env.observation.oracle_hint...);
+  f("env.observation.oracle_hint_lead", c.env.observation.oracle_hint_lead...);
+  f("env.observation.oracle_hint_search", c.env.observation.oracle_hint_search...);
+  f("env.observation.oracle_hint_moves", c.env.observation.oracle_hint_moves...);
+  f("env.observation.oracle_hint_samples", c.env.observation.oracle_hint_samples...);
+  f("env.observation.oracle_hint_spread_m", c.env.observation.oracle_hint_spread_m...);
+  f("env.observation.oracle_hint_margin_db", c.env.observation.oracle_hint_margin_db...);
   f("env.pca.mode", c.env.pca.mode...);
   f("env.pca.n_components", c.env.pca.n_components...);
   f("env.pca.fraction", c.env.pca.fraction...);

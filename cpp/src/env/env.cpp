@@ -100,6 +100,7 @@ Environment::Environment(const Config& config, std::uint64_t warmup_seed) : conf
   scratch_.heights_m.reserve(2 * g + 2);
   previous_uavs_.resize(num_uavs_);
   distance_before_.resize(num_uavs_);
+  DrawHintSamples();
   info_.power.user_power_dbm.resize(scenario_.users.size());
   info_.power.user_server.resize(scenario_.users.size());
   info_.power.backhaul_power_dbm.resize(num_uavs_);

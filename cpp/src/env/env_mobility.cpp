@@ -73,6 +73,7 @@ void Environment::StartMotion() {
   }
   if (config_.env.observation.user_noise_m > 0.0) DrawUserNoise();
   ObserveUsers();
+  previous_observed_ = scenario_.observed_users;
 }
 
 void Environment::MoveUsers() {
@@ -97,6 +98,7 @@ void Environment::MoveUsers() {
       config_.env.observation.user_noise_m > 0.0) {
     DrawUserNoise();
   }
+  previous_observed_.swap(scenario_.observed_users);  // both keep their capacity
   ObserveUsers();
 }
 

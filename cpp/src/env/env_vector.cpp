@@ -23,7 +23,8 @@
 //             concatenated for one joint actor). With one UAV it is relative.
 // With env.observation.oracle_hint one more slot ends each frame: the
 // per-step oracle's position for the observed users (absolute: as a UAV's
-// slot; relative: the offset from UAV 0, dz / max UAV height in [-1, 1]).
+// slot; relative: the offset from UAV 0, dz / max UAV height in [-1, 1]);
+// with its lead and search (env_hint.cpp).
 // With env.observation.vector_history h the vector holds h + 1 such frames,
 // the current one first, then the previous steps' (newest first); a reset
 // fills every frame with its own.
@@ -112,14 +113,6 @@ void Environment::WriteVectorFrame(float* out) {
       put(dx(h), dy(h), Clamp((h.z - me.z) * inv_z, -1.0, 1.0));
     }
   }
-}
-
-const Point3& Environment::OracleHint() {
-  OracleOptions options;
-  options.num_threads = 1;  // vector envs already step in parallel
-  options.users = scenario_.observed_users;
-  hint_ = BestPosition(*this, options).uavs[0];
-  return hint_;
 }
 
 }  // namespace uavrelay

@@ -123,6 +123,10 @@ Config EveryFieldChanged() {
                         "env.observation.vector_history=2",
                         "env.observation.user_noise_m=200",
                         "env.observation.user_noise_redraw=per_step",
+                        "env.observation.oracle_hint_moves=7",
+                        "env.observation.oracle_hint_samples=4",
+                        "env.observation.oracle_hint_spread_m=100",
+                        "env.observation.oracle_hint_margin_db=2",
                         "env.pca.mode=maps",
                         "env.pca.n_components=5",
                         "env.pca.stack_depth=2",
@@ -170,12 +174,13 @@ TEST(ConfigValueTest, ConfigToValueCoversEveryKeyInOrder) {
   EXPECT_EQ(v.FindPath("env.terrain.dem_path")->AsString(), "");
   EXPECT_EQ(v.FindPath("env.pca.variance")->AsDouble(), 0.995);
   // Every field changed gives a different value at every key but the one
-  // left null and the oracle hint and its action base (one UAV only; every
+  // left null and the oracle hint, its lead, search and action base (one UAV only; every
   // field changed has 2).
   const ConfigValue changed = ConfigToValue(EveryFieldChanged());
   for (const std::string& path : ConfigKeyPaths()) {
     if (path == "env.pca.fraction" || path == "env.observation.oracle_hint" ||
-        path == "env.action.base") {
+        path == "env.observation.oracle_hint_lead" ||
+        path == "env.observation.oracle_hint_search" || path == "env.action.base") {
       continue;
     }
     EXPECT_NE(*changed.FindPath(path), *v.FindPath(path)) << path;

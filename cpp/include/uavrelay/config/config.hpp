@@ -222,6 +222,24 @@ struct ObservationConfig {
   // [-1, 1]). About 1.6 ms per step; the policy then learns what the
   // present-moment search cannot: where to be when the users have moved.
   bool oracle_hint = false;
+  // The hint's users extrapolated this many steps ahead at constant
+  // velocity: each observed user plus oracle_hint_lead times its last
+  // step's observed displacement (none at a reset), clipped to the area.
+  // 0 searches for the present positions; 1 leads moving users by one
+  // step, what tracking lags by. Needs oracle_hint.
+  double oracle_hint_lead = 0.0;
+  // Where the hint searches (env_hint.cpp): "global", BestPosition for
+  // those users (the per-step oracle), or "reachable", the one-step move
+  // (oracle_hint_moves points per horizontal axis, 3 heights) that keeps
+  // the weakest user within oracle_hint_margin_db of the global answer's
+  // power in the most of oracle_hint_samples futures sampled with a
+  // Gaussian error of oracle_hint_spread_m per horizontal axis around the
+  // led users (a one-step lookahead robust to the prediction's error).
+  std::string oracle_hint_search = "global";
+  int oracle_hint_moves = 5;
+  int oracle_hint_samples = 16;
+  double oracle_hint_spread_m = 60.0;
+  double oracle_hint_margin_db = 3.0;
 };
 
 struct PcaConfig {

@@ -258,9 +258,12 @@ class Environment {
   // with env.observation.vector_history previous frames; one frame at `out`.
   void ObserveVector();
   void WriteVectorFrame(float* out);
-  // BestPosition for the observed users (oracle_hint), kept in hint_ for
-  // the next Step's env.action.base.
+  // env_hint.cpp: the oracle hint's position for the observed users (led,
+  // searched globally or among the reachable moves), kept in hint_ for the
+  // next Step's env.action.base; the reachable search's sampled errors.
   const Point3& OracleHint();
+  Point3 ReachableHint(double reference_dbm);
+  void DrawHintSamples();
   // env_reward.cpp: EvaluatePower without validation or allocation once
   // `out` has its sizes; `scratch` is reused across calls.
   void EvaluatePowerInto(const std::vector<Point3>& uavs, PathProfile* scratch,
@@ -302,6 +305,15 @@ class Environment {
   // Step work space: UAV positions and mean user distances before the move.
   std::vector<Point3> previous_uavs_;
   Point3 hint_{};  // the last observation's oracle hint (env.observation.oracle_hint)
+  // The observed users one step earlier (the reset's at a reset), and the
+  // hint's users led by env.observation.oracle_hint_lead.
+  std::vector<Point3> previous_observed_, hint_users_;
+  // The reachable search's errors (samples x users.count), candidates,
+  // sampled users and counts.
+  std::vector<Point3> hint_offsets_, hint_candidates_, hint_sample_;
+  std::vector<int> hint_hits_;
+  std::vector<double> hint_sum_dbm_;
+  PowerEvaluation hint_eval_;
   std::vector<double> distance_before_;
   std::vector<int> user_order_;  // relative vector: users by power, weakest first
   PathProfile scratch_;
