@@ -3,10 +3,11 @@
 benchmark document (uavrelay benchmark --json) of a folder in one compressed
 JSON, per scenario without the per-step lists (the baselines' rows in run 0
 only, values to 3 decimals), and the evaluation rows of every run folder in
-one compressed CSV.
+one compressed CSV. With --keep the archives already at --out keep what the
+folders do not replace (a benchmark by its name, a run's rows by its folder's).
 
     .venv/bin/python bench/studies/settings_archive.py --benchmarks DIR --runs DIR \
-        --out docs/results/settings
+        --out docs/results/settings [--keep]
 """
 from __future__ import annotations
 
@@ -70,8 +71,15 @@ def main():
     p.add_argument("--runs", required=True, help="folder of run folders (NAME-sK)")
     p.add_argument("--out", required=True, help="prefix: writes PREFIX-benchmark.json.gz "
                                                 "and PREFIX-runs.csv.gz")
+    p.add_argument("--keep", action="store_true",
+                   help="keep the archives' entries the folders do not replace")
     args = p.parse_args()
-    docs = {}
+    docs, kept_rows = {}, []
+    if args.keep:
+        with gzip.open(f"{args.out}-benchmark.json.gz", "rt", encoding="utf-8") as f:
+            docs = json.load(f)["benchmarks"]
+        with gzip.open(f"{args.out}-runs.csv.gz", "rt", newline="", encoding="utf-8") as f:
+            kept_rows = list(csv.DictReader(f))
     for path in sorted(glob.glob(os.path.join(args.benchmarks, "*.json"))):
         with open(path, encoding="utf-8") as f:
             docs[os.path.basename(path)[:-5]] = rounded(strip(json.load(f)))
@@ -85,6 +93,8 @@ def main():
         with open(os.path.join(run, "episodes.csv"), encoding="utf-8") as f:
             rows += [{"run": os.path.basename(run), **r} for r in csv.DictReader(f)
                      if r.get("eval_return")]
+    fresh = {r["run"] for r in rows}
+    rows = [r for r in kept_rows if r["run"] not in fresh] + rows
     with gzip.open(f"{args.out}-runs.csv.gz", "wt", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()

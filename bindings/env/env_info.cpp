@@ -20,7 +20,7 @@ namespace {
 struct InfoKeys {
   py::handle step, reward, r1, r2, r3, penalty, total, user_power_dbm, user_server,
       backhaul_power_dbm, min_user_power_dbm, mean_user_power_dbm, coverage, out_of_bounds,
-      scenario, bs, users, uavs, observed_users, separation_blocked;
+      scenario, bs, users, uavs, observed_users, separation_blocked, hint_seconds;
 };
 
 const InfoKeys& Keys() {
@@ -43,7 +43,8 @@ const InfoKeys& Keys() {
                              InternKey("users"),
                              InternKey("uavs"),
                              InternKey("observed_users"),
-                             InternKey("separation_blocked")};
+                             InternKey("separation_blocked"),
+                             InternKey("hint_seconds")};
   return keys;
 }
 
@@ -104,6 +105,7 @@ py::dict InfoDict(const StepInfo& info) {
   SetKey(d, k.coverage, CoverageSummaryDict(info.coverage));
   SetKey(d, k.out_of_bounds, py::bool_(info.out_of_bounds));
   SetKey(d, k.separation_blocked, py::bool_(info.separation_blocked));
+  SetKey(d, k.hint_seconds, py::float_(info.hint_seconds));
   SetKey(d, k.scenario, ScenarioDict(info.scenario));
   return d;
 }

@@ -156,3 +156,24 @@ def test_a_residual_policys_configuration_builds_the_same_suite(suite, repo_root
     for a, b in zip(suite["scenarios"], other["scenarios"]):
         for key in ("hover", "oracle_flight", "tracking"):
             assert a[key] == b[key], key
+
+
+def test_a_hinted_policys_decision_time_holds_the_hints_search(suite):
+    """A hinted observation reports its search's seconds, and a decision's
+    time counts them: the residual policy pays the lookahead every step."""
+    from uavrelay.benchmark.scenarios import ScenarioEnvs
+
+    hinted = ["env.observation.mode=raw", "env.observation.oracle_hint=true",
+              "env.observation.oracle_hint_search=reachable", "env.action.base=oracle_hint"]
+    s = suite["scenarios"][0]
+    plain = raw_envs(suite).for_scenario(s)
+    env = ScenarioEnvs(suite, uavrelay.default_config(overrides=hinted)).for_scenario(s)
+    assert plain.reset(seed=int(s["seed"]))[1]["hint_seconds"] == 0.0
+    assert env.reset(seed=int(s["seed"]))[1]["hint_seconds"] > 0.0
+    zero = np.zeros(3, np.float32)
+    fast = run_policy(plain, s["seed"], lambda obs: zero)
+    searched = run_policy(env, s["seed"], lambda obs: zero)
+    assert min(searched["step_seconds"]) > 0.0
+    # The reachable search (16 futures x 75 moves, then the global search)
+    # costs far more than returning a constant.
+    assert np.median(searched["step_seconds"]) > 10 * np.median(fast["step_seconds"])

@@ -22,6 +22,7 @@
 //              once per environment (DeriveSeed stream 10): the same
 //              quadrature every step, and no state to save.
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 
 #include "random_bits.hpp"
@@ -55,6 +56,7 @@ void Environment::DrawHintSamples() {
 }
 
 const Point3& Environment::OracleHint() {
+  const auto start = std::chrono::steady_clock::now();
   OracleOptions options;
   options.num_threads = 1;  // vector envs already step in parallel
   const ObservationConfig& o = config_.env.observation;
@@ -72,6 +74,8 @@ const Point3& Environment::OracleHint() {
   hint_ = o.oracle_hint_search == "reachable"
               ? ReachableHint(Weakest(global.power) - o.oracle_hint_margin_db)
               : global.uavs[0];
+  info_.hint_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return hint_;
 }
 

@@ -3,7 +3,9 @@
 Every episode resets the scenario's environment with the scenario's seed and
 runs to the time limit. The result is the weakest user's power at the last
 step (dBm) and the episode return; a policy's episode also times each
-decision (the policy's call only, not the environment's step). The trace of
+decision: the policy's call, plus the search of the oracle hint its
+observation holds (``info["hint_seconds"]``, 0 without one), not the rest of
+the environment's step. The trace of
 the episode is kept too: the weakest user's power after every step, the
 users' positions at the reset and after every step, the steps on which the
 environment held a UAV to keep the relays' minimum separation, and the UAVs'
@@ -26,7 +28,7 @@ def run_policy(env, seed, act):
     while True:
         t0 = time.perf_counter()
         action = act(obs)
-        seconds.append(time.perf_counter() - t0)
+        seconds.append(time.perf_counter() - t0 + float(info.get("hint_seconds", 0.0)))
         obs, reward, terminated, truncated, info = env.step(action)
         total += float(reward)
         steps += 1

@@ -115,6 +115,10 @@ struct StepInfo {
   bool out_of_bounds = false;
   // A move was held by env.uavs.min_separation_m on this step.
   bool separation_blocked = false;
+  // Wall seconds the observation's oracle hint took to search
+  // (env.observation.oracle_hint; 0 without one): what a hinted policy's
+  // decision costs besides its network.
+  double hint_seconds = 0.0;
   Scenario scenario;  // positions after the step
 };
 
