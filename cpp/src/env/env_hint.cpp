@@ -65,8 +65,10 @@ const Point3& Environment::OracleHint() {
   if (o.oracle_hint_lead > 0.0 && previous_observed_.size() == now.size()) {
     for (std::size_t j = 0; j < now.size(); ++j) {
       const double lead = o.oracle_hint_lead;
-      hint_users_[j].x = Clamp(now[j].x + lead * (now[j].x - previous_observed_[j].x), 0.0, area_m_);
-      hint_users_[j].y = Clamp(now[j].y + lead * (now[j].y - previous_observed_[j].y), 0.0, area_m_);
+      hint_users_[j].x =
+          Clamp(now[j].x + lead * (now[j].x - previous_observed_[j].x), 0.0, area_m_);
+      hint_users_[j].y =
+          Clamp(now[j].y + lead * (now[j].y - previous_observed_[j].y), 0.0, area_m_);
     }
   }
   options.users = hint_users_;
@@ -89,11 +91,10 @@ Point3 Environment::ReachableHint(double reference_dbm) {
     for (int iy = 0; iy < n; ++iy) {
       for (int iz = -1; iz <= 1; ++iz) {
         const double fx = -1.0 + 2.0 * ix / (n - 1), fy = -1.0 + 2.0 * iy / (n - 1);
-        hint_candidates_.push_back(
-            {Clamp(me.x + fx * env.movement.max_horizontal_m, 0.0, area_m_),
-             Clamp(me.y + fy * env.movement.max_horizontal_m, 0.0, area_m_),
-             Clamp(me.z + iz * env.movement.max_vertical_m, env.uavs.min_height_m,
-                   env.uavs.max_height_m)});
+        hint_candidates_.push_back({Clamp(me.x + fx * env.movement.max_horizontal_m, 0.0, area_m_),
+                                    Clamp(me.y + fy * env.movement.max_horizontal_m, 0.0, area_m_),
+                                    Clamp(me.z + iz * env.movement.max_vertical_m,
+                                          env.uavs.min_height_m, env.uavs.max_height_m)});
       }
     }
   }

@@ -188,7 +188,9 @@ std::vector<KeyCase> KeyCases() {
       {"env.observation.oracle_hint", "true",
        [](Config& c) { c.env.observation.oracle_hint = true; }},
       {"env.observation.oracle_hint_lead", "1",
-       [](Config& c) { c.env.observation.oracle_hint_lead = 1, c.env.observation.oracle_hint = true; },
+       [](Config& c) {
+         c.env.observation.oracle_hint_lead = 1, c.env.observation.oracle_hint = true;
+       },
        "env.observation.oracle_hint: true"},
       {"env.observation.oracle_hint_search", "reachable",
        [](Config& c) {
