@@ -92,13 +92,7 @@ BaselineResult RunBaseline(Environment& env, const std::string& policy,
 }
 
 Baselines RunBaselines(Environment& env, const BaselineOptions& options) {
-  // The baselines' actions are moves, not corrections of env.action.base's.
-  struct PlainActions {
-    Environment& env;
-    const std::string base;
-    ~PlainActions() { env.set_action_base(base); }
-  } plain{env, env.config().env.action.base};
-  env.set_action_base("none");
+  const Environment::PlainMoves plain(env);  // moves, not corrections of a hint
   Baselines b;
   b.random = RunBaseline(env, "random", options);
   b.hover = RunBaseline(env, "hover", options);

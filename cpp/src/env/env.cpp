@@ -225,6 +225,13 @@ void Environment::set_action_base(const std::string& base) {
   config_.env.action.base = base;
 }
 
+Environment::PlainMoves::PlainMoves(Environment& env)
+    : env_(env), base_(env.config_.env.action.base) {
+  env_.config_.env.action.base = "none";  // always valid
+}
+
+Environment::PlainMoves::~PlainMoves() { env_.config_.env.action.base = base_; }
+
 Environment::StepResult Environment::Step(const float* action, int size) {
   RequireAction(action, size);  // nothing changes before this passes
   const EnvConfig& env = config_.env;

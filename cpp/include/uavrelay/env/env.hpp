@@ -185,10 +185,23 @@ class Environment {
 
   const Config& config() const { return config_; }
   // env.action.base for the following steps: "none" (the action is the
-  // move) or "oracle_hint" (needs env.observation.oracle_hint). The
-  // baselines (baselines.hpp) fly moves, so they switch it off while they
-  // run. std::invalid_argument naming env.action.base for another value.
+  // move) or "oracle_hint" (needs env.observation.oracle_hint).
+  // std::invalid_argument naming env.action.base for another value.
   void set_action_base(const std::string& base);
+  // While one lives, env's actions are moves (env.action.base "none"); its
+  // destructor gives the env's own base back, which cannot fail. The
+  // baselines (baselines.hpp) fly moves, not corrections of a hint.
+  class PlainMoves {
+   public:
+    explicit PlainMoves(Environment& env);
+    ~PlainMoves();
+    PlainMoves(const PlainMoves&) = delete;
+    PlainMoves& operator=(const PlainMoves&) = delete;
+
+   private:
+    Environment& env_;
+    std::string base_;
+  };
   // The terrain of the current scenario: member terrain_index() of the pool
   // (env.terrain.pool_size; 0 when there is one terrain).
   const Terrain& terrain() const { return *terrain_; }
