@@ -150,7 +150,9 @@ def test_a_residual_policys_configuration_builds_the_same_suite(suite, repo_root
     a configuration whose action corrects the oracle hint's move builds the
     suite a plain one does, and a residual run is flown on it as it trained."""
     residual = {**MOVING, "env.observation.vector": "relative",
-                "env.observation.oracle_hint": True, "env.action.base": "oracle_hint"}
+                "env.observation.oracle_hint": True, "env.action.base": "oracle_hint",
+                "env.observation.oracle_hint_lead": 1.0,
+                "env.observation.oracle_hint_search": "reachable"}
     other = build_setting_suite(repo_root, residual, "moving")
     assert "env.action.base" not in other["overrides"]
     for a, b in zip(suite["scenarios"], other["scenarios"]):

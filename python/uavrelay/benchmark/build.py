@@ -131,6 +131,8 @@ def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terra
     # The stored flights' actions are moves: no agent's observation or action base.
     envs = ScenarioEnvs(doc, cfg.with_overrides({"env.observation.mode": "raw",
                                                  "env.observation.oracle_hint": False,
+                                                 "env.observation.oracle_hint_lead": 0.0,
+                                                 "env.observation.oracle_hint_search": "global",
                                                  "env.action.base": "none"}))
     for i in range(count):
         doc["scenarios"].append(_scenario(doc, envs, i, first_seed + i,
