@@ -144,3 +144,18 @@ def test_report_flies_the_runs_on_a_suite_of_their_setting(experiment, tmp_path)
     text = report.write_report(experiment, out=tmp_path / "s", oracle_episodes=0,
                                pca_maps=30).read_text()
     assert "Not run: no shipped suite holds for this setting" in text
+
+
+def test_the_definition_link_is_relative_only_inside_a_uavrelay_checkout(tmp_path):
+    """Another project's docs/analysis.md is not the definition: the link is
+    the path from a checkout's root there, and relative inside a checkout."""
+    from uavrelay.report.writer import definition_link
+
+    other = tmp_path / "other"
+    (other / "docs").mkdir(parents=True)
+    (other / "docs" / "analysis.md").write_text("# not ours\n")
+    (other / "out").mkdir()
+    assert definition_link(other / "out") == "docs/analysis.md#convergence"
+    (other / "python" / "uavrelay").mkdir(parents=True)
+    (other / "python" / "uavrelay" / "__init__.py").write_text("")
+    assert definition_link(other / "out") == "../docs/analysis.md#convergence"

@@ -196,11 +196,12 @@ def _run_docs(root, df):
 
 def definition_link(out):
     """The link to the convergence definition (docs/analysis.md#convergence)
-    from ``out``: relative to the checkout ``out`` lies in when there is one,
-    else the path from a checkout's root."""
+    from ``out``: relative to the uavrelay checkout ``out`` lies in when there
+    is one (a folder with the docs page and python/uavrelay), else the path
+    from a checkout's root."""
     doc, anchor = ua.DEFINITION_DOC.split("#")
     for parent in [Path(out).resolve(), *Path(out).resolve().parents]:
-        if (parent / doc).is_file():
+        if (parent / doc).is_file() and (parent / "python" / "uavrelay" / "__init__.py").is_file():
             return f"{os.path.relpath(parent / doc, Path(out).resolve())}#{anchor}"
     return ua.DEFINITION_DOC
 
