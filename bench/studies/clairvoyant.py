@@ -91,21 +91,33 @@ def _receding(env, scenario, hits, xy, z, first, spacing, horizon):
     mask = ok_z[:, None, None] & (np.abs(xy - start[0]) <= h + 1e-9)[None, :, None] & \
         (np.abs(xy - start[1]) <= h + 1e-9)[None, None, :]
     zz, xx, yy = np.meshgrid(z, xy, xy, indexing="ij")
-    kept = 0
+
+    def far(j):
+        t = np.asarray(scenario["per_step_oracle"][j]["uav_xyz"], float)[0]
+        return (xx - t[0]) ** 2 + (yy - t[1]) ** 2 + (zz - t[2]) ** 2
+
+    kept = receding_path_hits(hits, r, mask, horizon, far, first)
+    return kept / (steps - first + 1)
+
+
+def receding_path_hits(hits, r, start_mask, horizon, far, first=1):
+    """The hits (from step ``first``) of the receding-horizon flight on
+    ``hits`` (as best_path_hits'): before step j, the first move of the best
+    path over steps j..j+horizon-1, ties by the smallest ``far(j)`` (z, x, y)."""
+    steps = hits.shape[0] - 1
+    mask, kept = start_mask, 0
     for j in range(1, steps + 1):
         last = min(j + horizon - 1, steps)
         value = np.array(hits[last], dtype=np.int64)
         for i in range(last - 1, j - 1, -1):
             value = hits[i] + _reach_max(value, r)
-        target = np.asarray(scenario["per_step_oracle"][j]["uav_xyz"], float)[0]
-        far = (xx - target[0]) ** 2 + (yy - target[1]) ** 2 + (zz - target[2]) ** 2
-        score = np.where(mask, value * 1e12 - far, -np.inf)
+        score = np.where(mask, value * 1e12 - far(j), -np.inf)
         at = np.unravel_index(int(np.argmax(score)), score.shape)
         kept += int(hits[j][at]) if j >= first else 0
         mask = np.zeros_like(mask)
         mask[max(at[0] - 1, 0):at[0] + 2, max(at[1] - r, 0):at[1] + r + 1,
              max(at[2] - r, 0):at[2] + r + 1] = True
-    return kept / (steps - first + 1)
+    return kept
 
 
 def best_path_hits(hits, r, start_mask):

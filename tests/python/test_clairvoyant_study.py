@@ -41,3 +41,33 @@ def test_the_dynamic_programme_matches_enumeration(repo_root):
         start[0, 0, :2] = True
         r = trial % 2
         assert dp(hits, r, start) == brute_force(hits, r, start)
+
+
+def test_receding_foresight_of_the_whole_episode_is_the_clairvoyant_flight(repo_root):
+    """Replanning with the whole remaining trajectory keeps what the best path
+    does; a shorter foresight keeps at most that, and a foresight of one
+    step takes, from each position, a reachable hit when there is one."""
+    m = study(repo_root)
+    rng = np.random.default_rng(5)
+    for trial in range(6):
+        hits = (rng.random((5, 2, 3, 3)) < 0.35).astype(np.int32)
+        hits[0] = 0
+        start = np.zeros((2, 3, 3), bool)
+        start[0, 0, :2] = True
+        r = trial % 2
+        best = m.best_path_hits(hits, r, start)
+
+        def far(j):
+            return np.zeros(hits.shape[1:])
+
+        assert m.receding_path_hits(hits, r, start, hits.shape[0] - 1, far) == best
+        for horizon in (1, 2, 3):
+            assert m.receding_path_hits(hits, r, start, horizon, far) <= best
+    # One step of foresight: a hit within reach is always taken.
+    hits = np.zeros((3, 1, 3, 3), np.int32)
+    hits[1, 0, 2, 2] = hits[2, 0, 0, 0] = 1
+    start = np.zeros((1, 3, 3), bool)
+    start[0, 1, 1] = True
+    zero = lambda j: np.zeros((1, 3, 3))  # noqa: E731
+    assert m.receding_path_hits(hits, 1, start, 1, zero) == 1  # (2, 2) cannot reach (0, 0)
+    assert m.best_path_hits(hits, 1, start) == 1
