@@ -162,7 +162,9 @@ void ValidateLearningProblem(const EnvConfig& env) {
   RealIn("env.reward.c3", w.c3, -kMaxAbsWeight, kMaxAbsWeight);
   OneOf("env.reward.r1", w.r1, {"step", "graded", "overshoot"});
   OneOf("env.reward.r2", w.r2, {"signed", "printed"});
-  OneOf("env.reward.r3", w.r3, {"printed", "normalised_min", "normalised_cell_min"});
+  OneOf("env.reward.r3", w.r3,
+        {"printed", "normalised_min", "normalised_cell_min", "within_oracle"});
+  RealIn("env.reward.oracle_margin_db", w.oracle_margin_db, 0.0, kMaxAbsDb);
   if (w.backhaul_min_dbm) {
     RealIn("env.reward.backhaul_min_dbm", *w.backhaul_min_dbm, -kMaxAbsDb, kMaxAbsDb);
   }

@@ -91,6 +91,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.reward.r1", c.env.reward.r1...);
   f("env.reward.r2", c.env.reward.r2...);
   f("env.reward.r3", c.env.reward.r3...);
+  f("env.reward.oracle_margin_db", c.env.reward.oracle_margin_db...);
   f("env.reward.backhaul_min_dbm", c.env.reward.backhaul_min_dbm...);
   f("env.reward.backhaul_penalty", c.env.reward.backhaul_penalty...);
   f("env.reward.separation_penalty", c.env.reward.separation_penalty...);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "uavrelay/env/env.hpp"
+#include "uavrelay/env/oracle.hpp"
 #include "uavrelay/error.hpp"
 
 namespace uavrelay {
@@ -103,7 +104,7 @@ void Environment::EvaluatePowerInto(const std::vector<Point3>& uavs,
   const ObservationConfig& scale = config_.env.observation;
   const std::string& r3 = config_.env.reward.r3;
   const double inv_span = 1.0 / (scale.max_dbm - scale.min_dbm);
-  if (r3 == "normalised_min") {
+  if (r3 == "normalised_min" || r3 == "within_oracle") {
     out->r3 = (out->min_user_power_dbm - scale.min_dbm) * inv_span;
   } else if (r3 == "normalised_cell_min") {
     out->r3 = CellMinR3(out->user_power_dbm, out->user_server, n_uavs, scale.min_dbm, inv_span);
@@ -167,7 +168,13 @@ RewardTerms Environment::ScoreStep(bool out_of_bounds, double overshoot) const {
     r2 += ratio;
   }
   terms.r2 = r2 / num_uavs_;
-  terms.r3 = info_.power.r3;  // eq. 13
+  terms.r3 = info_.power.r3;           // eq. 13
+  if (reward.r3 == "within_oracle") {  // the per-step oracle for the true users
+    OracleOptions options;
+    options.num_threads = 1;  // vector envs already step in parallel
+    const double best = BestPosition(*this, options).power.min_user_power_dbm;
+    terms.r3 = info_.power.min_user_power_dbm >= best - reward.oracle_margin_db ? 1.0 : 0.0;
+  }
 
   if (reward.backhaul_min_dbm) {
     for (double p : info_.power.backhaul_power_dbm) {

@@ -288,7 +288,9 @@ OracleResult BestPosition(const Environment& env, const OracleOptions& options) 
   result.objective = best.objective;
   result.feasible = best.feasible;
   const RewardConfig& reward = cfg.reward;
-  result.hover_reward = reward.c1 * InBoundsR1(reward) + reward.c3 * result.power.r3;
+  // At the oracle's own position "within_oracle" is always within its margin.
+  const double r3 = reward.r3 == "within_oracle" ? 1.0 : result.power.r3;
+  result.hover_reward = reward.c1 * InBoundsR1(reward) + reward.c3 * r3;
   if (!best.feasible) result.hover_reward -= reward.backhaul_penalty;
   return result;
 }

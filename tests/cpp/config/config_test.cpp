@@ -158,6 +158,7 @@ std::vector<KeyCase> KeyCases() {
       {"env.reward.r1", "step", [](Config& c) { c.env.reward.r1 = "step"; }},
       {"env.reward.r2", "printed", [](Config& c) { c.env.reward.r2 = "printed"; }},
       {"env.reward.r3", "printed", [](Config& c) { c.env.reward.r3 = "printed"; }},
+      {"env.reward.oracle_margin_db", "2", [](Config& c) { c.env.reward.oracle_margin_db = 2; }},
       {"env.reward.backhaul_min_dbm", "-80",
        [](Config& c) { c.env.reward.backhaul_min_dbm = -80; }},
       {"env.reward.backhaul_penalty", "4", [](Config& c) { c.env.reward.backhaul_penalty = 4; }},

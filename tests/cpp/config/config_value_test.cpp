@@ -123,6 +123,7 @@ Config EveryFieldChanged() {
                         "env.observation.vector_history=2",
                         "env.observation.user_noise_m=200",
                         "env.observation.user_noise_redraw=per_step",
+                        "env.reward.oracle_margin_db=2",
                         "env.observation.oracle_hint_moves=7",
                         "env.observation.oracle_hint_samples=4",
                         "env.observation.oracle_hint_spread_m=100",

@@ -11,6 +11,7 @@
 
 #include "env/env_test_config.hpp"
 #include "uavrelay/env/env.hpp"
+#include "uavrelay/env/oracle.hpp"
 #include "uavrelay/radio/radio.hpp"
 
 namespace uavrelay {
@@ -263,6 +264,51 @@ TEST(EnvironmentReward, CoverageSummaryOfTheMap) {
   EXPECT_EQ(info.coverage.max_dbm, *hi);
   EXPECT_GE(info.coverage.covered_fraction, 0.0);
   EXPECT_LE(info.coverage.covered_fraction, 1.0);
+}
+
+TEST(EnvironmentReward, WithinOracleIsTheBenchmarksThreeDecibelIndicator) {
+  Config c = SmallConfig("raw");
+  c.env.reward.r3 = "within_oracle";
+  c.env.reward.r1 = "overshoot";  // 0 in bounds
+  c.env.reward.c2 = 0.0;
+  c.env.episode.steps = 30;
+  c.env.users.mobility = "random_waypoint";
+  c.env.users.min_speed_m_s = 1.0;
+  c.env.users.max_speed_m_s = 2.0;
+  int hits = 0, misses = 0;
+  for (const std::uint64_t seed : {1, 2, 3, 4}) {
+    Environment env(c);
+    env.Reset(seed);
+    OracleOptions one;
+    one.num_threads = 1;
+    for (int t = 0; t < 30; ++t) {
+      // Toward the present oracle, so some steps land within 3 dB and some do not.
+      const Point3 target = BestPosition(env, one).uavs[0];
+      const Point3& p = env.scenario().uavs[0];
+      const std::vector<float> a = {
+          static_cast<float>(
+              std::clamp((target.x - p.x) / c.env.movement.max_horizontal_m, -1.0, 1.0)),
+          static_cast<float>(
+              std::clamp((target.y - p.y) / c.env.movement.max_horizontal_m, -1.0, 1.0)),
+          0.0f};
+      const Environment::StepResult r = env.Step(a.data(), 3);
+      const double best = BestPosition(env, one).power.min_user_power_dbm;  // users after the step
+      const bool within = r.info.power.min_user_power_dbm >= best - 3.0;
+      EXPECT_EQ(r.info.reward.r3, within ? 1.0 : 0.0);
+      (within ? hits : misses) += 1;
+      EXPECT_DOUBLE_EQ(r.info.reward.total, c.env.reward.c1 * r.info.reward.r1 +
+                                                c.env.reward.c3 * r.info.reward.r3 -
+                                                r.info.reward.penalty);
+    }
+  }
+  EXPECT_GT(hits, 0);
+  EXPECT_GT(misses, 0);
+  // At the oracle's position the hover reward counts the indicator as met.
+  Environment env(c);
+  env.Reset(std::uint64_t{1});
+  OracleOptions one;
+  one.num_threads = 1;
+  EXPECT_DOUBLE_EQ(BestPosition(env, one).hover_reward, c.env.reward.c3 * 1.0);
 }
 
 }  // namespace

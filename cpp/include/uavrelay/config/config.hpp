@@ -174,8 +174,14 @@ struct RewardConfig {
   // (min P - observation.min_dbm) / (observation.max_dbm - min_dbm), which
   // grows with the weakest user's power (docs/env.md explains why);
   // "normalised_cell_min": that of each UAV's weakest served user, averaged
-  // over the UAVs that serve one (a credit per relay).
+  // over the UAVs that serve one (a credit per relay); "within_oracle": 1
+  // when the weakest user's power after the step is within
+  // oracle_margin_db of the per-step oracle's (BestPosition for the true
+  // users, default options, one thread: 1.6-3 ms per step), else 0, the
+  // benchmark's share of steps within 3 dB as a reward (info's power r3 is
+  // then normalised_min's).
   std::string r3 = "normalised_min";
+  double oracle_margin_db = 3.0;
   std::optional<double> backhaul_min_dbm;  // constraint on the BS-UAV link
   double backhaul_penalty = 1.0;           // subtracted when it is violated
   // Subtracted on a step where env.uavs.min_separation_m held a move.
