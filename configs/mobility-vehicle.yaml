@@ -45,12 +45,14 @@ env:
     split: train
 
   reward:
-    # The formulation of configs/quick.yaml (docs/learning.md).
+    # configs/quick.yaml's (docs/learning.md), but r3 is the benchmark's
+    # measure: 1 for a step whose weakest user is within 3 dB of the
+    # per-step oracle's power (for the true users; a search every step).
     c1: 1.0
     c2: 0.0
     c3: 1.0
     r1: overshoot
-    r3: normalised_min
+    r3: within_oracle
 
   observation:
     # Offsets from the relay to the BS and to the users, weakest user first,
@@ -84,7 +86,7 @@ agent:
   updates_per_step: 0.25
 
 train:
-  episodes: 4000
+  episodes: 3000
   num_envs: 8
   eval_every: 200
   eval_episodes: 8
