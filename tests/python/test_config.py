@@ -76,7 +76,8 @@ VALUES = {
     "env.reward.c3": 3.0,
     "env.reward.r2": "printed",
     "env.reward.r1": "step",
-    "env.reward.r3": "printed",
+    "env.reward.r3": "within_oracle",
+    "env.reward.oracle_margin_db": 2.0,
     "env.reward.backhaul_min_dbm": -80.0,
     "env.reward.backhaul_penalty": 4.0,
     "env.reward.separation_penalty": 3.0,
@@ -91,6 +92,12 @@ VALUES = {
     "env.observation.user_noise_m": 200.0,
     "env.observation.user_noise_redraw": "per_step",
     "env.observation.oracle_hint": True,
+    "env.observation.oracle_hint_lead": 1.0,
+    "env.observation.oracle_hint_search": "reachable",
+    "env.observation.oracle_hint_moves": 7,
+    "env.observation.oracle_hint_samples": 4,
+    "env.observation.oracle_hint_spread_m": 100.0,
+    "env.observation.oracle_hint_margin_db": 2.0,
     "env.pca.mode": "maps",
     "env.pca.n_components": 5,
     "env.pca.fraction": 0.25,
@@ -103,7 +110,9 @@ VALUES = {
 COMPANIONS = {"env.terrain.source": {"env.terrain.dem_path": "dem.tif"},
               "env.observation.channels": {"env.observation.mode": "raw"},
               "env.observation.centered": {"env.observation.mode": "raw"},
-              "env.action.base": {"env.observation.oracle_hint": True}}
+              "env.action.base": {"env.observation.oracle_hint": True},
+              "env.observation.oracle_hint_lead": {"env.observation.oracle_hint": True},
+              "env.observation.oracle_hint_search": {"env.observation.oracle_hint": True}}
 
 
 def nested(path, value):
