@@ -45,14 +45,13 @@ env:
     split: train
 
   reward:
-    # configs/quick.yaml's (docs/learning.md), but r3 is the benchmark's
-    # measure: 1 for a step whose weakest user is within 3 dB of the
-    # per-step oracle's power (for the true users; a search every step).
+    # The formulation of configs/quick.yaml (docs/learning.md); r3:
+    # within_oracle, the benchmark's measure as a reward, did no better.
     c1: 1.0
     c2: 0.0
     c3: 1.0
     r1: overshoot
-    r3: within_oracle
+    r3: normalised_min
 
   observation:
     # Offsets from the relay to the BS and to the users, weakest user first,
@@ -86,7 +85,7 @@ agent:
   updates_per_step: 0.25
 
 train:
-  episodes: 3000
+  episodes: 4000
   num_envs: 8
   eval_every: 200
   eval_episodes: 8
