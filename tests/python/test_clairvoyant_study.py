@@ -31,15 +31,20 @@ def brute_force(hits, r, start_mask):
     return best
 
 
-def test_the_dynamic_programme_matches_enumeration(repo_root):
-    dp = study(repo_root).best_path_hits
-    rng = np.random.default_rng(3)
+def random_cases(seed, steps):
+    """Six (hits, reach, start mask) cases on a 2 x 3 x 3 grid."""
+    rng = np.random.default_rng(seed)
     for trial in range(6):
-        hits = (rng.random((4, 2, 3, 3)) < 0.35).astype(np.int32)
+        hits = (rng.random((steps + 1, 2, 3, 3)) < 0.35).astype(np.int32)
         hits[0] = 0
         start = np.zeros((2, 3, 3), bool)
         start[0, 0, :2] = True
-        r = trial % 2
+        yield hits, trial % 2, start
+
+
+def test_the_dynamic_programme_matches_enumeration(repo_root):
+    dp = study(repo_root).best_path_hits
+    for hits, r, start in random_cases(3, 3):
         assert dp(hits, r, start) == brute_force(hits, r, start)
 
 
@@ -48,13 +53,7 @@ def test_receding_foresight_of_the_whole_episode_is_the_clairvoyant_flight(repo_
     does; a shorter foresight keeps at most that, and a foresight of one
     step takes, from each position, a reachable hit when there is one."""
     m = study(repo_root)
-    rng = np.random.default_rng(5)
-    for trial in range(6):
-        hits = (rng.random((5, 2, 3, 3)) < 0.35).astype(np.int32)
-        hits[0] = 0
-        start = np.zeros((2, 3, 3), bool)
-        start[0, 0, :2] = True
-        r = trial % 2
+    for hits, r, start in random_cases(5, 4):
         best = m.best_path_hits(hits, r, start)
 
         def far(j):
