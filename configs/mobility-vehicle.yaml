@@ -64,7 +64,7 @@ env:
     oracle_hint_lead: 1.0  # lookahead for the users led one step at their last
     oracle_hint_search: reachable  # step's velocity, robust to that prediction's
     oracle_hint_samples: 32        # error (32 futures, 90 m per axis around it;
-    oracle_hint_spread_m: 90.0     # docs/env.md; about 4.5 ms per step):
+    oracle_hint_spread_m: 90.0     # docs/env.md; about 9 ms per step):
 
   action:
     base: oracle_hint      # a zero action tracks it; the policy learns the correction
