@@ -309,6 +309,12 @@ void ValidateMotion(const EnvConfig& env) {
   OneOf("env.observation.user_noise_redraw", env.observation.user_noise_redraw,
         {"per_episode", "per_step"});
   OneOf("env.action.base", env.action.base, {"none", "oracle_hint"});
+  RealIn("env.action.residual_scale", env.action.residual_scale, 0.0, 1.0);
+  if (env.action.residual_scale != 1.0 && env.action.base == "none") {
+    Fail("env.action.residual_scale",
+         "scales the correction of env.action.base: oracle_hint, got " +
+             std::to_string(env.action.residual_scale) + " with base none");
+  }
   if (env.action.base == "oracle_hint" && !env.observation.oracle_hint) {
     Fail("env.action.base",
          "'oracle_hint' needs env.observation.oracle_hint: true (the policy sees the move "
@@ -325,6 +331,15 @@ void ValidateMotion(const EnvConfig& env) {
          kMaxDistanceM);
   RealIn("env.observation.oracle_hint_margin_db", env.observation.oracle_hint_margin_db, 0.0,
          kMaxAbsDb);
+  OneOf("env.observation.oracle_hint_ties", env.observation.oracle_hint_ties, {"power", "nearest"});
+  IntIn("env.observation.oracle_hint_tie_hits", env.observation.oracle_hint_tie_hits, 0,
+        kMaxHintSamples);
+  if (env.observation.oracle_hint_tie_hits > env.observation.oracle_hint_samples) {
+    Fail("env.observation.oracle_hint_tie_hits",
+         "must be <= env.observation.oracle_hint_samples (" +
+             std::to_string(env.observation.oracle_hint_samples) + "), got " +
+             std::to_string(env.observation.oracle_hint_tie_hits));
+  }
   if (env.observation.oracle_hint_search == "reachable" && !env.observation.oracle_hint) {
     Fail("env.observation.oracle_hint_search",
          "'reachable' needs env.observation.oracle_hint: true (it is the hint's search)");

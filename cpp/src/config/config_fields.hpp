@@ -81,6 +81,7 @@ void ForEachField(F&& f, C&... c) {
   f("env.movement.max_horizontal_m", c.env.movement.max_horizontal_m...);
   f("env.movement.max_vertical_m", c.env.movement.max_vertical_m...);
   f("env.action.base", c.env.action.base...);
+  f("env.action.residual_scale", c.env.action.residual_scale...);
   f("env.episode.steps", c.env.episode.steps...);
   f("env.episode.step_duration_s", c.env.episode.step_duration_s...);
   f("env.scenario.redraw", c.env.scenario.redraw...);
@@ -112,6 +113,8 @@ void ForEachField(F&& f, C&... c) {
   f("env.observation.oracle_hint_samples", c.env.observation.oracle_hint_samples...);
   f("env.observation.oracle_hint_spread_m", c.env.observation.oracle_hint_spread_m...);
   f("env.observation.oracle_hint_margin_db", c.env.observation.oracle_hint_margin_db...);
+  f("env.observation.oracle_hint_ties", c.env.observation.oracle_hint_ties...);
+  f("env.observation.oracle_hint_tie_hits", c.env.observation.oracle_hint_tie_hits...);
   f("env.pca.mode", c.env.pca.mode...);
   f("env.pca.n_components", c.env.pca.n_components...);
   f("env.pca.fraction", c.env.pca.fraction...);

@@ -247,9 +247,10 @@ Environment::StepResult Environment::Step(const float* action, int size) {
     double ay = Clamp(action[3 * u + 1], -1.0, 1.0);
     double az = Clamp(action[3 * u + 2], -1.0, 1.0);
     if (env.action.base == "oracle_hint") {  // one UAV (config validation)
-      ax = Clamp(ax + BaseMove(hint_.x - p.x, env.movement.max_horizontal_m), -1.0, 1.0);
-      ay = Clamp(ay + BaseMove(hint_.y - p.y, env.movement.max_horizontal_m), -1.0, 1.0);
-      az = Clamp(az + BaseMove(hint_.z - p.z, env.movement.max_vertical_m), -1.0, 1.0);
+      const double k = env.action.residual_scale;
+      ax = Clamp(k * ax + BaseMove(hint_.x - p.x, env.movement.max_horizontal_m), -1.0, 1.0);
+      ay = Clamp(k * ay + BaseMove(hint_.y - p.y, env.movement.max_horizontal_m), -1.0, 1.0);
+      az = Clamp(k * az + BaseMove(hint_.z - p.z, env.movement.max_vertical_m), -1.0, 1.0);
     }
     const double x = p.x + ax * env.movement.max_horizontal_m;
     const double y = p.y + ay * env.movement.max_horizontal_m;

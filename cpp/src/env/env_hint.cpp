@@ -15,8 +15,10 @@
 //              of the global answer's power in the most of
 //              oracle_hint_samples sampled futures (the led users plus a
 //              Gaussian error of oracle_hint_spread_m per horizontal axis),
-//              ties by the highest mean weakest-user power, then the first
-//              in order. A position near the peak that a small error in the
+//              ties (moves within oracle_hint_tie_hits futures of the
+//              most) by oracle_hint_ties: the highest mean weakest-user
+//              power, or the move nearest the global answer for the led
+//              users, then the first in order. A position near the peak that a small error in the
 //              prediction ruins loses to one that stays good, which is what
 //              the share of steps within 3 dB rewards. The errors are drawn
 //              once per environment (DeriveSeed stream 10): the same
@@ -74,14 +76,14 @@ const Point3& Environment::OracleHint() {
   options.users = hint_users_;
   const OracleResult global = BestPosition(*this, options);
   hint_ = o.oracle_hint_search == "reachable"
-              ? ReachableHint(Weakest(global.power) - o.oracle_hint_margin_db)
+              ? ReachableHint(Weakest(global.power) - o.oracle_hint_margin_db, global.uavs[0])
               : global.uavs[0];
   info_.hint_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return hint_;
 }
 
-Point3 Environment::ReachableHint(double reference_dbm) {
+Point3 Environment::ReachableHint(double reference_dbm, const Point3& global_answer) {
   const ObservationConfig& o = config_.env.observation;
   const EnvConfig& env = config_.env;
   const Point3& me = scenario_.uavs[0];
@@ -117,12 +119,19 @@ Point3 Environment::ReachableHint(double reference_dbm) {
       hint_sum_dbm_[i] += weakest;
     }
   }
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < c; ++i) {
-    if (hint_hits_[i] > hint_hits_[best] ||
-        (hint_hits_[i] == hint_hits_[best] && hint_sum_dbm_[i] > hint_sum_dbm_[best])) {
-      best = i;
-    }
+  const int most = *std::max_element(hint_hits_.begin(), hint_hits_.end());
+  const bool nearest = o.oracle_hint_ties == "nearest";
+  std::size_t best = c;
+  double best_key = 0.0;
+  for (std::size_t i = 0; i < c; ++i) {
+    if (hint_hits_[i] < most - o.oracle_hint_tie_hits) continue;
+    const Point3& p = hint_candidates_[i];
+    // Larger is better: minus the squared distance, or the summed power.
+    const double key = nearest ? -((p.x - global_answer.x) * (p.x - global_answer.x) +
+                                   (p.y - global_answer.y) * (p.y - global_answer.y) +
+                                   (p.z - global_answer.z) * (p.z - global_answer.z))
+                               : hint_sum_dbm_[i];
+    if (best == c || key > best_key) best = i, best_key = key;
   }
   return hint_candidates_[best];
 }

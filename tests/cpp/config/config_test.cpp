@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -69,7 +70,7 @@ struct KeyCase {
   std::string path;
   std::string value;                 // YAML
   std::function<void(Config&)> set;  // the expected effect on the defaults
-  std::string companion = "";        // another "key: value" the value needs
+  std::string companion = "";        // more "key: value" lines the value needs
 };
 
 std::vector<KeyCase> KeyCases() {
@@ -147,6 +148,12 @@ std::vector<KeyCase> KeyCases() {
       {"env.action.base", "oracle_hint",
        [](Config& c) { c.env.action.base = "oracle_hint", c.env.observation.oracle_hint = true; },
        "env.observation.oracle_hint: true"},
+      {"env.action.residual_scale", "0.25",
+       [](Config& c) {
+         c.env.action.residual_scale = 0.25, c.env.action.base = "oracle_hint",
+         c.env.observation.oracle_hint = true;
+       },
+       "env.action.base: oracle_hint\nenv.observation.oracle_hint: true"},
       {"env.episode.steps", "50", [](Config& c) { c.env.episode.steps = 50; }},
       {"env.episode.step_duration_s", "25", [](Config& c) { c.env.episode.step_duration_s = 25; }},
       {"env.scenario.redraw", "per_episode",
@@ -206,6 +213,10 @@ std::vector<KeyCase> KeyCases() {
        [](Config& c) { c.env.observation.oracle_hint_spread_m = 100; }},
       {"env.observation.oracle_hint_margin_db", "2",
        [](Config& c) { c.env.observation.oracle_hint_margin_db = 2; }},
+      {"env.observation.oracle_hint_ties", "nearest",
+       [](Config& c) { c.env.observation.oracle_hint_ties = "nearest"; }},
+      {"env.observation.oracle_hint_tie_hits", "2",
+       [](Config& c) { c.env.observation.oracle_hint_tie_hits = 2; }},
       {"env.pca.mode", "maps", [](Config& c) { c.env.pca.mode = "maps"; }},
       {"env.pca.n_components", "5",
        [](Config& c) { c.env.pca.n_components = 5, c.env.pca.variance.reset(); }},
@@ -231,10 +242,11 @@ TEST(ConfigTest, EveryKeyIsSettableFromYamlAndFromAnOverride) {
     ASSERT_NE(expected, Config{});
     std::string yaml = Nested(k.path, k.value);
     std::vector<std::string> overrides = {k.path + "=" + k.value};
-    if (!k.companion.empty()) {
-      yaml += k.companion + "\n";  // a dotted key at the root
-      const std::size_t colon = k.companion.find(": ");
-      overrides.push_back(k.companion.substr(0, colon) + "=" + k.companion.substr(colon + 2));
+    std::istringstream companions(k.companion);  // one "key: value" per line
+    for (std::string line; std::getline(companions, line);) {
+      yaml += line + "\n";  // a dotted key at the root
+      const std::size_t colon = line.find(": ");
+      overrides.push_back(line.substr(0, colon) + "=" + line.substr(colon + 2));
     }
     EXPECT_EQ(ConfigFromYaml(yaml), expected) << yaml;
     EXPECT_EQ(DefaultConfig(overrides), expected);

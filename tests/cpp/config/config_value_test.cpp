@@ -128,6 +128,8 @@ Config EveryFieldChanged() {
                         "env.observation.oracle_hint_samples=4",
                         "env.observation.oracle_hint_spread_m=100",
                         "env.observation.oracle_hint_margin_db=2",
+                        "env.observation.oracle_hint_ties=nearest",
+                        "env.observation.oracle_hint_tie_hits=2",
                         "env.pca.mode=maps",
                         "env.pca.n_components=5",
                         "env.pca.stack_depth=2",
@@ -175,13 +177,14 @@ TEST(ConfigValueTest, ConfigToValueCoversEveryKeyInOrder) {
   EXPECT_EQ(v.FindPath("env.terrain.dem_path")->AsString(), "");
   EXPECT_EQ(v.FindPath("env.pca.variance")->AsDouble(), 0.995);
   // Every field changed gives a different value at every key but the one
-  // left null and the oracle hint, its lead, search and action base (one UAV only; every
-  // field changed has 2).
+  // left null and the oracle hint, its lead, search, action base and residual scale (one UAV only;
+  // every field changed has 2).
   const ConfigValue changed = ConfigToValue(EveryFieldChanged());
   for (const std::string& path : ConfigKeyPaths()) {
     if (path == "env.pca.fraction" || path == "env.observation.oracle_hint" ||
         path == "env.observation.oracle_hint_lead" ||
-        path == "env.observation.oracle_hint_search" || path == "env.action.base") {
+        path == "env.observation.oracle_hint_search" || path == "env.action.base" ||
+        path == "env.action.residual_scale") {
       continue;
     }
     EXPECT_NE(*changed.FindPath(path), *v.FindPath(path)) << path;

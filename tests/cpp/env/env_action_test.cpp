@@ -34,12 +34,13 @@ Point3 HintFor(const Environment& env) {
   return BestPosition(env, options).uavs[0];
 }
 
-// Where one UAV at p ends after the per-axis action a added to the move
-// toward `hint`.
+// Where one UAV at p ends after the per-axis action a, times
+// env.action.residual_scale, added to the move toward `hint`.
 Point3 Expected(const Config& c, const Point3& p, const Point3& hint, const float* a) {
   const double h = c.env.movement.max_horizontal_m, v = c.env.movement.max_vertical_m;
-  const auto axis = [](double action, double offset, double max) {
-    return std::clamp(action + std::clamp(offset / max, -1.0, 1.0), -1.0, 1.0) * max;
+  const double k = c.env.action.residual_scale;
+  const auto axis = [k](double action, double offset, double max) {
+    return std::clamp(k * action + std::clamp(offset / max, -1.0, 1.0), -1.0, 1.0) * max;
   };
   Point3 q{p.x + axis(a[0], hint.x - p.x, h), p.y + axis(a[1], hint.y - p.y, h),
            p.z + axis(a[2], hint.z - p.z, v)};
@@ -49,8 +50,9 @@ Point3 Expected(const Config& c, const Point3& p, const Point3& hint, const floa
   return q;
 }
 
-TEST(ActionBase, ZeroTracksTheHintAndAnActionCorrectsIt) {
-  const Config c = Residual();
+// Steps an environment of config c with zero and nonzero corrections and
+// checks every position against Expected.
+void FlyCorrections(const Config& c) {
   Environment env(c);
   env.Reset(std::uint64_t{4});
   const std::vector<std::vector<float>> actions = {
@@ -64,8 +66,19 @@ TEST(ActionBase, ZeroTracksTheHintAndAnActionCorrectsIt) {
     EXPECT_NEAR(got.y, want.y, 1e-9);
     EXPECT_NEAR(got.z, want.z, 1e-9);
   }
-  // Without the base, the same zero action hovers.
-  Config plain = c;
+}
+
+TEST(ActionBase, ZeroTracksTheHintAndAnActionCorrectsIt) {
+  for (const double scale : {1.0, 0.25}) {
+    Config c = Residual();
+    c.env.action.residual_scale = scale;
+    SCOPED_TRACE(scale);
+    FlyCorrections(c);
+  }
+}
+
+TEST(ActionBase, ZeroHoversWithoutTheBase) {
+  Config plain = Residual();
   plain.env.action.base = "none";
   Environment hover(plain);
   hover.Reset(std::uint64_t{4});
@@ -86,6 +99,15 @@ TEST(ActionBase, ValuesAndTheHintItNeedsAreChecked) {
   message = MessageOf([&] { c.Validate(); });
   EXPECT_NE(message.find("env.action.base"), std::string::npos) << message;
   EXPECT_NE(message.find("tracking"), std::string::npos) << message;
+  c = Residual();
+  c.env.action.residual_scale = 1.5;
+  message = MessageOf([&] { c.Validate(); });
+  EXPECT_NE(message.find("env.action.residual_scale"), std::string::npos) << message;
+  c.env.action.residual_scale = 0.5;
+  c.env.action.base = "none";
+  message = MessageOf([&] { c.Validate(); });
+  EXPECT_NE(message.find("env.action.residual_scale"), std::string::npos) << message;
+  EXPECT_NE(message.find("base none"), std::string::npos) << message;
 }
 
 TEST(ActionBase, BaselinesFlyMovesAndGiveTheBaseBack) {

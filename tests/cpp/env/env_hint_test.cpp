@@ -71,6 +71,79 @@ TEST(OracleHint, ReachableWithoutErrorIsTheBestMoveOfOneStep) {
   }
 }
 
+// The 5 x 5 x 3 moves of one step from the relay's position, clipped.
+std::vector<Point3> Moves(const Config& c, const Point3& me) {
+  std::vector<Point3> moves;
+  for (int ix = 0; ix < 5; ++ix) {
+    for (int iy = 0; iy < 5; ++iy) {
+      for (int iz = -1; iz <= 1; ++iz) {
+        moves.push_back(
+            {std::clamp(me.x + (ix - 2) * 0.5 * c.env.movement.max_horizontal_m, 0.0, c.env.area_m),
+             std::clamp(me.y + (iy - 2) * 0.5 * c.env.movement.max_horizontal_m, 0.0, c.env.area_m),
+             std::clamp(me.z + iz * c.env.movement.max_vertical_m, c.env.uavs.min_height_m,
+                        c.env.uavs.max_height_m)});
+      }
+    }
+  }
+  return moves;
+}
+
+double SquaredDistance(const Point3& a, const Point3& b) {
+  return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z);
+}
+
+TEST(OracleHint, NearestTieBreakTakesTheTiedMoveNearestTheGlobalAnswer) {
+  Config c = Reachable();
+  c.env.observation.oracle_hint_samples = 1;
+  c.env.observation.oracle_hint_spread_m = 0.0;
+  c.env.observation.oracle_hint_ties = "nearest";
+  c.env.observation.oracle_hint_tie_hits = 1;  // every move ties
+  int moved = 0;
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    Environment env(c);
+    env.Reset(seed);
+    const Point3 me = env.scenario().uavs[0];
+    OracleOptions options;
+    options.num_threads = 1;
+    options.users = env.scenario().observed_users;
+    const Point3 answer = BestPosition(env, options).uavs[0];
+    const std::vector<Point3> moves = Moves(c, me);
+    const Point3 best =
+        *std::min_element(moves.begin(), moves.end(), [&](const Point3& a, const Point3& b) {
+          return SquaredDistance(a, answer) < SquaredDistance(b, answer);
+        });
+    const Point3 h = HintAfterStep(&env);
+    EXPECT_NEAR(h.x, best.x, 1e-6) << seed;
+    EXPECT_NEAR(h.y, best.y, 1e-6) << seed;
+    EXPECT_NEAR(h.z, best.z, 1e-6) << seed;
+    moved += SquaredDistance(h, me) > 1.0 ? 1 : 0;
+  }
+  EXPECT_GT(moved, 0);
+  // Without ties allowed the hits decide first: the move of most power.
+  c.env.observation.oracle_hint_tie_hits = 0;
+  Config power = c;
+  power.env.observation.oracle_hint_ties = "power";
+  Environment a(c), b(power);
+  a.Reset(std::uint64_t{2});
+  b.Reset(std::uint64_t{2});
+  const Point3 me = a.scenario().uavs[0];
+  const std::vector<Point3> moves = Moves(c, me);
+  const std::vector<Point3> users = a.scenario().observed_users;
+  OracleOptions options;
+  options.num_threads = 1;
+  options.users = users;
+  const double reference = Weakest(a, BestPosition(a, options).uavs[0], users) - 3.0;
+  const bool any = std::any_of(moves.begin(), moves.end(),
+                               [&](const Point3& m) { return Weakest(a, m, users) >= reference; });
+  const Point3 p = HintAfterStep(&a), q = HintAfterStep(&b);
+  EXPECT_EQ(Weakest(a, p, users) >= reference, any);
+  EXPECT_EQ(Weakest(b, q, users) >= reference, any);
+  c.env.observation.oracle_hint_tie_hits = 2;
+  const std::string message = MessageOf([&] { c.Validate(); });
+  EXPECT_NE(message.find("env.observation.oracle_hint_tie_hits"), std::string::npos) << message;
+  EXPECT_NE(message.find("oracle_hint_samples (1)"), std::string::npos) << message;
+}
+
 TEST(OracleHint, ReachableSamplesAreOneMoveAwayAndReproducible) {
   Config c = Reachable();
   c.env.observation.oracle_hint_spread_m = 300.0;

@@ -136,6 +136,12 @@ struct MovementConfig {
 // correction, e.g. leading moving users. Needs env.observation.oracle_hint.
 struct ActionConfig {
   std::string base = "none";
+  // With base "oracle_hint": the correction is the action (clipped to
+  // [-1, 1] per axis) times this before it is added to the base move, so a
+  // correction reaches at most this fraction of a full move per axis. 1
+  // lets the policy fly anywhere in one step's reach; a smaller one keeps it
+  // near the base's move (a bounded residual).
+  double residual_scale = 1.0;
 };
 
 struct EpisodeConfig {
@@ -246,6 +252,13 @@ struct ObservationConfig {
   int oracle_hint_samples = 16;
   double oracle_hint_spread_m = 60.0;
   double oracle_hint_margin_db = 3.0;
+  // How "reachable" chooses among the moves within oracle_hint_tie_hits
+  // futures of the most: "power", the highest mean weakest-user power over
+  // the futures, or "nearest", the move nearest (3-D) the global answer
+  // for the led users, which keeps the relay toward where the optimum goes
+  // next (a one-step proxy for the steps after; docs/generalisation.md).
+  std::string oracle_hint_ties = "power";
+  int oracle_hint_tie_hits = 0;
 };
 
 struct PcaConfig {

@@ -279,7 +279,7 @@ class Environment {
   // searched globally or among the reachable moves), kept in hint_ for the
   // next Step's env.action.base; the reachable search's sampled errors.
   const Point3& OracleHint();
-  Point3 ReachableHint(double reference_dbm);
+  Point3 ReachableHint(double reference_dbm, const Point3& global_answer);
   void DrawHintSamples();
   // env_reward.cpp: EvaluatePower without validation or allocation once
   // `out` has its sizes; `scratch` is reused across calls.
