@@ -2,15 +2,17 @@
 """The lookahead planner on a moving-users suite (docs/generalisation.md,
 "Moving users"): the residual vehicle policy's base without its correction.
 At every decision it flies to the oracle hint of configs/mobility-vehicle.yaml
-(``env.observation.oracle_hint_search: reachable``, ``oracle_hint_lead: 1``):
-the one-step move that keeps the weakest user within 3 dB in the most of the
-sampled futures of the users predicted one step ahead at constant velocity.
+(``env.observation.oracle_hint_search: reachable``, ``oracle_hint_lead: 1``,
+32 futures, 90 m, ties to the nearest): the one-step move that keeps the
+weakest user within 3 dB in the most of the sampled futures of the users
+predicted one step ahead at constant velocity, of those the one nearest the
+global answer for the prediction.
 A zero action of the residual environment is exactly that flight. Knows only
 the past, as a policy does; scored as the benchmark scores
 (uavrelay.benchmark.mobility.step_measures).
 
     .venv/bin/python bench/studies/lookahead.py --suite vehicles-validation \\
-        --set env.observation.oracle_hint_samples=32 env.observation.oracle_hint_spread_m=90
+        --set env.observation.oracle_hint_ties=power
 """
 from __future__ import annotations
 
@@ -27,7 +29,8 @@ from uavrelay.benchmark.scenarios import ScenarioEnvs, load_suite
 
 PLANNER = ["env.observation.mode=raw", "env.observation.oracle_hint=true",
            "env.observation.oracle_hint_lead=1", "env.observation.oracle_hint_search=reachable",
-           "env.action.base=oracle_hint"]
+           "env.observation.oracle_hint_samples=32", "env.observation.oracle_hint_spread_m=90",
+           "env.observation.oracle_hint_ties=nearest", "env.action.base=oracle_hint"]
 
 
 def main():

@@ -152,7 +152,8 @@ def test_a_residual_policys_configuration_builds_the_same_suite(suite, repo_root
     residual = {**MOVING, "env.observation.vector": "relative",
                 "env.observation.oracle_hint": True, "env.action.base": "oracle_hint",
                 "env.observation.oracle_hint_lead": 1.0,
-                "env.observation.oracle_hint_search": "reachable"}
+                "env.observation.oracle_hint_search": "reachable",
+                "env.observation.oracle_hint_ties": "nearest", "env.action.residual_scale": 0.25}
     other = build_setting_suite(repo_root, residual, "moving")
     assert "env.action.base" not in other["overrides"]
     for a, b in zip(suite["scenarios"], other["scenarios"]):

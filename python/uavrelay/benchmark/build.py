@@ -133,7 +133,8 @@ def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terra
                                                  "env.observation.oracle_hint": False,
                                                  "env.observation.oracle_hint_lead": 0.0,
                                                  "env.observation.oracle_hint_search": "global",
-                                                 "env.action.base": "none"}))
+                                                 "env.action.base": "none",
+                                                 "env.action.residual_scale": 1.0}))
     for i in range(count):
         doc["scenarios"].append(_scenario(doc, envs, i, first_seed + i,
                                           terrains[i % len(terrains)], parts))
