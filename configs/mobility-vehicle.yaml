@@ -4,8 +4,9 @@
 # far as the relay's 500 m per step and axis). The observation adds the
 # last step's vector to the current one (vector_history: 1) and a hint, the
 # one-step move that best keeps the weakest user within 3 dB for the users
-# predicted one step ahead, which the action corrects (a residual policy: a
-# zero action flies the hint's lookahead planner).
+# predicted one step ahead, which the action corrects by at most a quarter
+# of a move per axis (a bounded residual policy: a zero action flies the
+# hint's lookahead planner).
 #
 # Use:  uavrelay train --config configs/mobility-vehicle.yaml --algo td3 --out runs/vehicle
 #       uavrelay benchmark runs/vehicle --suite vehicles --baseline runs/generalist
@@ -64,10 +65,12 @@ env:
     oracle_hint_lead: 1.0  # lookahead for the users led one step at their last
     oracle_hint_search: reachable  # step's velocity, robust to that prediction's
     oracle_hint_samples: 32        # error (32 futures, 90 m per axis around it;
-    oracle_hint_spread_m: 90.0     # docs/env.md; about 9 ms per step):
+    oracle_hint_spread_m: 90.0     # docs/env.md; 5-10 ms per step), ties to
+    oracle_hint_ties: nearest      # the move nearest the prediction's answer:
 
   action:
-    base: oracle_hint      # a zero action tracks it; the policy learns the correction
+    base: oracle_hint      # a zero action flies it; the policy learns the correction,
+    residual_scale: 0.25   # at most 125 m (and 7.5 m in height) from the hint's move
 
 agent:
   conv_channels: []
@@ -85,7 +88,7 @@ agent:
   updates_per_step: 0.25
 
 train:
-  episodes: 4000
+  episodes: 2000
   num_envs: 8
   eval_every: 200
   eval_episodes: 8

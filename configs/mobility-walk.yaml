@@ -2,9 +2,10 @@
 # scenarios with every user on a random-waypoint course at 1-2 m/s, one
 # step standing for 25 s (the relay's 500 m per step and axis is 20 m/s).
 # The observation adds the last 3 steps' vectors to the current one
-# (vector_history: 3), so the users' motion is observable, and the per-step
-# oracle's answer for the present users, which the action corrects (a
-# residual policy: a zero action is the tracking baseline).
+# (vector_history: 3), so the users' motion is observable, and the hint of
+# configs/mobility-vehicle.yaml, the lookahead planner's move, which the
+# action corrects by at most a quarter of a move per axis (a bounded
+# residual policy: a zero action flies the planner).
 #
 # Use:  uavrelay train --config configs/mobility-walk.yaml --algo td3 --out runs/walk
 #       uavrelay benchmark runs/walk --suite walking --baseline runs/generalist
@@ -57,11 +58,17 @@ env:
     mode: raw
     vector: relative
     vector_history: 3      # the last 3 steps' vectors too: the users' motion
-    oracle_hint: true      # the per-step oracle's answer for the present users
+    oracle_hint: true      # the hint, the move the action corrects: the
+    oracle_hint_lead: 1.0  # lookahead planner of configs/mobility-vehicle.yaml
+    oracle_hint_search: reachable  # (the users led one step at their last
+    oracle_hint_samples: 32        # step's velocity, 32 futures 90 m per axis
+    oracle_hint_spread_m: 90.0     # around them, ties to the move nearest the
+    oracle_hint_ties: nearest      # prediction's answer; docs/env.md)
                            # (1.6-3 ms per step), the move the action corrects:
 
   action:
-    base: oracle_hint      # a zero action tracks it; the policy learns the correction
+    base: oracle_hint      # a zero action flies it; the policy learns the correction,
+    residual_scale: 0.25   # at most 125 m (and 7.5 m in height) from the hint's move
 
 agent:
   conv_channels: []
@@ -79,7 +86,7 @@ agent:
   updates_per_step: 0.25
 
 train:
-  episodes: 4000
+  episodes: 2000
   num_envs: 8
   eval_every: 200
   eval_episodes: 8
