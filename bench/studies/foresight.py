@@ -12,25 +12,21 @@ from __future__ import annotations
 
 import argparse
 
-
 import uavrelay
-from uavrelay.benchmark.episodes import run_policy
-from uavrelay.benchmark.metrics import mean_interval
-from uavrelay.benchmark.mobility import step_measures, tracking_action
+from flights import fly_suite, share_text
+from uavrelay.benchmark.mobility import tracking_action
 from uavrelay.benchmark.scenarios import ScenarioEnvs, load_suite
 
 
 def lead_shares(suite, lead):
     """Per scenario, the share of scored steps within 3 dB of tracking with ``lead``."""
     envs = ScenarioEnvs(suite, uavrelay.default_config(overrides=["env.observation.mode=raw"]))
-    shares = []
-    for s in suite["scenarios"]:
-        env = envs.for_scenario(s)
+
+    def act_for(env, s):
         answers = [a["uav_xyz"] for a in s["per_step_oracle"]]
-        ahead = answers[lead:] + [answers[-1]] * lead
-        r = run_policy(env, s["seed"], tracking_action(env, ahead))
-        shares.append(step_measures(suite, s, r["step_powers_dbm"])["within_3db"])
-    return shares
+        return tracking_action(env, answers[lead:] + [answers[-1]] * lead)
+
+    return [share for share, _ in fly_suite(suite, envs, act_for)]
 
 
 def main():
@@ -44,9 +40,7 @@ def main():
     print(f"suite {suite['name']}: tracking with a lead of L steps, share of scored steps "
           "within 3 dB (mean over scenarios [95% t-interval])")
     for lead in args.lead:
-        m = mean_interval(lead_shares(suite, lead), 0.0, 1.0)
-        print(f"lead {lead}: {100 * m['mean']:.1f}% [{100 * m['ci95'][0]:.1f}, "
-              f"{100 * m['ci95'][1]:.1f}]")
+        print(f"lead {lead}: {share_text(lead_shares(suite, lead))}")
 
 
 if __name__ == "__main__":

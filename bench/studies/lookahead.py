@@ -22,9 +22,7 @@ import time
 import numpy as np
 
 import uavrelay
-from uavrelay.benchmark.episodes import run_policy
-from uavrelay.benchmark.metrics import mean_interval
-from uavrelay.benchmark.mobility import step_measures
+from flights import fly_suite, share_text, zero_action
 from uavrelay.benchmark.scenarios import ScenarioEnvs, load_suite
 
 PLANNER = ["env.observation.mode=raw", "env.observation.oracle_hint=true",
@@ -44,18 +42,11 @@ def main():
         p.error(f"--suite: {args.suite} has no moving users")
     envs = ScenarioEnvs(suite, uavrelay.default_config(overrides=PLANNER + args.set))
     t0 = time.perf_counter()
-    shares, hint = [], []
-    for s in suite["scenarios"]:
-        env = envs.for_scenario(s)
-        zero = np.zeros(env.action_space.shape, np.float32)
-        r = run_policy(env, s["seed"], lambda obs: zero)
-        shares.append(step_measures(suite, s, r["step_powers_dbm"])["within_3db"])
-        hint.append(np.median(r["step_seconds"]))
-    m = mean_interval(shares, 0.0, 1.0)
-    lo, hi = m["ci95"]
+    flights = fly_suite(suite, envs, zero_action)
+    hint = [np.median(r["step_seconds"]) for _, r in flights]
     print(f"suite {suite['name']}: the lookahead planner {' '.join(args.set)}")
-    print(f"share of scored steps within 3 dB: {m['mean']:.1%} [{lo:.1%}, {hi:.1%}] "
-          f"(mean over {len(shares)} scenarios [95% t-interval]); "
+    print(f"share of scored steps within 3 dB: {share_text([f[0] for f in flights])} "
+          f"(mean over {len(flights)} scenarios [95% t-interval]); "
           f"{1e3 * np.median(hint):.1f} ms per decision (median); "
           f"{time.perf_counter() - t0:.0f} s")
 

@@ -18,9 +18,8 @@ import time
 import numpy as np
 
 import uavrelay
-from uavrelay.benchmark.episodes import run_policy
-from uavrelay.benchmark.metrics import mean_interval
-from uavrelay.benchmark.mobility import move_scale, step_measures
+from flights import fly_suite, share_text
+from uavrelay.benchmark.mobility import move_scale
 from uavrelay.benchmark.scenarios import ScenarioEnvs, load_suite
 
 
@@ -66,14 +65,8 @@ def main():
     for error in args.error:
         t0 = time.perf_counter()
         rng = np.random.default_rng(0)
-        shares = []
-        for s in suite["scenarios"]:
-            env = envs.for_scenario(s)
-            r = run_policy(env, s["seed"], best_move(env, s["trajectory"], error, rng))
-            shares.append(step_measures(suite, s, r["step_powers_dbm"])["within_3db"])
-        m = mean_interval(shares, 0.0, 1.0)
-        lo, hi = m["ci95"]
-        print(f"error {error:g} m: {m['mean']:.1%} [{lo:.1%}, {hi:.1%}] "
+        flights = fly_suite(suite, envs, lambda env, s: best_move(env, s["trajectory"], error, rng))
+        print(f"error {error:g} m: {share_text([f[0] for f in flights])} "
               f"({time.perf_counter() - t0:.0f} s)")
 
 

@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 
 import uavrelay
-from uavrelay.benchmark.episodes import run_policy
-from uavrelay.benchmark.metrics import WITHIN_DB, mean_interval
-from uavrelay.benchmark.mobility import move_scale, step_measures
+from flights import fly_suite, share_text
+from uavrelay.benchmark.metrics import WITHIN_DB
+from uavrelay.benchmark.mobility import move_scale
 from uavrelay.benchmark.scenarios import ScenarioEnvs, load_suite
 from uavrelay.env import best_position
 
@@ -99,15 +99,13 @@ def main():
           "scored steps within 3 dB (mean over scenarios [95% t-interval])")
     for horizon in args.horizon:
         t0 = time.perf_counter()
-        shares = []
-        for s in suite["scenarios"]:
-            env = envs.for_scenario(s)
-            env.reset(seed=int(s["seed"]))
-            r = run_policy(env, s["seed"], planner(env, suite, horizon, args.spacing))
-            shares.append(step_measures(suite, s, r["step_powers_dbm"])["within_3db"])
-        m = mean_interval(shares, 0.0, 1.0)
-        lo, hi = m["ci95"]
-        print(f"horizon {horizon}: {m['mean']:.1%} [{lo:.1%}, {hi:.1%}] "
+
+        def act_for(env, s):
+            env.reset(seed=int(s["seed"]))  # the scenario's terrain before the planner reads it
+            return planner(env, suite, horizon, args.spacing)
+
+        flights = fly_suite(suite, envs, act_for)
+        print(f"horizon {horizon}: {share_text([f[0] for f in flights])} "
               f"({time.perf_counter() - t0:.0f} s)")
 
 

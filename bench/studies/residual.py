@@ -16,34 +16,26 @@ import argparse
 
 import numpy as np
 
+from flights import fly_suite, zero_action
 from uavrelay.agent import Agent
-from uavrelay.benchmark.episodes import run_policy
-from uavrelay.benchmark.mobility import step_measures
 from uavrelay.benchmark.scenarios import ScenarioEnvs, load_suite
 
 POINT = 0.01  # a share more than this apart is better or worse
 
 
 def shares_and_actions(suite, config, act=None):
-    """Per scenario the share of steps within 3 dB flying ``act`` (or, if
-    None, the zero action: the base), and every action ``act`` took."""
-    envs = ScenarioEnvs(suite, config)
-    shares, actions = [], []
-    for s in suite["scenarios"]:
-        env = envs.for_scenario(s)
-        zero = np.zeros(env.action_space.shape, np.float32)
-        policy = act(env) if act is not None else None
+    """Per scenario the share of steps within 3 dB flying ``act(obs)`` (or,
+    if None, the zero action: the base), and every action ``act`` took."""
+    actions = []
 
-        def decide(obs):
-            if policy is None:
-                return zero
-            a = np.asarray(policy(obs), np.float32)
-            actions.append(a)
-            return a
+    def recorded(obs):
+        a = np.asarray(act(obs), np.float32)
+        actions.append(a)
+        return a
 
-        r = run_policy(env, s["seed"], decide)
-        shares.append(step_measures(suite, s, r["step_powers_dbm"])["within_3db"])
-    return np.array(shares), np.array(actions)
+    flights = fly_suite(suite, ScenarioEnvs(suite, config),
+                        zero_action if act is None else (lambda env, s: recorded))
+    return np.array([share for share, _ in flights]), np.array(actions)
 
 
 def _axes(v):
@@ -67,7 +59,7 @@ def main():
         if key not in base_of:  # runs of one configuration share their base
             base_of[key] = shares_and_actions(suite, agent.config)[0]
         base = base_of[key]
-        shares, actions = shares_and_actions(suite, agent.config, lambda env: agent.act)
+        shares, actions = shares_and_actions(suite, agent.config, agent.act)
         d = shares - base
         print(f"{run}: {shares.mean():.1%} of steps within 3 dB, base {base.mean():.1%}; "
               f"better on {(d > POINT).sum()}, worse on {(d < -POINT).sum()} of {len(d)} "
