@@ -128,19 +128,26 @@ def build_suite(name, config=None, overrides=None, count=30, first_seed=0, terra
            "oracle": settings, "scenarios": []}
     parts = setting.parts_of(cfg)
     _setting_blocks(doc, cfg, parts, settle_steps)
-    # The stored flights' actions are moves: no agent's observation or action base.
+    # The stored flights' actions are moves: no agent's observation, hint or action base.
     envs = ScenarioEnvs(doc, cfg.with_overrides({"env.observation.mode": "raw",
-                                                 "env.observation.oracle_hint": False,
-                                                 "env.observation.oracle_hint_lead": 0.0,
-                                                 "env.observation.oracle_hint_search": "global",
-                                                 "env.action.base": "none",
-                                                 "env.action.residual_scale": 1.0}))
+                                                 **_default_values(PLAIN_MOVE_PREFIXES)}))
     for i in range(count):
         doc["scenarios"].append(_scenario(doc, envs, i, first_seed + i,
                                           terrains[i % len(terrains)], parts))
     if out is not None:
         doc["path"] = str(write_suite(doc, out))
     return doc
+
+
+# The keys of an agent's hint and action base, which the stored flights
+# (moves, not corrections) fly without: every one back at its default.
+PLAIN_MOVE_PREFIXES = ("env.action.", "env.observation.oracle_hint")
+
+
+def _default_values(prefixes):
+    """{key: default} of every configuration key starting with one of ``prefixes``."""
+    default = _core.default_config()
+    return {k: default.get(k) for k in _core.config_keys() if k.startswith(prefixes)}
 
 
 def terrain_refs(config, seeds=(), centers=()):
